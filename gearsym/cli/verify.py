@@ -1,0 +1,41 @@
+"""``gearsym verify [--json] [--only NAME ...]``: run every check and print a table."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..errors import InputError
+from ..verify import available_checks, run_checks
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("verify", help="run every symbolic and numeric check; exit 1 if any fails")
+    p.add_argument("--json", action="store_true", help='print {"passed", "checks": [...]} as JSON')
+    p.add_argument("--only", nargs="+", metavar="NAME", help="run only these checks")
+    p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.only:
+        known = {n for n, _ in available_checks()}
+        for name in args.only:
+            if name not in known:
+                raise InputError(f"unknown check {name!r}; known checks: {', '.join(sorted(known))}")
+    results = run_checks(args.only)
+    passed = all(r.passed for r in results) and bool(results)
+    if args.json:
+        out = {
+            "passed": passed,
+            "checks": [{"name": r.name, "passed": r.passed, "detail": r.detail} for r in results],
+        }
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+    else:
+        width = max(len(r.name) for r in results)
+        for r in results:
+            mark = "PASS" if r.passed else "FAIL"
+            sys.stdout.write(f"{mark}  {r.name:<{width}}  {r.detail}\n")
+        sys.stdout.write(f"{sum(r.passed for r in results)}/{len(results)} checks passed\n")
+    return 0 if passed else 1
