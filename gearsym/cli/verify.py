@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
         }
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
     else:
-        width = max(len(r.name) for r in results)
+        width = max((len(r.name) for r in results), default=4)
         for r in results:
             mark = "PASS" if r.passed else "FAIL"
             sys.stdout.write(f"{mark}  {r.name:<{width}}  {r.detail}\n")
