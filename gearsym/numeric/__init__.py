@@ -1,0 +1,1 @@
+"""Numeric layer: propagator engine, Poincaré maps, orbits, Lyapunov exponents, sweeps."""
