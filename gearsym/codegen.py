@@ -72,6 +72,30 @@ def linear_harmonic_tables() -> tuple[sp.Array, sp.Array]:
     return sp.Array(A), sp.Array(W)
 
 
+def boundary_jump_tables() -> tuple[sp.Array, sp.Array]:
+    """Symbolic jump of the field across each boundary, evaluated *on* the boundary.
+
+    For boundary ``b`` (0: u = +1 between D1 and D2; 1: u = -1 between D2 and D3) the jump
+    ``F^(plus) - F^(minus)`` at ``x1 = +-1`` is written as ``sum_q beta_q(t) (JV[b,q] x2 + J0[b,q])``.
+    Both tables simplify to zero for this model (the dead zone is continuous); the kernel uses
+    them in the saltation formula so that a model with a discontinuous field works unchanged.
+    """
+    JV = [[[0, 0] for _ in range(3)] for _ in range(2)]
+    J0 = [[[0, 0] for _ in range(3)] for _ in range(2)]
+    pairs = ((0, 1, 1), (1, 2, -1))  # (plus region, minus region, boundary value)
+    for b, (rp, rm, val) in enumerate(pairs):
+        jump = (M.REGIONS[rp].field - M.REGIONS[rm].field).subs(M.x1, val)
+        for i in range(2):
+            e = sp.expand(jump[i])
+            cv = e.coeff(M.x2)
+            c0 = sp.expand(e - cv * M.x2)
+            for q, cq in enumerate(harmonic_split(cv)):
+                JV[b][q][i] = cq
+            for q, cq in enumerate(harmonic_split(c0)):
+                J0[b][q][i] = cq
+    return sp.Array(JV), sp.Array(J0)
+
+
 @dataclass(frozen=True)
 class NumericSystem:
     """Numeric callables generated from the symbolic model (see module docstring for signatures).
@@ -84,6 +108,7 @@ class NumericSystem:
     jacobians: tuple[Callable, ...]
     mp_fields: tuple[Callable, ...]
     coefficients: Callable
+    jump_coefficients: Callable
 
     def field(self, region: int, t, x, params) -> np.ndarray:
         """F^(region)(t, x) for region index 0, 1, 2 (D1, D2, D3) and a GearParams."""
@@ -95,6 +120,12 @@ class NumericSystem:
         p = (params.xi, params.k1, params.omega, params.f_e, params.f_av, params.phi)
         A, W = self.coefficients(*p)
         return np.asarray(A, dtype=float), np.asarray(W, dtype=float)
+
+    def jump_tables(self, params) -> tuple[np.ndarray, np.ndarray]:
+        """Numeric (JV, J0) of :func:`boundary_jump_tables`: shapes (2, 3, 2) each."""
+        p = (params.xi, params.k1, params.omega, params.f_e, params.f_av, params.phi)
+        JV, J0 = self.jump_coefficients(*p)
+        return np.asarray(JV, dtype=float), np.asarray(J0, dtype=float)
 
 
 def _doc(fn: Callable, text: str) -> Callable:
@@ -125,4 +156,7 @@ def numeric_system() -> NumericSystem:
     A, W = linear_harmonic_tables()
     coeff = sp.lambdify(M.PARAMS, [A.tolist(), W.tolist()], modules="numpy", cse=True)
     coeff = _doc(coeff, f"Linear-harmonic split: coefficients{COEFF_ORDER} -> (A, W)")
-    return NumericSystem(tuple(fields), tuple(jacs), tuple(mps), coeff)
+    JV, J0 = boundary_jump_tables()
+    jump = sp.lambdify(M.PARAMS, [JV.tolist(), J0.tolist()], modules="numpy", cse=True)
+    jump = _doc(jump, f"Field jump on the boundaries: jump_coefficients{COEFF_ORDER} -> (JV, J0)")
+    return NumericSystem(tuple(fields), tuple(jacs), tuple(mps), coeff, jump)

@@ -1,0 +1,384 @@
+"""Batched exact-switching integration of the gear-pair model; the ``Trajectory`` result.
+
+The flow is computed by the compiled kernel of :mod:`gearsym.numeric.kernel` stepping with the
+precomputed propagator tables of :mod:`gearsym.numeric.propagator`: every crossing of u = +-1 is
+located to ~1e-15 in time, none is missed, and the 2x2 tangent (with saltation at each
+crossing) comes along when asked for.
+
+Main entry points:
+
+* :func:`simulate` -- one trajectory with its crossings, Poincaré points, motion class and
+  mapping structure, as a :class:`Trajectory`;
+* :func:`run_batch` -- many trajectories sharing (xi, k1, omega), each with its own state and
+  forcing (f_av, f_e, phi): the workhorse of sweeps, shooting and Lyapunov exponents.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from ..codegen import numeric_system
+from ..errors import InputError
+from ..params import GearParams
+from ..symbolic.model import BASIC_MAPPINGS, BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
+from . import kernel as _k
+from .propagator import PropagatorTables, build_tables, forcing_weights
+
+SUBSET_NAMES = tuple(s.name for s in sorted(BOUNDARY_SUBSETS, key=lambda s: s.code))
+REGION_NAMES = tuple(r.name for r in REGIONS)
+STATUS_NAMES = {
+    _k.STATUS_OK: "ok",
+    _k.STATUS_DIVERGED: "diverged",
+    _k.STATUS_CHATTER: "chattering",
+    _k.STATUS_CROSS_OVERFLOW: "ok",  # only the crossing record was truncated
+}
+#: |u| or |u'| beyond this is reported as unbounded growth (status "diverged").
+BLOWUP = 1.0e8
+
+
+def _check_state(x0, name: str = "x0") -> np.ndarray:
+    try:
+        arr = np.asarray(x0, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}={x0!r} is not a pair of numbers (u, u')") from None
+    if arr.shape[-1:] != (2,):
+        raise InputError(f"{name} must have shape (2,) or (N, 2): (u, u'); got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name}={x0!r} is not finite; give finite (u, u')")
+    return arr
+
+
+def _check_count(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InputError(f"{name}={value!r} must be an integer >= {minimum}")
+    if value < minimum:
+        raise InputError(f"{name}={value} must be an integer >= {minimum}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Raw arrays of :func:`run_batch` (B trajectories).
+
+    poincare (B, n_record, 2); crossings (B, cap, 4) rows (t, u, v, code) with n_cross (B,);
+    final (B, 4) = (u, v, t, region); tangent (B, 2, 2); status (B,); u_min, u_max (B,);
+    visited (B,) region bit mask; lyap_sums (B, 2); lyap_hist (B, n, 2); dense (B, n, 3) rows
+    (t, u, v) at every recorded step end; period T.
+    """
+
+    poincare: np.ndarray
+    crossings: np.ndarray
+    n_cross: np.ndarray
+    final: np.ndarray
+    tangent: np.ndarray
+    status: np.ndarray
+    u_min: np.ndarray
+    u_max: np.ndarray
+    visited: np.ndarray
+    lyap_sums: np.ndarray
+    lyap_hist: np.ndarray
+    dense: np.ndarray
+    period: float
+
+
+def run_batch(
+    params: GearParams | Sequence[GearParams],
+    x0,
+    *,
+    n_transient: int = 0,
+    n_record: int = 1,
+    theta: float = 0.0,
+    tangent: bool = False,
+    qr: bool = False,
+    cross_capacity: int = 0,
+    stop_code: int = -1,
+    stop_count: int = 1,
+    start_time=None,
+    tables: PropagatorTables | None = None,
+    dense_output: bool = False,
+) -> BatchResult:
+    """Integrate a batch of trajectories for ``n_transient + n_record`` forcing periods.
+
+    Parameters
+    ----------
+    params : one GearParams, or a sequence (one per trajectory) sharing xi, k1, omega.
+    x0 : (2,) or (B, 2) initial states (u, u') at time ``theta / omega`` (or ``start_time``).
+    n_transient, n_record : periods discarded, then recorded.
+    theta : phase of the stroboscopic section, omega t = theta (mod 2 pi).
+    tangent : carry the 2x2 tangent map from the start of recording (monodromy).
+    qr : re-orthonormalise the tangent every period and accumulate Lyapunov sums.
+    cross_capacity : how many crossings to store per trajectory (0: none).
+    stop_code, stop_count : stop after the ``stop_count``-th crossing of that subset code.
+    start_time : optional (B,) start times (any real); default the section time.  Periods are
+        then counted as multiples of T from each trajectory's own start.
+    tables : propagator tables to use (default: built for ``params`` and ``theta``).
+    dense_output : also return the state at every recorded step end.
+
+    Returns
+    -------
+    BatchResult
+    """
+    n_transient = _check_count(n_transient, "n_transient", 0)
+    n_record = _check_count(n_record, "n_record", 0)
+    plist = [params] if isinstance(params, GearParams) else list(params)
+    if not plist:
+        raise InputError("params is empty; give at least one GearParams")
+    base = plist[0]
+    for p in plist[1:]:
+        if (p.xi, p.k1, p.omega) != (base.xi, base.k1, base.omega):
+            raise InputError("run_batch needs one (xi, k1, omega) per batch; split the batch")
+    x = _check_state(x0)
+    B = max(len(plist), x.shape[0] if x.ndim == 2 else 1)
+    if len(plist) == 1:
+        plist = plist * B
+    if x.ndim == 1:
+        x = np.repeat(x[None, :], B, axis=0)
+    if x.shape[0] != B or len(plist) != B:
+        raise InputError(f"{len(plist)} parameter sets but {x.shape[0]} initial states")
+    t_off = float(theta) / base.omega
+    tab = tables if tables is not None else build_tables(base, t_off=t_off)
+    M = tab.steps
+    W = np.ascontiguousarray(np.stack([forcing_weights(p) for p in plist]))
+    JV, J0 = numeric_system().jump_tables(base)
+    if start_time is None:
+        g0 = np.zeros(B, dtype=np.int64)
+        s0 = np.zeros(B)
+    else:
+        st = np.broadcast_to(np.asarray(start_time, dtype=float), (B,))
+        rel = (st - tab.t_off) / tab.h
+        g0 = np.floor(rel).astype(np.int64)
+        s0 = (st - tab.t_off) - g0 * tab.h
+        s0 = np.clip(s0, 0.0, tab.h)
+    n_steps = (n_transient + n_record) * M
+    rec_from = g0 + int(n_transient * M)
+    strobe = np.zeros((B, n_record, 2))
+    cross = np.zeros((B, int(cross_capacity), 4))
+    hist = np.zeros((B, n_record if qr else 0, 2))
+    dense = np.zeros((B, n_record * M if dense_output else 0, 3))
+    out_state = np.zeros((B, 4))
+    out_tan = np.zeros((B, 2, 2))
+    info = np.zeros((B, 10))
+    _k.integrate_batch(
+        tab.phi_t, tab.resp_t, W, JV, J0, tab.h, base.omega, tab.t_off, x, g0, s0, n_steps,
+        rec_from, tangent, qr, stop_code, stop_count, BLOWUP, strobe, cross, hist, dense,
+        out_state, out_tan, info,
+    )
+    return BatchResult(
+        poincare=strobe,
+        crossings=cross,
+        n_cross=info[:, 2].astype(np.int64),
+        final=out_state,
+        tangent=out_tan,
+        status=info[:, 0].astype(np.int64),
+        u_min=info[:, 3].copy(),
+        u_max=info[:, 4].copy(),
+        visited=info[:, 5].astype(np.int64),
+        lyap_sums=info[:, 6:8].copy(),
+        lyap_hist=hist,
+        dense=dense[:, : int(info[:, 9].max()) if B else 0],
+        period=tab.period,
+    )
+
+
+def motion_class(visited: int) -> str:
+    """Motion class from the bit mask of visited regions (bit 0 D1, bit 1 D2, bit 2 D3).
+
+    ``no-impact`` (only D1: u >= 1 always, teeth always in mesh), ``single-sided`` (D1 and D2),
+    ``double-sided`` (D1 and D3: reaches u <= -1), ``no-contact`` (only D2), ``back-side``
+    (D3 without D1).
+
+    >>> motion_class(0b011)
+    'single-sided'
+    """
+    d1, d2, d3 = bool(visited & 1), bool(visited & 2), bool(visited & 4)
+    if d1 and d3:
+        return "double-sided"
+    if d1 and d2:
+        return "single-sided"
+    if d1:
+        return "no-impact"
+    if d3:
+        return "back-side"
+    if d2:
+        return "no-contact"
+    return "none"
+
+
+def mapping_structure(codes: Sequence[int]) -> str:
+    """Name a closed sequence of crossings with the paper's basic mappings.
+
+    ``codes`` are the subset codes crossed during one period of a periodic motion, in time
+    order.  Consecutive crossings (cyclically) are joined by the basic mapping P_i whose
+    departure and arrival subsets they are; the cycle is rotated to start at dD21 (the paper's
+    choice of initial state, Section 4.2) and written right to left, as a composition.
+
+    >>> mapping_structure([1, 0])          # dD21 -> dD12 -> dD21
+    'P5·P1'
+    >>> mapping_structure([1, 0, 2, 3])    # the double-sided impact orbit of eq. (41)
+    'P4·P3·P2·P1'
+    """
+    codes = [int(c) for c in codes]
+    if not codes:
+        return ""
+    if 1 in codes:
+        i = codes.index(1)
+        codes = codes[i:] + codes[:i]
+    names = []
+    n = len(codes)
+    for i in range(n):
+        dep, arr = SUBSET_NAMES[codes[i]], SUBSET_NAMES[codes[(i + 1) % n]]
+        m = MAPPING_BY_ENDS.get((dep, arr))
+        names.append(m.name if m else f"?({dep}->{arr})")
+    return "·".join(reversed(names))
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One integrated trajectory (see :func:`simulate`).
+
+    Attributes
+    ----------
+    params : the GearParams used.
+    poincare : (n, 2) stroboscopic points (u, u') at omega t = theta + 2 pi k after the transient.
+    crossings : (m, 4) rows (t, u, u', code) of the recorded crossings; ``subsets`` names them.
+    samples : (s, 3) rows (t, u, u') of dense output over the recorded part, crossings included.
+    u_min, u_max : extremes of u over the recorded part (exact, from the in-step polynomials).
+    motion : motion class (:func:`motion_class`).
+    mapping : mapping structure of the last recorded period (:func:`mapping_structure`).
+    period_mappings : the mapping structure of every recorded period, in order.
+    status : "ok", "diverged" or "chattering".
+    final_state, final_time : where the integration ended.
+    """
+
+    params: GearParams
+    theta: float
+    poincare: np.ndarray
+    crossings: np.ndarray
+    samples: np.ndarray
+    u_min: float
+    u_max: float
+    motion: str
+    mapping: str
+    period_mappings: tuple[str, ...]
+    status: str
+    final_state: np.ndarray
+    final_time: float
+    monodromy: np.ndarray | None = field(default=None)
+
+    @property
+    def subsets(self) -> list[str]:
+        """Names (dD12, dD21, dD23, dD32) of the recorded crossings."""
+        return [SUBSET_NAMES[int(c)] for c in self.crossings[:, 3]]
+
+    def to_dict(self, max_points: int = 1000) -> dict:
+        """A JSON-ready dict (the ``gearsym simulate --json`` schema)."""
+        return {
+            "poincare": self.poincare[-max_points:].tolist(),
+            "u_min": float(self.u_min),
+            "u_max": float(self.u_max),
+            "motion": self.motion,
+            "mapping": self.mapping,
+            "crossings": [
+                {"t": float(c[0]), "u": float(c[1]), "v": float(c[2]), "subset": SUBSET_NAMES[int(c[3])]}
+                for c in self.crossings[-max_points:]
+            ],
+            "status": self.status,
+            "params": self.params.as_dict(),
+        }
+
+
+def _period_codes(crossings: np.ndarray, t_start: float, period: float, n: int) -> list[list[int]]:
+    out: list[list[int]] = [[] for _ in range(n)]
+    if n == 0:
+        return out
+    idx = np.floor((crossings[:, 0] - t_start) / period + 1e-12).astype(int)
+    for k, c in zip(idx, crossings[:, 3]):
+        if 0 <= k < n:
+            out[k].append(int(c))
+    return out
+
+
+def simulate(
+    params: GearParams,
+    x0=(0.0, 0.0),
+    *,
+    transient: int = 200,
+    periods: int = 50,
+    theta: float = 0.0,
+    samples_per_period: int = 0,
+    tangent: bool = False,
+) -> Trajectory:
+    """Integrate one trajectory: ``transient`` periods discarded, ``periods`` recorded.
+
+    The stroboscopic Poincaré points are the states at t = (theta + 2 pi k) / omega.  With
+    ``samples_per_period > 0`` the recorded part is also sampled densely (for phase diagrams).
+
+    >>> tr = simulate(GearParams(f_av=0.25), (1.5, 0.0), transient=100, periods=5)
+    >>> tr.motion, tr.mapping
+    ('no-impact', '')
+    """
+    if not isinstance(params, GearParams):
+        raise InputError(f"params must be a GearParams, got {type(params).__name__}")
+    transient = _check_count(transient, "transient", 0)
+    periods = _check_count(periods, "periods", 1)
+    samples_per_period = _check_count(samples_per_period, "samples_per_period", 0)
+    x = _check_state(x0)
+    if x.ndim != 1:
+        raise InputError("simulate takes one initial state (u, u')")
+    cap = 64 * periods + 64
+    res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta,
+                    tangent=tangent, cross_capacity=cap)
+    T = res.period
+    t_start = theta / params.omega + transient * T
+    cr = res.crossings[0, : res.n_cross[0]].copy()
+    status = STATUS_NAMES[int(res.status[0])]
+    n_ok = periods if status == "ok" else int(res.poincare.shape[1])
+    poincare = res.poincare[0]
+    if status != "ok":
+        last = int(np.floor((res.final[0, 2] - t_start) / T))
+        poincare = poincare[: max(0, last)]
+    per = _period_codes(cr, t_start, T, n_ok)
+    # the mapping structure of the motion: the crossings of the last full period
+    mapping = mapping_structure(per[-1]) if per else ""
+    samples = np.zeros((0, 3))
+    if samples_per_period:
+        samples = _dense(params, x, transient, periods, theta, samples_per_period)
+        if cr.size:
+            samples = np.concatenate([samples, cr[:, :3]])
+            samples = samples[np.argsort(samples[:, 0], kind="stable")]
+    return Trajectory(
+        params=params,
+        theta=float(theta),
+        poincare=poincare,
+        crossings=cr,
+        samples=samples,
+        u_min=float(res.u_min[0]),
+        u_max=float(res.u_max[0]),
+        motion=motion_class(int(res.visited[0])),
+        mapping=mapping,
+        period_mappings=tuple(mapping_structure(c) for c in per),
+        status=status,
+        final_state=res.final[0, :2].copy(),
+        final_time=float(res.final[0, 2]),
+        monodromy=res.tangent[0].copy() if tangent else None,
+    )
+
+
+def _dense(params, x, transient, periods, theta, per_period) -> np.ndarray:
+    """(t, u, u') at ``per_period`` (at least the engine's own M) equal steps per recorded period."""
+    from .propagator import steps_per_period
+
+    steps = max(int(per_period), steps_per_period(params))
+    tab = build_tables(params, t_off=theta / params.omega, steps=steps)
+    res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta, tables=tab,
+                    dense_output=True)
+    t0 = theta / params.omega + transient * res.period
+    first = np.array([[t0, np.nan, np.nan]])
+    if transient == 0:
+        first[0, 1:] = x
+        return np.concatenate([first, res.dense[0]])
+    return res.dense[0]

@@ -1,0 +1,520 @@
+"""The compiled exact-switching kernel (numba): one trajectory, step by step, with its tangent.
+
+Data it steps with are the tables of :mod:`gearsym.numeric.propagator`.  A trajectory in region
+``r`` over sub-step ``j`` is held as a *virtual initial state* ``y``: the state at ``t_j`` from
+which region r's flow passes through the current state.  Then for ``0 <= s <= h``::
+
+    x(s) = Phi_{r,j}(s) y + c_{r,j}(s),     c_{r,j}(s) = sum_q R_{r,j,q}(s) W[r, q],
+
+a polynomial in s known to ~1e-16.  After a crossing at ``s*`` into region ``r'`` the virtual
+state becomes ``y' = Phi_{r',j}(s*)^{-1} (x* - c_{r',j}(s*))`` and the same step continues; the
+tangent is carried the same way, ``Yv' = Phi_{r'}(s*)^{-1} S Phi_r(s*) Yv``, with the saltation
+matrix ``S = I + (f+ - f-) grad(h)^T / (grad(h) . f-)`` whose field jump ``f+ - f-`` comes from
+the symbolically derived jump tables (identically zero for this model, so ``S = I`` exactly; a
+model with a discontinuous field would work unchanged).
+
+Crossing detection never misses a crossing (DESIGN.md section 3): a step is taken on the fast
+path only when its end lies in the same region, the velocity u' has the same sign at both ends
+and the acceleration u'' has the same sign at both ends.  Then u' is monotone on the step (u''
+keeps its sign -- it could change sign twice only within h <= 0.3 / (fastest rate), which the
+model's time scales exclude), so u' has no root and u is monotone: no crossing can hide inside.
+Every other step is split at the roots of u'' and u' (found on the Taylor polynomial) into
+pieces on which u is monotone, and each piece is tested for a sign change of u -+ 1; this is
+what catches a short excursion across a boundary and back inside one step.  Crossing times are
+found by bracketed Newton on the polynomial to ~1e-16 in s.
+
+Status codes: 0 ok, 1 unbounded growth (|u| or |u'| beyond ``blowup``), 2 more than
+``MAX_SEGMENTS`` crossings inside one step (chattering), 3 crossing buffer overflow (the
+trajectory is fine; some crossings were not stored).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+MAX_SEGMENTS = 16
+STATUS_OK = 0
+STATUS_DIVERGED = 1
+STATUS_CHATTER = 2
+STATUS_CROSS_OVERFLOW = 3
+
+# Region index r: 0 = D1 (u > 1), 1 = D2 (|u| < 1), 2 = D3 (u < -1).
+# Crossing codes (as gearsym.symbolic.model.BOUNDARY_SUBSETS): 0 dD12, 1 dD21, 2 dD23, 3 dD32.
+
+
+@njit(cache=True)
+def region_of(u, v, a):
+    """Region index of a state; on a boundary, the region the flow is heading into."""
+    if u > 1.0:
+        return 0
+    if u < -1.0:
+        return 2
+    if u == 1.0:
+        if v > 0.0 or (v == 0.0 and a > 0.0):
+            return 0
+        return 1
+    if u == -1.0:
+        if v < 0.0 or (v == 0.0 and a < 0.0):
+            return 2
+        return 1
+    return 1
+
+
+@njit(cache=True)
+def _horner(c, K, s):
+    p = c[K]
+    for k in range(K - 1, -1, -1):
+        p = p * s + c[k]
+    return p
+
+
+@njit(cache=True)
+def _horner_d(c, K, s, d):
+    """d-th derivative (d = 1, 2, 3) of the polynomial with coefficients c at s."""
+    p = 0.0
+    for k in range(K, d - 1, -1):
+        f = 1.0
+        for i in range(d):
+            f *= k - i
+        p = p * s + f * c[k]
+    return p
+
+
+@njit(cache=True)
+def _fval(c, K, s, d, target):
+    """(g, g') for g = u - target (d = 0), u' (d = 1) or u'' (d = 2)."""
+    if d == 0:
+        return _horner(c, K, s) - target, _horner_d(c, K, s, 1)
+    return _horner_d(c, K, s, d), _horner_d(c, K, s, d + 1)
+
+
+@njit(cache=True)
+def _bracket_root(c, K, lo, hi, sign_lo, d, target):
+    """Root of g (see _fval) in [lo, hi], g having sign ``sign_lo`` at lo and the other at hi."""
+    s = 0.5 * (lo + hi)
+    for _ in range(200):
+        g, dg = _fval(c, K, s, d, target)
+        if g == 0.0:
+            return s
+        if (g > 0.0) == (sign_lo > 0.0):
+            lo = s
+        else:
+            hi = s
+        if hi - lo <= 4.0e-16 * max(1.0, abs(hi)):
+            return 0.5 * (lo + hi)
+        sn = s - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if not (lo < sn < hi):
+            sn = 0.5 * (lo + hi)
+        if abs(sn - s) <= 2.0e-16 * max(1.0, abs(s)):
+            return sn
+        s = sn
+    return s
+
+
+@njit(cache=True)
+def _coef_state(phi_t, ct, r, j, y0, y1, K, uc, vc):
+    for k in range(K + 1):
+        uc[k] = phi_t[r, j, k, 0, 0] * y0 + phi_t[r, j, k, 0, 1] * y1 + ct[r, j, k, 0]
+        vc[k] = phi_t[r, j, k, 1, 0] * y0 + phi_t[r, j, k, 1, 1] * y1 + ct[r, j, k, 1]
+
+
+@njit(cache=True)
+def _phi_at(phi_t, r, j, K, s, out):
+    """out = Phi_{r,j}(s) (2x2) by Horner on the matrix Taylor coefficients."""
+    for a in range(2):
+        for b in range(2):
+            p = phi_t[r, j, K, a, b]
+            for k in range(K - 1, -1, -1):
+                p = p * s + phi_t[r, j, k, a, b]
+            out[a, b] = p
+
+
+@njit(cache=True)
+def _c_at(ct, r, j, K, s, out):
+    for a in range(2):
+        p = ct[r, j, K, a]
+        for k in range(K - 1, -1, -1):
+            p = p * s + ct[r, j, k, a]
+        out[a] = p
+
+
+@njit(cache=True)
+def combine_forcing(resp_t, W):
+    """ct[r, j, k, :] = sum_q resp_t[r, j, k, q] @ W[r, q]  (Taylor coefficients of c_{r,j})."""
+    R, M, K1 = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2]
+    ct = np.zeros((R, M, K1, 2))
+    for r in range(R):
+        for j in range(M):
+            for k in range(K1):
+                for a in range(2):
+                    acc = 0.0
+                    for q in range(3):
+                        acc += resp_t[r, j, k, q, a, 0] * W[r, q, 0] + resp_t[r, j, k, q, a, 1] * W[r, q, 1]
+                    ct[r, j, k, a] = acc
+    return ct
+
+
+@njit(cache=True)
+def _end_values(phi_t, ct, h, K):
+    """Values and s-derivatives at s = h of Phi and c: phiH, dphiH (3,M,2,2), cH, dcH (3,M,2)."""
+    R, M = phi_t.shape[0], phi_t.shape[1]
+    phiH = np.zeros((R, M, 2, 2))
+    dphiH = np.zeros((R, M, 2, 2))
+    cH = np.zeros((R, M, 2))
+    dcH = np.zeros((R, M, 2))
+    for r in range(R):
+        for j in range(M):
+            for a in range(2):
+                for b in range(2):
+                    p = phi_t[r, j, K, a, b]
+                    dp = K * phi_t[r, j, K, a, b]
+                    for k in range(K - 1, -1, -1):
+                        p = p * h + phi_t[r, j, k, a, b]
+                        if k >= 1:
+                            dp = dp * h + k * phi_t[r, j, k, a, b]
+                    phiH[r, j, a, b] = p
+                    dphiH[r, j, a, b] = dp
+                p = ct[r, j, K, a]
+                dp = K * ct[r, j, K, a]
+                for k in range(K - 1, -1, -1):
+                    p = p * h + ct[r, j, k, a]
+                    if k >= 1:
+                        dp = dp * h + k * ct[r, j, k, a]
+                cH[r, j, a] = p
+                dcH[r, j, a] = dp
+    return phiH, dphiH, cH, dcH
+
+
+@njit(cache=True)
+def _jump(JV, J0, bnd, t, omega, v, out):
+    """Field jump F(plus) - F(minus) on boundary ``bnd`` at time t and velocity v."""
+    b1 = math.cos(omega * t)
+    b2 = math.sin(omega * t)
+    for i in range(2):
+        out[i] = (JV[bnd, 0, i] + JV[bnd, 1, i] * b1 + JV[bnd, 2, i] * b2) * v + (
+            J0[bnd, 0, i] + J0[bnd, 1, i] * b1 + J0[bnd, 2, i] * b2
+        )
+
+
+@njit(cache=True)
+def _find_crossing(uc, vc, K, r, s_start, h):
+    """First crossing of u = +-1 out of region r in (s_start, h].
+
+    Returns (s_cross, boundary_value, umin, umax) with s_cross = -1 when there is none; umin and
+    umax are the extremes of u over the part of the step examined.
+    """
+    # breakpoints: roots of u'' then of u' split the step into pieces where u is monotone
+    bps = np.empty(6)
+    nb = 0
+    bps[nb] = s_start
+    nb += 1
+    a0 = _horner_d(uc, K, s_start, 2)
+    a1 = _horner_d(uc, K, h, 2)
+    mids = np.empty(3)
+    nm = 0
+    mids[nm] = s_start
+    nm += 1
+    if a0 * a1 < 0.0:
+        mids[nm] = _bracket_root(uc, K, s_start, h, a0, 2, 0.0)
+        nm += 1
+    mids[nm] = h
+    nm += 1
+    for i in range(nm - 1):
+        p, q = mids[i], mids[i + 1]
+        vp = _horner_d(uc, K, p, 1)
+        vq = _horner_d(uc, K, q, 1)
+        if vp * vq < 0.0:
+            bps[nb] = _bracket_root(uc, K, p, q, vp, 1, 0.0)
+            nb += 1
+    bps[nb] = h
+    nb += 1
+    u_lo = _horner(uc, K, s_start)
+    umin = u_lo
+    umax = u_lo
+    for i in range(nb - 1):
+        p, q = bps[i], bps[i + 1]
+        if q <= p:
+            continue
+        uq = _horner(uc, K, q)
+        if r == 0:
+            if uq < 1.0:
+                return _bracket_root(uc, K, p, q, 1.0, 0, 1.0), 1.0, min(umin, 1.0), umax
+        elif r == 1:
+            if uq > 1.0:
+                return _bracket_root(uc, K, p, q, -1.0, 0, 1.0), 1.0, umin, max(umax, 1.0)
+            if uq < -1.0:
+                return _bracket_root(uc, K, p, q, 1.0, 0, -1.0), -1.0, min(umin, -1.0), umax
+        else:
+            if uq > -1.0:
+                return _bracket_root(uc, K, p, q, -1.0, 0, -1.0), -1.0, umin, max(umax, -1.0)
+        umin = min(umin, uq)
+        umax = max(umax, uq)
+    return -1.0, 0.0, umin, umax
+
+
+@njit(cache=True)
+def integrate_one(
+    phi_t, ct, JV, J0, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent, qr_every_period,
+    stop_code, stop_count, blowup,
+    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info,
+):
+    """Integrate one trajectory from global step ``g0`` (local time ``s0``) for ``n_steps`` steps.
+
+    Global step g covers [t_off + g h, t_off + (g + 1) h] and uses table row j = g mod M.
+    Recording (strobe points at period ends, crossings, extremes, visited regions, tangent) starts
+    at global step ``rec_from``.  With ``tangent`` the 2x2 tangent map from the start of recording
+    is carried along; with ``qr_every_period`` it is re-orthonormalised (QR) at every period end
+    and ``lyap_hist[n] = cumulative (log|R11|, log|R22|)``.  ``stop_code >= 0`` stops right after
+    the ``stop_count``-th recorded crossing of that subset code.
+
+    Outputs are written into the arrays passed in: ``strobe (n, 2)``, ``cross (cap, 4)`` rows
+    (t, u, v, code), ``out_state = (u, v, t, region)``, ``out_tan (2, 2)`` and ``out_info`` =
+    (status, n_strobe, n_cross, umin, umax, visited-bits, lyap1, lyap2, steps done, n_dense);
+    ``dense (cap, 3)`` receives (t, u, v) at every recorded step end.
+    """
+    R, M, K1 = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2]
+    K = K1 - 1
+    phiH, dphiH, cH, dcH = _end_values(phi_t, ct, h, K)
+    uc = np.empty(K1)
+    vc = np.empty(K1)
+    P = np.empty((2, 2))
+    Pn = np.empty((2, 2))
+    cv = np.empty(2)
+    jmp = np.empty(2)
+    Yv = np.eye(2)
+    T = np.empty((2, 2))
+
+    # ---- initial virtual state in the starting region
+    j = g0 % M
+    u0, v0 = x0[0], x0[1]
+    # on a boundary the fields of all regions agree: take u'' from D2's polynomial through x0
+    _phi_at(phi_t, 1, j, K, s0, P)
+    _c_at(ct, 1, j, K, s0, cv)
+    det = P[0, 0] * P[1, 1] - P[0, 1] * P[1, 0]
+    d0, d1 = u0 - cv[0], v0 - cv[1]
+    _coef_state(phi_t, ct, 1, j, (P[1, 1] * d0 - P[0, 1] * d1) / det,
+                (-P[1, 0] * d0 + P[0, 0] * d1) / det, K, uc, vc)
+    r = region_of(u0, v0, _horner_d(uc, K, s0, 2))
+    _phi_at(phi_t, r, j, K, s0, P)
+    _c_at(ct, r, j, K, s0, cv)
+    det = P[0, 0] * P[1, 1] - P[0, 1] * P[1, 0]
+    d0, d1 = u0 - cv[0], v0 - cv[1]
+    y0 = (P[1, 1] * d0 - P[0, 1] * d1) / det
+    y1 = (-P[1, 0] * d0 + P[0, 0] * d1) / det
+    if tangent:
+        # Yv = P^{-1} (tangent at the start is the identity)
+        Yv[0, 0] = P[1, 1] / det
+        Yv[0, 1] = -P[0, 1] / det
+        Yv[1, 0] = -P[1, 0] / det
+        Yv[1, 1] = P[0, 0] / det
+    s_start = s0
+
+    status = STATUS_OK
+    n_strobe = 0
+    n_cross = 0
+    n_stop = 0
+    umin = np.inf
+    umax = -np.inf
+    visited = 0
+    lyap1 = 0.0
+    lyap2 = 0.0
+    n_per = 0
+    cap = cross.shape[0]
+    n_dense = 0
+    recording = g0 >= rec_from
+    if recording:
+        umin = u0
+        umax = u0
+        visited |= 1 << r
+    done = 0
+    stopped = False
+    xe0 = u0
+    xe1 = v0
+    t_end = t_off + g0 * h + s0
+    for step in range(n_steps):
+        g = g0 + step
+        j = g % M
+        if g == rec_from and not recording:
+            recording = True
+            if tangent:
+                # restart the tangent at identity at the start of recording (s_start == 0 here)
+                Yv[0, 0] = 1.0
+                Yv[0, 1] = 0.0
+                Yv[1, 0] = 0.0
+                Yv[1, 1] = 1.0
+            umin = y0
+            umax = y0
+            visited |= 1 << r
+        nseg = 0
+        while True:
+            # end of the step in region r
+            xe0 = phiH[r, j, 0, 0] * y0 + phiH[r, j, 0, 1] * y1 + cH[r, j, 0]
+            xe1 = phiH[r, j, 1, 0] * y0 + phiH[r, j, 1, 1] * y1 + cH[r, j, 1]
+            fast = False
+            if s_start == 0.0:
+                ae = dphiH[r, j, 1, 0] * y0 + dphiH[r, j, 1, 1] * y1 + dcH[r, j, 1]
+                a0 = phi_t[r, j, 1, 1, 0] * y0 + phi_t[r, j, 1, 1, 1] * y1 + ct[r, j, 1, 1]
+                inside = (xe0 > 1.0) if r == 0 else ((xe0 < -1.0) if r == 2 else (-1.0 < xe0 < 1.0))
+                fast = inside and (y1 * xe1 > 0.0) and (a0 * ae > 0.0)
+            if fast:
+                if recording:
+                    if xe0 < umin:
+                        umin = xe0
+                    if xe0 > umax:
+                        umax = xe0
+                break
+            _coef_state(phi_t, ct, r, j, y0, y1, K, uc, vc)
+            sc, bval, pmin, pmax = _find_crossing(uc, vc, K, r, s_start, h)
+            if recording:
+                umin = min(umin, pmin)
+                umax = max(umax, pmax)
+            if sc < 0.0:
+                break
+            # ---- a crossing at local time sc through u = bval
+            vstar = _horner(vc, K, sc)
+            if bval > 0.0:
+                code = 0 if r == 0 else 1
+                rn = 1 if r == 0 else 0
+                bnd = 0
+            else:
+                code = 2 if r == 1 else 3
+                rn = 2 if r == 1 else 1
+                bnd = 1
+            tc = t_off + g * h + sc
+            if recording:
+                if n_cross < cap:
+                    cross[n_cross, 0] = tc
+                    cross[n_cross, 1] = bval
+                    cross[n_cross, 2] = vstar
+                    cross[n_cross, 3] = code
+                    n_cross += 1
+                elif status == STATUS_OK:
+                    status = STATUS_CROSS_OVERFLOW
+                visited |= 1 << rn
+            # tangent through the crossing: T = S Phi_r(sc) Yv
+            if tangent:
+                _phi_at(phi_t, r, j, K, sc, P)
+                # saltation S = I + (f+ - f-) e1^T / (e1 . f-), f- . e1 = vstar, jump from tables
+                _jump(JV, J0, bnd, tc, omega, vstar, jmp)
+                if code == 0 or code == 2:  # leaving the plus side: f+ - f- = -(jump)
+                    jmp[0] = -jmp[0]
+                    jmp[1] = -jmp[1]
+                for a in range(2):
+                    for b in range(2):
+                        T[a, b] = P[a, 0] * Yv[0, b] + P[a, 1] * Yv[1, b]
+                if jmp[0] != 0.0 or jmp[1] != 0.0:
+                    for b in range(2):
+                        t0b = T[0, b]
+                        T[0, b] += jmp[0] * t0b / vstar
+                        T[1, b] += jmp[1] * t0b / vstar
+            # new virtual state in region rn
+            r = rn
+            _phi_at(phi_t, r, j, K, sc, Pn)
+            _c_at(ct, r, j, K, sc, cv)
+            det = Pn[0, 0] * Pn[1, 1] - Pn[0, 1] * Pn[1, 0]
+            d0, d1 = bval - cv[0], vstar - cv[1]
+            y0 = (Pn[1, 1] * d0 - Pn[0, 1] * d1) / det
+            y1 = (-Pn[1, 0] * d0 + Pn[0, 0] * d1) / det
+            if tangent:
+                for b in range(2):
+                    Yv[0, b] = (Pn[1, 1] * T[0, b] - Pn[0, 1] * T[1, b]) / det
+                    Yv[1, b] = (-Pn[1, 0] * T[0, b] + Pn[0, 0] * T[1, b]) / det
+            s_start = sc
+            if recording and stop_code >= 0 and code == stop_code:
+                n_stop += 1
+                if n_stop >= stop_count:
+                    xe0, xe1 = bval, vstar
+                    t_end = tc
+                    stopped = True
+                    if tangent:
+                        _phi_at(phi_t, r, j, K, sc, P)
+                        for a in range(2):
+                            for b in range(2):
+                                out_tan[a, b] = P[a, 0] * Yv[0, b] + P[a, 1] * Yv[1, b]
+                    break
+            nseg += 1
+            if nseg > MAX_SEGMENTS:
+                status = STATUS_CHATTER
+                break
+        if stopped or status == STATUS_CHATTER:
+            done = step + 1
+            break
+        # ---- end of step: the real state at t_{j+1}
+        if tangent:
+            for a in range(2):
+                for b in range(2):
+                    T[a, b] = phiH[r, j, a, 0] * Yv[0, b] + phiH[r, j, a, 1] * Yv[1, b]
+            for a in range(2):
+                for b in range(2):
+                    Yv[a, b] = T[a, b]
+        y0 = xe0
+        y1 = xe1
+        s_start = 0.0
+        t_end = t_off + (g + 1) * h
+        done = step + 1
+        if not (abs(y0) < blowup and abs(y1) < blowup):
+            status = STATUS_DIVERGED
+            break
+        if recording and n_dense < dense.shape[0]:
+            dense[n_dense, 0] = t_end
+            dense[n_dense, 1] = y0
+            dense[n_dense, 2] = y1
+            n_dense += 1
+        if (g + 1) % M == 0 and recording:
+            if n_strobe < strobe.shape[0]:
+                strobe[n_strobe, 0] = y0
+                strobe[n_strobe, 1] = y1
+                n_strobe += 1
+            if tangent and qr_every_period:
+                # Gram-Schmidt QR of the 2x2 tangent
+                n1 = math.sqrt(Yv[0, 0] ** 2 + Yv[1, 0] ** 2)
+                q00, q10 = Yv[0, 0] / n1, Yv[1, 0] / n1
+                r12 = q00 * Yv[0, 1] + q10 * Yv[1, 1]
+                w0, w1 = Yv[0, 1] - r12 * q00, Yv[1, 1] - r12 * q10
+                n2 = math.sqrt(w0 * w0 + w1 * w1)
+                lyap1 += math.log(n1)
+                lyap2 += math.log(n2)
+                Yv[0, 0], Yv[1, 0] = q00, q10
+                Yv[0, 1], Yv[1, 1] = w0 / n2, w1 / n2
+                if n_per < lyap_hist.shape[0]:
+                    lyap_hist[n_per, 0] = lyap1
+                    lyap_hist[n_per, 1] = lyap2
+                n_per += 1
+    if tangent and not stopped:
+        for a in range(2):
+            for b in range(2):
+                out_tan[a, b] = Yv[a, b]
+    out_state[0] = xe0
+    out_state[1] = xe1
+    out_state[2] = t_end
+    out_state[3] = r
+    out_info[0] = status
+    out_info[1] = n_strobe
+    out_info[2] = n_cross
+    out_info[3] = umin
+    out_info[4] = umax
+    out_info[5] = visited
+    out_info[6] = lyap1
+    out_info[7] = lyap2
+    out_info[8] = done
+    out_info[9] = n_dense
+
+
+@njit(cache=True)
+def integrate_batch(
+    phi_t, resp_t, W, JV, J0, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
+    qr_every_period, stop_code, stop_count, blowup,
+    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info,
+):
+    """:func:`integrate_one` over a batch; W (B, 3, 3, 2), x0 (B, 2), g0, s0, rec_from (B,)."""
+    B = x0.shape[0]
+    for b in range(B):
+        ct = combine_forcing(resp_t, W[b])
+        integrate_one(
+            phi_t, ct, JV, J0, h, omega, t_off, x0[b], g0[b], s0[b], n_steps, rec_from[b], tangent,
+            qr_every_period, stop_code, stop_count, blowup,
+            strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
+        )
