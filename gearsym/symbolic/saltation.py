@@ -47,7 +47,7 @@ def saltation_matrix(
 
     >>> a, b1, b2 = sp.symbols("a b1 b2")
     >>> X = sp.Matrix(sp.symbols("y1 y2"))
-    >>> saltation_matrix(sp.Matrix([a, 0]), sp.Matrix([b1, b2]), X[0], X)
+    >>> sp.simplify(saltation_matrix(sp.Matrix([a, 0]), sp.Matrix([b1, b2]), X[0], X))
     Matrix([
     [b1/a, 0],
     [b2/a, 1]])
