@@ -1,0 +1,269 @@
+"""Periodic orbits by shooting, their Floquet multipliers, and the basic-mapping chain rule (42).
+
+A period-n orbit is a fixed point of the n-th stroboscopic iterate: ``G(x) = P^n(x) - x = 0``.
+Newton's method uses ``DG = M - I`` with the monodromy ``M = DP^n`` from the tangent dynamics
+(saltation applied at every crossing); a backtracking line search on ``|G|`` makes it converge
+from poor guesses.  The Floquet multipliers are the eigenvalues of M,
+
+    mu_{1,2} = (tr M +- sqrt(tr^2 M - 4 det M)) / 2      (paper eq. (43)),
+
+and, because tr A_r = -2 xi in every region and S = I, ``mu1 mu2 = det M = exp(-2 xi n T)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from ..params import GearParams
+from .flow import (
+    SUBSET_NAMES,
+    _check_count,
+    _check_state,
+    mapping_structure,
+    motion_class,
+    run_batch,
+    simulate,
+)
+from .poincare import StroboscopicMap, _accel
+
+#: A multiplier within this distance of -1, +1 or (as a complex pair) of the unit circle is flagged.
+FLAG_TOL = 2e-2
+
+
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A period-n orbit of the stroboscopic map (see :func:`find_periodic_orbit`).
+
+    Attributes: period n, fixed_point (u, u'), multipliers (complex, by decreasing modulus),
+    monodromy (2x2), converged, residual |P^n(x) - x|, iterations, stable (all |mu| < 1),
+    flags (subset of "period-doubling", "fold", "neimark-sacker"), mapping (P_i structure),
+    motion class, crossings of one period, status ("ok", "not-converged", "diverged").
+    """
+
+    params: GearParams
+    period: int
+    fixed_point: np.ndarray
+    multipliers: np.ndarray
+    monodromy: np.ndarray
+    converged: bool
+    residual: float
+    iterations: int
+    stable: bool
+    flags: tuple[str, ...]
+    mapping: str
+    motion: str
+    crossings: np.ndarray
+    status: str
+    message: str = field(default="")
+
+    @property
+    def determinant(self) -> float:
+        """det M; equals exp(-2 xi n T) for this model."""
+        return float(np.linalg.det(self.monodromy))
+
+    def to_dict(self) -> dict:
+        """The ``gearsym orbit --json`` schema."""
+        return {
+            "period": self.period,
+            "converged": self.converged,
+            "status": self.status,
+            "residual": self.residual,
+            "iterations": self.iterations,
+            "fixed_point": self.fixed_point.tolist(),
+            "multipliers": [[float(m.real), float(m.imag)] for m in self.multipliers],
+            "moduli": [float(abs(m)) for m in self.multipliers],
+            "stable": self.stable,
+            "flags": list(self.flags),
+            "determinant": self.determinant,
+            "expected_determinant": float(np.exp(-2 * self.params.xi * self.period * self.params.period)),
+            "mapping": self.mapping,
+            "motion": self.motion,
+            "message": self.message,
+            "params": self.params.as_dict(),
+        }
+
+
+def floquet_multipliers(monodromy) -> np.ndarray:
+    """Eigenvalues of a 2x2 monodromy matrix by eq. (43), sorted by decreasing modulus.
+
+    >>> floquet_multipliers(np.diag([0.5, -2.0]))
+    array([-2. +0.j,  0.5+0.j])
+    """
+    M = np.asarray(monodromy, dtype=float)
+    tr = M[0, 0] + M[1, 1]
+    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    disc = complex(tr * tr - 4 * det)
+    sq = np.sqrt(disc)
+    mu = np.array([(tr + sq) / 2, (tr - sq) / 2], dtype=complex)
+    return mu[np.argsort(-np.abs(mu), kind="stable")]
+
+
+def stability_flags(mu, tol: float = FLAG_TOL) -> tuple[str, ...]:
+    """Which bifurcation a pair of multipliers is near: -1 (PD), +1 (fold), |mu| = 1 complex (NS)."""
+    flags = []
+    mu = np.asarray(mu, dtype=complex)
+    if np.any(np.abs(mu.imag) > 1e-12):
+        if abs(abs(mu[0]) - 1) < tol:
+            flags.append("neimark-sacker")
+    else:
+        if np.any(np.abs(mu.real + 1) < tol):
+            flags.append("period-doubling")
+        if np.any(np.abs(mu.real - 1) < tol):
+            flags.append("fold")
+    return tuple(flags)
+
+
+def find_periodic_orbit(
+    params: GearParams,
+    period: int = 1,
+    guess=None,
+    *,
+    theta: float = 0.0,
+    tol: float = 1e-11,
+    max_iter: int = 60,
+    transient: int = 300,
+) -> PeriodicOrbit:
+    """Shoot for a period-``period`` orbit of the stroboscopic map.
+
+    Without ``guess`` the start is the point reached after ``transient`` periods from (0, 0).
+    Newton on G(x) = P^n(x) - x with DG = M - I and backtracking; converged when |G| <= tol.
+
+    >>> orb = find_periodic_orbit(GearParams(f_av=0.25), guess=(1.3, 0.0))
+    >>> orb.converged, orb.motion, bool(abs(orb.determinant / orb.to_dict()["expected_determinant"] - 1) < 1e-10)
+    (True, 'no-impact', True)
+    """
+    period = _check_count(period, "period", 1)
+    if guess is None:
+        tr = simulate(params, (0.0, 0.0), transient=transient, periods=1, theta=theta)
+        x = tr.poincare[-1].copy()
+    else:
+        x = _check_state(guess, "guess").astype(float).copy()
+        if x.ndim != 1:
+            raise InputError("guess must be one state (u, u')")
+    P = StroboscopicMap(params, theta, period)
+    it = 0
+    status = "not-converged"
+    y, M, st = P.step(x, tangent=True)
+    G = y - x
+    res = float(np.linalg.norm(G))
+    while it < max_iter:
+        if st != "ok":
+            status = st
+            break
+        if res <= tol:
+            status = "ok"
+            break
+        it += 1
+        try:
+            dx = np.linalg.solve(M - np.eye(2), -G)
+        except np.linalg.LinAlgError:
+            dx = -G
+        lam = 1.0
+        while True:
+            xn = x + lam * dx
+            yn, Mn, stn = P.step(xn, tangent=True)
+            Gn = yn - xn
+            rn = float(np.linalg.norm(Gn))
+            if stn == "ok" and (rn < res * (1 - 1e-4 * lam) or lam < 1e-4):
+                break
+            lam *= 0.5
+        x, y, M, st, G, res = xn, yn, Mn, stn, Gn, rn
+    converged = status == "ok"
+    mu = floquet_multipliers(M)
+    # crossings of one period, for the mapping structure and motion class
+    one = run_batch(params, x, n_transient=0, n_record=period, theta=theta, cross_capacity=64 * period)
+    codes = one.crossings[0, : one.n_cross[0], 3].astype(int)
+    msg = ""
+    if not converged:
+        msg = (f"shooting did not converge after {it} iterations (residual {res:.3e} > tol {tol:.1e}); "
+               f"try --guess U V near a point of the attractor (gearsym simulate prints some), "
+               f"or another --period")
+    return PeriodicOrbit(
+        params=params,
+        period=period,
+        fixed_point=x,
+        multipliers=mu,
+        monodromy=M,
+        converged=converged,
+        residual=res,
+        iterations=it,
+        stable=bool(np.all(np.abs(mu) < 1)),
+        flags=stability_flags(mu),
+        mapping=mapping_structure(codes),
+        motion=motion_class(int(one.visited[0])),
+        crossings=one.crossings[0, : one.n_cross[0]].copy(),
+        status=status,
+        message=msg,
+    )
+
+
+@dataclass(frozen=True)
+class MappingChain:
+    """The basic-mapping Jacobians DP_i along an orbit (eq. (42)) and their product.
+
+    ``names[i]`` is the basic mapping P_k from crossing i to crossing i+1, ``jacobians[i]`` its
+    2x2 Jacobian in the section coordinates (t, u'); ``product`` = DP_m ... DP_1 and
+    ``eigenvalues`` its eigenvalues, to be compared with the orbit's Floquet multipliers.
+    """
+
+    names: tuple[str, ...]
+    jacobians: tuple[np.ndarray, ...]
+    product: np.ndarray
+    eigenvalues: np.ndarray
+
+
+def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
+    """Jacobians of the boundary-to-boundary maps along ``orbit`` and their chain-rule product.
+
+    For the departure crossing (t0, x0) and arrival (t1, x1) of one basic mapping, a section
+    perturbation (dt, dv) is the state perturbation dx0 = (-v0 dt, dv - a0 dt); the flow's
+    tangent Phi(t1, t0) carries it to dx1, and projecting back on the arrival section gives
+    dt1 = -dx1_u / v1, dv1 = dx1_v + a1 dt1.
+
+    >>> orb = find_periodic_orbit(GearParams(f_av=0.08))
+    >>> ch = mapping_chain(orb)
+    >>> "·".join(reversed(ch.names)) == orb.mapping
+    True
+    """
+    cr = orbit.crossings
+    m = cr.shape[0]
+    if m == 0:
+        raise InputError("the orbit has no crossings: there is no basic-mapping chain (no-impact motion)")
+    p = orbit.params
+    # rotate to start at a dD21 crossing, as the paper does
+    codes = cr[:, 3].astype(int).tolist()
+    start = codes.index(1) if 1 in codes else 0
+    order = [(start + i) % m for i in range(m)]
+    T = p.period
+    names, jacs = [], []
+    prod = np.eye(2)
+    for i in range(m):
+        a = cr[order[i]]
+        b_idx = order[(i + 1) % m]
+        b = cr[b_idx]
+        t0, v0 = float(a[0]), float(a[2])
+        res = run_batch(p, (a[1], v0), n_transient=0, n_record=orbit.period + 1, tangent=True,
+                        stop_code=int(b[3]), stop_count=1, start_time=np.array([t0]))
+        t1, v1 = float(res.final[0, 2]), float(res.final[0, 1])
+        Phi = res.tangent[0]
+        a0 = _accel(p, t0, a[1], v0)
+        a1 = _accel(p, t1, b[1], v1)
+        J = np.zeros((2, 2))
+        for col, dx in enumerate((np.array([-v0, -a0]), np.array([0.0, 1.0]))):
+            d = Phi @ dx
+            dt1 = -d[0] / v1
+            J[0, col] = dt1
+            J[1, col] = d[1] + a1 * dt1
+        dep, arr = SUBSET_NAMES[int(a[3])], SUBSET_NAMES[int(b[3])]
+        from ..symbolic.model import MAPPING_BY_ENDS
+
+        mp = MAPPING_BY_ENDS.get((dep, arr))
+        names.append(mp.name if mp else f"?({dep}->{arr})")
+        jacs.append(J)
+        prod = J @ prod
+    ev = np.linalg.eigvals(prod)
+    ev = ev[np.argsort(-np.abs(ev), kind="stable")]
+    return MappingChain(tuple(names), tuple(jacs), prod, ev)

@@ -1,0 +1,130 @@
+"""Poincaré maps as discrete dynamical systems.
+
+* :class:`StroboscopicMap` -- ``P(x) = phi_T(x)`` sampled at omega t = theta (mod 2 pi); ``P^n``
+  with its Jacobian (the monodromy matrix, tangent dynamics with saltation at every crossing).
+* :class:`BoundaryMap` -- the return map of the boundary subset dD21 = {u = 1, u' > 0}, in the
+  coordinates (t mod T, u') of the section, with its Jacobian.
+
+Both expose ``__call__(x)``, ``jacobian(x)`` and ``dimension``, so shooting, sweeps and Lyapunov
+code accept either (DESIGN.md section 4.5: derived systems compose).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError, NumericalFault
+from ..params import GearParams
+from .flow import STATUS_NAMES, _check_count, _check_state, run_batch
+
+
+@dataclass(frozen=True)
+class StroboscopicMap:
+    """The n-th iterate of the stroboscopic map at phase ``theta``.
+
+    ``P^n(x)`` is the state after n forcing periods T = 2 pi / omega, starting from ``x`` at
+    t = theta / omega; its Jacobian is the monodromy matrix of the tangent flow, with the
+    saltation matrix S = I + (f+ - f-) grad h^T / (grad h . f-) applied at every crossing.
+
+    >>> P = StroboscopicMap(GearParams(f_av=0.25))
+    >>> x = P((1.3, 0.0)); x.shape
+    (2,)
+    """
+
+    params: GearParams
+    theta: float = 0.0
+    n: int = 1
+
+    dimension = 2
+
+    def __post_init__(self) -> None:
+        _check_count(self.n, "n", 1)
+        if not math.isfinite(self.theta):
+            raise InputError(f"theta={self.theta} is not finite")
+
+    def step(self, x, tangent: bool = False):
+        """(P^n(x), DP^n(x) or None, status); x of shape (2,) or (B, 2)."""
+        x = _check_state(x)
+        single = x.ndim == 1
+        res = run_batch(self.params, x, n_transient=0, n_record=self.n, theta=self.theta,
+                        tangent=tangent)
+        out = res.final[:, :2]
+        jac = res.tangent if tangent else None
+        if single:
+            return out[0].copy(), (jac[0].copy() if tangent else None), STATUS_NAMES[int(res.status[0])]
+        return out.copy(), (jac.copy() if tangent else None), [STATUS_NAMES[int(s)] for s in res.status]
+
+    def __call__(self, x) -> np.ndarray:
+        """P^n(x)."""
+        return self.step(x)[0]
+
+    def jacobian(self, x) -> np.ndarray:
+        """DP^n(x), the monodromy matrix over n periods."""
+        return self.step(x, tangent=True)[1]
+
+
+@dataclass(frozen=True)
+class BoundaryMap:
+    """Return map of dD21 = {u = 1, u' > 0}: (t mod T, v) -> (t' mod T, v') at the n-th return.
+
+    The state on the section is (tau, v) with tau = t mod T.  The Jacobian is obtained from the
+    tangent flow between the two crossings: a perturbation (d tau, dv) at departure is the state
+    perturbation (-v d tau, dv - a d tau) at the departure time (a = u'' there); after the
+    flow's tangent map Phi, the arrival-time shift is d tau' = -(dx_u)/v' and dv' = dx_v + a' d tau'.
+    """
+
+    params: GearParams
+    n: int = 1
+    max_periods: int = 200
+
+    dimension = 2
+
+    def step(self, z, tangent: bool = False):
+        """((tau', v'), Jacobian or None, status) for one point z = (tau, v) with v > 0."""
+        z = _check_state(z, "z")
+        if z.ndim != 1:
+            raise InputError("BoundaryMap.step takes one point (tau, v)")
+        tau, v = float(z[0]), float(z[1])
+        if v <= 0:
+            raise InputError(f"v={v} must be > 0 on dD21 (u = 1, u' > 0)")
+        p = self.params
+        T = p.period
+        res = run_batch(p, (1.0, v), n_transient=0, n_record=self.max_periods, tangent=tangent,
+                        stop_code=1, stop_count=self.n, start_time=np.array([tau]))
+        status = STATUS_NAMES[int(res.status[0])]
+        t1 = float(res.final[0, 2])
+        if status != "ok" or not (res.final[0, 0] == 1.0):
+            raise NumericalFault(
+                f"no return to dD21 within {self.max_periods} periods from (tau={tau}, v={v})"
+            )
+        v1 = float(res.final[0, 1])
+        out = np.array([t1 - T * math.floor(t1 / T + 1e-15), v1])
+        if not tangent:
+            return out, None, status
+        a0 = _accel(p, tau, 1.0, v)
+        a1 = _accel(p, t1, 1.0, v1)
+        Phi = res.tangent[0]
+        J = np.zeros((2, 2))
+        for col, dx in enumerate((np.array([-v, -a0]), np.array([0.0, 1.0]))):
+            d = Phi @ dx
+            dtau = -d[0] / v1
+            J[0, col] = dtau
+            J[1, col] = d[1] + a1 * dtau
+        return out, J, status
+
+    def __call__(self, z) -> np.ndarray:
+        return self.step(z)[0]
+
+    def jacobian(self, z) -> np.ndarray:
+        return self.step(z, tangent=True)[1]
+
+
+def _accel(p: GearParams, t: float, u: float, v: float) -> float:
+    """u'' from the model's field (any region on the boundary, where they agree)."""
+    from ..codegen import numeric_system
+
+    region = 0 if u > 1 else (2 if u < -1 else 1)
+    return float(numeric_system().field(region, t, (u, v), p)[1])
