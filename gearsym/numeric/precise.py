@@ -48,7 +48,6 @@ Global mpmath precision is never changed: everything runs inside ``mpmath.workdp
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from numbers import Real
 from typing import Any, Iterable, Sequence
