@@ -16,7 +16,8 @@ degenerate grazing case ``u' = 0`` the sign of ``u''`` (equal in both neighbouri
 
 So that the event does not fire again at the restart point (``solve_ivp`` would return the
 restart time itself as a root of an event that is exactly zero there), the restart state is put
-``RESTART_OFFSET = 1e-14`` inside the new region, far below the tolerances.
+``RESTART_OFFSET = 1e-14`` inside the new region, far below the tolerances (an initial state
+lying exactly on a boundary is treated the same way).
 
 Known limits (deliberately kept: this is the baseline): events are detected from the sign at step
 ends only, so an excursion across a boundary and back inside one DOP853 step is missed
@@ -107,6 +108,15 @@ class _System:
         if u == 1:
             return 0 if heading > 0 else 1
         return 1 if heading > 0 else 2
+
+    def start(self, t: float, x: np.ndarray) -> tuple[int, np.ndarray]:
+        """Initial region, and a state on a boundary moved RESTART_OFFSET into it."""
+        r = self.region_of(t, x)
+        x = np.array(x, dtype=float)
+        for c, sigma in _BOUNDS[r]:
+            if x[0] == c:
+                x[0] = c + sigma * RESTART_OFFSET
+        return r, x
 
     def advance(self, r, t, x, t_end, crossings, record=None):
         """Integrate from (t, x) in region r to t_end, switching at every event."""
@@ -229,7 +239,7 @@ def baseline_poincare(
     T = params.period
     t0 = th / params.omega
     t = t0
-    r = sysm.region_of(t, x)
+    r, x_start = sysm.start(t, x)
     out = np.empty((n_record, 2))
     crossings: list = []
     for k in range(n_transient + n_record):
@@ -237,7 +247,7 @@ def baseline_poincare(
             out[k - n_transient] = x
         if k == n_transient + n_record - 1:
             break
-        r, t, x = sysm.advance(r, t, x, t0 + (k + 1) * T, crossings)
+        r, t, x = sysm.advance(r, t, x_start if k == 0 else x, t0 + (k + 1) * T, crossings)
         crossings.clear()
     return out
 
@@ -287,5 +297,6 @@ def baseline_trajectory(
     sysm = _System(params, _tol("rtol", rtol), _tol("atol", atol), ms)
     record: tuple[list, list] = ([a], [x.tolist()])
     crossings: list = []
-    sysm.advance(sysm.region_of(a, x), a, x, b, crossings, record)
+    r, x_start = sysm.start(a, x)
+    sysm.advance(r, a, x_start, b, crossings, record)
     return {"t": np.array(record[0]), "x": np.array(record[1]).reshape(-1, 2), "crossings": crossings}
