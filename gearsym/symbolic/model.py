@@ -181,3 +181,28 @@ def linear_split(region: Region) -> tuple[sp.Matrix, sp.Matrix]:
     [0, -2*xi]])
     """
     return region.jacobian, region.inhomogeneity
+
+
+# ---------------------------------------------------------------------------------------------
+# Display symbols (for the generated LaTeX): names of regions and boundary subsets as SymPy
+# symbols, so that tables and chains are printed by sympy.latex like everything else.
+
+
+def region_symbol(name: str) -> sp.Symbol:
+    """The region name as a printable symbol: ``region_symbol("D1")`` prints as ``D_{1}``.
+
+    >>> sp.latex(region_symbol("D1"))
+    'D_{1}'
+    """
+    return sp.Symbol(f"D_{name[1:]}")
+
+
+def subset_symbol(name: str) -> sp.Symbol:
+    """A boundary subset (eq. (11)) as a printable symbol: ``dD12`` prints as ``\\partial D_{12}``.
+
+    >>> sp.latex(subset_symbol("dD12"))
+    '\\\\partial D_{12}'
+    """
+    if not name.startswith("dD"):
+        raise ValueError(f"{name!r} is not a boundary subset name (dDij)")
+    return sp.Symbol(r"\partial D_{%s}" % name[2:])

@@ -156,3 +156,66 @@ def inverse_relation_model() -> dict[str, sp.Matrix]:
     """S_12 * S_21 and S_32 * S_23 for the model (both I)."""
     S = all_model_saltations()
     return {"S12*S21": sp.simplify(S["S12"] * S["S21"]), "S32*S23": sp.simplify(S["S32"] * S["S23"])}
+
+
+# ---------------------------------------------------------------------------------------------
+# Periodic mappings (39)-(41): basic mappings composed with the saltation matrix of each crossing.
+
+
+def chain_breaks(sequence: list[tuple[str, str, str]]) -> list[str]:
+    """Where a cyclic sequence of (name, departure, arrival) does not compose.
+
+    A break is an arrival that differs from the next departure (cyclically), or a mapping whose
+    departure subset leads into a different region than the one its arrival subset is reached
+    from (``target`` of the departure != ``source`` of the arrival).
+
+    >>> chain_breaks([("P1", "dD21", "dD12"), ("P5", "dD12", "dD21")])
+    []
+    """
+    out = []
+    for i, (name, dep, arr) in enumerate(sequence):
+        nxt = sequence[(i + 1) % len(sequence)]
+        if arr != nxt[1]:
+            out.append(f"{name} arrives on {arr} but {nxt[0]} departs from {nxt[1]}")
+        into = M.SUBSET_BY_NAME[dep].target
+        from_ = M.SUBSET_BY_NAME[arr].source
+        if into != from_:
+            out.append(f"{name}: leaving {dep} the flow is in {into}, but {arr} is reached from {from_}")
+    return out
+
+
+def periodic_mapping_chain(mapping_names: list[str], paper: bool = False) -> tuple[list[str], list[str]]:
+    """The periodic mapping for basic mappings applied in the given order, with saltations inserted.
+
+    After each mapping comes the saltation matrix of its arrival subset ``dD_ij`` (the crossing
+    from D_i into D_j): ``S_ij``.  Returned as the list of factors in the order they are written
+    (right-most is applied first, as in the paper), and the list of :func:`chain_breaks`.
+
+    Parameters
+    ----------
+    mapping_names : e.g. ["P1", "P2", "P3", "P4"] (P1 applied first).
+    paper : use the paper's printed departure/arrival where it differs (P2 of eq. (12)).
+
+    >>> periodic_mapping_chain(["P1", "P2", "P3", "P4"])
+    (['S21', 'P4', 'S32', 'P3', 'S23', 'P2', 'S12', 'P1'], [])
+    """
+    by_name = {m.name: m for m in M.BASIC_MAPPINGS}
+    seq = []
+    factors: list[str] = []
+    for name in mapping_names:
+        m = by_name[name]
+        dep = (m.paper_departure or m.departure) if paper else m.departure
+        arr = (m.paper_arrival or m.arrival) if paper else m.arrival
+        seq.append((name, dep, arr))
+        factors = ["S" + arr[2:], name] + factors
+    return factors, chain_breaks(seq)
+
+
+def chain_symbol(factors: list[str]) -> sp.Expr:
+    """A chain of factor names as a noncommutative SymPy product (prints as S_{21} P_{4} ...).
+
+    >>> chain_symbol(["S12", "P1"])
+    S_12*P_1
+    """
+    syms = [sp.Symbol(f"{f[0]}_{f[1:]}", commutative=False) for f in factors]
+    return sp.Mul(*syms)

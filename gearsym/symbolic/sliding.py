@@ -153,7 +153,8 @@ class SlidingSolutions:
     Attributes
     ----------
     sign : +1 or -1 (the boundary x1 = +-1).
-    dsolve : sp.dsolve's solution with x(0) = (sign, x20): x1 = sign + delta x20 (1 - exp(-t/delta)).
+    dsolve : sp.dsolve's solution with x(0) = (sign, x20): x1 = sign + delta x20 (1 - exp(-t/delta)),
+        written in that grouped form (checked equal to dsolve's output).
     paper : the paper's (31): x1 = sign - delta x20 exp(-t/delta), x2 = x20 exp(-t/delta).
     paper_residual : the paper's (31) substituted into (30) (zero: it solves the ODE).
     paper_initial : its value at t = 0: (sign - delta x20, x20), not (sign, x20).
@@ -204,6 +205,12 @@ def sliding_solutions(sign: int = 1) -> SlidingSolutions:
         return sp.Eq(y1(M.t), sol[y1(M.t)]), sp.Eq(y2(M.t), sol[y2(M.t)])
 
     ds = solve(sp.Integer(sign))
+    grouped = sp.Add(
+        sp.Integer(sign), sp.Mul(delta, x20, 1 - sp.exp(-M.t / delta), evaluate=False), evaluate=False
+    )
+    if sp.simplify(grouped - ds[0].rhs) != 0:  # pragma: no cover - would be a SymPy change
+        raise AssertionError("grouped form of the sliding solution differs from dsolve's")
+    ds = (sp.Eq(y1(M.t), grouped), ds[1])
     ds_paper = solve(sign - delta * x20)
     p1 = sign - delta * x20 * sp.exp(-M.t / delta)
     p2 = x20 * sp.exp(-M.t / delta)
