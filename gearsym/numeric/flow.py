@@ -37,7 +37,7 @@ STATUS_NAMES = {
     _k.STATUS_CROSS_OVERFLOW: "ok",  # only the crossing record was truncated
 }
 #: |u| or |u'| beyond this is reported as unbounded growth (status "diverged").
-BLOWUP = 1.0e8
+BLOWUP = 1.0e6
 
 
 def _check_state(x0, name: str = "x0") -> np.ndarray:
@@ -248,7 +248,9 @@ class Trajectory:
     samples : (s, 3) rows (t, u, u') of dense output over the recorded part, crossings included.
     u_min, u_max : extremes of u over the recorded part (exact, from the in-step polynomials).
     motion : motion class (:func:`motion_class`).
-    mapping : mapping structure of the last recorded period (:func:`mapping_structure`).
+    mapping : mapping structure of one period of the motion (:func:`mapping_structure`) over the
+        detected period; "aperiodic" when the Poincaré points do not repeat.
+    period : detected period of the Poincaré points (:func:`detect_period`), 0 if none.
     period_mappings : the mapping structure of every recorded period, in order.
     status : "ok", "diverged" or "chattering".
     final_state, final_time : where the integration ended.
@@ -263,6 +265,7 @@ class Trajectory:
     u_max: float
     motion: str
     mapping: str
+    period: int
     period_mappings: tuple[str, ...]
     status: str
     final_state: np.ndarray
@@ -282,6 +285,7 @@ class Trajectory:
             "u_max": float(self.u_max),
             "motion": self.motion,
             "mapping": self.mapping,
+            "period": self.period,
             "crossings": [
                 {"t": float(c[0]), "u": float(c[1]), "v": float(c[2]), "subset": SUBSET_NAMES[int(c[3])]}
                 for c in self.crossings[-max_points:]
@@ -330,23 +334,35 @@ def simulate(
     if x.ndim != 1:
         raise InputError("simulate takes one initial state (u, u')")
     cap = 64 * periods + 64
+    tab = None
+    if samples_per_period:
+        from .propagator import steps_per_period
+
+        steps = max(int(samples_per_period), steps_per_period(params))
+        tab = build_tables(params, t_off=theta / params.omega, steps=steps)
     res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta,
-                    tangent=tangent, cross_capacity=cap)
+                    tangent=tangent, cross_capacity=cap, tables=tab,
+                    dense_output=bool(samples_per_period))
     T = res.period
     t_start = theta / params.omega + transient * T
     cr = res.crossings[0, : res.n_cross[0]].copy()
     status = STATUS_NAMES[int(res.status[0])]
-    n_ok = periods if status == "ok" else int(res.poincare.shape[1])
     poincare = res.poincare[0]
+    n_ok = periods
     if status != "ok":
-        last = int(np.floor((res.final[0, 2] - t_start) / T))
-        poincare = poincare[: max(0, last)]
+        n_ok = max(0, int(np.floor((res.final[0, 2] - t_start) / T)))
+        poincare = poincare[:n_ok]
     per = _period_codes(cr, t_start, T, n_ok)
-    # the mapping structure of the motion: the crossings of the last full period
-    mapping = mapping_structure(per[-1]) if per else ""
+    p_det = detect_period(poincare)
+    if p_det:
+        mapping = mapping_structure([c for codes in per[-p_det:] for c in codes])
+    else:
+        mapping = "aperiodic" if n_ok else ""
     samples = np.zeros((0, 3))
     if samples_per_period:
-        samples = _dense(params, x, transient, periods, theta, samples_per_period)
+        samples = res.dense[0]
+        if transient == 0:
+            samples = np.concatenate([[[t_start, x[0], x[1]]], samples])
         if cr.size:
             samples = np.concatenate([samples, cr[:, :3]])
             samples = samples[np.argsort(samples[:, 0], kind="stable")]
@@ -360,6 +376,7 @@ def simulate(
         u_max=float(res.u_max[0]),
         motion=motion_class(int(res.visited[0])),
         mapping=mapping,
+        period=p_det,
         period_mappings=tuple(mapping_structure(c) for c in per),
         status=status,
         final_state=res.final[0, :2].copy(),
@@ -368,17 +385,19 @@ def simulate(
     )
 
 
-def _dense(params, x, transient, periods, theta, per_period) -> np.ndarray:
-    """(t, u, u') at ``per_period`` (at least the engine's own M) equal steps per recorded period."""
-    from .propagator import steps_per_period
+def detect_period(points: np.ndarray, max_period: int = 32, tol: float = 1e-7) -> int:
+    """Smallest p <= max_period with |x_{k+p} - x_k| <= tol over the recorded points (0: none).
 
-    steps = max(int(per_period), steps_per_period(params))
-    tab = build_tables(params, t_off=theta / params.omega, steps=steps)
-    res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta, tables=tab,
-                    dense_output=True)
-    t0 = theta / params.omega + transient * res.period
-    first = np.array([[t0, np.nan, np.nan]])
-    if transient == 0:
-        first[0, 1:] = x
-        return np.concatenate([first, res.dense[0]])
-    return res.dense[0]
+    At least two repetitions of the cycle must be present.
+
+    >>> detect_period(np.array([[0., 1.], [1., 0.]] * 4))
+    2
+    """
+    pts = np.asarray(points, dtype=float)
+    n = pts.shape[0]
+    for p in range(1, max_period + 1):
+        if n < 2 * p + 1:
+            break
+        if np.max(np.abs(pts[p:] - pts[:-p])) <= tol * max(1.0, float(np.max(np.abs(pts)))):
+            return p
+    return 0

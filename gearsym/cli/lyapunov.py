@@ -1,0 +1,31 @@
+"""``gearsym lyapunov``: both Lyapunov exponents (per unit time) with saltation."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..numeric.lyapunov import lyapunov_spectrum
+from .common import add_model_options, emit, finite_float, nonnegative_int, params_from, positive_int
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("lyapunov", help="Lyapunov spectrum by QR of the tangent dynamics")
+    p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
+    p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+    p.add_argument("--transient", type=nonnegative_int, default=500, help="periods discarded (default 500)")
+    p.add_argument("--periods", type=positive_int, default=10000, help="periods averaged (default 10000)")
+    add_model_options(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    params = params_from(args)
+    r = lyapunov_spectrum(params, (args.u0, args.v0), transient=args.transient, periods=args.periods)
+    d = r.to_dict()
+    text = (f"lambda1 = {d['exponents'][0]:+.6e}, lambda2 = {d['exponents'][1]:+.6e} per unit time\n"
+            f"sum = {d['sum']:+.12e} (expected -2 xi = {d['expected_sum']:+.12e})\n"
+            f"status {r.status} (spread of lambda1 over the last quarter: {r.spread:.2e})")
+    if r.status == "not-converged":
+        text += "\nthe run is too short to converge: increase --periods"
+    emit(d, args.json, text)
+    return 0 if r.status in ("ok", "not-converged") else 3

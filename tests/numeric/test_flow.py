@@ -1,0 +1,186 @@
+"""The exact-switching engine against closed forms, invariants and the mpmath reference."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from gearsym import GearParams, InputError
+from gearsym.numeric.flow import detect_period, mapping_structure, motion_class, run_batch, simulate
+from gearsym.numeric.propagator import build_tables
+
+
+def free_flight(p: GearParams, u0, v0, t):
+    """Closed form of u'' + 2 xi u' = f_av + f_e w^2 cos(w t + phi) (region D2) from t = 0."""
+    w, z = p.omega, 2 * p.xi
+    C = p.f_e * w**2 / (-(w**2) + 1j * z * w)  # particular solution Re(C e^{i(wt+phi)})
+    up = lambda s: p.f_av * s / z + (C * np.exp(1j * (w * s + p.phi))).real
+    vp = lambda s: p.f_av / z + (1j * w * C * np.exp(1j * (w * s + p.phi))).real
+    # u = a + b e^{-z t} + up(t)
+    b = -(v0 - vp(0.0)) / z
+    a = u0 - up(0.0) - b
+    return a + b * np.exp(-z * t) + up(t), -z * b * np.exp(-z * t) + vp(t)
+
+
+def test_free_flight_matches_closed_form():
+    p = GearParams(f_av=0.002, phi=0.7)
+    res = run_batch(p, (0.0, 0.01), n_transient=0, n_record=1, dense_output=True)
+    assert res.visited[0] == 0b010  # stayed in D2
+    t, u, v = res.dense[0].T
+    ue, ve = free_flight(p, 0.0, 0.01, t)
+    assert np.max(np.abs(u - ue)) < 1e-13
+    assert np.max(np.abs(v - ve)) < 1e-13
+
+
+def test_propagator_D2_equals_matrix_exponential():
+    p = GearParams()
+    tab = build_tables(p)
+    s = tab.h ** np.arange(tab.order + 1)
+    Phi = np.einsum("k,kab->ab", s, tab.phi_t[1, 5])
+    A = np.array([[0.0, 1.0], [0.0, -2 * p.xi]])
+    assert np.max(np.abs(Phi - scipy.linalg.expm(A * tab.h))) < 1e-15
+
+
+@pytest.mark.parametrize("fav,guess,n", [(0.25, (1.3, 0.0), 1), (0.08, None, 1), (0.1, None, 1), (0.078, (0.13, 0.06), 2)])
+def test_monodromy_determinant(fav, guess, n):
+    from gearsym.numeric.orbits import find_periodic_orbit
+
+    orb = find_periodic_orbit(GearParams(f_av=fav), n, guess)
+    assert orb.converged
+    p = orb.params
+    assert orb.determinant == pytest.approx(math.exp(-2 * p.xi * n * p.period), rel=1e-10)
+
+
+def test_engine_matches_mpmath_on_double_sided_trajectory():
+    from gearsym.numeric.precise import precise_poincare
+
+    p = GearParams(f_av=0.058)
+    start = run_batch(p, (0.0, 0.0), n_transient=200, n_record=1).final[0, :2]
+    fast = run_batch(p, start, n_transient=0, n_record=10, cross_capacity=200)
+    codes = fast.crossings[0, : fast.n_cross[0], 3].astype(int)
+    assert {2, 3} <= set(codes.tolist())  # double-sided: crosses u = -1
+    ref = np.array([[float(a), float(b)] for a, b in precise_poincare(p, tuple(start), 10)])[1:]
+    assert np.max(np.abs(fast.poincare[0] - ref)) <= 1e-9
+
+
+def test_crossing_times_match_mpmath():
+    from gearsym.numeric.precise import precise_flow
+
+    p = GearParams(f_av=0.08)
+    T = p.period
+    fast = run_batch(p, (1.2, 0.0), n_transient=0, n_record=3, cross_capacity=50)
+    ref = precise_flow(p, (1.2, 0.0), 0.0, [3 * T])
+    cr = fast.crossings[0, : fast.n_cross[0]]
+    assert [c.subset for c in ref.crossings] == [("dD12", "dD21", "dD23", "dD32")[int(k)] for k in cr[:, 3]]
+    assert np.max(np.abs(cr[:, 0] - np.array([float(c.t) for c in ref.crossings]))) < 1e-12
+
+
+def test_short_excursion_inside_one_step_is_caught():
+    """A D2 trajectory peaking at u = 1 + 1e-6 mid-step: both step ends are below 1."""
+    p = GearParams(f_av=0.0, f_e=0.25)
+    tab = build_tables(p)
+    h = tab.h
+    # free flight with zero velocity at t_g and u(t_g) = 1 + d; pick t_g where u'' = q(t_g) < 0
+    j = 12
+    t_g = (j + 0.5) * h
+    q = p.f_av + p.f_e * p.omega**2 * math.cos(p.omega * t_g + p.phi)
+    assert q < 0
+    d = 1e-6
+    # state at t_j of the D2 trajectory through (1 + d, 0) at t_g (closed form, run backwards)
+    w, z = p.omega, 2 * p.xi
+    C = p.f_e * w**2 / (-(w**2) + 1j * z * w)
+    up = lambda s: (C * np.exp(1j * (w * s + p.phi))).real
+    vp = lambda s: (1j * w * C * np.exp(1j * (w * s + p.phi))).real
+    b = -(0.0 - vp(t_g)) / z * math.exp(z * t_g)
+    a = 1 + d - up(t_g) - b * math.exp(-z * t_g)
+    u_j = a + b * math.exp(-z * j * h) + up(j * h)
+    v_j = -z * b * math.exp(-z * j * h) + vp(j * h)
+    u_end = a + b * math.exp(-z * (j + 1) * h) + up((j + 1) * h)
+    assert u_j < 1 and u_end < 1  # a per-step sign check sees nothing
+    res = run_batch(p, (u_j, v_j), n_transient=0, n_record=1, cross_capacity=10,
+                    start_time=np.array([j * h]))
+    cr = res.crossings[0, : res.n_cross[0]]
+    assert cr[:2, 3].tolist() == [1.0, 0.0]  # dD21 then dD12
+    # first crossing time: root of the closed-form D2 solution u(t) = 1 before t_g
+    from scipy.optimize import brentq
+
+    t1 = brentq(lambda t: a + b * math.exp(-z * t) + up(t) - 1, j * h, t_g, xtol=1e-15)
+    assert abs(cr[0, 0] - t1) < 1e-11
+    assert j * h < cr[0, 0] < t_g < cr[1, 0] < (j + 1) * h
+
+
+def test_lyapunov_sum_is_minus_two_xi():
+    from gearsym.numeric.lyapunov import lyapunov_spectrum
+
+    for fav in (0.058, 0.08, 0.25):
+        r = lyapunov_spectrum(GearParams(f_av=fav), transient=200, periods=2000)
+        assert abs(r.sum + 2 * r.params.xi) <= 1e-6
+
+
+def test_lyapunov_matches_floquet_on_periodic_orbit():
+    """On a stable period-1 orbit, lambda_i = log|mu_i| / T (a second method)."""
+    from gearsym.numeric.lyapunov import lyapunov_spectrum
+    from gearsym.numeric.orbits import find_periodic_orbit
+
+    p = GearParams(f_av=0.08)
+    orb = find_periodic_orbit(p)
+    r = lyapunov_spectrum(p, orb.fixed_point, transient=0, periods=4000)
+    expected = np.sort(np.log(np.abs(orb.multipliers)) / p.period)[::-1]
+    assert np.max(np.abs(r.exponents - expected)) < 2e-4
+
+
+def test_shooting_converges_from_poor_guess():
+    from gearsym.numeric.orbits import find_periodic_orbit
+
+    good = find_periodic_orbit(GearParams(f_av=0.08))
+    guess = np.array([-0.5, 0.3])
+    assert np.linalg.norm(guess - good.fixed_point) > 0.6
+    poor = find_periodic_orbit(GearParams(f_av=0.08), guess=guess)
+    assert poor.converged and poor.iterations >= 3
+    assert np.max(np.abs(poor.fixed_point - good.fixed_point)) < 1e-9
+
+
+def test_chain_rule_eigenvalues_equal_floquet_multipliers():
+    from gearsym.numeric.orbits import find_periodic_orbit, mapping_chain
+
+    orb = find_periodic_orbit(GearParams(f_av=0.1))
+    ch = mapping_chain(orb)
+    assert ch.names == ("P1", "P5")
+    assert np.allclose(np.sort_complex(ch.eigenvalues), np.sort_complex(orb.multipliers), atol=1e-9)
+
+
+def test_poincare_points_are_periodic_and_stroboscopic():
+    tr = simulate(GearParams(f_av=0.25), (1.5, 0.0), transient=200, periods=10)
+    assert tr.motion == "no-impact" and tr.u_min > 1 and tr.crossings.shape[0] == 0
+    assert detect_period(tr.poincare) == 1
+
+
+def test_mapping_and_motion_names():
+    assert mapping_structure([1, 0]) == "P5·P1"
+    assert mapping_structure([0, 2, 3, 1]) == "P4·P3·P2·P1"
+    assert mapping_structure([3, 2]) == "P3·P6"
+    assert motion_class(0b001) == "no-impact"
+    assert motion_class(0b111) == "double-sided"
+    assert motion_class(0b010) == "no-contact"
+    assert motion_class(0b110) == "back-side"
+
+
+def test_unbounded_growth_is_reported():
+    # no damping, forcing at resonance with the stiffness: response grows without bound
+    p = GearParams(xi=0.0, k1=0.0, omega=1.0, f_e=10.0, f_av=2.0)
+    tr = simulate(p, (2.0, 0.0), transient=0, periods=50000)
+    assert tr.status == "diverged"
+
+
+@pytest.mark.parametrize("bad", [(np.nan, 0.0), (0.0,), "x", (np.inf, 1.0)])
+def test_bad_initial_state(bad):
+    with pytest.raises(InputError):
+        simulate(GearParams(), bad)
+
+
+def test_bad_counts():
+    with pytest.raises(InputError):
+        simulate(GearParams(), periods=0)
+    with pytest.raises(InputError):
+        simulate(GearParams(), transient=-1)
