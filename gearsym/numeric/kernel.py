@@ -391,7 +391,7 @@ def integrate_one(
                     cross[n_cross, 2] = vstar
                     cross[n_cross, 3] = code
                     n_cross += 1
-                elif status == STATUS_OK:
+                elif status == STATUS_OK and cap > 0:
                     status = STATUS_CROSS_OVERFLOW
                 visited |= 1 << rn
             # tangent through the crossing: T = S Phi_r(sc) Yv
