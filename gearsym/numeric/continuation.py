@@ -1,0 +1,543 @@
+"""Pseudo-arclength continuation of period-n orbits of the stroboscopic map, with bifurcation events.
+
+Unknowns ``y = (u, v, p)``: a state on the stroboscopic section and the continuation parameter
+``p`` (any :class:`~gearsym.params.GearParams` field, ``f_av`` by default).  A period-n orbit is a
+zero of
+
+    G(u, v, p) = P^n(u, v; p) - (u, v),        DG = [M - I | dP^n/dp],
+
+with ``M = DP^n`` the monodromy matrix (tangent dynamics with saltation at every crossing) and
+``dP^n/dp`` by a central difference.  The branch is a curve ``y(s)`` in R^3 parametrised by
+arclength: the tangent ``t`` spans the null space of the 2x3 matrix ``DG`` (the cross product of
+its rows), the predictor is ``y_k + ds t_k`` and the corrector is Newton on
+
+    G(y) = 0,        t_k . (y - y_k) - ds = 0,
+
+which stays well posed where ``M - I`` is singular, so the branch turns around a fold.
+
+Events between consecutive points, from sign changes of test functions of the multipliers:
+
+* period doubling: ``det(M + I) = (1 + mu1)(1 + mu2)`` -- changes sign only when a real
+  multiplier passes through -1 (for a complex pair it is ``|1 + mu|^2 > 0``);
+* fold (saddle-node): ``det(M - I) = (1 - mu1)(1 - mu2)`` -- a real multiplier through +1; the
+  parameter has an extremum along the arclength there;
+* Neimark-Sacker: a complex pair on the unit circle, test function ``det M - 1 = |mu|^2 - 1``.
+  Here ``det M = exp(-2 xi n T)`` for every orbit (``tr A_r = -2 xi`` in every region and S = I),
+  so with ``xi > 0`` the test function is the constant ``exp(-2 xi n T) - 1 < 0``: a complex pair
+  always has ``|mu| = exp(-xi n T) < 1`` and a Neimark-Sacker bifurcation cannot occur.  The test
+  function is evaluated anyway (a model with a non-volume-contracting field would need it);
+* grazing: the mapping structure (the chain of basic mappings P_i of one period) differs between
+  consecutive points; the parameter where it changes -- where the orbit's local extremum of u
+  touches u = +-1 with zero velocity -- is located by bisection on the mapping.
+
+Each event is located to ``EVENT_TOL`` (1e-9) in the arclength between the two points, i.e.
+better than 1e-7 in the parameter, by Brent's method (sign-change events) or bisection (grazing),
+each trial point being a corrector solve at that arclength.
+
+Branch switching at a period doubling: from the PD point ``(x*, p*)`` a period-2n orbit is shot
+at ``p* + eps`` (past the PD, on the side where the n-orbit is unstable, or the other side for a
+subcritical PD) from ``x* +- a e`` with ``e`` the eigenvector of ``mu = -1``; then the 2n-branch
+is continued.  ``cascade=K`` does this K times, and the ratios of successive PD intervals
+``(p_k - p_{k-1}) / (p_{k+1} - p_k)`` are the Feigenbaum-like estimates of delta (4.669...).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..errors import InputError
+from ..params import PARAM_NAMES, GearParams
+from .flow import _check_count, _check_state, mapping_structure, motion_class, run_batch
+from .orbits import find_periodic_orbit, floquet_multipliers
+
+#: Parameters that enter only the forcing weights (one batch evaluates several values at once).
+FORCING_PARAMS = ("f_av", "f_e", "phi")
+#: Corrector tolerance on |G| and on the Newton step.
+NEWTON_TOL = 1e-11
+#: Arclength tolerance of event location (the parameter error is smaller: |dp/ds| <= 1).
+EVENT_TOL = 1e-9
+EVENT_TYPES = ("period-doubling", "fold", "neimark-sacker", "grazing")
+
+
+@dataclass(frozen=True)
+class BranchPoint:
+    """One point of a continued branch.
+
+    Attributes: value (the parameter), fixed_point (u, u') on the section, multipliers (complex,
+    decreasing modulus), monodromy (2x2), stable (all |mu| < 1), mapping (P_i structure of one
+    n-period), motion class, period n.
+    """
+
+    value: float
+    fixed_point: np.ndarray
+    multipliers: np.ndarray
+    monodromy: np.ndarray
+    stable: bool
+    mapping: str
+    motion: str
+    period: int
+
+
+@dataclass(frozen=True)
+class BifurcationEvent:
+    """A located event: type (one of EVENT_TYPES), parameter value, period n, fixed point,
+    multipliers there, and a detail dict (e.g. the mappings on both sides of a grazing)."""
+
+    type: str
+    value: float
+    period: int
+    fixed_point: np.ndarray
+    multipliers: np.ndarray
+    detail: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ContinuationResult:
+    """Result of :func:`continue_orbit`.
+
+    Attributes
+    ----------
+    param : name of the continuation parameter.
+    base : the GearParams the other parameters are taken from.
+    branch : list of BranchPoint (all branches of a cascade, in the order computed).
+    events : list of BifurcationEvent, in the order found.
+    status : "ok" or "lost-branch" (then ``last_good`` is the last converged point).
+    message : what happened, in words.
+    feigenbaum : ratios of successive period-doubling intervals (cascade).
+    """
+
+    param: str
+    base: GearParams
+    branch: list
+    events: list
+    status: str
+    message: str = ""
+    last_good: BranchPoint | None = None
+    feigenbaum: list = field(default_factory=list)
+
+    def period_doublings(self) -> list:
+        """The period-doubling events, in the order found."""
+        return [e for e in self.events if e.type == "period-doubling"]
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict: {"branch": [...], "events": [...], "status", ...}; the parameter's
+        name is the key of its value in every point and event."""
+        k = self.param
+
+        def mu(m):
+            return [[float(z.real), float(z.imag)] for z in m]
+
+        out = {
+            "param": k,
+            "branch": [
+                {k: float(b.value), "fixed_point": [float(c) for c in b.fixed_point],
+                 "multipliers": mu(b.multipliers), "stable": bool(b.stable), "mapping": b.mapping,
+                 "period": int(b.period)}
+                for b in self.branch
+            ],
+            "events": [
+                {"type": e.type, k: float(e.value), "period": int(e.period),
+                 "fixed_point": [float(c) for c in e.fixed_point], "multipliers": mu(e.multipliers),
+                 **{key: val for key, val in e.detail.items()}}
+                for e in self.events
+            ],
+            "status": self.status,
+            "message": self.message,
+            "feigenbaum_ratios": [float(r) for r in self.feigenbaum],
+            "params": self.base.as_dict(),
+        }
+        if self.last_good is not None:
+            out["last_good"] = {k: float(self.last_good.value),
+                                "fixed_point": [float(c) for c in self.last_good.fixed_point]}
+        return out
+
+
+class _Problem:
+    """G(u, v, p) = P^n(u, v; p) - (u, v) with its 2x3 Jacobian, for one parameter and period."""
+
+    def __init__(self, base: GearParams, param: str, period: int, theta: float = 0.0):
+        self.base, self.param, self.n, self.theta = base, param, period, theta
+
+    def params_at(self, p: float) -> GearParams:
+        return self.base.with_(**{self.param: float(p)})
+
+    def evaluate(self, y):
+        """(G, J (2x3), M, ok) at y = (u, v, p)."""
+        x, p = np.asarray(y[:2], float), float(y[2])
+        h = 1e-6 * max(1.0, abs(p))
+        try:
+            plist = [self.params_at(p), self.params_at(p + h), self.params_at(p - h)]
+        except InputError:
+            return None, None, None, False
+        if self.param in FORCING_PARAMS:
+            res = run_batch(plist, np.repeat(x[None], 3, axis=0), n_record=self.n,
+                            theta=self.theta, tangent=True)
+            fin, tan, st = res.final[:, :2], res.tangent, res.status
+        else:
+            rs = [run_batch(q, x, n_record=self.n, theta=self.theta, tangent=True) for q in plist]
+            fin = np.array([r.final[0, :2] for r in rs])
+            tan = np.array([r.tangent[0] for r in rs])
+            st = np.array([r.status[0] for r in rs])
+        if np.any(st != 0) or not np.all(np.isfinite(fin)):
+            return None, None, None, False
+        M = tan[0]
+        G = fin[0] - x
+        J = np.zeros((2, 3))
+        J[:, :2] = M - np.eye(2)
+        J[:, 2] = (fin[1] - fin[2]) / (2 * h)
+        return G, J, M, True
+
+    def structure(self, y) -> tuple[str, str]:
+        """(mapping structure, motion class) of the n-period orbit through y."""
+        q = self.params_at(y[2])
+        one = run_batch(q, np.asarray(y[:2], float), n_record=self.n, theta=self.theta,
+                        cross_capacity=64 * self.n)
+        codes = one.crossings[0, : one.n_cross[0], 3].astype(int)
+        return mapping_structure(codes), motion_class(int(one.visited[0]))
+
+    def point(self, y, M) -> BranchPoint:
+        mu = floquet_multipliers(M)
+        mp, mo = self.structure(y)
+        return BranchPoint(float(y[2]), np.array(y[:2], float), mu, M.copy(),
+                           bool(np.all(np.abs(mu) < 1)), mp, mo, self.n)
+
+    def correct(self, y_pred, anchor=None, direction=None, ds=0.0, max_iter=10):
+        """Newton on [G; direction.(y - anchor) - ds] = 0 (or on G at fixed p when direction is None)."""
+        y = np.array(y_pred, float)
+        for _ in range(max_iter):
+            G, J, M, ok = self.evaluate(y)
+            if not ok:
+                return None, None
+            if direction is None:
+                r = G
+                A = J[:, :2]
+            else:
+                r = np.concatenate([G, [direction @ (y - anchor) - ds]])
+                A = np.vstack([J, direction])
+            try:
+                dy = np.linalg.solve(A, -r)
+            except np.linalg.LinAlgError:
+                return None, None
+            if direction is None:
+                dy = np.concatenate([dy, [0.0]])
+            y = y + dy
+            if np.linalg.norm(dy) <= NEWTON_TOL and np.linalg.norm(G) <= 1e-10:
+                G, J, M, ok = self.evaluate(y)
+                if ok and np.linalg.norm(G) <= 1e-10:
+                    return y, (J, M)
+                return None, None
+        return None, None
+
+
+def _tangent(J, prev=None) -> np.ndarray:
+    t = np.cross(J[0], J[1])
+    nrm = np.linalg.norm(t)
+    if nrm == 0:
+        raise FloatingPointError("singular DG: no unique tangent")
+    t = t / nrm
+    if prev is not None and t @ prev < 0:
+        t = -t
+    return t
+
+
+def _tests(M) -> dict:
+    """The test functions of the module docstring at monodromy M."""
+    tr, det = float(np.trace(M)), float(np.linalg.det(M))
+    mu = floquet_multipliers(M)
+    complex_pair = bool(abs(mu[0].imag) > 1e-12)
+    return {
+        "period-doubling": 1.0 + tr + det,
+        "fold": 1.0 - tr + det,
+        "neimark-sacker": (det - 1.0) if complex_pair else None,
+    }
+
+
+def _check_param(param: str) -> str:
+    if param not in PARAM_NAMES:
+        raise InputError(f"unknown parameter {param!r}; allowed: {', '.join(PARAM_NAMES)}")
+    return param
+
+
+def _grazing_detail(prob: _Problem, y) -> dict:
+    """Which extremum of u touches which boundary at the located grazing point."""
+    from .grazing_orbits import orbit_extrema
+
+    q = prob.params_at(y[2])
+    ext = orbit_extrema(q, y[:2], periods=prob.n, theta=prob.theta)
+    if not ext:
+        return {}
+    best = min(ext, key=lambda e: min(abs(e["u"] - 1), abs(e["u"] + 1)))
+    b = 1 if abs(best["u"] - 1) <= abs(best["u"] + 1) else -1
+    return {"boundary": b, "grazing_time": best["t"], "grazing_u": best["u"],
+            "distance": best["u"] - b, "acceleration": best["a"]}
+
+
+def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, start: float,
+                     step: float, max_points: int, branch: list, events: list):
+    """Continue one branch from the converged point y0 until the parameter passes ``stop``.
+
+    Returns (status, message, last point y, last monodromy, list of PD events found here).
+    """
+    ds = abs(step)
+    ds_max, ds_min = 4 * abs(step), 1e-9
+    G, J, M, ok = prob.evaluate(y0)
+    t = _tangent(J)
+    if t[2] * direction < 0:
+        t = -t
+    y, Mk = np.array(y0, float), M
+    pk = prob.point(y, Mk)
+    branch.append(pk)
+    pds = []
+    for _ in range(max_points):
+        # clip the last step so that the parameter ends exactly at stop
+        accepted = None
+        while ds >= ds_min:
+            yp = y + ds * t
+            yn, jm = prob.correct(yp, anchor=y, direction=t, ds=ds)
+            if yn is not None:
+                tn = _tangent(jm[0], t)
+                if tn @ t > 0.9 or ds < 1e-5:
+                    accepted = (yn, jm, tn)
+                    break
+            ds *= 0.5
+        if accepted is None:
+            return "lost-branch", (f"corrector failed below ds={ds_min:g} at {prob.param}="
+                                   f"{y[2]:.10g} (period {prob.n})"), y, Mk, pds
+        yn, (Jn, Mn), tn = accepted
+        pn = prob.point(yn, Mn)
+        # events between y and yn
+        found = _locate_events(prob, y, t, ds, Mk, Mn, pk, pn)
+        for ev in found:
+            events.append(ev)
+            if ev.type == "period-doubling":
+                pds.append(ev)
+        passed = (yn[2] - stop) * direction >= 0
+        if passed:
+            # finish exactly at the stop value (natural-parameter Newton from interpolation)
+            w = (stop - y[2]) / (yn[2] - y[2]) if yn[2] != y[2] else 1.0
+            ye = y + w * (yn - y)
+            ye[2] = stop
+            yf, jm = prob.correct(ye)
+            if yf is not None:
+                branch.append(prob.point(yf, jm[1]))
+                return "ok", "", yf, jm[1], pds
+            branch.append(pn)
+            return "ok", "", yn, Mn, pds
+        if (yn[2] - start) * direction < -abs(step):
+            branch.append(pn)
+            return "ok", f"the branch turned back past the start value (period {prob.n})", yn, Mn, pds
+        branch.append(pn)
+        y, t, Mk, pk = yn, tn, Mn, pn
+        ds = min(ds * 1.5, ds_max)
+    return "ok", f"stopped after max_points={max_points} points (period {prob.n})", y, Mk, pds
+
+
+def _locate_events(prob: _Problem, y, t, ds, Ma, Mb, pa: BranchPoint, pb: BranchPoint) -> list:
+    ta, tb = _tests(Ma), _tests(Mb)
+    out = []
+    cache = {}
+
+    def at(sig):
+        if sig not in cache:
+            yy, jm = prob.correct(y + sig * t, anchor=y, direction=t, ds=sig)
+            cache[sig] = (yy, jm)
+        return cache[sig]
+
+    for kind in ("period-doubling", "fold", "neimark-sacker"):
+        a, b = ta[kind], tb[kind]
+        if a is None or b is None or a * b > 0 or a == b:
+            continue
+
+        def f(sig, kind=kind):
+            if sig == 0.0:
+                return a
+            if sig == ds:
+                return b
+            yy, jm = at(sig)
+            if yy is None:
+                raise FloatingPointError("corrector failed during event location")
+            v = _tests(jm[1])[kind]
+            return v if v is not None else a
+
+        try:
+            sig = brentq(f, 0.0, ds, xtol=EVENT_TOL, rtol=1e-15, maxiter=200)
+        except (FloatingPointError, ValueError):
+            continue
+        yy, jm = at(sig) if 0 < sig < ds else ((y, (None, Ma)) if sig == 0 else (None, None))
+        if yy is None:
+            continue
+        out.append(BifurcationEvent(kind, float(yy[2]), prob.n, np.array(yy[:2]),
+                                    floquet_multipliers(jm[1]), {"monodromy_tests": _tests(jm[1])[kind]}))
+    if pa.mapping != pb.mapping:
+        lo, hi = 0.0, ds
+        m_lo = pa.mapping
+        ylo = y
+        while hi - lo > EVENT_TOL:
+            mid = 0.5 * (lo + hi)
+            yy, jm = at(mid)
+            if yy is None:
+                break
+            if prob.structure(yy)[0] == m_lo:
+                lo, ylo = mid, yy
+            else:
+                hi = mid
+        yg = ylo
+        jm = at(lo)[1] if lo > 0 else (None, Ma)
+        ev = BifurcationEvent("grazing", float(yg[2]), prob.n, np.array(yg[:2]),
+                              floquet_multipliers(jm[1]),
+                              {"mapping_before": pa.mapping, "mapping_after": pb.mapping,
+                               "motion_before": pa.motion, "motion_after": pb.motion})
+        ev.detail.update(_grazing_detail(prob, yg))
+        out.append(ev)
+    out.sort(key=lambda e: abs(e.value - y[2]))
+    return out
+
+
+def switch_branch(prob_n: _Problem, event: BifurcationEvent, direction: float, eps: float = 1e-4):
+    """Shoot for the period-2n orbit born at a period-doubling ``event``.
+
+    Tries p* + eps*direction first (supercritical: the 2n-orbit lies where the n-orbit is
+    unstable) then the other side, and initial states x* +- a e along the eigenvector of the
+    multiplier closest to -1, a in (1, 3, 6, 10, 20) * sqrt(eps).  Returns (y, M) of the
+    2n-orbit or None.
+    """
+    n2 = 2 * prob_n.n
+    M = None
+    G, J, M, ok = prob_n.evaluate(np.concatenate([event.fixed_point, [event.value]]))
+    w, V = np.linalg.eig(M)
+    e = np.real(V[:, int(np.argmin(np.abs(w + 1)))])
+    e = e / np.linalg.norm(e)
+    prob2 = _Problem(prob_n.base, prob_n.param, n2, prob_n.theta)
+    for side in (direction, -direction):
+        p = event.value + side * eps
+        for amp in (3.0, 6.0, 10.0, 1.0, 20.0):
+            for sgn in (1.0, -1.0):
+                x0 = event.fixed_point + sgn * amp * math.sqrt(eps) * e
+                orb = find_periodic_orbit(prob2.params_at(p), n2, guess=x0, theta=prob_n.theta,
+                                          tol=1e-11)
+                if not orb.converged:
+                    continue
+                # distinct from the period-n orbit
+                Pn = run_batch(prob2.params_at(p), orb.fixed_point, n_record=prob_n.n,
+                               theta=prob_n.theta).final[0, :2]
+                if np.linalg.norm(Pn - orb.fixed_point) < 1e-6:
+                    continue
+                return prob2, np.concatenate([orb.fixed_point, [p]]), orb.monodromy
+    return None
+
+
+def continue_orbit(
+    base: GearParams,
+    param: str = "f_av",
+    start: float | None = None,
+    stop: float | None = None,
+    period: int = 1,
+    guess=None,
+    step: float = 2e-3,
+    cascade: int = 0,
+    *,
+    theta: float = 0.0,
+    max_points: int = 2000,
+    transient: int = 300,
+) -> ContinuationResult:
+    """Continue a period-``period`` orbit of the stroboscopic map in ``param`` from start to stop.
+
+    The branch solves ``P^n(x; p) = x`` (pseudo-arclength, module docstring), with the Floquet
+    multipliers ``mu1 mu2 = det M = exp(-2 xi n T)`` at every point; period-doubling, fold,
+    Neimark-Sacker (none for xi > 0) and grazing events are located between consecutive points.
+    With ``cascade=K`` the branch is switched at the first period doubling of each branch onto
+    the period-2n branch, K times (so up to K+1 doublings are located).
+
+    Parameters
+    ----------
+    base : the other parameters (``param``'s value in it is replaced by ``start``).
+    param : a GearParams field name (default "f_av").
+    start, stop : parameter interval (start defaults to base's value; stop is required).
+    period : n of the first branch.
+    guess : (u, u') near the orbit at ``start``; default: the attractor from (0, 0) after
+        ``transient`` periods.
+    step : initial (and 1/4 of the largest) arclength step in (u, v, p).
+    cascade : number of branch switches at period doublings.
+    theta : phase of the stroboscopic section.
+    max_points : most points per branch.
+
+    Returns
+    -------
+    ContinuationResult (status "lost-branch" with ``last_good`` when the corrector fails).
+
+    Example
+    -------
+    >>> r = continue_orbit(GearParams(), "f_av", 0.085, 0.075, step=2e-3)
+    >>> [round(e.value, 4) for e in r.events if e.type == "period-doubling"]
+    [0.0785]
+    """
+    _check_param(param)
+    period = _check_count(period, "period", 1)
+    cascade = _check_count(cascade, "cascade", 0)
+    max_points = _check_count(max_points, "max_points", 1)
+    if not isinstance(base, GearParams):
+        raise InputError(f"base must be a GearParams, got {type(base).__name__}")
+    if start is None:
+        start = getattr(base, param)
+    if stop is None:
+        raise InputError("stop is required: the parameter value where continuation ends")
+    for nm, v in (("start", start), ("stop", stop), ("step", step)):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(f"{nm}={v!r} must be a finite number")
+    if start == stop:
+        raise InputError(f"start == stop == {start}: give an interval")
+    if not (0 < abs(step) <= 0.5):
+        raise InputError(f"step={step} must satisfy 0 < |step| <= 0.5")
+    direction = 1.0 if stop > start else -1.0
+    prob = _Problem(base, param, period, theta)
+    p0 = prob.params_at(start)
+    if guess is not None:
+        g = _check_state(guess, "guess")
+        if g.ndim != 1:
+            raise InputError("guess must be one state (u, u')")
+    orb = find_periodic_orbit(p0, period, guess=guess, theta=theta, transient=transient)
+    if not orb.converged:
+        raise InputError(f"no period-{period} orbit found at {param}={start}: {orb.message}")
+    branch, events = [], []
+    y0, M0 = np.concatenate([orb.fixed_point, [start]]), orb.monodromy
+    status, message, last = "ok", "", None
+    messages = []
+    for level in range(cascade + 1):
+        st, msg, ylast, Mlast, pds = _continue_branch(prob, y0, M0, direction, stop, start, step,
+                                                     max_points, branch, events)
+        if msg:
+            messages.append(msg)
+        if st != "ok":
+            status, last = st, branch[-1] if branch else None
+            break
+        if level == cascade:
+            break
+        if not pds:
+            messages.append(f"no period doubling on the period-{prob.n} branch in range: cascade stops")
+            break
+        sw = switch_branch(prob, pds[0], direction, eps=max(1e-5, 1e-3 * abs(step) * 50))
+        if sw is None:
+            messages.append(f"branch switching at the period-{prob.n} doubling "
+                            f"{param}={pds[0].value:.9g} failed")
+            break
+        prob, y0, M0 = sw
+        start = float(y0[2])
+    pd_vals = [e.value for e in events if e.type == "period-doubling"]
+    # the first PD of each branch, in cascade order
+    firsts = []
+    seen = set()
+    for e in events:
+        if e.type == "period-doubling" and e.period not in seen:
+            seen.add(e.period)
+            firsts.append(e.value)
+    ratios = []
+    for i in range(len(firsts) - 2):
+        d1, d2 = firsts[i + 1] - firsts[i], firsts[i + 2] - firsts[i + 1]
+        if d2 != 0:
+            ratios.append(d1 / d2)
+    del pd_vals
+    return ContinuationResult(param, base, branch, events, status, "; ".join(messages), last, ratios)
