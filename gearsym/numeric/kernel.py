@@ -75,11 +75,15 @@ def _horner(c, K, s):
 def _horner_d(c, K, s, d):
     """d-th derivative (d = 1, 2, 3) of the polynomial with coefficients c at s."""
     p = 0.0
-    for k in range(K, d - 1, -1):
-        f = 1.0
-        for i in range(d):
-            f *= k - i
-        p = p * s + f * c[k]
+    if d == 1:
+        for k in range(K, 0, -1):
+            p = p * s + k * c[k]
+    elif d == 2:
+        for k in range(K, 1, -1):
+            p = p * s + (k * (k - 1)) * c[k]
+    else:
+        for k in range(K, 2, -1):
+            p = p * s + (k * (k - 1) * (k - 2)) * c[k]
     return p
 
 
@@ -200,59 +204,107 @@ def _jump(JV, J0, bnd, t, omega, v, out):
 
 
 @njit(cache=True)
+def _piece_crossing(uc, K, r, p, q):
+    """Crossing on a piece [p, q] where u is monotone and u(p) is inside region r.
+
+    Returns (s_cross or -1, boundary value, u(q)).
+    """
+    uq = _horner(uc, K, q)
+    if r == 0:
+        if uq < 1.0:
+            return _bracket_root(uc, K, p, q, 1.0, 0, 1.0), 1.0, uq
+    elif r == 1:
+        if uq > 1.0:
+            return _bracket_root(uc, K, p, q, -1.0, 0, 1.0), 1.0, uq
+        if uq < -1.0:
+            return _bracket_root(uc, K, p, q, 1.0, 0, -1.0), -1.0, uq
+    else:
+        if uq > -1.0:
+            return _bracket_root(uc, K, p, q, -1.0, 0, -1.0), -1.0, uq
+    return -1.0, 0.0, uq
+
+
+@njit(cache=True)
 def _find_crossing(uc, vc, K, r, s_start, h):
     """First crossing of u = +-1 out of region r in (s_start, h].
 
-    Returns (s_cross, boundary_value, umin, umax) with s_cross = -1 when there is none; umin and
-    umax are the extremes of u over the part of the step examined.
+    The step is split at the root of u'' (if u'' changes sign) and then at the roots of u' into
+    at most three pieces on which u is monotone; each is tested in time order.  Returns
+    (s_cross, boundary value, umin, umax), s_cross = -1 when there is none; umin and umax are the
+    exact extremes of u over the part examined.
     """
-    # breakpoints: roots of u'' then of u' split the step into pieces where u is monotone
-    bps = np.empty(6)
-    nb = 0
-    bps[nb] = s_start
-    nb += 1
     a0 = _horner_d(uc, K, s_start, 2)
     a1 = _horner_d(uc, K, h, 2)
-    mids = np.empty(3)
-    nm = 0
-    mids[nm] = s_start
-    nm += 1
+    sa = -1.0
     if a0 * a1 < 0.0:
-        mids[nm] = _bracket_root(uc, K, s_start, h, a0, 2, 0.0)
-        nm += 1
-    mids[nm] = h
-    nm += 1
-    for i in range(nm - 1):
-        p, q = mids[i], mids[i + 1]
-        vp = _horner_d(uc, K, p, 1)
-        vq = _horner_d(uc, K, q, 1)
+        sa = _bracket_root(uc, K, s_start, h, a0, 2, 0.0)
+    e1 = -1.0
+    e2 = -1.0
+    if sa > s_start:
+        vp = _horner_d(uc, K, s_start, 1)
+        vq = _horner_d(uc, K, sa, 1)
         if vp * vq < 0.0:
-            bps[nb] = _bracket_root(uc, K, p, q, vp, 1, 0.0)
-            nb += 1
-    bps[nb] = h
-    nb += 1
+            e1 = _bracket_root(uc, K, s_start, sa, vp, 1, 0.0)
+        vp = vq
+        vq = _horner_d(uc, K, h, 1)
+        if vp * vq < 0.0:
+            e2 = _bracket_root(uc, K, sa, h, vp, 1, 0.0)
+    else:
+        vp = _horner_d(uc, K, s_start, 1)
+        vq = _horner_d(uc, K, h, 1)
+        if vp * vq < 0.0:
+            e1 = _bracket_root(uc, K, s_start, h, vp, 1, 0.0)
     u_lo = _horner(uc, K, s_start)
     umin = u_lo
     umax = u_lo
-    for i in range(nb - 1):
-        p, q = bps[i], bps[i + 1]
-        if q <= p:
-            continue
-        uq = _horner(uc, K, q)
-        if r == 0:
-            if uq < 1.0:
-                return _bracket_root(uc, K, p, q, 1.0, 0, 1.0), 1.0, min(umin, 1.0), umax
-        elif r == 1:
-            if uq > 1.0:
-                return _bracket_root(uc, K, p, q, -1.0, 0, 1.0), 1.0, umin, max(umax, 1.0)
-            if uq < -1.0:
-                return _bracket_root(uc, K, p, q, 1.0, 0, -1.0), -1.0, min(umin, -1.0), umax
+    p = s_start
+    for k in range(3):
+        if k == 0:
+            q = e1 if e1 > p else (e2 if e2 > p else h)
+        elif k == 1:
+            q = e2 if e2 > p else h
         else:
-            if uq > -1.0:
-                return _bracket_root(uc, K, p, q, -1.0, 0, -1.0), -1.0, umin, max(umax, -1.0)
-        umin = min(umin, uq)
-        umax = max(umax, uq)
+            q = h
+        if q > p:
+            sc, bval, uq = _piece_crossing(uc, K, r, p, q)
+            if sc >= 0.0:
+                if bval < umin:
+                    umin = bval
+                if bval > umax:
+                    umax = bval
+                return sc, bval, umin, umax
+            if uq < umin:
+                umin = uq
+            if uq > umax:
+                umax = uq
+        p = q
+        if p >= h:
+            break
     return -1.0, 0.0, umin, umax
+
+
+@njit(cache=True)
+def _range_inside(uc, K, r, s_start, h):
+    """True when a coefficient bound proves u stays strictly inside region r on [s_start, h].
+
+    With sigma = s - s_start, u = sum_k d_k sigma^k on [0, h - s_start] (the polynomial re-centred
+    by Horner-free bound: |u(s) - u(s_start)| <= sum_{k>=1} |c_k| (s^k - s_start^k) for s >= 0).
+    """
+    u0 = _horner(uc, K, s_start)
+    dev = 0.0
+    hk = h
+    sk = s_start
+    for k in range(1, K + 1):
+        dev += abs(uc[k]) * (hk - sk)
+        hk *= h
+        sk *= s_start
+    lo = u0 - dev
+    hi = u0 + dev
+    if r == 0:
+        return lo > 1.0
+    if r == 2:
+        return hi < -1.0
+    return lo > -1.0 and hi < 1.0
 
 
 @njit(cache=True)
@@ -367,6 +419,17 @@ def integrate_one(
                         umax = xe0
                 break
             _coef_state(phi_t, ct, r, j, y0, y1, K, uc, vc)
+            if _range_inside(uc, K, r, s_start, h):
+                # no crossing is possible; only the exact extreme of u is still wanted
+                if recording:
+                    vp = _horner_d(uc, K, s_start, 1)
+                    vq = _horner_d(uc, K, h, 1)
+                    ue = xe0
+                    if vp * vq < 0.0:
+                        ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, vp, 1, 0.0))
+                    umin = min(umin, ue, xe0)
+                    umax = max(umax, ue, xe0)
+                break
             sc, bval, pmin, pmax = _find_crossing(uc, vc, K, r, s_start, h)
             if recording:
                 umin = min(umin, pmin)
