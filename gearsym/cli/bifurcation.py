@@ -1,0 +1,174 @@
+"""``gearsym bifurcation``: a batched parameter sweep of the Poincaré points (and exponents).
+
+Example::
+
+    gearsym bifurcation --param f_av --from 0.05 --to 0.1 --num 1000 --lyapunov \\
+        --out runs/fav.npz --plot runs/fav.png --workers 2
+
+With ``--out`` every finished chunk is kept in ``<out>.chunks/`` until the result file is
+written, so an interrupted run continues with ``--resume`` and gives exactly the same arrays.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..params import PARAM_NAMES
+from .common import (
+    add_model_options,
+    check_writable,
+    emit,
+    finite_float,
+    nonnegative_int,
+    params_from,
+    positive_int,
+)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bifurcation", help="bifurcation diagram: batched sweep of one parameter")
+    p.add_argument("--param", required=True, metavar="NAME",
+                   help=f"parameter to sweep ({', '.join(PARAM_NAMES)})")
+    p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A",
+                   help="first value")
+    p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B",
+                   help="last value")
+    p.add_argument("--num", type=positive_int, required=True, metavar="N",
+                   help="number of values (evenly spaced, both ends included)")
+    p.add_argument("--transient", type=nonnegative_int, default=300,
+                   help="periods discarded per value (default 300)")
+    p.add_argument("--record", type=positive_int, default=100,
+                   help="Poincaré points recorded per value (default 100)")
+    p.add_argument("--lyapunov", action="store_true",
+                   help="also compute both Lyapunov exponents over the recorded periods")
+    p.add_argument("--sweep", choices=("independent", "up", "down", "both"), default="independent",
+                   help="independent: every value from (u0, v0); up/down/both: continue the "
+                        "attractor from the previous value (hysteresis)")
+    p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
+    p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+    p.add_argument("--out", metavar="FILE.npz", help="write the sweep (FILE.npz + FILE.json)")
+    p.add_argument("--plot", metavar="FILE.png", help="write the bifurcation diagram")
+    add_executor_options(p)
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted run from the chunks in <out>.chunks/")
+    p.add_argument("--chunk-size", type=positive_int, default=None, metavar="N",
+                   help="values per chunk (scheduling/checkpoint unit; default 50)")
+    p.add_argument("--progress", action="store_true",
+                   help="show a progress bar on stderr even when it is not a terminal")
+    add_model_options(p)
+    p.set_defaults(func=run)
+
+
+def add_executor_options(p: argparse.ArgumentParser) -> None:
+    """--workers K and --scheduler ADDRESS."""
+    p.add_argument("--workers", type=positive_int, default=None, metavar="K",
+                   help="worker processes (default 1: in-process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="Dask scheduler address, e.g. tcp://host:8786 (needs gearsym[distributed])")
+
+
+def check_param(name: str, option: str = "--param") -> str:
+    """InputError unless ``name`` is a GearParams field."""
+    if name not in PARAM_NAMES:
+        raise InputError(f"unknown {option} {name!r}; allowed: {', '.join(PARAM_NAMES)}")
+    return name
+
+
+def check_outputs(out: str | None, plot: str | None, resume: bool) -> tuple[Path | None, Path | None]:
+    """Validate --out (a .npz in a writable folder), --plot and --resume before any work."""
+    out_p = plot_p = None
+    if out is not None:
+        out_p = check_writable(out, "--out")
+        if out_p.suffix != ".npz":
+            raise InputError(f"--out {out!r} must end in .npz (the metadata goes to the .json beside it)")
+    if plot is not None:
+        plot_p = check_writable(plot, "--plot")
+        if plot_p.suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise InputError(f"--plot {plot!r} must end in .png, .pdf or .svg")
+    if resume and out_p is None:
+        raise InputError("--resume needs --out (the chunks are kept in <out>.chunks/)")
+    return out_p, plot_p
+
+
+def chunk_dir(out: Path) -> Path:
+    """The checkpoint folder of an --out file: ``<out>.chunks/``."""
+    return out.with_name(out.name + ".chunks")
+
+
+def remove_chunks(folder: Path) -> None:
+    """Delete a finished run's chunk files (only ours) and the folder if it is then empty."""
+    if not folder.is_dir():
+        return
+    for f in folder.iterdir():
+        if f.name.startswith(("chunk-", ".chunk-")) and f.suffix in (".npz", ".tmp"):
+            f.unlink()
+    try:
+        folder.rmdir()
+    except OSError:
+        pass
+
+
+def command_line() -> str:
+    """The command line as typed (for the result's metadata)."""
+    import shlex
+
+    return shlex.join(["gearsym", *sys.argv[1:]]) if sys.argv else "gearsym"
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..numeric.executors import make_executor
+    from ..numeric.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
+
+    param = check_param(args.param)
+    if args.start == args.stop:
+        raise InputError(f"--from {args.start} equals --to {args.stop}: the range is empty; "
+                         "give two different ends")
+    base = params_from(args)
+    values = np.linspace(args.start, args.stop, args.num)
+    for v in (args.start, args.stop):
+        base.with_(**{param: float(v)})  # an invalid end of the range fails here, before work
+    out_p, plot_p = check_outputs(args.out, args.plot, args.resume)
+    ckpt = chunk_dir(out_p) if out_p is not None else None
+    with make_executor(args.workers, args.scheduler) as ex:
+        s = bifurcation_sweep(
+            base, param, values, transient=args.transient, record=args.record,
+            lyapunov=args.lyapunov, x0=(args.u0, args.v0), sweep=args.sweep, executor=ex,
+            chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE, checkpoint_dir=ckpt,
+            resume=args.resume, progress=True if args.progress else None,
+            command=command_line(),
+        )
+    files: dict[str, str] = {}
+    if out_p is not None:
+        npz, js = s.save(out_p)
+        files.update(npz=str(npz), json=str(js))
+        remove_chunks(ckpt)
+    if plot_p is not None:
+        from ..plotting.sweep import plot_bifurcation
+
+        files["plot"] = str(plot_bifurcation(s, plot_p)[0])
+    summary = s.summary()
+    timing = s.meta["timing"]
+    result = {**summary, "sweep": args.sweep, "files": files,
+              "seconds": round(timing["seconds"], 4),
+              "chunks": {k: timing[k] for k in ("chunks_total", "chunks_computed", "chunks_resumed")}}
+    per = ", ".join(f"{k}: {v}" for k, v in summary["periods_detected"].items())
+    lines = [
+        f"{summary['values']} values of {param} in [{summary['range'][0]:g}, {summary['range'][1]:g}]"
+        f" ({args.sweep}), {summary['record']} Poincaré points each, {timing['seconds']:.2f} s",
+        f"periods detected (period: count; 0 = not periodic): {per}",
+        "motions: " + ", ".join(f"{k}: {v}" for k, v in summary["motions"].items()),
+    ]
+    if "largest_lyapunov_max" in summary:
+        lines.append(f"values with lambda1 > 0: {summary['chaotic_values']}")
+    if timing["chunks_resumed"]:
+        lines.append(f"resumed {timing['chunks_resumed']} of {timing['chunks_total']} chunks")
+    for k, v in files.items():
+        lines.append(f"wrote {v}")
+    emit(result, args.json, "\n".join(lines))
+    return 0

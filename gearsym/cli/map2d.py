@@ -1,0 +1,106 @@
+"""``gearsym map2d``: largest Lyapunov exponent and period on a grid of two parameters.
+
+Example::
+
+    gearsym map2d --param f_av 0.05 0.1 200 --param2 omega 0.5 0.8 200 --periods 500 \\
+        --plot runs/map.png --out runs/map.npz --workers 2
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..errors import InputError
+from ..params import PARAM_NAMES
+from .bifurcation import (
+    add_executor_options,
+    check_outputs,
+    check_param,
+    chunk_dir,
+    command_line,
+    remove_chunks,
+)
+from .common import add_model_options, emit, finite_float, nonnegative_int, params_from, positive_int
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("map2d", help="2-D map of the largest Lyapunov exponent and the period")
+    p.add_argument("--param", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
+                   help=f"first parameter, range and count ({', '.join(PARAM_NAMES)})")
+    p.add_argument("--param2", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
+                   help="second parameter, range and count")
+    p.add_argument("--periods", type=positive_int, default=500,
+                   help="periods averaged for the exponent (default 500)")
+    p.add_argument("--transient", type=nonnegative_int, default=100,
+                   help="periods discarded first (default 100)")
+    p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
+    p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+    p.add_argument("--out", metavar="FILE.npz", help="write the map (FILE.npz + FILE.json)")
+    p.add_argument("--plot", metavar="FILE.png", help="write the two heat maps")
+    add_executor_options(p)
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted run from the chunks in <out>.chunks/")
+    p.add_argument("--progress", action="store_true", help="progress bar on stderr even if not a TTY")
+    add_model_options(p)
+    p.set_defaults(func=run)
+
+
+def _axis(spec: list[str], option: str) -> tuple[str, np.ndarray]:
+    name = check_param(spec[0], option)
+    try:
+        a, b = finite_float(spec[1]), finite_float(spec[2])
+    except argparse.ArgumentTypeError as exc:
+        raise InputError(f"{option} {name}: {exc}") from None
+    try:
+        n = positive_int(spec[3])
+    except argparse.ArgumentTypeError as exc:
+        raise InputError(f"{option} {name}: count {exc}") from None
+    if a == b and n > 1:
+        raise InputError(f"{option} {name}: {a} to {b} is an empty range; give two different ends")
+    return name, np.linspace(a, b, n)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..numeric.executors import make_executor
+    from ..numeric.sweep import map2d
+
+    p1, v1 = _axis(args.param, "--param")
+    p2, v2 = _axis(args.param2, "--param2")
+    if p1 == p2:
+        raise InputError(f"--param and --param2 are both {p1!r}; give two different parameters")
+    base = params_from(args)
+    for v in (v1[0], v1[-1]):
+        base.with_(**{p1: float(v)})
+    for v in (v2[0], v2[-1]):
+        base.with_(**{p2: float(v)})
+    out_p, plot_p = check_outputs(args.out, args.plot, args.resume)
+    ckpt = chunk_dir(out_p) if out_p is not None else None
+    with make_executor(args.workers, args.scheduler) as ex:
+        m = map2d(base, p1, v1, p2, v2, periods=args.periods, transient=args.transient,
+                  x0=(args.u0, args.v0), executor=ex, checkpoint_dir=ckpt, resume=args.resume,
+                  progress=True if args.progress else None, command=command_line())
+    files: dict[str, str] = {}
+    if out_p is not None:
+        npz, js = m.save(out_p)
+        files.update(npz=str(npz), json=str(js))
+        remove_chunks(ckpt)
+    if plot_p is not None:
+        from ..plotting.sweep import plot_map2d
+
+        files["plot"] = str(plot_map2d(m, plot_p)[0])
+    summary = m.summary()
+    timing = m.meta["timing"]
+    result = {**summary, "files": files, "seconds": round(timing["seconds"], 4)}
+    lines = [
+        f"{summary['grid'][0]} x {summary['grid'][1]} grid of {p1} x {p2}, {args.periods} periods "
+        f"per cell, {timing['seconds']:.2f} s",
+        "periods detected (period: cells; 0 = none): "
+        + ", ".join(f"{k}: {v}" for k, v in summary["periods_detected"].items()),
+        f"cells with lambda1 > 0: {summary['chaotic_cells']}",
+    ]
+    for v in files.values():
+        lines.append(f"wrote {v}")
+    emit(result, args.json, "\n".join(lines))
+    return 0

@@ -1,0 +1,984 @@
+"""Parameter sweeps: bifurcation diagrams, hysteresis branches and 2-D maps, over an executor.
+
+A sweep integrates eq. (7)-(8) once per parameter value and keeps the stroboscopic Poincaré
+points ``x(t0 + (transient + k) T)``, ``k = 1..record`` (``t0 = theta / omega``; the convention of
+:func:`gearsym.numeric.flow.run_batch` and :func:`~gearsym.numeric.flow.simulate`), the period
+of the recorded set, the motion class and optionally both Lyapunov exponents.
+
+Why it is fast: the propagator tables depend on (xi, k1, omega) only (see
+:mod:`gearsym.numeric.propagator`), so all values of a load sweep (f_av, f_e or phi) share one
+table and go through the compiled kernel as ONE :func:`~gearsym.numeric.flow.run_batch` call per
+chunk.  A sweep of xi, k1 or omega groups the values of a chunk by their table.
+
+Why it is reproducible: the values are cut into chunks fixed by value index (``chunk_size``),
+never by worker count, and every trajectory of a batch is integrated independently, so the
+result is bit-for-bit the same on the serial executor, a process pool of any size or a Dask
+cluster (:mod:`gearsym.numeric.executors`).
+
+Why no work is lost: with ``checkpoint_dir`` every finished chunk is written there atomically
+(temporary file + ``os.replace``) together with a hash of the sweep's definition; with
+``resume=True`` chunks whose hash matches are loaded and only the missing ones computed.  The
+final arrays equal those of an uninterrupted run exactly.
+
+Modes (``sweep=``):
+
+* ``"independent"`` -- every value starts from ``x0``.
+* ``"up"`` / ``"down"`` -- hysteresis continuation: values in increasing (decreasing) order, each
+  started from the final state of the previous value (after a value whose integration failed,
+  the next starts from ``x0`` again).  Sequential by nature; a checkpoint chunk stores the state
+  the next chunk starts from, so a resumed branch continues exactly.
+* ``"both"`` -- the up branch followed by the down branch (they run concurrently), so jumps
+  between coexisting attractors show as two different branches over the same values.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import io
+import json
+import math
+import os
+import re
+import sys
+import tempfile
+import time
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..errors import InputError
+from ..params import PARAM_NAMES, GearParams
+from .executors import SerialExecutor
+from .flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
+from .lyapunov import exponents_from_sums
+
+__all__ = [
+    "Sweep",
+    "Map2D",
+    "bifurcation_sweep",
+    "map2d",
+    "detect_period",
+    "SWEEP_MODES",
+    "DEFAULT_CHUNK_SIZE",
+]
+
+SWEEP_MODES = ("independent", "up", "down", "both")
+#: Parameters that change the propagator tables (a batch must share them).
+TABLE_PARAMS = ("xi", "k1", "omega")
+#: Values per chunk (the unit of scheduling and of checkpointing).
+DEFAULT_CHUNK_SIZE = 50
+#: Cells per chunk of a 2-D map.
+DEFAULT_MAP_CHUNK = 200
+#: Largest period looked for in a recorded Poincaré set, and the repeat tolerance.
+MAX_PERIOD = 32
+PERIOD_TOL = 1e-6
+#: A 2-D map detects the period on at most this many of the last recorded points.
+MAP_PERIOD_WINDOW = 128
+CHUNK_FORMAT = 1
+_CHUNK_RE = re.compile(r"^chunk-(i|up|down|m)-(\d{5})\.npz$")
+
+
+# --------------------------------------------------------------------------- small helpers
+
+
+def detect_period(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int = MAX_PERIOD) -> int:
+    """Smallest p <= ``max_period`` with ``|points[k + p] - points[k]| <= tol`` for every k.
+
+    Parameters
+    ----------
+    points : (n, 2) recorded stroboscopic points (u, u') in time order.
+    tol : absolute repeat tolerance (max over both coordinates and all k).
+    max_period : largest period tried; at least one repeat (n > p) is required.
+
+    Returns
+    -------
+    int: the period, or 0 when the set is not periodic with p <= max_period (or is not finite).
+
+    Example
+    -------
+    >>> detect_period(np.array([[0., 1.], [2., 3.]] * 5))
+    2
+    >>> detect_period(np.random.default_rng(0).random((50, 2)))
+    0
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[0] < 2 or not np.all(np.isfinite(pts)):
+        return 0
+    n = pts.shape[0]
+    for p in range(1, min(int(max_period), n - 1) + 1):
+        if np.max(np.abs(pts[p:] - pts[:-p])) <= tol:
+            return p
+    return 0
+
+
+def _values_array(values: Any, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a sequence of numbers") from None
+    if arr.ndim == 0:
+        arr = arr[None]
+    if arr.ndim != 1 or arr.size == 0:
+        raise InputError(f"{name} must be a non-empty 1-D sequence of numbers")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} contains a non-finite number; give finite values")
+    return np.ascontiguousarray(arr)
+
+
+def _check_param(param: Any, what: str = "param") -> str:
+    if param not in PARAM_NAMES:
+        raise InputError(f"unknown {what} {param!r}; allowed: {', '.join(PARAM_NAMES)}")
+    return str(param)
+
+
+def _check_values_valid(base: GearParams, param: str, values: np.ndarray) -> None:
+    """Every value must give valid GearParams: the first bad one is named."""
+    for v in values:
+        base.with_(**{param: float(v)})
+
+
+def _hash(obj: dict, arrays: Sequence[np.ndarray] = ()) -> str:
+    h = hashlib.sha256(json.dumps(obj, sort_keys=True).encode())
+    for a in arrays:
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def _atomic_write_bytes(path: Path, writer: Callable[[Any], None]) -> None:
+    """Write through a temporary file in the same folder and ``os.replace`` it into place."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            writer(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _savez_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    for k, a in arrays.items():
+        if np.asarray(a).dtype == object:  # pragma: no cover - guarded by construction
+            raise TypeError(f"array {k!r} has dtype object; refusing to save")
+    _atomic_write_bytes(path, lambda fh: np.savez(fh, **arrays))
+
+
+def _load_npz(path: Path, what: str) -> dict[str, np.ndarray]:
+    """Read every array of an .npz without pickle; any failure is an InputError naming the file."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if not isinstance(z, np.lib.npyio.NpzFile):
+                raise ValueError("not an .npz archive")
+            return {k: z[k] for k in z.files}
+    except FileNotFoundError:
+        raise InputError(f"{what} {str(path)!r} does not exist") from None
+    except IsADirectoryError:
+        raise InputError(f"{what} {str(path)!r} is a directory, not an .npz file") from None
+    except PermissionError:
+        raise InputError(f"{what} {str(path)!r} cannot be read (permission denied)") from None
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        raise InputError(f"{what} {str(path)!r} is not a readable .npz file ({exc})") from None
+
+
+def _npz_path(path: str | os.PathLike[str]) -> tuple[Path, Path]:
+    """``x``, ``x.npz`` -> (x.npz, x.json)."""
+    p = Path(path)
+    if p.suffix == ".npz":
+        p = p.with_suffix("")
+    return p.with_name(p.name + ".npz"), p.with_name(p.name + ".json")
+
+
+def _str_array(items: Sequence[str]) -> np.ndarray:
+    return np.array(list(items), dtype=f"<U{max([1] + [len(s) for s in items])}")
+
+
+def _progress(total: int, enabled: bool | None, desc: str):
+    """A tqdm bar on stderr (enabled: True, False, or None = only when stderr is a TTY)."""
+    from tqdm import tqdm
+
+    on = sys.stderr.isatty() if enabled is None else bool(enabled)
+    return tqdm(total=total, desc=desc, unit="value", file=sys.stderr, disable=not on,
+                dynamic_ncols=True, leave=False)
+
+
+def _max_inflight(executor: cf.Executor) -> int:
+    if isinstance(executor, SerialExecutor):
+        return 1
+    n = getattr(executor, "_max_workers", None)
+    return 2 * int(n) if n else 64
+
+
+# --------------------------------------------------------------------------- chunk workers
+# Module-level functions (picklable by reference): what a worker process runs.
+
+
+def _batch_arrays(plist: list[GearParams], x0: np.ndarray, transient: int, record: int,
+                  lyapunov: bool, theta: float) -> dict[str, np.ndarray]:
+    """One run_batch over trajectories sharing (xi, k1, omega); failed runs get NaN points."""
+    res = run_batch(plist, x0, n_transient=transient, n_record=record, theta=theta,
+                    tangent=lyapunov, qr=lyapunov)
+    pts = res.poincare.copy()
+    status = res.status.copy()
+    ok = np.array([STATUS_NAMES[int(s)] == "ok" for s in status])
+    T = res.period
+    t_rec = theta / plist[0].omega + transient * T
+    for b in np.flatnonzero(~ok):
+        n = int(np.floor((res.final[b, 2] - t_rec) / T + 1e-9))
+        pts[b, max(0, min(record, n)):] = np.nan
+    if lyapunov:
+        lyap = exponents_from_sums(res.lyap_sums, record, T)
+        lyap[~ok] = np.nan
+    else:
+        lyap = np.zeros((len(plist), 0))
+    final = res.final[:, :2].copy()
+    return {"points": pts, "lyapunov": lyap, "status": status, "visited": res.visited.copy(),
+            "final": final}
+
+
+def _groups(plist: list[GearParams]) -> list[np.ndarray]:
+    """Indices of ``plist`` grouped by (xi, k1, omega), groups in order of first appearance."""
+    keys: dict[tuple, list[int]] = {}
+    for i, p in enumerate(plist):
+        keys.setdefault((p.xi, p.k1, p.omega), []).append(i)
+    return [np.array(v, dtype=np.int64) for v in keys.values()]
+
+
+def _chunk_independent(base: dict, param: str, values: np.ndarray, transient: int, record: int,
+                       lyapunov: bool, x0: tuple, theta: float) -> dict[str, np.ndarray]:
+    """Every value from x0, one run_batch per distinct (xi, k1, omega) in the chunk."""
+    b = GearParams(**base)
+    plist = [b.with_(**{param: float(v)}) for v in values]
+    n = len(plist)
+    out = {"points": np.zeros((n, record, 2)), "lyapunov": np.zeros((n, 2 if lyapunov else 0)),
+           "status": np.zeros(n, np.int64), "visited": np.zeros(n, np.int64),
+           "final": np.zeros((n, 2))}
+    x = np.asarray(x0, dtype=float)
+    for idx in _groups(plist):
+        part = _batch_arrays([plist[i] for i in idx], x, transient, record, lyapunov, theta)
+        for k, a in part.items():
+            out[k][idx] = a
+    return out
+
+
+def _chunk_sequential(base: dict, param: str, values: np.ndarray, transient: int, record: int,
+                      lyapunov: bool, x_start: tuple, x0: tuple, theta: float) -> dict[str, np.ndarray]:
+    """Values in the given order, each from the final state of the previous one."""
+    b = GearParams(**base)
+    n = len(values)
+    out = {"points": np.zeros((n, record, 2)), "lyapunov": np.zeros((n, 2 if lyapunov else 0)),
+           "status": np.zeros(n, np.int64), "visited": np.zeros(n, np.int64),
+           "final": np.zeros((n, 2))}
+    x = np.asarray(x_start, dtype=float)
+    for i, v in enumerate(values):
+        part = _batch_arrays([b.with_(**{param: float(v)})], x, transient, record, lyapunov, theta)
+        for k, a in part.items():
+            out[k][i] = a[0]
+        ok = STATUS_NAMES[int(part["status"][0])] == "ok"
+        x = part["final"][0] if ok else np.asarray(x0, dtype=float)
+    return out
+
+
+def _chunk_cells(base: dict, param: str, param2: str, cells: np.ndarray, transient: int,
+                 periods: int, x0: tuple, theta: float) -> dict[str, np.ndarray]:
+    """2-D map cells (n, 2) = (value, value2): Lyapunov exponents, period, status, motion bits."""
+    b = GearParams(**base)
+    plist = [b.with_(**{param: float(c[0]), param2: float(c[1])}) for c in cells]
+    n = len(plist)
+    lyap = np.zeros((n, 2))
+    period = np.zeros(n, np.int64)
+    status = np.zeros(n, np.int64)
+    visited = np.zeros(n, np.int64)
+    x = np.asarray(x0, dtype=float)
+    for idx in _groups(plist):
+        part = _batch_arrays([plist[i] for i in idx], x, transient, periods, True, theta)
+        lyap[idx] = part["lyapunov"]
+        status[idx] = part["status"]
+        visited[idx] = part["visited"]
+        window = part["points"][:, -MAP_PERIOD_WINDOW:]
+        period[idx] = [detect_period(w) for w in window]
+    return {"lyapunov": lyap, "period": period, "status": status, "visited": visited}
+
+
+# --------------------------------------------------------------------------- the driver
+
+
+@dataclass
+class _Chain:
+    """A sequence of chunks computed one after another (length 1 for independent chunks)."""
+
+    name: str
+    chunks: list[tuple[int, int]]  # (start, stop) slices of the chain's value order
+    make_args: Callable[[int, Any], tuple]  # (position, previous result) -> task arguments
+    fn: Callable[..., dict]
+    sequential: bool = False  # the next chunk needs this one's result
+    offset: int = 0  # checkpoint index of position 0
+    results: dict[int, dict] = field(default_factory=dict)
+
+
+class _Checkpoint:
+    """Chunk files ``chunk-<branch>-<index>.npz`` in one folder, each tagged with a key."""
+
+    def __init__(self, folder: str | os.PathLike[str] | None, spec_hash: str):
+        self.folder = None if folder is None else Path(folder)
+        self.spec_hash = spec_hash
+        if self.folder is not None:
+            if self.folder.exists() and not self.folder.is_dir():
+                raise InputError(f"checkpoint folder {str(self.folder)!r} exists and is not a folder")
+            try:
+                self.folder.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise InputError(f"checkpoint folder {str(self.folder)!r} cannot be created: "
+                                 f"{exc.strerror}") from None
+            if not os.access(self.folder, os.W_OK):
+                raise InputError(f"checkpoint folder {str(self.folder)!r} is not writable")
+
+    def key(self, branch: str, index: int) -> str:
+        return hashlib.sha256(f"{self.spec_hash}:{branch}:{index}".encode()).hexdigest()
+
+    def path(self, branch: str, index: int) -> Path:
+        assert self.folder is not None
+        return self.folder / f"chunk-{branch}-{index:05d}.npz"
+
+    def write(self, branch: str, index: int, arrays: dict[str, np.ndarray]) -> None:
+        if self.folder is None:
+            return
+        data = dict(arrays)
+        data["chunk_key"] = np.array(self.key(branch, index))
+        data["chunk_format"] = np.array(CHUNK_FORMAT)
+        _savez_atomic(self.path(branch, index), data)
+
+    def scan(self) -> set[tuple[str, int]]:
+        """Chunk files present (their names only; contents are checked by :meth:`read`)."""
+        if self.folder is None or not self.folder.is_dir():
+            return set()
+        out = set()
+        for f in self.folder.iterdir():
+            m = _CHUNK_RE.match(f.name)
+            if m:
+                out.add((m.group(1), int(m.group(2))))
+        return out
+
+    def read(self, branch: str, index: int, expect: dict[str, tuple]) -> dict[str, np.ndarray]:
+        """Load a chunk and check it belongs to this sweep; InputError otherwise."""
+        p = self.path(branch, index)
+        data = _load_npz(p, "checkpoint chunk")
+        hint = "delete it (or the folder) or run without --resume"
+        if "chunk_key" not in data or str(data["chunk_key"]) != self.key(branch, index):
+            raise InputError(f"checkpoint chunk {str(p)!r} belongs to a different sweep "
+                             f"(parameters differ); {hint}")
+        for k, shape in expect.items():
+            if k not in data or data[k].shape != shape:
+                raise InputError(f"checkpoint chunk {str(p)!r} is corrupt (array {k!r} missing or "
+                                 f"of the wrong shape); {hint}")
+        return {k: data[k] for k in expect}
+
+
+def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: _Checkpoint,
+                expect: Callable[[int], dict[str, tuple]], resume: bool, progress: bool | None,
+                desc: str) -> dict[str, int]:
+    """Compute every chunk of every chain (loading valid checkpoints first); count the work."""
+    ex = executor if executor is not None else SerialExecutor()
+    present = ckpt.scan() if resume else set()
+    stats = {"chunks_total": sum(len(c.chunks) for c in chains), "chunks_resumed": 0,
+             "chunks_computed": 0}
+    total = sum(b - a for c in chains for a, b in c.chunks)
+    bar = _progress(total, progress, desc)
+    # next chunk position per chain (sequential chains resume from their last consecutive chunk)
+    todo: list[tuple[int, int]] = []  # (chain index, position) ready to submit
+    for ci, ch in enumerate(chains):
+        pos = 0
+        while pos < len(ch.chunks) and (ch.name, ch.offset + pos) in present:
+            ch.results[pos] = ckpt.read(ch.name, ch.offset + pos,
+                                        expect(ch.chunks[pos][1] - ch.chunks[pos][0]))
+            stats["chunks_resumed"] += 1
+            bar.update(ch.chunks[pos][1] - ch.chunks[pos][0])
+            pos += 1
+        if pos < len(ch.chunks):
+            todo.append((ci, pos))
+    limit = _max_inflight(ex)
+    inflight: dict[cf.Future, tuple[int, int]] = {}
+    try:
+        while todo or inflight:
+            while todo and len(inflight) < limit:
+                ci, pos = todo.pop(0)
+                ch = chains[ci]
+                args = ch.make_args(pos, ch.results.get(pos - 1))
+                inflight[ex.submit(ch.fn, *args)] = (ci, pos)
+            done, _ = cf.wait(list(inflight), return_when=cf.FIRST_COMPLETED)
+            for fut in sorted(done, key=lambda f: inflight[f]):
+                ci, pos = inflight.pop(fut)
+                ch = chains[ci]
+                res = fut.result()
+                ckpt.write(ch.name, ch.offset + pos, res)
+                ch.results[pos] = res
+                stats["chunks_computed"] += 1
+                bar.update(ch.chunks[pos][1] - ch.chunks[pos][0])
+                if ch.sequential and pos + 1 < len(ch.chunks):
+                    todo.append((ci, pos + 1))
+    except BaseException:
+        for fut in inflight:
+            fut.cancel()
+        raise
+    finally:
+        bar.close()
+    return stats
+
+
+# --------------------------------------------------------------------------- results
+
+
+def _meta_json(meta: dict) -> str:
+    return json.dumps(meta, sort_keys=True, allow_nan=False, default=str)
+
+
+@dataclass(frozen=True, eq=False)
+class Sweep:
+    """Result of :func:`bifurcation_sweep` (one row per computed parameter value).
+
+    Attributes
+    ----------
+    param : name of the swept parameter (a GearParams field).
+    values : (N,) parameter value of each row (for ``sweep="both"``: the up branch, increasing,
+        then the down branch, decreasing, so N is twice the number of values).
+    points : (N, record, 2) stroboscopic points (u, u') after the transient (NaN after a failure).
+    lyapunov : (N, 2) Lyapunov exponents per unit time, lambda1 >= lambda2, or None.
+    direction : (N,) "independent", "up" or "down".
+    status : (N,) "ok", "diverged" or "chattering".
+    period : (N,) detected period of the recorded points (:func:`detect_period`; 0 = none).
+    motion : (N,) motion class (:func:`gearsym.numeric.flow.motion_class`).
+    meta : parameters, mode, sizes, gearsym version, timing, command.
+
+    Example
+    -------
+    >>> s = bifurcation_sweep(GearParams(), "f_av", [0.09, 0.2], transient=300, record=8)
+    >>> s.points.shape, s.period.tolist()
+    ((2, 8, 2), [1, 1])
+    """
+
+    param: str
+    values: np.ndarray
+    points: np.ndarray
+    lyapunov: np.ndarray | None
+    direction: np.ndarray
+    status: np.ndarray
+    period: np.ndarray
+    motion: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    _ARRAYS = ("values", "points", "direction", "status", "period", "motion")
+
+    def branch(self, direction: str) -> "Sweep":
+        """The rows of one direction ("up", "down" or "independent") as a Sweep.
+
+        >>> s = bifurcation_sweep(GearParams(), "f_av", [0.1, 0.2], transient=5, record=2,
+        ...                       sweep="both")
+        >>> s.branch("down").values.tolist()
+        [0.2, 0.1]
+        """
+        sel = self.direction == direction
+        if not np.any(sel):
+            raise InputError(f"this sweep has no {direction!r} branch; it has "
+                             f"{sorted(set(self.direction.tolist()))}")
+        return Sweep(self.param, self.values[sel], self.points[sel],
+                     None if self.lyapunov is None else self.lyapunov[sel], self.direction[sel],
+                     self.status[sel], self.period[sel], self.motion[sel], dict(self.meta))
+
+    def summary(self) -> dict:
+        """A JSON-ready summary (no point cloud): counts of periods, motions and statuses.
+
+        >>> bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=4).summary()["values"]
+        1
+        """
+        def counts(a):
+            u, c = np.unique(a, return_counts=True)
+            return {str(k): int(n) for k, n in zip(u.tolist(), c.tolist())}
+
+        out = {
+            "param": self.param,
+            "values": int(self.values.size),
+            "range": [float(self.values.min()), float(self.values.max())],
+            "record": int(self.points.shape[1]),
+            "directions": counts(self.direction),
+            "periods_detected": counts(self.period),
+            "motions": counts(self.motion),
+            "status": counts(self.status),
+        }
+        if self.lyapunov is not None:
+            fin = np.isfinite(self.lyapunov[:, 0])
+            out["largest_lyapunov_max"] = float(self.lyapunov[fin, 0].max()) if fin.any() else None
+            out["chaotic_values"] = int(np.sum(self.lyapunov[fin, 0] > 0))
+        return out
+
+    def save(self, path: str | os.PathLike[str]) -> tuple[Path, Path]:
+        """Write ``path.npz`` (arrays, no object arrays) and ``path.json`` (meta), atomically.
+
+        ``path`` may end in ``.npz`` or have no suffix.  Returns the two paths.
+
+        >>> import tempfile, os
+        >>> s = bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=4)
+        >>> d = tempfile.mkdtemp(); npz, js = s.save(os.path.join(d, "s.npz"))
+        >>> Sweep.load(npz).points.shape
+        (1, 4, 2)
+        """
+        npz, js = _npz_path(path)
+        arrays = {k: getattr(self, k) for k in self._ARRAYS}
+        arrays["param"] = np.array(self.param)
+        arrays["kind"] = np.array("sweep")
+        arrays["meta_json"] = np.array(_meta_json(self.meta))
+        if self.lyapunov is not None:
+            arrays["lyapunov"] = self.lyapunov
+        _savez_atomic(npz, arrays)
+        text = json.dumps({"kind": "sweep", "param": self.param, "summary": self.summary(),
+                           "meta": self.meta}, indent=2, sort_keys=True, default=str) + "\n"
+        _atomic_write_bytes(js, lambda fh: fh.write(text.encode()))
+        return npz, js
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> "Sweep":
+        """Read a sweep written by :meth:`save` (``allow_pickle=False``); InputError if unusable.
+
+        >>> Sweep.load("/nonexistent.npz")
+        Traceback (most recent call last):
+        ...
+        gearsym.errors.InputError: sweep file '/nonexistent.npz' does not exist
+        """
+        npz, _ = _npz_path(path)
+        data = _load_npz(npz, "sweep file")
+        missing = [k for k in (*cls._ARRAYS, "param", "meta_json") if k not in data]
+        if missing or str(data.get("kind", "")) != "sweep":
+            raise InputError(f"sweep file {str(npz)!r} is not a gearsym sweep (missing "
+                             f"{', '.join(missing) or 'kind=sweep'})")
+        try:
+            meta = json.loads(str(data["meta_json"]))
+        except json.JSONDecodeError:
+            raise InputError(f"sweep file {str(npz)!r} has corrupt metadata") from None
+        n = data["values"].shape[0]
+        if data["points"].ndim != 3 or data["points"].shape[0] != n:
+            raise InputError(f"sweep file {str(npz)!r} is inconsistent (points vs values)")
+        return cls(str(data["param"]), data["values"], data["points"], data.get("lyapunov"),
+                   data["direction"], data["status"], data["period"], data["motion"], meta)
+
+    def to_dataframe(self):
+        """A long pandas DataFrame: one row per Poincaré point (needs pandas).
+
+        Columns: the parameter name, direction, index (row of the sweep), k (point number), u,
+        du, period, motion, status, and lambda1, lambda2 when computed.
+
+        >>> s = bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=4)
+        >>> s.to_dataframe().shape  # doctest: +SKIP
+        (4, 9)
+        """
+        try:
+            import pandas as pd
+        except ImportError:
+            raise InputError("Sweep.to_dataframe needs pandas; pip install 'gearsym[pandas]'") from None
+        N, R, _ = self.points.shape
+        rep = lambda a: np.repeat(np.asarray(a), R)  # noqa: E731
+        cols = {
+            self.param: rep(self.values),
+            "direction": rep(self.direction),
+            "index": rep(np.arange(N)),
+            "k": np.tile(np.arange(1, R + 1), N),
+            "u": self.points[:, :, 0].ravel(),
+            "du": self.points[:, :, 1].ravel(),
+            "period": rep(self.period),
+            "motion": rep(self.motion),
+            "status": rep(self.status),
+        }
+        if self.lyapunov is not None:
+            cols["lambda1"] = rep(self.lyapunov[:, 0])
+            cols["lambda2"] = rep(self.lyapunov[:, 1])
+        return pd.DataFrame(cols)
+
+
+@dataclass(frozen=True, eq=False)
+class Map2D:
+    """Result of :func:`map2d`: Lyapunov exponents and period on a (param, param2) grid.
+
+    Attributes
+    ----------
+    param, values : first parameter and its (N1,) values (rows).
+    param2, values2 : second parameter and its (N2,) values (columns).
+    lyapunov : (N1, N2, 2) exponents per unit time (lambda1 >= lambda2; NaN where failed).
+    period : (N1, N2) detected period (0 = not periodic with p <= 32).
+    status, motion : (N1, N2) strings as in :class:`Sweep`.
+    meta : parameters, sizes, version, timing.
+
+    Example
+    -------
+    >>> m = map2d(GearParams(), "f_av", [0.1, 0.2], "omega", [0.6], periods=20, transient=20)
+    >>> m.lyapunov.shape, m.period.shape
+    ((2, 1, 2), (2, 1))
+    """
+
+    param: str
+    values: np.ndarray
+    param2: str
+    values2: np.ndarray
+    lyapunov: np.ndarray
+    period: np.ndarray
+    status: np.ndarray
+    motion: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    _ARRAYS = ("values", "values2", "lyapunov", "period", "status", "motion")
+
+    @property
+    def largest(self) -> np.ndarray:
+        """(N1, N2) largest Lyapunov exponent."""
+        return self.lyapunov[..., 0]
+
+    def summary(self) -> dict:
+        """A JSON-ready summary of the map (grid, period counts, chaotic cells).
+
+        >>> map2d(GearParams(), "f_av", [0.2], "omega", [0.6], periods=10, transient=10).summary()["cells"]
+        1
+        """
+        u, c = np.unique(self.period, return_counts=True)
+        fin = np.isfinite(self.largest)
+        return {
+            "param": self.param, "param2": self.param2,
+            "grid": [int(self.values.size), int(self.values2.size)],
+            "cells": int(self.period.size),
+            "periods_detected": {str(int(k)): int(n) for k, n in zip(u, c)},
+            "chaotic_cells": int(np.sum(self.largest[fin] > 0)),
+            "largest_lyapunov_range": ([float(self.largest[fin].min()), float(self.largest[fin].max())]
+                                       if fin.any() else None),
+        }
+
+    def save(self, path: str | os.PathLike[str]) -> tuple[Path, Path]:
+        """Write ``path.npz`` and ``path.json`` atomically (as :meth:`Sweep.save`)."""
+        npz, js = _npz_path(path)
+        arrays = {k: getattr(self, k) for k in self._ARRAYS}
+        arrays.update(param=np.array(self.param), param2=np.array(self.param2),
+                      kind=np.array("map2d"), meta_json=np.array(_meta_json(self.meta)))
+        _savez_atomic(npz, arrays)
+        text = json.dumps({"kind": "map2d", "summary": self.summary(), "meta": self.meta},
+                          indent=2, sort_keys=True, default=str) + "\n"
+        _atomic_write_bytes(js, lambda fh: fh.write(text.encode()))
+        return npz, js
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> "Map2D":
+        """Read a map written by :meth:`save` (``allow_pickle=False``); InputError if unusable."""
+        npz, _ = _npz_path(path)
+        data = _load_npz(npz, "map file")
+        missing = [k for k in (*cls._ARRAYS, "param", "param2", "meta_json") if k not in data]
+        if missing or str(data.get("kind", "")) != "map2d":
+            raise InputError(f"map file {str(npz)!r} is not a gearsym 2-D map (missing "
+                             f"{', '.join(missing) or 'kind=map2d'})")
+        try:
+            meta = json.loads(str(data["meta_json"]))
+        except json.JSONDecodeError:
+            raise InputError(f"map file {str(npz)!r} has corrupt metadata") from None
+        return cls(str(data["param"]), data["values"], str(data["param2"]), data["values2"],
+                   data["lyapunov"], data["period"], data["status"], data["motion"], meta)
+
+
+# --------------------------------------------------------------------------- public drivers
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def _status_names(codes: np.ndarray) -> np.ndarray:
+    return _str_array([STATUS_NAMES[int(c)] for c in np.ravel(codes)]).reshape(np.shape(codes))
+
+
+def _motion_names(bits: np.ndarray) -> np.ndarray:
+    return _str_array([motion_class(int(b)) for b in np.ravel(bits)]).reshape(np.shape(bits))
+
+
+def _check_chunk_size(chunk_size: Any) -> int:
+    return _check_count(chunk_size, "chunk_size", 1)
+
+
+def bifurcation_sweep(
+    base: GearParams,
+    param: str,
+    values,
+    *,
+    transient: int = 300,
+    record: int = 100,
+    lyapunov: bool = False,
+    x0=(0.0, 0.0),
+    sweep: str = "independent",
+    theta: float = 0.0,
+    executor: cf.Executor | None = None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    checkpoint_dir: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    progress: bool | None = False,
+    command: str | None = None,
+) -> Sweep:
+    """Poincaré points (and optionally Lyapunov exponents) of eq. (7) for each parameter value.
+
+    Parameters
+    ----------
+    base : the parameters held fixed.
+    param : the swept parameter (a GearParams field: xi, k1, omega, f_e, f_av, phi).
+    values : (N,) values of ``param`` (finite; each must give valid GearParams).
+    transient, record : periods discarded, then recorded, per value.
+    lyapunov : also compute both exponents over the recorded periods (QR every period).
+    x0 : initial state (u, u') at t = theta / omega.
+    sweep : "independent", "up", "down" or "both" (module docstring).
+    theta : phase of the stroboscopic section.
+    executor : a concurrent.futures.Executor (default: in-process, serial).
+    chunk_size : values per chunk (scheduling and checkpoint unit; does not change results).
+    checkpoint_dir : folder for chunk files (written atomically as chunks finish).
+    resume : load valid chunk files from ``checkpoint_dir`` instead of recomputing them.
+    progress : tqdm bar on stderr: True, False, or None (only when stderr is a TTY).
+    command : the command line, recorded in ``meta``.
+
+    Returns
+    -------
+    Sweep
+
+    Example
+    -------
+    >>> s = bifurcation_sweep(GearParams(), "f_av", np.linspace(0.08, 0.1, 3), transient=200,
+    ...                       record=16, lyapunov=True)
+    >>> s.period.tolist(), bool(np.allclose(s.lyapunov.sum(axis=1), -2 * 0.024, atol=1e-9))
+    ([1, 1, 1], True)
+    """
+    t_start = time.perf_counter()
+    if not isinstance(base, GearParams):
+        raise InputError(f"base must be a GearParams, got {type(base).__name__}")
+    param = _check_param(param)
+    vals = _values_array(values, "values")
+    transient = _check_count(transient, "transient", 0)
+    record = _check_count(record, "record", 1)
+    if not isinstance(lyapunov, bool):
+        raise InputError(f"lyapunov={lyapunov!r} must be True or False")
+    x = _check_state(x0)
+    if x.ndim != 1:
+        raise InputError("x0 must be one state (u, u')")
+    x0t = (float(x[0]), float(x[1]))
+    if sweep not in SWEEP_MODES:
+        raise InputError(f"sweep={sweep!r}; allowed: {', '.join(SWEEP_MODES)}")
+    theta = float(theta)
+    if not math.isfinite(theta):
+        raise InputError(f"theta={theta} is not finite")
+    chunk_size = _check_chunk_size(chunk_size)
+    if resume and checkpoint_dir is None:
+        raise InputError("resume=True needs a checkpoint_dir (CLI: --resume needs --out)")
+    _check_values_valid(base, param, vals)
+
+    spec = {"kind": "sweep", "base": base.as_dict(), "param": param, "transient": transient,
+            "record": record, "lyapunov": lyapunov, "x0": list(x0t), "sweep": sweep,
+            "theta": theta, "chunk_size": chunk_size, "version": _version(),
+            "format": CHUNK_FORMAT}
+    spec_hash = _hash(spec, [vals])
+    ckpt = _Checkpoint(checkpoint_dir, spec_hash)
+    bd = base.as_dict()
+    nl = 2 if lyapunov else 0
+
+    def expect(n: int) -> dict[str, tuple]:
+        return {"points": (n, record, 2), "lyapunov": (n, nl), "status": (n,), "visited": (n,),
+                "final": (n, 2)}
+
+    def slices(n: int) -> list[tuple[int, int]]:
+        return [(s, min(n, s + chunk_size)) for s in range(0, n, chunk_size)]
+
+    chains: list[_Chain] = []
+    orders: list[tuple[str, np.ndarray]] = []
+    if sweep == "independent":
+        orders.append(("independent", vals))
+        for i, (a, b) in enumerate(slices(vals.size)):
+            # one chain per chunk; the checkpoint index is the chunk index
+            def mk(pos, prev, a=a, b=b):
+                return (bd, param, vals[a:b], transient, record, lyapunov, x0t, theta)
+            chains.append(_Chain("i", [(a, b)], mk, _chunk_independent, offset=i))
+    else:
+        asc = np.sort(vals, kind="stable")
+        branches = {"up": asc, "down": asc[::-1].copy()}
+        names = ["up", "down"] if sweep == "both" else [sweep]
+        for name in names:
+            order = branches[name]
+            orders.append((name, order))
+            sl = slices(order.size)
+
+            def mk(pos, prev, order=order, sl=sl):
+                if pos == 0:
+                    start = x0t
+                else:
+                    last_ok = STATUS_NAMES[int(prev["status"][-1])] == "ok"
+                    start = tuple(float(v) for v in prev["final"][-1]) if last_ok else x0t
+                a, b = sl[pos]
+                return (bd, param, order[a:b], transient, record, lyapunov, start, x0t, theta)
+            chains.append(_Chain(name, sl, mk, _chunk_sequential, sequential=True))
+
+    stats = _run_chains(executor, chains, ckpt, expect, resume, progress, f"sweep {param}")
+
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("points", "lyapunov", "status", "visited")}
+    all_vals, direction = [], []
+    if sweep == "independent":
+        results = [ch.results[0] for ch in chains]
+        all_vals.append(vals)
+        direction += ["independent"] * vals.size
+        for r in results:
+            for k in parts:
+                parts[k].append(r[k])
+    else:
+        for (name, order), ch in zip(orders, chains):
+            all_vals.append(order)
+            direction += [name] * order.size
+            for pos in range(len(ch.chunks)):
+                for k in parts:
+                    parts[k].append(ch.results[pos][k])
+    points = np.concatenate(parts["points"])
+    lyap = np.concatenate(parts["lyapunov"]) if lyapunov else None
+    status = _status_names(np.concatenate(parts["status"]))
+    motion = _motion_names(np.concatenate(parts["visited"]))
+    period = np.array([detect_period(p) for p in points], dtype=np.int64)
+    meta = {
+        "kind": "sweep",
+        "parameters": base.as_dict(),
+        "param": param,
+        "sweep": sweep,
+        "transient": transient,
+        "record": record,
+        "lyapunov": lyapunov,
+        "x0": list(x0t),
+        "theta": theta,
+        "chunk_size": chunk_size,
+        "gearsym_version": _version(),
+        "spec_hash": spec_hash,
+        "timing": {"seconds": time.perf_counter() - t_start, **stats},
+        "executor": type(executor).__name__ if executor is not None else "SerialExecutor",
+        "command": command,
+        "poincare_convention": "points[k] = x(theta/omega + (transient + k + 1) T)",
+    }
+    return Sweep(param, np.concatenate(all_vals), points, lyap, _str_array(direction), status,
+                 period, motion, meta)
+
+
+def map2d(
+    base: GearParams,
+    param: str,
+    values,
+    param2: str,
+    values2,
+    *,
+    periods: int = 500,
+    transient: int = 100,
+    x0=(0.0, 0.0),
+    theta: float = 0.0,
+    executor: cf.Executor | None = None,
+    chunk_size: int = DEFAULT_MAP_CHUNK,
+    checkpoint_dir: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    progress: bool | None = False,
+    command: str | None = None,
+) -> Map2D:
+    """Largest Lyapunov exponent and period of the attractor from ``x0`` on a 2-D grid.
+
+    Every cell (values[i], values2[j]) is integrated from ``x0`` for ``transient`` periods, then
+    ``periods`` more with the QR tangent (:func:`gearsym.numeric.lyapunov.exponents_from_sums`);
+    the period is :func:`detect_period` of the last ``min(periods, 128)`` Poincaré points.
+    Cells are ordered by their propagator table (xi, k1, omega), then by flat index, and cut into
+    chunks of ``chunk_size``: so a chunk shares one table and runs as one batch, and the result
+    is independent of the executor.
+
+    Parameters
+    ----------
+    base : fixed parameters.
+    param, values : first parameter and its values (rows of the map).
+    param2, values2 : second parameter (different from ``param``) and its values (columns).
+    periods, transient : recorded and discarded periods per cell.
+    x0, theta, executor, chunk_size, checkpoint_dir, resume, progress, command : as in
+        :func:`bifurcation_sweep`.
+
+    Returns
+    -------
+    Map2D
+
+    Example
+    -------
+    >>> m = map2d(GearParams(), "f_av", [0.09, 0.1], "omega", [0.6, 0.62], periods=50)
+    >>> bool(np.allclose(m.lyapunov.sum(axis=-1), -2 * 0.024, atol=1e-9))
+    True
+    """
+    t_start = time.perf_counter()
+    if not isinstance(base, GearParams):
+        raise InputError(f"base must be a GearParams, got {type(base).__name__}")
+    param = _check_param(param)
+    param2 = _check_param(param2, "param2")
+    if param == param2:
+        raise InputError(f"param and param2 are both {param!r}; give two different parameters")
+    v1 = _values_array(values, "values")
+    v2 = _values_array(values2, "values2")
+    periods = _check_count(periods, "periods", 1)
+    transient = _check_count(transient, "transient", 0)
+    x = _check_state(x0)
+    if x.ndim != 1:
+        raise InputError("x0 must be one state (u, u')")
+    x0t = (float(x[0]), float(x[1]))
+    theta = float(theta)
+    if not math.isfinite(theta):
+        raise InputError(f"theta={theta} is not finite")
+    chunk_size = _check_chunk_size(chunk_size)
+    if resume and checkpoint_dir is None:
+        raise InputError("resume=True needs a checkpoint_dir (CLI: --resume needs --out)")
+    _check_values_valid(base, param, v1)
+    _check_values_valid(base, param2, v2)
+
+    N1, N2 = v1.size, v2.size
+    cells = np.stack(np.meshgrid(v1, v2, indexing="ij"), axis=-1).reshape(-1, 2)
+    bd = base.as_dict()
+
+    def tkey(c):
+        d = dict(bd, **{param: float(c[0]), param2: float(c[1])})
+        return (d["xi"], d["k1"], d["omega"])
+
+    order = np.array(sorted(range(cells.shape[0]), key=lambda i: (tkey(cells[i]), i)),
+                     dtype=np.int64)
+    spec = {"kind": "map2d", "base": bd, "param": param, "param2": param2, "periods": periods,
+            "transient": transient, "x0": list(x0t), "theta": theta, "chunk_size": chunk_size,
+            "version": _version(), "format": CHUNK_FORMAT}
+    spec_hash = _hash(spec, [v1, v2])
+    ckpt = _Checkpoint(checkpoint_dir, spec_hash)
+
+    def expect(n: int) -> dict[str, tuple]:
+        return {"lyapunov": (n, 2), "period": (n,), "status": (n,), "visited": (n,)}
+
+    chains = []
+    for i, a in enumerate(range(0, order.size, chunk_size)):
+        b = min(order.size, a + chunk_size)
+
+        def mk(pos, prev, a=a, b=b):
+            return (bd, param, param2, cells[order[a:b]], transient, periods, x0t, theta)
+        chains.append(_Chain("m", [(a, b)], mk, _chunk_cells, offset=i))
+    stats = _run_chains(executor, chains, ckpt, expect, resume, progress, f"map {param}x{param2}")
+
+    lyap = np.zeros((N1 * N2, 2))
+    period = np.zeros(N1 * N2, np.int64)
+    status = np.zeros(N1 * N2, np.int64)
+    visited = np.zeros(N1 * N2, np.int64)
+    for ch in chains:
+        a, b = ch.chunks[0]
+        r = ch.results[0]
+        idx = order[a:b]
+        lyap[idx], period[idx], status[idx], visited[idx] = (
+            r["lyapunov"], r["period"], r["status"], r["visited"])
+    meta = {
+        "kind": "map2d", "parameters": bd, "param": param, "param2": param2,
+        "periods": periods, "transient": transient, "x0": list(x0t), "theta": theta,
+        "chunk_size": chunk_size, "gearsym_version": _version(), "spec_hash": spec_hash,
+        "timing": {"seconds": time.perf_counter() - t_start, **stats},
+        "executor": type(executor).__name__ if executor is not None else "SerialExecutor",
+        "command": command,
+    }
+    return Map2D(param, v1, param2, v2, lyap.reshape(N1, N2, 2), period.reshape(N1, N2),
+                 _status_names(status).reshape(N1, N2), _motion_names(visited).reshape(N1, N2),
+                 meta)
