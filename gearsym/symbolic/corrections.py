@@ -30,8 +30,8 @@ class Correction:
     title : a short name.
     paper : what the paper prints: a SymPy object, a tuple of them, or text.
     derived : what gearsym derives (same kinds); None when only noted.
-    explanation : why the printed form is wrong.
-    check : how the derived form was checked.
+    explanation : why the printed form is wrong (plain text; code names in backticks).
+    check : how the derived form was checked (plain text; code names in backticks).
     passed : whether that check passed (None for a note that is not checked here).
     """
 
@@ -85,7 +85,7 @@ def _eq4() -> Correction:
         "The damping force acts on the relative velocity R_p theta_p' - R_g theta_g' - e', as in "
         "(3).  With the printed theta_p'' the elimination leaves theta_g' (and a c^2 term) in the "
         "equation for x'': it does not reduce to (5).",
-        "Both versions reduced by relative_reduction(): the printed (4) leaves theta_g in x''; "
+        "Both versions reduced by `relative_reduction()`: the printed (4) leaves theta_g in x''; "
         "the corrected one gives (5) with residual 0 and m_e = I_p I_g/(I_g R_p^2 + I_p R_g^2).",
         ok,
     )
@@ -104,7 +104,7 @@ def _eq22_omega2() -> Correction:
         derived,
         "The forcing -m_e e''/(b k_0) of the transmission error is f_e omega^2 cos(omega t + phi) "
         "in every region (as printed in (7), F^(1), F^(3), (33)-(36)); F^(2) prints f_e cos(omega t).",
-        "F^(2) derived from (3)-(4) by region_fields() equals model.REGIONS[1].field; its "
+        "F^(2) derived from (3)-(4) by `region_fields()` equals `model.REGIONS[1].field`; its "
         "difference from the printed F^(2) is nonzero.",
         ok,
     )
@@ -128,7 +128,7 @@ def _phase_dropped() -> Correction:
         "(Figs. 7-8), but (20), F^(1)-F^(3) of (22), (33), (34), (35) and (36) print cos(omega t).  "
         "With phi != 0 the printed fields are a different system.  Shown: (33) (D1), printed and "
         "derived.  (35) also prints x2 = for x2' =.",
-        "The forcing derived by nondimensional_reduction() equals model.forcing (with phi); the "
+        "The forcing derived by `nondimensional_reduction()` equals `model.forcing` (with phi); the "
         "printed right-hand side differs from it by a nonzero expression.",
         ok,
     )
@@ -151,7 +151,7 @@ def _eq12_P2() -> Correction:
         "again before it can reach u = -1; and in the double-sided chain (40)-(41) P2 follows P1, "
         "which arrives on dD12.  P2 is the free flight in D2 from dD12 to dD23.  Printed "
         "breaks: " + "; ".join(breaks_paper) + ".",
-        "periodic_mapping_chain over model.BASIC_MAPPINGS: with the corrected P2 the chains "
+        "`periodic_mapping_chain` over `model.BASIC_MAPPINGS`: with the corrected P2 the chains "
         "(39) P1, P5 and (41) P1, P2, P3, P4 compose (each arrival is the next departure, and "
         "each mapping stays in one region); with the printed P2 they do not.",
         ok,
@@ -175,10 +175,10 @@ def _eq17() -> Correction:
         printed,
         derived,
         "\"If it is reversible, then\" is followed by (16) again.  The reverse crossing (from D+ "
-        "back to D-) has S_12 = I + (f- - f+) grad h/(grad h . f+), which is S_21^{-1} (as the "
-        "paper itself uses in (38)).",
+        "back to D-) has S_12 = I + (f_p- - f_p+) grad h/(grad h . f_p+), which is S_21^{-1} (as "
+        "the paper itself uses in (38)).",
         "For generic 2-D fields and a generic linear boundary, simplify(S_12 S_21) = I "
-        "(inverse_relation_general); for the model S_12 S_21 = S_32 S_23 = I.",
+        "(`inverse_relation_general`); for the model S_12 S_21 = S_32 S_23 = I.",
         ok,
     )
 
@@ -235,7 +235,7 @@ def _eq26_lambda() -> Correction:
         "For n = (1, 0) the denominator n^T (F^alpha - F^beta) is identically zero (both fields "
         "have first component x2), so lambda is undefined: 0/0 at x2 = 0, unbounded for x2 != 0.  "
         "\"lambda -> infinity\" is loose; the conclusion (no Filippov sliding for delta = 0) stands.",
-        "filippov_lambda with the model fields: numerator x2, denominator simplifies to 0.",
+        "`filippov_lambda` with the model fields: numerator x2, denominator simplifies to 0.",
         ok,
     )
 
@@ -261,7 +261,7 @@ def _eq31() -> Correction:
         "x1 + delta x2 = +-1 and stays on it (x1 + delta x2 = +-1 for all t).  With x1(0) = +-1 "
         "the solution is x1 = +-1 + delta x20 (1 - exp(-t/delta)).  x2 = x20 exp(-t/delta) is "
         "right.  Shown for the + sign; the - sign is the same.",
-        "sp.dsolve of (30) with x(0) = (+-1, x20) and with x(0) = (+-1 - delta x20, x20); both "
+        "`sp.dsolve` of (30) with x(0) = (+-1, x20) and with x(0) = (+-1 - delta x20, x20); both "
         "candidate solutions substituted into (30) (residual 0) and evaluated at t = 0.",
         ok,
     )
@@ -283,8 +283,8 @@ def _eq40() -> Correction:
         "crossing dD23), and the saltation subscripts do not match the crossings: P1 arrives on "
         "dD12 (D1 -> D2), so S_12 follows P1; P2 arrives on dD23 (S_23), P3 on dD32 (S_32), P4 on "
         "dD21 (S_21).  Since all S_ij = I, (41) is unaffected.",
-        "periodic_mapping_chain(['P1', 'P2', 'P3', 'P4']) builds the chain from BASIC_MAPPINGS "
-        "and BOUNDARY_SUBSETS (each S is that of the arrival subset) and finds no breaks; the "
+        "`periodic_mapping_chain(['P1', 'P2', 'P3', 'P4'])` builds the chain from `BASIC_MAPPINGS` "
+        "and `BOUNDARY_SUBSETS` (each S is that of the arrival subset) and finds no breaks; the "
         "same construction reproduces (39) exactly.",
         ok,
     )

@@ -1,0 +1,858 @@
+"""The whole derivation as data, and its LaTeX document ``derivations/gear_pair.tex``.
+
+A :class:`Derivation` is an ordered list of :class:`Section` s, each an ordered list of
+:class:`Step` s: a claim (prose), the SymPy objects the code computed, and optionally the result
+of a check.  :meth:`Derivation.to_latex` prints every formula with (a subclass of) SymPy's LaTeX
+printer; the only hand-written LaTeX is prose and layout.  The output is deterministic: no dates,
+no paths, and every set-valued SymPy result is sorted before it is printed.
+
+>>> doc = build_derivation()
+>>> [s.title for s in doc.sections][:2]
+['From the torsional equations to the dimensionless model', 'The piecewise-smooth system']
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import sympy as sp
+from sympy.printing.latex import LatexPrinter
+
+from . import corrections as C
+from . import grazing as G
+from . import model as M
+from . import reduction as R
+from . import saltation as S
+from . import sliding as SL
+
+# ---------------------------------------------------------------------------------------------
+# Printing.
+
+#: Functions of time printed without their argument (the state and the angles); k(t), e(t) keep it.
+_DROP_ARG = {"theta_p", "theta_g", "x", "u", "x1", "x2"}
+_TIMES = (M.t, R.tau)
+
+
+class GearLatexPrinter(LatexPrinter):
+    """SymPy's LaTeX printer with dot notation for time derivatives of the unknown functions.
+
+    ``Derivative(theta_p(t), t, 2)`` prints as ``\\ddot{\\theta}_{p}``; the state functions
+    theta_p, theta_g, x, u, x1, x2 of time print without ``(t)``.
+    """
+
+    def _dotted(self, name: str, order: int) -> str:
+        base, _, sub = name.partition("_")
+        split = re.fullmatch(r"([A-Za-z]+)([0-9]+)", base)
+        if split and not sub:
+            base, sub = split.group(1), split.group(2)
+        accent = {1: "dot", 2: "ddot"}[order]
+        return self._print(sp.Symbol(f"{base}{accent}" + (f"_{sub}" if sub else "")))
+
+    def _print_Derivative(self, expr):
+        f = expr.expr
+        if (
+            isinstance(f, sp.core.function.AppliedUndef)
+            and len(f.args) == 1
+            and f.args[0] in _TIMES
+            and len(expr.variable_count) == 1
+            and expr.variable_count[0][0] == f.args[0]
+            and expr.variable_count[0][1] in (1, 2)
+        ):
+            text = self._dotted(f.func.__name__, int(expr.variable_count[0][1]))
+            if f.func.__name__ in _DROP_ARG:
+                return text
+            return text + r"{\left(%s \right)}" % self._print(f.args[0])
+        return super()._print_Derivative(expr)
+
+    def _print_Function(self, expr, exp=None):
+        if (
+            isinstance(expr, sp.core.function.AppliedUndef)
+            and expr.func.__name__ in _DROP_ARG
+            and len(expr.args) == 1
+            and expr.args[0] in _TIMES
+        ):
+            text = self._print(sp.Symbol(expr.func.__name__))
+            return text if exp is None else r"%s^{%s}" % (text, exp)
+        return super()._print_Function(expr, exp)
+
+
+def tex(obj, **settings) -> str:
+    """LaTeX of a SymPy object (with :class:`GearLatexPrinter`).
+
+    >>> tex(sp.Derivative(R.theta_p(M.t), M.t, 2))
+    '\\\\ddot{\\\\theta}_{p}'
+    """
+    return GearLatexPrinter(settings).doprint(obj)
+
+
+def m(obj, **settings) -> str:
+    """Inline math ``$...$`` of a SymPy object, for prose."""
+    return "$" + tex(obj, **settings) + "$"
+
+
+_LINE = 72  # estimated visible characters of a display line before a sum is broken
+
+
+def _width(latex: str) -> int:
+    """A rough visible width of a LaTeX math string: commands count 1, fractions their wider part."""
+    s = re.sub(r"\\(left|right)\b", "", latex)
+    s = re.sub(r"\^\{[^{}]*\}", "x", s)
+    while True:
+        new = re.sub(r"\\frac\{([^{}]*)\}\{([^{}]*)\}", lambda mt: max(mt.group(1), mt.group(2), key=len), s)
+        if new == s:
+            break
+        s = new
+    s = re.sub(r"\\[a-zA-Z]+", "x", s)
+    return len(re.sub(r"[{}\s]", "", s))
+
+
+def _terms(expr: sp.Expr, printer: GearLatexPrinter) -> list[tuple[str, str]]:
+    """(sign, latex) of the terms of an Add in the printer's order."""
+    out = []
+    for term in printer._as_ordered_terms(expr, order=None):
+        s = printer._print(term)
+        if s.startswith("- "):
+            out.append(("-", s[2:]))
+        elif s.startswith("-"):
+            out.append(("-", s[1:]))
+        else:
+            out.append(("+", s))
+    return out
+
+
+def _broken(expr: sp.Expr, width: int) -> list[str]:
+    """An Add split into lines of at most ~width visible characters (first line without a leading +)."""
+    printer = GearLatexPrinter({})
+    lines: list[str] = []
+    cur = ""
+    for i, (sign, body) in enumerate(_terms(expr, printer)):
+        if i == 0:
+            cur = ("- " if sign == "-" else "") + body
+            continue
+        piece = f" {sign} {body}"
+        if _width(cur + piece) > width:
+            lines.append(cur)
+            cur = f"{sign} {body}"
+        else:
+            cur += piece
+    lines.append(cur)
+    return lines
+
+
+def display(obj, **settings) -> str:
+    """A display-math block for a SymPy object; long sums of an equation are broken over lines.
+
+    >>> display(sp.Eq(M.x1, 1))
+    '\\\\begin{equation*}\\n  x_{1} = 1\\n\\\\end{equation*}'
+    """
+    if isinstance(obj, sp.Eq):
+        lhs, rhs = tex(obj.lhs, **settings), tex(obj.rhs, **settings)
+        if _width(lhs) + _width(rhs) <= _LINE:
+            return "\\begin{equation*}\n  " + f"{lhs} = {rhs}" + "\n\\end{equation*}"
+        if _width(lhs) <= 30 and isinstance(obj.rhs, sp.Add):
+            parts = _broken(obj.rhs, _LINE - _width(lhs))
+            lines = [f"{lhs} &= {parts[0]}"] + [f"&\\quad {p}" for p in parts[1:]]
+        else:
+            lparts = _broken(obj.lhs, _LINE) if isinstance(obj.lhs, sp.Add) else [lhs]
+            rparts = _broken(obj.rhs, _LINE - 6) if isinstance(obj.rhs, sp.Add) else [rhs]
+            lines = lparts[:-1]
+            if _width(lparts[-1]) + _width(rparts[0]) + 1 <= _LINE:
+                lines.append(f"{lparts[-1]} = {rparts[0]}")
+            else:
+                lines += [lparts[-1], f"= {rparts[0]}"]
+            lines += rparts[1:]
+            lines = [f"& {lines[0]}"] + [f"&\\quad {p}" for p in lines[1:]]
+        return "\\begin{align*}\n  " + " \\\\\n  ".join(lines) + "\n\\end{align*}"
+    return "\\begin{equation*}\n  " + tex(obj, **settings) + "\n\\end{equation*}"
+
+
+_GREEK = {
+    "alpha", "beta", "delta", "lambda", "omega", "phi", "varphi", "pi", "psi", "tau", "theta",
+    "xi", "mu", "kappa",
+}
+_SINGLE = set("tuxenckfhqsdbF")
+_TOKEN = re.compile(
+    r"[A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9+\-]+|\^(?:\([^)\s]*\)|\{[^}\s]*\}|[A-Za-z0-9]+))*'*"
+)
+
+
+def _math_token(tok: str) -> str | None:
+    core = tok.rstrip("'")
+    primes = tok[len(core):]
+    mt = re.fullmatch(r"([A-Za-z][A-Za-z0-9]*)(.*)", core)
+    base, rest = mt.group(1), mt.group(2)
+    parts = re.findall(r"(_|\^)(\([^)]*\)|\{[^}]*\}|[A-Za-z0-9+\-]+)", rest)
+    looks = (
+        bool(rest)
+        or bool(primes)
+        or base in _GREEK
+        or (len(base) == 1 and base in _SINGLE)
+        or re.fullmatch(r"[A-Za-z]{1,2}[0-9]+", base) is not None
+    )
+    if not looks or core in {"I", "a", "A"}:
+        return None
+    if re.fullmatch(r"dD[0-9]{2}", core):
+        return tex(M.subset_symbol(core)) + primes
+    if re.fullmatch(r"D[0-9]{1,2}", core):
+        return tex(sp.Symbol(f"D_{core[1:]}")) + primes
+    split = re.fullmatch(r"([A-Za-z]{1,2})([0-9]+)", base)
+    if split:
+        text = tex(sp.Symbol(f"{split.group(1)}_{split.group(2)}"))
+    elif parts and parts[0][0] == "_":
+        text = tex(sp.Symbol(f"{base}_{parts[0][1]}"))
+        parts = parts[1:]
+    else:
+        text = tex(sp.Symbol(base))
+
+    def piece(val: str) -> str:
+        if val.startswith("{"):
+            return val[1:-1]
+        if val.startswith("("):
+            return "(" + piece(val[1:-1]) + ")"
+        return tex(sp.Symbol(val)) if val.isalpha() else val
+
+    for kind, val in parts:
+        text = "{%s}%s{%s}" % (text, kind, piece(val))
+    return text + primes
+
+
+def prose(text: str) -> str:
+    """Turn a plain-ASCII explanation into LaTeX prose: math-like tokens are printed by SymPy.
+
+    Identifiers with an index (``theta_p``, ``x2``, ``dD21``), Greek names and single-letter
+    variables become inline math via :func:`tex` of a Symbol; ``->``, ``+-``, ``!=``, ``<=`` and
+    ``>=`` become their symbols; code names in backticks become ``\\texttt``; LaTeX special
+    characters are escaped.
+
+    >>> prose("x2 != 0 for omega_h")
+    '$x_{2}$ $\\\\neq$ 0 for $\\\\omega_{h}$'
+    """
+    ops = {"->": r"$\to$", "+-": r"$\pm$", "-+": r"$\mp$", "!=": r"$\neq$", "<=": r"$\leq$", ">=": r"$\geq$"}
+    out = []
+    i = 0
+    while i < len(text):
+        if text[i] == "`":
+            j = text.index("`", i + 1)
+            code = text[i + 1 : j]
+            for ch, rep in (("\\", r"\textbackslash{}"), ("_", r"\_"), ("{", r"\{"), ("}", r"\}"), ("%", r"\%"),
+                            ("&", r"\&"), ("#", r"\#"), ("'", r"\textquotesingle{}"), ("^", r"\^{}")):
+                code = code.replace(ch, rep)
+            out.append(r"\texttt{" + code + "}")
+            i = j + 1
+            continue
+        two = text[i : i + 2]
+        if two in ops:
+            out.append(ops[two])
+            i += 2
+            continue
+        mt = _TOKEN.match(text, i)
+        if mt and (i == 0 or not text[i - 1].isalnum()):
+            tok = mt.group(0)
+            conv = _math_token(tok)
+            out.append(f"${conv}$" if conv is not None else tok)
+            i = mt.end()
+            continue
+        ch = text[i]
+        out.append({"_": r"\_", "%": r"\%", "&": r"\&", "#": r"\#", "^": r"\^{}", "<": "$<$", ">": "$>$",
+                    '"': "''" if (i > 0 and text[i - 1] not in " (") else "``", "~": r"\~{}"}.get(ch, ch))
+        i += 1
+    return "".join(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# The derivation as data.
+
+
+@dataclass
+class Step:
+    """One step: prose claim, the SymPy objects it shows, and an optional check (passed, detail)."""
+
+    claim: str
+    math: tuple = ()
+    check: tuple[bool, str] | None = None
+
+
+@dataclass
+class Section:
+    """An ordered group of steps under a title."""
+
+    title: str
+    intro: str = ""
+    steps: list[Step] = field(default_factory=list)
+
+    def add(self, claim: str, *math, check: tuple[bool, str] | None = None) -> "Section":
+        """Append a step; returns self so calls can be chained."""
+        self.steps.append(Step(claim, tuple(math), check))
+        return self
+
+
+@dataclass
+class Derivation:
+    """The ordered sections of the derivation; :meth:`to_latex` renders a standalone article."""
+
+    title: str
+    sections: list[Section]
+    raw_blocks: dict[int, list[str]] = field(default_factory=dict)
+
+    def checks(self) -> list[tuple[str, bool, str]]:
+        """All (section title, passed, detail) of the steps that carry a check."""
+        return [(s.title, st.check[0], st.check[1]) for s in self.sections for st in s.steps if st.check]
+
+    def to_latex(self) -> str:
+        """The LaTeX source (deterministic)."""
+        out = [_PREAMBLE.replace("@TITLE@", self.title)]
+        for i, sec in enumerate(self.sections):
+            out.append(f"\\section{{{sec.title}}}")
+            if sec.intro:
+                out.append(sec.intro)
+            for st in sec.steps:
+                out.append(st.claim)
+                for obj in st.math:
+                    out.append(obj if isinstance(obj, _Raw) else display(obj))
+                if st.check is not None:
+                    mark = r"\textbf{passed}" if st.check[0] else r"\textbf{FAILED}"
+                    out.append(r"\checkline{" + mark + ": " + st.check[1] + "}")
+            for block in self.raw_blocks.get(i, []):
+                out.append(block)
+        out.append(r"\end{document}")
+        return "\n\n".join(out) + "\n"
+
+
+class _Raw(str):
+    """A LaTeX block already rendered (a table), passed through unchanged."""
+
+
+_PREAMBLE = r"""\documentclass[11pt]{article}
+\usepackage[a4paper,margin=2.2cm]{geometry}
+\usepackage{amsmath,amssymb}
+\usepackage{booktabs}
+\usepackage[T1]{fontenc}
+\usepackage{textcomp}
+\allowdisplaybreaks
+\setlength{\parindent}{0pt}
+\setlength{\parskip}{0.6ex plus 0.2ex}
+\newcommand{\checkline}[1]{\par{\small\itshape Check --- #1}\par}
+\title{@TITLE@}
+\author{Generated by \texttt{gearsym derive}}
+\date{}
+\begin{document}
+\sloppy
+\maketitle
+\begin{abstract}
+Every formula in this document was computed by SymPy from the model of He et al.\ (Discrete Dyn.\
+Nat.\ Soc.\ 2018, 3498057) and printed with \texttt{sympy.latex}; nothing is typed by hand. Each
+``Check'' line reports a symbolic verification that the code performed while writing this file.
+The last section lists the corrections to the paper that these computations found.
+\end{abstract}"""
+
+
+def _table(header: list[str], rows: list[list[str]], spec: str) -> _Raw:
+    lines = [r"\begin{center}", r"\begin{tabular}{" + spec + "}", r"\toprule", " & ".join(header) + r" \\", r"\midrule"]
+    lines += [" & ".join(r) + r" \\" for r in rows]
+    lines += [r"\bottomrule", r"\end{tabular}", r"\end{center}"]
+    return _Raw("\n".join(lines))
+
+
+def _align(pairs: list[tuple[sp.Expr, sp.Expr]]) -> _Raw:
+    body = " \\\\\n  ".join(f"{tex(a)} &= {tex(b)}" for a, b in pairs)
+    return _Raw("\\begin{align*}\n  " + body + "\n\\end{align*}")
+
+
+def _eq(lhs, rhs, **_ignored) -> sp.Eq:
+    """An unevaluated equation for display (a Matrix side would otherwise evaluate to False)."""
+    return sp.Eq(lhs, rhs, evaluate=False)
+
+
+def _nc(name: str) -> sp.Symbol:
+    """A noncommutative symbol (a matrix in a product)."""
+    return sp.Symbol(name, commutative=False)
+
+
+def _nF(field_name: str) -> sp.Expr:
+    """<n, F> for display."""
+    return G.Inner(sp.MatrixSymbol("n", 2, 1), sp.MatrixSymbol(field_name, 2, 1))
+
+
+def _zero(expr) -> bool:
+    if isinstance(expr, sp.MatrixBase):
+        return all(sp.simplify(e) == 0 for e in expr)
+    return sp.simplify(expr) == 0
+
+
+# ---------------------------------------------------------------------------------------------
+# Sections.
+
+
+def _reduction_section() -> Section:
+    sec = Section(
+        "From the torsional equations to the dimensionless model",
+        "The equations of motion (3)--(4) of pinion and gear, with eq.\\ (4) corrected "
+        "(see Section~\\ref{sec:corr}), are",
+    )
+    eq3, eq4 = R.torsional_equations()
+    r = R.relative_reduction()
+    t = M.t
+    xt = R.x(t)
+    sec.add("", eq3, eq4)
+    sec.add(
+        "With the relative coordinate",
+        _eq(xt, R.R_p * R.theta_p(t) - R.R_g * R.theta_g(t) - R.e(t)),
+    )
+    sec.add(
+        "SymPy solves (3)--(4) for " + m(R.theta_p(t).diff(t, 2)) + " and " + m(R.theta_g(t).diff(t, 2))
+        + " and forms " + m(xt.diff(t, 2)) + "; after " + m(R.theta_p(t)) + " is eliminated through the "
+        "definition of " + m(xt) + " the angles disappear:",
+        _eq(xt.diff(t, 2), r.xdd),
+        check=(r.closed, "no " + m(R.theta_p(t)) + " or " + m(R.theta_g(t)) + " is left in the expression."),
+    )
+    sec.add(
+        "The effective mass is read off as the factor that turns the coefficient of "
+        + m(xt.diff(t)) + " into " + m(R.c) + "; the transmission-error force and the mean load "
+        "are the " + m(R.e(t).diff(t, 2)) + " term and the remainder, multiplied by it:",
+        _align([(R.m_e, r.m_e), (sp.Symbol("F_av"), r.F_av), (sp.Symbol("F_e"), r.F_e)]),
+    )
+    sec.add(
+        "This is eq.\\ (5):",
+        _eq(R.m_e * xt.diff(t, 2) + R.c * xt.diff(t) + R.k(t) * R.f(xt), sp.Symbol("F_av") + sp.Symbol("F_e")),
+        check=(r.residual == 0, "the derived " + m(R.m_e * xt.diff(t, 2)) + " minus the two sides of (5) simplifies to 0."),
+    )
+    n1 = R.nondimensional_reduction(1)
+    sec.add(
+        "Mesh stiffness and transmission error with the first harmonic of the mesh frequency "
+        "(eq.\\ (6); the code takes any number $N$ of harmonics, eq.\\ (2) with the phase corrected):",
+        _eq(R.k(t), R.mesh_stiffness(1).subs(R.harmonics(1).psi[0], 0)),
+        _eq(R.e(t), R.transmission_error(1)),
+    )
+    sec.add(
+        "Substituting " + m(_eq(xt, R.b * R.U(R.omega_0 * t))) + ", " + m(_eq(t, R.tau / R.omega_0))
+        + " into (5) (the chain rule is applied by SymPy) and dividing by " + m(R.b * R.k0) + " gives",
+        _eq(n1.scaled, 0),
+    )
+    sec.add(
+        "Here the backlash function was scaled: dividing the dead zone of half-gap " + m(R.b) + " at " + m(R.b * M.x1) + " by " + m(R.b)
+        + " and solving its conditions for " + m(M.x1) + " gives the unit dead zone of eq.\\ (8):",
+        _eq(sp.Function("f")(M.x1), R.scaled_dead_zone()),
+        check=(
+            _zero(R.scaled_dead_zone() - M.dead_zone(M.x1)),
+            "equal to \\texttt{model.dead\\_zone}.",
+        ),
+    )
+    sec.add(
+        "The dimensionless groups are defined by",
+        _align([(d.lhs, d.rhs) for d in n1.definitions]),
+    )
+    sec.add(
+        "and after they are substituted SymPy's simplification leaves eq.\\ (7) (dimensionless "
+        "time renamed " + m(t) + "): the transmission error acts as the forcing "
+        + m(M.f_e * M.omega**2 * sp.cos(M.omega * t + M.phi)) + ".",
+        n1.equation,
+        check=(
+            _zero(n1.forcing - M.forcing) and _zero(n1.stiffness - M.stiffness),
+            "stiffness and forcing equal \\texttt{model.stiffness} and \\texttt{model.forcing}.",
+        ),
+    )
+    n2 = R.nondimensional_reduction(2, paper_stiffness_phase=False)
+    sec.add(
+        "With " + m(_eq(sp.Symbol("N"), 2)) + " harmonics and the stiffness phases kept, the same code gives",
+        n2.equation,
+        check=(
+            n2.forcing.has(sp.cos(2 * M.omega * t + n2.harmonics.e_phase[1])),
+            "the second harmonic appears in the forcing with the factor " + m(_eq(sp.Symbol("m") ** 2, 4)) + ".",
+        ),
+    )
+    ok, _ = R.fields_match_model()
+    fields = R.region_fields(1)
+    sec.add(
+        "With " + m(_eq(M.x1, R.U(t))) + ", " + m(_eq(M.x2, R.U(t).diff(t))) + " and the branch of "
+        "the dead zone in each region, the first-order fields (eq.\\ (22), corrected) are",
+        *(_eq(sp.Symbol(f"F^({i + 1})"), F) for i, F in enumerate(fields)),
+        check=(ok, "each equals \\texttt{model.REGIONS[r].field} for " + m(_eq(sp.Symbol("r"), sp.Tuple(1, 2, 3))) + "."),
+    )
+    return sec
+
+
+def _system_section() -> Section:
+    sec = Section(
+        "The piecewise-smooth system",
+        "Regions (eq.\\ (9)), boundaries (eq.\\ (10)), boundary subsets (eq.\\ (11)) and basic "
+        "mappings (eq.\\ (12)) are tables of \\texttt{gearsym.symbolic.model}; they are printed "
+        "from those tables.",
+    )
+    rows = []
+    for r in M.REGIONS:
+        lo = -sp.oo if math.isinf(r.lower) else sp.Integer(int(r.lower))
+        hi = sp.oo if math.isinf(r.upper) else sp.Integer(int(r.upper))
+        rows.append([m(M.region_symbol(r.name)), m(sp.Interval.open(lo, hi)), m(r.branch),
+                     m(M.stiffness * r.branch)])
+    sec.add(
+        "Regions " + m(M.region_symbol("D1")) + "--" + m(M.region_symbol("D3")) + " (the velocity "
+        + m(M.x2) + " is unrestricted), the dead-zone branch " + m(sp.Function("f")(M.x1))
+        + " and the restoring term in each:",
+        _table(["region", m(M.x1), m(sp.Function("f")(M.x1)), m(sp.Function("k")(M.t) * sp.Function("f")(M.x1))],
+               rows, "llll"),
+    )
+    rows = [[m(M.region_symbol(b.name)), m(_eq(b.h, 0)), m(M.region_symbol(b.plus)),
+             m(M.region_symbol(b.minus)), m(b.gradient)] for b in M.BOUNDARIES]
+    sec.add("Boundaries " + m(_eq(sp.Symbol("h"), 0)) + ":",
+            _table(["boundary", m(_eq(sp.Symbol("h"), 0)), m(sp.StrictGreaterThan(sp.Symbol("h"), 0)),
+                    m(sp.StrictLessThan(sp.Symbol("h"), 0)), m(sp.Symbol("h_x"))], rows, "lllll"))
+    rows = []
+    for s in M.BOUNDARY_SUBSETS:
+        rel = sp.StrictGreaterThan(M.x2, 0) if s.sign_v > 0 else sp.StrictLessThan(M.x2, 0)
+        rows.append([m(M.subset_symbol(s.name)), m(_eq(M.x1, s.u)), m(rel),
+                     m(M.region_symbol(s.source)) + " $\\to$ " + m(M.region_symbol(s.target))])
+    sec.add("Boundary subsets (eq.\\ (11)); " + m(M.subset_symbol("dD12")) + " is crossed from "
+            + m(M.region_symbol("D1")) + " into " + m(M.region_symbol("D2")) + ":",
+            _table(["subset", "boundary", "velocity", "crossing"], rows, "llll"))
+    rows = []
+    for p in M.BASIC_MAPPINGS:
+        note = ""
+        if p.paper_departure or p.paper_arrival:
+            note = "paper: " + m(M.subset_symbol(p.paper_departure or p.departure)) + " $\\to$ " + m(
+                M.subset_symbol(p.paper_arrival or p.arrival))
+        rows.append([m(sp.Symbol(f"P_{p.name[1:]}")), m(M.subset_symbol(p.departure)),
+                     m(M.subset_symbol(p.arrival)), m(M.region_symbol(p.region)), note])
+    sec.add(
+        "Basic mappings (eq.\\ (12), $P_2$ corrected): each flows in one region from a departure "
+        "subset to an arrival subset:",
+        _table(["mapping", "departure", "arrival", "region", "note"], rows, "lllll"),
+        check=(
+            all(
+                M.SUBSET_BY_NAME[p.departure].target == p.region == M.SUBSET_BY_NAME[p.arrival].source
+                for p in M.BASIC_MAPPINGS
+            ),
+            "for every mapping the region entered at the departure subset is the region the arrival "
+            "subset is reached from.",
+        ),
+    )
+    return sec
+
+
+def _saltation_section() -> Section:
+    sec = Section(
+        "Saltation matrices",
+        "For a transversal crossing of " + m(_eq(sp.Symbol("h"), 0)) + " from the field " + m(sp.Symbol("f_p-"))
+        + " into " + m(sp.Symbol("f_p+")) + " (eq.\\ (16); " + m(sp.Symbol("h_x")) + " is the gradient of "
+        + m(sp.Symbol("h")) + "):",
+    )
+    corr17 = next(c for c in C.corrections() if c.equation == "(17)")
+    sec.add("", corr17.paper)
+    for s in M.BOUNDARY_SUBSETS:
+        off = S.model_saltation(s.name, evaluate_on_boundary=False)
+        on = S.model_saltation(s.name)
+        name = sp.Symbol(f"S_{s.name[2:]}")
+        sec.add(
+            "Crossing " + m(M.subset_symbol(s.name)) + " (" + m(M.region_symbol(s.source)) + " $\\to$ "
+            + m(M.region_symbol(s.target)) + "): the formula, and its value on the boundary "
+            + m(_eq(M.x1, s.u)) + ":",
+            _eq(name, off),
+            _eq(name, on),
+            check=(on == sp.eye(2), m(sp.Symbol(f"S_{s.name[2:]}") - sp.Symbol("I")) + " simplifies to the zero matrix on the boundary."),
+        )
+    jumps = [S.field_jump(s.name) for s in M.BOUNDARY_SUBSETS]
+    sec.add(
+        "The reason: the fields of adjacent regions differ only through " + m(M.stiffness * sp.Function("f")(M.x1))
+        + ", and the dead zone vanishes at " + m(_eq(M.x1, 1)) + " and " + m(_eq(M.x1, -1))
+        + ", so the field is continuous across the boundaries; only its Jacobian jumps:",
+        _eq(sp.Symbol("A_1") - sp.Symbol("A_2"), S.jacobian_jump("D1", "D2")),
+        _Raw(display(_eq(sp.Add(sp.Symbol("A_3"), -sp.Symbol("A_2"), evaluate=False), S.jacobian_jump("D3", "D2")),
+                     order="none")),
+        check=(all(j == sp.zeros(2, 1) for j in jumps),
+               m(sp.Symbol("f_p+") - sp.Symbol("f_p-")) + " is the zero vector on each subset."),
+    )
+    _, _, prod = S.inverse_relation_general()
+    sec.add(
+        "The reverse crossing has the saltation matrix below (what eq.\\ (17) should state); for "
+        "generic two-dimensional fields and a generic linear boundary SymPy simplifies the product "
+        "of the two to the identity, so " + m(_eq(_nc("S_12"), _nc("S_21") ** -1)) + ":",
+        corr17.derived,
+        _eq(_nc("S_12") * _nc("S_21"), prod),
+        check=(prod == sp.eye(2), "the product simplifies to the identity."),
+    )
+    f39, b39 = S.periodic_mapping_chain(["P1", "P5"])
+    f41, b41 = S.periodic_mapping_chain(["P1", "P2", "P3", "P4"])
+    sec.add(
+        "Periodic mappings are composed from the tables: after each basic mapping comes the "
+        "saltation matrix of its arrival subset. Single-sided impact (eq.\\ (39)) and "
+        "double-sided impact (eq.\\ (40), corrected):",
+        _eq(sp.Symbol("P_T"), S.chain_symbol(f39), evaluate=False),
+        _eq(sp.Symbol("P_T"), S.chain_symbol(f41), evaluate=False),
+        check=(not b39 and not b41, "every arrival is the next departure; with all "
+               + m(_eq(sp.Symbol("S_ij"), sp.Symbol("I"))) + " these are (39) and (41)."),
+    )
+    return sec
+
+
+def _LF(order: int) -> sp.Expr:
+    """The symbol L_F h or L_F^2 h (for prose)."""
+    return sp.Symbol("L_F") ** order * sp.Symbol("h")
+
+
+def _grazing_section() -> Section:
+    sec = Section(
+        "Grazing",
+        "For the time-dependent field the Lie derivative is "
+        + m(_eq(_LF(1), G.Inner(sp.MatrixSymbol("h_x", 1, 2).T, sp.MatrixSymbol("F", 2, 1)) + sp.Symbol("h_t")))
+        + " (with " + m(_eq(sp.Symbol("h_t"), sp.Derivative(sp.Function("h")(M.t), M.t))) + "); a grazing point has "
+        + m(_eq(sp.Symbol("h"), 0)) + ", " + m(_eq(_LF(1), 0)) + ", " + m(sp.Ne(_LF(2), 0))
+        + ", and the sign of " + m(_LF(2)) + " tells the side from which the flow touches the "
+        "boundary (" + m(sp.StrictGreaterThan(_LF(2), 0)) + ": from " + m(sp.StrictGreaterThan(sp.Symbol("h"), 0)) + ").",
+    )
+    rows = []
+    allq = True
+    for g in G.all_grazing_conditions():
+        rows.append([m(M.region_symbol(g.region)), m(_eq(g.h, 0)), m(g.Lh),
+                     m(sp.Tuple(*g.point)), m(g.L2h_at_point)])
+        allq &= _zero(g.L2h_at_point - M.forcing)
+    sec.add(
+        "Derived for each boundary and adjacent region (the full " + m(_LF(2))
+        + " is the second field component, e.g. in " + m(M.region_symbol("D1")) + " "
+        + m(G.grazing_conditions("D12", "D1").L2h) + "):",
+        _table(["field", "boundary", m(_LF(1)), "point", m(_LF(2)) + " there"], rows, "lllll"),
+        check=(allq, "at each grazing point " + m(_eq(_LF(2), sp.Function("q")(M.t))) + " for every adjacent region."),
+    )
+    sec.add(
+        "So the grazing conditions (32) read " + m(_eq(M.x1, 1))
+        + " or " + m(_eq(M.x1, -1)) + ", " + m(_eq(M.x2, 0)) + " and " + m(sp.Ne(M.forcing, 0))
+        + "; " + m(sp.StrictLessThan(M.forcing, 0)) + " means a touch from below (from "
+        + m(M.region_symbol("D2")) + " at " + m(_eq(M.x1, 1)) + "). Degenerate grazing "
+        + m(_eq(M.forcing, 0)) + " occurs for the phases",
+        *(_eq(M.phi, p) for p in G.degenerate_grazing_phases()),
+        check=(
+            all(_zero(M.forcing.subs(M.phi, p)) for p in G.degenerate_grazing_phases()),
+            "each solution substituted into $q$ gives 0; they are real only when "
+            + m(G.degenerate_grazing_existence()) + ".",
+        ),
+    )
+    sec.add(
+        "The second derivative of a boundary function along the flow, derived by differentiating "
+        + m(sp.Function("H")(sp.Function("y_1")(M.t), sp.Function("y_2")(M.t))) + " twice with "
+        + m(_eq(sp.Derivative(sp.Function("y")(M.t), M.t), sp.Function("F")(sp.Symbol("y"), M.t))) + " ("
+        + m(sp.Symbol("H_x")) + ", " + m(sp.Symbol("H_xx")) + ": gradient and Hessian of " + m(sp.Symbol("H"))
+        + "; " + m(sp.Symbol("F_x")) + ", " + m(sp.Symbol("F_t")) + ": partial derivatives of " + m(sp.Symbol("F"))
+        + "), is",
+        _eq(sp.Symbol("Hddot"), G.second_derivative_derived()),
+        check=(G.check_second_derivative() == 0, "the direct chain rule minus this formula simplifies to 0."),
+    )
+    gc = G.grazing_correction()
+    sec.add(
+        "\\textbf{Discontinuity map near grazing.} Take a free-flight ($" + tex(M.region_symbol("D2"))
+        + "$) orbit with its apex at " + m(sp.Tuple(1 + G.d, 0)) + " at time " + m(G.t_g)
+        + ", so that its acceleration there is " + m(_eq(sp.Symbol("a"), gc.acceleration))
+        + ", taken negative. Near the apex (" + m(_eq(M.t, G.t_g + G.s)) + ")",
+        _eq(M.x1 - 1, gc.expansion),
+    )
+    sec.add(
+        "It lies in " + m(M.region_symbol("D1")) + " between the roots " + m(_eq(G.s, gc.exit_times[0]))
+        + " and " + m(_eq(G.s, gc.exit_times[1])) + ", an excursion of duration",
+        _eq(sp.Symbol(r"\Delta s"), gc.excursion_time),
+    )
+    sec.add(
+        "There the true field differs from the free flight by the extra acceleration "
+        + m(gc.force) + "; with " + m(_eq(G.k_g, M.stiffness.subs(M.t, G.t_g))) + " frozen over "
+        "the short excursion, SymPy integrates the velocity and position corrections:",
+        _eq(sp.Symbol(r"\Delta v"), gc.delta_v),
+        _eq(sp.Symbol(r"\Delta u"), gc.delta_u),
+        check=(
+            _zero(gc.delta_v + G.k_g * 4 * sp.sqrt(2) / 3 * G.d ** sp.Rational(3, 2) / sp.sqrt(-G.a)),
+            "the velocity correction is proportional to " + m(G.d ** sp.Rational(3, 2)) + " (the 3/2-type "
+            "singularity) while the position correction is " + m(sp.O(G.d**2)) + ", of higher order.",
+        ),
+    )
+    from ..params import PAPER
+
+    tg = (math.pi - PAPER.phi) / PAPER.omega
+    coef = G.velocity_correction_coefficient(tg, PAPER)
+    sec.add(
+        "For the paper's parameters ("
+        + ", ".join(m(_eq(s_, sp.Float(getattr(PAPER, s_.name), 4))) for s_ in M.PARAMS)
+        + ") at the time of the most negative " + m(sp.Symbol("q")) + ", "
+        + m(_eq(G.t_g, sp.Float(tg, 6))) + ", the coefficient is "
+        + m(_eq(sp.Symbol(r"\Delta v") / G.d ** sp.Rational(3, 2), sp.Float(coef, 6)))
+        + ". \\texttt{gearsym.numeric.discontinuity.verify\\_discontinuity\\_map} checks the "
+        "exponent " + m(sp.Rational(3, 2)) + " and this coefficient against accurate integrations.",
+    )
+    return sec
+
+
+def _sliding_section() -> Section:
+    sec = Section(
+        "Sliding along the boundaries",
+        "The Filippov field on a boundary with normal " + m(sp.Symbol("n")) + " is the convex "
+        "combination (25), " + m(_eq(sp.MatrixSymbol("F^0", 2, 1), SL.lam * sp.MatrixSymbol("F^beta", 2, 1)
+                                 + (1 - SL.lam) * sp.MatrixSymbol("F^alpha", 2, 1)))
+        + ", with " + m(SL.lam) + " from " + m(_eq(_nF("F^0"), 0)) + " (eq.\\ (26)); the input field is "
+        + m(sp.Symbol("F^(2)")) + ", the output field " + m(sp.Symbol("F^(1)")) + " (or " + m(sp.Symbol("F^(3)")) + ").",
+    )
+    lam = SL.lam
+    for b in ("D12", "D23"):
+        u = SL.unperturbed_sliding(b)
+        sec.add(
+            "On " + m(_eq(M.BOUNDARY_BY_NAME[b].h, 0)) + " with " + m(_eq(sp.Symbol("n"), sp.Matrix([1, 0]).T))
+            + " the numerator and the denominator of " + m(lam) + " are "
+            + m(u.numerator) + " and " + m(u.denominator) + ":",
+            check=(u.denominator == 0, "the denominator is identically zero, so $\\lambda$ is undefined: "
+                   + m(u.value_at_x2_zero) + " ($0/0$) at $x_2 = 0$ and unbounded otherwise."),
+        )
+    p = SL.perturbed_sliding("D12")
+    sec.add(
+        "On the perturbed boundary " + m(_eq(M.x1 + SL.delta * M.x2, 1)) + " with "
+        + m(_eq(sp.Symbol("n"), p.normal.T)) + " (eq.\\ (28)):",
+        _eq(_nF("F^(2)"), p.nF_alpha),
+        _eq(_nF("F^(1)"), p.nF_beta),
+        _eq(lam, p.lam),
+    )
+    sec.add(
+        "The convex combination (25) with this " + m(lam) + ", evaluated on the perturbed boundary, and the "
+        "field solved from " + m(_eq(_nF("F^0"), 0)) + " with " + m(_eq(sp.Symbol("F^0_1"), M.x2))
+        + " agree:",
+        _eq(sp.Symbol("F^0"), p.F0_convex),
+        _eq(sp.Symbol("F^0"), p.F0),
+        check=(_zero(p.F0_convex - p.F0), "the difference simplifies to zero (also on $x_1 + \\delta x_2 = -1$)."
+               if _zero(SL.perturbed_sliding("D23").F0_convex - p.F0) else "D23 differs."),
+    )
+    Y = sp.Matrix([sp.Function("x1")(M.t), sp.Function("x2")(M.t)])
+    sec.add("So the sliding dynamics is the linear system (30):",
+            _eq(Y.diff(M.t), sp.MatMul(p.matrix, Y, evaluate=False), evaluate=False))
+    for sign in (1, -1):
+        s = SL.sliding_solutions(sign)
+        sec.add(
+            "With " + m(_eq(sp.Function("x1")(0), sign)) + ", " + m(_eq(sp.Function("x2")(0), SL.x20))
+            + " \\texttt{sp.dsolve} gives",
+            *s.dsolve,
+            check=(
+                s.dsolve_residual == sp.zeros(2, 1) and s.dsolve_initial == (sign, SL.x20),
+                "substituted into (30) the residual is zero and the initial values are met.",
+            ),
+        )
+        sec.add(
+            "The paper's (31) for this sign,",
+            s.paper[0],
+            check=(
+                s.paper_residual == sp.zeros(2, 1) and not _zero(s.paper_initial[0] - sign)
+                and s.paper_on_perturbed_boundary == 0,
+                "it solves (30), but at $t = 0$ it gives " + m(_eq(sp.Function("x1")(0), s.paper_initial[0]))
+                + ": it is the solution starting on the perturbed boundary, and "
+                + m(_eq(sp.Function("x1")(M.t) + SL.delta * sp.Function("x2")(M.t) - sign,
+                          s.paper_on_perturbed_boundary)) + " along it.",
+            ),
+        )
+    return sec
+
+
+def _corrections_section() -> Section:
+    sec = Section(
+        "Corrections to the source\\label{sec:corr}",
+        "Each item shows what the paper prints and what the computations above give, the reason, "
+        "and the check that was run.",
+    )
+    for c in C.corrections():
+        head = f"\\subsection*{{Eq.~{c.equation}: {prose(c.title)}}}" if c.equation.startswith("(") else \
+            f"\\subsection*{{{c.equation}: {prose(c.title)}}}"
+        parts: list = [_Raw("\\textit{Paper:}")]
+        parts += _objs(c.paper)
+        if c.derived is not None:
+            parts.append(_Raw("\\textit{Derived:}"))
+            parts += _objs(c.derived)
+        parts.append(_Raw(prose(c.explanation)))
+        check = None if c.passed is None else (c.passed, prose(c.check))
+        sec.add(head, *parts, check=check)
+        if c.passed is None:
+            sec.steps[-1].math += (_Raw("\\checkline{not checked here: " + prose(c.check) + "}"),)
+    return sec
+
+
+def _objs(obj) -> list:
+    if isinstance(obj, sp.Tuple) and len(obj) == 2 and all(isinstance(o, sp.Symbol) for o in obj):
+        return [_Raw("\\begin{equation*}\n  " + tex(obj[0]) + " \\longrightarrow " + tex(obj[1]) + "\n\\end{equation*}")]
+    if isinstance(obj, tuple):
+        return list(obj)
+    if isinstance(obj, str):
+        return [_Raw(prose(obj))]
+    return [obj]
+
+
+@lru_cache(maxsize=1)
+def build_derivation() -> Derivation:
+    """The full derivation: reduction, system, saltation, grazing, sliding, corrections."""
+    return Derivation(
+        "The gear pair with backlash: a SymPy derivation",
+        [
+            _reduction_section(),
+            _system_section(),
+            _saltation_section(),
+            _grazing_section(),
+            _sliding_section(),
+            _corrections_section(),
+        ],
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# Files.
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_latex(out_dir: str | os.PathLike[str], name: str = "gear_pair.tex") -> Path:
+    """Write the document to ``out_dir/name`` atomically (temp file + os.replace); returns the path.
+
+    The folder must exist and be writable (the CLI checks it with ``check_writable_dir``).
+    """
+    path = Path(out_dir) / name
+    _atomic_write(path, build_derivation().to_latex().encode("utf-8"))
+    return path
+
+
+def latex_engine() -> list[str] | None:
+    """The command used to compile: latexmk -pdf, else pdflatex (run twice), else None."""
+    if shutil.which("latexmk"):
+        return ["latexmk", "-pdf", "-interaction=nonstopmode", "-halt-on-error"]
+    if shutil.which("pdflatex"):
+        return ["pdflatex", "-interaction=nonstopmode", "-halt-on-error"]
+    return None
+
+
+def compile_pdf(tex_path: str | os.PathLike[str]) -> Path | None:
+    """Compile ``tex_path`` to a PDF next to it (in a temporary build folder); None without an engine.
+
+    The PDF replaces any previous one atomically; auxiliary files stay in the temporary folder.
+    Raises RuntimeError with the end of the log when compilation fails.
+    """
+    engine = latex_engine()
+    if engine is None:
+        return None
+    tex_path = Path(tex_path).resolve()
+    with tempfile.TemporaryDirectory(prefix="gearsym-latex-") as build:
+        shutil.copy(tex_path, Path(build) / tex_path.name)
+        runs = 1 if engine[0] == "latexmk" else 2
+        env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1")
+        for _ in range(runs):
+            proc = subprocess.run(
+                [*engine, tex_path.name], cwd=build, capture_output=True, text=True, env=env, timeout=300
+            )
+            if proc.returncode != 0:
+                log = Path(build) / tex_path.with_suffix(".log").name
+                tail = log.read_text(errors="replace")[-3000:] if log.exists() else proc.stdout[-3000:]
+                raise RuntimeError(f"LaTeX failed on {tex_path.name}:\n{tail}")
+        pdf = tex_path.with_suffix(".pdf")
+        _atomic_write(pdf, (Path(build) / pdf.name).read_bytes())
+    return pdf
