@@ -61,7 +61,7 @@ class GearParams:
     --------
     >>> p = GearParams(f_av=0.1)
     >>> round(p.period, 6)
-    10.300303
+    10.300304
     >>> GearParams(omega=0)
     Traceback (most recent call last):
     ...

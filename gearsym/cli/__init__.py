@@ -43,7 +43,12 @@ def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every available command registered."""
     from .. import __version__
 
-    parser = _Parser(prog="gearsym", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="gearsym",
+        description="Derive, verify and rerun the nonsmooth gear-pair model of He et al. (2018): "
+        "u'' + 2 xi u' + (1 + k1 cos wt) f(u) = f_av + f_e w^2 cos(wt + phi).",
+        epilog="Run 'gearsym COMMAND --help' for a command's options.",
+    )
     parser.add_argument("--version", action="version", version=f"gearsym {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMAND_MODULES:

@@ -19,6 +19,7 @@ from ..params import GearParams
 
 
 def check_monodromy_determinant() -> tuple[bool, str]:
+    """det M = exp(-2 xi n T) on four periodic orbits (n = 1, 2), relative tolerance 1e-10."""
     from .orbits import find_periodic_orbit
 
     worst = 0.0
@@ -34,6 +35,7 @@ def check_monodromy_determinant() -> tuple[bool, str]:
 
 
 def check_lyapunov_sum() -> tuple[bool, str]:
+    """lambda1 + lambda2 = -2 xi to 1e-9 at a chaotic (0.058) and a periodic (0.08) load."""
     from .lyapunov import lyapunov_spectrum
 
     worst = 0.0
@@ -47,6 +49,7 @@ def check_lyapunov_sum() -> tuple[bool, str]:
 
 
 def check_mpmath_agreement() -> tuple[bool, str]:
+    """Engine vs 40-digit mpmath over 10 periods of a double-sided trajectory, tolerance 1e-9."""
     from .flow import run_batch
     from .precise import precise_poincare
 
@@ -64,6 +67,7 @@ def check_mpmath_agreement() -> tuple[bool, str]:
 
 
 def check_chain_rule() -> tuple[bool, str]:
+    """Eigenvalues of DP_m ... DP_1 (eq. (42)) equal the stroboscopic Floquet multipliers."""
     from .orbits import find_periodic_orbit, mapping_chain
 
     worst = 0.0
@@ -77,6 +81,7 @@ def check_chain_rule() -> tuple[bool, str]:
 
 
 def check_discontinuity_map() -> tuple[bool, str]:
+    """The grazing correction scales as d^(3/2) with the symbolically derived coefficient."""
     from .discontinuity import verify_discontinuity_map
 
     r = verify_discontinuity_map()

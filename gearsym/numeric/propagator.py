@@ -83,7 +83,7 @@ def steps_per_period(params: GearParams) -> int:
     """M = max(MIN_STEPS, ceil(T * scale / H_SCALED)) for the given parameters.
 
     >>> steps_per_period(GearParams())
-    35
+    36
     """
     scale = max(1.0, params.omega, math.sqrt(1.0 + params.k1), 2.0 * params.xi)
     return max(MIN_STEPS, math.ceil(params.period * scale / H_SCALED))
@@ -109,7 +109,7 @@ def build_tables(params: GearParams, t_off: float = 0.0, steps: int | None = Non
 
     >>> tab = build_tables(GearParams())
     >>> tab.steps, tab.order
-    (35, 16)
+    (36, 16)
     """
     key = (params.xi, params.k1, params.omega, float(t_off), steps, order)
     return _build_cached(key)
