@@ -249,8 +249,8 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
 
     Returns a GrazingOrbit; raises InputError when no sign change is found in the bracket.
 
-    >>> g = solve_grazing(GearParams(f_av=0.25), "f_av", (0.2, 0.3), guess=(1.5, 0.0), which=1,
-    ...                   extremum="min")
+    >>> g = solve_grazing(GearParams(), "f_av", (0.2, 0.125), guess=(1.5, 0.0), which=1,
+    ...                   extremum="min")      # the no-impact orbit touches u = 1 from above
     >>> abs(g.point.u - 1) < 1e-8 and abs(g.point.v) < 1e-8
     True
     """
@@ -291,10 +291,11 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
         return (e["u"] - which) if e is not None else float("nan")
 
     grid = np.linspace(a, b, max(2, int(n_scan)))
-    vals = []
+    vals, guesses = [], []
     lo = hi = None
     for p in grid:
         vals.append(g(p))
+        guesses.append(state["x"])
         if len(vals) > 1 and np.isfinite(vals[-1]) and np.isfinite(vals[-2]) and vals[-1] * vals[-2] <= 0:
             lo, hi = grid[len(vals) - 2], p
             break
@@ -302,9 +303,8 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
         rng = (float(np.nanmin(vals)), float(np.nanmax(vals)))
         raise InputError(f"the orbit's {extremum} of u - ({which}) does not change sign for {param} in "
                          f"[{a}, {b}] (range {rng[0]:.4g} .. {rng[1]:.4g}): no grazing there")
-    state["x"] = None
-    orbit(lo)
-    root = brentq(g, lo, hi, xtol=xtol, rtol=4e-16, maxiter=200)
+    state["x"] = guesses[-2]
+    root = brentq(g, min(lo, hi), max(lo, hi), xtol=xtol, rtol=1e-15, maxiter=200)
     q, o = orbit(root)
     e = _extreme(q, o.fixed_point, period, theta, extremum)
     pt = GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], which, e["u"] - which,
@@ -332,8 +332,8 @@ def solve_grazing_phase(params: GearParams, period: int = 1, which: int = 1, **k
 def solve_grazing_load(params: GearParams, bracket, period: int = 1, which: int = 1, **kw) -> GrazingOrbit:
     """The load f_av in ``bracket`` at which the period-n orbit grazes u = which (see :func:`solve_grazing`).
 
-    >>> g = solve_grazing_load(GearParams(), (0.2, 0.3), guess=(1.5, 0.0), extremum="min")
-    >>> g.mapping in ("", "P5·P1")
-    True
+    >>> g = solve_grazing_load(GearParams(), (0.2, 0.125), guess=(1.5, 0.0), extremum="min")
+    >>> round(g.value, 6)
+    0.131478
     """
     return solve_grazing(params, "f_av", bracket=bracket, period=period, which=which, **kw)

@@ -1,0 +1,65 @@
+"""``gearsym continue --param P --from A --to B``: pseudo-arclength continuation of a period-n orbit.
+
+Prints the located events (period doubling, fold, Neimark-Sacker, grazing), the cascade's
+Feigenbaum ratios and the branch status; ``--plot FILE`` draws the branch with the multipliers'
+moduli beneath (paper Figure 15).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ..errors import InputError
+from ..params import PARAM_NAMES
+from .common import add_model_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("continue", help="continue a periodic orbit in a parameter; locate PD, fold, grazing")
+    p.add_argument("--param", default="f_av", choices=PARAM_NAMES, help="continuation parameter (default f_av)")
+    p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A", help="start value")
+    p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B", help="end value")
+    p.add_argument("--period", type=positive_int, default=1, help="period n of the first branch (default 1)")
+    p.add_argument("--guess", type=finite_float, nargs=2, metavar=("U", "V"),
+                   help="state near the orbit at A (default: the attractor from (0, 0))")
+    p.add_argument("--step", type=finite_float, default=2e-3, help="initial arclength step (default 0.002)")
+    p.add_argument("--cascade", type=nonnegative_int, default=0, metavar="K",
+                   help="switch branches at K successive period doublings (default 0)")
+    p.add_argument("--plot", metavar="FILE.png", help="write the branch / multiplier figure")
+    add_model_options(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..numeric.continuation import continue_orbit
+
+    if args.start == args.stop:
+        raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")
+    plot = check_writable(args.plot, "plot") if args.plot else None
+    base = params_from(args, **{args.param: args.start})
+    res = continue_orbit(base, args.param, args.start, args.stop, period=args.period, guess=args.guess,
+                         step=args.step, cascade=args.cascade)
+    d = res.to_dict()
+    lines = [f"continuation in {args.param} from {args.start} to {args.stop}: {len(res.branch)} points, "
+             f"status {res.status}"]
+    for e in res.events:
+        mu = ", ".join(f"{m.real:+.6f}{m.imag:+.6f}j" for m in e.multipliers)
+        extra = ""
+        if e.type == "grazing":
+            extra = f" ({e.detail.get('mapping_before') or 'no crossing'} -> {e.detail.get('mapping_after') or 'no crossing'})"
+        lines.append(f"  {e.type:<15} period {e.period:<3} {args.param} = {e.value:.10f}  "
+                     f"x* = ({e.fixed_point[0]:.8f}, {e.fixed_point[1]:.8f})  mu = {mu}{extra}")
+    if not res.events:
+        lines.append("  no events in the interval")
+    if res.feigenbaum:
+        lines.append("  Feigenbaum ratios of successive PD intervals: "
+                     + ", ".join(f"{r:.4f}" for r in res.feigenbaum))
+    if res.message:
+        lines.append("  note: " + res.message)
+    if plot is not None:
+        from ..plotting.analysis import plot_continuation
+
+        plot_continuation(res, plot)
+        lines.append(f"  figure: {plot}")
+    emit(d, args.json, "\n".join(lines))
+    return 0 if res.status == "ok" else 3

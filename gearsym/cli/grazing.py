@@ -1,0 +1,91 @@
+"""``gearsym grazing``: the paper's grazing trajectories (Section 3.3) or a given one, and grazing orbits.
+
+Without ``--u0/--v0`` the paper's cases (f_av = 0.075, phi = 4.47, x0 = (1, 0.3); f_av = 0.596 and
+its 0.0596 reading, phi = 4.21, x0 = (1, 0.4) and (1, -0.3)) are integrated and every extremum of
+u within ``--tol`` of +-1 is reported with u'' and q(t) = f_av + f_e omega^2 cos(omega t + phi).
+With ``--solve-load A B`` the load at which the period-1 orbit grazes ``--which`` is solved for.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ..errors import InputError
+from .common import add_model_options, check_writable, emit, finite_float, params_from, positive_int
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("grazing", help="grazing trajectories of Section 3.3 and grazing periodic orbits")
+    p.add_argument("--u0", type=finite_float, help="initial u (with --v0: integrate this state at the given params)")
+    p.add_argument("--v0", type=finite_float, help="initial u'")
+    p.add_argument("--periods", type=positive_int, default=2, help="forcing periods integrated (default 2)")
+    p.add_argument("--tol", type=finite_float, default=0.05, help="|u -+ 1| at an extremum counted as grazing (default 0.05)")
+    p.add_argument("--solve-load", type=finite_float, nargs=2, metavar=("A", "B"),
+                   help="solve for the f_av in [A, B] where the period-1 orbit grazes --which")
+    p.add_argument("--solve-phase", action="store_true", help="solve for phi in [0, 2 pi) instead")
+    p.add_argument("--which", type=int, choices=(1, -1), default=1, help="boundary u = +1 or -1 (default +1)")
+    p.add_argument("--extremum", choices=("max", "min"), help="which extremum of u touches (default: the closer)")
+    p.add_argument("--guess", type=finite_float, nargs=2, metavar=("U", "V"), help="orbit guess for the solver")
+    p.add_argument("--plot", metavar="FILE.png", help="phase diagram of the trajectories")
+    add_model_options(p)
+    p.set_defaults(func=run)
+
+
+def _fmt(g) -> str:
+    return (f"t={g['t']:.8f} u={g['u']:.10f} u'={g['v']:.2e} u''={g['a']:+.6f} q(t)={g['q']:+.6f} "
+            f"boundary {g['boundary']:+d} touched from {g['side']} (sign consistent: {g['consistent']})")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..numeric import grazing_orbits as G
+
+    if not args.tol > 0:
+        raise InputError(f"--tol {args.tol} must be > 0")
+    plot = check_writable(args.plot, "plot") if args.plot else None
+    params = params_from(args)
+    lines = []
+    if args.solve_load or args.solve_phase:
+        if args.solve_phase:
+            orb = G.solve_grazing_phase(params, which=args.which, extremum=args.extremum, guess=args.guess)
+        else:
+            orb = G.solve_grazing_load(params, tuple(args.solve_load), which=args.which,
+                                       extremum=args.extremum, guess=args.guess)
+        d = orb.to_dict()
+        pt = orb.point
+        lines.append(f"period-{orb.period} orbit grazes u = {orb.boundary:+d} at {orb.param} = {orb.value:.12f}: "
+                     f"t_g = {pt.t:.8f}, u = {pt.u:.12f}, u' = {pt.v:.2e}, u'' = {pt.a:+.8f}, "
+                     f"q(t_g) = {pt.q:+.8f}; touched from {pt.side} (consistent: {pt.consistent}); "
+                     f"mapping {orb.mapping or '-'}")
+        emit(d, args.json, "\n".join(lines))
+        return 0
+    if (args.u0 is None) != (args.v0 is None):
+        raise InputError("give both --u0 and --v0, or neither (the paper's cases)")
+    if args.u0 is not None:
+        cases = [("given", params.f_av, params.phi, (args.u0, args.v0))]
+    else:
+        cases = [(n, f, ph, x) for n, f, ph, x in G.PAPER_CASES]
+    out, figs = [], []
+    for name, fav, ph, x0 in cases:
+        p = params.with_(f_av=fav, phi=ph)
+        ex = G.orbit_extrema(p, x0, periods=args.periods, t0=0.0)
+        gz = [g.to_dict() for g in G.trajectory_grazings(p, x0, args.periods, 0.0, args.tol)]
+        closest = min(ex, key=lambda e: min(abs(e["u"] - 1), abs(e["u"] + 1))) if ex else None
+        out.append({"case": name, "f_av": fav, "phi": ph, "x0": list(x0), "grazings": gz,
+                    "closest_extremum": closest, "extrema": ex})
+        lines.append(f"{name}: f_av={fav}, phi={ph}, x0={x0}, {args.periods} periods")
+        for g in gz:
+            lines.append("   grazing " + _fmt(g))
+        if not gz and closest is not None:
+            lines.append(f"   no extremum within {args.tol} of +-1; closest u={closest['u']:.6f} at t={closest['t']:.6f}")
+        if plot is not None:
+            from ..numeric.flow import simulate
+
+            tr = simulate(p, x0, transient=0, periods=args.periods, samples_per_period=400)
+            figs.append((f"{name}", tr.samples, gz))
+    if plot is not None:
+        from ..plotting.analysis import plot_grazing
+
+        plot_grazing(figs, plot)
+        lines.append(f"figure: {plot}")
+    emit({"cases": out, "params": params.as_dict()}, args.json, "\n".join(lines))
+    return 0

@@ -1,0 +1,121 @@
+"""Figures of the bifurcation analysis: continued branches, basins of attraction, grazing trajectories.
+
+* :func:`plot_continuation` -- u of the fixed point against the parameter (stable solid, unstable
+  dashed, one colour per period), the moduli of the Floquet multipliers beneath (paper Figure 15),
+  events marked;
+* :func:`plot_basins` -- the basin-of-attraction picture in the (u, u') plane with the attractors'
+  Poincaré points overlaid;
+* :func:`plot_grazing` -- the paper's grazing trajectories (Figures 7-9) with their grazing points.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
+
+_MARK = {"period-doubling": ("o", "PD"), "fold": ("s", "fold"), "neimark-sacker": ("D", "NS"),
+         "grazing": ("^", "grazing")}
+
+
+def _runs(points):
+    """Split a branch into runs of constant (period, stable) for line styles."""
+    runs, cur = [], []
+    for b in points:
+        if cur and (b.period != cur[-1].period or b.stable != cur[-1].stable):
+            runs.append(cur)
+            cur = [cur[-1]] if b.period == cur[-1].period else []
+        cur.append(b)
+    if cur:
+        runs.append(cur)
+    return runs
+
+
+def plot_continuation(result, path, pdf: bool = False):
+    """Branch u*(p) (stable solid, unstable dashed) and |mu_i|(p) beneath, events marked; saves ``path``.
+
+    >>> # plot_continuation(continue_orbit(GearParams(), "f_av", 0.1, 0.07), "branch.png")
+    """
+    fig, (ax, bx) = figure(2, 1, size=(6.4, 6.0), sharex=True, height_ratios=(3, 2))
+    periods = sorted({b.period for b in result.branch})
+    color = {n: COLORS[i % len(COLORS)] for i, n in enumerate(periods)}
+    seen = set()
+    for run in _runs(result.branch):
+        n = run[0].period
+        ls = "-" if run[-1].stable else "--"
+        lab = f"period {n}" + ("" if run[-1].stable else " (unstable)")
+        x = [b.value for b in run]
+        ax.plot(x, [b.fixed_point[0] for b in run], ls, color=color[n],
+                label=lab if lab not in seen else None)
+        seen.add(lab)
+        mods = np.array([np.abs(b.multipliers) for b in run])
+        bx.plot(x, mods[:, 0], ls, color=color[n])
+        bx.plot(x, mods[:, 1], ls, color=color[n], alpha=0.6)
+    seen_ev = set()
+    for e in result.events:
+        m, lab = _MARK.get(e.type, ("x", e.type))
+        ax.plot([e.value], [e.fixed_point[0]], m, color="k", mfc="none", ms=7,
+                label=lab if lab not in seen_ev else None)
+        bx.axvline(e.value, color="0.5", lw=0.6, ls=":")
+        seen_ev.add(lab)
+    bx.axhline(1.0, color="k", lw=0.7)
+    ax.set_ylabel(r"$u^*$ (fixed point on the section)")
+    bx.set_ylabel(r"$|\mu_{1,2}|$")
+    bx.set_xlabel(result.param.replace("f_av", r"$f_{av}$"))
+    ax.set_title(f"continuation ({result.status}); " + param_text(result.base, skip=(result.param,)))
+    ax.legend(loc="best")
+    return savefig(fig, path, pdf)
+
+
+def plot_basins(aset, path, pdf: bool = False):
+    """Basins of attraction in the (u, u') plane with the attractors' Poincaré points; saves ``path``.
+
+    >>> # plot_basins(find_attractors(GearParams(f_av=0.25)), "basins.png")
+    """
+    from matplotlib.colors import ListedColormap
+
+    fig, ax = figure(size=(6.4, 5.0))
+    n = len(aset.attractors)
+    cols = ["#ffffff"] + [COLORS[i % len(COLORS)] for i in range(n)]
+    cmap = ListedColormap(cols)
+    lab = np.asarray(aset.labels)
+    if lab.ndim == 2:
+        ax.pcolormesh(aset.u, aset.v, lab + 1, cmap=cmap, vmin=-0.5, vmax=n + 0.5, alpha=0.35,
+                      shading="nearest")
+    else:
+        ax.scatter(aset.u, aset.v, c=lab + 1, cmap=cmap, vmin=-0.5, vmax=n + 0.5, s=6, alpha=0.5)
+    for i, a in enumerate(aset.attractors):
+        pts = np.asarray(a.points)
+        per = f"period {a.period}" if a.period else f"non-periodic, $\\lambda_1$={a.max_lyapunov:.3f}"
+        ax.plot(pts[:, 0], pts[:, 1], "o" if a.period else ".", color=COLORS[i % len(COLORS)],
+                mec="k", ms=7 if a.period else 2,
+                label=f"{per}, {a.motion} ({100 * a.basin_fraction:.1f}%)")
+    ax.axvline(1, color="k", lw=0.6)
+    ax.axvline(-1, color="k", lw=0.6)
+    ax.set_xlim(*aset.u_range)
+    ax.set_ylim(*aset.v_range)
+    ax.set_xlabel(LABEL_U)
+    ax.set_ylabel(LABEL_V)
+    ax.set_title("basins of attraction; " + param_text(aset.params))
+    ax.legend(loc="upper left", fontsize=7.5)
+    return savefig(fig, path, pdf)
+
+
+def plot_grazing(cases, path, pdf: bool = False):
+    """Phase trajectories of grazing cases with their grazing points; ``cases`` is a list of
+    (label, samples (m, 3) rows (t, u, u'), grazing points (list of dicts with u, v)); saves ``path``.
+    """
+    fig, ax = figure(size=(6.4, 4.8))
+    for i, (label, samples, pts) in enumerate(cases):
+        c = COLORS[i % len(COLORS)]
+        s = np.asarray(samples)
+        ax.plot(s[:, 1], s[:, 2], color=c, label=label)
+        for g in pts:
+            ax.plot([g["u"]], [g["v"]], "o", color=c, mec="k", ms=6)
+    for b in (1, -1):
+        ax.axvline(b, color="k", lw=0.6)
+    ax.set_xlabel(LABEL_U)
+    ax.set_ylabel(LABEL_V)
+    ax.set_title("grazing trajectories (Section 3.3)")
+    ax.legend(fontsize=7.5)
+    return savefig(fig, path, pdf)
