@@ -37,5 +37,5 @@ def run(args: argparse.Namespace) -> int:
     except RuntimeError as exc:
         sys.stderr.write(f"gearsym derive: {exc}\n")
         return 1
-    sys.stdout.write(f"wrote {pdf}\n")
+    sys.stdout.write(f"wrote {tex.with_suffix('.pdf') if pdf else pdf}\n")
     return 0
