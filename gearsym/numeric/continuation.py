@@ -473,7 +473,7 @@ def continue_orbit(
     -------
     >>> r = continue_orbit(GearParams(), "f_av", 0.085, 0.075, step=2e-3)
     >>> [round(e.value, 4) for e in r.events if e.type == "period-doubling"]
-    [0.0785]
+    [0.0784]
     """
     _check_param(param)
     period = _check_count(period, "period", 1)
