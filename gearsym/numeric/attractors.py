@@ -175,7 +175,7 @@ def find_attractors(
     -------
     >>> s = find_attractors(GearParams(f_av=0.25), grid=12, transient=300, record=32)
     >>> sorted(a.motion for a in s.attractors)
-    ['no-impact', 'single-sided']
+    ['double-sided', 'no-impact', 'single-sided']
     """
     if not isinstance(params, GearParams):
         raise InputError(f"params must be a GearParams, got {type(params).__name__}")

@@ -247,7 +247,8 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
     a sign change, then Brent's method refines it to ``xtol``.  ``extremum`` defaults to the one
     of u_min, u_max closer to ``which`` at the first trial value.
 
-    Returns a GrazingOrbit; raises InputError when no sign change is found in the bracket.
+    Returns a GrazingOrbit; raises InputError when no sign change is found in the bracket, or
+    when the sign change is a jump between coexisting orbits (|u_ext - which| > 1e-6 at the root).
 
     >>> g = solve_grazing(GearParams(), "f_av", (0.2, 0.125), guess=(1.5, 0.0), which=1,
     ...                   extremum="min")      # the no-impact orbit touches u = 1 from above
@@ -307,6 +308,11 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
     root = brentq(g, min(lo, hi), max(lo, hi), xtol=xtol, rtol=1e-15, maxiter=200)
     q, o = orbit(root)
     e = _extreme(q, o.fixed_point, period, theta, extremum)
+    if e is None or abs(e["u"] - which) > 1e-6:
+        raise InputError(
+            f"the sign change of u_{extremum} - ({which}) in {param} near {root:.10g} is a jump of the "
+            f"orbit (shooting moved to another coexisting orbit), not a grazing; give --guess and a "
+            f"narrower bracket")
     pt = GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], which, e["u"] - which,
                       _side(which, extremum), (e["q"] > 0) == (extremum == "min"))
     return GrazingOrbit(param, float(root), q, period, o.fixed_point, which, extremum, pt,
