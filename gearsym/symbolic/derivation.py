@@ -427,7 +427,8 @@ def _reduction_section() -> Section:
     n1 = R.nondimensional_reduction(1)
     sec.add(
         "Mesh stiffness and transmission error with the first harmonic of the mesh frequency "
-        "(eq.\\ (6); the code takes any number $N$ of harmonics, eq.\\ (2) with the phase corrected):",
+        "(eq.\\ (6); " + m(R.harmonics(1).kappa[0]) + " is the paper's dimensional " + m(sp.Symbol("k_1"))
+        + "; the code takes any number " + m(sp.Symbol("N")) + " of harmonics, eq.\\ (2) with the phase corrected):",
         _eq(R.k(t), R.mesh_stiffness(1).subs(R.harmonics(1).psi[0], 0)),
         _eq(R.e(t), R.transmission_error(1)),
     )
