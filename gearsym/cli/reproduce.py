@@ -1,0 +1,32 @@
+"""``gearsym reproduce [--out reports] [--quick] [--json]``: every paper figure and REPORT.md."""
+
+from __future__ import annotations
+
+import argparse
+
+from .common import add_io_options, check_writable_dir, emit
+
+
+def register(sub) -> None:
+    """Add the ``reproduce`` sub-command."""
+    p = sub.add_parser("reproduce", help="regenerate the paper's figures and REPORT.md",
+                       description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="reports", metavar="DIR",
+                   help="output folder: DIR/figures/*.png|pdf and DIR/REPORT.md (default reports)")
+    p.add_argument("--quick", action="store_true", help="coarser sweeps, same figures (<= 60 s)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_io_options(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate --out, run the reproduction, print a summary."""
+    from ..report.reproduce import reproduce
+
+    check_writable_dir(args.out)
+    summary = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
+    counts = ", ".join(f"{k}: {v}" for k, v in summary["verdicts"].items())
+    text = (f"wrote {len(summary['figures'])} figure files and {args.out}/REPORT.md in "
+            f"{summary['total_seconds']:.1f} s\nverdicts: {counts}")
+    emit(summary, args.json, text)
+    return 0

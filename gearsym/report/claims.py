@@ -1,0 +1,535 @@
+"""The paper's claims as data, each with the rule that decides its verdict from the run's numbers.
+
+A :class:`Claim` has an id, its place in the paper, the claim in one line, the ``gearsym``
+command that recomputes the number, and ``evaluate(R) -> (computed, verdict, reason)`` where
+``R`` is the results dict of :func:`gearsym.report.reproduce.reproduce`.  Verdicts are one of
+:data:`VERDICTS` and are decided by code, never typed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+REPRODUCED = "reproduced"
+CORRECTED = "reproduced with a correction"
+NOT_REPRODUCED = "not reproduced"
+NOT_CHECKABLE = "not checkable"
+VERDICTS = (REPRODUCED, CORRECTED, NOT_REPRODUCED, NOT_CHECKABLE)
+#: Distance of an extremum of u from +-1 that counts as grazing.
+GRAZE_TOL = 0.02
+#: Tolerance on the period-doubling load.
+PD_TOL = 0.001
+LYAP_TOL = 2e-3
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper and the rule that checks it."""
+
+    id: str
+    place: str
+    text: str
+    command: str
+    evaluate: Callable[[dict], tuple[str, str, str]]
+
+
+def _att_summary(A: dict) -> str:
+    return "; ".join(f"{a['motion']} P{a['period'] or '-'} {a['mapping']} ({100 * a['basin_fraction']:.0f}%)"
+                     for a in A["attractors"])
+
+
+def _graze(R, case, b):
+    return R["grazing"][case]["near"][b]
+
+
+def c_fig7a(R):
+    e = _graze(R, "A", 1)
+    v = REPRODUCED if e["distance"] <= GRAZE_TOL else NOT_REPRODUCED
+    return (f"extremum of u at ({e['u']:.4f}, {e['v']:.1e}), t={e['t']:.3f}; |u-1|={e['distance']:.4f}",
+            v, f"grazing if |u-1| <= {GRAZE_TOL} at an extremum within 3 periods")
+
+
+def c_fig7b(R):
+    e, f = _graze(R, "B", 1), _graze(R, "B*", 1)
+    ok_p, ok_c = e["distance"] <= GRAZE_TOL, f["distance"] <= GRAZE_TOL
+    v = REPRODUCED if ok_p else (CORRECTED if ok_c else NOT_REPRODUCED)
+    return (f"f_av=0.596: nearest extremum u={e['u']:.4f} (|u-1|={e['distance']:.4f}, motion "
+            f"{R['grazing']['B']['motion']}); f_av=0.0596: u={f['u']:.4f} (|u-1|={f['distance']:.4f})",
+            v, "0.596 is read as 0.0596" if v == CORRECTED else f"tolerance {GRAZE_TOL}")
+
+
+def c_fig8a(R):
+    e = _graze(R, "A", -1)
+    v = REPRODUCED if e["distance"] <= GRAZE_TOL else NOT_REPRODUCED
+    return (f"extremum nearest u=-1 within 3 periods: u={e['u']:.4f} (|u+1|={e['distance']:.4f}); "
+            f"this trajectory grazes (1,0) instead (|u-1|={_graze(R, 'A', 1)['distance']:.4f})",
+            v, "the same initial state as Fig. 7 cannot graze both points; it grazes (1, 0)"
+            if v == NOT_REPRODUCED else f"tolerance {GRAZE_TOL}")
+
+
+def c_fig8b(R):
+    e, f = _graze(R, "C", 1), _graze(R, "C*", 1)
+    ok_p, ok_c = e["distance"] <= GRAZE_TOL, f["distance"] <= GRAZE_TOL
+    v = REPRODUCED if ok_p else (CORRECTED if ok_c else NOT_REPRODUCED)
+    return (f"f_av=0.596: u={e['u']:.4f} (|u-1|={e['distance']:.4f}); f_av=0.0596: u={f['u']:.4f} "
+            f"(|u-1|={f['distance']:.4f})", v, f"tolerance {GRAZE_TOL}; both readings graze (1, 0)"
+            if ok_p and ok_c else f"tolerance {GRAZE_TOL}")
+
+
+def c_eq32(R):
+    pts = [_graze(R, k, 1) for k in ("A", "B*", "C")]
+    vmax = max(abs(p["v"]) for p in pts)
+    amin = min(abs(p["a"]) for p in pts)
+    qdev = max(abs(p["a"] - p["q"]) for p in pts)
+    v = REPRODUCED if vmax < 1e-8 and amin > 1e-3 else NOT_REPRODUCED
+    return (f"at the grazing points |x2| <= {vmax:.1e}, |x2'| >= {amin:.4f}, |x2' - q(t)| <= {qdev:.1e} "
+            f"(q = f_av + f_e w^2 cos(w t + phi))", v, "x2 = 0 and x2' != 0 at the tangency")
+
+
+def c_phase(key):
+    def f(R):
+        A = R["phase"][key]
+        found = [a for a in A["attractors"] if a["motion"] == A["claim"]]
+        o = A["from_origin"]
+        frac = sum(a["basin_fraction"] for a in found)
+        v = REPRODUCED if found else NOT_REPRODUCED
+        return (f"attractors: {_att_summary(A)}; from (0,0): {o['motion']} {o['mapping']}",
+                v, (f"a {A['claim']} attractor exists (basin {100 * frac:.0f}% of the box) but coexists "
+                    f"with {len(A['attractors']) - len(found)} other(s); the paper does not say it is not unique"
+                    if found else f"no {A['claim']} attractor among those found"))
+    return f
+
+
+def c_eq37(R):
+    s = R["checks"]["saltation"]
+    v = REPRODUCED if s["max_dev"] < 1e-12 and s["crossings"] > 0 else NOT_REPRODUCED
+    return (f"max |S - I| = {s['max_dev']:.1e} over {s['crossings']} crossings of the orbits of Figs. 12, 14",
+            v, "S computed from the general formula (16) with the model fields")
+
+
+def c_eq39(R):
+    o = R["mappings"]["single"]["orbit"]
+    v = REPRODUCED if o.mapping == "P5·P1" else NOT_REPRODUCED
+    return (f"orbit at f_av={o.params.f_av:g}: {o.motion}, P_T = {o.mapping}", v,
+            "mapping structure read off the orbit's crossings")
+
+
+def c_eq41(R):
+    d = R["mappings"]["double"]
+    if d is None:
+        return ("no P4·P3·P2·P1 orbit found", NOT_REPRODUCED, "none in the scanned loads")
+    o = d["orbit"]
+    ok = o.mapping == "P4·P3·P2·P1"
+    v = CORRECTED if ok else NOT_REPRODUCED
+    return (f"orbit at f_av={o.params.f_av:g}: {o.motion}, P_T = {o.mapping}, stable={o.stable}", v,
+            "structure as in (41) but P2 departs from dD12, not dD21 (eq. (12)), and (40) has no P23; "
+            "see Corrections" if ok else "structure differs")
+
+
+def c_eq42(R):
+    devs = []
+    for k in ("single", "double"):
+        m = R["mappings"].get(k)
+        if m:
+            o, ch = m["orbit"], m["chain"]
+            devs.append(float(np.max(np.abs(np.sort_complex(ch.eigenvalues) - np.sort_complex(o.multipliers)))))
+    dev = max(devs) if devs else float("nan")
+    v = REPRODUCED if devs and dev < 1e-6 else NOT_REPRODUCED
+    return (f"eigenvalues of DP_m···DP_1 vs Floquet multipliers: max difference {dev:.1e}", v,
+            "chain rule over the basic mappings in section coordinates")
+
+
+def c_stable079(R):
+    rows = [r for r in R["floquet"]["rows"] if r["converged"] and r["f_av"] >= 0.079 - 1e-12]
+    mx = max(float(np.max(np.abs(r["mu"]))) for r in rows)
+    v = REPRODUCED if mx < 1 else NOT_REPRODUCED
+    return (f"max |lambda| over {len(rows)} loads in [0.079, 0.086]: {mx:.4f}", v, "stable iff both |lambda| < 1")
+
+
+def c_pd(R):
+    F = R["floquet"]
+    pd = F["pd"]
+    if pd is None:
+        return ("no period doubling located", NOT_REPRODUCED, "continuation found no PD event")
+    other = float(np.min(np.abs(pd.multipliers)))
+    v = REPRODUCED if abs(pd.value - 0.0785) <= PD_TOL and other < 1 else NOT_REPRODUCED
+    g = F["grid_pd"]
+    gtxt = f"; grid interpolation {g:.5f}" if g is not None else ""
+    return (f"PD at f_av = {pd.value:.5f} (continuation){gtxt}; the other multiplier |lambda| = {other:.4f}",
+            v, f"|f_PD - 0.0785| = {abs(pd.value - 0.0785):.5f} (tolerance {PD_TOL})")
+
+
+def _lyap(R):
+    L = R["lyapunov"]
+    return L["values"], L["lyap"][:, 0]
+
+
+def c_mle_neg(R):
+    x, l1 = _lyap(R)
+    sel = x > 0.06 + 1e-9
+    pos = x[sel & (l1 > LYAP_TOL)]
+    frac = float(np.mean(l1[sel] <= LYAP_TOL))
+    v = REPRODUCED if pos.size == 0 else NOT_REPRODUCED
+    return (f"lambda_1 <= {LYAP_TOL} at {100 * frac:.1f}% of {int(sel.sum())} loads in (0.06, 0.30]"
+            + (f"; positive at {pos.size} loads, largest {pos.max():.4f}" if pos.size else ""),
+            v, "from (0,0) at every load, " + f"{R['settings'].lyap_periods} periods")
+
+
+def c_mle_pos(R):
+    x, l1 = _lyap(R)
+    sel = x <= 0.06 + 1e-9
+    frac = float(np.mean(l1[sel] > LYAP_TOL))
+    onset = float(x[l1 > LYAP_TOL].max()) if np.any(l1 > LYAP_TOL) else float("nan")
+    v = REPRODUCED if frac >= 0.75 else NOT_REPRODUCED
+    return (f"lambda_1 > {LYAP_TOL} at {100 * frac:.0f}% of {int(sel.sum())} loads in [0.05, 0.06]; "
+            f"largest chaotic load {onset:.4f}", v,
+            "reproduced if >= 75% of the loads are chaotic (periodic windows allowed)")
+
+
+def c_fig19(R):
+    F = R["fig19"]
+    from .reproduce import FIG19_LOADS
+
+    per = [F[f]["period"] for f in FIG19_LOADS]
+    l1 = [F[f]["lyap"][0] for f in FIG19_LOADS]
+    txt = ", ".join(f"{f:g}: " + (f"P{p}" if p else "not periodic") + f" (lambda_1={l:.4f})"
+                    for f, p, l in zip(FIG19_LOADS, per, l1))
+    ok = per[:4] == [1, 2, 4, 8] and per[4] == 0 and l1[4] > LYAP_TOL
+    return (txt, REPRODUCED if ok else NOT_REPRODUCED,
+            "expected period 1, 2, 4, 8 and chaos (the paper shows the sections but does not state the periods)")
+
+
+def c_route(R):
+    c = R["local"]["cascade"]
+    names = {2: "1→2", 4: "2→4", 8: "4→8", 0: "chaos"}
+    txt = ", ".join(f"{names[k]} at {c[k]:.4f}" for k in (2, 4, 8, 0) if k in c)
+    txt = "largest load with period 2, 4, 8, and chaos below: " + txt
+    ok = all(k in c for k in (2, 4, 8, 0)) and c[2] > c[4] > c[8] > c[0]
+    extra = ""
+    if ok:
+        r = (c[2] - c[4]) / (c[4] - c[8])
+        extra = f"; (f_1→2 - f_2→4)/(f_2→4 - f_4→8) = {r:.2f} (Feigenbaum 4.67)"
+    return (txt + extra, REPRODUCED if ok else NOT_REPRODUCED, "periods of the local diagram, load decreasing")
+
+
+def c_consistent(R):
+    L = R["lyapunov"]
+    l1, per = L["lyap"][:, 0], L["period"]
+    agree = np.mean((l1 > LYAP_TOL) == (per == 0))
+    v = REPRODUCED if agree >= 0.95 else NOT_REPRODUCED
+    return (f"chaos by lambda_1 and no period <= 32 in the section agree at {100 * agree:.1f}% of loads", v,
+            "reproduced if >= 95% agree (disagreements sit at bifurcation points)")
+
+
+def c_sequence(R):
+    d = R["global"]["down"]
+    mot = [str(m) for m in d.motion]
+    vals = d.values
+    first = {}
+    for m, v in zip(mot, vals):  # down branch: values decreasing
+        first.setdefault(m, float(v))
+    ok = all(k in first for k in ("no-impact", "single-sided", "double-sided")) and \
+        first["no-impact"] > first["single-sided"] > first["double-sided"]
+    txt = ", ".join(f"{k} first at {first[k]:.4f}" for k in ("no-impact", "single-sided", "double-sided") if k in first)
+    return ("load decreasing from the no-impact orbit at 0.30: " + txt, REPRODUCED if ok else NOT_REPRODUCED,
+            "order of the motion classes along the down sweep")
+
+
+def c_alternate(R):
+    a = R["fig19"]["alternation"]
+    ok = a["double_periods"] > 0 and a["single_periods"] > 0 and a["switches"] >= 10
+    return (f"f_av=0.058, {a['periods']} periods: {a['single_periods']} periods with single-sided impacts only, "
+            f"{a['double_periods']} with double-sided impacts, {a['switches']} switches between them",
+            REPRODUCED if ok else NOT_REPRODUCED, "period-by-period classification of the crossings")
+
+
+def c_jump(R):
+    J = R["jump"]
+    if not J["jumps"]:
+        return ("no jump found", NOT_REPRODUCED, "")
+    j = J["jumps"][0]
+    txt = (f"down sweep jumps at f_av = {j['f_av']:.4f} (u from {j['u_from']:.3f} to {j['u_to']:.3f}); "
+           f"up and down branches differ over [{J['hyst'][0]:.4f}, {J['hyst'][1]:.4f}]")
+    if J["fold"] is not None:
+        txt += f"; fold of the near-grazing branch at {J['fold']:.4f}"
+    return (txt, REPRODUCED, "jump = end of a coexisting branch (fold), see 'The jump phenomenon'")
+
+
+def c_jump_expl(R):
+    J = R["jump"]
+    fold = f"gearsym: fold at {J['fold']:.4f}" if J["fold"] is not None else "gearsym: no fold located"
+    return (fold + "; the paper's text contains no explanation", NOT_CHECKABLE,
+            "the explanation is announced in the abstract and Sec. 6 but never given")
+
+
+def c_sliding(R):
+    c = R["checks"]
+    ev = c["sliding"]
+    ratio = c["sliding_ratio"]
+    ok = ratio[1] < 1 < ratio[-1]
+    cor = _correction(R, "(31)")
+    v = CORRECTED if ok and cor is not None and cor.passed else (REPRODUCED if ok else NOT_REPRODUCED)
+    return (f"eigenvalues of (30): delta=+{c['sliding_delta']}: {ev[1][0]:.0f}, {ev[1][1]:.0f}; "
+            f"delta=-{c['sliding_delta']}: {ev[-1][0]:.0f}, {ev[-1][1]:.0f}; x2(5|delta|)/x20 = "
+            f"{ratio[1]:.4f} / {ratio[-1]:.1f}", v,
+            "approach for delta>0, escape for delta<0 (one eigenvalue is 0: 'saddle-like', not a saddle); "
+            "(31) has the wrong initial condition (see Corrections)")
+
+
+def c_lambda(R):
+    cor = _correction(R, "(26)-(27)")
+    if cor is None:
+        return ("correction record not available", NOT_CHECKABLE, "")
+    return ("n^T (F^alpha - F^beta) = 0 identically on x1 = +-1 (symbolic)",
+            CORRECTED if cor.passed else NOT_REPRODUCED, "lambda is undefined (0/0), not infinite; conclusion stands")
+
+
+def c_32law(R):
+    t = R["checks"]["three_halves"]
+    ok = abs(t["slope"] - 1.5) < 0.05 and abs(t["coef"] / t["coef_pred"] - 1) < 0.05
+    return (f"velocity defect ~ d^{t['slope']:.3f}; coefficient {t['coef']:.4f} vs predicted {t['coef_pred']:.4f}",
+            REPRODUCED if ok else NOT_REPRODUCED, "d from 1e-6 to 1e-3; the paper gives no derivation")
+
+
+def c_det(R):
+    rows = [r for r in R["floquet"]["rows"] if r["converged"]]
+    T = R["floquet"]["rows"][0]
+    import math
+
+    from ..params import PAPER
+
+    dev = max(abs(r["det"] / math.exp(-2 * PAPER.xi * PAPER.period) - 1) for r in rows)
+    ls = R["lyapunov"]["lyap"].sum(axis=1)
+    sdev = float(np.max(np.abs(ls + 2 * PAPER.xi)))
+    del T
+    return (f"|det DP / exp(-2 xi T) - 1| <= {dev:.1e}; |lambda_1 + lambda_2 + 2 xi| <= {sdev:.1e}",
+            REPRODUCED if dev < 1e-8 and sdev < 1e-8 else NOT_REPRODUCED,
+            "trace of every region's matrix is -2 xi and S = I")
+
+
+def c_dbl_load(R):
+    A = R["phase"]["fig13"]
+    o = A["from_origin"]
+    return (f"from (0,0) at 0.233: {o['motion']} (u in [{o['u_min']:.3f}, {o['u_max']:.3f}])",
+            REPRODUCED if o["motion"] == "double-sided" else NOT_REPRODUCED,
+            "the paper's 'steady periodic state' read as the state reached from rest")
+
+
+def _correction(R, eq):
+    for c in R.get("corrections", ()):
+        if c.equation == eq:
+            return c
+    return None
+
+
+CLAIMS: tuple[Claim, ...] = (
+    Claim("C01", "Sec. 3.2", "the local map near a grazing point has a 3/2-type singularity",
+          "gearsym reproduce (checks.three_halves)", c_32law),
+    Claim("C02", "Sec. 3.3, (26)-(27)", "on x1 = +-1, lambda -> infinity: no Filippov sliding for delta = 0",
+          "gearsym derive", c_lambda),
+    Claim("C03", "Sec. 3.3, (30)-(31), Fig. 5", "sliding solution (31); (+-1, 0) attract for delta->0+, repel for delta->0-: saddle-like",
+          "gearsym derive", c_sliding),
+    Claim("C04", "Sec. 3.3, (32)", "grazing condition x2 = 0, x2' != 0 on x1 = +-1",
+          "gearsym grazing", c_eq32),
+    Claim("C05", "Sec. 3.3, Fig. 7", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (1,0)",
+          "gearsym simulate --f-av 0.075 --phi 4.47 --u0 1 --v0 0.3 --transient 0 --periods 3", c_fig7a),
+    Claim("C06", "Sec. 3.3, Fig. 7", "f_av=0.596, phi=4.21, x0=(1,0.4) grazes (1,0)",
+          "gearsym simulate --f-av 0.0596 --phi 4.21 --u0 1 --v0 0.4 --transient 0 --periods 3", c_fig7b),
+    Claim("C07", "Sec. 3.3, Fig. 8", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (-1,0)",
+          "gearsym simulate --f-av 0.075 --phi 4.47 --u0 1 --v0 0.3 --transient 0 --periods 3", c_fig8a),
+    Claim("C08", "Sec. 3.3, Fig. 8", "f_av=0.596, phi=4.21, x0=(1,-0.3) grazes (1,0)",
+          "gearsym simulate --f-av 0.596 --phi 4.21 --u0 1 --v0 -0.3 --transient 0 --periods 3", c_fig8b),
+    Claim("C09", "Sec. 4.1, Fig. 10", "f_av=0.25: no-impact (meshing) motion, u >= 1 always",
+          "gearsym simulate --f-av 0.25 --u0 1.5", c_phase("fig10")),
+    Claim("C10", "Sec. 4.2.1, Fig. 11", "f_av=0.223: single-sided impact periodic motion",
+          "gearsym simulate --f-av 0.223", c_phase("fig11")),
+    Claim("C11", "Sec. 4.2.2, Fig. 13", "f_av=0.233: double-sided impact periodic motion (min u < -1)",
+          "gearsym reproduce (phase.fig13)", c_phase("fig13")),
+    Claim("C12", "Sec. 4.2.2, Fig. 13", "f_av=0.233: the steady state (from rest) is double-sided",
+          "gearsym simulate --f-av 0.233", c_dbl_load),
+    Claim("C13", "Sec. 4.2, (37)-(38)", "S_21 = S_12 = I (and S_23 = S_32 = I)",
+          "gearsym reproduce (checks.saltation)", c_eq37),
+    Claim("C14", "Sec. 4.2.1, (39), Fig. 12", "single-sided periodic mapping P_T = P5·P1",
+          "gearsym orbit --f-av 0.223", c_eq39),
+    Claim("C15", "Sec. 4.2.2, (40)-(41), Fig. 14", "double-sided periodic mapping P_T = P4·P3·P2·P1",
+          "gearsym orbit --f-av 0.30", c_eq41),
+    Claim("C16", "Sec. 5, (42)", "DP = DP4·DP3·DP2·DP1 (chain rule over the basic mappings)",
+          "gearsym orbit --f-av 0.223", c_eq42),
+    Claim("C17", "Sec. 5, (43)", "multipliers from Tr and Det of DP; Det fixed by the damping",
+          "gearsym orbit --f-av 0.08 --json", c_det),
+    Claim("C18", "Sec. 5, Fig. 15", "the period-1 orbit is stable for f_av >= 0.079",
+          "gearsym orbit --f-av 0.079", c_stable079),
+    Claim("C19", "Sec. 5, Fig. 15", "period doubling near f_av = 0.0785, the other multiplier inside the unit circle",
+          "gearsym continue --start 0.086 --stop 0.075", c_pd),
+    Claim("C20", "Sec. 5, Fig. 16", "largest Lyapunov exponent negative for f_av >= 0.06",
+          "gearsym lyapunov --f-av 0.07", c_mle_neg),
+    Claim("C21", "Sec. 5, Fig. 16", "largest Lyapunov exponent positive for f_av <= 0.06 (chaos)",
+          "gearsym lyapunov --f-av 0.058", c_mle_pos),
+    Claim("C22", "Sec. 5, Figs. 16-18", "Lyapunov exponents consistent with the bifurcation diagram and sections",
+          "gearsym reproduce", c_consistent),
+    Claim("C23", "Sec. 5, Fig. 19", "transition at f_av = 0.08, 0.078, 0.064, 0.0624, 0.058",
+          "gearsym simulate --f-av 0.0624 --transient 2000 --periods 64", c_fig19),
+    Claim("C24", "Sec. 6", "period-doubling route to chaos as the load decreases",
+          "gearsym reproduce (local.cascade)", c_route),
+    Claim("C25", "Sec. 6", "load decreasing: full meshing -> single-sided -> double-sided impacts",
+          "gearsym reproduce (global.down)", c_sequence),
+    Claim("C26", "Sec. 6", "single- and double-sided impacts occur alternately",
+          "gearsym simulate --f-av 0.058 --transient 2000 --periods 600", c_alternate),
+    Claim("C27", "Abstract, Sec. 6, Fig. 17", "a jump phenomenon in the bifurcation diagram (explained)",
+          "gearsym reproduce (global, branches)", c_jump),
+    Claim("C28", "Abstract, Sec. 6", "'a reasonable explanation is given for the jump phenomenon'",
+          "gearsym continue --start 0.30 --stop 0.05", c_jump_expl),
+)
+
+
+def evaluate_all(R: dict) -> list[dict]:
+    """Evaluate every claim on the run's results: list of dicts (id, place, text, computed, verdict, reason, command)."""
+    from ..numeric.continuation import continue_orbit  # noqa: F401 - the jump needs the branch results
+
+    if "corrections" not in R:
+        try:
+            from ..symbolic.corrections import corrections
+
+            R["corrections"] = corrections()
+        except ImportError:  # pragma: no cover
+            R["corrections"] = ()
+    R["jump"] = jump_summary(R)
+    rows = []
+    for c in CLAIMS:
+        computed, verdict, reason = c.evaluate(R)
+        assert verdict in VERDICTS
+        rows.append({"id": c.id, "place": c.place, "text": c.text, "computed": computed,
+                     "verdict": verdict, "reason": reason, "command": c.command})
+    return rows
+
+
+def jump_summary(R: dict) -> dict:
+    """Jumps of the up/down sweeps between periodic states, the hysteresis interval, the fold."""
+    from .reproduce import find_jumps
+
+    G = R["global"]
+    jumps = find_jumps(G["down"]) + find_jumps(G["up"])
+    up, dn = G["up"], G["down"]
+    mu = {round(float(v), 10): float(np.mean(up.points[i, :, 0])) for i, v in enumerate(up.values)}
+    pu = {round(float(v), 10): int(up.period[i]) for i, v in enumerate(up.values)}
+    diff = [float(v) for i, v in enumerate(dn.values)
+            if dn.period[i] > 0 and pu.get(round(float(v), 10), 0) > 0 and abs(np.mean(dn.points[i, :, 0]) - mu.get(round(float(v), 10), np.nan)) > 0.05]
+    hyst = (min(diff), max(diff)) if diff else (float("nan"), float("nan"))
+    fold = None
+    for r in R.get("branches", {}).get("no-impact", []):
+        f = [e.value for e in r.events if e.type == "fold" and e.period == 1]
+        if f:
+            fold = float(f[0])
+    return {"jumps": jumps, "hyst": hyst, "fold": fold}
+
+
+def _cell(x) -> str:
+    return str(x).replace("|", "\\|").replace("\n", " ")
+
+
+def render_report(R: dict, rows: list[dict], files: list[str], timing: dict, total: float) -> str:
+    """REPORT.md text: claims table, verdict counts, corrections, jump explanation, timing."""
+    from ..params import PAPER
+    from .reproduce import PHASE_CASES
+
+    S = R["settings"]
+    L = []
+    w = L.append
+    w("# Reproduction of He et al., *Nonsmooth vibration characteristic of gear pair system with periodic stiffness and backlash*")
+    w("")
+    w("Generated by `gearsym reproduce" + (" --quick" if S.name == "quick" else "") + "`; do not edit by hand.  "
+      "Every number below is formatted from a computed result.")
+    w("")
+    w(f"Parameters (paper, Sec. 3.3/4): xi = {PAPER.xi:g}, k1 = {PAPER.k1:g}, omega = {PAPER.omega:g}, "
+      f"f_e = {PAPER.f_e:g}, phi = {PAPER.phi:g} unless stated.  Settings: `{S.name}`.")
+    w("")
+    counts = {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}
+    w("## Verdicts")
+    w("")
+    w("| verdict | claims |")
+    w("|---|---|")
+    for v in VERDICTS:
+        w(f"| {v} | {counts[v]} |")
+    w(f"| total | {len(rows)} |")
+    w("")
+    w("## Claims")
+    w("")
+    w("| id | place | claim | gearsym computed | command | verdict | reason |")
+    w("|---|---|---|---|---|---|---|")
+    for r in rows:
+        w(f"| {r['id']} | {_cell(r['place'])} | {_cell(r['text'])} | {_cell(r['computed'])} | "
+          f"`{_cell(r['command'])}` | **{r['verdict']}** | {_cell(r['reason'])} |")
+    w("")
+    w("## Coexisting attractors at the loads of Figs. 10, 11, 13")
+    w("")
+    w("| figure | f_av | paper | attractor | period | mapping | u range | basin | lambda_1 |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    for key, num, fav, claim in PHASE_CASES:
+        A = R["phase"][key]
+        for a in A["attractors"]:
+            w(f"| {num} | {fav:g} | {claim} | {a['motion']} | {a['period'] or 'none'} | {_cell(a['mapping'])} | "
+              f"[{a['u_min']:.3f}, {a['u_max']:.3f}] | {100 * a['basin_fraction']:.1f}% | {a['max_lyapunov']:.4f} |")
+    w("")
+    w(f"Basins from a {S.attractor_grid}×{S.attractor_grid} grid of initial states at t = 0 in "
+      "u ∈ [-3, 4], u' ∈ [-2.5, 2.5].  From rest, (0, 0), every one of these loads reaches the "
+      "single-sided orbit; the no-impact orbit of Fig. 10 is reached e.g. from (1.5, 0).")
+    w("")
+    J = R["jump"]
+    w("## The jump phenomenon")
+    w("")
+    br = R.get("branches", {})
+    ev_txt = []
+    for name, res in br.items():
+        for r in res:
+            for e in r.events:
+                if e.period == 1:
+                    ev_txt.append(f"{e.type} at f_av = {e.value:.4f} ({name} branch)")
+    jt = "; ".join(f"{j['branch']} sweep at f_av = {j['f_av']:.4f} (mean u {j['u_from']:.3f} → {j['u_to']:.3f})"
+                   for j in J["jumps"]) or "none"
+    w(f"Jumps between periodic states in Fig. 17: {jt}.  The branches of the load-up and load-down "
+      f"sweeps differ over f_av ∈ [{J['hyst'][0]:.4f}, {J['hyst'][1]:.4f}]: there, several attractors "
+      "coexist (table above, and the basin figure), and which one the system is on depends on its history.")
+    w("")
+    w("Continuation of the period-1 branches (extra figure `extra_branches`) locates: " + "; ".join(ev_txt) + ".")
+    w("")
+    if J["fold"] is not None:
+        w(f"Explanation: decreasing the load from the no-impact orbit, the orbit grazes u = 1, becomes a small "
+          f"single-sided impact orbit, and this branch ends in a fold (saddle-node) at f_av = {J['fold']:.4f}, "
+          "where it meets its unstable twin.  Below the fold the state must leave to the only remaining "
+          "attractor, the large single-sided orbit: the jump.  Increasing the load again, the system stays on "
+          "the large orbit (hysteresis).  The paper announces 'a reasonable explanation' but its text gives none, "
+          "so that explanation is not checkable.")
+        w("")
+    w("## Corrections to the paper's equations")
+    w("")
+    w("From `gearsym.symbolic.corrections` (each checked by a SymPy computation).")
+    w("")
+    w("| equation | title | paper | derived | explanation | check passed |")
+    w("|---|---|---|---|---|---|")
+    for c in R.get("corrections", ()):
+        passed = {True: "yes", False: "NO", None: "not checked"}[c.passed]
+        w(f"| {_cell(c.equation)} | {_cell(c.title)} | `{_cell(c.paper)}` | `{_cell(c.derived)}` | "
+          f"{_cell(c.explanation)} | {passed} |")
+    w("")
+    g = R["grazing"]
+    w(f"Numerically (claims C06, C08): from x0 = (1, 0.4), phi = 4.21, f_av = 0.596 stays in "
+      f"{g['B']['motion']} motion with its nearest extremum at u = {g['B']['near'][1]['u']:.4f}, while f_av = 0.0596 "
+      f"grazes (1, 0) to |u - 1| = {g['B*']['near'][1]['distance']:.4f}.")
+    w("")
+    w("## Figures")
+    w("")
+    for f in files:
+        w(f"- `{f}`")
+    w("")
+    w("## Timing (the only section that differs between runs)")
+    w("")
+    w("<!-- timing: begin -->")
+    for k, v in timing.items():
+        w(f"- {k}: {v:.1f} s")
+    w(f"- total: {total:.1f} s")
+    w("<!-- timing: end -->")
+    w("")
+    return "\n".join(L)
