@@ -151,10 +151,10 @@ class BasicMapping:
     paper_arrival: str | None = None
 
 
-#: The six basic mappings.  The region each one flows in follows from its departure subset
-#: (dD21 and dD32 point into D1 and D2 only ... see ``region_after``); P2 is corrected: the paper
-#: prints P2: dD21 -> dD23, impossible since a flow leaving dD21 is in D1 and must cross D12
-#: before it can reach u = -1.  The periodic mappings (39)-(41) need P2: dD12 -> dD23 (in D2).
+#: The six basic mappings.  Each flows in the region its departure subset leads into
+#: (``region_after``).  P2 is corrected: the paper prints P2: dD21 -> dD23, impossible since a
+#: flow leaving dD21 is in D1 and must cross D12 before it can reach u = -1; the periodic
+#: mappings (39)-(41) need P2: dD12 -> dD23 (in D2).
 BASIC_MAPPINGS: tuple[BasicMapping, ...] = (
     BasicMapping("P1", "dD21", "dD12", "D1"),
     BasicMapping("P2", "dD12", "dD23", "D2", paper_departure="dD21"),
