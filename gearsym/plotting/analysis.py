@@ -62,7 +62,7 @@ def plot_continuation(result, path, pdf: bool = False):
     ax.set_ylabel(r"$u^*$ (fixed point on the section)")
     bx.set_ylabel(r"$|\mu_{1,2}|$")
     bx.set_xlabel(result.param.replace("f_av", r"$f_{av}$"))
-    ax.set_title(f"continuation ({result.status}); " + param_text(result.base, skip=(result.param,)))
+    ax.set_title(f"continuation ({result.status})\n" + param_text(result.base, skip=(result.param,)))
     ax.legend(loc="best")
     return savefig(fig, path, pdf)
 
@@ -96,7 +96,7 @@ def plot_basins(aset, path, pdf: bool = False):
     ax.set_ylim(*aset.v_range)
     ax.set_xlabel(LABEL_U)
     ax.set_ylabel(LABEL_V)
-    ax.set_title("basins of attraction; " + param_text(aset.params))
+    ax.set_title("basins of attraction\n" + param_text(aset.params))
     ax.legend(loc="upper left", fontsize=7.5)
     return savefig(fig, path, pdf)
 
