@@ -85,7 +85,10 @@ def check_discontinuity_map() -> tuple[bool, str]:
     from .discontinuity import verify_discontinuity_map
 
     r = verify_discontinuity_map()
-    return bool(r.passed), str(getattr(r, "detail", r))
+    return bool(r.passed), (f"fitted exponent {r.exponent:.4f} (local {r.local_exponents[-1]:.4f} at d="
+                            f"{r.depths[-1]:.0e}); coefficient {r.coefficients[-1]:.4f} vs derived "
+                            f"{r.coefficient_symbolic:.4f} (rel. error {r.relative_errors[-1]:.1e}, "
+                            f"falling with d)")
 
 
 CHECKS = (
