@@ -62,6 +62,7 @@ __all__ = [
     "bifurcation_sweep",
     "map2d",
     "detect_period",
+    "detect_periods",
     "SWEEP_MODES",
     "DEFAULT_CHUNK_SIZE",
 ]
@@ -85,6 +86,29 @@ _CHUNK_RE = re.compile(r"^chunk-(i|up|down|m)-(\d{5})\.npz$")
 # --------------------------------------------------------------------------- small helpers
 
 
+def detect_periods(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int = MAX_PERIOD) -> np.ndarray:
+    """:func:`detect_period` of every row of an (N, n, 2) stack of point sets, vectorised.
+
+    >>> detect_periods(np.array([[[0., 1.]] * 4, [[0., 1.], [1., 0.]] * 2])).tolist()
+    [1, 2]
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 3:
+        raise InputError(f"points must have shape (N, n, 2); got {pts.shape}")
+    N, n = pts.shape[0], pts.shape[1]
+    out = np.zeros(N, dtype=np.int64)
+    todo = np.all(np.isfinite(pts), axis=(1, 2)) if n >= 2 else np.zeros(N, dtype=bool)
+    for p in range(1, min(int(max_period), n - 1) + 1):
+        if not todo.any():
+            break
+        idx = np.flatnonzero(todo)
+        d = np.max(np.abs(pts[idx, p:] - pts[idx, :-p]), axis=(1, 2))
+        hit = idx[d <= tol]
+        out[hit] = p
+        todo[hit] = False
+    return out
+
+
 def detect_period(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int = MAX_PERIOD) -> int:
     """Smallest p <= ``max_period`` with ``|points[k + p] - points[k]| <= tol`` for every k.
 
@@ -106,13 +130,9 @@ def detect_period(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int =
     0
     """
     pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[0] < 2 or not np.all(np.isfinite(pts)):
+    if pts.ndim != 2 or pts.shape[0] < 2:
         return 0
-    n = pts.shape[0]
-    for p in range(1, min(int(max_period), n - 1) + 1):
-        if np.max(np.abs(pts[p:] - pts[:-p])) <= tol:
-            return p
-    return 0
+    return int(detect_periods(pts[None], tol, max_period)[0])
 
 
 def _values_array(values: Any, name: str) -> np.ndarray:
@@ -136,8 +156,12 @@ def _check_param(param: Any, what: str = "param") -> str:
 
 
 def _check_values_valid(base: GearParams, param: str, values: np.ndarray) -> None:
-    """Every value must give valid GearParams: the first bad one is named."""
-    for v in values:
+    """Every value must give valid GearParams (the bad end is named).
+
+    GearParams' constraints are intervals (omega > 0, xi >= 0, 0 <= k1 < 1, the rest finite), so
+    checking the smallest and the largest value checks them all.
+    """
+    for v in (values.min(), values.max()):
         base.with_(**{param: float(v)})
 
 
@@ -302,7 +326,7 @@ def _chunk_cells(base: dict, param: str, param2: str, cells: np.ndarray, transie
         status[idx] = part["status"]
         visited[idx] = part["visited"]
         window = part["points"][:, -MAP_PERIOD_WINDOW:]
-        period[idx] = [detect_period(w) for w in window]
+        period[idx] = detect_periods(window)
     return {"lyapunov": lyap, "period": period, "status": status, "visited": visited}
 
 
@@ -840,7 +864,7 @@ def bifurcation_sweep(
     lyap = np.concatenate(parts["lyapunov"]) if lyapunov else None
     status = _status_names(np.concatenate(parts["status"]))
     motion = _motion_names(np.concatenate(parts["visited"]))
-    period = np.array([detect_period(p) for p in points], dtype=np.int64)
+    period = detect_periods(points)
     meta = {
         "kind": "sweep",
         "parameters": base.as_dict(),

@@ -1,0 +1,49 @@
+"""``gearsym bench [--quick] [--json] [--write-report FILE.md]``: measure this machine."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .common import check_writable, positive_int
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="benchmarks: SciPy baseline, sweeps, Lyapunov, 2-D map, accuracy")
+    p.add_argument("--quick", action="store_true", help="smaller sizes of the same workloads")
+    p.add_argument("--json", action="store_true",
+                   help='print {"machine": {...}, "workloads": [...]} as JSON')
+    p.add_argument("--write-report", metavar="FILE.md", default=None,
+                   help="write the Markdown report (e.g. reports/benchmarks.md) from this run")
+    p.add_argument("--workers", type=positive_int, default=2,
+                   help="process-pool size for the parallel workloads (default 2)")
+    p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster run")
+    p.add_argument("--progress", action="store_true", help="one line per step on stderr")
+    p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..numeric.bench import format_table, run_bench, to_json_text, write_report
+    from .bifurcation import command_line
+
+    report_path = check_writable(args.write_report, "--write-report") if args.write_report else None
+    rep = run_bench(quick=args.quick, progress=args.progress, workers=args.workers,
+                    dask=False if args.no_dask else None)
+    if report_path is not None:
+        write_report(rep, report_path, command_line())
+    if args.json:
+        sys.stdout.write(to_json_text(rep))
+    else:
+        m = rep.machine
+        sys.stdout.write(f"{m['cpu_model']}, {m['cores_available']} cores, Python {m['python']}, "
+                         f"numpy {m['numpy']}; warm-up {rep.warmup_seconds:.2f} s (excluded)\n")
+        sys.stdout.write(format_table(rep) + "\n")
+        for n in rep.notes:
+            sys.stdout.write(f"note: {n}\n")
+        if report_path is not None:
+            sys.stdout.write(f"wrote {report_path}\n")
+    # exit 1 only when a correctness check fails; missed time targets are reported, not fatal
+    wrong = [w for w in rep.workloads if w.target_diff is not None and w.max_abs_diff is not None
+             and w.max_abs_diff > w.target_diff]
+    return 1 if wrong else 0
