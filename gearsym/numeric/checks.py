@@ -48,15 +48,33 @@ def check_lyapunov_sum() -> tuple[bool, str]:
                            f"lambda1 = {lam[0]:+.4f} at f_av=0.058, {lam[1]:+.4f} at 0.08")
 
 
+def double_sided_start(p, n):
+    """A point of the attractor whose next n periods contain a whole excursion into D3 (u < -1).
+
+    The window is centred on the first dD23 crossing found after 200 transient periods.
+    """
+    from .flow import run_batch as _rb
+
+    m = 200
+    rec = _rb(p, (0.0, 0.0), n_transient=200, n_record=m, cross_capacity=40 * m)
+    T = rec.period
+    cr = rec.crossings[0, : rec.n_cross[0]]
+    down = cr[cr[:, 3] == 2, 0]
+    if not down.size:
+        raise RuntimeError(f"no excursion into D3 within {m} periods at f_av={p.f_av}")
+    k = int(np.floor((down[0] - 200 * T) / T)) - n // 2
+    k = min(max(k, 1), m - n)
+    return rec.poincare[0, k - 1].copy()
+
+
 def check_mpmath_agreement() -> tuple[bool, str]:
     """Engine vs 40-digit mpmath over 10 periods of a double-sided trajectory, tolerance 1e-9."""
     from .flow import run_batch
     from .precise import precise_poincare
 
     p = GearParams(f_av=0.058)
-    # a point on the (double-sided, chaotic) attractor
-    start = run_batch(p, (0.0, 0.0), n_transient=200, n_record=1).final[0, :2]
     n = 10
+    start = double_sided_start(p, n)
     fast = run_batch(p, start, n_transient=0, n_record=n, cross_capacity=200)
     ref = np.array([[float(a), float(b)] for a, b in precise_poincare(p, tuple(start), n, dps=40)])[1:]
     diff = float(np.max(np.abs(fast.poincare[0] - ref)))

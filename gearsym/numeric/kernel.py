@@ -96,9 +96,17 @@ def _fval(c, K, s, d, target):
 
 
 @njit(cache=True)
-def _bracket_root(c, K, lo, hi, sign_lo, d, target):
-    """Root of g (see _fval) in [lo, hi], g having sign ``sign_lo`` at lo and the other at hi."""
+def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo=0.0, g_hi=0.0):
+    """Root of g (see _fval) in [lo, hi], g having sign ``sign_lo`` at lo and the other at hi.
+
+    Safeguarded Newton: it starts from the secant point of (g_lo, g_hi) when they are given
+    (both nonzero, opposite signs) and falls back to bisection whenever a step leaves the bracket.
+    """
     s = 0.5 * (lo + hi)
+    if g_lo * g_hi < 0.0:
+        s = lo + (hi - lo) * g_lo / (g_lo - g_hi)
+        if not (lo < s < hi):
+            s = 0.5 * (lo + hi)
     for _ in range(200):
         g, dg = _fval(c, K, s, d, target)
         if g == 0.0:
@@ -212,15 +220,19 @@ def _piece_crossing(uc, K, r, p, q):
     uq = _horner(uc, K, q)
     if r == 0:
         if uq < 1.0:
-            return _bracket_root(uc, K, p, q, 1.0, 0, 1.0), 1.0, uq
+            up = _horner(uc, K, p)
+            return _bracket_root(uc, K, p, q, 1.0, 0, 1.0, up - 1.0, uq - 1.0), 1.0, uq
     elif r == 1:
         if uq > 1.0:
-            return _bracket_root(uc, K, p, q, -1.0, 0, 1.0), 1.0, uq
+            up = _horner(uc, K, p)
+            return _bracket_root(uc, K, p, q, -1.0, 0, 1.0, up - 1.0, uq - 1.0), 1.0, uq
         if uq < -1.0:
-            return _bracket_root(uc, K, p, q, 1.0, 0, -1.0), -1.0, uq
+            up = _horner(uc, K, p)
+            return _bracket_root(uc, K, p, q, 1.0, 0, -1.0, up + 1.0, uq + 1.0), -1.0, uq
     else:
         if uq > -1.0:
-            return _bracket_root(uc, K, p, q, -1.0, 0, -1.0), -1.0, uq
+            up = _horner(uc, K, p)
+            return _bracket_root(uc, K, p, q, -1.0, 0, -1.0, up + 1.0, uq + 1.0), -1.0, uq
     return -1.0, 0.0, uq
 
 
@@ -237,23 +249,23 @@ def _find_crossing(uc, vc, K, r, s_start, h):
     a1 = _horner_d(uc, K, h, 2)
     sa = -1.0
     if a0 * a1 < 0.0:
-        sa = _bracket_root(uc, K, s_start, h, a0, 2, 0.0)
+        sa = _bracket_root(uc, K, s_start, h, a0, 2, 0.0, a0, a1)
     e1 = -1.0
     e2 = -1.0
     if sa > s_start:
         vp = _horner_d(uc, K, s_start, 1)
         vq = _horner_d(uc, K, sa, 1)
         if vp * vq < 0.0:
-            e1 = _bracket_root(uc, K, s_start, sa, vp, 1, 0.0)
+            e1 = _bracket_root(uc, K, s_start, sa, vp, 1, 0.0, vp, vq)
         vp = vq
         vq = _horner_d(uc, K, h, 1)
         if vp * vq < 0.0:
-            e2 = _bracket_root(uc, K, sa, h, vp, 1, 0.0)
+            e2 = _bracket_root(uc, K, sa, h, vp, 1, 0.0, vp, vq)
     else:
         vp = _horner_d(uc, K, s_start, 1)
         vq = _horner_d(uc, K, h, 1)
         if vp * vq < 0.0:
-            e1 = _bracket_root(uc, K, s_start, h, vp, 1, 0.0)
+            e1 = _bracket_root(uc, K, s_start, h, vp, 1, 0.0, vp, vq)
     u_lo = _horner(uc, K, s_start)
     umin = u_lo
     umax = u_lo
@@ -388,7 +400,12 @@ def integrate_one(
     t_end = t_off + g0 * h + s0
     for step in range(n_steps):
         g = g0 + step
-        j = g % M
+        if step == 0:
+            j = g % M
+        else:
+            j += 1
+            if j == M:
+                j = 0
         if g == rec_from and not recording:
             recording = True
             if tangent:
@@ -426,7 +443,7 @@ def integrate_one(
                     vq = _horner_d(uc, K, h, 1)
                     ue = xe0
                     if vp * vq < 0.0:
-                        ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, vp, 1, 0.0))
+                        ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, vp, 1, 0.0, vp, vq))
                     umin = min(umin, ue, xe0)
                     umax = max(umax, ue, xe0)
                 break
@@ -526,7 +543,7 @@ def integrate_one(
             dense[n_dense, 1] = y0
             dense[n_dense, 2] = y1
             n_dense += 1
-        if (g + 1) % M == 0 and recording:
+        if j == M - 1 and recording:
             if n_strobe < strobe.shape[0]:
                 strobe[n_strobe, 0] = y0
                 strobe[n_strobe, 1] = y1

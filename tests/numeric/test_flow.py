@@ -55,8 +55,10 @@ def test_monodromy_determinant(fav, guess, n):
 def test_engine_matches_mpmath_on_double_sided_trajectory():
     from gearsym.numeric.precise import precise_poincare
 
+    from gearsym.numeric.checks import double_sided_start
+
     p = GearParams(f_av=0.058)
-    start = run_batch(p, (0.0, 0.0), n_transient=200, n_record=1).final[0, :2]
+    start = double_sided_start(p, 10)
     fast = run_batch(p, start, n_transient=0, n_record=10, cross_capacity=200)
     codes = fast.crossings[0, : fast.n_cross[0], 3].astype(int)
     assert {2, 3} <= set(codes.tolist())  # double-sided: crosses u = -1
