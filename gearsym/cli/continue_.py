@@ -47,6 +47,8 @@ def run(args: argparse.Namespace) -> int:
         extra = ""
         if e.type == "grazing":
             extra = f" ({e.detail.get('mapping_before') or 'no crossing'} -> {e.detail.get('mapping_after') or 'no crossing'})"
+        if e.detail.get("outside-range"):
+            extra += "  [outside the range]"
         lines.append(f"  {e.type:<15} period {e.period:<3} {args.param} = {e.value:.10f}  "
                      f"x* = ({e.fixed_point[0]:.8f}, {e.fixed_point[1]:.8f})  mu = {mu}{extra}")
     if not res.events:

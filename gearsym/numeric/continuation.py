@@ -517,7 +517,22 @@ def continue_orbit(
         if level == cascade:
             break
         if not pds:
-            messages.append(f"no period doubling on the period-{prob.n} branch in range: cascade stops")
+            # look past the range so the user learns where the next doubling is (reported as an
+            # event with detail "outside-range"; the branch points found there are not kept)
+            span = abs(stop - start)
+            extra_events: list = []
+            st2, _, _, _, pds2 = _continue_branch(prob, ylast, Mlast, direction, stop + direction * span,
+                                                  float(ylast[2]), step, max_points, [], extra_events)
+            if pds2:
+                ev = pds2[0]
+                events.append(BifurcationEvent(ev.type, ev.value, ev.period, ev.fixed_point,
+                                               ev.multipliers, {**ev.detail, "outside-range": True}))
+                messages.append(
+                    f"the period-{prob.n} branch stays stable to {param}={stop:g}; its doubling "
+                    f"lies outside the range, at {param}={ev.value:.10g} (found by continuing past "
+                    f"the end; extend --to to follow the cascade further)")
+            else:
+                messages.append(f"no period doubling on the period-{prob.n} branch in range: cascade stops")
             break
         sw = switch_branch(prob, pds[0], direction, eps=max(1e-5, 1e-3 * abs(step) * 50))
         if sw is None:
