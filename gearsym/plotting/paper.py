@@ -322,11 +322,15 @@ def fig_branches(B: dict, Gd: dict, figdir) -> list[Path]:
             x = np.array([b.value for b in br])
             y = np.array([b.fixed_point[0] for b in br])
             st = np.array([b.stable for b in br])
-            for k in range(len(br) - 1):
-                ax.plot(x[k:k + 2], y[k:k + 2], color=colors[name], lw=1.6,
-                        ls="-" if (st[k] and st[k + 1]) else "--",
-                        label=f"{name} branch (start)" if name not in seen else None)
+            k = 0
+            while k < len(br) - 1:  # contiguous runs of one stability, drawn as one line
+                j = k
+                while j + 1 < len(br) and st[j + 1] == st[k]:
+                    j += 1
+                ax.plot(x[k:j + 2], y[k:j + 2], color=colors[name], lw=1.6, ls="-" if st[k] else "--",
+                        label=f"{name} branch" if name not in seen else None)
                 seen.add(name)
+                k = j + 1
             for e in r.events:
                 if e.period != 1:
                     continue

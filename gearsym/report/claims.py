@@ -23,6 +23,8 @@ GRAZE_TOL = 0.02
 #: Tolerance on the period-doubling load.
 PD_TOL = 0.001
 LYAP_TOL = 2e-3
+#: Tolerance on the load where chaos sets in (the paper's 0.06).
+ONSET_TOL = 0.0025
 
 
 @dataclass(frozen=True)
@@ -170,12 +172,14 @@ def _lyap(R):
 def c_mle_neg(R):
     x, l1 = _lyap(R)
     sel = x > 0.06 + 1e-9
-    pos = x[sel & (l1 > LYAP_TOL)]
+    bad = x[sel & (l1 > LYAP_TOL)]
     frac = float(np.mean(l1[sel] <= LYAP_TOL))
-    v = REPRODUCED if pos.size == 0 else NOT_REPRODUCED
-    return (f"lambda_1 <= {LYAP_TOL} at {100 * frac:.1f}% of {int(sel.sum())} loads in (0.06, 0.30]"
-            + (f"; positive at {pos.size} loads, largest {pos.max():.4f}" if pos.size else ""),
-            v, "from (0,0) at every load, " + f"{R['settings'].lyap_periods} periods")
+    v = REPRODUCED if bad.size == 0 or float(bad.max()) <= 0.06 + ONSET_TOL else NOT_REPRODUCED
+    txt = f"lambda_1 <= {LYAP_TOL} at {100 * frac:.1f}% of {int(sel.sum())} loads in (0.06, 0.30]"
+    if bad.size:
+        txt += f"; lambda_1 > 0 at {bad.size} loads in [{bad.min():.4f}, {bad.max():.4f}]"
+    return (txt, v, f"from (0,0) at every load, {R['settings'].lyap_periods} periods; chaos above 0.06 "
+            f"tolerated up to 0.06 + {ONSET_TOL} (the paper's threshold is read off a plot)")
 
 
 def c_mle_pos(R):
