@@ -34,8 +34,12 @@ class Claim:
     id: str
     place: str
     text: str
-    command: str
+    command: str | Callable[[dict], str]
     evaluate: Callable[[dict], tuple[str, str, str]]
+
+    def command_for(self, R: dict) -> str:
+        """The runnable command that gives this claim's number, filled from the run's settings."""
+        return self.command(R) if callable(self.command) else self.command
 
 
 def _att_summary(A: dict) -> str:
@@ -315,11 +319,18 @@ def c_det(R):
 
 
 def c_dbl_load(R):
-    A = R["phase"]["fig13"]
-    o = A["from_origin"]
-    return (f"from (0,0) at 0.233: {o['motion']} (u in [{o['u_min']:.3f}, {o['u_max']:.3f}])",
-            REPRODUCED if o["motion"] == "double-sided" else NOT_REPRODUCED,
-            "the paper's 'steady periodic state' read as the state reached from rest")
+    """Sec. 4.2 presents single-sided (0.223) and double-sided (0.233) motion as set by the load."""
+    s11, s13 = R["phase"]["fig11"], R["phase"]["fig13"]
+    m11 = sorted({a["motion"] for a in s11["attractors"]})
+    m13 = sorted({a["motion"] for a in s13["attractors"]})
+    o11, o13 = s11["from_origin"], s13["from_origin"]
+    selects = ("double-sided" not in m11 and "double-sided" in m13) or \
+        (o11["motion"] == "single-sided" and o13["motion"] == "double-sided")
+    txt = (f"attractors at 0.223: {', '.join(m11)}; at 0.233: {', '.join(m13)}; from (0,0): "
+           f"{o11['motion']} at 0.223, {o13['motion']} at 0.233 (u in [{o13['u_min']:.3f}, {o13['u_max']:.3f}])")
+    return (txt, REPRODUCED if selects else NOT_REPRODUCED,
+            "the load does not select the motion here: the same attractors coexist at both loads, and the "
+            "initial state decides which one is seen" if not selects else "the load selects the motion")
 
 
 def _correction(R, eq):
@@ -329,63 +340,127 @@ def _correction(R, eq):
     return None
 
 
+def _S(R):
+    return R["settings"]
+
+
+def _cmd_attractors(fav):
+    def f(R):
+        from .reproduce import BOX_U, BOX_V
+
+        S = _S(R)
+        return (f"gearsym attractors --f-av {fav} --grid {S.attractor_grid} --u-range {BOX_U[0]:g} {BOX_U[1]:g} "
+                f"--v-range {BOX_V[0]:g} {BOX_V[1]:g} --transient {S.attractor_transient}")
+    return f
+
+
+def _cmd_lyap_sweep(R):
+    from .reproduce import GLOBAL_RANGE
+
+    S = _S(R)
+    return (f"gearsym bifurcation --param f_av --from {GLOBAL_RANGE[0]:g} --to {GLOBAL_RANGE[1]:g} "
+            f"--num {S.lyap_values} --transient {S.lyap_transient} --record {S.lyap_periods} --lyapunov")
+
+
+def _cmd_local(R):
+    from .reproduce import LOCAL_RANGE
+
+    S = _S(R)
+    return (f"gearsym bifurcation --param f_av --from {LOCAL_RANGE[1]:g} --to {LOCAL_RANGE[0]:g} "
+            f"--num {S.local_values} --transient {S.local_transient} --record {S.local_record}")
+
+
+def _cmd_global(direction, u0):
+    def f(R):
+        from .reproduce import GLOBAL_RANGE
+
+        S = _S(R)
+        return (f"gearsym bifurcation --param f_av --from {GLOBAL_RANGE[0]:g} --to {GLOBAL_RANGE[1]:g} "
+                f"--num {S.global_values} --transient {S.global_transient} --record {S.global_record} "
+                f"--sweep {direction} --u0 {u0:g}")
+    return f
+
+
+def _cmd_jump(R):
+    return _cmd_global("up", 0.0)(R) + " ; " + _cmd_global("down", 1.5)(R)
+
+
+def _cmd_double_orbit(R):
+    d = R["mappings"]["double"]
+    if d is None:
+        return "gearsym orbit --f-av 0.233"
+    o = d["orbit"]
+    return f"gearsym orbit --f-av {o.params.f_av:g} --guess {o.fixed_point[0]:.6f} {o.fixed_point[1]:.6f}"
+
+
+def _cmd_fig19(R):
+    S = _S(R)
+    return f"gearsym simulate --f-av 0.0624 --transient {S.fig19_transient} --periods {S.fig19_points}"
+
+
+def _cmd_alternate(R):
+    a = R["fig19"]["alternation"]
+    S = _S(R)
+    return f"gearsym simulate --f-av 0.058 --transient {S.fig19_transient} --periods {a['periods']}"
+
+
 CLAIMS: tuple[Claim, ...] = (
     Claim("C01", "Sec. 3.2", "the local map near a grazing point has a 3/2-type singularity",
-          "gearsym reproduce (checks.three_halves)", c_32law),
+          "gearsym reproduce", c_32law),
     Claim("C02", "Sec. 3.3, (26)-(27)", "on x1 = +-1, lambda -> infinity: no Filippov sliding for delta = 0",
           "gearsym derive", c_lambda),
     Claim("C03", "Sec. 3.3, (30)-(31), Fig. 5", "sliding solution (31); (+-1, 0) attract for delta->0+, repel for delta->0-: saddle-like",
           "gearsym derive", c_sliding),
     Claim("C04", "Sec. 3.3, (32)", "grazing condition x2 = 0, x2' != 0 on x1 = +-1",
-          "gearsym grazing", c_eq32),
+          "gearsym grazing --json", c_eq32),
     Claim("C05", "Sec. 3.3, Fig. 7", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (1,0)",
-          "gearsym simulate --f-av 0.075 --phi 4.47 --u0 1 --v0 0.3 --transient 0 --periods 3", c_fig7a),
+          "gearsym grazing --json", c_fig7a),
     Claim("C06", "Sec. 3.3, Fig. 7", "f_av=0.596, phi=4.21, x0=(1,0.4) grazes (1,0)",
-          "gearsym simulate --f-av 0.0596 --phi 4.21 --u0 1 --v0 0.4 --transient 0 --periods 3", c_fig7b),
+          "gearsym grazing --json", c_fig7b),
     Claim("C07", "Sec. 3.3, Fig. 8", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (-1,0)",
-          "gearsym simulate --f-av 0.075 --phi 4.47 --u0 1 --v0 0.3 --transient 0 --periods 3", c_fig8a),
+          "gearsym grazing --json", c_fig8a),
     Claim("C08", "Sec. 3.3, Fig. 8", "f_av=0.596, phi=4.21, x0=(1,-0.3) grazes (1,0)",
-          "gearsym simulate --f-av 0.596 --phi 4.21 --u0 1 --v0 -0.3 --transient 0 --periods 3", c_fig8b),
+          "gearsym grazing --json", c_fig8b),
     Claim("C09", "Sec. 4.1, Fig. 10", "f_av=0.25: no-impact (meshing) motion, u >= 1 always",
-          "gearsym simulate --f-av 0.25 --u0 1.5", c_phase("fig10")),
+          _cmd_attractors(0.25), c_phase("fig10")),
     Claim("C10", "Sec. 4.2.1, Fig. 11", "f_av=0.223: single-sided impact periodic motion",
-          "gearsym simulate --f-av 0.223", c_phase("fig11")),
+          _cmd_attractors(0.223), c_phase("fig11")),
     Claim("C11", "Sec. 4.2.2, Fig. 13", "f_av=0.233: double-sided impact periodic motion (min u < -1)",
-          "gearsym reproduce (phase.fig13)", c_phase("fig13")),
-    Claim("C12", "Sec. 4.2.2, Fig. 13", "f_av=0.233: the steady state (from rest) is double-sided",
-          "gearsym simulate --f-av 0.233", c_dbl_load),
+          _cmd_attractors(0.233), c_phase("fig13")),
+    Claim("C12", "Sec. 4.2.1-4.2.2", "raising the load from 0.223 to 0.233 changes single-sided into double-sided motion",
+          lambda R: _cmd_attractors(0.223)(R) + " ; " + _cmd_attractors(0.233)(R), c_dbl_load),
     Claim("C13", "Sec. 4.2, (37)-(38)", "S_21 = S_12 = I (and S_23 = S_32 = I)",
-          "gearsym reproduce (checks.saltation)", c_eq37),
+          "gearsym reproduce", c_eq37),
     Claim("C14", "Sec. 4.2.1, (39), Fig. 12", "single-sided periodic mapping P_T = P5·P1",
           "gearsym orbit --f-av 0.223", c_eq39),
     Claim("C15", "Sec. 4.2.2, (40)-(41), Fig. 14", "double-sided periodic mapping P_T = P4·P3·P2·P1",
-          "gearsym orbit --f-av 0.30", c_eq41),
+          _cmd_double_orbit, c_eq41),
     Claim("C16", "Sec. 5, (42)", "DP = DP4·DP3·DP2·DP1 (chain rule over the basic mappings)",
-          "gearsym orbit --f-av 0.223", c_eq42),
+          "gearsym reproduce", c_eq42),
     Claim("C17", "Sec. 5, (43)", "multipliers from Tr and Det of DP; Det fixed by the damping",
           "gearsym orbit --f-av 0.08 --json", c_det),
     Claim("C18", "Sec. 5, Fig. 15", "the period-1 orbit is stable for f_av >= 0.079",
-          "gearsym orbit --f-av 0.079", c_stable079),
+          "gearsym continue --param f_av --from 0.086 --to 0.075 --json", c_stable079),
     Claim("C19", "Sec. 5, Fig. 15", "period doubling near f_av = 0.0785, the other multiplier inside the unit circle",
-          "gearsym continue --start 0.086 --stop 0.075", c_pd),
+          "gearsym continue --param f_av --from 0.086 --to 0.075", c_pd),
     Claim("C20", "Sec. 5, Fig. 16", "largest Lyapunov exponent negative for f_av >= 0.06",
-          "gearsym lyapunov --f-av 0.07", c_mle_neg),
+          _cmd_lyap_sweep, c_mle_neg),
     Claim("C21", "Sec. 5, Fig. 16", "largest Lyapunov exponent positive for f_av <= 0.06 (chaos)",
-          "gearsym lyapunov --f-av 0.058", c_mle_pos),
+          _cmd_lyap_sweep, c_mle_pos),
     Claim("C22", "Sec. 5, Figs. 16-18", "Lyapunov exponents consistent with the bifurcation diagram and sections",
-          "gearsym reproduce", c_consistent),
+          _cmd_lyap_sweep, c_consistent),
     Claim("C23", "Sec. 5, Fig. 19", "transition at f_av = 0.08, 0.078, 0.064, 0.0624, 0.058",
-          "gearsym simulate --f-av 0.0624 --transient 2000 --periods 64", c_fig19),
+          _cmd_fig19, c_fig19),
     Claim("C24", "Sec. 6", "period-doubling route to chaos as the load decreases",
-          "gearsym reproduce (local.cascade)", c_route),
+          _cmd_local, c_route),
     Claim("C25", "Sec. 6", "load decreasing: full meshing -> single-sided -> double-sided impacts",
-          "gearsym reproduce (global.down)", c_sequence),
+          _cmd_global("down", 1.5), c_sequence),
     Claim("C26", "Sec. 6", "single- and double-sided impacts occur alternately",
-          "gearsym simulate --f-av 0.058 --transient 2000 --periods 600", c_alternate),
+          _cmd_alternate, c_alternate),
     Claim("C27", "Abstract, Sec. 6, Fig. 17", "a jump phenomenon in the bifurcation diagram (explained)",
-          "gearsym reproduce (global, branches)", c_jump),
+          _cmd_jump, c_jump),
     Claim("C28", "Abstract, Sec. 6", "'a reasonable explanation is given for the jump phenomenon'",
-          "gearsym continue --start 0.30 --stop 0.05", c_jump_expl),
+          "gearsym continue --param f_av --from 0.3 --to 0.1 --guess 1.35 0", c_jump_expl),
 )
 
 
@@ -406,7 +481,7 @@ def evaluate_all(R: dict) -> list[dict]:
         computed, verdict, reason = c.evaluate(R)
         assert verdict in VERDICTS
         rows.append({"id": c.id, "place": c.place, "text": c.text, "computed": computed,
-                     "verdict": verdict, "reason": reason, "command": c.command})
+                     "verdict": verdict, "reason": reason, "command": c.command_for(R)})
     return rows
 
 
