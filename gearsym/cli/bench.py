@@ -9,6 +9,7 @@ from .common import check_writable, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``bench`` sub-command to the ``gearsym`` parser."""
     p = sub.add_parser("bench", help="benchmarks: SciPy baseline, sweeps, Lyapunov, 2-D map, accuracy")
     p.add_argument("--quick", action="store_true", help="smaller sizes of the same workloads")
     p.add_argument("--json", action="store_true",
@@ -24,6 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``gearsym bench`` with the parsed options; returns the exit status."""
     from ..numeric.bench import format_table, run_bench, to_json_text, write_report
     from .bifurcation import command_line
 

@@ -32,6 +32,7 @@ from .common import (
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``bifurcation`` sub-command to the ``gearsym`` parser."""
     p = sub.add_parser("bifurcation", help="bifurcation diagram: batched sweep of one parameter")
     p.add_argument("--param", required=True, metavar="NAME",
                    help=f"parameter to sweep ({', '.join(PARAM_NAMES)})")
@@ -122,6 +123,7 @@ def command_line() -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``gearsym bifurcation`` with the parsed options; returns the exit status."""
     from ..numeric.executors import make_executor
     from ..numeric.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
 

@@ -26,6 +26,7 @@ from .common import add_model_options, emit, finite_float, nonnegative_int, para
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``map2d`` sub-command to the ``gearsym`` parser."""
     p = sub.add_parser("map2d", help="2-D map of the largest Lyapunov exponent and the period")
     p.add_argument("--param", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
                    help=f"first parameter, range and count ({', '.join(PARAM_NAMES)})")
@@ -63,6 +64,7 @@ def _axis(spec: list[str], option: str) -> tuple[str, np.ndarray]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``gearsym map2d`` with the parsed options; returns the exit status."""
     from ..numeric.executors import make_executor
     from ..numeric.sweep import map2d
 

@@ -45,7 +45,8 @@ import numpy as np
 from ..errors import InputError
 from ..params import GearParams
 
-__all__ = ["Workload", "BenchReport", "run_bench", "machine_info", "format_table", "write_report"]
+__all__ = ["Workload", "BenchReport", "run_bench", "machine_info", "format_table", "write_report",
+           "to_json_text"]
 
 #: Loads whose attractor from (0, 0) is period-1 (checked at run time: the period is reported).
 PERIODIC_LOADS = (0.08, 0.09, 0.1)
@@ -77,6 +78,8 @@ class Workload:
     met: bool | None = None
     size: str = ""
     notes: str = ""
+    substeps: float | None = None
+    workers: int = 1
 
     def as_json(self) -> dict:
         """The ``gearsym bench --json`` record of this workload."""
@@ -266,6 +269,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     def scaled(n_traj: int, n_periods: int, omega_factor: float = 1.0) -> float:
         return per_period * n_traj * n_periods * omega_factor
 
+    M0 = steps_per_period(base)
     # ---- bifurcation-1000
     nb = sizes["bif"]
     vals = np.linspace(0.05, 0.1, nb)
@@ -275,7 +279,8 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     W.append(Workload(f"bifurcation-{nb}-serial", dt, peak, rss, bs, bs / dt, None, "",
                       3.0 if not quick else None, 1000.0, None,
                       met=(dt <= 3.0 and bs / dt >= 1000) if not quick else None,
-                      size=f"{nb} values of f_av in [0.05, 0.1], {n_tr}+{n_rec} periods, 1 process"))
+                      size=f"{nb} values of f_av in [0.05, 0.1], {n_tr}+{n_rec} periods, 1 process",
+                      substeps=nb * (n_tr + n_rec) * M0))
     with process_executor(workers) as ex:
         list(ex.map(_sleep_warm, [0.2] * workers))  # start and warm every worker first
         s2, dt, peak, rss = _measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr,
@@ -285,7 +290,8 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       0.0 if same else float(np.nanmax(np.abs(s.points - s2.points))),
                       "max |processes - serial| (must be 0)", 3.0 if not quick else None, 1000.0,
                       0.0, met=(dt <= 3.0 and bs / dt >= 1000 and same) if not quick else same,
-                      size=f"{nb} values, {workers} worker processes"))
+                      size=f"{nb} values, {workers} worker processes",
+                      substeps=nb * (n_tr + n_rec) * M0, workers=workers))
 
     # ---- lyapunov-1e4
     nl = sizes["lyap_periods"]
@@ -299,6 +305,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       0.2 if not quick else None, None, 1e-9,
                       met=(dt <= 0.2 and err <= 1e-9) if not quick else err <= 1e-9,
                       size=f"f_av={CHAOTIC_LOAD}, {nl} periods, QR every period",
+                      substeps=nl * M0,
                       notes=f"lambda1 = {r.exponents[0]:+.5f}, lambda2 = {r.exponents[1]:+.5f}"))
 
     # ---- lyapunov-sweep-1000
@@ -313,6 +320,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       "max |lambda1 + lambda2 + 2 xi|", 10.0 if not quick else None, None, 1e-9,
                       met=(dt <= 10.0 and err <= 1e-9) if not quick else err <= 1e-9,
                       size=f"{nls} values, {n_tr}+{n_rec} periods, 1 process",
+                      substeps=nls * (n_tr + n_rec) * M0,
                       notes=f"{int(np.sum(s.lyapunov[:, 0] > 0))} values with lambda1 > 0"))
 
     # ---- map2d
@@ -321,9 +329,9 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     v1, v2 = np.linspace(0.05, 0.1, g1), np.linspace(0.5, 0.8, g2)
     # the baseline's cost per period scales with the number of periods per unit time it resolves;
     # use the number of engine sub-steps per period as the omega factor (exact at omega = 0.61)
-    M0 = steps_per_period(base)
     om_factor = float(np.mean([steps_per_period(base.with_(omega=float(w))) for w in v2])) / M0
     bs = scaled(g1 * g2, mp_ + mt, om_factor)
+    sub_map = float(g1 * (mp_ + mt) * sum(steps_per_period(base.with_(omega=float(w))) for w in v2))
     _say(progress, f"map2d-{g1}x{g2}: {workers} worker processes")
     with process_executor(workers) as ex:
         list(ex.map(_sleep_warm, [0.2] * workers))
@@ -334,6 +342,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       "max |lambda1 + lambda2 + 2 xi| over the grid", 60.0 if not quick else None,
                       None, 1e-9, met=(dt <= 60.0 and err <= 1e-9) if not quick else err <= 1e-9,
                       size=f"f_av [0.05, 0.1] x omega [0.5, 0.8], {mt}+{mp_} periods, {workers} workers",
+                      substeps=sub_map, workers=workers,
                       notes=f"{int(np.sum(m.largest > 0))} chaotic cells"))
     use_dask = dask
     if use_dask is None:
@@ -354,6 +363,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                               "max |dask - processes| (must be 0)", 60.0 if not quick else None,
                               None, 0.0, met=(dt <= 60.0 and same) if not quick else same,
                               size=f"same map, LocalCluster {workers} workers x 1 thread",
+                              substeps=sub_map, workers=workers,
                               notes="identical to the process pool" if same else "DIFFERS"))
     else:
         notes.append("dask.distributed not installed: the Dask LocalCluster run was skipped")
@@ -495,26 +505,32 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
 
 
 def _profile_notes(report: BenchReport) -> list[str]:
-    """Cost per sub-step and the share of the kernel, from the measured numbers."""
+    """Cost per trajectory sub-step of each workload, from the measured numbers."""
     from .propagator import steps_per_period
 
     M = steps_per_period(GearParams())
-    out = []
+    out = [f"Cost per trajectory sub-step (the kernel steps {M} sub-steps per period at "
+           "omega = 0.61, more at lower omega), wall time x workers / sub-steps:", ""]
     for w in report.workloads:
-        if w.name.startswith("bifurcation-") and w.name.endswith("-serial"):
-            n = int(w.name.split("-")[1])
-            periods = 400 if not report.quick else 150
-            ns = w.seconds / (n * periods * M) * 1e9
-            out.append(f"- `{w.name}`: {ns:.0f} ns per trajectory sub-step ({M} sub-steps per "
-                       f"period at omega = 0.61); virtually all of it is the compiled kernel "
-                       f"`integrate_batch` (profiled: the Python around it, GearParams, period "
-                       f"detection, chunking, is a few percent).")
-    out.append("- The kernel's fast path is one 2x2 affine update per sub-step; sub-steps where u "
-               "comes near a boundary evaluate the order-16 Taylor polynomials and locate the "
-               "crossing, and these dominate for impacting motions (most of the f_av range).")
-    out.append("- Processes: pool start-up (spawned interpreters importing gearsym, about 2 s per "
-               "worker) is excluded by starting the pool first; results are bit-identical to "
-               "the serial run.  Dask adds scheduling/serialisation overhead per chunk.")
+        if w.substeps:
+            ns = w.seconds * w.workers / w.substeps * 1e9
+            out.append(f"- `{w.name}`: {w.substeps:.3g} sub-steps, {ns:.0f} ns per sub-step per "
+                       f"worker")
+    out += [
+        "",
+        "Profiling (cProfile of `bifurcation_sweep`) puts over 90 % of the time in the compiled "
+        "kernel `integrate_batch`; the Python around it (GearParams, chunking, period detection, "
+        "checkpoint writes) is a few percent.  Inside the kernel the fast path is one 2x2 affine "
+        "update per sub-step; sub-steps where u nears a boundary evaluate the order-16 Taylor "
+        "polynomials and locate the crossing, and those dominate for impacting motions (most of "
+        "the f_av range).  A time target missed here is the kernel's cost per sub-step times the "
+        "number of sub-steps (map2d: 40 000 cells x 600 periods x 27-44 sub-steps), divided by "
+        "the cores actually free: the load average above shows how many other jobs shared them.",
+        "",
+        "Pool start-up (spawned interpreters importing gearsym, about 2 s per worker) is excluded "
+        "by starting the pool before timing; Dask adds scheduling and serialisation per chunk.  "
+        "All parallel results are bit-identical to the serial run (the checks above).",
+    ]
     return out
 
 

@@ -18,7 +18,9 @@ cluster (:mod:`gearsym.numeric.executors`).
 Why no work is lost: with ``checkpoint_dir`` every finished chunk is written there atomically
 (temporary file + ``os.replace``) together with a hash of the sweep's definition; with
 ``resume=True`` chunks whose hash matches are loaded and only the missing ones computed.  The
-final arrays equal those of an uninterrupted run exactly.
+final arrays equal those of an uninterrupted run exactly.  Chunks also carry a fingerprint of the
+engine source they were computed with; a chunk from different engine code (a stale worker, an
+edit before ``--resume``) is refused rather than silently mixed in.
 
 Modes (``sweep=``):
 
@@ -50,7 +52,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, NumericalFault
 from ..params import PARAM_NAMES, GearParams
 from .executors import SerialExecutor
 from .flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
@@ -84,6 +86,28 @@ _CHUNK_RE = re.compile(r"^chunk-(i|up|down|m)-(\d{5})\.npz$")
 
 
 # --------------------------------------------------------------------------- small helpers
+
+
+def _compute_fingerprint() -> str:
+    """sha256 of the engine's source as loaded in this process (kernel, tables, flow, codegen).
+
+    Chunks carry it and the driver checks it, so a worker running different engine code (a
+    stale install on a cluster node, a source edit between a crash and --resume) cannot mix
+    results that would differ at roundoff and then, on chaotic attractors, everywhere.
+    """
+    from .. import codegen
+    from . import flow, kernel, propagator
+
+    h = hashlib.sha256()
+    for mod in (kernel, propagator, flow, codegen):
+        try:
+            h.update(Path(mod.__file__).read_bytes())
+        except OSError:  # pragma: no cover - no source available
+            h.update(mod.__name__.encode())
+    return h.hexdigest()[:16]
+
+
+ENGINE_FINGERPRINT = _compute_fingerprint()
 
 
 def detect_periods(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int = MAX_PERIOD) -> np.ndarray:
@@ -288,6 +312,7 @@ def _chunk_independent(base: dict, param: str, values: np.ndarray, transient: in
         part = _batch_arrays([plist[i] for i in idx], x, transient, record, lyapunov, theta)
         for k, a in part.items():
             out[k][idx] = a
+    out["engine"] = np.array(ENGINE_FINGERPRINT)
     return out
 
 
@@ -306,6 +331,7 @@ def _chunk_sequential(base: dict, param: str, values: np.ndarray, transient: int
             out[k][i] = a[0]
         ok = STATUS_NAMES[int(part["status"][0])] == "ok"
         x = part["final"][0] if ok else np.asarray(x0, dtype=float)
+    out["engine"] = np.array(ENGINE_FINGERPRINT)
     return out
 
 
@@ -327,7 +353,8 @@ def _chunk_cells(base: dict, param: str, param2: str, cells: np.ndarray, transie
         visited[idx] = part["visited"]
         window = part["points"][:, -MAP_PERIOD_WINDOW:]
         period[idx] = detect_periods(window)
-    return {"lyapunov": lyap, "period": period, "status": status, "visited": visited}
+    return {"lyapunov": lyap, "period": period, "status": status, "visited": visited,
+            "engine": np.array(ENGINE_FINGERPRINT)}
 
 
 # --------------------------------------------------------------------------- the driver
@@ -440,6 +467,12 @@ def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: _Check
                 ci, pos = inflight.pop(fut)
                 ch = chains[ci]
                 res = fut.result()
+                eng = str(res.pop("engine", ""))
+                if eng != ENGINE_FINGERPRINT:
+                    raise NumericalFault(
+                        f"a worker runs different gearsym engine code ({eng or 'unknown'} vs "
+                        f"{ENGINE_FINGERPRINT} here); its results would not match bit for bit. "
+                        "Install the same gearsym on every worker (and restart the pool)")
                 ckpt.write(ch.name, ch.offset + pos, res)
                 ch.results[pos] = res
                 stats["chunks_computed"] += 1
@@ -801,7 +834,7 @@ def bifurcation_sweep(
     spec = {"kind": "sweep", "base": base.as_dict(), "param": param, "transient": transient,
             "record": record, "lyapunov": lyapunov, "x0": list(x0t), "sweep": sweep,
             "theta": theta, "chunk_size": chunk_size, "version": _version(),
-            "format": CHUNK_FORMAT}
+            "engine": ENGINE_FINGERPRINT, "format": CHUNK_FORMAT}
     spec_hash = _hash(spec, [vals])
     ckpt = _Checkpoint(checkpoint_dir, spec_hash)
     bd = base.as_dict()
@@ -877,6 +910,7 @@ def bifurcation_sweep(
         "theta": theta,
         "chunk_size": chunk_size,
         "gearsym_version": _version(),
+        "engine_fingerprint": ENGINE_FINGERPRINT,
         "spec_hash": spec_hash,
         "timing": {"seconds": time.perf_counter() - t_start, **stats},
         "executor": type(executor).__name__ if executor is not None else "SerialExecutor",
@@ -969,7 +1003,7 @@ def map2d(
                      dtype=np.int64)
     spec = {"kind": "map2d", "base": bd, "param": param, "param2": param2, "periods": periods,
             "transient": transient, "x0": list(x0t), "theta": theta, "chunk_size": chunk_size,
-            "version": _version(), "format": CHUNK_FORMAT}
+            "version": _version(), "engine": ENGINE_FINGERPRINT, "format": CHUNK_FORMAT}
     spec_hash = _hash(spec, [v1, v2])
     ckpt = _Checkpoint(checkpoint_dir, spec_hash)
 
@@ -998,7 +1032,8 @@ def map2d(
     meta = {
         "kind": "map2d", "parameters": bd, "param": param, "param2": param2,
         "periods": periods, "transient": transient, "x0": list(x0t), "theta": theta,
-        "chunk_size": chunk_size, "gearsym_version": _version(), "spec_hash": spec_hash,
+        "chunk_size": chunk_size, "gearsym_version": _version(),
+        "engine_fingerprint": ENGINE_FINGERPRINT, "spec_hash": spec_hash,
         "timing": {"seconds": time.perf_counter() - t_start, **stats},
         "executor": type(executor).__name__ if executor is not None else "SerialExecutor",
         "command": command,

@@ -203,3 +203,19 @@ def test_map2d_sum_and_agreement_with_sweep(tmp_path):
     assert np.array_equal(back.lyapunov, m.lyapunov) and np.array_equal(back.period, m.period)
     with pytest.raises(InputError, match="two different"):
         map2d(BASE, "f_av", v1, "f_av", v1)
+
+
+def test_worker_with_different_engine_is_refused(monkeypatch):
+    import gearsym.numeric.sweep as sw
+    from gearsym import NumericalFault
+
+    real = sw._chunk_independent
+
+    def stale(*args):
+        out = real(*args)
+        out["engine"] = np.array("0123456789abcdef")
+        return out
+
+    monkeypatch.setattr(sw, "_chunk_independent", stale)
+    with pytest.raises(NumericalFault, match="different gearsym engine"):
+        bifurcation_sweep(BASE, "f_av", VALS, transient=5, record=3)
