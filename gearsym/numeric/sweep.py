@@ -220,6 +220,8 @@ def _savez_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
 
 def _load_npz(path: Path, what: str) -> dict[str, np.ndarray]:
     """Read every array of an .npz without pickle; any failure is an InputError naming the file."""
+    if path.is_file() and not zipfile.is_zipfile(path):
+        raise InputError(f"{what} {str(path)!r} is not a readable .npz file (not a zip archive)")
     try:
         with np.load(path, allow_pickle=False) as z:
             if not isinstance(z, np.lib.npyio.NpzFile):
