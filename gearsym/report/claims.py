@@ -1,6 +1,6 @@
 """The paper's claims as data, each with the rule that decides its verdict from the run's numbers.
 
-A :class:`Claim` has an id, its place in the paper, the claim in one line, the ``gearsym``
+The rules are the private ``_c_*`` functions below (one per claim). A :class:`Claim` has an id, its place in the paper, the claim in one line, the ``gearsym``
 command that recomputes the number, and ``evaluate(R) -> (computed, verdict, reason)`` where
 ``R`` is the results dict of :func:`gearsym.report.reproduce.reproduce`.  Verdicts are one of
 :data:`VERDICTS` and are decided by code, never typed.
@@ -51,14 +51,14 @@ def _graze(R, case, b):
     return R["grazing"][case]["near"][b]
 
 
-def c_fig7a(R):
+def _c_fig7a(R):
     e = _graze(R, "A", 1)
     v = REPRODUCED if e["distance"] <= GRAZE_TOL else NOT_REPRODUCED
     return (f"extremum of u at ({e['u']:.4f}, {e['v']:.1e}), t={e['t']:.3f}; |u-1|={e['distance']:.4f}",
             v, f"grazing if |u-1| <= {GRAZE_TOL} at an extremum within 3 periods")
 
 
-def c_fig7b(R):
+def _c_fig7b(R):
     e, f = _graze(R, "B", 1), _graze(R, "B*", 1)
     ok_p, ok_c = e["distance"] <= GRAZE_TOL, f["distance"] <= GRAZE_TOL
     v = REPRODUCED if ok_p else (CORRECTED if ok_c else NOT_REPRODUCED)
@@ -67,7 +67,7 @@ def c_fig7b(R):
             v, "0.596 is read as 0.0596" if v == CORRECTED else f"tolerance {GRAZE_TOL}")
 
 
-def c_fig8a(R):
+def _c_fig8a(R):
     e = _graze(R, "A", -1)
     v = REPRODUCED if e["distance"] <= GRAZE_TOL else NOT_REPRODUCED
     return (f"extremum nearest u=-1 within 3 periods: u={e['u']:.4f} (|u+1|={e['distance']:.4f}); "
@@ -76,7 +76,7 @@ def c_fig8a(R):
             if v == NOT_REPRODUCED else f"tolerance {GRAZE_TOL}")
 
 
-def c_fig8b(R):
+def _c_fig8b(R):
     e, f = _graze(R, "C", 1), _graze(R, "C*", 1)
     ok_p, ok_c = e["distance"] <= GRAZE_TOL, f["distance"] <= GRAZE_TOL
     v = REPRODUCED if ok_p else (CORRECTED if ok_c else NOT_REPRODUCED)
@@ -85,7 +85,7 @@ def c_fig8b(R):
             if ok_p and ok_c else f"tolerance {GRAZE_TOL}")
 
 
-def c_eq32(R):
+def _c_eq32(R):
     pts = [_graze(R, k, 1) for k in ("A", "B*", "C")]
     vmax = max(abs(p["v"]) for p in pts)
     amin = min(abs(p["a"]) for p in pts)
@@ -95,7 +95,7 @@ def c_eq32(R):
             f"(q = f_av + f_e w^2 cos(w t + phi))", v, "x2 = 0 and x2' != 0 at the tangency")
 
 
-def c_phase(key):
+def _c_phase(key):
     def f(R):
         A = R["phase"][key]
         found = [a for a in A["attractors"] if a["motion"] == A["claim"]]
@@ -109,21 +109,21 @@ def c_phase(key):
     return f
 
 
-def c_eq37(R):
+def _c_eq37(R):
     s = R["checks"]["saltation"]
     v = REPRODUCED if s["max_dev"] < 1e-12 and s["crossings"] > 0 else NOT_REPRODUCED
     return (f"max |S - I| = {s['max_dev']:.1e} over {s['crossings']} crossings of the orbits of Figs. 12, 14",
             v, "S computed from the general formula (16) with the model fields")
 
 
-def c_eq39(R):
+def _c_eq39(R):
     o = R["mappings"]["single"]["orbit"]
     v = REPRODUCED if o.mapping == "P5·P1" else NOT_REPRODUCED
     return (f"orbit at f_av={o.params.f_av:g}: {o.motion}, P_T = {o.mapping}", v,
             "mapping structure read off the orbit's crossings")
 
 
-def c_eq41(R):
+def _c_eq41(R):
     d = R["mappings"]["double"]
     if d is None:
         return ("no P4·P3·P2·P1 orbit found", NOT_REPRODUCED, "none in the scanned loads")
@@ -135,7 +135,7 @@ def c_eq41(R):
             "see Corrections" if ok else "structure differs")
 
 
-def c_eq42(R):
+def _c_eq42(R):
     devs = []
     for k in ("single", "double"):
         m = R["mappings"].get(k)
@@ -148,14 +148,14 @@ def c_eq42(R):
             "chain rule over the basic mappings in section coordinates")
 
 
-def c_stable079(R):
+def _c_stable079(R):
     rows = [r for r in R["floquet"]["rows"] if r["converged"] and r["f_av"] >= 0.079 - 1e-12]
     mx = max(float(np.max(np.abs(r["mu"]))) for r in rows)
     v = REPRODUCED if mx < 1 else NOT_REPRODUCED
     return (f"max |lambda| over {len(rows)} loads in [0.079, 0.086]: {mx:.4f}", v, "stable iff both |lambda| < 1")
 
 
-def c_pd(R):
+def _c_pd(R):
     F = R["floquet"]
     pd = F["pd"]
     if pd is None:
@@ -173,7 +173,7 @@ def _lyap(R):
     return L["values"], L["lyap"][:, 0]
 
 
-def c_mle_neg(R):
+def _c_mle_neg(R):
     x, l1 = _lyap(R)
     sel = x > 0.06 + 1e-9
     bad = x[sel & (l1 > LYAP_TOL)]
@@ -186,7 +186,7 @@ def c_mle_neg(R):
             f"tolerated up to 0.06 + {ONSET_TOL} (the paper's threshold is read off a plot)")
 
 
-def c_mle_pos(R):
+def _c_mle_pos(R):
     x, l1 = _lyap(R)
     sel = x <= 0.06 + 1e-9
     frac = float(np.mean(l1[sel] > LYAP_TOL))
@@ -197,7 +197,7 @@ def c_mle_pos(R):
             "reproduced if >= 75% of the loads are chaotic (periodic windows allowed)")
 
 
-def c_fig19(R):
+def _c_fig19(R):
     F = R["fig19"]
     from .reproduce import FIG19_LOADS
 
@@ -210,7 +210,7 @@ def c_fig19(R):
             "expected period 1, 2, 4, 8 and chaos (the paper shows the sections but does not state the periods)")
 
 
-def c_route(R):
+def _c_route(R):
     c = R["local"]["cascade"]
     names = {2: "1→2", 4: "2→4", 8: "4→8", 0: "chaos"}
     txt = ", ".join(f"{names[k]} at {c[k]:.4f}" for k in (2, 4, 8, 0) if k in c)
@@ -223,7 +223,7 @@ def c_route(R):
     return (txt + extra, REPRODUCED if ok else NOT_REPRODUCED, "periods of the local diagram, load decreasing")
 
 
-def c_consistent(R):
+def _c_consistent(R):
     L = R["lyapunov"]
     l1, per = L["lyap"][:, 0], L["period"]
     agree = np.mean((l1 > LYAP_TOL) == (per == 0))
@@ -232,7 +232,7 @@ def c_consistent(R):
             "reproduced if >= 95% agree (disagreements sit at bifurcation points)")
 
 
-def c_sequence(R):
+def _c_sequence(R):
     d = R["global"]["down"]
     mot = [str(m) for m in d.motion]
     vals = d.values
@@ -246,7 +246,7 @@ def c_sequence(R):
             "order of the motion classes along the down sweep")
 
 
-def c_alternate(R):
+def _c_alternate(R):
     a = R["fig19"]["alternation"]
     ok = a["double_periods"] > 0 and a["single_periods"] > 0 and a["switches"] >= 10
     return (f"f_av=0.058, {a['periods']} periods: {a['single_periods']} periods with single-sided impacts only, "
@@ -254,7 +254,7 @@ def c_alternate(R):
             REPRODUCED if ok else NOT_REPRODUCED, "period-by-period classification of the crossings")
 
 
-def c_jump(R):
+def _c_jump(R):
     J = R["jump"]
     if not J["jumps"]:
         return ("no jump found", NOT_REPRODUCED, "")
@@ -266,14 +266,14 @@ def c_jump(R):
     return (txt, REPRODUCED, "jump = end of a coexisting branch (fold), see 'The jump phenomenon'")
 
 
-def c_jump_expl(R):
+def _c_jump_expl(R):
     J = R["jump"]
     fold = f"gearsym: fold at {J['fold']:.4f}" if J["fold"] is not None else "gearsym: no fold located"
     return (fold + "; the paper's text contains no explanation", NOT_CHECKABLE,
             "the explanation is announced in the abstract and Sec. 6 but never given")
 
 
-def c_sliding(R):
+def _c_sliding(R):
     c = R["checks"]
     ev = c["sliding"]
     ratio = c["sliding_ratio"]
@@ -287,7 +287,7 @@ def c_sliding(R):
             "(31) has the wrong initial condition (see Corrections)")
 
 
-def c_lambda(R):
+def _c_lambda(R):
     cor = _correction(R, "(26)-(27)")
     if cor is None:
         return ("correction record not available", NOT_CHECKABLE, "")
@@ -295,14 +295,14 @@ def c_lambda(R):
             CORRECTED if cor.passed else NOT_REPRODUCED, "lambda is undefined (0/0), not infinite; conclusion stands")
 
 
-def c_32law(R):
+def _c_32law(R):
     t = R["checks"]["three_halves"]
     ok = abs(t["slope"] - 1.5) < 0.05 and abs(t["coef"] / t["coef_pred"] - 1) < 0.05
     return (f"velocity defect ~ d^{t['slope']:.3f}; coefficient {t['coef']:.4f} vs predicted {t['coef_pred']:.4f}",
             REPRODUCED if ok else NOT_REPRODUCED, "d from 1e-6 to 1e-3; the paper gives no derivation")
 
 
-def c_det(R):
+def _c_det(R):
     rows = [r for r in R["floquet"]["rows"] if r["converged"]]
     T = R["floquet"]["rows"][0]
     import math
@@ -318,7 +318,7 @@ def c_det(R):
             "trace of every region's matrix is -2 xi and S = I")
 
 
-def c_dbl_load(R):
+def _c_dbl_load(R):
     """Sec. 4.2 presents single-sided (0.223) and double-sided (0.233) motion as set by the load."""
     s11, s13 = R["phase"]["fig11"], R["phase"]["fig13"]
     m11 = sorted({a["motion"] for a in s11["attractors"]})
@@ -406,61 +406,61 @@ def _cmd_alternate(R):
 
 CLAIMS: tuple[Claim, ...] = (
     Claim("C01", "Sec. 3.2", "the local map near a grazing point has a 3/2-type singularity",
-          "gearsym reproduce", c_32law),
+          "gearsym reproduce", _c_32law),
     Claim("C02", "Sec. 3.3, (26)-(27)", "on x1 = +-1, lambda -> infinity: no Filippov sliding for delta = 0",
-          "gearsym derive", c_lambda),
+          "gearsym derive", _c_lambda),
     Claim("C03", "Sec. 3.3, (30)-(31), Fig. 5", "sliding solution (31); (+-1, 0) attract for delta->0+, repel for delta->0-: saddle-like",
-          "gearsym derive", c_sliding),
+          "gearsym derive", _c_sliding),
     Claim("C04", "Sec. 3.3, (32)", "grazing condition x2 = 0, x2' != 0 on x1 = +-1",
-          "gearsym grazing --json", c_eq32),
+          "gearsym grazing --json", _c_eq32),
     Claim("C05", "Sec. 3.3, Fig. 7", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (1,0)",
-          "gearsym grazing --json", c_fig7a),
+          "gearsym grazing --json", _c_fig7a),
     Claim("C06", "Sec. 3.3, Fig. 7", "f_av=0.596, phi=4.21, x0=(1,0.4) grazes (1,0)",
-          "gearsym grazing --json", c_fig7b),
+          "gearsym grazing --json", _c_fig7b),
     Claim("C07", "Sec. 3.3, Fig. 8", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (-1,0)",
-          "gearsym grazing --json", c_fig8a),
+          "gearsym grazing --json", _c_fig8a),
     Claim("C08", "Sec. 3.3, Fig. 8", "f_av=0.596, phi=4.21, x0=(1,-0.3) grazes (1,0)",
-          "gearsym grazing --json", c_fig8b),
+          "gearsym grazing --json", _c_fig8b),
     Claim("C09", "Sec. 4.1, Fig. 10", "f_av=0.25: no-impact (meshing) motion, u >= 1 always",
-          _cmd_attractors(0.25), c_phase("fig10")),
+          _cmd_attractors(0.25), _c_phase("fig10")),
     Claim("C10", "Sec. 4.2.1, Fig. 11", "f_av=0.223: single-sided impact periodic motion",
-          _cmd_attractors(0.223), c_phase("fig11")),
+          _cmd_attractors(0.223), _c_phase("fig11")),
     Claim("C11", "Sec. 4.2.2, Fig. 13", "f_av=0.233: double-sided impact periodic motion (min u < -1)",
-          _cmd_attractors(0.233), c_phase("fig13")),
+          _cmd_attractors(0.233), _c_phase("fig13")),
     Claim("C12", "Sec. 4.2.1-4.2.2", "raising the load from 0.223 to 0.233 changes single-sided into double-sided motion",
-          lambda R: _cmd_attractors(0.223)(R) + " ; " + _cmd_attractors(0.233)(R), c_dbl_load),
+          lambda R: _cmd_attractors(0.223)(R) + " ; " + _cmd_attractors(0.233)(R), _c_dbl_load),
     Claim("C13", "Sec. 4.2, (37)-(38)", "S_21 = S_12 = I (and S_23 = S_32 = I)",
-          "gearsym reproduce", c_eq37),
+          "gearsym reproduce", _c_eq37),
     Claim("C14", "Sec. 4.2.1, (39), Fig. 12", "single-sided periodic mapping P_T = P5·P1",
-          "gearsym orbit --f-av 0.223", c_eq39),
+          "gearsym orbit --f-av 0.223", _c_eq39),
     Claim("C15", "Sec. 4.2.2, (40)-(41), Fig. 14", "double-sided periodic mapping P_T = P4·P3·P2·P1",
-          _cmd_double_orbit, c_eq41),
+          _cmd_double_orbit, _c_eq41),
     Claim("C16", "Sec. 5, (42)", "DP = DP4·DP3·DP2·DP1 (chain rule over the basic mappings)",
-          "gearsym reproduce", c_eq42),
+          "gearsym reproduce", _c_eq42),
     Claim("C17", "Sec. 5, (43)", "multipliers from Tr and Det of DP; Det fixed by the damping",
-          "gearsym orbit --f-av 0.08 --json", c_det),
+          "gearsym orbit --f-av 0.08 --json", _c_det),
     Claim("C18", "Sec. 5, Fig. 15", "the period-1 orbit is stable for f_av >= 0.079",
-          "gearsym continue --param f_av --from 0.086 --to 0.075 --json", c_stable079),
+          "gearsym continue --param f_av --from 0.086 --to 0.075 --json", _c_stable079),
     Claim("C19", "Sec. 5, Fig. 15", "period doubling near f_av = 0.0785, the other multiplier inside the unit circle",
-          "gearsym continue --param f_av --from 0.086 --to 0.075", c_pd),
+          "gearsym continue --param f_av --from 0.086 --to 0.075", _c_pd),
     Claim("C20", "Sec. 5, Fig. 16", "largest Lyapunov exponent negative for f_av >= 0.06",
-          _cmd_lyap_sweep, c_mle_neg),
+          _cmd_lyap_sweep, _c_mle_neg),
     Claim("C21", "Sec. 5, Fig. 16", "largest Lyapunov exponent positive for f_av <= 0.06 (chaos)",
-          _cmd_lyap_sweep, c_mle_pos),
+          _cmd_lyap_sweep, _c_mle_pos),
     Claim("C22", "Sec. 5, Figs. 16-18", "Lyapunov exponents consistent with the bifurcation diagram and sections",
-          _cmd_lyap_sweep, c_consistent),
+          _cmd_lyap_sweep, _c_consistent),
     Claim("C23", "Sec. 5, Fig. 19", "transition at f_av = 0.08, 0.078, 0.064, 0.0624, 0.058",
-          _cmd_fig19, c_fig19),
+          _cmd_fig19, _c_fig19),
     Claim("C24", "Sec. 6", "period-doubling route to chaos as the load decreases",
-          _cmd_local, c_route),
+          _cmd_local, _c_route),
     Claim("C25", "Sec. 6", "load decreasing: full meshing -> single-sided -> double-sided impacts",
-          _cmd_global("down", 1.5), c_sequence),
+          _cmd_global("down", 1.5), _c_sequence),
     Claim("C26", "Sec. 6", "single- and double-sided impacts occur alternately",
-          _cmd_alternate, c_alternate),
+          _cmd_alternate, _c_alternate),
     Claim("C27", "Abstract, Sec. 6, Fig. 17", "a jump phenomenon in the bifurcation diagram (explained)",
-          _cmd_jump, c_jump),
+          _cmd_jump, _c_jump),
     Claim("C28", "Abstract, Sec. 6", "'a reasonable explanation is given for the jump phenomenon'",
-          "gearsym continue --param f_av --from 0.3 --to 0.1 --guess 1.35 0", c_jump_expl),
+          "gearsym continue --param f_av --from 0.3 --to 0.1 --guess 1.35 0", _c_jump_expl),
 )
 
 
