@@ -62,10 +62,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_ARGV: list[str] = []
+
+
+def current_argv() -> str:
+    """The command line of the running command, as a shell-quoted string ``gearsym ...``."""
+    import shlex
+
+    return shlex.join(["gearsym", *_ARGV])
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``gearsym`` console script; returns the exit status."""
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    _ARGV[:] = argv
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):

@@ -116,10 +116,10 @@ def remove_chunks(folder: Path) -> None:
 
 
 def command_line() -> str:
-    """The command line as typed (for the result's metadata)."""
-    import shlex
+    """The command line as given to :func:`gearsym.cli.main` (for the result's metadata)."""
+    from . import current_argv
 
-    return shlex.join(["gearsym", *sys.argv[1:]]) if sys.argv else "gearsym"
+    return current_argv()
 
 
 def run(args: argparse.Namespace) -> int:

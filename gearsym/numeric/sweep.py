@@ -215,7 +215,21 @@ def _savez_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
     for k, a in arrays.items():
         if np.asarray(a).dtype == object:  # pragma: no cover - guarded by construction
             raise TypeError(f"array {k!r} has dtype object; refusing to save")
-    _atomic_write_bytes(path, lambda fh: np.savez(fh, **arrays))
+    _atomic_write_bytes(path, lambda fh: _write_npz(fh, arrays))
+
+
+def _write_npz(fh, arrays: dict[str, np.ndarray]) -> None:
+    """An .npz (the format np.load reads) with fixed zip timestamps, so equal data give equal bytes.
+
+    ``np.savez`` stamps every member with the current time; this writer uses 1980-01-01 instead,
+    in sorted member order.
+    """
+    with zipfile.ZipFile(fh, "w", compression=zipfile.ZIP_STORED, allowZip64=True) as zf:
+        for name in sorted(arrays):
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.external_attr = 0o644 << 16
+            with zf.open(info, "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.asanyarray(arrays[name]), allow_pickle=False)
 
 
 def _load_npz(path: Path, what: str) -> dict[str, np.ndarray]:
@@ -494,7 +508,12 @@ def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: _Check
 
 
 def _meta_json(meta: dict) -> str:
-    return json.dumps(meta, sort_keys=True, allow_nan=False, default=str)
+    """Metadata stored inside the .npz: everything but the timing, so equal runs give equal bytes.
+
+    The timing is kept in the .json sidecar (the only part of a run's output that may differ).
+    """
+    return json.dumps({k: v for k, v in meta.items() if k != "timing"}, sort_keys=True,
+                      allow_nan=False, default=str)
 
 
 @dataclass(frozen=True, eq=False)
