@@ -27,7 +27,7 @@ from .flow import (
     run_batch,
     simulate,
 )
-from .poincare import StroboscopicMap, _accel
+from .poincare import StroboscopicMap, _accel, section_jacobian
 
 #: A multiplier within this distance of -1, +1 or (as a complex pair) of the unit circle is flagged.
 FLAG_TOL = 2e-2
@@ -218,10 +218,8 @@ class MappingChain:
 def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
     """Jacobians of the boundary-to-boundary maps along ``orbit`` and their chain-rule product.
 
-    For the departure crossing (t0, x0) and arrival (t1, x1) of one basic mapping, a section
-    perturbation (dt, dv) is the state perturbation dx0 = (-v0 dt, dv - a0 dt); the flow's
-    tangent Phi(t1, t0) carries it to dx1, and projecting back on the arrival section gives
-    dt1 = -dx1_u / v1, dv1 = dx1_v + a1 dt1.
+    Each DP_i is :func:`~gearsym.numeric.poincare.section_jacobian` of the flow's tangent between
+    the departure and the arrival crossing of one basic mapping.
 
     >>> orb = find_periodic_orbit(GearParams(f_av=0.08))
     >>> ch = mapping_chain(orb)
@@ -248,15 +246,7 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
         res = run_batch(p, (a[1], v0), n_transient=0, n_record=orbit.period + 1, tangent=True,
                         stop_code=int(b[3]), stop_count=1, start_time=np.array([t0]))
         t1, v1 = float(res.final[0, 2]), float(res.final[0, 1])
-        Phi = res.tangent[0]
-        a0 = _accel(p, t0, a[1], v0)
-        a1 = _accel(p, t1, b[1], v1)
-        J = np.zeros((2, 2))
-        for col, dx in enumerate((np.array([-v0, -a0]), np.array([0.0, 1.0]))):
-            d = Phi @ dx
-            dt1 = -d[0] / v1
-            J[0, col] = dt1
-            J[1, col] = d[1] + a1 * dt1
+        J = section_jacobian(res.tangent[0], v0, _accel(p, t0, a[1], v0), v1, _accel(p, t1, b[1], v1))
         dep, arr = SUBSET_NAMES[int(a[3])], SUBSET_NAMES[int(b[3])]
         from ..symbolic.model import MAPPING_BY_ENDS
 

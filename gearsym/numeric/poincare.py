@@ -104,15 +104,7 @@ class BoundaryMap:
         out = np.array([t1 - T * math.floor(t1 / T + 1e-15), v1])
         if not tangent:
             return out, None, status
-        a0 = _accel(p, tau, 1.0, v)
-        a1 = _accel(p, t1, 1.0, v1)
-        Phi = res.tangent[0]
-        J = np.zeros((2, 2))
-        for col, dx in enumerate((np.array([-v, -a0]), np.array([0.0, 1.0]))):
-            d = Phi @ dx
-            dtau = -d[0] / v1
-            J[0, col] = dtau
-            J[1, col] = d[1] + a1 * dtau
+        J = section_jacobian(res.tangent[0], v, _accel(p, tau, 1.0, v), v1, _accel(p, t1, 1.0, v1))
         return out, J, status
 
     def __call__(self, z) -> np.ndarray:
@@ -120,6 +112,26 @@ class BoundaryMap:
 
     def jacobian(self, z) -> np.ndarray:
         return self.step(z, tangent=True)[1]
+
+
+def section_jacobian(Phi, v0: float, a0: float, v1: float, a1: float) -> np.ndarray:
+    """Jacobian of a boundary-to-boundary map in the section coordinates (t, u').
+
+    A departure perturbation (dt, dv) on u = const is the state perturbation
+    ``dx0 = (-v0 dt, dv - a0 dt)`` at the departure time; the flow's tangent ``Phi`` carries it
+    to ``dx1``, and the arrival section gives ``dt1 = -dx1_u / v1``, ``dv1 = dx1_v + a1 dt1``
+    (v, a: u' and u'' at departure 0 and arrival 1).
+
+    >>> section_jacobian(np.eye(2), 1.0, 0.0, 1.0, 0.0).tolist()
+    [[1.0, 0.0], [0.0, 1.0]]
+    """
+    J = np.zeros((2, 2))
+    for col, dx in enumerate((np.array([-v0, -a0]), np.array([0.0, 1.0]))):
+        d = np.asarray(Phi) @ dx
+        dt1 = -d[0] / v1
+        J[0, col] = dt1
+        J[1, col] = d[1] + a1 * dt1
+    return J
 
 
 def _accel(p: GearParams, t: float, u: float, v: float) -> float:
