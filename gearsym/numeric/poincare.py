@@ -122,8 +122,10 @@ def section_jacobian(Phi, v0: float, a0: float, v1: float, a1: float) -> np.ndar
     to ``dx1``, and the arrival section gives ``dt1 = -dx1_u / v1``, ``dv1 = dx1_v + a1 dt1``
     (v, a: u' and u'' at departure 0 and arrival 1).
 
-    >>> section_jacobian(np.eye(2), 1.0, 0.0, 1.0, 0.0).tolist()
-    [[1.0, 0.0], [0.0, 1.0]]
+    With no flow in between (Phi = I, same point) the map is the identity:
+
+    >>> bool(np.allclose(section_jacobian(np.eye(2), 1.0, 0.5, 1.0, 0.5), np.eye(2)))
+    True
     """
     J = np.zeros((2, 2))
     for col, dx in enumerate((np.array([-v0, -a0]), np.array([0.0, 1.0]))):
