@@ -154,6 +154,19 @@ def _c_at(ct, r, j, K, s, out):
 
 
 @njit(cache=True)
+def _virtual_state(phi_t, ct, r, j, K, s, u, v, P, cv):
+    """(y0, y1, det): the state at t_j from which region r's flow passes (u, v) at local time s.
+
+    y = Phi_{r,j}(s)^{-1} ((u, v) - c_{r,j}(s)); leaves Phi_{r,j}(s) in P for the tangent update.
+    """
+    _phi_at(phi_t, r, j, K, s, P)
+    _c_at(ct, r, j, K, s, cv)
+    det = P[0, 0] * P[1, 1] - P[0, 1] * P[1, 0]
+    d0, d1 = u - cv[0], v - cv[1]
+    return (P[1, 1] * d0 - P[0, 1] * d1) / det, (-P[1, 0] * d0 + P[0, 0] * d1) / det, det
+
+
+@njit(cache=True)
 def combine_forcing(resp_t, W):
     """ct[r, j, k, :] = sum_q resp_t[r, j, k, q] @ W[r, q]  (Taylor coefficients of c_{r,j})."""
     R, M, K1 = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2]
@@ -355,19 +368,10 @@ def integrate_one(
     j = g0 % M
     u0, v0 = x0[0], x0[1]
     # on a boundary the fields of all regions agree: take u'' from D2's polynomial through x0
-    _phi_at(phi_t, 1, j, K, s0, P)
-    _c_at(ct, 1, j, K, s0, cv)
-    det = P[0, 0] * P[1, 1] - P[0, 1] * P[1, 0]
-    d0, d1 = u0 - cv[0], v0 - cv[1]
-    _coef_state(phi_t, ct, 1, j, (P[1, 1] * d0 - P[0, 1] * d1) / det,
-                (-P[1, 0] * d0 + P[0, 0] * d1) / det, K, uc, vc)
+    y0, y1, det = _virtual_state(phi_t, ct, 1, j, K, s0, u0, v0, P, cv)
+    _coef_state(phi_t, ct, 1, j, y0, y1, K, uc, vc)
     r = region_of(u0, v0, _horner_d(uc, K, s0, 2))
-    _phi_at(phi_t, r, j, K, s0, P)
-    _c_at(ct, r, j, K, s0, cv)
-    det = P[0, 0] * P[1, 1] - P[0, 1] * P[1, 0]
-    d0, d1 = u0 - cv[0], v0 - cv[1]
-    y0 = (P[1, 1] * d0 - P[0, 1] * d1) / det
-    y1 = (-P[1, 0] * d0 + P[0, 0] * d1) / det
+    y0, y1, det = _virtual_state(phi_t, ct, r, j, K, s0, u0, v0, P, cv)
     if tangent:
         # Yv = P^{-1} (tangent at the start is the identity)
         Yv[0, 0] = P[1, 1] / det
@@ -492,12 +496,7 @@ def integrate_one(
                         T[1, b] += jmp[1] * t0b / vstar
             # new virtual state in region rn
             r = rn
-            _phi_at(phi_t, r, j, K, sc, Pn)
-            _c_at(ct, r, j, K, sc, cv)
-            det = Pn[0, 0] * Pn[1, 1] - Pn[0, 1] * Pn[1, 0]
-            d0, d1 = bval - cv[0], vstar - cv[1]
-            y0 = (Pn[1, 1] * d0 - Pn[0, 1] * d1) / det
-            y1 = (-Pn[1, 0] * d0 + Pn[0, 0] * d1) / det
+            y0, y1, det = _virtual_state(phi_t, ct, r, j, K, sc, bval, vstar, Pn, cv)
             if tangent:
                 for b in range(2):
                     Yv[0, b] = (Pn[1, 1] * T[0, b] - Pn[0, 1] * T[1, b]) / det
