@@ -84,7 +84,17 @@ def fig_grazing(G: dict, number: int, figdir) -> list[Path]:
                 e = G[k]["near"][b]
                 lines.append(f"{k}: u={e['u']:.4f}, |u-({b:+d})|={e['distance']:.4f}")
         ax.set_title(f"zoom near ({b:+d}, 0)\n" + "\n".join(lines), fontsize=8.5)
+        near = [G[k]["near"][b] for k in cases if targets[k] == b]
+        if near and min(e["distance"] for e in near) > 0.08:
+            ax.text(0.5, 0.5, "no trajectory passes near\n" + f"({b:+d}, 0) in 3 periods",
+                    transform=ax.transAxes, ha="center", va="center", fontsize=9, color="0.3")
     return _save(fig, figdir, f"fig{number:02d}_grazing")
+
+
+def _att_label(a: dict) -> str:
+    """'double-sided, period 1, P4·P3·P2·P1' (or 'not periodic', 'no crossing')."""
+    per = f"period {a['period']}" if a["period"] else "not periodic"
+    return f"{a['motion']}, {per}, {a['mapping'] or 'no crossing'}"
 
 
 def fig_phase(A: dict, figdir) -> list[Path]:
@@ -99,7 +109,7 @@ def fig_phase(A: dict, figdir) -> list[Path]:
         per = f"P{a['period']}" if a["period"] else "not periodic"
         ls = ["-", "--", ":", "-."][i % 4]
         ax.plot(s[:, 1], s[:, 2], color=col, lw=1.1, ls=ls,
-                label=f"{a['motion']}, {per} {a['mapping']}, basin {100 * a['basin_fraction']:.0f}%")
+                label=f"{_att_label(a)}, basin {100 * a['basin_fraction']:.0f}%")
         pts = a["points"][-64:]
         ax.plot(pts[:, 0], pts[:, 1], "o", color=col, ms=5, mec="k", mew=0.5)
     _bounds(ax)
@@ -248,7 +258,13 @@ def fig_global(Gd: dict, figdir) -> list[Path]:
     ax.axhline(-1, color="0.4", lw=0.6, ls="--")
     ax.set_xlabel(FAV)
     ax.set_ylabel(r"$u$ (Poincaré section)")
-    leg = ax.legend(loc="lower right", markerscale=8)
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], ls="", marker="o", ms=6, color=COLORS[1],
+                      label="load decreased (start (1.5, 0) at 0.30)"),
+               Line2D([], [], ls="", marker="o", ms=4, color=COLORS[0],
+                      label="load increased (start (0, 0) at 0.05)")]
+    leg = ax.legend(handles=handles, loc="lower right")
     leg.set_zorder(10)
     ax.set_title(f"Fig. 17: bifurcation diagram over {FAV} ∈ [0.05, 0.30], load up and down; {BASE}",
                  fontsize=9.5)
@@ -263,10 +279,11 @@ def fig_local(Ld: dict, figdir) -> list[Path]:
         if 0.06 <= f <= 0.08:
             ax.axvline(f, color=COLORS[3], lw=0.7, ls=":")
     top = float(np.nanmax(Ld["sweep"].points[:, :, 0]))
-    for k, f in sorted(Ld["cascade"].items(), key=lambda kv: -kv[1]):
+    for i, (k, f) in enumerate(sorted(Ld["cascade"].items(), key=lambda kv: -kv[1])):
         lab = {2: "P2", 4: "P4", 8: "P8", 0: "chaos"}[k]
-        ax.annotate(lab, (f, top), xytext=(0, 6), textcoords="offset points", fontsize=8,
-                    color=COLORS[1], ha="center")
+        # labels of close loads (the cascade accumulates) are staggered so they never overlap
+        ax.annotate(lab, (f, top), xytext=(0, 6 + 11 * (i % 3)), textcoords="offset points",
+                    fontsize=8, color=COLORS[1], ha="center")
     ax.margins(y=0.1)
     ax.set_xlabel(FAV)
     ax.set_ylabel(r"$u$ (Poincaré section)")
@@ -367,7 +384,7 @@ def fig_basins(A: dict, figdir) -> list[Path]:
         pts = a["points"][-64:]
         per = f"P{a['period']}" if a["period"] else "not periodic"
         ax.plot(pts[:, 0], pts[:, 1], "o", color=shade[i], mec="k", ms=7,
-                label=f"{a['motion']} {per} {a['mapping']}: basin {100 * a['basin_fraction']:.1f}%")
+                label=f"{_att_label(a)}: basin {100 * a['basin_fraction']:.1f}%")
     _bounds(ax)
     ax.set_xlabel(r"$u(0)$")
     ax.set_ylabel(r"$\dot u(0)$")
