@@ -4,7 +4,7 @@ Every initial state (u, u') of an N x N grid over a box (or of a seeded random s
 in ONE :func:`~gearsym.numeric.flow.run_batch` call: ``transient`` periods discarded, ``record``
 stroboscopic points kept.  Each trajectory's Poincaré set is then classified:
 
-* period p = the smallest p <= record/2 with ``|P^{k+p} - P^k| <= PERIOD_TOL (1 + |P^k|)`` for all
+* period p = the smallest p <= record/2 with ``|P^{k+p} - P^k| <= 1e-6`` (:mod:`gearsym.numeric.periods`) for all
   recorded k; ``None`` (non-periodic: chaotic or not yet converged) when there is none;
 * two periodic sets are the same attractor when the periods agree and every point of one is
   within ``MATCH_TOL`` of a point of the other (the sets compared as sets: the phase along the
@@ -30,8 +30,8 @@ from ..params import GearParams
 from .flow import _check_count, motion_class, run_batch
 from .lyapunov import exponents_from_sums
 from .orbits import find_periodic_orbit
+from .periods import detect_periods
 
-PERIOD_TOL = 1e-6
 MATCH_TOL = 1e-4
 CHAOS_TOL = 0.02
 #: Periods of the Lyapunov run started on each attractor.
@@ -112,26 +112,6 @@ class AttractorSet:
         }
 
 
-def detect_period(points: np.ndarray, tol: float = PERIOD_TOL) -> np.ndarray:
-    """Smallest period p (<= n/2) of each set of stroboscopic points, 0 when none.
-
-    points: (B, n, 2).  ``|P^{k+p} - P^k| <= tol (1 + |P^k|)`` for all k < n - p.
-
-    >>> pts = np.array([[[0, 0], [1, 1]] * 4], dtype=float)
-    >>> detect_period(pts).tolist()
-    [2]
-    """
-    pts = np.asarray(points, float)
-    B, n, _ = pts.shape
-    out = np.zeros(B, dtype=int)
-    scale = 1.0 + np.abs(pts).max(axis=(1, 2))
-    for p in range(1, n // 2 + 1):
-        d = np.abs(pts[:, p:] - pts[:, :-p]).max(axis=(1, 2))
-        hit = (out == 0) & (d <= tol * scale)
-        out[hit] = p
-    return out
-
-
 def _same_cycle(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
     d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
     return bool(d.min(axis=1).max() <= tol and d.min(axis=0).max() <= tol)
@@ -204,7 +184,7 @@ def find_attractors(
     res = run_batch(params, X, n_transient=transient, n_record=record, theta=theta)
     pts = res.poincare
     ok = res.status == 0
-    per = detect_period(pts)
+    per = detect_periods(pts, max_period=pts.shape[1] // 2)
     labels = np.full(X.shape[0], -1, dtype=int)
     reps: list[dict] = []
     chaotic = []

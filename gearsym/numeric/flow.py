@@ -26,6 +26,7 @@ from ..errors import InputError
 from ..params import GearParams
 from ..symbolic.model import BASIC_MAPPINGS, BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
 from . import kernel as _k
+from .periods import detect_period
 from .propagator import PropagatorTables, build_tables, forcing_weights
 
 SUBSET_NAMES = tuple(s.name for s in sorted(BOUNDARY_SUBSETS, key=lambda s: s.code))
@@ -384,20 +385,3 @@ def simulate(
         monodromy=res.tangent[0].copy() if tangent else None,
     )
 
-
-def detect_period(points: np.ndarray, max_period: int = 32, tol: float = 1e-7) -> int:
-    """Smallest p <= max_period with |x_{k+p} - x_k| <= tol over the recorded points (0: none).
-
-    At least two repetitions of the cycle must be present.
-
-    >>> detect_period(np.array([[0., 1.], [1., 0.]] * 4))
-    2
-    """
-    pts = np.asarray(points, dtype=float)
-    n = pts.shape[0]
-    for p in range(1, max_period + 1):
-        if n < 2 * p + 1:
-            break
-        if np.max(np.abs(pts[p:] - pts[:-p])) <= tol * max(1.0, float(np.max(np.abs(pts)))):
-            return p
-    return 0

@@ -77,8 +77,7 @@ DEFAULT_CHUNK_SIZE = 50
 #: Cells per chunk of a 2-D map.
 DEFAULT_MAP_CHUNK = 200
 #: Largest period looked for in a recorded Poincaré set, and the repeat tolerance.
-MAX_PERIOD = 32
-PERIOD_TOL = 1e-6
+from .periods import MAX_PERIOD, PERIOD_TOL, detect_period, detect_periods  # noqa: E402,F401
 #: A 2-D map detects the period on at most this many of the last recorded points.
 MAP_PERIOD_WINDOW = 128
 CHUNK_FORMAT = 1
@@ -108,55 +107,6 @@ def _compute_fingerprint() -> str:
 
 
 ENGINE_FINGERPRINT = _compute_fingerprint()
-
-
-def detect_periods(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int = MAX_PERIOD) -> np.ndarray:
-    """:func:`detect_period` of every row of an (N, n, 2) stack of point sets, vectorised.
-
-    >>> detect_periods(np.array([[[0., 1.]] * 4, [[0., 1.], [1., 0.]] * 2])).tolist()
-    [1, 2]
-    """
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 3:
-        raise InputError(f"points must have shape (N, n, 2); got {pts.shape}")
-    N, n = pts.shape[0], pts.shape[1]
-    out = np.zeros(N, dtype=np.int64)
-    todo = np.all(np.isfinite(pts), axis=(1, 2)) if n >= 2 else np.zeros(N, dtype=bool)
-    for p in range(1, min(int(max_period), n - 1) + 1):
-        if not todo.any():
-            break
-        idx = np.flatnonzero(todo)
-        d = np.max(np.abs(pts[idx, p:] - pts[idx, :-p]), axis=(1, 2))
-        hit = idx[d <= tol]
-        out[hit] = p
-        todo[hit] = False
-    return out
-
-
-def detect_period(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int = MAX_PERIOD) -> int:
-    """Smallest p <= ``max_period`` with ``|points[k + p] - points[k]| <= tol`` for every k.
-
-    Parameters
-    ----------
-    points : (n, 2) recorded stroboscopic points (u, u') in time order.
-    tol : absolute repeat tolerance (max over both coordinates and all k).
-    max_period : largest period tried; at least one repeat (n > p) is required.
-
-    Returns
-    -------
-    int: the period, or 0 when the set is not periodic with p <= max_period (or is not finite).
-
-    Example
-    -------
-    >>> detect_period(np.array([[0., 1.], [2., 3.]] * 5))
-    2
-    >>> detect_period(np.random.default_rng(0).random((50, 2)))
-    0
-    """
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[0] < 2:
-        return 0
-    return int(detect_periods(pts[None], tol, max_period)[0])
 
 
 def _values_array(values: Any, name: str) -> np.ndarray:
@@ -507,6 +457,16 @@ def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: _Check
 # --------------------------------------------------------------------------- results
 
 
+def _with_sidecar_timing(meta: dict, path) -> dict:
+    """Add the timing of the .json sidecar (not stored in the .npz) when the sidecar is readable."""
+    try:
+        side = json.loads(_npz_path(path)[1].read_text())
+        timing = side.get("meta", {}).get("timing")
+    except (OSError, ValueError, AttributeError):
+        return meta
+    return {**meta, "timing": timing} if timing is not None else meta
+
+
 def _meta_json(meta: dict) -> str:
     """Metadata stored inside the .npz: everything but the timing, so equal runs give equal bytes.
 
@@ -634,7 +594,7 @@ class Sweep:
             raise InputError(f"sweep file {str(npz)!r} is not a gearsym sweep (missing "
                              f"{', '.join(missing) or 'kind=sweep'})")
         try:
-            meta = json.loads(str(data["meta_json"]))
+            meta = _with_sidecar_timing(json.loads(str(data["meta_json"])), path)
         except json.JSONDecodeError:
             raise InputError(f"sweep file {str(npz)!r} has corrupt metadata") from None
         n = data["values"].shape[0]
@@ -753,7 +713,7 @@ class Map2D:
             raise InputError(f"map file {str(npz)!r} is not a gearsym 2-D map (missing "
                              f"{', '.join(missing) or 'kind=map2d'})")
         try:
-            meta = json.loads(str(data["meta_json"]))
+            meta = _with_sidecar_timing(json.loads(str(data["meta_json"])), path)
         except json.JSONDecodeError:
             raise InputError(f"map file {str(npz)!r} has corrupt metadata") from None
         return cls(str(data["param"]), data["values"], str(data["param2"]), data["values2"],

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from gearsym.numeric.attractors import detect_period, find_attractors
+from gearsym.numeric.attractors import find_attractors
+from gearsym.numeric.periods import detect_periods
 from gearsym.numeric.poincare import StroboscopicMap
 from gearsym.params import GearParams
 
@@ -40,6 +41,6 @@ def test_seeded_random_and_period_detection():
     s2 = find_attractors(GearParams(f_av=0.25), grid=6, transient=300, record=16, seed=3)
     assert np.array_equal(s1.labels, s2.labels) and s1.labels.shape == (36,)
     pts = np.array([[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]] * 3, [[0.5, 0.5]] * 9])
-    assert detect_period(pts).tolist() == [3, 1]
+    assert detect_periods(pts).tolist() == [3, 1]
     d = s1.to_dict()
     assert set(d["attractors"][0]) >= {"period", "motion", "basin_fraction", "max_lyapunov", "points"}
