@@ -163,17 +163,26 @@ def machine_info() -> dict:
     }
 
 
-def _measure(fn: Callable[[], Any]) -> tuple[Any, float, float, float]:
-    """(result, seconds, tracemalloc peak MiB, maxrss growth MiB) of ``fn()``."""
+def _measure(fn: Callable[[], Any], trace: bool = True) -> tuple[Any, float, float, float]:
+    """(result, seconds, tracemalloc peak MiB, maxrss growth MiB) of ``fn()``.
+
+    ``trace=False`` times without tracemalloc (peak reported as NaN): tracemalloc hooks every
+    Python allocation and slows Python-heavy code such as the SciPy baseline several-fold, which
+    would inflate the speed-ups; the compiled engine allocates little and is not affected.
+    """
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    tracemalloc.start()
+    peak = float("nan")
+    if trace:
+        tracemalloc.start()
     try:
         t0 = time.perf_counter()
         out = fn()
         dt = time.perf_counter() - t0
-        _, peak = tracemalloc.get_traced_memory()
+        if trace:
+            _, peak = tracemalloc.get_traced_memory()
     finally:
-        tracemalloc.stop()
+        if trace:
+            tracemalloc.stop()
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return out, dt, peak / 2**20, (rss1 - rss0) / 1024.0  # ru_maxrss is in KiB on Linux
 
@@ -247,7 +256,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     b_pts, b_times = [], []
     for p in loads:
         # baseline row j = x(t0 + (n_transient + j) T); run_batch's row k = x(t0 + (n_tr + k + 1) T)
-        pts, dt, _, _ = _measure(lambda p=p: baseline_poincare(p, (0.0, 0.0), n_tr + 1, n_rec))
+        pts, dt, _, _ = _measure(lambda p=p: baseline_poincare(p, (0.0, 0.0), n_tr + 1, n_rec), trace=False)
         b_pts.append(pts)
         b_times.append(dt)
     per_traj = float(np.mean(b_times))

@@ -161,6 +161,21 @@ def _atomic_write_bytes(path: Path, writer: Callable[[Any], None]) -> None:
         raise
 
 
+def _write_csv(path: Path, header: list[str], columns: list) -> None:
+    """A CSV table (one row per entry of the columns), floats with repr precision, atomically."""
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    cols = [np.asarray(c) for c in columns]
+    for i in range(cols[0].shape[0]):
+        w.writerow([repr(float(c[i])) if c.dtype.kind == "f" else str(c[i]) for c in cols])
+    data = buf.getvalue().encode()
+    _atomic_write_bytes(path, lambda fh: fh.write(data))
+
+
 def _savez_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
     for k, a in arrays.items():
         if np.asarray(a).dtype == object:  # pragma: no cover - guarded by construction
@@ -555,9 +570,10 @@ class Sweep:
         return out
 
     def save(self, path: str | os.PathLike[str]) -> tuple[Path, Path]:
-        """Write ``path.npz`` (arrays, no object arrays) and ``path.json`` (meta), atomically.
+        """Write ``path.npz`` (arrays, no object arrays), ``path.json`` (meta) and ``path.csv``
+        (one row per value: status, period, motion, last point, exponents), atomically.
 
-        ``path`` may end in ``.npz`` or have no suffix.  Returns the two paths.
+        ``path`` may end in ``.npz`` or have no suffix.  Returns the .npz and .json paths.
 
         >>> import tempfile, os
         >>> s = bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=4)
@@ -576,6 +592,13 @@ class Sweep:
         text = json.dumps({"kind": "sweep", "param": self.param, "summary": self.summary(),
                            "meta": self.meta}, indent=2, sort_keys=True, default=str) + "\n"
         _atomic_write_bytes(js, lambda fh: fh.write(text.encode()))
+        header = [self.param, "direction", "status", "period", "motion", "u_last", "du_last"]
+        cols = [self.values, self.direction, self.status, self.period, self.motion,
+                self.points[:, -1, 0], self.points[:, -1, 1]]
+        if self.lyapunov is not None:
+            header += ["lambda1", "lambda2"]
+            cols += [self.lyapunov[:, 0], self.lyapunov[:, 1]]
+        _write_csv(npz.with_suffix(".csv"), header, cols)
         return npz, js
 
     @classmethod
@@ -701,6 +724,10 @@ class Map2D:
         text = json.dumps({"kind": "map2d", "summary": self.summary(), "meta": self.meta},
                           indent=2, sort_keys=True, default=str) + "\n"
         _atomic_write_bytes(js, lambda fh: fh.write(text.encode()))
+        I, J = np.meshgrid(np.arange(self.values.size), np.arange(self.values2.size), indexing="ij")
+        _write_csv(npz.with_suffix(".csv"), [self.param, self.param2, "lambda1", "period", "status", "motion"],
+                   [self.values[I.ravel()], self.values2[J.ravel()], self.lyapunov.ravel(),
+                    self.period.ravel(), self.status.ravel(), self.motion.ravel()])
         return npz, js
 
     @classmethod

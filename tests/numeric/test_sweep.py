@@ -219,3 +219,16 @@ def test_worker_with_different_engine_is_refused(monkeypatch):
     monkeypatch.setattr(sw, "_chunk_independent", stale)
     with pytest.raises(NumericalFault, match="different gearsym engine"):
         bifurcation_sweep(BASE, "f_av", VALS, transient=5, record=3)
+
+
+def test_csv_table_matches_the_arrays(tmp_path):
+    import csv
+
+    s = bifurcation_sweep(BASE, "f_av", [0.08, 0.25], transient=50, record=6, lyapunov=True)
+    s.save(tmp_path / "s.npz")
+    with (tmp_path / "s.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [float(r["f_av"]) for r in rows] == s.values.tolist()
+    assert [float(r["lambda1"]) for r in rows] == s.lyapunov[:, 0].tolist()
+    assert [float(r["u_last"]) for r in rows] == s.points[:, -1, 0].tolist()
+    assert [int(r["period"]) for r in rows] == s.period.tolist()
