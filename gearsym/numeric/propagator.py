@@ -24,7 +24,10 @@ sub-step (DESIGN.md section 3): the coefficients are exact for this linear, trig
 and they provide the in-step interpolant that crossing location needs at no extra cost.
 
 The step ``h`` is chosen so that ``h * scale <= H_SCALED`` with ``scale = max(1, omega,
-sqrt(1 + k1), 2 xi)``; with order ``K = 16`` the first omitted Taylor term is below 1e-20 relative.
+sqrt(1 + k1), 2 xi)``; with order ``K = 14`` the step maps agree with order-22 tables to
+< 2e-15 for xi <= 0.5, k1 < 0.95, 0.1 <= omega <= 3, and to ~1e-19 at the paper's parameters
+(measured; ``tests/numeric/test_propagator.py``).  Order 16 costs ~40 % more per crossing step
+for no gain at double precision.
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ from ..params import GearParams
 #: Largest step in units of the fastest time scale of the model.
 H_SCALED = 0.3
 #: Taylor order of the tables.
-ORDER = 16
+ORDER = 14
 #: Fewest sub-steps per period.
 MIN_STEPS = 16
 
@@ -109,7 +112,7 @@ def build_tables(params: GearParams, t_off: float = 0.0, steps: int | None = Non
 
     >>> tab = build_tables(GearParams())
     >>> tab.steps, tab.order
-    (36, 16)
+    (36, 14)
     """
     key = (params.xi, params.k1, params.omega, float(t_off), steps, order)
     return _build_cached(key)
