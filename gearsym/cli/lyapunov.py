@@ -22,6 +22,14 @@ def run(args: argparse.Namespace) -> int:
     params = params_from(args)
     r = lyapunov_spectrum(params, (args.u0, args.v0), transient=args.transient, periods=args.periods)
     d = r.to_dict()
+    if d["exponents"] is None:
+        import sys
+
+        emit(d, args.json, f"status {r.status}: no exponents")
+        sys.stderr.write(f"gearsym lyapunov: numerical fault ({r.status}): the integration stopped after "
+                         f"{r.times.size} periods (unbounded growth: with xi = 0 the forcing can be "
+                         f"resonant; use xi > 0)\n")
+        return 3
     text = (f"lambda1 = {d['exponents'][0]:+.6e}, lambda2 = {d['exponents'][1]:+.6e} per unit time\n"
             f"sum = {d['sum']:+.12e} (expected -2 xi = {d['expected_sum']:+.12e})\n"
             f"status {r.status} (spread of lambda1 over the last quarter: {r.spread:.2e})")

@@ -37,4 +37,13 @@ def run(args: argparse.Namespace) -> int:
             f"last Poincaré points (u, u'):\n" +
             "\n".join(f"  {u:.10f} {v:.10f}" for u, v in tr.poincare[-5:]))
     emit(out, args.json, text)
+    if tr.status != "ok":
+        import sys
+
+        from ..numeric.flow import BLOWUP
+
+        why = (f"the response grew without bound (|u| or |u'| > {BLOWUP:g} by t = {tr.final_time:.6g}); "
+               "with xi = 0 the forcing can be resonant: use xi > 0" if tr.status == "diverged" else
+               "more crossings inside one step than the engine resolves (chattering)")
+        sys.stderr.write(f"gearsym simulate: numerical fault ({tr.status}): {why}\n")
     return 0 if tr.status == "ok" else 3

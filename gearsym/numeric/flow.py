@@ -358,7 +358,7 @@ def simulate(
     if p_det:
         mapping = mapping_structure([c for codes in per[-p_det:] for c in codes])
     else:
-        mapping = "aperiodic" if n_ok else ""
+        mapping = "aperiodic" if n_ok and status == "ok" else ""
     samples = np.zeros((0, 3))
     if samples_per_period:
         samples = res.dense[0]

@@ -26,7 +26,8 @@ class LyapunovResult:
     """Lyapunov exponents (per unit time) with their convergence record.
 
     exponents (lambda1 >= lambda2); history (N, 2): running estimates after each period;
-    times (N,); status: "ok", "not-converged" (run too short) or the integration's fault.
+    times (N,); status: "ok", "not-converged" (run too short) or the integration's fault
+    ("diverged", "chattering"), in which case the exponents are NaN (``None`` in JSON).
     """
 
     params: GearParams
@@ -43,13 +44,14 @@ class LyapunovResult:
 
     def to_dict(self) -> dict:
         """The ``gearsym lyapunov --json`` schema."""
+        ok = bool(np.all(np.isfinite(self.exponents)))
         return {
-            "exponents": [float(e) for e in self.exponents],
-            "sum": self.sum,
+            "exponents": [float(e) for e in self.exponents] if ok else None,
+            "sum": self.sum if ok else None,
             "expected_sum": -2.0 * self.params.xi,
             "units": "per unit time",
             "periods": int(self.times.size),
-            "convergence_spread": self.spread,
+            "convergence_spread": self.spread if ok else None,
             "status": self.status,
             "params": self.params.as_dict(),
         }
@@ -94,4 +96,9 @@ def lyapunov_spectrum(
     spread = float(tail.max() - tail.min()) if tail.size else float("inf")
     if status == "ok" and (periods < 100 or spread > tol):
         status = "not-converged"
+    if status not in ("ok", "not-converged"):
+        # the integration stopped early (unbounded growth, chattering): no exponents to report
+        n_done = int(np.count_nonzero(np.any(hist != 0.0, axis=1)))
+        ex = np.full(2, np.nan)
+        running, k, spread = running[:n_done], k[:n_done], float("nan")
     return LyapunovResult(params, ex, running, k * T, spread, status)
