@@ -552,9 +552,14 @@ def render_report(R: dict, rows: list[dict], files: list[str], timing: dict, tot
             w(f"| {num} | {fav:g} | {claim} | {a['motion']} | {a['period'] or 'none'} | {_cell(a['mapping'])} | "
               f"[{a['u_min']:.3f}, {a['u_max']:.3f}] | {100 * a['basin_fraction']:.1f}% | {a['max_lyapunov']:.4f} |")
     w("")
+    from .reproduce import BOX_U, BOX_V, PHASE_CASES
+
+    rest = {R["phase"][key]["params"].f_av: R["phase"][key]["from_origin"]["motion"] for key, *_ in PHASE_CASES}
+    same = len(set(rest.values())) == 1
+    rest_txt = (f"every one of these loads reaches the {next(iter(rest.values()))} orbit" if same else
+                "; ".join(f"f_av = {f:g} reaches the {m} orbit" for f, m in rest.items()))
     w(f"Basins from a {S.attractor_grid}×{S.attractor_grid} grid of initial states at t = 0 in "
-      "u ∈ [-3, 4], u' ∈ [-2.5, 2.5].  From rest, (0, 0), every one of these loads reaches the "
-      "single-sided orbit; the no-impact orbit of Fig. 10 is reached e.g. from (1.5, 0).")
+      f"u ∈ [{BOX_U[0]:g}, {BOX_U[1]:g}], u' ∈ [{BOX_V[0]:g}, {BOX_V[1]:g}].  From rest, (0, 0), {rest_txt}.")
     w("")
     J = R["jump"]
     w("## The jump phenomenon")
@@ -575,12 +580,27 @@ def render_report(R: dict, rows: list[dict], files: list[str], timing: dict, tot
     w("Continuation of the period-1 branches (extra figure `extra_branches`) locates: " + "; ".join(ev_txt) + ".")
     w("")
     if J["fold"] is not None:
+        fold = J["fold"]
+        alive = []  # branches stable at the fold load: where the state can go
+        for name, res in br.items():
+            pts = [b for r in res for b in r.branch if b.period == 1]
+            if not pts:
+                continue
+            near = min(pts, key=lambda b: abs(b.value - fold))
+            if abs(near.value - fold) < 0.01 and near.stable and name != "no-impact":
+                alive.append((name, float(near.fixed_point[0])))
+        land = ""
+        if J["jumps"] and alive:
+            u_to = J["jumps"][0]["u_to"]
+            name, u = min(alive, key=lambda a: abs(a[1] - u_to))
+            land = f"; the down sweep lands on the {name} orbit (fixed point u = {u:.3f})"
+        others = ", ".join(f"{n} (u = {u:.3f})" for n, u in alive) or "none found"
         w(f"Explanation: decreasing the load from the no-impact orbit, the orbit grazes u = 1, becomes a small "
-          f"single-sided impact orbit, and this branch ends in a fold (saddle-node) at f_av = {J['fold']:.4f}, "
-          "where it meets its unstable twin.  Below the fold the state must leave to the only remaining "
-          "attractor, the large single-sided orbit: the jump.  Increasing the load again, the system stays on "
-          "the large orbit (hysteresis).  The paper announces 'a reasonable explanation' but its text gives none, "
-          "so that explanation is not checkable.")
+          f"single-sided impact orbit, and this branch ends in a fold (saddle-node) at f_av = {fold:.4f}, "
+          "where it meets its unstable twin.  Below the fold the state must leave for another attractor: the "
+          f"continued period-1 branches stable at that load are {others}{land}.  That is the jump.  "
+          "Increasing the load again, the system stays on the orbit it jumped to (hysteresis).  The paper "
+          "announces 'a reasonable explanation' but its text gives none, so that explanation is not checkable.")
         w("")
     w("## Corrections to the paper's equations")
     w("")
