@@ -440,6 +440,19 @@ def integrate_one(
                         umax = xe0
                 break
             _coef_state(phi_t, ct, r, j, y0, y1, K, uc, vc)
+            if s_start > 0.0:
+                # just after a crossing: u starts on the boundary moving inward; when u' and u''
+                # keep their signs to the step end, u is monotone and cannot come back
+                inside = (xe0 > 1.0) if r == 0 else ((xe0 < -1.0) if r == 2 else (-1.0 < xe0 < 1.0))
+                if inside:
+                    ae = dphiH[r, j, 1, 0] * y0 + dphiH[r, j, 1, 1] * y1 + dcH[r, j, 1]
+                    a_s = _horner_d(uc, K, s_start, 2)
+                    v_s = _horner_d(uc, K, s_start, 1)
+                    if v_s * xe1 > 0.0 and a_s * ae > 0.0:
+                        if recording:
+                            umin = min(umin, xe0)
+                            umax = max(umax, xe0)
+                        break
             if _range_inside(uc, K, r, s_start, h):
                 # no crossing is possible; only the exact extreme of u is still wanted
                 if recording:
