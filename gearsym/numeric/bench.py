@@ -290,6 +290,15 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       met=(dt <= 3.0 and bs / dt >= 1000) if not quick else None,
                       size=f"{nb} values of f_av in [0.05, 0.1], {n_tr}+{n_rec} periods, 1 process",
                       substeps=nb * (n_tr + n_rec) * M0))
+    # the same work straight through the compiled kernel: what the sweep machinery costs on top
+    from .flow import run_batch
+
+    plist = [base.with_(f_av=float(v)) for v in vals]
+    _, dt_k, _, _ = _measure(lambda: run_batch(plist, (0.0, 0.0), n_transient=n_tr, n_record=n_rec), trace=False)
+    W.append(Workload(f"bifurcation-{nb}-kernel", dt_k, float("nan"), 0.0, bs, bs / dt_k, None, "",
+                      size="the same work as one run_batch call (kernel only, 1 process)",
+                      notes=f"kernel share of the serial sweep: {100 * dt_k / dt:.0f} %",
+                      substeps=nb * (n_tr + n_rec) * M0))
     with process_executor(workers) as ex:
         list(ex.map(_sleep_warm, [0.2] * workers))  # start and warm every worker first
         s2, dt, peak, rss = _measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr,
@@ -515,9 +524,16 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
 
 def _profile_notes(report: BenchReport) -> list[str]:
     """Cost per trajectory sub-step of each workload, from the measured numbers."""
-    from .propagator import steps_per_period
+    from .propagator import ORDER, steps_per_period
 
     M = steps_per_period(GearParams())
+    M_hi = steps_per_period(GearParams(omega=0.5))
+    M_lo = steps_per_period(GearParams(omega=0.8))
+    by_name = {w.name: w for w in report.workloads}
+    ser = next((w for n, w in by_name.items() if n.endswith("-serial")), None)
+    ker = next((w for n, w in by_name.items() if n.endswith("-kernel")), None)
+    share = (f"{ker.seconds:.3g} s of {ser.seconds:.3g} s ({100 * ker.seconds / ser.seconds:.0f} %)"
+             if ser and ker else "(not measured)")
     out = [f"Cost per trajectory sub-step (the kernel steps {M} sub-steps per period at "
            "omega = 0.61, more at lower omega), wall time x workers / sub-steps:", ""]
     for w in report.workloads:
@@ -527,14 +543,13 @@ def _profile_notes(report: BenchReport) -> list[str]:
                        f"worker")
     out += [
         "",
-        "Profiling (cProfile of `bifurcation_sweep`) puts over 90 % of the time in the compiled "
-        "kernel `integrate_batch`; the Python around it (GearParams, chunking, period detection, "
-        "checkpoint writes) is a few percent.  Inside the kernel the fast path is one 2x2 affine "
-        "update per sub-step; sub-steps where u nears a boundary evaluate the order-16 Taylor "
-        "polynomials and locate the crossing, and those dominate for impacting motions (most of "
+        f"The compiled kernel alone does the serial sweep's work in {share}; the rest is the Python "
+        "around it (GearParams, chunking, period detection).  Inside the kernel the fast path is one "
+        f"2x2 affine update per sub-step; sub-steps where u nears a boundary evaluate the order-{ORDER} "
+        "Taylor polynomials and locate the crossing, and those dominate for impacting motions (most of "
         "the f_av range).  A time target missed here is the kernel's cost per sub-step times the "
-        "number of sub-steps (map2d: 40 000 cells x 600 periods x 27-44 sub-steps), divided by "
-        "the cores actually free: the load average above shows how many other jobs shared them.",
+        f"number of sub-steps (map2d: {M_lo}-{M_hi} sub-steps per period over its omega range), divided "
+        "by the cores actually free: the load average above shows how many other jobs shared them.",
         "",
         "Pool start-up (spawned interpreters importing gearsym, about 2 s per worker) is excluded "
         "by starting the pool before timing; Dask adds scheduling and serialisation per chunk.  "

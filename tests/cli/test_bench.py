@@ -1,0 +1,27 @@
+"""`gearsym bench --quick --json`: the schema, and its cross-checks against SciPy and mpmath.
+
+Timings are not asserted (speed is measured by the benchmark, not by tests); the accuracy checks
+that the benchmark makes on the way are.
+"""
+
+import json
+
+from gearsym.cli import main
+
+
+def test_bench_quick_json(capsys, tmp_path):
+    code = main(["bench", "--quick", "--json", "--no-dask", "--write-report", str(tmp_path / "b.md")])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert {"machine", "workloads"} <= set(out)
+    names = {w["name"] for w in out["workloads"]}
+    assert {"baseline", "agreement", "accuracy"} <= names
+    assert any(n.startswith("bifurcation-") for n in names) and any(n.startswith("lyapunov-") for n in names)
+    assert any(n.startswith("map2d-") for n in names)
+    for w in out["workloads"]:
+        assert {"name", "seconds", "peak_mib", "baseline_seconds", "speedup", "max_abs_diff"} <= set(w)
+    by = {w["name"]: w for w in out["workloads"]}
+    assert by["agreement"]["max_abs_diff"] <= 1e-8      # same Poincaré points as the SciPy baseline
+    assert by["accuracy"]["max_abs_diff"] <= 1e-9       # and as the 40-digit mpmath reference
+    text = (tmp_path / "b.md").read_text()
+    assert "| workload |" in text and out["machine"]["cpu_model"] in text
