@@ -283,7 +283,10 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     nb = sizes["bif"]
     vals = np.linspace(0.05, 0.1, nb)
     _say(progress, f"bifurcation-{nb}: serial and {workers} workers")
-    s, dt, peak, rss = _measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec))
+    # timed without tracemalloc (it slows the Python around the kernel); memory from a second run
+    s, dt, _, _ = _measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec),
+                           trace=False)
+    _, _, peak, rss = _measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec))
     bs = scaled(nb, n_tr + n_rec)
     W.append(Workload(f"bifurcation-{nb}-serial", dt, peak, rss, bs, bs / dt, None, "",
                       3.0 if not quick else None, 1000.0, None,
