@@ -12,7 +12,6 @@ written, so an interrupted run continues with ``--resume`` and gives exactly the
 from __future__ import annotations
 
 import argparse
-import shutil
 from pathlib import Path
 
 import numpy as np

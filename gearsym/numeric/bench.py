@@ -294,8 +294,6 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       size=f"{nb} values of f_av in [0.05, 0.1], {n_tr}+{n_rec} periods, 1 process",
                       substeps=nb * (n_tr + n_rec) * M0))
     # the same work straight through the compiled kernel: what the sweep machinery costs on top
-    from .flow import run_batch
-
     plist = [base.with_(f_av=float(v)) for v in vals]
     _, dt_k, _, _ = _measure(lambda: run_batch(plist, (0.0, 0.0), n_transient=n_tr, n_record=n_rec), trace=False)
     W.append(Workload(f"bifurcation-{nb}-kernel", dt_k, float("nan"), 0.0, bs, bs / dt_k, None, "",
@@ -476,7 +474,7 @@ def format_table(report: BenchReport) -> str:
 
 def write_report(report: BenchReport, path: str | os.PathLike[str], command: str) -> Path:
     """Write ``reports/benchmarks.md`` from a run (table, machine, date, command), atomically."""
-    from .sweep import _atomic_write_bytes
+    from ..fileio import atomic_write
 
     m = report.machine
     lines = [
@@ -521,7 +519,7 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
     lines += ["", "## Where the time goes", ""] + _profile_notes(report) + [""]
     text = "\n".join(lines)
     p = Path(path)
-    _atomic_write_bytes(p, lambda fh: fh.write(text.encode()))
+    atomic_write(p, text)
     return p
 
 

@@ -504,7 +504,7 @@ def continue_orbit(
         raise InputError(f"no period-{period} orbit found at {param}={start}: {orb.message}")
     branch, events = [], []
     y0, M0 = np.concatenate([orb.fixed_point, [start]]), orb.monodromy
-    status, message, last = "ok", "", None
+    status, last = "ok", None
     messages = []
     for level in range(cascade + 1):
         st, msg, ylast, Mlast, pds = _continue_branch(prob, y0, M0, direction, stop, start, step,

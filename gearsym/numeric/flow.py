@@ -15,7 +15,6 @@ Main entry points:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -24,7 +23,7 @@ import numpy as np
 from ..codegen import numeric_system
 from ..errors import InputError
 from ..params import GearParams
-from ..symbolic.model import BASIC_MAPPINGS, BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
+from ..symbolic.model import BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
 from . import kernel as _k
 from .periods import detect_period
 from .propagator import PropagatorTables, build_tables, forcing_weights

@@ -352,7 +352,7 @@ def integrate_one(
     (status, n_strobe, n_cross, umin, umax, visited-bits, lyap1, lyap2, steps done, n_dense);
     ``dense (cap, 3)`` receives (t, u, v) at every recorded step end.
     """
-    R, M, K1 = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2]
+    M, K1 = phi_t.shape[1], phi_t.shape[2]
     K = K1 - 1
     phiH, dphiH, cH, dcH = _end_values(phi_t, ct, h, K)
     uc = np.empty(K1)

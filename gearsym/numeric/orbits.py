@@ -235,7 +235,6 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
     codes = cr[:, 3].astype(int).tolist()
     start = codes.index(1) if 1 in codes else 0
     order = [(start + i) % m for i in range(m)]
-    T = p.period
     names, jacs = [], []
     prod = np.eye(2)
     for i in range(m):

@@ -37,13 +37,11 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import hashlib
-import io
 import json
 import math
 import os
 import re
 import sys
-import tempfile
 import time
 import zipfile
 from dataclasses import dataclass, field
@@ -53,10 +51,12 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..errors import InputError, NumericalFault
+from ..fileio import atomic_write
 from ..params import PARAM_NAMES, GearParams
 from .executors import SerialExecutor
 from .flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
 from .lyapunov import exponents_from_sums
+from .periods import detect_period, detect_periods
 
 __all__ = [
     "Sweep",
@@ -76,8 +76,6 @@ TABLE_PARAMS = ("xi", "k1", "omega")
 DEFAULT_CHUNK_SIZE = 50
 #: Cells per chunk of a 2-D map.
 DEFAULT_MAP_CHUNK = 200
-#: Largest period looked for in a recorded Poincaré set, and the repeat tolerance.
-from .periods import MAX_PERIOD, PERIOD_TOL, detect_period, detect_periods  # noqa: E402,F401
 #: A 2-D map detects the period on at most this many of the last recorded points.
 MAP_PERIOD_WINDOW = 128
 CHUNK_FORMAT = 1
@@ -146,21 +144,6 @@ def _hash(obj: dict, arrays: Sequence[np.ndarray] = ()) -> str:
     return h.hexdigest()
 
 
-def _atomic_write_bytes(path: Path, writer: Callable[[Any], None]) -> None:
-    """Write through a temporary file in the same folder and ``os.replace`` it into place."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            writer(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _write_csv(path: Path, header: list[str], columns: list) -> None:
     """A CSV table (one row per entry of the columns), floats with repr precision, atomically."""
     import csv
@@ -173,14 +156,14 @@ def _write_csv(path: Path, header: list[str], columns: list) -> None:
     for i in range(cols[0].shape[0]):
         w.writerow([repr(float(c[i])) if c.dtype.kind == "f" else str(c[i]) for c in cols])
     data = buf.getvalue().encode()
-    _atomic_write_bytes(path, lambda fh: fh.write(data))
+    atomic_write(path, data)
 
 
 def _savez_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
     for k, a in arrays.items():
         if np.asarray(a).dtype == object:  # pragma: no cover - guarded by construction
             raise TypeError(f"array {k!r} has dtype object; refusing to save")
-    _atomic_write_bytes(path, lambda fh: _write_npz(fh, arrays))
+    atomic_write(path, lambda fh: _write_npz(fh, arrays))
 
 
 def _write_npz(fh, arrays: dict[str, np.ndarray]) -> None:
@@ -591,7 +574,7 @@ class Sweep:
         _savez_atomic(npz, arrays)
         text = json.dumps({"kind": "sweep", "param": self.param, "summary": self.summary(),
                            "meta": self.meta}, indent=2, sort_keys=True, default=str) + "\n"
-        _atomic_write_bytes(js, lambda fh: fh.write(text.encode()))
+        atomic_write(js, text)
         header = [self.param, "direction", "status", "period", "motion", "u_last", "du_last"]
         cols = [self.values, self.direction, self.status, self.period, self.motion,
                 self.points[:, -1, 0], self.points[:, -1, 1]]
@@ -723,7 +706,7 @@ class Map2D:
         _savez_atomic(npz, arrays)
         text = json.dumps({"kind": "map2d", "summary": self.summary(), "meta": self.meta},
                           indent=2, sort_keys=True, default=str) + "\n"
-        _atomic_write_bytes(js, lambda fh: fh.write(text.encode()))
+        atomic_write(js, text)
         I, J = np.meshgrid(np.arange(self.values.size), np.arange(self.values2.size), indexing="ij")
         _write_csv(npz.with_suffix(".csv"), [self.param, self.param2, "lambda1", "period", "status", "motion"],
                    [self.values[I.ravel()], self.values2[J.ravel()], self.lyapunov.ravel(),

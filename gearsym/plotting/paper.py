@@ -106,7 +106,6 @@ def fig_phase(A: dict, figdir) -> list[Path]:
         s = a["samples"]
         s = s[np.isfinite(s[:, 1])]
         col = MOTION_COLOR.get(a["motion"], COLORS[6])
-        per = f"P{a['period']}" if a["period"] else "not periodic"
         ls = ["-", "--", ":", "-."][i % 4]
         ax.plot(s[:, 1], s[:, 2], color=col, lw=1.1, ls=ls,
                 label=f"{_att_label(a)}, basin {100 * a['basin_fraction']:.0f}%")
@@ -382,7 +381,6 @@ def fig_basins(A: dict, figdir) -> list[Path]:
               vmax=len(atts) + 0.5, aspect="auto", interpolation="nearest", alpha=0.55)
     for i, a in enumerate(atts):
         pts = a["points"][-64:]
-        per = f"P{a['period']}" if a["period"] else "not periodic"
         ax.plot(pts[:, 0], pts[:, 1], "o", color=shade[i], mec="k", ms=7,
                 label=f"{_att_label(a)}: basin {100 * a['basin_fraction']:.1f}%")
     _bounds(ax)

@@ -1,20 +1,20 @@
 """Shared figure style and saving: one look for every figure, written atomically and reproducibly.
 
-``savefig`` writes PNG (and PDF when asked) through a temporary file and ``os.replace`` so that an
-interrupted run never leaves a half-written figure, and strips creation dates from the metadata
+``savefig`` writes PNG (and PDF when asked) through :func:`gearsym.fileio.atomic_write`, so that
+an interrupted run never leaves a half-written figure, and strips creation dates from the metadata
 so that the same data give the same bytes.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from ..fileio import atomic_write  # noqa: E402
 
 RC = {
     "figure.dpi": 110,
@@ -64,15 +64,7 @@ def savefig(fig, path, pdf: bool = False) -> list[Path]:
     for p in out:
         fmt = p.suffix.lstrip(".").lower() or "png"
         meta = {"Software": None} if fmt == "png" else {"CreationDate": None, "Producer": None, "Creator": None}
-        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=f".{fmt}")
-        os.close(fd)
-        try:
-            with plt.rc_context(RC):
-                fig.savefig(tmp, format=fmt, metadata=meta)
-            os.replace(tmp, p)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        with plt.rc_context(RC):
+            atomic_write(p, lambda fh: fig.savefig(fh, format=fmt, metadata=meta))
     plt.close(fig)
     return out

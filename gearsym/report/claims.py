@@ -466,8 +466,6 @@ CLAIMS: tuple[Claim, ...] = (
 
 def evaluate_all(R: dict) -> list[dict]:
     """Evaluate every claim on the run's results: list of dicts (id, place, text, computed, verdict, reason, command)."""
-    from ..numeric.continuation import continue_orbit  # noqa: F401 - the jump needs the branch results
-
     if "corrections" not in R:
         try:
             from ..symbolic.corrections import corrections

@@ -14,14 +14,13 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..fileio import atomic_write
 from ..params import PAPER, GearParams
 from ..numeric.flow import motion_class, run_batch, simulate
 from ..numeric.lyapunov import exponents_from_sums
@@ -462,18 +461,6 @@ def _three_halves() -> dict:
 # ------------------------------------------------------------------------------ driver
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
               progress: bool | None = True) -> dict:
     """Regenerate every paper figure into ``out/figures`` and write ``out/REPORT.md``.
@@ -544,7 +531,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
                 rows = C.evaluate_all(R)
                 R["rows"] = rows
                 text = C.render_report(R, rows, files, timing, time.perf_counter() - t_all)
-                _atomic_text(outp / "REPORT.md", text)
+                atomic_write(outp / "REPORT.md", text)
             else:
                 fn()
             timing[name] = time.perf_counter() - t0

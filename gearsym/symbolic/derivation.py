@@ -26,6 +26,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.latex import LatexPrinter
 
+from ..fileio import atomic_write
 from . import corrections as C
 from . import grazing as G
 from . import model as M
@@ -801,25 +802,13 @@ def build_derivation() -> Derivation:
 # Files.
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def write_latex(out_dir: str | os.PathLike[str], name: str = "gear_pair.tex") -> Path:
     """Write the document to ``out_dir/name`` atomically (temp file + os.replace); returns the path.
 
     The folder must exist and be writable (the CLI checks it with ``check_writable_dir``).
     """
     path = Path(out_dir) / name
-    _atomic_write(path, build_derivation().to_latex().encode("utf-8"))
+    atomic_write(path, build_derivation().to_latex().encode("utf-8"))
     return path
 
 
@@ -855,5 +844,5 @@ def compile_pdf(tex_path: str | os.PathLike[str]) -> Path | None:
                 tail = log.read_text(errors="replace")[-3000:] if log.exists() else proc.stdout[-3000:]
                 raise RuntimeError(f"LaTeX failed on {tex_path.name}:\n{tail}")
         pdf = tex_path.with_suffix(".pdf")
-        _atomic_write(pdf, (Path(build) / pdf.name).read_bytes())
+        atomic_write(pdf, (Path(build) / pdf.name).read_bytes())
     return pdf

@@ -180,7 +180,6 @@ def check_second_derivative() -> sp.Expr:
     0
     """
     y1, y2 = sp.Function("y1")(M.t), sp.Function("y2")(M.t)
-    Y = sp.Matrix([y1, y2])
     s1, s2 = sp.symbols("s1 s2")
     H = sp.Function("H")
     F1, F2 = sp.Function("F1"), sp.Function("F2")
