@@ -182,6 +182,12 @@ def _c_mle_neg(R):
     txt = f"lambda_1 <= {LYAP_TOL} at {100 * frac:.1f}% of {int(sel.sum())} loads in (0.06, 0.30]"
     if bad.size:
         txt += f"; lambda_1 > 0 at {bad.size} loads in [{bad.min():.4f}, {bad.max():.4f}]"
+        per = R["lyapunov"].get("persist", [])
+        if per:
+            still = [f for f, l in per if l > LYAP_TOL]
+            txt += (f"; after {R['lyapunov']['long_transient']} transient periods lambda_1 > 0 still at "
+                    f"{len(still)} of {len(per)} (" + ", ".join(f"{f:.4f}: {l:+.4f}" for f, l in per) + ")"
+                    + (": persistent chaos, a chaotic attractor" if still else ": transients only"))
     return (txt, v, f"from (0,0) at every load, {R['settings'].lyap_periods} periods; chaos above 0.06 "
             f"tolerated up to 0.06 + {ONSET_TOL} (the paper's threshold is read off a plot)")
 

@@ -289,7 +289,15 @@ def compute_lyapunov(S: Settings) -> dict:
     vals = np.linspace(*GLOBAL_RANGE, S.lyap_values)
     sw = _indep(vals, S.lyap_transient, S.lyap_periods, lyapunov=True)
     per = np.array([_period(sw.points[i, -128:]) for i in range(len(vals))])
-    return {"values": vals, "lyap": sw.lyapunov, "period": per, "sweep": sw}
+    # chaotic loads above the paper's threshold: is the chaos persistent (an attractor) or a
+    # transient?  Rerun them after a transient ten times longer.
+    above = vals[(vals > 0.06 + 1e-9) & (sw.lyapunov[:, 0] > 2e-3)]
+    persist = []
+    if above.size:
+        long = _indep(above, 10 * S.lyap_transient, S.lyap_periods, lyapunov=True)
+        persist = [(float(f), float(l)) for f, l in zip(above, long.lyapunov[:, 0])]
+    return {"values": vals, "lyap": sw.lyapunov, "period": per, "sweep": sw, "persist": persist,
+            "long_transient": 10 * S.lyap_transient}
 
 
 def compute_global(S: Settings) -> dict:
