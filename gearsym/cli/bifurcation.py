@@ -95,6 +95,21 @@ def check_outputs(out: str | None, plot: str | None, resume: bool) -> tuple[Path
     return out_p, plot_p
 
 
+def write_outputs(result, out_p: Path | None, plot_p: Path | None, ckpt: Path | None, plotter) -> dict[str, str]:
+    """Save ``result`` (.npz/.json/.csv) to ``out_p`` and its figure to ``plot_p``; drop the chunks.
+
+    Returns the written files by kind, for the command's summary.
+    """
+    files: dict[str, str] = {}
+    if out_p is not None:
+        npz, js = result.save(out_p)
+        files.update(npz=str(npz), json=str(js))
+        remove_chunks(ckpt)
+    if plot_p is not None:
+        files["plot"] = str(plotter(result, plot_p)[0])
+    return files
+
+
 def chunk_dir(out: Path) -> Path:
     """The checkpoint folder of an --out file: ``<out>.chunks/``."""
     return out.with_name(out.name + ".chunks")
@@ -143,15 +158,9 @@ def run(args: argparse.Namespace) -> int:
             resume=args.resume, progress=True if args.progress else None,
             command=command_line(),
         )
-    files: dict[str, str] = {}
-    if out_p is not None:
-        npz, js = s.save(out_p)
-        files.update(npz=str(npz), json=str(js))
-        remove_chunks(ckpt)
-    if plot_p is not None:
-        from ..plotting.sweep import plot_bifurcation
+    from ..plotting.sweep import plot_bifurcation
 
-        files["plot"] = str(plot_bifurcation(s, plot_p)[0])
+    files = write_outputs(s, out_p, plot_p, ckpt, plot_bifurcation)
     summary = s.summary()
     timing = s.meta["timing"]
     result = {**summary, "sweep": args.sweep, "files": files,

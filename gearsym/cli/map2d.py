@@ -20,7 +20,7 @@ from .bifurcation import (
     check_param,
     chunk_dir,
     command_line,
-    remove_chunks,
+    write_outputs,
 )
 from .common import add_model_options, emit, finite_float, nonnegative_int, params_from, positive_int
 
@@ -83,15 +83,9 @@ def run(args: argparse.Namespace) -> int:
         m = map2d(base, p1, v1, p2, v2, periods=args.periods, transient=args.transient,
                   x0=(args.u0, args.v0), executor=ex, checkpoint_dir=ckpt, resume=args.resume,
                   progress=True if args.progress else None, command=command_line())
-    files: dict[str, str] = {}
-    if out_p is not None:
-        npz, js = m.save(out_p)
-        files.update(npz=str(npz), json=str(js))
-        remove_chunks(ckpt)
-    if plot_p is not None:
-        from ..plotting.sweep import plot_map2d
+    from ..plotting.sweep import plot_map2d
 
-        files["plot"] = str(plot_map2d(m, plot_p)[0])
+    files = write_outputs(m, out_p, plot_p, ckpt, plot_map2d)
     summary = m.summary()
     timing = m.meta["timing"]
     result = {**summary, "files": files, "seconds": round(timing["seconds"], 4)}
