@@ -103,7 +103,7 @@ def write_outputs(result, out_p: Path | None, plot_p: Path | None, ckpt: Path | 
     files: dict[str, str] = {}
     if out_p is not None:
         npz, js = result.save(out_p)
-        files.update(npz=str(npz), json=str(js))
+        files.update(npz=str(npz), json=str(js), csv=str(npz.with_suffix(".csv")))
         remove_chunks(ckpt)
     if plot_p is not None:
         files["plot"] = str(plotter(result, plot_p)[0])

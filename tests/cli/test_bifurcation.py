@@ -34,7 +34,8 @@ def test_bifurcation_writes_files_and_json(tmp_path, capsys):
     assert rc == 0 and err == ""
     d = json.loads(stdout)
     assert d["param"] == "f_av" and d["values"] == 9 and d["record"] == 20
-    assert set(d["files"]) == {"npz", "json", "plot"} and "points" not in d
+    assert set(d["files"]) == {"npz", "json", "csv", "plot"} and "points" not in d
+    assert (tmp_path / "fav.csv").read_text().count("\n") == 10  # header + one row per value
     assert sum(d["periods_detected"].values()) == 9
     s = Sweep.load(out)
     ref = bifurcation_sweep(GearParams(), "f_av", np.linspace(0.06, 0.1, 9), transient=100,
