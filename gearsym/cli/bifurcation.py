@@ -19,6 +19,7 @@ import numpy as np
 from ..errors import InputError
 from ..params import PARAM_NAMES
 from .common import (
+    add_state_options,
     add_model_options,
     check_writable,
     emit,
@@ -49,8 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--sweep", choices=("independent", "up", "down", "both"), default="independent",
                    help="independent: every value from (u0, v0); up/down/both: continue the "
                         "attractor from the previous value (hysteresis)")
-    p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
-    p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+    add_state_options(p)
     p.add_argument("--out", metavar="FILE.npz", help="write the sweep (FILE.npz + FILE.json)")
     p.add_argument("--plot", metavar="FILE.png", help="write the bifurcation diagram")
     add_executor_options(p)

@@ -68,6 +68,12 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     add_io_options(p)
 
 
+def add_state_options(p: argparse.ArgumentParser) -> None:
+    """--u0 and --v0: the initial state (u, u'), default (0, 0)."""
+    p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
+    p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+
+
 def add_io_options(p: argparse.ArgumentParser) -> None:
     """--config FILE.toml and --json."""
     p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")

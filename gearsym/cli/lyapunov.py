@@ -5,13 +5,12 @@ from __future__ import annotations
 import argparse
 
 from ..numeric.lyapunov import lyapunov_spectrum
-from .common import add_model_options, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_model_options, add_state_options, emit, nonnegative_int, params_from, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("lyapunov", help="Lyapunov spectrum by QR of the tangent dynamics")
-    p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
-    p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+    add_state_options(p)
     p.add_argument("--transient", type=nonnegative_int, default=500, help="periods discarded (default 500)")
     p.add_argument("--periods", type=positive_int, default=10000, help="periods averaged (default 10000)")
     add_model_options(p)

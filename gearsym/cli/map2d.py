@@ -22,7 +22,7 @@ from .bifurcation import (
     command_line,
     write_outputs,
 )
-from .common import add_model_options, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_model_options, add_state_options, emit, finite_float, nonnegative_int, params_from, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -36,8 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="periods averaged for the exponent (default 500)")
     p.add_argument("--transient", type=nonnegative_int, default=100,
                    help="periods discarded first (default 100)")
-    p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
-    p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+    add_state_options(p)
     p.add_argument("--out", metavar="FILE.npz", help="write the map (FILE.npz + FILE.json)")
     p.add_argument("--plot", metavar="FILE.png", help="write the two heat maps")
     add_executor_options(p)

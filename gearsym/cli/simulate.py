@@ -5,13 +5,12 @@ from __future__ import annotations
 import argparse
 
 from ..numeric.flow import simulate
-from .common import add_model_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_model_options, add_state_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="integrate one trajectory (exact switching)")
-    p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
-    p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+    add_state_options(p)
     p.add_argument("--transient", type=nonnegative_int, default=300, help="periods discarded (default 300)")
     p.add_argument("--periods", type=positive_int, default=50, help="periods recorded (default 50)")
     p.add_argument("--theta", type=finite_float, default=0.0, help="phase of the Poincaré section (rad)")
