@@ -1,131 +1,141 @@
-"""The one code-generation boundary: SymPy objects of the symbolic layer -> numeric callables.
+"""The one code-generation boundary: a model's SymPy tables -> numeric callables.
 
-Nothing else in gearsym calls :func:`sympy.lambdify`.  Every generated function has the fixed
-argument order written in its docstring::
+Nothing else in gearsym calls :func:`sympy.lambdify` on model equations.  For a
+:class:`~gearsym.model.Structure` with parameters ``p = (p_1 .. p_P)`` (its fixed order, for the
+paper ``(xi, k1, omega, f_e, f_av, phi)``) and state ``x = (x_1 .. x_2n)`` every generated
+function has the argument order written in its docstring::
 
-    field_r(t, x1, x2, xi, k1, omega, f_e, f_av, phi) -> (F1, F2)         region r = 1, 2, 3
-    jacobian_r(t, x1, x2, xi, k1, omega, f_e, f_av, phi) -> ((J11, J12), (J21, J22))
-    coefficients(xi, k1, omega, f_e, f_av, phi) -> (A, W)
+    fields[r](t, x_1 .. x_2n, p_1 .. p_P) -> (F_1 .. F_2n)          region r = 0 .. R-1
+    jacobians[r](t, x.., p..) -> 2n x 2n nested list
+    mp_fields[r](t, x.., p..) -> the field with mpmath
+    coefficients(p..) -> (A, W)              the linear-harmonic split
+    jump_coefficients(p..) -> (JV, J0)       the field jump on each boundary
+    boundary_values(p..) -> (b_0 .. b_{R-2})  boundary values of u, from the top (n = 1)
 
-where the *linear-harmonic split* ``coefficients`` is derived symbolically from the fields: in
-region r,
+where the *linear-harmonic split* is derived symbolically from the fields: in region r,
 
-    F^(r)(t, x) = sum_q  beta_q(t) * (A[r, q] @ x + W[r, q]),   beta = (1, cos(omega t), sin(omega t)),
+    F^(r)(t, x) = sum_q beta_q(t) (A[r, q] @ x + W[r, q]),
+    beta = (1, cos(omega t), sin(omega t), cos(2 omega t), sin(2 omega t), .., sin(H omega t)),
 
-``A`` of shape (3, 3, 2, 2), ``W`` of shape (3, 3, 2).  The numeric propagator engine is built on
-that split (it needs the fields' dependence on t only through this basis, which the split
-checks when it is generated).  Generation uses ``cse=True`` (common subexpressions once).
+``A`` of shape (R, Q, 2n, 2n), ``W`` of shape (R, Q, 2n), Q = 2H + 1.  The numeric propagator
+engine is built on that split; :func:`harmonic_split` checks it exactly when it is generated.
+The jump of the field across boundary b (between region b above and b + 1 below), evaluated on
+it, is ``F^(b) - F^(b+1) = sum_q beta_q(t) (JV[b, q] x2 + J0[b, q])`` (n = 1); it is zero for a
+continuous field (the paper's) and gives the saltation matrices otherwise.  Generation uses
+``cse=True`` (common subexpressions once).  ``table_parameters`` are the indices of the
+parameters A depends on (with omega): the propagator tables depend on those alone.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 import sympy as sp
 
-from .symbolic import model as M
+from .model.clearance import SymbolicModel, symbolic_model
+from .model.convert import as_model
+from .model.gear import gear_structure
+from .model.spec import Structure
 
-ARG_ORDER = "(t, x1, x2, xi, k1, omega, f_e, f_av, phi)"
-COEFF_ORDER = "(xi, k1, omega, f_e, f_av, phi)"
-BASIS = (sp.Integer(1), sp.cos(M.omega * M.t), sp.sin(M.omega * M.t))
+
+def basis(omega: sp.Expr, t: sp.Symbol, H: int) -> tuple[sp.Expr, ...]:
+    """(1, cos(omega t), sin(omega t), .., cos(H omega t), sin(H omega t))."""
+    out: list[sp.Expr] = [sp.Integer(1)]
+    for m in range(1, H + 1):
+        out += [sp.cos(m * omega * t), sp.sin(m * omega * t)]
+    return tuple(out)
 
 
-def harmonic_split(expr: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
-    """Coefficients (c0, cc, cs) with ``expr = c0 + cc cos(omega t) + cs sin(omega t)``.
+def harmonic_split(expr: sp.Expr, omega: sp.Expr | None = None, t: sp.Symbol | None = None,
+                   H: int = 1) -> tuple[sp.Expr, ...]:
+    """Coefficients (c_0, c_1, s_1, .., c_H, s_H) of ``expr`` over :func:`basis`.
 
-    Raises ValueError when ``expr`` is not of that form (the propagator engine would be wrong).
+    Every ``cos(m omega t + beta)`` and ``sin(m omega t + beta)`` with integer ``1 <= m <= H`` is
+    expanded by the addition theorem; what is left must be free of t and linear in the basis, or a
+    ValueError says why (the propagator engine would be wrong).  The split is verified exactly.
 
+    >>> from gearsym.symbolic import model as M
     >>> harmonic_split(M.forcing)
     (f_av, f_e*omega**2*cos(phi), -f_e*omega**2*sin(phi))
     """
-    c, s = sp.Dummy("c"), sp.Dummy("s")
-    e = sp.expand(sp.expand_trig(expr))
-    e = e.subs({sp.cos(M.omega * M.t): c, sp.sin(M.omega * M.t): s})
-    if e.has(M.t):
-        raise ValueError(f"{expr} is not in span(1, cos(omega t), sin(omega t))")
-    poly = sp.Poly(e, c, s)
-    if poly.total_degree() > 1:
-        raise ValueError(f"{expr} is not linear in cos(omega t), sin(omega t)")
-    c0 = poly.coeff_monomial(1)
-    cc = poly.coeff_monomial(c)
-    cs = poly.coeff_monomial(s)
-    back = c0 + cc * BASIS[1] + cs * BASIS[2]
-    assert sp.simplify(sp.expand_trig(back - expr)) == 0
-    return sp.simplify(c0), sp.simplify(cc), sp.simplify(cs)
+    if omega is None or t is None:
+        from .symbolic import model as M
+
+        omega, t = M.omega, M.t
+    C = [sp.Dummy(f"c{m}") for m in range(H + 1)]
+    S = [sp.Dummy(f"s{m}") for m in range(H + 1)]
+    e = sp.expand(expr)
+    rep = {}
+    for f in e.atoms(sp.cos, sp.sin):
+        arg = sp.expand(f.args[0])
+        if not arg.has(t):
+            continue
+        lin = sp.Poly(arg, t)
+        if lin.degree() != 1:
+            raise ValueError(f"{f} is not a harmonic of omega t")
+        m = sp.simplify(lin.coeff_monomial(t) / omega)
+        beta = lin.coeff_monomial(1)
+        if not (m.is_Integer and 1 <= int(m) <= H):
+            raise ValueError(f"{f}: frequency {m} omega is not a multiple 1..{H} of omega")
+        m = int(m)
+        if isinstance(f, sp.cos):
+            rep[f] = sp.cos(beta) * C[m] - sp.sin(beta) * S[m]
+        else:
+            rep[f] = sp.sin(beta) * C[m] + sp.cos(beta) * S[m]
+    e = sp.expand(e.xreplace(rep))
+    if e.has(t):
+        raise ValueError(f"{expr} is not in the span of the harmonics of omega t")
+    gens = [g for m in range(1, H + 1) for g in (C[m], S[m])]
+    poly = sp.Poly(e, *gens) if gens else None
+    if poly is not None and poly.total_degree() > 1:
+        raise ValueError(f"{expr} is not linear in the harmonics of omega t")
+    out = [poly.coeff_monomial(1) if poly is not None else e]
+    for g in gens:
+        out.append(poly.coeff_monomial(g))
+    B = basis(omega, t, H)
+    back = sum((c * b for c, b in zip(out, B)), sp.Integer(0))
+    assert sp.simplify(sp.expand_trig(sp.expand(back - expr))) == 0
+    return tuple(sp.simplify(c) for c in out)
 
 
-def linear_harmonic_tables() -> tuple[sp.Array, sp.Array]:
-    """Symbolic (A, W) of the split described in the module docstring."""
-    A = [[[[0, 0], [0, 0]] for _ in range(3)] for _ in range(3)]
-    W = [[[0, 0] for _ in range(3)] for _ in range(3)]
-    for r, region in enumerate(M.REGIONS):
-        Ar, br = M.linear_split(region)
-        for i in range(2):
-            for j in range(2):
-                for q, cq in enumerate(harmonic_split(Ar[i, j])):
+def _tables(sm: SymbolicModel, H: int) -> tuple[list, list]:
+    """Symbolic A (R, Q, 2n, 2n) and W (R, Q, 2n) of the split (module docstring)."""
+    om, t = sm.structure.omega, sm.t
+    d = len(sm.x)
+    Q = 2 * H + 1
+    A = [[[[0] * d for _ in range(d)] for _ in range(Q)] for _ in sm.regions]
+    W = [[[0] * d for _ in range(Q)] for _ in sm.regions]
+    for r, region in enumerate(sm.regions):
+        Ar, br = region.jacobian, region.inhomogeneity
+        for i in range(d):
+            for j in range(d):
+                for q, cq in enumerate(harmonic_split(Ar[i, j], om, t, H)):
                     A[r][q][i][j] = cq
-            for q, cq in enumerate(harmonic_split(br[i])):
+            for q, cq in enumerate(harmonic_split(br[i], om, t, H)):
                 W[r][q][i] = cq
-    return sp.Array(A), sp.Array(W)
+    return A, W
 
 
-def boundary_jump_tables() -> tuple[sp.Array, sp.Array]:
-    """Symbolic jump of the field across each boundary, evaluated *on* the boundary.
-
-    For boundary ``b`` (0: u = +1 between D1 and D2; 1: u = -1 between D2 and D3) the jump
-    ``F^(plus) - F^(minus)`` at ``x1 = +-1`` is written as ``sum_q beta_q(t) (JV[b,q] x2 + J0[b,q])``.
-    Both tables simplify to zero for this model (the dead zone is continuous); the kernel uses
-    them in the saltation formula so that a model with a discontinuous field works unchanged.
-    """
-    JV = [[[0, 0] for _ in range(3)] for _ in range(2)]
-    J0 = [[[0, 0] for _ in range(3)] for _ in range(2)]
-    pairs = ((0, 1, 1), (1, 2, -1))  # (plus region, minus region, boundary value)
-    for b, (rp, rm, val) in enumerate(pairs):
-        jump = (M.REGIONS[rp].field - M.REGIONS[rm].field).subs(M.x1, val)
+def _jumps(sm: SymbolicModel, H: int) -> tuple[list, list]:
+    """Symbolic JV, J0 (R-1, Q, 2) of the field jump on each boundary (n = 1)."""
+    om, t = sm.structure.omega, sm.t
+    x1, x2 = sm.x[0], sm.x[1]
+    Q = 2 * H + 1
+    JV = [[[0, 0] for _ in range(Q)] for _ in sm.boundaries]
+    J0 = [[[0, 0] for _ in range(Q)] for _ in sm.boundaries]
+    for b, bd in enumerate(sm.boundaries):
+        jump = (sm.region(bd.plus).field - sm.region(bd.minus).field).subs(x1, bd.value)
         for i in range(2):
             e = sp.expand(jump[i])
-            cv = e.coeff(M.x2)
-            c0 = sp.expand(e - cv * M.x2)
-            for q, cq in enumerate(harmonic_split(cv)):
+            cv = e.coeff(x2)
+            c0 = sp.expand(e - cv * x2)
+            for q, cq in enumerate(harmonic_split(cv, om, t, H)):
                 JV[b][q][i] = cq
-            for q, cq in enumerate(harmonic_split(c0)):
+            for q, cq in enumerate(harmonic_split(c0, om, t, H)):
                 J0[b][q][i] = cq
-    return sp.Array(JV), sp.Array(J0)
-
-
-@dataclass(frozen=True)
-class NumericSystem:
-    """Numeric callables generated from the symbolic model (see module docstring for signatures).
-
-    ``fields[r]`` and ``jacobians[r]`` are numpy-vectorised; ``mp_fields[r]`` evaluate with
-    mpmath (for the high-precision reference); ``coefficients`` gives the (A, W) tables.
-    """
-
-    fields: tuple[Callable, ...]
-    jacobians: tuple[Callable, ...]
-    mp_fields: tuple[Callable, ...]
-    coefficients: Callable
-    jump_coefficients: Callable
-
-    def field(self, region: int, t, x, params) -> np.ndarray:
-        """F^(region)(t, x) for region index 0, 1, 2 (D1, D2, D3) and a GearParams."""
-        p = (params.xi, params.k1, params.omega, params.f_e, params.f_av, params.phi)
-        return np.asarray(self.fields[region](t, x[0], x[1], *p), dtype=float)
-
-    def tables(self, params) -> tuple[np.ndarray, np.ndarray]:
-        """Numeric (A, W) for a GearParams: shapes (3, 3, 2, 2) and (3, 3, 2)."""
-        p = (params.xi, params.k1, params.omega, params.f_e, params.f_av, params.phi)
-        A, W = self.coefficients(*p)
-        return np.asarray(A, dtype=float), np.asarray(W, dtype=float)
-
-    def jump_tables(self, params) -> tuple[np.ndarray, np.ndarray]:
-        """Numeric (JV, J0) of :func:`boundary_jump_tables`: shapes (2, 3, 2) each."""
-        p = (params.xi, params.k1, params.omega, params.f_e, params.f_av, params.phi)
-        JV, J0 = self.jump_coefficients(*p)
-        return np.asarray(JV, dtype=float), np.asarray(J0, dtype=float)
+    return JV, J0
 
 
 def _doc(fn: Callable, text: str) -> Callable:
@@ -133,30 +143,131 @@ def _doc(fn: Callable, text: str) -> Callable:
     return fn
 
 
-@lru_cache(maxsize=1)
-def numeric_system() -> NumericSystem:
-    """Generate (once per process) the :class:`NumericSystem` of the gear-pair model.
+@dataclass(frozen=True, eq=False)
+class CompiledModel:
+    """Numeric callables generated from one structure (signatures in the module docstring).
+
+    The methods take a params-like object (a :class:`~gearsym.model.Model` of this structure or,
+    for the paper's structure, a :class:`~gearsym.params.GearParams`).
+    """
+
+    structure: Structure
+    symbolic: SymbolicModel
+    harmonics: int
+    fields: tuple[Callable, ...]
+    jacobians: tuple[Callable, ...]
+    mp_fields: tuple[Callable, ...]
+    coefficients: Callable
+    jump_coefficients: Callable
+    boundary_values: Callable
+    table_parameters: tuple[int, ...]
+    arg_order: str
+    A_symbolic: Any
+    W_symbolic: Any
+
+    @property
+    def regions(self) -> int:
+        """R, the number of regions."""
+        return len(self.symbolic.regions)
+
+    def values(self, params) -> tuple[float, ...]:
+        """The parameter values of ``params`` in this structure's order."""
+        m = as_model(params)
+        if m.structure != self.structure:
+            raise ValueError(f"params of model {m.structure.name!r} given to the code of "
+                             f"model {self.structure.name!r}")
+        return m.values
+
+    def field(self, region: int, t, x, params) -> np.ndarray:
+        """F^(region)(t, x) for a region index 0 .. R-1."""
+        return np.asarray(self.fields[region](t, *x, *self.values(params)), dtype=float)
+
+    def tables(self, params) -> tuple[np.ndarray, np.ndarray]:
+        """Numeric (A, W): shapes (R, Q, 2n, 2n) and (R, Q, 2n)."""
+        A, W = self.coefficients(*self.values(params))
+        return np.asarray(A, dtype=float), np.asarray(W, dtype=float)
+
+    def jump_tables(self, params) -> tuple[np.ndarray, np.ndarray]:
+        """Numeric (JV, J0): shapes (R-1, Q, 2) each."""
+        JV, J0 = self.jump_coefficients(*self.values(params))
+        return np.asarray(JV, dtype=float), np.asarray(J0, dtype=float)
+
+    def bounds(self, params) -> np.ndarray:
+        """Boundary values of u from the top, shape (R-1,)."""
+        return np.asarray(self.boundary_values(*self.values(params)), dtype=float).reshape(-1)
+
+    def table_key(self, params) -> tuple[float, ...]:
+        """The values the propagator tables depend on (A's parameters and omega)."""
+        v = self.values(params)
+        return tuple(v[i] for i in self.table_parameters)
+
+
+#: Alias kept for the paper's code: the compiled paper model is a ``NumericSystem``.
+NumericSystem = CompiledModel
+
+_CACHE: dict[str, CompiledModel] = {}
+
+
+def compile_model(structure: Structure) -> CompiledModel:
+    """Generate (once per process and structure) the :class:`CompiledModel` of a structure.
+
+    >>> from gearsym.model import gear_model
+    >>> cm = compile_model(gear_model(k=[0.06, 0.03]).structure)
+    >>> cm.harmonics, cm.regions
+    (2, 3)
+    """
+    hit = _CACHE.get(structure.fingerprint)
+    if hit is not None:
+        return hit
+    sm = symbolic_model(structure)
+    H = structure.harmonics
+    P = structure.symbols
+    names = ", ".join(structure.parameters)
+    xs = ", ".join(str(s) for s in sm.x)
+    order = f"(t, {xs}, {names})"
+    args = (sm.t, *sm.x, *P)
+    fields, jacs, mps = [], [], []
+    for region in sm.regions:
+        F, J = region.field, region.jacobian
+        f = sp.lambdify(args, list(F), modules="numpy", cse=True)
+        fields.append(_doc(f, f"F^({region.index}) in {region.name}: field{order} -> (F1..)"))
+        j = sp.lambdify(args, J.tolist(), modules="numpy", cse=True)
+        jacs.append(_doc(j, f"dF^({region.index})/dx: jacobian{order} -> nested list"))
+        m = sp.lambdify(args, list(F), modules="mpmath", cse=True)
+        mps.append(_doc(m, f"F^({region.index}) with mpmath: field{order} -> (F1..)"))
+    A, W = _tables(sm, H)
+    coeff = _doc(sp.lambdify(P, [A, W], modules="numpy", cse=True),
+                 f"Linear-harmonic split: coefficients({names}) -> (A, W)")
+    JV, J0 = _jumps(sm, H)
+    jump = _doc(sp.lambdify(P, [JV, J0], modules="numpy", cse=True),
+                f"Field jump on the boundaries: jump_coefficients({names}) -> (JV, J0)")
+    bvals = _doc(sp.lambdify(P, [b.value for b in sm.boundaries], modules="numpy"),
+                 f"Boundary values of u from the top: boundary_values({names})")
+    free = set()
+    for r in A:
+        for q in r:
+            for row in q:
+                for e in row:
+                    free |= sp.sympify(e).free_symbols
+    free.add(structure.omega)
+    tp = tuple(i for i, s in enumerate(P) if s in free)
+    cm = CompiledModel(structure, sm, H, tuple(fields), tuple(jacs), tuple(mps), coeff, jump,
+                       bvals, tp, order, A, W)
+    _CACHE[structure.fingerprint] = cm
+    return cm
+
+
+def compiled(params) -> CompiledModel:
+    """The :class:`CompiledModel` of a params-like object's structure."""
+    return compile_model(as_model(params).structure)
+
+
+def numeric_system() -> CompiledModel:
+    """The compiled paper model (eq. (7)-(8)).
 
     >>> ns = numeric_system()
     >>> from gearsym import GearParams
     >>> ns.field(1, 0.0, (0.0, 0.0), GearParams(f_av=0.1, f_e=0.0)).tolist()
     [0.0, 0.1]
     """
-    args = (M.t, M.x1, M.x2, *M.PARAMS)
-    fields, jacs, mps = [], [], []
-    for region in M.REGIONS:
-        F = region.field
-        J = region.jacobian
-        f = sp.lambdify(args, [F[0], F[1]], modules="numpy", cse=True)
-        fields.append(_doc(f, f"F^({region.index}) in {region.name}: field{ARG_ORDER} -> (F1, F2)"))
-        j = sp.lambdify(args, J.tolist(), modules="numpy", cse=True)
-        jacs.append(_doc(j, f"dF^({region.index})/dx: jacobian{ARG_ORDER} -> 2x2 nested list"))
-        m = sp.lambdify(args, [F[0], F[1]], modules="mpmath", cse=True)
-        mps.append(_doc(m, f"F^({region.index}) with mpmath: field{ARG_ORDER} -> (F1, F2)"))
-    A, W = linear_harmonic_tables()
-    coeff = sp.lambdify(M.PARAMS, [A.tolist(), W.tolist()], modules="numpy", cse=True)
-    coeff = _doc(coeff, f"Linear-harmonic split: coefficients{COEFF_ORDER} -> (A, W)")
-    JV, J0 = boundary_jump_tables()
-    jump = sp.lambdify(M.PARAMS, [JV.tolist(), J0.tolist()], modules="numpy", cse=True)
-    jump = _doc(jump, f"Field jump on the boundaries: jump_coefficients{COEFF_ORDER} -> (JV, J0)")
-    return NumericSystem(tuple(fields), tuple(jacs), tuple(mps), coeff, jump)
+    return compile_model(gear_structure())

@@ -15,6 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
+from ..model.spec import Model
+from ..model.toml import model_from_table
 from ..params import PARAM_NAMES, GearParams, load_toml
 
 _DEFAULTS = GearParams()
@@ -80,11 +82,40 @@ def add_io_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
 
 
-def params_from(args: argparse.Namespace, **override: float) -> GearParams:
-    """A validated GearParams from the parsed options."""
-    values = {n: getattr(args, n) for n in PARAM_NAMES}
+def params_from(args: argparse.Namespace, **override: float) -> GearParams | Model:
+    """The model of the parsed options: a GearParams for the paper's model, else a Model.
+
+    A ``[model]`` table of ``--config`` that goes beyond the paper's shorthand (harmonics,
+    asymmetric backlash, contact damping, the element form) gives a :class:`Model`; the model
+    options given on the command line (``--f-av`` ...) change its values.
+    """
+    values = {n: getattr(args, n) for n in PARAM_NAMES if hasattr(args, n)}
     values.update(override)
-    return GearParams(**values)
+    model = getattr(args, "model_spec", None)
+    if model is None:
+        return GearParams(**values)
+    changes = {}
+    for n, v in values.items():
+        if n in model.parameters:
+            changes[n] = v
+        elif v != getattr(_DEFAULTS, n):
+            raise InputError(f"--{n.replace('_', '-')} is not a parameter of model "
+                             f"{model.structure.name!r}; its parameters: {', '.join(model.parameters)}")
+    return model.with_(**changes)
+
+
+def _model_table(path: str, data: dict[str, Any]) -> Model | None:
+    """The model of a config's ``[model]`` table when it goes beyond the paper's shorthand.
+
+    The paper's shorthand (only xi, k1, omega, f_e, f_av, phi as numbers) stays a set of option
+    defaults (None is returned); anything else is parsed by :func:`gearsym.model.toml.model_from_table`.
+    """
+    table = data.get("model")
+    if not isinstance(table, dict):
+        return None
+    if set(table) <= set(PARAM_NAMES) and not any(isinstance(v, (list, dict)) for v in table.values()):
+        return None
+    return model_from_table(table, where=f"config {path!r} [model]")
 
 
 def apply_config(
@@ -95,9 +126,14 @@ def apply_config(
     if not path:
         return args
     data = load_toml(path)
+    model = _model_table(path, data)
     sub = _subparser(parser, args.command)
     allowed = {a.dest: a for a in sub._actions if a.dest not in ("help", "config")}
     defaults: dict[str, Any] = {}
+    if model is not None:
+        data = {k: v for k, v in data.items() if k != "model"}
+        defaults.update({n: model.value(n) for n in PARAM_NAMES
+                         if n in model.parameters and n in allowed})
     for key, value in _flatten(data).items():
         dest = key.replace("-", "_")
         if dest not in allowed:
@@ -113,7 +149,9 @@ def apply_config(
             raise InputError(f"config {path!r}: {key} = {value!r}; allowed: {list(action.choices)}")
         defaults[dest] = value
     sub.set_defaults(**defaults)
-    return parser.parse_args(argv)
+    out = parser.parse_args(argv)
+    out.model_spec = model
+    return out
 
 
 def _flatten(data: dict[str, Any]) -> dict[str, Any]:

@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
             f"fixed point (u, u') = ({orb.fixed_point[0]:.12f}, {orb.fixed_point[1]:.12f})\n"
             f"Floquet multipliers: {mu}\n"
             f"stable: {orb.stable}; flags: {', '.join(orb.flags) or 'none'}\n"
-            f"det M = {d['determinant']:.15e} (exp(-2 xi n T) = {d['expected_determinant']:.15e})\n"
+            f"det M = {d['determinant']:.15e} (derived invariant exp(int tr A) prod det S = {d['expected_determinant']:.15e})\n"
             f"motion {orb.motion}; mapping {orb.mapping or '(no crossing)'}")
     if orb.message:
         text += "\n" + orb.message

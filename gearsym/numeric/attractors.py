@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..model.convert import check_params
 from ..params import GearParams
 from .flow import _check_count, motion_class, run_batch
 from .lyapunov import exponents_from_sums
@@ -157,8 +158,7 @@ def find_attractors(
     >>> sorted(a.motion for a in s.attractors)
     ['double-sided', 'no-impact', 'single-sided']
     """
-    if not isinstance(params, GearParams):
-        raise InputError(f"params must be a GearParams, got {type(params).__name__}")
+    check_params(params)
     grid = _check_count(grid, "grid", 1)
     transient = _check_count(transient, "transient", 0)
     record = _check_count(record, "record", 2)

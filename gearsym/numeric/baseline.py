@@ -33,10 +33,11 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..codegen import numeric_system
+from ..codegen import compiled
 from ..errors import InputError, NumericalFault
+from ..model.convert import as_model
+from ..model.spec import Model
 from ..params import GearParams
-from ..symbolic.model import BOUNDARY_SUBSETS, REGIONS
 
 __all__ = ["baseline_poincare", "baseline_trajectory", "RTOL", "ATOL"]
 
@@ -48,27 +49,7 @@ RESTART_OFFSET = 1e-14
 #: Safety limit on crossings inside one call of the advance loop.
 MAX_CROSSINGS_PER_SEGMENT = 100_000
 
-_INDEX = {reg.name: i for i, reg in enumerate(REGIONS)}
-#: (region index before, region index after) -> boundary subset name (eq. (11)).
-_SUBSET = {(_INDEX[s.source], _INDEX[s.target]): s.name for s in BOUNDARY_SUBSETS}
-#: Boundaries of region index r as (c, sigma): inside D_r means sigma (x1 - c) > 0.
-_BOUNDS: tuple[tuple[tuple[float, float], ...], ...] = tuple(
-    tuple(
-        (c, 1.0 if c == reg.lower else -1.0)
-        for c in (reg.lower, reg.upper)
-        if math.isfinite(c)
-    )
-    for reg in REGIONS
-)
-
-
-def _param_tuple(p: GearParams) -> tuple[float, ...]:
-    return (p.xi, p.k1, p.omega, p.f_e, p.f_av, p.phi)
-
-
-def _make_rhs(r: int, p: tuple[float, ...]) -> Callable:
-    f = numeric_system().fields[r]
-
+def _make_rhs(f: Callable, p: tuple[float, ...]) -> Callable:
     def rhs(t, x):
         return np.array(f(t, x[0], x[1], *p), dtype=float)
 
@@ -85,35 +66,43 @@ def _make_event(c: float, sigma: float) -> Callable:
 
 
 class _System:
-    """Per-parameter rhs/event tables (regions are data: index r = 0, 1, 2 for D1, D2, D3)."""
+    """Per-parameter rhs/event tables of a model (regions are data: index r = 0 .. R-1 from the
+    top, the intervals of u between the model's boundary values; for the paper D1, D2, D3)."""
 
-    def __init__(self, params: GearParams, rtol: float, atol: float, max_step: float):
-        self.p = _param_tuple(params)
-        self.rhs = [_make_rhs(r, self.p) for r in range(3)]
-        self.events = [[_make_event(c, s) for c, s in _BOUNDS[r]] for r in range(3)]
+    def __init__(self, params, rtol: float, atol: float, max_step: float):
+        model = as_model(params)
+        cm = compiled(model)
+        self.p = model.values
+        self.rhs = [_make_rhs(f, self.p) for f in cm.fields]
+        self.bvals = [float(b) for b in cm.bounds(model)]
+        R = len(cm.fields)
+        #: region r -> ((c, sigma), ..): inside D_r means sigma (x1 - c) > 0
+        self.bounds = [tuple([*([(self.bvals[r], 1.0)] if r < R - 1 else []),
+                              *([(self.bvals[r - 1], -1.0)] if r > 0 else [])]) for r in range(R)]
+        self.events = [[_make_event(c, s) for c, s in self.bounds[r]] for r in range(R)]
+        names = [reg.name for reg in cm.symbolic.regions]
+        self.subset = {(names.index(ss.source), names.index(ss.target)): ss.name
+                       for ss in cm.symbolic.subsets}
         self.rtol, self.atol, self.max_step = rtol, atol, max_step
 
     def region_of(self, t: float, x: Sequence[float]) -> int:
         """Region containing x; on a boundary, the one the trajectory heads into."""
         u = x[0]
-        if u > 1:
-            return 0
-        if u < -1:
-            return 2
-        if -1 < u < 1:
-            return 1
-        heading = x[1]
-        if heading == 0:  # grazing: u' = 0 exactly, use u'' (the same in both fields here)
-            heading = self.rhs[1](t, x)[1]
-        if u == 1:
-            return 0 if heading > 0 else 1
-        return 1 if heading > 0 else 2
+        for b, c in enumerate(self.bvals):
+            if u > c:
+                return b
+            if u == c:
+                heading = x[1]
+                if heading == 0:  # grazing: u' = 0 exactly, use u'' (equal on both sides there)
+                    heading = self.rhs[b + 1](t, x)[1]
+                return b if heading > 0 else b + 1
+        return len(self.bvals)
 
     def start(self, t: float, x: np.ndarray) -> tuple[int, np.ndarray]:
         """Initial region, and a state on a boundary moved RESTART_OFFSET into it."""
         r = self.region_of(t, x)
         x = np.array(x, dtype=float)
-        for c, sigma in _BOUNDS[r]:
+        for c, sigma in self.bounds[r]:
             if x[0] == c:
                 x[0] = c + sigma * RESTART_OFFSET
         return r, x
@@ -138,12 +127,12 @@ class _System:
                 break
             k = next(i for i, te in enumerate(sol.t_events) if len(te))
             te, ye = float(sol.t_events[k][0]), np.array(sol.y_events[k][0], dtype=float)
-            c = _BOUNDS[r][k][0]
+            c = self.bounds[r][k][0]
             ye[0] = c
             new = self.region_of(te, ye)
             if new != r:
-                crossings.append((te, float(ye[0]), float(ye[1]), _SUBSET[(r, new)]))
-            sigma_new = next(s for cc, s in _BOUNDS[new] if cc == c)
+                crossings.append((te, float(ye[0]), float(ye[1]), self.subset[(r, new)]))
+            sigma_new = next(s for cc, s in self.bounds[new] if cc == c)
             ye[0] = c + sigma_new * RESTART_OFFSET
             r, t, x = new, te, ye
             n += 1
@@ -155,8 +144,8 @@ class _System:
 
 
 def _check_params(params: Any) -> None:
-    if not isinstance(params, GearParams):
-        raise InputError(f"params={params!r} is not a GearParams")
+    if not isinstance(params, (GearParams, Model)):
+        raise InputError(f"params={params!r} is not a GearParams or a Model")
 
 
 def _real(name: str, v: Any, *, allow_inf: bool = False) -> float:

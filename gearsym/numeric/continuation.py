@@ -50,7 +50,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import InputError
-from ..params import PARAM_NAMES, GearParams
+from ..model.convert import check_parameter, check_params
+from ..params import GearParams
 from .flow import _check_count, _check_state, mapping_structure, motion_class, run_batch
 from .orbits import find_periodic_orbit, floquet_multipliers
 
@@ -254,12 +255,6 @@ def _tests(M) -> dict:
         "fold": 1.0 - tr + det,
         "neimark-sacker": (det - 1.0) if complex_pair else None,
     }
-
-
-def _check_param(param: str) -> str:
-    if param not in PARAM_NAMES:
-        raise InputError(f"unknown parameter {param!r}; allowed: {', '.join(PARAM_NAMES)}")
-    return param
 
 
 def _grazing_detail(prob: _Problem, y) -> dict:
@@ -475,12 +470,11 @@ def continue_orbit(
     >>> [round(e.value, 4) for e in r.events if e.type == "period-doubling"]
     [0.0784]
     """
-    _check_param(param)
+    check_parameter(base, param)
     period = _check_count(period, "period", 1)
     cascade = _check_count(cascade, "cascade", 0)
     max_points = _check_count(max_points, "max_points", 1)
-    if not isinstance(base, GearParams):
-        raise InputError(f"base must be a GearParams, got {type(base).__name__}")
+    check_params(base, "base")
     if start is None:
         start = getattr(base, param)
     if stop is None:

@@ -20,13 +20,15 @@ from typing import Sequence
 
 import numpy as np
 
-from ..codegen import numeric_system
+from ..codegen import compiled
 from ..errors import InputError
+from ..model.convert import as_model, check_params
+from ..model.spec import Model
 from ..params import GearParams
 from ..symbolic.model import BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
 from . import kernel as _k
 from .periods import detect_period
-from .propagator import PropagatorTables, build_tables, forcing_weights
+from .propagator import PropagatorTables, build_tables
 
 SUBSET_NAMES = tuple(s.name for s in sorted(BOUNDARY_SUBSETS, key=lambda s: s.code))
 REGION_NAMES = tuple(r.name for r in REGIONS)
@@ -124,13 +126,17 @@ def run_batch(
     """
     n_transient = _check_count(n_transient, "n_transient", 0)
     n_record = _check_count(n_record, "n_record", 0)
-    plist = [params] if isinstance(params, GearParams) else list(params)
+    plist = [params] if isinstance(params, (GearParams, Model)) else list(params)
     if not plist:
-        raise InputError("params is empty; give at least one GearParams")
+        raise InputError("params is empty; give at least one GearParams or Model")
+    plist = [as_model(p) for p in plist]
     base = plist[0]
+    cm = compiled(base)
+    key = cm.table_key(base)
     for p in plist[1:]:
-        if (p.xi, p.k1, p.omega) != (base.xi, base.k1, base.omega):
-            raise InputError("run_batch needs one (xi, k1, omega) per batch; split the batch")
+        if p.structure != base.structure or cm.table_key(p) != key:
+            names = ", ".join(base.parameters[i] for i in cm.table_parameters)
+            raise InputError(f"run_batch needs one model and one ({names}) per batch; split the batch")
     x = _check_state(x0)
     B = max(len(plist), x.shape[0] if x.ndim == 2 else 1)
     if len(plist) == 1:
@@ -142,8 +148,9 @@ def run_batch(
     t_off = float(theta) / base.omega
     tab = tables if tables is not None else build_tables(base, t_off=t_off)
     M = tab.steps
-    W = np.ascontiguousarray(np.stack([forcing_weights(p) for p in plist]))
-    JV, J0 = numeric_system().jump_tables(base)
+    W = np.ascontiguousarray(np.stack([cm.tables(p)[1] for p in plist]))
+    bnd = np.ascontiguousarray(np.stack([cm.bounds(p) for p in plist]))
+    JV, J0 = cm.jump_tables(base)
     if start_time is None:
         g0 = np.zeros(B, dtype=np.int64)
         s0 = np.zeros(B)
@@ -163,7 +170,7 @@ def run_batch(
     out_tan = np.zeros((B, 2, 2))
     info = np.zeros((B, 10))
     _k.integrate_batch(
-        tab.phi_t, tab.resp_t, W, JV, J0, tab.h, base.omega, tab.t_off, x, g0, s0, n_steps,
+        tab.phi_t, tab.resp_t, W, JV, J0, bnd, _tie_regions(cm), tab.h, base.omega, tab.t_off, x, g0, s0, n_steps,
         rec_from, tangent, qr, stop_code, stop_count, BLOWUP, strobe, cross, hist, dense,
         out_state, out_tan, info,
     )
@@ -182,6 +189,17 @@ def run_batch(
         dense=dense[:, : int(info[:, 9].max()) if B else 0],
         period=tab.period,
     )
+
+
+def _tie_regions(cm) -> np.ndarray:
+    """Per boundary, the region taken when a state sits on it with u' = u'' = 0: the side on
+    which the boundary's element is inside its gap (for the gear pair D2 on both)."""
+    sm = cm.symbolic
+    out = []
+    for b, bd in enumerate(sm.boundaries):
+        up = sm.regions[b]
+        out.append(b if up.branches[bd.element] == "0" else b + 1)
+    return np.asarray(out, dtype=np.int64)
 
 
 def motion_class(visited: int) -> str:
@@ -325,8 +343,7 @@ def simulate(
     >>> tr.motion, tr.mapping
     ('no-impact', '')
     """
-    if not isinstance(params, GearParams):
-        raise InputError(f"params must be a GearParams, got {type(params).__name__}")
+    check_params(params)
     transient = _check_count(transient, "transient", 0)
     periods = _check_count(periods, "periods", 1)
     samples_per_period = _check_count(samples_per_period, "samples_per_period", 0)

@@ -30,7 +30,8 @@ from scipy.optimize import brentq
 
 from ..codegen import numeric_system
 from ..errors import InputError
-from ..params import PARAM_NAMES, GearParams
+from ..model.convert import check_parameter
+from ..params import GearParams
 from .flow import _check_count, _check_state, run_batch
 from .orbits import find_periodic_orbit
 from .precise import precise_flow
@@ -255,8 +256,7 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
     >>> abs(g.point.u - 1) < 1e-8 and abs(g.point.v) < 1e-8
     True
     """
-    if param not in PARAM_NAMES:
-        raise InputError(f"unknown parameter {param!r}; allowed: {', '.join(PARAM_NAMES)}")
+    check_parameter(base, param)
     if which not in (1, -1):
         raise InputError(f"which={which!r} must be +1 or -1")
     if extremum not in (None, "max", "min"):

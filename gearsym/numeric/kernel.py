@@ -41,26 +41,31 @@ STATUS_DIVERGED = 1
 STATUS_CHATTER = 2
 STATUS_CROSS_OVERFLOW = 3
 
-# Region index r: 0 = D1 (u > 1), 1 = D2 (|u| < 1), 2 = D3 (u < -1).
-# Crossing codes (as gearsym.symbolic.model.BOUNDARY_SUBSETS): 0 dD12, 1 dD21, 2 dD23, 3 dD32.
+# Regions are the intervals of u between the boundary values ``bnd`` (descending, R-1 of them):
+# region r is (rlo[r], rhi[r]) with rhi[0] = +inf, rlo[R-1] = -inf (for the paper: 0 = D1, u > 1;
+# 1 = D2, |u| < 1; 2 = D3, u < -1).  Crossing boundary b downward (region b -> b+1) has code 2b,
+# upward (b+1 -> b) code 2b+1 (as gearsym.model.clearance: 0 dD12, 1 dD21, 2 dD23, 3 dD32).
 
 
 @njit(cache=True)
-def region_of(u, v, a):
-    """Region index of a state; on a boundary, the region the flow is heading into."""
-    if u > 1.0:
-        return 0
-    if u < -1.0:
-        return 2
-    if u == 1.0:
-        if v > 0.0 or (v == 0.0 and a > 0.0):
-            return 0
-        return 1
-    if u == -1.0:
-        if v < 0.0 or (v == 0.0 and a < 0.0):
-            return 2
-        return 1
-    return 1
+def region_of(u, v, a, bnd, tie):
+    """Region index of a state; on a boundary, the region the flow is heading into.
+
+    ``tie[b]`` is the region taken on boundary b when u' = u'' = 0 (the gap side).
+    """
+    r = 0
+    for b in range(bnd.shape[0]):
+        if u < bnd[b]:
+            r = b + 1
+        elif u == bnd[b]:
+            if v > 0.0 or (v == 0.0 and a > 0.0):
+                return b
+            if v < 0.0 or (v == 0.0 and a < 0.0):
+                return b + 1
+            return tie[b]
+        else:
+            break
+    return r
 
 
 @njit(cache=True)
@@ -169,14 +174,14 @@ def _virtual_state(phi_t, ct, r, j, K, s, u, v, P, cv):
 @njit(cache=True)
 def combine_forcing(resp_t, W):
     """ct[r, j, k, :] = sum_q resp_t[r, j, k, q] @ W[r, q]  (Taylor coefficients of c_{r,j})."""
-    R, M, K1 = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2]
+    R, M, K1, Q = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2], resp_t.shape[3]
     ct = np.zeros((R, M, K1, 2))
     for r in range(R):
         for j in range(M):
             for k in range(K1):
                 for a in range(2):
                     acc = 0.0
-                    for q in range(3):
+                    for q in range(Q):
                         acc += resp_t[r, j, k, q, a, 0] * W[r, q, 0] + resp_t[r, j, k, q, a, 1] * W[r, q, 1]
                     ct[r, j, k, a] = acc
     return ct
@@ -215,48 +220,48 @@ def _end_values(phi_t, ct, h, K):
 
 @njit(cache=True)
 def _jump(JV, J0, bnd, t, omega, v, out):
-    """Field jump F(plus) - F(minus) on boundary ``bnd`` at time t and velocity v."""
-    b1 = math.cos(omega * t)
-    b2 = math.sin(omega * t)
+    """Field jump F(plus) - F(minus) on boundary ``bnd`` at time t and velocity v.
+
+    The jump tables are over the harmonic basis (1, cos(omega t), sin(omega t), .., sin(H omega t)).
+    """
+    Q = JV.shape[1]
     for i in range(2):
-        out[i] = (JV[bnd, 0, i] + JV[bnd, 1, i] * b1 + JV[bnd, 2, i] * b2) * v + (
-            J0[bnd, 0, i] + J0[bnd, 1, i] * b1 + J0[bnd, 2, i] * b2
-        )
+        cv = JV[bnd, 0, i]
+        c0 = J0[bnd, 0, i]
+        for m in range(1, (Q - 1) // 2 + 1):
+            bc = math.cos(m * omega * t)
+            bs = math.sin(m * omega * t)
+            cv += JV[bnd, 2 * m - 1, i] * bc + JV[bnd, 2 * m, i] * bs
+            c0 += J0[bnd, 2 * m - 1, i] * bc + J0[bnd, 2 * m, i] * bs
+        out[i] = cv * v + c0
 
 
 @njit(cache=True)
-def _piece_crossing(uc, K, r, p, q):
+def _piece_crossing(uc, K, r, p, q, rlo, rhi):
     """Crossing on a piece [p, q] where u is monotone and u(p) is inside region r.
 
-    Returns (s_cross or -1, boundary value, u(q)).
+    Returns (s_cross or -1, boundary value, direction +1 up / -1 down, u(q)).
     """
     uq = _horner(uc, K, q)
-    if r == 0:
-        if uq < 1.0:
-            up = _horner(uc, K, p)
-            return _bracket_root(uc, K, p, q, 1.0, 0, 1.0, up - 1.0, uq - 1.0), 1.0, uq
-    elif r == 1:
-        if uq > 1.0:
-            up = _horner(uc, K, p)
-            return _bracket_root(uc, K, p, q, -1.0, 0, 1.0, up - 1.0, uq - 1.0), 1.0, uq
-        if uq < -1.0:
-            up = _horner(uc, K, p)
-            return _bracket_root(uc, K, p, q, 1.0, 0, -1.0, up + 1.0, uq + 1.0), -1.0, uq
-    else:
-        if uq > -1.0:
-            up = _horner(uc, K, p)
-            return _bracket_root(uc, K, p, q, -1.0, 0, -1.0, up + 1.0, uq + 1.0), -1.0, uq
-    return -1.0, 0.0, uq
+    hi = rhi[r]
+    if uq > hi:
+        up = _horner(uc, K, p)
+        return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi), hi, 1, uq
+    lo = rlo[r]
+    if uq < lo:
+        up = _horner(uc, K, p)
+        return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo), lo, -1, uq
+    return -1.0, 0.0, 0, uq
 
 
 @njit(cache=True)
-def _find_crossing(uc, vc, K, r, s_start, h):
-    """First crossing of u = +-1 out of region r in (s_start, h].
+def _find_crossing(uc, vc, K, r, s_start, h, rlo, rhi):
+    """First crossing of a boundary out of region r in (s_start, h].
 
     The step is split at the root of u'' (if u'' changes sign) and then at the roots of u' into
     at most three pieces on which u is monotone; each is tested in time order.  Returns
-    (s_cross, boundary value, umin, umax), s_cross = -1 when there is none; umin and umax are the
-    exact extremes of u over the part examined.
+    (s_cross, boundary value, direction, umin, umax), s_cross = -1 when there is none; umin and
+    umax are the exact extremes of u over the part examined.
     """
     a0 = _horner_d(uc, K, s_start, 2)
     a1 = _horner_d(uc, K, h, 2)
@@ -291,13 +296,13 @@ def _find_crossing(uc, vc, K, r, s_start, h):
         else:
             q = h
         if q > p:
-            sc, bval, uq = _piece_crossing(uc, K, r, p, q)
+            sc, bval, dirn, uq = _piece_crossing(uc, K, r, p, q, rlo, rhi)
             if sc >= 0.0:
                 if bval < umin:
                     umin = bval
                 if bval > umax:
                     umax = bval
-                return sc, bval, umin, umax
+                return sc, bval, dirn, umin, umax
             if uq < umin:
                 umin = uq
             if uq > umax:
@@ -305,11 +310,11 @@ def _find_crossing(uc, vc, K, r, s_start, h):
         p = q
         if p >= h:
             break
-    return -1.0, 0.0, umin, umax
+    return -1.0, 0.0, 0, umin, umax
 
 
 @njit(cache=True)
-def _range_inside(uc, K, r, s_start, h):
+def _range_inside(uc, K, r, s_start, h, rlo, rhi):
     """True when a coefficient bound proves u stays strictly inside region r on [s_start, h].
 
     With sigma = s - s_start, u = sum_k d_k sigma^k on [0, h - s_start] (the polynomial re-centred
@@ -323,18 +328,13 @@ def _range_inside(uc, K, r, s_start, h):
         dev += abs(uc[k]) * (hk - sk)
         hk *= h
         sk *= s_start
-    lo = u0 - dev
-    hi = u0 + dev
-    if r == 0:
-        return lo > 1.0
-    if r == 2:
-        return hi < -1.0
-    return lo > -1.0 and hi < 1.0
+    return u0 - dev > rlo[r] and u0 + dev < rhi[r]
 
 
 @njit(cache=True)
 def integrate_one(
-    phi_t, ct, JV, J0, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent, qr_every_period,
+    phi_t, ct, JV, J0, bnd, tie, rlo, rhi, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
+    qr_every_period,
     stop_code, stop_count, blowup,
     strobe, cross, lyap_hist, dense, out_state, out_tan, out_info,
 ):
@@ -367,10 +367,12 @@ def integrate_one(
     # ---- initial virtual state in the starting region
     j = g0 % M
     u0, v0 = x0[0], x0[1]
-    # on a boundary the fields of all regions agree: take u'' from D2's polynomial through x0
-    y0, y1, det = _virtual_state(phi_t, ct, 1, j, K, s0, u0, v0, P, cv)
-    _coef_state(phi_t, ct, 1, j, y0, y1, K, uc, vc)
-    r = region_of(u0, v0, _horner_d(uc, K, s0, 2))
+    # on a boundary with u' = 0 the fields of both sides agree: take u'' from region 1's (the
+    # gap's, for the gear pair) polynomial through x0
+    rref = 1 if phi_t.shape[0] > 1 else 0
+    y0, y1, det = _virtual_state(phi_t, ct, rref, j, K, s0, u0, v0, P, cv)
+    _coef_state(phi_t, ct, rref, j, y0, y1, K, uc, vc)
+    r = region_of(u0, v0, _horner_d(uc, K, s0, 2), bnd, tie)
     y0, y1, det = _virtual_state(phi_t, ct, r, j, K, s0, u0, v0, P, cv)
     if tangent:
         # Yv = P^{-1} (tangent at the start is the identity)
@@ -430,7 +432,7 @@ def integrate_one(
             if s_start == 0.0:
                 ae = dphiH[r, j, 1, 0] * y0 + dphiH[r, j, 1, 1] * y1 + dcH[r, j, 1]
                 a0 = phi_t[r, j, 1, 1, 0] * y0 + phi_t[r, j, 1, 1, 1] * y1 + ct[r, j, 1, 1]
-                inside = (xe0 > 1.0) if r == 0 else ((xe0 < -1.0) if r == 2 else (-1.0 < xe0 < 1.0))
+                inside = rlo[r] < xe0 < rhi[r]
                 fast = inside and (y1 * xe1 > 0.0) and (a0 * ae > 0.0)
             if fast:
                 if recording:
@@ -443,8 +445,7 @@ def integrate_one(
             if s_start > 0.0:
                 # just after a crossing: u starts on the boundary moving inward; when u' and u''
                 # keep their signs to the step end, u is monotone and cannot come back
-                inside = (xe0 > 1.0) if r == 0 else ((xe0 < -1.0) if r == 2 else (-1.0 < xe0 < 1.0))
-                if inside:
+                if rlo[r] < xe0 < rhi[r]:
                     ae = dphiH[r, j, 1, 0] * y0 + dphiH[r, j, 1, 1] * y1 + dcH[r, j, 1]
                     a_s = _horner_d(uc, K, s_start, 2)
                     v_s = _horner_d(uc, K, s_start, 1)
@@ -453,7 +454,7 @@ def integrate_one(
                             umin = min(umin, xe0)
                             umax = max(umax, xe0)
                         break
-            if _range_inside(uc, K, r, s_start, h):
+            if _range_inside(uc, K, r, s_start, h, rlo, rhi):
                 # no crossing is possible; only the exact extreme of u is still wanted
                 if recording:
                     vp = _horner_d(uc, K, s_start, 1)
@@ -464,7 +465,7 @@ def integrate_one(
                     umin = min(umin, ue, xe0)
                     umax = max(umax, ue, xe0)
                 break
-            sc, bval, pmin, pmax = _find_crossing(uc, vc, K, r, s_start, h)
+            sc, bval, dirn, pmin, pmax = _find_crossing(uc, vc, K, r, s_start, h, rlo, rhi)
             if recording:
                 umin = min(umin, pmin)
                 umax = max(umax, pmax)
@@ -472,14 +473,14 @@ def integrate_one(
                 break
             # ---- a crossing at local time sc through u = bval
             vstar = _horner(vc, K, sc)
-            if bval > 0.0:
-                code = 0 if r == 0 else 1
-                rn = 1 if r == 0 else 0
-                bnd = 0
+            if dirn > 0:
+                ib = r - 1
+                code = 2 * ib + 1
+                rn = ib
             else:
-                code = 2 if r == 1 else 3
-                rn = 2 if r == 1 else 1
-                bnd = 1
+                ib = r
+                code = 2 * ib
+                rn = r + 1
             tc = t_off + g * h + sc
             if recording:
                 if n_cross < cap:
@@ -495,8 +496,8 @@ def integrate_one(
             if tangent:
                 _phi_at(phi_t, r, j, K, sc, P)
                 # saltation S = I + (f+ - f-) e1^T / (e1 . f-), f- . e1 = vstar, jump from tables
-                _jump(JV, J0, bnd, tc, omega, vstar, jmp)
-                if code == 0 or code == 2:  # leaving the plus side: f+ - f- = -(jump)
+                _jump(JV, J0, ib, tc, omega, vstar, jmp)
+                if dirn < 0:  # leaving the plus side: f+ - f- = -(jump)
                     jmp[0] = -jmp[0]
                     jmp[1] = -jmp[1]
                 for a in range(2):
@@ -597,16 +598,27 @@ def integrate_one(
 
 @njit(cache=True)
 def integrate_batch(
-    phi_t, resp_t, W, JV, J0, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
+    phi_t, resp_t, W, JV, J0, bnd, tie, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
     qr_every_period, stop_code, stop_count, blowup,
     strobe, cross, lyap_hist, dense, out_state, out_tan, out_info,
 ):
-    """:func:`integrate_one` over a batch; W (B, 3, 3, 2), x0 (B, 2), g0, s0, rec_from (B,)."""
+    """:func:`integrate_one` over a batch; W (B, R, Q, 2), bnd (B, R-1), x0 (B, 2), g0, s0, rec_from (B,).
+
+    ``bnd[b]`` are trajectory b's boundary values from the top (they may depend on its
+    parameters), ``tie`` the regions taken on a boundary when u' = u'' = 0.
+    """
     B = x0.shape[0]
+    R = phi_t.shape[0]
+    rlo = np.empty(R)
+    rhi = np.empty(R)
     for b in range(B):
         ct = combine_forcing(resp_t, W[b])
+        for r in range(R):
+            rhi[r] = np.inf if r == 0 else bnd[b, r - 1]
+            rlo[r] = -np.inf if r == R - 1 else bnd[b, r]
         integrate_one(
-            phi_t, ct, JV, J0, h, omega, t_off, x0[b], g0[b], s0[b], n_steps, rec_from[b], tangent,
+            phi_t, ct, JV, J0, bnd[b], tie, rlo, rhi, h, omega, t_off, x0[b], g0[b], s0[b], n_steps,
+            rec_from[b], tangent,
             qr_every_period, stop_code, stop_count, blowup,
             strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
         )

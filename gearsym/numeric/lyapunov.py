@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..model.convert import check_params
 from ..params import GearParams
 from .flow import STATUS_NAMES, _check_count, _check_state, run_batch
 
@@ -78,8 +79,7 @@ def lyapunov_spectrum(
     >>> bool(abs(r.sum + 2 * 0.024) < 1e-9), r.exponents[0] < 0
     (True, np.True_)
     """
-    if not isinstance(params, GearParams):
-        raise InputError(f"params must be a GearParams, got {type(params).__name__}")
+    check_params(params)
     transient = _check_count(transient, "transient", 0)
     periods = _check_count(periods, "periods", 1)
     x = _check_state(x0)

@@ -7,7 +7,9 @@ from poor guesses.  The Floquet multipliers are the eigenvalues of M,
 
     mu_{1,2} = (tr M +- sqrt(tr^2 M - 4 det M)) / 2      (paper eq. (43)),
 
-and, because tr A_r = -2 xi in every region and S = I, ``mu1 mu2 = det M = exp(-2 xi n T)``.
+and ``mu1 mu2 = det M = exp(int tr A dt) prod det S_i`` (Liouville with saltation, derived for each
+model by :mod:`gearsym.model.invariants`); for the paper's model tr A_r = -2 xi in every region and
+S = I, so ``det M = exp(-2 xi n T)``.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..model.invariants import expected_log_det
 from ..params import GearParams
 from .flow import (
     SUBSET_NAMES,
@@ -58,10 +61,11 @@ class PeriodicOrbit:
     crossings: np.ndarray
     status: str
     message: str = field(default="")
+    expected_determinant: float = field(default=float("nan"))
 
     @property
     def determinant(self) -> float:
-        """det M; equals exp(-2 xi n T) for this model."""
+        """det M; equals :attr:`expected_determinant` (the derived Liouville invariant)."""
         return float(np.linalg.det(self.monodromy))
 
     def to_dict(self) -> dict:
@@ -78,7 +82,7 @@ class PeriodicOrbit:
             "stable": self.stable,
             "flags": list(self.flags),
             "determinant": self.determinant,
-            "expected_determinant": float(np.exp(-2 * self.params.xi * self.period * self.params.period)),
+            "expected_determinant": self.expected_determinant,
             "mapping": self.mapping,
             "motion": self.motion,
             "message": self.message,
@@ -197,6 +201,8 @@ def find_periodic_orbit(
         crossings=one.crossings[0, : one.n_cross[0]].copy(),
         status=status,
         message=msg,
+        expected_determinant=float(np.exp(expected_log_det(
+            params, x, theta / params.omega, period * params.period, one.crossings[0, : one.n_cross[0]]))),
     )
 
 

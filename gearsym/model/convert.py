@@ -1,0 +1,57 @@
+"""One conversion from a params-like object (GearParams or Model) to a :class:`Model`."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..errors import InputError
+from .gear import gear_structure
+from .spec import Model
+
+
+def as_model(params: Any) -> Model:
+    """The :class:`Model` of ``params``: a Model itself, or a GearParams as the paper's model.
+
+    >>> from gearsym import GearParams
+    >>> as_model(GearParams(f_av=0.1)).f_av
+    0.1
+    """
+    if isinstance(params, Model):
+        return params
+    from ..params import GearParams
+
+    if isinstance(params, GearParams):
+        return Model(gear_structure(), (params.xi, params.k1, params.omega, params.f_e,
+                                        params.f_av, params.phi))
+    raise InputError(f"params must be a GearParams or a Model, got {type(params).__name__}")
+
+
+def check_params(params: Any, what: str = "params") -> Any:
+    """``params`` itself when it is a GearParams or a Model; an InputError naming it otherwise.
+
+    >>> from gearsym import GearParams
+    >>> check_params(GearParams()).f_av
+    0.08
+    """
+    from ..params import GearParams
+
+    if isinstance(params, (GearParams, Model)):
+        return params
+    raise InputError(f"{what} must be a GearParams or a Model, got {type(params).__name__}")
+
+
+def parameter_names(params: Any) -> tuple[str, ...]:
+    """The names of the parameters of ``params``'s model, in its fixed order."""
+    return as_model(params).parameters
+
+
+def check_parameter(params: Any, name: Any, what: str = "parameter") -> str:
+    """``name`` when it is a parameter of ``params``'s model; one-line InputError otherwise."""
+    import difflib
+
+    names = parameter_names(params)
+    if not isinstance(name, str) or name not in names:
+        near = difflib.get_close_matches(str(name), names, n=1)
+        hint = f" (did you mean {near[0]!r}?)" if near else ""
+        raise InputError(f"unknown {what} {name!r}{hint}; allowed: {', '.join(names)}")
+    return name

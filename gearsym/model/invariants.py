@@ -1,0 +1,128 @@
+"""The Liouville invariant of a model with saltation: det M = exp(int tr A dt) * prod det S_i.
+
+For the tangent flow of a piecewise-linear model the determinant of the fundamental matrix
+obeys Liouville's formula ``d/dt det Y = tr A_r(t) det Y`` inside region r, and jumps by
+``det S`` at a crossing, with the saltation matrix (general formula)
+
+    S = I + (F+ - F-) grad(h)^T / (grad(h) . F-),
+
+F- and F+ the fields before and after the crossing evaluated at the crossing point.  This module
+derives with SymPy, for any model, ``tr A_r`` per region and ``det S`` per boundary subset, and
+evaluates the invariant along a recorded trajectory piece (its crossings).  For the paper's model
+``tr A_r = -2 xi`` in every region and ``S = I``: ``det M = exp(-2 xi t)``; with damping only in
+contact ``tr A = -2 xi`` in contact, 0 in the gap, and ``S`` is a shear with ``det S = 1``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Callable
+
+import numpy as np
+import sympy as sp
+
+from .clearance import symbolic_model
+from .convert import as_model
+from .spec import Structure
+
+
+def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
+    """S of a boundary subset from the general formula, simplified (n = 1).
+
+    >>> from gearsym.model import paper_model
+    >>> saltation_matrix(paper_model().structure, "dD21")
+    Matrix([
+    [1, 0],
+    [0, 1]])
+    """
+    sm = symbolic_model(structure)
+    ss = sm.subset(subset)
+    bd = sm.boundary(ss.boundary)
+    Fm = sm.region(ss.source).field.subs(sm.x[0], bd.value)
+    Fp = sm.region(ss.target).field.subs(sm.x[0], bd.value)
+    g = bd.gradient
+    S = sp.eye(len(sm.x)) + (Fp - Fm) * g / (g * Fm)[0, 0]
+    return sp.simplify(S)
+
+
+@dataclass(frozen=True)
+class Liouville:
+    """Derived pieces of the invariant: ``trace[r]`` = tr A_r (SymPy), ``det_s[code]`` = det S."""
+
+    trace: tuple[sp.Expr, ...]
+    det_s: dict[int, sp.Expr]
+    trace_fn: tuple[Callable, ...]
+    det_fn: dict[int, Callable]
+
+
+@lru_cache(maxsize=32)
+def liouville(structure: Structure) -> Liouville:
+    """tr A_r per region and det S per subset code, derived and lambdified (args: t, x1, x2, p).
+
+    >>> from gearsym.model import gear_model
+    >>> L = liouville(gear_model(damping="contact").structure)
+    >>> L.trace, sorted(set(L.det_s.values()))
+    ((-2*xi, 0, -2*xi), [1])
+    """
+    sm = symbolic_model(structure)
+    args = (sm.t, *sm.x, *structure.symbols)
+    trace = tuple(sp.simplify(r.jacobian.trace()) for r in sm.regions)
+    det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
+    tfn = tuple(sp.lambdify(args, tr, modules="math") for tr in trace)
+    dfn = {c: sp.lambdify(args, d, modules="math") for c, d in det_s.items()}
+    return Liouville(trace, det_s, tfn, dfn)
+
+
+def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarray) -> float:
+    """log det Y(t0 + duration) of the tangent flow from t0 along a trajectory with these crossings.
+
+    ``crossings`` rows (t, u, u', code) in time order inside the interval (as the engine records
+    them); ``x0`` the state at t0.  tr A_r is integrated exactly when it does not depend on t
+    (the whole model class here), else by 64-point Gauss-Legendre per piece.  When tr A is the
+    same constant in every region and every det S = 1 (the paper's model) the result is
+    ``tr A * duration`` with no crossing needed.
+
+    >>> from gearsym import GearParams
+    >>> expected_log_det(GearParams(), (0.0, 0.0), 0.0, 2.0, np.zeros((0, 4)))
+    -0.096
+    """
+    model = as_model(params)
+    L = liouville(model.structure)
+    if len(set(L.trace)) == 1 and not L.trace[0].free_symbols - set(model.structure.symbols) \
+            and all(d == 1 for d in L.det_s.values()):
+        return float(L.trace_fn[0](t0, 0.0, 0.0, *model.values)) * duration
+    t1 = t0 + duration
+    sm = symbolic_model(model.structure)
+    from ..codegen import compiled
+
+    bvals = compiled(model).bounds(model)
+    u0 = float(x0[0])
+    r = int(np.searchsorted(-bvals, -u0, side="right"))
+    if any(u0 == b for b in bvals):  # on a boundary: the first crossing's source tells the region
+        if len(crossings):
+            r = [reg.name for reg in sm.regions].index(sm.subset_by_code(int(crossings[0, 3])).source)
+    p = model.values
+    total = 0.0
+    t = t0
+    pieces = [(float(c[0]), int(c[3]), float(c[1]), float(c[2])) for c in crossings] + [(t1, -1, 0.0, 0.0)]
+    names = [reg.name for reg in sm.regions]
+    for tc, code, uc, vc in pieces:
+        total += _integral(L.trace[r], L.trace_fn[r], sm, t, tc, p)
+        if code < 0:
+            break
+        total += math.log(abs(L.det_fn[code](tc, uc, vc, *p)))
+        r = names.index(sm.subset_by_code(code).target)
+        t = tc
+    return total
+
+
+def _integral(expr: sp.Expr, fn: Callable, sm, a: float, b: float, p) -> float:
+    if b <= a:
+        return 0.0
+    if not expr.has(sm.t) and not any(expr.has(x) for x in sm.x):
+        return float(fn(a, 0.0, 0.0, *p)) * (b - a)
+    xg, wg = np.polynomial.legendre.leggauss(64)
+    ts = 0.5 * (b - a) * xg + 0.5 * (a + b)
+    return float(0.5 * (b - a) * sum(w * fn(tt, 0.0, 0.0, *p) for tt, w in zip(ts, wg)))

@@ -1,0 +1,421 @@
+"""The model object: a clearance-type gear model as data (structure + parameter values).
+
+The class of models (dimensionless, coordinates ``q`` in R^n, ``' = d/dt``)::
+
+    M q'' + C q' + K q + sum_e l_e F_e(t, delta_e, delta_e') = load + sum_h a_h cos(m_h omega t + p_h),
+    delta_e = l_e . q,     F_e = d_e c_e delta_e' + k_e(t) g_e(delta_e),
+    k_e(t) = s_0 + sum_m s_m cos(m omega t + psi_m),
+    g_e(delta) = delta - b+ (delta > b+),   0 (-b- <= delta <= b+),   delta + b- (delta < -b-),
+
+with ``d_e = 1`` always (``damping_when = "always"``) or only outside the gap (``"contact"``).
+Every frequency is an integer multiple of omega, so ``T = 2 pi / omega`` is the period.
+
+A :class:`Model` is a :class:`Structure` (the equations, as SymPy expressions in named parameter
+symbols -- built programmatically, never parsed from text) together with the parameter values in
+the structure's fixed order.  The structure is immutable and hashable and is shared by every
+parameter value of a sweep; changing a value (:meth:`Model.with_`) costs a tuple copy and the
+numeric validation, no SymPy work.  The structure's :attr:`Structure.fingerprint` (sha256 of a
+canonical text form) keys the code-generation cache, the propagator tables and sweep checkpoints.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Iterable
+
+import numpy as np
+import sympy as sp
+
+from ..errors import InputError
+
+#: How an element's damping acts: always, or only while the clearance is closed.
+DAMPING_WHEN = ("always", "contact")
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """One term ``amplitude * cos(order * omega * t + phase)`` (amplitude, phase SymPy exprs)."""
+
+    order: int
+    amplitude: sp.Expr
+    phase: sp.Expr = sp.Integer(0)
+
+
+@dataclass(frozen=True)
+class Element:
+    """A clearance element: deflection ``delta = direction . q``, gap ``[-gap_back, gap_drive]``.
+
+    ``stiffness_mean`` is s_0, ``stiffness`` the harmonics s_m cos(m omega t + psi_m) of k_e(t);
+    ``damping`` is c_e, acting always or only in contact (``damping_when``).
+    """
+
+    name: str
+    direction: tuple[sp.Expr, ...]
+    gap_drive: sp.Expr
+    gap_back: sp.Expr
+    stiffness_mean: sp.Expr
+    stiffness: tuple[Harmonic, ...]
+    damping: sp.Expr
+    damping_when: str = "always"
+
+    def stiffness_expr(self, omega: sp.Expr, t: sp.Symbol) -> sp.Expr:
+        """k_e(t) = s_0 + sum_m s_m cos(m omega t + psi_m)."""
+        return self.stiffness_mean + sum(
+            (h.amplitude * sp.cos(h.order * omega * t + h.phase) for h in self.stiffness),
+            sp.Integer(0),
+        )
+
+
+@dataclass(frozen=True)
+class Forcing:
+    """A harmonic force ``amplitude_i cos(order omega t + phase)`` on coordinate i (a vector)."""
+
+    order: int
+    amplitude: tuple[sp.Expr, ...]
+    phase: sp.Expr = sp.Integer(0)
+
+
+def _canon(obj: Any) -> str:
+    """A canonical text of a structure part: srepr for SymPy objects, recursively for tuples."""
+    if isinstance(obj, sp.Basic):
+        return sp.srepr(obj)
+    if isinstance(obj, tuple):
+        return "(" + ",".join(_canon(o) for o in obj) + ")"
+    if isinstance(obj, (Harmonic, Element, Forcing)):
+        return type(obj).__name__ + _canon(tuple(getattr(obj, f) for f in obj.__dataclass_fields__))
+    return repr(obj)
+
+
+@dataclass(frozen=True, eq=False)
+class Structure:
+    """The equations of a model, symbolic in its parameters (see the module docstring).
+
+    Attributes
+    ----------
+    name : a short name (``"paper"``, ``"gear"``, the file's ``name``).
+    coordinates : names of q_1 ... q_n.
+    mass, damping, stiffness : n x n tuples of SymPy expressions (M, C, K).
+    load : n expressions; forcing : the harmonic forces; elements : the clearance elements.
+    parameters : the parameter names, in the fixed order of every generated function.
+    symbols : one SymPy symbol per parameter (same order); ``omega`` must be among them.
+    form : ``"gear"`` for the 1-DOF gear form (its keys are the paper's names), else ``"element"``.
+    description : free text for the derivation's title.
+    """
+
+    name: str
+    coordinates: tuple[str, ...]
+    mass: tuple[tuple[sp.Expr, ...], ...]
+    damping: tuple[tuple[sp.Expr, ...], ...]
+    stiffness: tuple[tuple[sp.Expr, ...], ...]
+    load: tuple[sp.Expr, ...]
+    forcing: tuple[Forcing, ...]
+    elements: tuple[Element, ...]
+    parameters: tuple[str, ...]
+    symbols: tuple[sp.Symbol, ...]
+    form: str = "element"
+    description: str = ""
+    fingerprint: str = field(init=False, default="")
+
+    def __post_init__(self) -> None:
+        parts = (self.name, self.coordinates, self.mass, self.damping, self.stiffness, self.load,
+                 self.forcing, self.elements, self.parameters, self.symbols, self.form)
+        text = "|".join(_canon(p) for p in parts)
+        object.__setattr__(self, "fingerprint", hashlib.sha256(text.encode()).hexdigest()[:20])
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Structure) and other.fingerprint == self.fingerprint
+
+    def __hash__(self) -> int:
+        return hash(self.fingerprint)
+
+    @property
+    def n(self) -> int:
+        """Number of coordinates (degrees of freedom); the state has 2n components."""
+        return len(self.coordinates)
+
+    @property
+    def omega(self) -> sp.Symbol:
+        """The symbol of the fundamental frequency omega."""
+        return self.symbols[self.parameters.index("omega")]
+
+    @cached_property
+    def harmonics(self) -> int:
+        """H, the highest multiple of omega in the equations (1 at least)."""
+        orders = [f.order for f in self.forcing]
+        for e in self.elements:
+            orders += [h.order for h in e.stiffness]
+        return max([1, *orders])
+
+    def symbol(self, name: str) -> sp.Symbol:
+        """The SymPy symbol of parameter ``name``."""
+        return self.symbols[self.parameters.index(name)]
+
+    @cached_property
+    def _numeric(self) -> "_NumericChecks":
+        return _NumericChecks(self)
+
+
+def _leaves(obj: Any) -> list:
+    if isinstance(obj, sp.Basic):
+        return [obj]
+    if isinstance(obj, (tuple, list)):
+        return [x for o in obj for x in _leaves(o)]
+    if isinstance(obj, (Harmonic, Element)):
+        return [x for f in obj.__dataclass_fields__ for x in _leaves(getattr(obj, f))]
+    return []
+
+
+class _NumericChecks:
+    """Numbers a structure needs at given parameter values, evaluated without SymPy per call.
+
+    Everything here is lambdified once per structure (the expressions are the structure's own,
+    so nothing is parsed); the functions take the parameter values in the structure's order.
+    """
+
+    def __init__(self, s: Structure) -> None:
+        args = s.symbols
+        lam = lambda e: sp.lambdify(args, e, modules="math")  # noqa: E731
+        self.mass = lam([list(r) for r in s.mass])
+        self.damping = lam([list(r) for r in s.damping])
+        self.stiffness = lam([list(r) for r in s.stiffness])
+        used = set()
+        for part in (s.mass, s.damping, s.stiffness, s.elements):
+            used |= set().union(*[sp.sympify(x).free_symbols for x in _leaves(part)])
+        #: indices of the parameters the structural checks read
+        self.relevant = tuple(i for i, sym in enumerate(args) if sym in used)
+        self.elements = []
+        for e in s.elements:
+            self.elements.append((
+                lam([*e.direction]),
+                lam(e.gap_drive),
+                lam(e.gap_back),
+                lam(e.stiffness_mean),
+                [(h.order, lam(h.amplitude), lam(h.phase)) for h in e.stiffness],
+                lam(e.damping),
+            ))
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """A model: its :class:`Structure` and one value per parameter, validated on construction.
+
+    Parameter values are attributes (``model.omega``, ``model.f_av`` where the model has them);
+    :meth:`with_` returns a copy with some values changed (validated again).  Two models are
+    equal when structure and values are; the hash follows.
+
+    >>> from gearsym.model import paper_model
+    >>> m = paper_model(f_av=0.1)
+    >>> m.f_av, round(m.period, 6)
+    (0.1, 10.300304)
+    >>> m.with_(omega=0.0)
+    Traceback (most recent call last):
+    ...
+    gearsym.errors.InputError: omega=0.0 must be > 0 (the fundamental frequency)
+    """
+
+    structure: Structure
+    values: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        s = self.structure
+        if len(self.values) != len(s.parameters):
+            raise InputError(f"{len(self.values)} values for {len(s.parameters)} parameters "
+                             f"({', '.join(s.parameters)})")
+        vals = []
+        for name, v in zip(s.parameters, self.values):
+            vals.append(_real(name, v))
+        object.__setattr__(self, "values", tuple(vals))
+        validate_values(s, self.values)
+
+    # -- parameter access -------------------------------------------------------------------
+    def __getattr__(self, name: str) -> float:
+        if name.startswith("_") or name in ("structure", "values"):
+            raise AttributeError(name)
+        s = object.__getattribute__(self, "structure")
+        try:
+            return object.__getattribute__(self, "values")[s.parameters.index(name)]
+        except ValueError:
+            raise AttributeError(f"model {s.name!r} has no parameter {name!r}; "
+                                 f"its parameters: {', '.join(s.parameters)}") from None
+
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, Model) and other.structure == self.structure
+                and other.values == self.values)
+
+    def __hash__(self) -> int:
+        return hash((self.structure.fingerprint, self.values))
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{n}={v!r}" for n, v in zip(self.structure.parameters, self.values))
+        return f"Model({self.structure.name}: {inner})"
+
+    @property
+    def parameters(self) -> tuple[str, ...]:
+        """The parameter names in the fixed order."""
+        return self.structure.parameters
+
+    @property
+    def period(self) -> float:
+        """Forcing period T = 2 pi / omega."""
+        return 2.0 * math.pi / self.omega
+
+    def value(self, name: str) -> float:
+        """The value of parameter ``name`` (an InputError naming the allowed ones otherwise)."""
+        if name not in self.structure.parameters:
+            raise InputError(_unknown_parameter(name, self.structure.parameters))
+        return self.values[self.structure.parameters.index(name)]
+
+    def with_(self, **changes: float) -> "Model":
+        """A copy with some parameter values changed (validated again).
+
+        >>> from gearsym.model import paper_model
+        >>> paper_model().with_(f_av=0.2).f_av
+        0.2
+        """
+        names = self.structure.parameters
+        vals = list(self.values)
+        for k, v in changes.items():
+            if k not in names:
+                raise InputError(_unknown_parameter(k, names))
+            vals[names.index(k)] = v
+        return Model(self.structure, tuple(vals))
+
+    def as_dict(self) -> dict[str, float]:
+        """The parameter values as a plain dict (for JSON metadata)."""
+        return dict(zip(self.structure.parameters, self.values))
+
+    def model(self) -> "Model":
+        """The model itself (so that params-like objects share one conversion call)."""
+        return self
+
+
+def _unknown_parameter(name: str, allowed: Iterable[str]) -> str:
+    import difflib
+
+    allowed = list(allowed)
+    near = difflib.get_close_matches(name, allowed, n=1)
+    hint = f" (did you mean {near[0]!r}?)" if near else ""
+    return f"unknown parameter {name!r}{hint}; allowed: {', '.join(allowed)}"
+
+
+def _real(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise InputError(f"{name}={value!r} is not a real number")
+    value = float(value)
+    if not math.isfinite(value):
+        raise InputError(f"{name}={value} is not finite")
+    return value
+
+
+def stiffness_minimum(mean: float, harmonics: list[tuple[int, float, float]]) -> float:
+    """min over t of ``mean + sum a cos(m theta + p)`` (theta = omega t), to ~1e-12.
+
+    A dense grid of 64 H + 1 points in theta, then a few Newton steps on the derivative from the
+    smallest grid value (the function is a trigonometric polynomial of degree H).
+
+    >>> round(stiffness_minimum(1.0, [(1, 0.06, 0.0)]), 12)
+    0.94
+    """
+    if not harmonics:
+        return mean
+    H = max(m for m, _, _ in harmonics)
+    th = np.linspace(0.0, 2.0 * math.pi, 64 * H + 1)
+    f = np.full_like(th, mean)
+    for m, a, p in harmonics:
+        f += a * np.cos(m * th + p)
+    x = float(th[int(np.argmin(f))])
+    for _ in range(8):
+        d1 = sum(-a * m * math.sin(m * x + p) for m, a, p in harmonics)
+        d2 = sum(-a * m * m * math.cos(m * x + p) for m, a, p in harmonics)
+        if d2 <= 0:
+            break
+        x -= d1 / d2
+    val = mean + sum(a * math.cos(m * x + p) for m, a, p in harmonics)
+    return min(val, float(f.min()))
+
+
+def validate_values(s: Structure, values: tuple[float, ...]) -> None:
+    """Numeric checks of a model at its values; the first failure is an InputError.
+
+    omega > 0; M symmetric positive definite (so it is invertible); C and each element damping
+    >= 0; gaps >= 0 with a positive total; k_e(t) > 0 for every t (its minimum over a period).
+    The structural checks are remembered per structure and values of the parameters they read,
+    so a load sweep validates its stiffness once.
+    """
+    names = s.parameters
+    omega = values[names.index("omega")]
+    if omega <= 0:
+        raise InputError(f"omega={omega} must be > 0 (the fundamental frequency)")
+    if "xi" in names and values[names.index("xi")] < 0:
+        raise InputError(f"xi={values[names.index('xi')]} must be >= 0 (damping ratio)")
+    key = (s.fingerprint, tuple(values[i] for i in s._numeric.relevant))
+    if key in _VALID:
+        return
+    _validate_structural(s, values)
+    if len(_VALID) > 4096:
+        _VALID.clear()
+    _VALID.add(key)
+
+
+_VALID: set[tuple] = set()
+
+
+def _validate_structural(s: Structure, values: tuple[float, ...]) -> None:
+    chk = s._numeric
+    Mm = np.asarray(chk.mass(*values), dtype=float)
+    if not np.allclose(Mm, Mm.T, rtol=0, atol=1e-14 * max(1.0, np.abs(Mm).max())):
+        raise InputError(f"mass matrix {Mm.tolist()} is not symmetric")
+    ev = np.linalg.eigvalsh(Mm)
+    if ev.min() <= 1e-12 * max(1.0, abs(ev).max()):
+        raise InputError(f"mass matrix {Mm.tolist()} is singular or not positive definite "
+                         f"(eigenvalues {ev.tolist()}); every coordinate needs a positive mass")
+    for e, (dirf, bp, bm, s0, harm, cf) in zip(s.elements, chk.elements):
+        b_drive, b_back = float(bp(*values)), float(bm(*values))
+        if b_drive < 0 or b_back < 0:
+            raise InputError(f"element {e.name!r}: gap [{-b_back}, {b_drive}] has a negative side; "
+                             "gaps must be >= 0")
+        if b_drive + b_back <= 0:
+            raise InputError(f"element {e.name!r}: the gap has zero width; give a positive gap")
+        c = float(cf(*values))
+        if c < 0:
+            raise InputError(f"element {e.name!r}: damping {c} must be >= 0")
+        hv = [(m, float(a(*values)), float(p(*values))) for m, a, p in harm]
+        kmin = stiffness_minimum(float(s0(*values)), hv)
+        if not kmin > 0:
+            raise InputError(f"element {e.name!r}: the mesh stiffness k(t) reaches {kmin:.6g} <= 0 "
+                             "within the period; the stiffness must stay positive")
+        d = np.asarray(dirf(*values), dtype=float)
+        if not np.any(d != 0):
+            raise InputError(f"element {e.name!r}: direction {d.tolist()} is zero")
+
+
+def rate_scale(model: Model) -> float:
+    """The fastest rate of the model: max(1, H omega, sqrt(k_max / m), c_max / m) (n = 1).
+
+    k_max bounds the restoring stiffness (K + sum_e l_e^2 (s_0 + sum_m |s_m|)), c_max the damping
+    (C + sum_e l_e^2 c_e), m the mass; the propagator's step is chosen as a fraction of 1 / rate.
+    For n > 1 the stiffness and damping bounds are divided by the smallest eigenvalue of M.
+
+    >>> from gearsym.model import paper_model
+    >>> round(rate_scale(paper_model()), 12) == round((1 + 0.06) ** 0.5, 12)
+    True
+    """
+    s = model.structure
+    chk = s._numeric
+    v = model.values
+    Mm = np.atleast_2d(np.asarray(chk.mass(*v), dtype=float))
+    Km = np.atleast_2d(np.asarray(chk.stiffness(*v), dtype=float))
+    Cm = np.atleast_2d(np.asarray(chk.damping(*v), dtype=float))
+    kmax = float(np.abs(Km).sum(axis=1).max()) if Km.size else 0.0
+    cmax = float(np.abs(Cm).sum(axis=1).max()) if Cm.size else 0.0
+    for (dirf, _bp, _bm, s0, harm, cf) in chk.elements:
+        d = np.asarray(dirf(*v), dtype=float)
+        l2 = float(d @ d)
+        kmax += l2 * (float(s0(*v)) + sum(abs(float(a(*v))) for _, a, _ in harm))
+        cmax += l2 * float(cf(*v))
+    mmin = float(np.linalg.eigvalsh(Mm).min())
+    omega = model.omega
+    return max(1.0, s.harmonics * omega, math.sqrt(kmax / mmin), cmax / mmin)
