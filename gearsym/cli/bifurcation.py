@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..params import PARAM_NAMES
+from ..params import PARAM_NAMES, GearParams
 from .common import (
     add_state_options,
     add_model_options,
@@ -72,11 +72,11 @@ def add_executor_options(p: argparse.ArgumentParser) -> None:
                    help="Dask scheduler address, e.g. tcp://host:8786 (needs gearsym[distributed])")
 
 
-def check_param(name: str, option: str = "--param") -> str:
-    """InputError unless ``name`` is a GearParams field."""
-    if name not in PARAM_NAMES:
-        raise InputError(f"unknown {option} {name!r}; allowed: {', '.join(PARAM_NAMES)}")
-    return name
+def check_param(name: str, option: str = "--param", base=None) -> str:
+    """InputError unless ``name`` is a parameter of the model (default: the paper's)."""
+    from ..model.convert import check_parameter
+
+    return check_parameter(GearParams() if base is None else base, name, option)
 
 
 def check_outputs(out: str | None, plot: str | None, resume: bool) -> tuple[Path | None, Path | None]:
@@ -140,11 +140,11 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.executors import make_executor
     from ..numeric.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
 
-    param = check_param(args.param)
+    base = params_from(args)
+    param = check_param(args.param, base=base)
     if args.start == args.stop:
         raise InputError(f"--from {args.start} equals --to {args.stop}: the range is empty; "
                          "give two different ends")
-    base = params_from(args)
     values = np.linspace(args.start, args.stop, args.num)
     for v in (args.start, args.stop):
         base.with_(**{param: float(v)})  # an invalid end of the range fails here, before work

@@ -90,10 +90,9 @@ def params_from(args: argparse.Namespace, **override: float) -> GearParams | Mod
     options given on the command line (``--f-av`` ...) change its values.
     """
     values = {n: getattr(args, n) for n in PARAM_NAMES if hasattr(args, n)}
-    values.update(override)
     model = getattr(args, "model_spec", None)
     if model is None:
-        return GearParams(**values)
+        return GearParams(**{**values, **override})
     changes = {}
     for n, v in values.items():
         if n in model.parameters:
@@ -101,7 +100,7 @@ def params_from(args: argparse.Namespace, **override: float) -> GearParams | Mod
         elif v != getattr(_DEFAULTS, n):
             raise InputError(f"--{n.replace('_', '-')} is not a parameter of model "
                              f"{model.structure.name!r}; its parameters: {', '.join(model.parameters)}")
-    return model.with_(**changes)
+    return model.with_(**{**changes, **override})
 
 
 def _model_table(path: str, data: dict[str, Any]) -> Model | None:
@@ -110,9 +109,11 @@ def _model_table(path: str, data: dict[str, Any]) -> Model | None:
     The paper's shorthand (only xi, k1, omega, f_e, f_av, phi as numbers) stays a set of option
     defaults (None is returned); anything else is parsed by :func:`gearsym.model.toml.model_from_table`.
     """
-    table = data.get("model")
-    if not isinstance(table, dict):
+    if "model" not in data:
         return None
+    table = data["model"]
+    if not isinstance(table, dict):
+        raise InputError(f"config {path!r}: model = {table!r} must be a table ([model] with its keys)")
     if set(table) <= set(PARAM_NAMES) and not any(isinstance(v, (list, dict)) for v in table.values()):
         return None
     return model_from_table(table, where=f"config {path!r} [model]")

@@ -10,13 +10,16 @@ from __future__ import annotations
 import argparse
 
 from ..errors import InputError
+from ..model.convert import check_parameter
 from ..params import PARAM_NAMES
 from .common import add_model_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("continue", help="continue a periodic orbit in a parameter; locate PD, fold, grazing")
-    p.add_argument("--param", default="f_av", choices=PARAM_NAMES, help="continuation parameter (default f_av)")
+    p.add_argument("--param", default="f_av",
+                   help=f"continuation parameter: any parameter of the model (paper: {', '.join(PARAM_NAMES)}; "
+                   "default f_av)")
     p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A", help="start value")
     p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B", help="end value")
     p.add_argument("--period", type=positive_int, default=1, help="period n of the first branch (default 1)")
@@ -36,6 +39,7 @@ def run(args: argparse.Namespace) -> int:
     if args.start == args.stop:
         raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")
     plot = check_writable(args.plot, "plot") if args.plot else None
+    check_parameter(params_from(args), args.param, "--param")
     base = params_from(args, **{args.param: args.start})
     res = continue_orbit(base, args.param, args.start, args.stop, period=args.period, guess=args.guess,
                          step=args.step, cascade=args.cascade)

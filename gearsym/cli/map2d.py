@@ -47,8 +47,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _axis(spec: list[str], option: str) -> tuple[str, np.ndarray]:
-    name = check_param(spec[0], option)
+def _axis(spec: list[str], option: str, base=None) -> tuple[str, np.ndarray]:
+    name = check_param(spec[0], option, base=base)
     try:
         a, b = finite_float(spec[1]), finite_float(spec[2])
     except argparse.ArgumentTypeError as exc:
@@ -67,8 +67,8 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.executors import make_executor
     from ..numeric.sweep import map2d
 
-    p1, v1 = _axis(args.param, "--param")
-    p2, v2 = _axis(args.param2, "--param2")
+    p1, v1 = _axis(args.param, "--param", params_from(args))
+    p2, v2 = _axis(args.param2, "--param2", params_from(args))
     if p1 == p2:
         raise InputError(f"--param and --param2 are both {p1!r}; give two different parameters")
     base = params_from(args)

@@ -128,6 +128,14 @@ class Structure:
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Structure) and other.fingerprint == self.fingerprint
 
+    def __getstate__(self) -> dict:
+        # the lambdified checks (a cached property) are rebuilt where the structure is unpickled
+        return {k: v for k, v in self.__dict__.items() if k not in ("_numeric", "harmonics")}
+
+    def __getstate__(self) -> dict:
+        # the lambdified checks (a cached property) are rebuilt where the structure is unpickled
+        return {k: v for k, v in self.__dict__.items() if k not in ("_numeric", "harmonics")}
+
     def __hash__(self) -> int:
         return hash(self.fingerprint)
 

@@ -193,6 +193,21 @@ def _say(progress: bool, msg: str) -> None:
         sys.stderr.flush()
 
 
+#: The general model of the bench: 3 harmonics, asymmetric backlash, contact damping.
+GENERAL_MODEL_FILE = "gear_3harmonic.toml"
+
+
+def general_model():
+    """The bench's general model, read from the shipped example file."""
+    import tomllib
+    from pathlib import Path
+
+    from ..model.toml import model_from_table
+
+    path = Path(__file__).resolve().parents[1] / "examples" / GENERAL_MODEL_FILE
+    return model_from_table(tomllib.loads(path.read_text())["model"], where=GENERAL_MODEL_FILE)
+
+
 def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
               dask: bool | None = None) -> BenchReport:
     """Run every workload once (see the module docstring) and return the report.
@@ -311,6 +326,23 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       0.0, met=(dt <= 3.0 and bs / dt >= 1000 and same) if not quick else same,
                       size=f"{nb} values, {workers} worker processes",
                       substeps=nb * (n_tr + n_rec) * M0, workers=workers))
+
+    # ---- the same diagram on the general model (3 harmonics, asymmetric, contact damping)
+    gen = general_model()
+    M_gen = steps_per_period(gen)
+    bifurcation_sweep(gen, "f_av", [0.08, 0.09], transient=2, record=3)  # compile its tables
+    _say(progress, f"general-model-bifurcation-{nb}: {gen.structure.name}, {M_gen} sub-steps/period")
+    _, dt_g, _, _ = _measure(lambda: bifurcation_sweep(gen, "f_av", vals, transient=n_tr, record=n_rec),
+                             trace=False)
+    paper_serial = next(w.seconds for w in W if w.name == f"bifurcation-{nb}-serial")
+    W.append(Workload(f"general-model-bifurcation-{nb}-serial", dt_g, float("nan"), 0.0,
+                      target_seconds=2.0 * paper_serial if not quick else None,
+                      met=(dt_g <= 2.0 * paper_serial) if not quick else None,
+                      size=f"{nb} values of f_av, {n_tr}+{n_rec} periods, 1 process, "
+                           f"gearsym/examples/{GENERAL_MODEL_FILE}",
+                      notes=f"{dt_g / paper_serial:.2f} x the paper model's serial sweep "
+                            f"(target <= 2 x); {M_gen} sub-steps per period vs {M0}",
+                      substeps=nb * (n_tr + n_rec) * M_gen))
 
     # ---- lyapunov-1e4
     nl = sizes["lyap_periods"]

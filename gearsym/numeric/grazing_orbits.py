@@ -256,7 +256,7 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
     >>> abs(g.point.u - 1) < 1e-8 and abs(g.point.v) < 1e-8
     True
     """
-    check_parameter(base, param)
+    check_parameter(params, param)
     if which not in (1, -1):
         raise InputError(f"which={which!r} must be +1 or -1")
     if extremum not in (None, "max", "min"):

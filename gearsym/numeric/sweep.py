@@ -52,7 +52,10 @@ import numpy as np
 
 from ..errors import InputError, NumericalFault
 from ..fileio import atomic_write
-from ..params import PARAM_NAMES, GearParams
+from ..codegen import compiled
+from ..model.convert import check_parameter, check_params
+from ..model.spec import Model
+from ..params import GearParams
 from .executors import SerialExecutor
 from .flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
 from .lyapunov import exponents_from_sums
@@ -121,17 +124,16 @@ def _values_array(values: Any, name: str) -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
-def _check_param(param: Any, what: str = "param") -> str:
-    if param not in PARAM_NAMES:
-        raise InputError(f"unknown {what} {param!r}; allowed: {', '.join(PARAM_NAMES)}")
-    return str(param)
+def _check_param(base: Any, param: Any, what: str = "param") -> str:
+    return check_parameter(base, param, what)
 
 
-def _check_values_valid(base: GearParams, param: str, values: np.ndarray) -> None:
-    """Every value must give valid GearParams (the bad end is named).
+def _check_values_valid(base: GearParams | Model, param: str, values: np.ndarray) -> None:
+    """Every value must give a valid model (the bad end is named).
 
-    GearParams' constraints are intervals (omega > 0, xi >= 0, 0 <= k1 < 1, the rest finite), so
-    checking the smallest and the largest value checks them all.
+    The model's constraints are convex in each single parameter (omega > 0, xi >= 0, gaps >= 0,
+    M positive definite, min_t k(t) > 0: a minimum of affine functions), so checking the smallest
+    and the largest value checks them all.
     """
     for v in (values.min(), values.max()):
         base.with_(**{param: float(v)})
@@ -227,6 +229,18 @@ def _max_inflight(executor: cf.Executor) -> int:
     return 2 * int(n) if n else 64
 
 
+def _base(base: dict | Model) -> GearParams | Model:
+    """The fixed parameters a chunk receives: the paper's as a dict, any other model as itself."""
+    return base if isinstance(base, Model) else GearParams(**base)
+
+
+def _base_spec(base: GearParams | Model) -> tuple[dict, dict | Model]:
+    """(what the spec hash records, what the chunks receive) for the fixed parameters."""
+    if isinstance(base, Model):
+        return {"model": base.structure.fingerprint, **base.as_dict()}, base
+    return base.as_dict(), base.as_dict()
+
+
 # --------------------------------------------------------------------------- chunk workers
 # Module-level functions (picklable by reference): what a worker process runs.
 
@@ -255,17 +269,18 @@ def _batch_arrays(plist: list[GearParams], x0: np.ndarray, transient: int, recor
 
 
 def _groups(plist: list[GearParams]) -> list[np.ndarray]:
-    """Indices of ``plist`` grouped by (xi, k1, omega), groups in order of first appearance."""
+    """Indices of ``plist`` grouped by the values the propagator tables depend on (for the paper
+    (xi, k1, omega)), groups in order of first appearance."""
     keys: dict[tuple, list[int]] = {}
     for i, p in enumerate(plist):
-        keys.setdefault((p.xi, p.k1, p.omega), []).append(i)
+        keys.setdefault(compiled(p).table_key(p), []).append(i)
     return [np.array(v, dtype=np.int64) for v in keys.values()]
 
 
 def _chunk_independent(base: dict, param: str, values: np.ndarray, transient: int, record: int,
                        lyapunov: bool, x0: tuple, theta: float) -> dict[str, np.ndarray]:
     """Every value from x0, one run_batch per distinct (xi, k1, omega) in the chunk."""
-    b = GearParams(**base)
+    b = _base(base)
     plist = [b.with_(**{param: float(v)}) for v in values]
     n = len(plist)
     out = {"points": np.zeros((n, record, 2)), "lyapunov": np.zeros((n, 2 if lyapunov else 0)),
@@ -283,7 +298,7 @@ def _chunk_independent(base: dict, param: str, values: np.ndarray, transient: in
 def _chunk_sequential(base: dict, param: str, values: np.ndarray, transient: int, record: int,
                       lyapunov: bool, x_start: tuple, x0: tuple, theta: float) -> dict[str, np.ndarray]:
     """Values in the given order, each from the final state of the previous one."""
-    b = GearParams(**base)
+    b = _base(base)
     n = len(values)
     out = {"points": np.zeros((n, record, 2)), "lyapunov": np.zeros((n, 2 if lyapunov else 0)),
            "status": np.zeros(n, np.int64), "visited": np.zeros(n, np.int64),
@@ -302,7 +317,7 @@ def _chunk_sequential(base: dict, param: str, values: np.ndarray, transient: int
 def _chunk_cells(base: dict, param: str, param2: str, cells: np.ndarray, transient: int,
                  periods: int, x0: tuple, theta: float) -> dict[str, np.ndarray]:
     """2-D map cells (n, 2) = (value, value2): Lyapunov exponents, period, status, motion bits."""
-    b = GearParams(**base)
+    b = _base(base)
     plist = [b.with_(**{param: float(c[0]), param2: float(c[1])}) for c in cells]
     n = len(plist)
     lyap = np.zeros((n, 2))
@@ -800,9 +815,8 @@ def bifurcation_sweep(
     ([1, 1, 1], True)
     """
     t_start = time.perf_counter()
-    if not isinstance(base, GearParams):
-        raise InputError(f"base must be a GearParams, got {type(base).__name__}")
-    param = _check_param(param)
+    check_params(base, "base")
+    param = _check_param(base, param)
     vals = _values_array(values, "values")
     transient = _check_count(transient, "transient", 0)
     record = _check_count(record, "record", 1)
@@ -822,13 +836,13 @@ def bifurcation_sweep(
         raise InputError("resume=True needs a checkpoint_dir (CLI: --resume needs --out)")
     _check_values_valid(base, param, vals)
 
-    spec = {"kind": "sweep", "base": base.as_dict(), "param": param, "transient": transient,
+    spec_base, bd = _base_spec(base)
+    spec = {"kind": "sweep", "base": spec_base, "param": param, "transient": transient,
             "record": record, "lyapunov": lyapunov, "x0": list(x0t), "sweep": sweep,
             "theta": theta, "chunk_size": chunk_size, "version": _version(),
             "engine": ENGINE_FINGERPRINT, "format": CHUNK_FORMAT}
     spec_hash = _hash(spec, [vals])
     ckpt = _Checkpoint(checkpoint_dir, spec_hash)
-    bd = base.as_dict()
     nl = 2 if lyapunov else 0
 
     def expect(n: int) -> dict[str, tuple]:
@@ -959,10 +973,9 @@ def map2d(
     True
     """
     t_start = time.perf_counter()
-    if not isinstance(base, GearParams):
-        raise InputError(f"base must be a GearParams, got {type(base).__name__}")
-    param = _check_param(param)
-    param2 = _check_param(param2, "param2")
+    check_params(base, "base")
+    param = _check_param(base, param)
+    param2 = _check_param(base, param2, "param2")
     if param == param2:
         raise InputError(f"param and param2 are both {param!r}; give two different parameters")
     v1 = _values_array(values, "values")
@@ -984,15 +997,15 @@ def map2d(
 
     N1, N2 = v1.size, v2.size
     cells = np.stack(np.meshgrid(v1, v2, indexing="ij"), axis=-1).reshape(-1, 2)
-    bd = base.as_dict()
+    spec_base, bd = _base_spec(base)
+    cm = compiled(base)
 
     def tkey(c):
-        d = dict(bd, **{param: float(c[0]), param2: float(c[1])})
-        return (d["xi"], d["k1"], d["omega"])
+        return cm.table_key(base.with_(**{param: float(c[0]), param2: float(c[1])}))
 
     order = np.array(sorted(range(cells.shape[0]), key=lambda i: (tkey(cells[i]), i)),
                      dtype=np.int64)
-    spec = {"kind": "map2d", "base": bd, "param": param, "param2": param2, "periods": periods,
+    spec = {"kind": "map2d", "base": spec_base, "param": param, "param2": param2, "periods": periods,
             "transient": transient, "x0": list(x0t), "theta": theta, "chunk_size": chunk_size,
             "version": _version(), "engine": ENGINE_FINGERPRINT, "format": CHUNK_FORMAT}
     spec_hash = _hash(spec, [v1, v2])
@@ -1021,7 +1034,7 @@ def map2d(
         lyap[idx], period[idx], status[idx], visited[idx] = (
             r["lyapunov"], r["period"], r["status"], r["visited"])
     meta = {
-        "kind": "map2d", "parameters": bd, "param": param, "param2": param2,
+        "kind": "map2d", "parameters": base.as_dict(), "param": param, "param2": param2,
         "periods": periods, "transient": transient, "x0": list(x0t), "theta": theta,
         "chunk_size": chunk_size, "gearsym_version": _version(),
         "engine_fingerprint": ENGINE_FINGERPRINT, "spec_hash": spec_hash,

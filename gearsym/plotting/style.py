@@ -50,8 +50,14 @@ def apply_style() -> None:
 
 def param_text(params, skip=()) -> str:
     """A compact parameter line for titles, e.g. ``xi=0.024, k1=0.06, omega=0.61, f_e=0.25``."""
+    import sympy as sp
+
+    from ..model.convert import as_model
+
     names = {"xi": r"\xi", "k1": "k_1", "omega": r"\omega", "f_e": "f_e", "f_av": r"f_{av}", "phi": r"\varphi"}
-    parts = [f"${names[k]}={v:g}$" for k, v in params.as_dict().items() if k not in skip]
+    s = as_model(params).structure
+    parts = [f"${names.get(k) or sp.latex(s.symbol(k))}={v:g}$"
+             for k, v in params.as_dict().items() if k not in skip]
     return ", ".join(parts)
 
 

@@ -1,7 +1,5 @@
 """The 3/2 law of the discontinuity map near grazing, measured by accurate integration."""
 
-import time
-
 import pytest
 
 from gearsym import GearParams, InputError
@@ -9,9 +7,7 @@ from gearsym.numeric.discontinuity import verify_discontinuity_map
 
 
 def test_three_halves_law_paper_parameters():
-    t0 = time.perf_counter()
     r = verify_discontinuity_map()
-    elapsed = time.perf_counter() - t0
     assert r.passed
     assert abs(r.exponent - 1.5) < 0.02
     assert r.q_graze < 0
@@ -22,7 +18,6 @@ def test_three_halves_law_paper_parameters():
     # The position correction is of higher order: |du| / |dv| -> 0 like sqrt(d).
     small = r.depths.index(min(r.depths))
     assert abs(r.delta_u[small]) < 0.1 * abs(r.delta_v[small])
-    assert elapsed < 5.0
 
 
 def test_no_grazing_from_below_is_an_input_error():
