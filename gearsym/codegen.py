@@ -196,6 +196,26 @@ class CompiledModel:
         """Boundary values of u from the top, shape (R-1,)."""
         return np.asarray(self.boundary_values(*self.values(params)), dtype=float).reshape(-1)
 
+    def region_index(self, params, u: float) -> int:
+        """The region containing u (on a boundary: the one below it)."""
+        return int(np.searchsorted(-self.bounds(params), -u, side="right"))
+
+    def accel(self, params, t: float, u: float, v: float, region: int | None = None) -> float:
+        """u'' of the field of ``region`` (default: the region containing u) at (t, u, v)."""
+        r = self.region_index(params, u) if region is None else region
+        return float(self.field(r, t, (u, v), params)[1])
+
+    def subset_accel(self, params, code: int, t: float, v: float, side: str) -> float:
+        """u'' on boundary subset ``code`` at (t, v), in its ``"source"`` or ``"target"`` region.
+
+        Downward code 2b goes from region b to b+1, upward 2b+1 from b+1 to b; with a
+        discontinuous field (contact damping) the two sides differ.
+        """
+        b, up = divmod(int(code), 2)
+        src, dst = (b + 1, b) if up else (b, b + 1)
+        u = float(self.bounds(params)[b])
+        return self.accel(params, t, u, v, src if side == "source" else dst)
+
     def table_key(self, params) -> tuple[float, ...]:
         """The values the propagator tables depend on (A's parameters and omega)."""
         v = self.values(params)

@@ -234,8 +234,18 @@ class _Problem:
         return None, None
 
 
+def _det(a: np.ndarray) -> float:
+    if a.shape == (2, 2):
+        return float(a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0])
+    return float(np.linalg.det(a))
+
+
 def _tangent(J, prev=None) -> np.ndarray:
-    t = np.cross(J[0], J[1])
+    """The unit null vector of the n x (n+1) Jacobian: the generalised cross product
+    t_i = (-1)^i det(J without column i) (for n = 2 exactly the cross product of the rows)."""
+    J = np.asarray(J, dtype=float)
+    m = J.shape[1]
+    t = np.array([(-1) ** i * _det(np.delete(J, i, axis=1)) for i in range(m)])
     nrm = np.linalg.norm(t)
     if nrm == 0:
         raise FloatingPointError("singular DG: no unique tangent")
@@ -247,13 +257,24 @@ def _tangent(J, prev=None) -> np.ndarray:
 
 def _tests(M) -> dict:
     """The test functions of the module docstring at monodromy M."""
-    tr, det = float(np.trace(M)), float(np.linalg.det(M))
+    M = np.asarray(M, dtype=float)
     mu = floquet_multipliers(M)
-    complex_pair = bool(abs(mu[0].imag) > 1e-12)
+    if M.shape == (2, 2):
+        # det(I + M), det(I - M) and |mu|^2 - 1 of the complex pair, in their 2-D forms
+        tr, det = float(np.trace(M)), float(np.linalg.det(M))
+        complex_pair = bool(abs(mu[0].imag) > 1e-12)
+        return {
+            "period-doubling": 1.0 + tr + det,
+            "fold": 1.0 - tr + det,
+            "neimark-sacker": (det - 1.0) if complex_pair else None,
+        }
+    eye = np.eye(M.shape[0])
+    pairs = [m for m in mu if m.imag > 1e-12]
+    ns = min((abs(m) ** 2 - 1.0 for m in pairs), key=abs) if pairs else None
     return {
-        "period-doubling": 1.0 + tr + det,
-        "fold": 1.0 - tr + det,
-        "neimark-sacker": (det - 1.0) if complex_pair else None,
+        "period-doubling": float(np.linalg.det(eye + M)),
+        "fold": float(np.linalg.det(eye - M)),
+        "neimark-sacker": ns,
     }
 
 
@@ -265,10 +286,13 @@ def _grazing_detail(prob: _Problem, y) -> dict:
     ext = orbit_extrema(q, y[:2], periods=prob.n, theta=prob.theta)
     if not ext:
         return {}
-    best = min(ext, key=lambda e: min(abs(e["u"] - 1), abs(e["u"] + 1)))
-    b = 1 if abs(best["u"] - 1) <= abs(best["u"] + 1) else -1
+    from .grazing_orbits import boundary_value
+
+    top, bottom = boundary_value(q, 1), boundary_value(q, -1)
+    best = min(ext, key=lambda e: min(abs(e["u"] - top), abs(e["u"] - bottom)))
+    b = 1 if abs(best["u"] - top) <= abs(best["u"] - bottom) else -1
     return {"boundary": b, "grazing_time": best["t"], "grazing_u": best["u"],
-            "distance": best["u"] - b, "acceleration": best["a"]}
+            "distance": best["u"] - (top if b == 1 else bottom), "acceleration": best["a"]}
 
 
 def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, start: float,

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..codegen import numeric_system
+from ..codegen import compiled
 from ..errors import InputError
 from ..model.convert import check_parameter
 from ..params import GearParams
@@ -41,18 +41,19 @@ from .propagator import build_tables, steps_per_period
 SAMPLES_PER_PERIOD = 720
 
 
-def q_of_t(params: GearParams, t: float) -> float:
-    """q(t) = f_av + f_e omega^2 cos(omega t + phi): u'' at (+-1, 0) (symbolic grazing condition).
+def q_of_t(params: GearParams, t: float, boundary: int = 0) -> float:
+    """u'' at (u_b, 0) on a boundary (the symbolic grazing condition's q(t)); the fields of both
+    sides agree there.  For the paper q(t) = f_av + f_e omega^2 cos(omega t + phi).
 
     >>> round(q_of_t(GearParams(f_av=0.1), 0.0), 6)
     0.193025
     """
-    return params.f_av + params.f_e * params.omega**2 * math.cos(params.omega * t + params.phi)
+    cm = compiled(params)
+    return cm.accel(params, t, float(cm.bounds(params)[boundary]), 0.0, boundary + 1)
 
 
 def _accel(params: GearParams, t: float, u: float, v: float) -> float:
-    region = 0 if u > 1 else (2 if u < -1 else 1)
-    return float(numeric_system().field(region, t, (u, v), params)[1])
+    return compiled(params).accel(params, t, u, v)
 
 
 def _state(params, ts, xs, t) -> tuple[float, float]:
@@ -135,6 +136,12 @@ class GrazingPoint:
         return {k: (float(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
 
 
+def boundary_value(params, which: int) -> float:
+    """u of the top (``which = +1``) or the bottom (``-1``) boundary; for the paper +-1."""
+    b = compiled(params).bounds(params)
+    return float(b[0] if which == 1 else b[-1])
+
+
 def _side(b: int, kind: str) -> str:
     if b == 1:
         return "D1" if kind == "min" else "D2"
@@ -156,10 +163,11 @@ def trajectory_grazings(params: GearParams, x0, duration_periods: int = 2, t0: f
     out = []
     for e in ex:
         for b in (1, -1):
-            if abs(e["u"] - b) <= tol:
+            ub = boundary_value(params, b)
+            if abs(e["u"] - ub) <= tol:
                 side = _side(b, e["kind"])
                 cons = (e["q"] > 0) == (e["kind"] == "min")
-                out.append(GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], b, e["u"] - b,
+                out.append(GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], b, e["u"] - ub,
                                         side, cons))
     return out
 
@@ -191,7 +199,8 @@ def paper_grazing_cases(base: GearParams | None = None, duration_periods: int = 
         p = base.with_(f_av=fav, phi=ph)
         ex = orbit_extrema(p, x0, periods=duration_periods, t0=0.0)
         g = trajectory_grazings(p, x0, duration_periods, 0.0, tol)
-        closest = min(ex, key=lambda e: min(abs(e["u"] - 1), abs(e["u"] + 1))) if ex else None
+        top, bottom = boundary_value(p, 1), boundary_value(p, -1)
+        closest = min(ex, key=lambda e: min(abs(e["u"] - top), abs(e["u"] - bottom))) if ex else None
         rows.append({"case": name, "f_av": fav, "phi": ph, "x0": list(x0),
                      "grazings": [x.to_dict() for x in g], "closest_extremum": closest,
                      "extrema": ex})
@@ -279,17 +288,18 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
         state["x"] = orb.fixed_point
         return q, orb
 
+    ub = boundary_value(params, which)
     q0, o0 = orbit(a)
     if extremum is None:
         ex = orbit_extrema(q0, o0.fixed_point, periods=period, theta=theta)
         umax = max(e["u"] for e in ex)
         umin = min(e["u"] for e in ex)
-        extremum = "max" if abs(umax - which) < abs(umin - which) else "min"
+        extremum = "max" if abs(umax - ub) < abs(umin - ub) else "min"
 
     def g(p):
         q, o = orbit(p)
         e = _extreme(q, o.fixed_point, period, theta, extremum)
-        return (e["u"] - which) if e is not None else float("nan")
+        return (e["u"] - ub) if e is not None else float("nan")
 
     grid = np.linspace(a, b, max(2, int(n_scan)))
     vals, guesses = [], []
@@ -308,12 +318,12 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
     root = brentq(g, min(lo, hi), max(lo, hi), xtol=xtol, rtol=1e-15, maxiter=200)
     q, o = orbit(root)
     e = _extreme(q, o.fixed_point, period, theta, extremum)
-    if e is None or abs(e["u"] - which) > 1e-6:
+    if e is None or abs(e["u"] - ub) > 1e-6:
         raise InputError(
             f"the sign change of u_{extremum} - ({which}) in {param} near {root:.10g} is a jump of the "
             f"orbit (shooting moved to another coexisting orbit), not a grazing; give --guess and a "
             f"narrower bracket")
-    pt = GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], which, e["u"] - which,
+    pt = GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], which, e["u"] - ub,
                       _side(which, extremum), (e["q"] > 0) == (extremum == "min"))
     return GrazingOrbit(param, float(root), q, period, o.fixed_point, which, extremum, pt,
                         e["u"] - which, o.mapping, o.multipliers)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from ..codegen import compiled
 from ..model.invariants import expected_log_det
 from ..params import GearParams
 from .flow import (
@@ -30,7 +31,7 @@ from .flow import (
     run_batch,
     simulate,
 )
-from .poincare import StroboscopicMap, _accel, section_jacobian
+from .poincare import StroboscopicMap, section_jacobian
 
 #: A multiplier within this distance of -1, +1 or (as a complex pair) of the unit circle is flagged.
 FLAG_TOL = 2e-2
@@ -97,6 +98,9 @@ def floquet_multipliers(monodromy) -> np.ndarray:
     array([-2. +0.j,  0.5+0.j])
     """
     M = np.asarray(monodromy, dtype=float)
+    if M.shape != (2, 2):
+        ev = np.linalg.eigvals(M).astype(complex)
+        return ev[np.lexsort((-ev.imag, -np.abs(ev)))]
     tr = M[0, 0] + M[1, 1]
     det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
     disc = complex(tr * tr - 4 * det)
@@ -251,7 +255,9 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
         res = run_batch(p, (a[1], v0), n_transient=0, n_record=orbit.period + 1, tangent=True,
                         stop_code=int(b[3]), stop_count=1, start_time=np.array([t0]))
         t1, v1 = float(res.final[0, 2]), float(res.final[0, 1])
-        J = section_jacobian(res.tangent[0], v0, _accel(p, t0, a[1], v0), v1, _accel(p, t1, b[1], v1))
+        cm = compiled(p)
+        J = section_jacobian(res.tangent[0], v0, cm.subset_accel(p, int(a[3]), t0, v0, "target"), v1,
+                             cm.subset_accel(p, int(b[3]), t1, v1, "source"))
         dep, arr = SUBSET_NAMES[int(a[3])], SUBSET_NAMES[int(b[3])]
         from ..symbolic.model import MAPPING_BY_ENDS
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError, NumericalFault
+from ..codegen import compiled
 from ..params import GearParams
 from .flow import STATUS_NAMES, _check_count, _check_state, run_batch
 
@@ -92,11 +93,13 @@ class BoundaryMap:
             raise InputError(f"v={v} must be > 0 on dD21 (u = 1, u' > 0)")
         p = self.params
         T = p.period
-        res = run_batch(p, (1.0, v), n_transient=0, n_record=self.max_periods, tangent=tangent,
+        cm = compiled(p)
+        ub = float(cm.bounds(p)[0])
+        res = run_batch(p, (ub, v), n_transient=0, n_record=self.max_periods, tangent=tangent,
                         stop_code=1, stop_count=self.n, start_time=np.array([tau]))
         status = STATUS_NAMES[int(res.status[0])]
         t1 = float(res.final[0, 2])
-        if status != "ok" or not (res.final[0, 0] == 1.0):
+        if status != "ok" or not (res.final[0, 0] == ub):
             raise NumericalFault(
                 f"no return to dD21 within {self.max_periods} periods from (tau={tau}, v={v})"
             )
@@ -104,7 +107,8 @@ class BoundaryMap:
         out = np.array([t1 - T * math.floor(t1 / T + 1e-15), v1])
         if not tangent:
             return out, None, status
-        J = section_jacobian(res.tangent[0], v, _accel(p, tau, 1.0, v), v1, _accel(p, t1, 1.0, v1))
+        J = section_jacobian(res.tangent[0], v, cm.subset_accel(p, 1, tau, v, "target"), v1,
+                             cm.subset_accel(p, 1, t1, v1, "source"))
         return out, J, status
 
     def __call__(self, z) -> np.ndarray:
@@ -136,9 +140,6 @@ def section_jacobian(Phi, v0: float, a0: float, v1: float, a1: float) -> np.ndar
     return J
 
 
-def _accel(p: GearParams, t: float, u: float, v: float) -> float:
-    """u'' from the model's field (any region on the boundary, where they agree)."""
-    from ..codegen import numeric_system
-
-    region = 0 if u > 1 else (2 if u < -1 else 1)
-    return float(numeric_system().field(region, t, (u, v), p)[1])
+def _accel(p, t: float, u: float, v: float) -> float:
+    """u'' from the model's field in the region containing u."""
+    return compiled(p).accel(p, t, u, v)
