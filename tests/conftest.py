@@ -1,4 +1,4 @@
-"""Shared test configuration: floating-point faults raise (DESIGN.md section 4.9)."""
+"""Shared test configuration: floating-point faults raise (strict tests: np.seterr raises, warnings are errors)."""
 
 import numpy as np
 import pytest

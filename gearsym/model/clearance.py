@@ -1,7 +1,7 @@
 """Clearance elements -> regions, boundaries, boundary subsets, basic mappings and fields.
 
 From a :class:`~gearsym.model.spec.Structure` this module derives, with SymPy, the tables every
-layer iterates over (DESIGN.md: methods and models are data):
+layer iterates over (methods and models are data, not branches in code):
 
 * each element's three branches of ``g_e``: ``+`` (delta_e > b+, drive-side contact), ``0``
   (inside the gap), ``-`` (delta_e < -b-, back-side contact);

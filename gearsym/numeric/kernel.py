@@ -10,18 +10,25 @@ a polynomial in s known to ~1e-16.  After a crossing at ``s*`` into region ``r'`
 state becomes ``y' = Phi_{r',j}(s*)^{-1} (x* - c_{r',j}(s*))`` and the same step continues; the
 tangent is carried the same way, ``Yv' = Phi_{r'}(s*)^{-1} S Phi_r(s*) Yv``, with the saltation
 matrix ``S = I + (f+ - f-) grad(h)^T / (grad(h) . f-)`` whose field jump ``f+ - f-`` comes from
-the symbolically derived jump tables (identically zero for this model, so ``S = I`` exactly; a
-model with a discontinuous field would work unchanged).
+the symbolically derived jump tables (identically zero for the paper's model, so ``S = I``
+exactly; with damping only in contact the jump is ``-+ c u'`` and S is a shear).
 
-Crossing detection never misses a crossing (DESIGN.md section 3): a step is taken on the fast
+The regions are the intervals of u between the model's boundary values (any number of them,
+from any number of clearance elements on the one coordinate); region r is ``(rlo[r], rhi[r])``.
+
+Crossing detection never misses a crossing: a step is taken on the fast
 path only when its end lies in the same region, the velocity u' has the same sign at both ends
-and the acceleration u'' has the same sign at both ends.  Then u' is monotone on the step (u''
-keeps its sign -- it could change sign twice only within h <= 0.3 / (fastest rate), which the
-model's time scales exclude), so u' has no root and u is monotone: no crossing can hide inside.
+and the acceleration u'' has the same sign at both ends.  Then u' is monotone on the step, so u'
+has no root and u is monotone: no crossing can hide inside.  That u'' keeps its sign rests on the
+step length: inside a region u'' is a combination of the state (which moves at the model's
+natural rate sqrt(k_max / m) and damping rate c / m) and of the forcing and stiffness harmonics
+(rates up to H omega); the tables take ``h <= 0.3 / rho`` with rho the largest of these
+(:func:`gearsym.model.spec.rate_scale`, derived from each model's own coefficients), so u'' turns
+by at most 0.3 rad of its fastest oscillation within a step and cannot change sign twice.
 Every other step is split at the roots of u'' and u' (found on the Taylor polynomial) into
-pieces on which u is monotone, and each piece is tested for a sign change of u -+ 1; this is
-what catches a short excursion across a boundary and back inside one step.  Crossing times are
-found by bracketed Newton on the polynomial to ~1e-16 in s.
+pieces on which u is monotone, and each piece is tested for a sign change of u minus the
+region's bounds; this is what catches a short excursion across a boundary and back inside one
+step.  Crossing times are found by bracketed Newton on the polynomial to ~1e-16 in s.
 
 Status codes: 0 ok, 1 unbounded growth (|u| or |u'| beyond ``blowup``), 2 more than
 ``MAX_SEGMENTS`` crossings inside one step (chattering), 3 crossing buffer overflow (the

@@ -31,7 +31,7 @@ from .flow import (
     run_batch,
     simulate,
 )
-from .poincare import StroboscopicMap, section_jacobian
+from .poincare import DiscreteSystem, StroboscopicMap, section_jacobian
 
 #: A multiplier within this distance of -1, +1 or (as a complex pair) of the unit circle is flagged.
 FLAG_TOL = 2e-2
@@ -124,6 +124,50 @@ def stability_flags(mu, tol: float = FLAG_TOL) -> tuple[str, ...]:
     return tuple(flags)
 
 
+def fixed_point(system: DiscreteSystem, x, *, tol: float = 1e-11, max_iter: int = 60):
+    """Newton with backtracking on G(x) = P(x) - x for any :class:`DiscreteSystem` P.
+
+    DG = DP - I with DP the system's Jacobian (for a stroboscopic map the monodromy, saltation
+    included); the step is halved until |G| decreases.  Returns (x, DP(x), status, |G|,
+    iterations) with status "ok" when |G| <= tol, "not-converged", or the system's own fault.
+
+    >>> from gearsym.numeric.poincare import StroboscopicMap
+    >>> x, M, status, res, it = fixed_point(StroboscopicMap(GearParams(f_av=0.25)), (1.3, 0.0))
+    >>> status, bool(res <= 1e-11)
+    ('ok', True)
+    """
+    x = np.asarray(x, dtype=float).copy()
+    it = 0
+    status = "not-converged"
+    y, M, st = system.step(x, tangent=True)
+    G = y - x
+    res = float(np.linalg.norm(G))
+    eye = np.eye(x.size)
+    while it < max_iter:
+        if st != "ok":
+            status = st
+            break
+        if res <= tol:
+            status = "ok"
+            break
+        it += 1
+        try:
+            dx = np.linalg.solve(M - eye, -G)
+        except np.linalg.LinAlgError:
+            dx = -G
+        lam = 1.0
+        while True:
+            xn = x + lam * dx
+            yn, Mn, stn = system.step(xn, tangent=True)
+            Gn = yn - xn
+            rn = float(np.linalg.norm(Gn))
+            if stn == "ok" and (rn < res * (1 - 1e-4 * lam) or lam < 1e-4):
+                break
+            lam *= 0.5
+        x, y, M, st, G, res = xn, yn, Mn, stn, Gn, rn
+    return x, M, status, res, it
+
+
 def find_periodic_orbit(
     params: GearParams,
     period: int = 1,
@@ -152,33 +196,7 @@ def find_periodic_orbit(
         if x.ndim != 1:
             raise InputError("guess must be one state (u, u')")
     P = StroboscopicMap(params, theta, period)
-    it = 0
-    status = "not-converged"
-    y, M, st = P.step(x, tangent=True)
-    G = y - x
-    res = float(np.linalg.norm(G))
-    while it < max_iter:
-        if st != "ok":
-            status = st
-            break
-        if res <= tol:
-            status = "ok"
-            break
-        it += 1
-        try:
-            dx = np.linalg.solve(M - np.eye(2), -G)
-        except np.linalg.LinAlgError:
-            dx = -G
-        lam = 1.0
-        while True:
-            xn = x + lam * dx
-            yn, Mn, stn = P.step(xn, tangent=True)
-            Gn = yn - xn
-            rn = float(np.linalg.norm(Gn))
-            if stn == "ok" and (rn < res * (1 - 1e-4 * lam) or lam < 1e-4):
-                break
-            lam *= 0.5
-        x, y, M, st, G, res = xn, yn, Mn, stn, Gn, rn
+    x, M, status, res, it = fixed_point(P, x, tol=tol, max_iter=max_iter)
     converged = status == "ok"
     mu = floquet_multipliers(M)
     # crossings of one period, for the mapping structure and motion class

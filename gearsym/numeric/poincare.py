@@ -5,21 +5,42 @@
 * :class:`BoundaryMap` -- the return map of the boundary subset dD21 = {u = 1, u' > 0}, in the
   coordinates (t mod T, u') of the section, with its Jacobian.
 
-Both expose ``__call__(x)``, ``jacobian(x)`` and ``dimension``, so shooting, sweeps and Lyapunov
-code accept either (DESIGN.md section 4.5: derived systems compose).
+Both follow the :class:`DiscreteSystem` protocol (``dimension``, ``step(x, tangent)``,
+``__call__``, ``jacobian``), so shooting (:func:`gearsym.numeric.orbits.fixed_point`) accepts
+either (derived systems compose: a Poincaré map is itself a discrete system).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from ..errors import InputError, NumericalFault
 from ..codegen import compiled
+from ..model.convert import as_model
 from ..params import GearParams
 from .flow import STATUS_NAMES, _check_count, _check_state, run_batch
+
+
+@runtime_checkable
+class DiscreteSystem(Protocol):
+    """The contract of a discrete dynamical system x -> P(x) that the analyses iterate.
+
+    ``dimension`` is the state size; ``step(x, tangent)`` returns ``(P(x), DP(x) or None,
+    status)`` with status ``"ok"`` or the reason the map could not be evaluated ("diverged",
+    "chattering"); ``__call__(x)`` is ``P(x)`` and ``jacobian(x)`` is ``DP(x)``.
+    """
+
+    dimension: int
+
+    def step(self, x, tangent: bool = False): ...
+
+    def __call__(self, x) -> np.ndarray: ...
+
+    def jacobian(self, x) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -39,7 +60,10 @@ class StroboscopicMap:
     theta: float = 0.0
     n: int = 1
 
-    dimension = 2
+    @property
+    def dimension(self) -> int:
+        """2n: the model's coordinates and their velocities."""
+        return 2 * as_model(self.params).structure.n
 
     def __post_init__(self) -> None:
         _check_count(self.n, "n", 1)

@@ -21,7 +21,7 @@ We store their Taylor coefficients in s (order K), obtained from the exact recur
 with ``A_m``, ``F_k`` the Taylor coefficients of ``A_r(t_j + s)`` and of the forcing basis.  The
 polynomials give the dense output inside a step, in which crossings of u = +-1 are located; the
 values at ``s = h`` are the step maps.  Why Taylor tables rather than one matrix exponential per
-sub-step (DESIGN.md section 3): the coefficients are exact for this linear, trigonometric model,
+sub-step: the coefficients are exact for this linear, trigonometric model,
 and they provide the in-step interpolant that crossing location needs at no extra cost.
 
 The step ``h`` is chosen so that ``h * scale <= H_SCALED`` with ``scale`` the model's fastest rate

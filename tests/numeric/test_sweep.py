@@ -30,7 +30,7 @@ def test_sweep_point_equals_direct_simulate(lyap_sweep):
 
 
 def test_lyapunov_sum_is_minus_two_xi_for_every_value(lyap_sweep):
-    # tr A_r = -2 xi in every region and S = I: lambda1 + lambda2 = -2 xi exactly (DESIGN.md 3)
+    # tr A_r = -2 xi in every region and S = I: lambda1 + lambda2 = -2 xi exactly (Liouville)
     assert lyap_sweep.lyapunov.shape == (VALS.size, 2)
     assert np.all(np.abs(lyap_sweep.lyapunov.sum(axis=1) + 2 * BASE.xi) < 1e-9)
     assert np.all(lyap_sweep.lyapunov[:, 0] >= lyap_sweep.lyapunov[:, 1])
