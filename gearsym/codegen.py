@@ -239,6 +239,11 @@ def compile_model(structure: Structure) -> CompiledModel:
     hit = _CACHE.get(structure.fingerprint)
     if hit is not None:
         return hit
+    if structure.n != 1:
+        from .errors import InputError
+
+        raise InputError(f"model {structure.name!r} has {structure.n} coordinates; the numeric engine "
+                         "handles one coordinate so far (its symbolic derivation works for any n)")
     sm = symbolic_model(structure)
     H = structure.harmonics
     P = structure.symbols

@@ -220,7 +220,7 @@ def symbolic_model(s: Structure) -> SymbolicModel:
     (['D1', 'D2', 'D3'], ['D12', 'D23'])
     """
     if s.n != 1:
-        raise NotImplementedError("regions of models with more than one coordinate are not built yet")
+        return _product_model(s)
     x = state_symbols(s.n)
     STATE = sp.Matrix(x)
     # boundaries in u: per element e, delta_e = l_e u, so u = b+/l_e and u = -b-/l_e
@@ -276,6 +276,57 @@ def symbolic_model(s: Structure) -> SymbolicModel:
                                for f in s.forcing), sp.Integer(0))
     return SymbolicModel(s, t, x, STATE, s.symbols, stiffness, forcing, tuple(regions),
                          tuple(boundaries), tuple(subsets), mappings)
+
+
+#: Element branch transitions and their code offsets: code = 4 e + offset (for one element the
+#: paper's codes 0 dD12, 1 dD21, 2 dD23, 3 dD32).
+_TRANSITIONS = (("+", "0", 0), ("0", "+", 1), ("0", "-", 2), ("-", "0", 3))
+_LABEL = {"+": "p", "0": "0", "-": "m"}
+
+
+def _product_model(s: Structure) -> SymbolicModel:
+    """Regions of an n-coordinate model: the products of the elements' branches (3^E).
+
+    A region is named ``D_<labels>`` (``p`` drive-side contact, ``0`` gap, ``m`` back side, one
+    letter per element in element order); its bounds in u are not defined (``nan``).  Element e
+    has the boundaries ``delta_e = b+`` (``B<e>p``) and ``delta_e = -b-`` (``B<e>m``); a boundary
+    subset is a change of one element's branch, with code ``4 e + offset`` (``_TRANSITIONS``).
+    """
+    x = state_symbols(s.n)
+    STATE = sp.Matrix(x)
+    n = s.n
+    q = x[:n]
+    regions = []
+    for k, labs in enumerate(product(*[("+", "0", "-")] * len(s.elements))):
+        F = sp.Matrix([*x[n:], *_rhs(s, labs, x)])
+        e0 = s.elements[0]
+        d0 = sum((e0.direction[j] * q[j] for j in range(n)), sp.Integer(0))
+        name = "D_" + "".join(_LABEL[c] for c in labs)
+        regions.append(Region(name, k + 1, float("nan"), float("nan"),
+                              _branch(labs[0], d0, e0.gap_drive, e0.gap_back), tuple(labs), F, STATE))
+    by_labels = {r.branches: r for r in regions}
+    boundaries, subsets = [], []
+    for ei, e in enumerate(s.elements):
+        delta = sum((e.direction[j] * q[j] for j in range(n)), sp.Integer(0))
+        for side, val in (("p", e.gap_drive), ("m", -e.gap_back)):
+            name = f"B{ei + 1}{side}"
+            plus_lab, minus_lab = ("+", "0") if side == "p" else ("0", "-")
+            # one representative pair of regions (the other elements in their gaps)
+            rest = ["0"] * len(s.elements)
+            rp, rm = list(rest), list(rest)
+            rp[ei], rm[ei] = plus_lab, minus_lab
+            boundaries.append(Boundary(name, delta - val, by_labels[tuple(rp)].name,
+                                       by_labels[tuple(rm)].name, val, ei, STATE))
+        for src, dst, off in _TRANSITIONS:
+            bname = f"B{ei + 1}{'p' if '+' in (src, dst) else 'm'}"
+            bval = e.gap_drive if "+" in (src, dst) else -e.gap_back
+            sign_v = -1 if (src, dst) in (("+", "0"), ("0", "-")) else +1
+            subsets.append(BoundarySubset(f"d{bname}{_LABEL[src]}{_LABEL[dst]}", bname, bval,
+                                          sign_v, src, dst, 4 * ei + off))
+    e0 = s.elements[0]
+    omega = s.omega
+    return SymbolicModel(s, t, x, STATE, s.symbols, e0.stiffness_expr(omega, t), sp.Integer(0),
+                         tuple(regions), tuple(boundaries), tuple(subsets), ())
 
 
 def _generated_mappings(regions, subsets) -> tuple[BasicMapping, ...]:

@@ -149,3 +149,66 @@ def test_every_schema_key_is_accepted_by_the_parser():
     parsed |= {f"stiffness.{k}" for k in T.RECT_KEYS} | {f"element.{k}" for k in T.ELEMENT_KEYS}
     parsed |= {f"forcing.{k}" for k in T.FORCING_KEYS}
     assert {k for k, *_ in T.SCHEMA} <= parsed
+
+
+BEARING = """
+[model]
+name = "bearing"
+coordinates = ["u", "u_p", "u_g"]
+omega = 0.61
+mass = [[1, 0, 0], [0, 2, 0], [0, 0, 2]]
+linear_damping = [[0, 0, 0], [0, 0.2, 0], [0, 0, 0.2]]
+load = [0.1, 0, 0]
+[model.parameters]
+kappa = 4.0
+[[model.element]]
+name = "mesh"
+direction = [1, 1, -1]
+gap = 1
+stiffness = [1, 0.06]
+damping = 0.048
+[[model.element]]
+direction = [0, 1, 0]
+gap = 0.5
+stiffness = ["kappa"]
+[[model.element]]
+direction = [0, 0, 1]
+gap = 0.5
+stiffness = ["kappa"]
+[[model.forcing]]
+order = 1
+amplitude = [0.25, 0, 0]
+omega_power = 2
+"""
+
+
+def test_multi_coordinate_regions_are_branch_products():
+    """n = 3, three clearances: 27 regions; fields against the issue's bearing equations."""
+    m = model_from_table(tomllib.loads(BEARING)["model"])
+    sm = symbolic_model(m.structure)
+    assert len(sm.regions) == 27 and len(sm.boundaries) == 6 and len(sm.subsets) == 12
+    u, up, ug, v, vp, vg = sp.symbols("x1:7", real=True)
+    w, kap = m.structure.symbol("omega"), m.structure.symbol("kappa")
+    g = {"+": lambda d, b: d - b, "0": lambda d, b: 0, "-": lambda d, b: d + b}
+    for r in sm.regions:
+        lm, lp, lg = r.branches
+        delta, ddelta = u + up - ug, v + vp - vg
+        Fm = sp.Rational(48, 1000) * ddelta + (1 + sp.Rational(6, 100) * sp.cos(w * t)) * g[lm](delta, 1)
+        rhs = [sp.Rational(1, 10) + sp.Rational(1, 4) * w**2 * sp.cos(w * t) - Fm,
+               (-sp.Rational(2, 10) * vp - kap * g[lp](up, sp.Rational(1, 2)) - Fm) / 2,
+               (-sp.Rational(2, 10) * vg - kap * g[lg](ug, sp.Rational(1, 2)) + Fm) / 2]
+        for i in range(3):
+            assert r.field[i] == (v, vp, vg)[i]
+            diff = sp.nsimplify(sp.expand(r.field[3 + i] - rhs[i]), rational=True)
+            assert sp.simplify(diff) == 0, (r.name, i, diff)
+    assert m.kappa == 4.0 and "kappa" in m.parameters
+
+
+def test_multi_coordinate_model_is_refused_by_the_engine_in_one_line(tmp_path, capsys):
+    from gearsym.cli import main
+
+    cfg = tmp_path / "b.toml"
+    cfg.write_text(BEARING)
+    assert main(["simulate", "--config", str(cfg)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "3 coordinates" in err[0]
