@@ -15,3 +15,25 @@ class InputError(ValueError):
 
 class NumericalFault(RuntimeError):
     """A computation could not produce a trustworthy result; the message says why."""
+
+
+class OutputError(OSError):
+    """An output file could not be written (disk full, file-size limit, I/O error).
+
+    Raised by :func:`gearsym.fileio.atomic_write` after it removed its temporary file, so nothing
+    partial is left; ``errno`` is the operating system's error number.  The CLI prints the one-line
+    message and exits with status 1.
+    """
+
+
+class Stopped(Exception):
+    """A long run was asked to stop (SIGTERM) and stopped cleanly after its last finished chunk.
+
+    Every finished chunk is on disk; rerunning with ``resume=True`` (CLI: ``--resume``) finishes
+    the run with exactly the uninterrupted result.  The CLI exits with :data:`EXIT_STOPPED`.
+    """
+
+
+#: Exit status of a command stopped by SIGTERM after saving its finished work (128 + 15, the
+#: shell's convention for "terminated by signal 15").
+EXIT_STOPPED = 143

@@ -12,7 +12,7 @@ import argparse
 import importlib
 import sys
 
-from ..errors import InputError, NumericalFault
+from ..errors import EXIT_STOPPED, InputError, NumericalFault, OutputError, Stopped
 
 #: Command modules, in the order ``gearsym --help`` lists them.
 COMMAND_MODULES = (
@@ -77,6 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     _ARGV[:] = argv
+    _ignore_sigxfsz()
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
@@ -92,9 +93,25 @@ def main(argv: list[str] | None = None) -> int:
     except NumericalFault as exc:
         sys.stderr.write(f"gearsym: numerical fault: {exc}\n")
         return 3
+    except OutputError as exc:
+        sys.stderr.write(f"gearsym: error: {exc}\n")
+        return 1
+    except Stopped as exc:
+        sys.stderr.write(f"gearsym: {exc}\n")
+        return EXIT_STOPPED
     except KeyboardInterrupt:
         sys.stderr.write("gearsym: interrupted; finished work is kept on disk\n")
         return 130
+
+
+def _ignore_sigxfsz() -> None:
+    """A file-size limit (RLIMIT_FSIZE) then fails the write (EFBIG, a one-line error) instead of
+    killing the process with SIGXFSZ mid-run."""
+    import signal
+    import threading
+
+    if hasattr(signal, "SIGXFSZ") and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
 
 
 if __name__ == "__main__":  # pragma: no cover

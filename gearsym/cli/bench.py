@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import check_writable, positive_int
+from .common import add_force_option, check_writable, guard_output, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,6 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster run")
     p.add_argument("--progress", action="store_true", help="one line per step on stderr")
     p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    add_force_option(p)
     p.set_defaults(func=run)
 
 
@@ -30,6 +31,8 @@ def run(args: argparse.Namespace) -> int:
     from .bifurcation import command_line
 
     report_path = check_writable(args.write_report, "--write-report") if args.write_report else None
+    if report_path is not None:
+        guard_output(report_path, "benchmarks", args.force, "--write-report")
     rep = run_bench(quick=args.quick, progress=args.progress, workers=args.workers,
                     dask=False if args.no_dask else None)
     if report_path is not None:

@@ -19,10 +19,13 @@ import numpy as np
 from ..errors import InputError
 from ..params import PARAM_NAMES
 from .common import (
+    add_force_option,
     add_state_options,
     add_model_options,
     check_writable,
     emit,
+    guard_output,
+    guard_resume,
     finite_float,
     nonnegative_int,
     params_from,
@@ -56,6 +59,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_executor_options(p)
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from the chunks in <out>.chunks/")
+    add_force_option(p)
     p.add_argument("--chunk-size", type=positive_int, default=None, metavar="N",
                    help="values per chunk (scheduling/checkpoint unit; default 50)")
     p.add_argument("--progress", action="store_true",
@@ -79,8 +83,9 @@ def check_param(name: str, option: str = "--param") -> str:
     return name
 
 
-def check_outputs(out: str | None, plot: str | None, resume: bool) -> tuple[Path | None, Path | None]:
-    """Validate --out (a .npz in a writable folder), --plot and --resume before any work."""
+def check_outputs(out: str | None, plot: str | None, resume: bool, force: bool = False,
+                  kind: str = "sweep") -> tuple[Path | None, Path | None]:
+    """Validate --out (a .npz in a writable folder, never another file), --plot and --resume."""
     out_p = plot_p = None
     if out is not None:
         out_p = check_writable(out, "--out")
@@ -92,17 +97,21 @@ def check_outputs(out: str | None, plot: str | None, resume: bool) -> tuple[Path
             raise InputError(f"--plot {plot!r} must end in .png, .pdf or .svg")
     if resume and out_p is None:
         raise InputError("--resume needs --out (the chunks are kept in <out>.chunks/)")
+    if out_p is not None:
+        guard_output(out_p, kind, force)
+        guard_resume(out_p, chunk_dir(out_p), resume, force)
     return out_p, plot_p
 
 
-def write_outputs(result, out_p: Path | None, plot_p: Path | None, ckpt: Path | None, plotter) -> dict[str, str]:
+def write_outputs(result, out_p: Path | None, plot_p: Path | None, ckpt: Path | None, plotter,
+                  force: bool = False) -> dict[str, str]:
     """Save ``result`` (.npz/.json/.csv) to ``out_p`` and its figure to ``plot_p``; drop the chunks.
 
     Returns the written files by kind, for the command's summary.
     """
     files: dict[str, str] = {}
     if out_p is not None:
-        npz, js = result.save(out_p)
+        npz, js = result.save(out_p, force=force)
         files.update(npz=str(npz), json=str(js), csv=str(npz.with_suffix(".csv")))
         remove_chunks(ckpt)
     if plot_p is not None:
@@ -138,6 +147,7 @@ def command_line() -> str:
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym bifurcation`` with the parsed options; returns the exit status."""
     from ..numeric.executors import make_executor
+    from ..numeric.storage import graceful_stop
     from ..numeric.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
 
     param = check_param(args.param)
@@ -148,9 +158,9 @@ def run(args: argparse.Namespace) -> int:
     values = np.linspace(args.start, args.stop, args.num)
     for v in (args.start, args.stop):
         base.with_(**{param: float(v)})  # an invalid end of the range fails here, before work
-    out_p, plot_p = check_outputs(args.out, args.plot, args.resume)
+    out_p, plot_p = check_outputs(args.out, args.plot, args.resume, args.force)
     ckpt = chunk_dir(out_p) if out_p is not None else None
-    with make_executor(args.workers, args.scheduler) as ex:
+    with make_executor(args.workers, args.scheduler) as ex, graceful_stop():
         s = bifurcation_sweep(
             base, param, values, transient=args.transient, record=args.record,
             lyapunov=args.lyapunov, x0=(args.u0, args.v0), sweep=args.sweep, executor=ex,
@@ -160,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
         )
     from ..plotting.sweep import plot_bifurcation
 
-    files = write_outputs(s, out_p, plot_p, ckpt, plot_bifurcation)
+    files = write_outputs(s, out_p, plot_p, ckpt, plot_bifurcation, args.force)
     summary = s.summary()
     timing = s.meta["timing"]
     result = {**summary, "sweep": args.sweep, "files": files,

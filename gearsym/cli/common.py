@@ -152,6 +152,9 @@ def check_writable(path: str | os.PathLike[str], what: str = "output") -> Path:
         raise InputError(f"{what} folder {str(parent)!r} does not exist; create it first")
     if not os.access(parent, os.W_OK):
         raise InputError(f"{what} folder {str(parent)!r} is not writable")
+    if "plot" in what and p.is_file():
+        sys.stderr.write(f"gearsym: {what} {str(p)!r} exists and will be replaced (figures are "
+                         "regenerable)\n")
     return p
 
 
@@ -167,3 +170,49 @@ def check_writable_dir(path: str | os.PathLike[str], what: str = "output folder"
     if not os.access(p, os.W_OK):
         raise InputError(f"{what} {str(p)!r} is not writable")
     return p
+
+
+def add_force_option(p: argparse.ArgumentParser) -> None:
+    """--force: the one way to replace an output gearsym did not write (see :func:`guard_output`)."""
+    p.add_argument("--force", action="store_true",
+                   help="replace existing output files that gearsym did not write (its own "
+                        "results of the same kind are replaced without it); with --resume, start "
+                        "afresh when there is nothing to resume")
+
+
+def guard_output(path: str | os.PathLike[str], kind: str, force: bool, what: str = "--out",
+                 ours: bool | None = None) -> Path:
+    """The never-clobber rule for a command's output (InputError naming the file, exit 2).
+
+    ``kind`` "sweep"/"map2d": the result .npz and its .json/.csv sidecars
+    (:func:`gearsym.numeric.storage.guard_result`); any other kind ("report", "derivation",
+    "benchmarks"): the one file (:func:`gearsym.fileio.guard_output`).  ``force`` allows it.
+    """
+    if kind in ("sweep", "map2d"):
+        from ..numeric.storage import guard_result
+
+        return guard_result(path, kind, force, what)[0]
+    from ..fileio import guard_output as guard_file
+
+    return guard_file(path, kind, force, what, ours)
+
+
+def guard_resume(out: Path, chunks: Path, resume: bool, force: bool) -> None:
+    """``--resume`` with nothing to resume: say so; start afresh only if ``out`` is new or ``force``.
+
+    Nothing to resume means no chunk file in ``chunks`` (the run's ``<out>.chunks/``).
+    """
+    if not resume:
+        return
+    if chunks.is_dir() and any(f.name.startswith("chunk-") for f in chunks.iterdir()):
+        from ..fileio import remove_stale_temps
+        from ..numeric.storage import result_paths
+
+        for f in result_paths(out):  # temporary files of a final save that was killed
+            remove_stale_temps(f)
+        return
+    if out.exists() and not force:
+        raise InputError(f"--resume: nothing to resume for {str(out)!r} (no chunks in "
+                         f"{str(chunks)!r}) and {str(out)!r} exists; give --force to recompute "
+                         "and replace it")
+    sys.stderr.write(f"gearsym: --resume: nothing to resume in {str(chunks)!r}; starting afresh\n")

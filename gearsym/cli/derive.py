@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import check_writable_dir
+from .common import add_force_option, check_writable_dir, guard_output
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -17,12 +17,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="derivations", metavar="DIR", help="output folder (default: derivations)")
     p.add_argument("--no-pdf", action="store_true", help="write the .tex only, do not run LaTeX")
     p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    add_force_option(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Write the .tex (atomically) and, unless --no-pdf, compile it when a LaTeX engine exists."""
     out = check_writable_dir(args.out)
+    tex_p = guard_output(out / "gear_pair.tex", "derivation", args.force)
+    if not args.no_pdf:  # the PDF is gearsym's when the .tex beside it is
+        from ..fileio import output_kind
+
+        guard_output(out / "gear_pair.pdf", "derivation", args.force,
+                     ours=output_kind(tex_p) == "derivation")
     from ..symbolic.derivation import compile_pdf, latex_engine, write_latex
 
     tex = write_latex(out)

@@ -22,7 +22,7 @@ from .bifurcation import (
     command_line,
     write_outputs,
 )
-from .common import add_model_options, add_state_options, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_force_option, add_model_options, add_state_options, emit, finite_float, nonnegative_int, params_from, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -42,6 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_executor_options(p)
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from the chunks in <out>.chunks/")
+    add_force_option(p)
     p.add_argument("--progress", action="store_true", help="progress bar on stderr even if not a TTY")
     add_model_options(p)
     p.set_defaults(func=run)
@@ -65,6 +66,7 @@ def _axis(spec: list[str], option: str) -> tuple[str, np.ndarray]:
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym map2d`` with the parsed options; returns the exit status."""
     from ..numeric.executors import make_executor
+    from ..numeric.storage import graceful_stop
     from ..numeric.sweep import map2d
 
     p1, v1 = _axis(args.param, "--param")
@@ -76,15 +78,15 @@ def run(args: argparse.Namespace) -> int:
         base.with_(**{p1: float(v)})
     for v in (v2[0], v2[-1]):
         base.with_(**{p2: float(v)})
-    out_p, plot_p = check_outputs(args.out, args.plot, args.resume)
+    out_p, plot_p = check_outputs(args.out, args.plot, args.resume, args.force, "map2d")
     ckpt = chunk_dir(out_p) if out_p is not None else None
-    with make_executor(args.workers, args.scheduler) as ex:
+    with make_executor(args.workers, args.scheduler) as ex, graceful_stop():
         m = map2d(base, p1, v1, p2, v2, periods=args.periods, transient=args.transient,
                   x0=(args.u0, args.v0), executor=ex, checkpoint_dir=ckpt, resume=args.resume,
                   progress=True if args.progress else None, command=command_line())
     from ..plotting.sweep import plot_map2d
 
-    files = write_outputs(m, out_p, plot_p, ckpt, plot_map2d)
+    files = write_outputs(m, out_p, plot_p, ckpt, plot_map2d, args.force)
     summary = m.summary()
     timing = m.meta["timing"]
     result = {**summary, "files": files, "seconds": round(timing["seconds"], 4)}

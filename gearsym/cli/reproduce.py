@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_io_options, check_writable_dir, emit
+from .common import add_force_option, add_io_options, check_writable_dir, emit, guard_output
 
 
 def register(sub) -> None:
@@ -16,6 +16,7 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true", help="coarser sweeps, same figures (<= 60 s)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_io_options(p)
+    add_force_option(p)
     p.set_defaults(func=run)
 
 
@@ -23,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
     """Validate --out, run the reproduction, print a summary."""
     from ..report.reproduce import reproduce
 
-    check_writable_dir(args.out)
+    guard_output(check_writable_dir(args.out) / "REPORT.md", "report", args.force)
     summary = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
     counts = ", ".join(f"{k}: {v}" for k, v in summary["verdicts"].items())
     text = (f"wrote {len(summary['figures'])} figure files and {args.out}/REPORT.md in "

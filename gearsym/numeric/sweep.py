@@ -40,23 +40,21 @@ import hashlib
 import json
 import math
 import os
-import re
 import sys
 import time
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ..errors import InputError, NumericalFault
-from ..fileio import atomic_write
+from ..errors import InputError, NumericalFault, Stopped
 from ..params import PARAM_NAMES, GearParams
 from .executors import SerialExecutor
 from .flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
 from .lyapunov import exponents_from_sums
 from .periods import detect_period, detect_periods
+from .storage import CHUNK_FORMAT, Checkpoint, StoredChunk, chunk_arrays, load_result, save_result, stop_requested
 
 __all__ = [
     "Sweep",
@@ -78,8 +76,8 @@ DEFAULT_CHUNK_SIZE = 50
 DEFAULT_MAP_CHUNK = 200
 #: A 2-D map detects the period on at most this many of the last recorded points.
 MAP_PERIOD_WINDOW = 128
-CHUNK_FORMAT = 1
-_CHUNK_RE = re.compile(r"^chunk-(i|up|down|m)-(\d{5})\.npz$")
+#: Rows per block when the period is detected on the assembled points (bounds the temporaries).
+_PERIOD_BLOCK = 4096
 
 
 # --------------------------------------------------------------------------- small helpers
@@ -142,69 +140,6 @@ def _hash(obj: dict, arrays: Sequence[np.ndarray] = ()) -> str:
     for a in arrays:
         h.update(np.ascontiguousarray(a, dtype=float).tobytes())
     return h.hexdigest()
-
-
-def _write_csv(path: Path, header: list[str], columns: list) -> None:
-    """A CSV table (one row per entry of the columns), floats with repr precision, atomically."""
-    import csv
-    import io
-
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    cols = [np.asarray(c) for c in columns]
-    for i in range(cols[0].shape[0]):
-        w.writerow([repr(float(c[i])) if c.dtype.kind == "f" else str(c[i]) for c in cols])
-    data = buf.getvalue().encode()
-    atomic_write(path, data)
-
-
-def _savez_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    for k, a in arrays.items():
-        if np.asarray(a).dtype == object:  # pragma: no cover - guarded by construction
-            raise TypeError(f"array {k!r} has dtype object; refusing to save")
-    atomic_write(path, lambda fh: _write_npz(fh, arrays))
-
-
-def _write_npz(fh, arrays: dict[str, np.ndarray]) -> None:
-    """An .npz (the format np.load reads) with fixed zip timestamps, so equal data give equal bytes.
-
-    ``np.savez`` stamps every member with the current time; this writer uses 1980-01-01 instead,
-    in sorted member order.
-    """
-    with zipfile.ZipFile(fh, "w", compression=zipfile.ZIP_STORED, allowZip64=True) as zf:
-        for name in sorted(arrays):
-            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            info.external_attr = 0o644 << 16
-            with zf.open(info, "w", force_zip64=True) as member:
-                np.lib.format.write_array(member, np.asanyarray(arrays[name]), allow_pickle=False)
-
-
-def _load_npz(path: Path, what: str) -> dict[str, np.ndarray]:
-    """Read every array of an .npz without pickle; any failure is an InputError naming the file."""
-    if path.is_file() and not zipfile.is_zipfile(path):
-        raise InputError(f"{what} {str(path)!r} is not a readable .npz file (not a zip archive)")
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            if not isinstance(z, np.lib.npyio.NpzFile):
-                raise ValueError("not an .npz archive")
-            return {k: z[k] for k in z.files}
-    except FileNotFoundError:
-        raise InputError(f"{what} {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise InputError(f"{what} {str(path)!r} is a directory, not an .npz file") from None
-    except PermissionError:
-        raise InputError(f"{what} {str(path)!r} cannot be read (permission denied)") from None
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
-        raise InputError(f"{what} {str(path)!r} is not a readable .npz file ({exc})") from None
-
-
-def _npz_path(path: str | os.PathLike[str]) -> tuple[Path, Path]:
-    """``x``, ``x.npz`` -> (x.npz, x.json)."""
-    p = Path(path)
-    if p.suffix == ".npz":
-        p = p.with_suffix("")
-    return p.with_name(p.name + ".npz"), p.with_name(p.name + ".json")
 
 
 def _str_array(items: Sequence[str]) -> np.ndarray:
@@ -337,95 +272,53 @@ class _Chain:
     results: dict[int, dict] = field(default_factory=dict)
 
 
-class _Checkpoint:
-    """Chunk files ``chunk-<branch>-<index>.npz`` in one folder, each tagged with a key."""
-
-    def __init__(self, folder: str | os.PathLike[str] | None, spec_hash: str):
-        self.folder = None if folder is None else Path(folder)
-        self.spec_hash = spec_hash
-        if self.folder is not None:
-            if self.folder.exists() and not self.folder.is_dir():
-                raise InputError(f"checkpoint folder {str(self.folder)!r} exists and is not a folder")
-            try:
-                self.folder.mkdir(parents=True, exist_ok=True)
-            except OSError as exc:
-                raise InputError(f"checkpoint folder {str(self.folder)!r} cannot be created: "
-                                 f"{exc.strerror}") from None
-            if not os.access(self.folder, os.W_OK):
-                raise InputError(f"checkpoint folder {str(self.folder)!r} is not writable")
-
-    def key(self, branch: str, index: int) -> str:
-        return hashlib.sha256(f"{self.spec_hash}:{branch}:{index}".encode()).hexdigest()
-
-    def path(self, branch: str, index: int) -> Path:
-        assert self.folder is not None
-        return self.folder / f"chunk-{branch}-{index:05d}.npz"
-
-    def write(self, branch: str, index: int, arrays: dict[str, np.ndarray]) -> None:
-        if self.folder is None:
-            return
-        data = dict(arrays)
-        data["chunk_key"] = np.array(self.key(branch, index))
-        data["chunk_format"] = np.array(CHUNK_FORMAT)
-        _savez_atomic(self.path(branch, index), data)
-
-    def scan(self) -> set[tuple[str, int]]:
-        """Chunk files present (their names only; contents are checked by :meth:`read`)."""
-        if self.folder is None or not self.folder.is_dir():
-            return set()
-        out = set()
-        for f in self.folder.iterdir():
-            m = _CHUNK_RE.match(f.name)
-            if m:
-                out.add((m.group(1), int(m.group(2))))
-        return out
-
-    def read(self, branch: str, index: int, expect: dict[str, tuple]) -> dict[str, np.ndarray]:
-        """Load a chunk and check it belongs to this sweep; InputError otherwise."""
-        p = self.path(branch, index)
-        data = _load_npz(p, "checkpoint chunk")
-        hint = "delete it (or the folder) or run without --resume"
-        if "chunk_key" not in data or str(data["chunk_key"]) != self.key(branch, index):
-            raise InputError(f"checkpoint chunk {str(p)!r} belongs to a different sweep "
-                             f"(parameters differ); {hint}")
-        for k, shape in expect.items():
-            if k not in data or data[k].shape != shape:
-                raise InputError(f"checkpoint chunk {str(p)!r} is corrupt (array {k!r} missing or "
-                                 f"of the wrong shape); {hint}")
-        return {k: data[k] for k in expect}
-
-
-def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: _Checkpoint,
+def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: Checkpoint,
                 expect: Callable[[int], dict[str, tuple]], resume: bool, progress: bool | None,
                 desc: str) -> dict[str, int]:
-    """Compute every chunk of every chain (loading valid checkpoints first); count the work."""
+    """Compute every chunk of every chain (loading valid checkpoints first); count the work.
+
+    With a checkpoint folder a finished chunk is written and then kept only as a
+    :class:`~gearsym.numeric.storage.StoredChunk` (memory does not grow with the run).  A chunk
+    file that fails its checksum is reported and recomputed (``chunks_corrupt``).  When
+    :func:`~gearsym.numeric.storage.stop_requested` (SIGTERM inside ``graceful_stop``), no new
+    chunk is started; the running ones are finished and written, then :class:`Stopped` is raised.
+    """
     ex = executor if executor is not None else SerialExecutor()
     present = ckpt.scan() if resume else set()
     stats = {"chunks_total": sum(len(c.chunks) for c in chains), "chunks_resumed": 0,
-             "chunks_computed": 0}
+             "chunks_computed": 0, "chunks_corrupt": 0}
     total = sum(b - a for c in chains for a, b in c.chunks)
     bar = _progress(total, progress, desc)
+
+    def size(ch: _Chain, pos: int) -> int:
+        return ch.chunks[pos][1] - ch.chunks[pos][0]
+
     # next chunk position per chain (sequential chains resume from their last consecutive chunk)
     todo: list[tuple[int, int]] = []  # (chain index, position) ready to submit
     for ci, ch in enumerate(chains):
         pos = 0
         while pos < len(ch.chunks) and (ch.name, ch.offset + pos) in present:
-            ch.results[pos] = ckpt.read(ch.name, ch.offset + pos,
-                                        expect(ch.chunks[pos][1] - ch.chunks[pos][0]))
+            idx, exp = ch.offset + pos, expect(size(ch, pos))
+            if ckpt.read(ch.name, idx, exp) is None:  # corrupt: reported, recomputed from here
+                break
+            ch.results[pos] = ckpt.stored(ch.name, idx, exp)
             stats["chunks_resumed"] += 1
-            bar.update(ch.chunks[pos][1] - ch.chunks[pos][0])
+            bar.update(size(ch, pos))
             pos += 1
         if pos < len(ch.chunks):
             todo.append((ci, pos))
+    stats["chunks_corrupt"] = ckpt.corrupt
     limit = _max_inflight(ex)
     inflight: dict[cf.Future, tuple[int, int]] = {}
     try:
         while todo or inflight:
-            while todo and len(inflight) < limit:
+            while todo and len(inflight) < limit and not stop_requested():
                 ci, pos = todo.pop(0)
                 ch = chains[ci]
                 args = ch.make_args(pos, ch.results.get(pos - 1))
                 inflight[ex.submit(ch.fn, *args)] = (ci, pos)
+            if not inflight:  # stop requested before anything else started
+                break
             done, _ = cf.wait(list(inflight), return_when=cf.FIRST_COMPLETED)
             for fut in sorted(done, key=lambda f: inflight[f]):
                 ci, pos = inflight.pop(fut)
@@ -438,9 +331,10 @@ def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: _Check
                         f"{ENGINE_FINGERPRINT} here); its results would not match bit for bit. "
                         "Install the same gearsym on every worker (and restart the pool)")
                 ckpt.write(ch.name, ch.offset + pos, res)
-                ch.results[pos] = res
+                ch.results[pos] = (res if ckpt.folder is None else
+                                   ckpt.stored(ch.name, ch.offset + pos, expect(size(ch, pos))))
                 stats["chunks_computed"] += 1
-                bar.update(ch.chunks[pos][1] - ch.chunks[pos][0])
+                bar.update(size(ch, pos))
                 if ch.sequential and pos + 1 < len(ch.chunks):
                     todo.append((ci, pos + 1))
     except BaseException:
@@ -449,20 +343,41 @@ def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: _Check
         raise
     finally:
         bar.close()
+    if todo:
+        done_n = stats["chunks_resumed"] + stats["chunks_computed"]
+        where = (f"they are in {str(ckpt.folder)!r}; rerun with --resume to finish"
+                 if ckpt.folder is not None else "nothing was kept (no checkpoint folder)")
+        raise Stopped(f"stopped by SIGTERM after {done_n} of {stats['chunks_total']} chunks "
+                      f"({stats['chunks_computed']} computed in this run); {where}")
     return stats
 
 
+def _assemble(results: list, keys: Sequence[str]) -> dict[str, np.ndarray]:
+    """Concatenate the chunks' arrays ``keys`` in order, one chunk in memory at a time.
+
+    Chunks kept on disk (:class:`~gearsym.numeric.storage.StoredChunk`) are read one after the
+    other into preallocated arrays, so assembling costs the result's size, not twice it.
+    """
+    def rows(r) -> int:
+        return r.expect[keys[0]][0] if isinstance(r, StoredChunk) else r[keys[0]].shape[0]
+
+    total = sum(rows(r) for r in results)
+    out: dict[str, np.ndarray] = {}
+    row = 0
+    for r in results:
+        arr = chunk_arrays(r)
+        n = arr[keys[0]].shape[0]
+        for k in keys:
+            a = arr[k]
+            if k not in out:
+                out[k] = np.empty((total,) + a.shape[1:], a.dtype)
+            out[k][row:row + n] = a
+        row += n
+        del arr
+    return out
+
+
 # --------------------------------------------------------------------------- results
-
-
-def _with_sidecar_timing(meta: dict, path) -> dict:
-    """Add the timing of the .json sidecar (not stored in the .npz) when the sidecar is readable."""
-    try:
-        side = json.loads(_npz_path(path)[1].read_text())
-        timing = side.get("meta", {}).get("timing")
-    except (OSError, ValueError, AttributeError):
-        return meta
-    return {**meta, "timing": timing} if timing is not None else meta
 
 
 def _meta_json(meta: dict) -> str:
@@ -552,11 +467,15 @@ class Sweep:
             out["chaotic_values"] = int(np.sum(self.lyapunov[fin, 0] > 0))
         return out
 
-    def save(self, path: str | os.PathLike[str]) -> tuple[Path, Path]:
+    def save(self, path: str | os.PathLike[str], force: bool = False) -> tuple[Path, Path]:
         """Write ``path.npz`` (arrays, no object arrays), ``path.json`` (meta) and ``path.csv``
         (one row per value: status, period, motion, last point, exponents), atomically.
 
-        ``path`` may end in ``.npz`` or have no suffix.  Returns the .npz and .json paths.
+        ``path`` may end in ``.npz`` or have no suffix.  The .npz carries a sha256 checksum of
+        its arrays (checked by :meth:`load`).  An existing file that is not a gearsym sweep (or,
+        for the .csv, not the one this sweep's earlier save wrote) is never replaced: InputError
+        unless ``force`` (:func:`gearsym.numeric.storage.guard_result`).  Returns the .npz and
+        .json paths.
 
         >>> import tempfile, os
         >>> s = bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=4)
@@ -564,48 +483,36 @@ class Sweep:
         >>> Sweep.load(npz).points.shape
         (1, 4, 2)
         """
-        npz, js = _npz_path(path)
         arrays = {k: getattr(self, k) for k in self._ARRAYS}
         arrays["param"] = np.array(self.param)
-        arrays["kind"] = np.array("sweep")
         arrays["meta_json"] = np.array(_meta_json(self.meta))
         if self.lyapunov is not None:
             arrays["lyapunov"] = self.lyapunov
-        _savez_atomic(npz, arrays)
-        text = json.dumps({"kind": "sweep", "param": self.param, "summary": self.summary(),
-                           "meta": self.meta}, indent=2, sort_keys=True, default=str) + "\n"
-        atomic_write(js, text)
         header = [self.param, "direction", "status", "period", "motion", "u_last", "du_last"]
         cols = [self.values, self.direction, self.status, self.period, self.motion,
                 self.points[:, -1, 0], self.points[:, -1, 1]]
         if self.lyapunov is not None:
             header += ["lambda1", "lambda2"]
             cols += [self.lyapunov[:, 0], self.lyapunov[:, 1]]
-        _write_csv(npz.with_suffix(".csv"), header, cols)
-        return npz, js
+        side = {"param": self.param, "summary": self.summary(), "meta": self.meta}
+        return save_result(path, "sweep", arrays, side, (header, cols), force)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "Sweep":
         """Read a sweep written by :meth:`save` (``allow_pickle=False``); InputError if unusable.
+
+        A file whose arrays fail their checksum (bit flip, truncation) is an InputError naming it.
 
         >>> Sweep.load("/nonexistent.npz")
         Traceback (most recent call last):
         ...
         gearsym.errors.InputError: sweep file '/nonexistent.npz' does not exist
         """
-        npz, _ = _npz_path(path)
-        data = _load_npz(npz, "sweep file")
-        missing = [k for k in (*cls._ARRAYS, "param", "meta_json") if k not in data]
-        if missing or str(data.get("kind", "")) != "sweep":
-            raise InputError(f"sweep file {str(npz)!r} is not a gearsym sweep (missing "
-                             f"{', '.join(missing) or 'kind=sweep'})")
-        try:
-            meta = _with_sidecar_timing(json.loads(str(data["meta_json"])), path)
-        except json.JSONDecodeError:
-            raise InputError(f"sweep file {str(npz)!r} has corrupt metadata") from None
+        data, meta = load_result(path, "sweep", (*cls._ARRAYS, "param"), "sweep file",
+                                 "a gearsym sweep")
         n = data["values"].shape[0]
         if data["points"].ndim != 3 or data["points"].shape[0] != n:
-            raise InputError(f"sweep file {str(npz)!r} is inconsistent (points vs values)")
+            raise InputError(f"sweep file {str(path)!r} is inconsistent (points vs values)")
         return cls(str(data["param"]), data["values"], data["points"], data.get("lyapunov"),
                    data["direction"], data["status"], data["period"], data["motion"], meta)
 
@@ -697,35 +604,23 @@ class Map2D:
                                        if fin.any() else None),
         }
 
-    def save(self, path: str | os.PathLike[str]) -> tuple[Path, Path]:
-        """Write ``path.npz`` and ``path.json`` atomically (as :meth:`Sweep.save`)."""
-        npz, js = _npz_path(path)
+    def save(self, path: str | os.PathLike[str], force: bool = False) -> tuple[Path, Path]:
+        """Write ``path.npz``, ``path.json`` and ``path.csv`` atomically (as :meth:`Sweep.save`)."""
         arrays = {k: getattr(self, k) for k in self._ARRAYS}
         arrays.update(param=np.array(self.param), param2=np.array(self.param2),
-                      kind=np.array("map2d"), meta_json=np.array(_meta_json(self.meta)))
-        _savez_atomic(npz, arrays)
-        text = json.dumps({"kind": "map2d", "summary": self.summary(), "meta": self.meta},
-                          indent=2, sort_keys=True, default=str) + "\n"
-        atomic_write(js, text)
+                      meta_json=np.array(_meta_json(self.meta)))
         I, J = np.meshgrid(np.arange(self.values.size), np.arange(self.values2.size), indexing="ij")
-        _write_csv(npz.with_suffix(".csv"), [self.param, self.param2, "lambda1", "period", "status", "motion"],
-                   [self.values[I.ravel()], self.values2[J.ravel()], self.lyapunov.ravel(),
-                    self.period.ravel(), self.status.ravel(), self.motion.ravel()])
-        return npz, js
+        table = ([self.param, self.param2, "lambda1", "period", "status", "motion"],
+                 [self.values[I.ravel()], self.values2[J.ravel()], self.lyapunov[..., 0].ravel(),
+                  self.period.ravel(), self.status.ravel(), self.motion.ravel()])
+        return save_result(path, "map2d", arrays, {"summary": self.summary(), "meta": self.meta},
+                           table, force)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "Map2D":
         """Read a map written by :meth:`save` (``allow_pickle=False``); InputError if unusable."""
-        npz, _ = _npz_path(path)
-        data = _load_npz(npz, "map file")
-        missing = [k for k in (*cls._ARRAYS, "param", "param2", "meta_json") if k not in data]
-        if missing or str(data.get("kind", "")) != "map2d":
-            raise InputError(f"map file {str(npz)!r} is not a gearsym 2-D map (missing "
-                             f"{', '.join(missing) or 'kind=map2d'})")
-        try:
-            meta = _with_sidecar_timing(json.loads(str(data["meta_json"])), path)
-        except json.JSONDecodeError:
-            raise InputError(f"map file {str(npz)!r} has corrupt metadata") from None
+        data, meta = load_result(path, "map2d", (*cls._ARRAYS, "param", "param2"), "map file",
+                                 "a gearsym 2-D map")
         return cls(str(data["param"]), data["values"], str(data["param2"]), data["values2"],
                    data["lyapunov"], data["period"], data["status"], data["motion"], meta)
 
@@ -827,7 +722,7 @@ def bifurcation_sweep(
             "theta": theta, "chunk_size": chunk_size, "version": _version(),
             "engine": ENGINE_FINGERPRINT, "format": CHUNK_FORMAT}
     spec_hash = _hash(spec, [vals])
-    ckpt = _Checkpoint(checkpoint_dir, spec_hash)
+    ckpt = Checkpoint(checkpoint_dir, spec_hash)
     bd = base.as_dict()
     nl = 2 if lyapunov else 0
 
@@ -868,27 +763,24 @@ def bifurcation_sweep(
 
     stats = _run_chains(executor, chains, ckpt, expect, resume, progress, f"sweep {param}")
 
-    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("points", "lyapunov", "status", "visited")}
+    results: list = []
     all_vals, direction = [], []
     if sweep == "independent":
         results = [ch.results[0] for ch in chains]
         all_vals.append(vals)
         direction += ["independent"] * vals.size
-        for r in results:
-            for k in parts:
-                parts[k].append(r[k])
     else:
         for (name, order), ch in zip(orders, chains):
             all_vals.append(order)
             direction += [name] * order.size
-            for pos in range(len(ch.chunks)):
-                for k in parts:
-                    parts[k].append(ch.results[pos][k])
-    points = np.concatenate(parts["points"])
-    lyap = np.concatenate(parts["lyapunov"]) if lyapunov else None
-    status = _status_names(np.concatenate(parts["status"]))
-    motion = _motion_names(np.concatenate(parts["visited"]))
-    period = detect_periods(points)
+            results += [ch.results[pos] for pos in range(len(ch.chunks))]
+    parts = _assemble(results, ("points", "lyapunov", "status", "visited"))
+    points = parts["points"]
+    lyap = parts["lyapunov"] if lyapunov else None
+    status = _status_names(parts["status"])
+    motion = _motion_names(parts["visited"])
+    period = np.concatenate([detect_periods(points[a:a + _PERIOD_BLOCK])
+                             for a in range(0, points.shape[0], _PERIOD_BLOCK)])
     meta = {
         "kind": "sweep",
         "parameters": base.as_dict(),
@@ -996,7 +888,7 @@ def map2d(
             "transient": transient, "x0": list(x0t), "theta": theta, "chunk_size": chunk_size,
             "version": _version(), "engine": ENGINE_FINGERPRINT, "format": CHUNK_FORMAT}
     spec_hash = _hash(spec, [v1, v2])
-    ckpt = _Checkpoint(checkpoint_dir, spec_hash)
+    ckpt = Checkpoint(checkpoint_dir, spec_hash)
 
     def expect(n: int) -> dict[str, tuple]:
         return {"lyapunov": (n, 2), "period": (n,), "status": (n,), "visited": (n,)}
@@ -1016,7 +908,7 @@ def map2d(
     visited = np.zeros(N1 * N2, np.int64)
     for ch in chains:
         a, b = ch.chunks[0]
-        r = ch.results[0]
+        r = chunk_arrays(ch.results[0])
         idx = order[a:b]
         lyap[idx], period[idx], status[idx], visited[idx] = (
             r["lyapunov"], r["period"], r["status"], r["visited"])

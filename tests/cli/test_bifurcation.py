@@ -96,17 +96,20 @@ def test_bad_options_exit_status_via_systemexit(capsys):
     assert exc.value.code == 2
 
 
-def test_resume_with_corrupt_chunk(tmp_path, capsys):
+def test_resume_with_corrupt_chunk_recomputes_it(tmp_path, capsys):
     out = tmp_path / "r.npz"
     ck = tmp_path / "r.npz.chunks"
     ck.mkdir()
     (ck / "chunk-i-00000.npz").write_bytes(b"this is not an npz archive")
     rc, stdout, err = run_cli(capsys, "bifurcation", "--param", "f_av", "--from", "0.06", "--to",
                               "0.1", "--num", "4", "--transient", "5", "--record", "3",
-                              "--out", str(out), "--resume")
-    assert rc == 2 and stdout == ""
-    assert len(err.strip().splitlines()) == 1 and "chunk-i-00000.npz" in err
-    assert not out.exists() and not out.with_suffix(".json").exists()
+                              "--out", str(out), "--resume", "--json")
+    assert rc == 0
+    assert len(err.strip().splitlines()) == 1 and "chunk-i-00000.npz" in err and "corrupt" in err
+    assert json.loads(stdout)["chunks"] == {"chunks_total": 1, "chunks_computed": 1,
+                                            "chunks_resumed": 0}
+    ref = bifurcation_sweep(GearParams(), "f_av", np.linspace(0.06, 0.1, 4), transient=5, record=3)
+    assert np.array_equal(Sweep.load(out).points, ref.points)
 
 
 def test_kill_and_resume_equals_uninterrupted(tmp_path):

@@ -157,16 +157,20 @@ def test_hysteresis_resume_continues_the_branch(tmp_path):
     assert np.array_equal(s.points, ref.points)
 
 
-def test_resume_rejects_foreign_or_corrupt_chunks(tmp_path):
+def test_resume_rejects_foreign_chunks_and_recomputes_corrupt_ones(tmp_path, capfd):
     d = tmp_path / "ck"
-    bifurcation_sweep(BASE, "f_av", VALS, transient=10, record=5, chunk_size=4, checkpoint_dir=d)
+    kw = dict(transient=10, record=5, chunk_size=4, checkpoint_dir=d)
+    ref = bifurcation_sweep(BASE, "f_av", VALS, **kw)
     with pytest.raises(InputError, match="different sweep"):
-        bifurcation_sweep(BASE, "f_av", VALS, transient=11, record=5, chunk_size=4,
-                          checkpoint_dir=d, resume=True)
+        bifurcation_sweep(BASE, "f_av", VALS, **dict(kw, transient=11), resume=True)
     (d / "chunk-i-00002.npz").write_bytes(b"\x00garbage")
-    with pytest.raises(InputError, match="not a readable .npz"):
-        bifurcation_sweep(BASE, "f_av", VALS, transient=10, record=5, chunk_size=4,
-                          checkpoint_dir=d, resume=True)
+    capfd.readouterr()
+    s = bifurcation_sweep(BASE, "f_av", VALS, **kw, resume=True)
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "chunk-i-00002.npz" in err[0] and "recomputing" in err[0]
+    t = s.meta["timing"]
+    assert (t["chunks_corrupt"], t["chunks_resumed"], t["chunks_computed"]) == (1, 2, 1)
+    assert np.array_equal(s.points, ref.points)
 
 
 @pytest.mark.parametrize(
