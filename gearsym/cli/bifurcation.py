@@ -175,7 +175,8 @@ def run(args: argparse.Namespace) -> int:
     timing = s.meta["timing"]
     result = {**summary, "sweep": args.sweep, "files": files,
               "seconds": round(timing["seconds"], 4),
-              "chunks": {k: timing[k] for k in ("chunks_total", "chunks_computed", "chunks_resumed")}}
+              "chunks": {k: timing[k] for k in ("chunks_total", "chunks_computed", "chunks_resumed",
+                                                "chunks_corrupt")}}
     per = ", ".join(f"{k}: {v}" for k, v in summary["periods_detected"].items())
     lines = [
         f"{summary['values']} values of {param} in [{summary['range'][0]:g}, {summary['range'][1]:g}]"

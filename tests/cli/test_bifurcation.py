@@ -1,11 +1,6 @@
-"""``gearsym bifurcation`` / ``map2d``: outputs, one-line errors, and kill-and-resume."""
+"""``gearsym bifurcation`` / ``map2d``: outputs, one-line errors, resume (faults: tests/fault/)."""
 
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
@@ -107,43 +102,6 @@ def test_resume_with_corrupt_chunk_recomputes_it(tmp_path, capsys):
     assert rc == 0
     assert len(err.strip().splitlines()) == 1 and "chunk-i-00000.npz" in err and "corrupt" in err
     assert json.loads(stdout)["chunks"] == {"chunks_total": 1, "chunks_computed": 1,
-                                            "chunks_resumed": 0}
+                                            "chunks_resumed": 0, "chunks_corrupt": 1}
     ref = bifurcation_sweep(GearParams(), "f_av", np.linspace(0.06, 0.1, 4), transient=5, record=3)
     assert np.array_equal(Sweep.load(out).points, ref.points)
-
-
-def test_kill_and_resume_equals_uninterrupted(tmp_path):
-    out = tmp_path / "k.npz"
-    ck = tmp_path / "k.npz.chunks"
-    opts = ["--param", "f_av", "--from", "0.05", "--to", "0.1", "--num", "40", "--transient",
-            "15000", "--record", "20", "--chunk-size", "2"]
-    cmd = [sys.executable, "-c", "import sys; from gearsym.cli import main; sys.exit(main())",
-           "bifurcation", *opts, "--out", str(out)]
-    env = dict(os.environ, PYTHONWARNINGS="error")
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
-    try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            if ck.is_dir() and len(list(ck.glob("chunk-*.npz"))) >= 3:
-                break
-            if proc.poll() is not None:
-                pytest.fail(f"sweep ended before it could be killed: {proc.stderr.read()!r}")
-            time.sleep(0.02)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait(10)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        proc.stderr.close()
-    n_done = len(list(ck.glob("chunk-*.npz")))
-    assert 3 <= n_done < 20 and not out.exists()
-    ref = bifurcation_sweep(GearParams(), "f_av", np.linspace(0.05, 0.1, 40), transient=15000,
-                            record=20)
-    res = subprocess.run([*cmd, "--resume", "--json"], capture_output=True, text=True, env=env,
-                         timeout=120)
-    assert res.returncode == 0, res.stderr
-    info = json.loads(res.stdout)
-    assert info["chunks"]["chunks_resumed"] >= n_done - 1  # the last may have been mid-write
-    s = Sweep.load(out)
-    assert np.array_equal(s.points, ref.points)
-    assert np.array_equal(s.period, ref.period) and np.array_equal(s.motion, ref.motion)
