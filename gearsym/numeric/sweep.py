@@ -20,7 +20,10 @@ Why no work is lost: with ``checkpoint_dir`` every finished chunk is written the
 ``resume=True`` chunks whose hash matches are loaded and only the missing ones computed.  The
 final arrays equal those of an uninterrupted run exactly.  Chunks also carry a fingerprint of the
 engine source they were computed with; a chunk from different engine code (a stale worker, an
-edit before ``--resume``) is refused rather than silently mixed in.
+edit before ``--resume``) is refused rather than silently mixed in.  Every chunk and result file
+carries a sha256 checksum of its arrays; a damaged chunk is reported and recomputed, never loaded
+(the file formats live in :mod:`gearsym.numeric.storage`).  With a checkpoint folder finished
+chunks are kept on disk, not in memory, so a long sweep's memory is about the size of its result.
 
 Modes (``sweep=``):
 

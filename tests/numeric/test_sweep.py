@@ -236,3 +236,23 @@ def test_csv_table_matches_the_arrays(tmp_path):
     assert [float(r["lambda1"]) for r in rows] == s.lyapunov[:, 0].tolist()
     assert [float(r["u_last"]) for r in rows] == s.points[:, -1, 0].tolist()
     assert [int(r["period"]) for r in rows] == s.period.tolist()
+
+
+def test_map2d_resume_reuses_sound_chunks_and_recomputes_damaged_ones(tmp_path, capfd):
+    v1, v2 = np.array([0.06, 0.08, 0.1]), np.array([0.58, 0.61])
+    kw = dict(periods=30, transient=20, chunk_size=2)
+    ref = map2d(BASE, "f_av", v1, "omega", v2, **kw)
+    d = tmp_path / "ck"
+    map2d(BASE, "f_av", v1, "omega", v2, checkpoint_dir=d, **kw)
+    files = sorted(d.glob("chunk-m-*.npz"))
+    assert len(files) == 3
+    files[0].unlink()
+    files[2].write_bytes(files[2].read_bytes()[:100])
+    capfd.readouterr()
+    m = map2d(BASE, "f_av", v1, "omega", v2, checkpoint_dir=d, resume=True, **kw)
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and files[2].name in err[0]
+    t = m.meta["timing"]
+    assert (t["chunks_resumed"], t["chunks_computed"], t["chunks_corrupt"]) == (1, 2, 1)
+    for k in ("lyapunov", "period", "status", "motion"):
+        assert np.array_equal(getattr(m, k), getattr(ref, k)), k
