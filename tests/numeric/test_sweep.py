@@ -157,16 +157,20 @@ def test_hysteresis_resume_continues_the_branch(tmp_path):
     assert np.array_equal(s.points, ref.points)
 
 
-def test_resume_rejects_foreign_or_corrupt_chunks(tmp_path):
+def test_resume_rejects_foreign_chunks_and_recomputes_corrupt_ones(tmp_path, capfd):
     d = tmp_path / "ck"
-    bifurcation_sweep(BASE, "f_av", VALS, transient=10, record=5, chunk_size=4, checkpoint_dir=d)
+    kw = dict(transient=10, record=5, chunk_size=4, checkpoint_dir=d)
+    ref = bifurcation_sweep(BASE, "f_av", VALS, **kw)
     with pytest.raises(InputError, match="different sweep"):
-        bifurcation_sweep(BASE, "f_av", VALS, transient=11, record=5, chunk_size=4,
-                          checkpoint_dir=d, resume=True)
+        bifurcation_sweep(BASE, "f_av", VALS, **dict(kw, transient=11), resume=True)
     (d / "chunk-i-00002.npz").write_bytes(b"\x00garbage")
-    with pytest.raises(InputError, match="not a readable .npz"):
-        bifurcation_sweep(BASE, "f_av", VALS, transient=10, record=5, chunk_size=4,
-                          checkpoint_dir=d, resume=True)
+    capfd.readouterr()
+    s = bifurcation_sweep(BASE, "f_av", VALS, **kw, resume=True)
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "chunk-i-00002.npz" in err[0] and "recomputing" in err[0]
+    t = s.meta["timing"]
+    assert (t["chunks_corrupt"], t["chunks_resumed"], t["chunks_computed"]) == (1, 2, 1)
+    assert np.array_equal(s.points, ref.points)
 
 
 @pytest.mark.parametrize(
@@ -232,3 +236,23 @@ def test_csv_table_matches_the_arrays(tmp_path):
     assert [float(r["lambda1"]) for r in rows] == s.lyapunov[:, 0].tolist()
     assert [float(r["u_last"]) for r in rows] == s.points[:, -1, 0].tolist()
     assert [int(r["period"]) for r in rows] == s.period.tolist()
+
+
+def test_map2d_resume_reuses_sound_chunks_and_recomputes_damaged_ones(tmp_path, capfd):
+    v1, v2 = np.array([0.06, 0.08, 0.1]), np.array([0.58, 0.61])
+    kw = dict(periods=30, transient=20, chunk_size=2)
+    ref = map2d(BASE, "f_av", v1, "omega", v2, **kw)
+    d = tmp_path / "ck"
+    map2d(BASE, "f_av", v1, "omega", v2, checkpoint_dir=d, **kw)
+    files = sorted(d.glob("chunk-m-*.npz"))
+    assert len(files) == 3
+    files[0].unlink()
+    files[2].write_bytes(files[2].read_bytes()[:100])
+    capfd.readouterr()
+    m = map2d(BASE, "f_av", v1, "omega", v2, checkpoint_dir=d, resume=True, **kw)
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and files[2].name in err[0]
+    t = m.meta["timing"]
+    assert (t["chunks_resumed"], t["chunks_computed"], t["chunks_corrupt"]) == (1, 2, 1)
+    for k in ("lyapunov", "period", "status", "motion"):
+        assert np.array_equal(getattr(m, k), getattr(ref, k)), k
