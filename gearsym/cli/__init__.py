@@ -4,12 +4,16 @@ Each command lives in its own module of this package and exposes ``register(subp
 adds a sub-parser whose ``func(args)`` returns an exit status.  The CLI is thin: it parses, calls
 library functions and prints.  Any :class:`~gearsym.errors.InputError` becomes one line on
 stderr and exit status 2, with no traceback and no partial output.
+
+The contract every command follows (README "The command-line contract"; checked by
+``tests/cli/test_contract.py``) is :data:`CONTRACT`, printed as the epilog of ``gearsym --help``.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from ..errors import InputError, NumericalFault
@@ -31,12 +35,59 @@ COMMAND_MODULES = (
 )
 
 
+#: The command-line contract and the exit statuses (the epilog of ``gearsym --help``).
+CONTRACT = """\
+every command takes --config FILE.toml (any of its options, required ones included; the
+command line wins) and --json when it prints a result; files are written only where --out,
+--plot (png, pdf or svg; checked before any work) or a similar option says, each reported as
+'wrote PATH'.
+
+exit status:
+  0  success
+  1  a check failed (verify, bench) or LaTeX failed (derive)
+  2  bad input: one line on stderr naming the value and what is allowed; nothing written
+  3  numerical fault: no trustworthy result (unbounded growth, shooting did not converge,
+     continuation stopped); the partial result is printed
+
+Run 'gearsym COMMAND --help' for a command's options."""
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (``gearsym <cmd>: error: ...``) and exit status 2."""
+    """argparse with one-line errors (``gearsym <cmd>: error: ...``), "did you mean" and exit 2."""
 
     def error(self, message: str) -> None:  # noqa: D401 - argparse hook
+        m = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if m:
+            from .common import did_you_mean
+
+            message += did_you_mean(m.group(1), re.findall(r"'([^']*)'", m.group(2)))
         sys.stderr.write(f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
         raise SystemExit(2)
+
+    def unrecognized(self, extras: list[str]) -> None:
+        """Reject unknown arguments, suggesting the closest option of this (sub)command."""
+        from .common import did_you_mean
+
+        opts = [o for a in self._actions for o in a.option_strings]
+        hints = []
+        for e in extras:
+            if e.startswith("-"):
+                name = e.split("=", 1)[0]
+                hint = did_you_mean(name.replace("_", "-"), opts) or did_you_mean(name, opts)
+                if hint:
+                    hints.append(hint.strip(" ()").replace("did you mean ", f"{name}: did you mean "))
+        self.error(f"unrecognized arguments: {' '.join(extras)}" + ("; " + "; ".join(hints) if hints else ""))
+
+
+def _description(doc: str | None) -> str | None:
+    """A sub-command's description line from its module docstring, without the reST markup."""
+    if not doc:
+        return None
+    line = doc.strip().split("\n\n")[0].replace("\n", " ")
+    line = re.sub(r"^``[^`]*``:\s*", "", line)
+    line = re.sub(r"``([^`]*)``", r"\1", line)
+    line = re.sub(r":\w+:`~?([^`]*)`", r"\1", line)
+    return line[:1].upper() + line[1:]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -47,7 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="gearsym",
         description="Derive, verify and rerun the nonsmooth gear-pair model of He et al. (2018): "
         "u'' + 2 xi u' + (1 + k1 cos wt) f(u) = f_av + f_e w^2 cos(wt + phi).",
-        epilog="Run 'gearsym COMMAND --help' for a command's options.",
+        epilog=CONTRACT,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"gearsym {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -58,7 +110,15 @@ def build_parser() -> argparse.ArgumentParser:
             if exc.name == f"{__name__}.{name}":
                 continue
             raise
+        before = set(sub.choices)
         mod.register(sub)
+        from .common import mark_required
+
+        for cmd in set(sub.choices) - before:
+            cp = sub.choices[cmd]
+            if cp.description is None:
+                cp.description = _description(mod.__doc__)
+            mark_required(cp)
     return parser
 
 
@@ -77,17 +137,22 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     _ARGV[:] = argv
+    command = None
     try:
-        args = parser.parse_args(argv)
+        args, extras = parser.parse_known_args(argv)
+        command = getattr(args, "command", None)
+        from .common import _subparser, apply_config
+
+        if extras:
+            (_subparser(parser, command) if command else parser).unrecognized(extras)
         if not getattr(args, "func", None):
             parser.print_help(sys.stderr)
             return 2
-        from .common import apply_config
-
         args = apply_config(parser, argv, args)
         return int(args.func(args) or 0)
     except InputError as exc:
-        sys.stderr.write(f"gearsym: error: {exc}\n")
+        where = f"gearsym {command}" if command else "gearsym"
+        sys.stderr.write(f"{where}: error: {exc} (see '{where} --help')\n")
         return 2
     except NumericalFault as exc:
         sys.stderr.write(f"gearsym: numerical fault: {exc}\n")

@@ -4,20 +4,25 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_model_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
+from .. import defaults as D
+from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, nonnegative_int,
+                     params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("attractors", help="find coexisting attractors and their basins (multi-start)")
-    p.add_argument("--grid", type=positive_int, default=40, help="N for an N x N grid of initial states (default 40)")
-    p.add_argument("--u-range", type=finite_float, nargs=2, default=(-3.0, 3.0), metavar=("LO", "HI"),
-                   help="u range of the initial states (default -3 3)")
-    p.add_argument("--v-range", type=finite_float, nargs=2, default=(-2.0, 2.0), metavar=("LO", "HI"),
-                   help="u' range of the initial states (default -2 2)")
-    p.add_argument("--transient", type=nonnegative_int, default=500, help="periods discarded (default 500)")
-    p.add_argument("--record", type=positive_int, default=64, help="Poincaré points recorded (default 64)")
+    p.add_argument("--grid", type=positive_int, default=D.ATTRACTORS_GRID,
+                   help=f"N for an N x N grid of initial states (default {D.ATTRACTORS_GRID})")
+    p.add_argument("--u-range", type=finite_float, nargs=2, default=D.ATTRACTORS_U_RANGE, metavar=("LO", "HI"),
+                   help="u range of the initial states (default {:g} {:g})".format(*D.ATTRACTORS_U_RANGE))
+    p.add_argument("--v-range", type=finite_float, nargs=2, default=D.ATTRACTORS_V_RANGE, metavar=("LO", "HI"),
+                   help="u' range of the initial states (default {:g} {:g})".format(*D.ATTRACTORS_V_RANGE))
+    p.add_argument("--transient", type=nonnegative_int, default=D.ATTRACTORS_TRANSIENT,
+                   help=f"periods discarded (default {D.ATTRACTORS_TRANSIENT})")
+    p.add_argument("--record", type=positive_int, default=D.ATTRACTORS_RECORD,
+                   help=f"Poincaré points recorded (default {D.ATTRACTORS_RECORD})")
     p.add_argument("--seed", type=int, default=None, help="random initial states with this seed instead of a grid")
-    p.add_argument("--plot", metavar="FILE.png", help="write the basin-of-attraction figure")
+    add_output_option(p, "--plot", "write the basin-of-attraction figure")
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -25,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..numeric.attractors import find_attractors
 
-    plot = check_writable(args.plot, "plot") if args.plot else None
+    plot = check_writable(args.plot, "--plot") if args.plot else None
     params = params_from(args)
     s = find_attractors(params, grid=args.grid, u_range=tuple(args.u_range), v_range=tuple(args.v_range),
                         transient=args.transient, record=max(2, args.record), seed=args.seed)
@@ -39,10 +44,11 @@ def run(args: argparse.Namespace) -> int:
                      f"lambda1 = {a.max_lyapunov:+.5f}  mapping {a.mapping or '-'}{fp}")
     for n in s.notes:
         lines.append("  note: " + n)
+    d["files"] = {}
     if plot is not None:
         from ..plotting.analysis import plot_basins
 
-        plot_basins(s, plot)
-        lines.append(f"  figure: {plot}")
+        d["files"]["plot"] = str(plot_basins(s, plot)[0])
+        lines.append(written(d["files"]))
     emit(d, args.json, "\n".join(lines))
     return 0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .common import check_writable, positive_int
+from .common import OutputFile, add_config_option, check_writable, positive_int, written
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -14,13 +14,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quick", action="store_true", help="smaller sizes of the same workloads")
     p.add_argument("--json", action="store_true",
                    help='print {"machine": {...}, "workloads": [...]} as JSON')
-    p.add_argument("--write-report", metavar="FILE.md", default=None,
+    p.add_argument("--write-report", metavar="FILE.md", default=None, type=OutputFile((".md",)),
                    help="write the Markdown report (e.g. reports/benchmarks.md) from this run")
     p.add_argument("--workers", type=positive_int, default=2,
                    help="process-pool size for the parallel workloads (default 2)")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster run")
     p.add_argument("--progress", action="store_true", help="one line per step on stderr")
-    p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    add_config_option(p)
     p.set_defaults(func=run)
 
 
@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
         for n in rep.notes:
             sys.stdout.write(f"note: {n}\n")
         if report_path is not None:
-            sys.stdout.write(f"wrote {report_path}\n")
+            sys.stdout.write(written([str(report_path)]) + "\n")
     # exit 1 only when a correctness check fails; missed time targets are reported, not fatal
     wrong = [w for w in rep.workloads if w.target_diff is not None and w.max_abs_diff is not None
              and w.max_abs_diff > w.target_diff]

@@ -14,19 +14,21 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
+from .. import defaults as D
 from ..errors import InputError
 from ..params import PARAM_NAMES
 from .common import (
     add_state_options,
     add_model_options,
+    add_output_option,
     check_writable,
     emit,
     finite_float,
+    linspace_range,
     nonnegative_int,
     params_from,
     positive_int,
+    written,
 )
 
 
@@ -41,18 +43,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="last value")
     p.add_argument("--num", type=positive_int, required=True, metavar="N",
                    help="number of values (evenly spaced, both ends included)")
-    p.add_argument("--transient", type=nonnegative_int, default=300,
-                   help="periods discarded per value (default 300)")
-    p.add_argument("--record", type=positive_int, default=100,
-                   help="Poincaré points recorded per value (default 100)")
+    p.add_argument("--transient", type=nonnegative_int, default=D.SWEEP_TRANSIENT,
+                   help=f"periods discarded per value (default {D.SWEEP_TRANSIENT})")
+    p.add_argument("--record", type=positive_int, default=D.SWEEP_RECORD,
+                   help=f"Poincaré points recorded per value (default {D.SWEEP_RECORD})")
     p.add_argument("--lyapunov", action="store_true",
                    help="also compute both Lyapunov exponents over the recorded periods")
     p.add_argument("--sweep", choices=("independent", "up", "down", "both"), default="independent",
                    help="independent: every value from (u0, v0); up/down/both: continue the "
                         "attractor from the previous value (hysteresis)")
     add_state_options(p)
-    p.add_argument("--out", metavar="FILE.npz", help="write the sweep (FILE.npz + FILE.json)")
-    p.add_argument("--plot", metavar="FILE.png", help="write the bifurcation diagram")
+    add_output_option(p, "--out", "write the sweep: FILE.npz (arrays), FILE.json (metadata), FILE.csv (table)",
+                      (".npz",))
+    add_output_option(p, "--plot", "write the bifurcation diagram")
     add_executor_options(p)
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from the chunks in <out>.chunks/")
@@ -75,7 +78,9 @@ def add_executor_options(p: argparse.ArgumentParser) -> None:
 def check_param(name: str, option: str = "--param") -> str:
     """InputError unless ``name`` is a GearParams field."""
     if name not in PARAM_NAMES:
-        raise InputError(f"unknown {option} {name!r}; allowed: {', '.join(PARAM_NAMES)}")
+        from .common import did_you_mean
+
+        raise InputError(f"unknown {option} {name!r}{did_you_mean(name, PARAM_NAMES)}; allowed: {', '.join(PARAM_NAMES)}")
     return name
 
 
@@ -141,11 +146,8 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
 
     param = check_param(args.param)
-    if args.start == args.stop:
-        raise InputError(f"--from {args.start} equals --to {args.stop}: the range is empty; "
-                         "give two different ends")
     base = params_from(args)
-    values = np.linspace(args.start, args.stop, args.num)
+    values = linspace_range(args.start, args.stop, args.num, "--from/--to/--num")
     for v in (args.start, args.stop):
         base.with_(**{param: float(v)})  # an invalid end of the range fails here, before work
     out_p, plot_p = check_outputs(args.out, args.plot, args.resume)
@@ -177,7 +179,7 @@ def run(args: argparse.Namespace) -> int:
         lines.append(f"values with lambda1 > 0: {summary['chaotic_values']}")
     if timing["chunks_resumed"]:
         lines.append(f"resumed {timing['chunks_resumed']} of {timing['chunks_total']} chunks")
-    for k, v in files.items():
-        lines.append(f"wrote {v}")
+    if files:
+        lines.append(written(files))
     emit(result, args.json, "\n".join(lines))
     return 0

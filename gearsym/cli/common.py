@@ -1,12 +1,17 @@
 """Options shared by the commands: the model parameters, ``--config``, ``--json``, output paths.
 
-A ``--config FILE.toml`` holds the same names as the options (``f_av`` or ``f-av``); options given
-on the command line override it.  Unknown keys are an error naming the key and the allowed ones.
+A ``--config FILE.toml`` holds the same names as the options (``f_av``, ``f-av``, ``from``,
+``num``...), required options included; options given on the command line override it.  Keys may
+sit at the top level, in a ``[run]`` table or in a table named after the command; the model
+parameters may also sit in a ``[model]`` table, which commands without model options ignore (one
+file serves every command).  Unknown keys are an error naming the key, the closest allowed key
+and the allowed ones.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import math
 import os
@@ -68,16 +73,82 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     add_io_options(p)
 
 
+#: The figure formats every ``--plot``-like option accepts (matplotlib writes all three).
+FIGURE_EXTENSIONS = (".png", ".pdf", ".svg")
+
+
+class OutputFile:
+    """argparse type of a file-writing option: the name must end in one of ``extensions``.
+
+    Checked when the options are parsed (before any work), for the command line and ``--config``
+    alike; the contract test reads ``extensions`` to check that every writing option has one.
+
+    >>> OutputFile((".png", ".svg"))("fig.SVG")
+    'fig.SVG'
+    """
+
+    def __init__(self, extensions: tuple[str, ...]):
+        self.extensions = tuple(extensions)
+
+    def __call__(self, text: str) -> str:
+        suffix = Path(text).suffix.lower()
+        if suffix not in self.extensions:
+            allowed = ", ".join(self.extensions[:-1]) + (" or " if len(self.extensions) > 1 else "") + self.extensions[-1]
+            got = f"ends in {suffix!r}" if suffix else "has no extension"
+            raise argparse.ArgumentTypeError(f"{text!r} {got}; give a file name ending in {allowed}")
+        return text
+
+
+def add_output_option(p: argparse.ArgumentParser, option: str, what: str,
+                      extensions: tuple[str, ...] = FIGURE_EXTENSIONS) -> None:
+    """A file-writing option (``--plot``, ``--out``, ...) whose extension is validated up front."""
+    metavar = "FILE" + "|".join(extensions) if len(extensions) > 1 else "FILE" + extensions[0]
+    p.add_argument(option, type=OutputFile(extensions), metavar=metavar.replace("|.", "|"),
+                   help=f"{what} ({', '.join(e.lstrip('.') for e in extensions)})")
+
+
 def add_state_options(p: argparse.ArgumentParser) -> None:
     """--u0 and --v0: the initial state (u, u'), default (0, 0)."""
     p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
     p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
 
 
+def add_config_option(p: argparse.ArgumentParser) -> None:
+    """--config FILE.toml: every option of the command may come from it (the command line wins)."""
+    p.add_argument("--config", metavar="FILE.toml",
+                   help="read options from a TOML file (any option of this command, required ones "
+                        "included; the command line wins)")
+
+
 def add_io_options(p: argparse.ArgumentParser) -> None:
     """--config FILE.toml and --json."""
-    p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    add_config_option(p)
     p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+
+
+def linspace_range(start: float, stop: float, num: int, what: str = "--from/--to"):
+    """``num`` evenly spaced values from ``start`` to ``stop``, both ends included.
+
+    An empty range (start == stop with num > 1) and a single value from two different ends
+    (num == 1 would silently drop ``stop``) are InputErrors.
+
+    >>> linspace_range(0.0, 1.0, 3).tolist()
+    [0.0, 0.5, 1.0]
+    """
+    import numpy as np
+
+    if num > 1 and start == stop:
+        raise InputError(f"{what}: {start} to {stop} is an empty range; give two different ends")
+    if num == 1 and start != stop:
+        raise InputError(f"{what}: {start} to {stop} with a count of 1 would ignore the end {stop}; "
+                         "give a count >= 2, or the same value for both ends")
+    return np.linspace(start, stop, num)
+
+
+def written(files: dict[str, str] | list[str]) -> str:
+    """The one message format for written files: one ``wrote PATH`` line per file."""
+    paths = files.values() if isinstance(files, dict) else files
+    return "\n".join(f"wrote {p}" for p in paths)
 
 
 def params_from(args: argparse.Namespace, **override: float) -> GearParams:
@@ -87,50 +158,139 @@ def params_from(args: argparse.Namespace, **override: float) -> GearParams:
     return GearParams(**values)
 
 
+def mark_required(sub: argparse.ArgumentParser) -> None:
+    """Let required options come from ``--config``: argparse no longer enforces them, and
+    :func:`check_required` does after the file is merged."""
+    req = []
+    for a in sub._actions:
+        if a.required and a.option_strings:
+            a.required = False
+            a.help = (a.help or "") + " (required)"
+            req.append(a)
+    sub._gearsym_required = req  # type: ignore[attr-defined]
+
+
+def check_required(sub: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """argparse's "required" error, after the command line and ``--config`` are merged."""
+    missing = [a for a in getattr(sub, "_gearsym_required", ()) if getattr(args, a.dest, None) is None]
+    if missing:
+        names = ", ".join("/".join(a.option_strings) for a in missing)
+        sub.error(f"the following arguments are required: {names} (on the command line or in --config)")
+
+
+def option_keys(sub: argparse.ArgumentParser) -> dict[str, argparse.Action]:
+    """Every name a config key may use for the options of ``sub``: dest and option names, - or _."""
+    keys: dict[str, argparse.Action] = {}
+    for a in sub._actions:
+        if a.dest in ("help", "config", "func", "_required") or not a.option_strings:
+            continue
+        for name in (a.dest, *(o.lstrip("-") for o in a.option_strings)):
+            keys[name.replace("-", "_")] = a
+    return keys
+
+
+def did_you_mean(word: str, choices) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices`` (difflib), or an empty string."""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _model_keys(data: dict[str, Any]) -> dict[str, Any]:
+    """The ``[model]`` table of a config file: the model parameters (GearParams fields)."""
+    model = data.get("model", {})
+    if not isinstance(model, dict):
+        raise InputError(f"config key 'model' must be a table [model], got {model!r}")
+    return dict(model)
+
+
+def _config_values(data: dict[str, Any], command: str, path: str,
+                   commands: set[str]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(model keys, option keys) of a config file for ``command``: top level, [run], [command].
+
+    Tables named after another of ``commands`` are skipped (one file may serve several).
+    """
+    model = _model_keys(data)
+    opts: dict[str, Any] = {}
+    for key, value in data.items():
+        if key == "model":
+            continue
+        if isinstance(value, dict):
+            if key in ("run", command):
+                opts.update(value)
+            elif key not in commands:
+                raise InputError(f"config {path!r}: unknown table [{key}]{did_you_mean(key, [*commands, 'run', 'model'])}; "
+                                 f"allowed tables: [model], [run], [{command}] (tables of other commands are skipped)")
+        else:
+            opts[key] = value
+    return model, opts
+
+
+def _convert(action: argparse.Action, key: str, value: Any, path: str) -> Any:
+    """A config value converted and checked as the option's own parser would."""
+    where = f"config {path!r}: {key} = {value!r}"
+    if action.nargs == 0:  # a flag
+        if not isinstance(value, bool):
+            raise InputError(f"{where}; give true or false")
+        return value
+    if isinstance(action.nargs, int) or action.nargs in ("+", "*"):
+        items = value if isinstance(value, list) else [value]
+        if isinstance(action.nargs, int) and len(items) != action.nargs:
+            raise InputError(f"{where}; give a list of {action.nargs} values")
+    elif isinstance(value, (list, dict)):
+        raise InputError(f"{where}; give one value")
+    else:
+        items = [value]
+    out = []
+    for v in items:
+        if isinstance(v, bool) or isinstance(v, (list, dict)):
+            raise InputError(f"{where}; {v!r} is not a valid value")
+        if action.type is not None:
+            try:
+                v = action.type(str(v))
+            except (argparse.ArgumentTypeError, ValueError) as exc:
+                raise InputError(f"{where}: {exc}") from None
+        if action.choices is not None and v not in action.choices:
+            raise InputError(f"{where}; allowed: {', '.join(map(str, action.choices))}")
+        out.append(v)
+    return out if (isinstance(action.nargs, int) or action.nargs in ("+", "*")) else out[0]
+
+
 def apply_config(
     parser: argparse.ArgumentParser, argv: list[str], args: argparse.Namespace
 ) -> argparse.Namespace:
-    """Merge ``--config`` values under the command line: the file sets defaults, options win."""
-    path = getattr(args, "config", None)
-    if not path:
-        return args
-    data = load_toml(path)
+    """Merge ``--config`` values under the command line: the file sets defaults, options win.
+
+    Then check the required options (which may come from either).
+    """
     sub = _subparser(parser, args.command)
-    allowed = {a.dest: a for a in sub._actions if a.dest not in ("help", "config")}
-    defaults: dict[str, Any] = {}
-    for key, value in _flatten(data).items():
-        dest = key.replace("-", "_")
-        if dest not in allowed:
-            names = ", ".join(sorted(k for k in allowed if k not in ("func", "command")))
-            raise InputError(f"config {path!r}: unknown key {key!r}; allowed keys: {names}")
-        action = allowed[dest]
-        if action.type is not None and not isinstance(value, list | bool):
-            try:
-                value = action.type(str(value))
-            except (argparse.ArgumentTypeError, ValueError) as exc:
-                raise InputError(f"config {path!r}: {key} = {value!r}: {exc}") from None
-        if action.choices is not None and value not in action.choices:
-            raise InputError(f"config {path!r}: {key} = {value!r}; allowed: {list(action.choices)}")
-        defaults[dest] = value
-    sub.set_defaults(**defaults)
-    return parser.parse_args(argv)
+    path = getattr(args, "config", None)
+    if path:
+        commands = set(_subparser(parser, None).choices)
+        model, opts = _config_values(load_toml(path), args.command, path, commands)
+        keys = option_keys(sub)
+        model_names = set(PARAM_NAMES)
+        defaults: dict[str, Any] = {}
+        for key, value in [*model.items(), *opts.items()]:
+            name = key.replace("-", "_")
+            if name not in keys:
+                if key in model and name in model_names:
+                    continue  # a [model] table is skipped by commands without model options
+                allowed = sorted({o.lstrip("-").replace("-", "_") for a in set(keys.values()) for o in a.option_strings})
+                raise InputError(f"config {path!r}: unknown key {key!r}{did_you_mean(name, allowed)}; "
+                                 f"allowed keys: {', '.join(allowed)}")
+            action = keys[name]
+            defaults[action.dest] = _convert(action, key, value, path)
+        sub.set_defaults(**defaults)
+        args = parser.parse_args(argv)
+    check_required(sub, args)
+    return args
 
 
-def _flatten(data: dict[str, Any]) -> dict[str, Any]:
-    """Accept either flat keys or one ``[model]``/``[command]`` table level."""
-    out: dict[str, Any] = {}
-    for key, value in data.items():
-        if isinstance(value, dict):
-            out.update(value)
-        else:
-            out[key] = value
-    return out
-
-
-def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:
+def _subparser(parser: argparse.ArgumentParser, command: str | None):
+    """The sub-parser of ``command`` (or, with None, the sub-parsers action itself)."""
     for action in parser._actions:
         if isinstance(action, argparse._SubParsersAction):
-            return action.choices[command]
+            return action if command is None else action.choices[command]
     raise InputError(f"unknown command {command!r}")  # pragma: no cover
 
 
@@ -150,9 +310,20 @@ def check_writable(path: str | os.PathLike[str], what: str = "output") -> Path:
         raise InputError(f"{what} {str(p)!r} is a directory; give a file name")
     if not parent.exists():
         raise InputError(f"{what} folder {str(parent)!r} does not exist; create it first")
-    if not os.access(parent, os.W_OK):
-        raise InputError(f"{what} folder {str(parent)!r} is not writable")
+    if not os.access(parent, os.W_OK) or not _can_create(parent):
+        raise InputError(f"{what} folder {str(parent)!r} is not writable; give a file in a writable folder")
     return p
+
+
+def _can_create(folder: Path) -> bool:
+    """True when a file can really be created in ``folder`` (os.access is not enough on /proc)."""
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
 
 
 def check_writable_dir(path: str | os.PathLike[str], what: str = "output folder") -> Path:

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import argparse
 
+from .. import defaults as D
 from ..errors import InputError
 from ..params import PARAM_NAMES
-from .common import add_model_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, nonnegative_int,
+                     params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,13 +21,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--param", default="f_av", choices=PARAM_NAMES, help="continuation parameter (default f_av)")
     p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A", help="start value")
     p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B", help="end value")
-    p.add_argument("--period", type=positive_int, default=1, help="period n of the first branch (default 1)")
+    p.add_argument("--period", type=positive_int, default=D.CONTINUE_PERIOD,
+                   help=f"period n of the first branch (default {D.CONTINUE_PERIOD})")
     p.add_argument("--guess", type=finite_float, nargs=2, metavar=("U", "V"),
                    help="state near the orbit at A (default: the attractor from (0, 0))")
-    p.add_argument("--step", type=finite_float, default=2e-3, help="initial arclength step (default 0.002)")
-    p.add_argument("--cascade", type=nonnegative_int, default=0, metavar="K",
-                   help="switch branches at K successive period doublings (default 0)")
-    p.add_argument("--plot", metavar="FILE.png", help="write the branch / multiplier figure")
+    p.add_argument("--step", type=finite_float, default=D.CONTINUE_STEP,
+                   help=f"initial arclength step (default {D.CONTINUE_STEP:g})")
+    p.add_argument("--cascade", type=nonnegative_int, default=D.CONTINUE_CASCADE, metavar="K",
+                   help=f"switch branches at K successive period doublings (default {D.CONTINUE_CASCADE})")
+    add_output_option(p, "--plot", "write the branch / multiplier figure")
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -35,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.start == args.stop:
         raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")
-    plot = check_writable(args.plot, "plot") if args.plot else None
+    plot = check_writable(args.plot, "--plot") if args.plot else None
     base = params_from(args, **{args.param: args.start})
     res = continue_orbit(base, args.param, args.start, args.stop, period=args.period, guess=args.guess,
                          step=args.step, cascade=args.cascade)
@@ -58,10 +62,11 @@ def run(args: argparse.Namespace) -> int:
                      + ", ".join(f"{r:.4f}" for r in res.feigenbaum))
     if res.message:
         lines.append("  note: " + res.message)
+    d["files"] = {}
     if plot is not None:
         from ..plotting.analysis import plot_continuation
 
-        plot_continuation(res, plot)
-        lines.append(f"  figure: {plot}")
+        d["files"]["plot"] = str(plot_continuation(res, plot)[0])
+        lines.append(written(d["files"]))
     emit(d, args.json, "\n".join(lines))
     return 0 if res.status == "ok" else 3

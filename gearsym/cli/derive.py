@@ -1,11 +1,12 @@
-"""``gearsym derive --out DIR [--no-pdf]``: write the SymPy derivation as LaTeX (and a PDF)."""
+"""``gearsym derive --out DIR [--no-pdf] [--json]``: write the SymPy derivation as LaTeX (and a PDF)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
-from .common import check_writable_dir
+from .common import add_io_options, check_writable_dir, emit, written
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -16,7 +17,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", default="derivations", metavar="DIR", help="output folder (default: derivations)")
     p.add_argument("--no-pdf", action="store_true", help="write the .tex only, do not run LaTeX")
-    p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    add_io_options(p)
     p.set_defaults(func=run)
 
 
@@ -25,17 +26,19 @@ def run(args: argparse.Namespace) -> int:
     out = check_writable_dir(args.out)
     from ..symbolic.derivation import compile_pdf, latex_engine, write_latex
 
-    tex = write_latex(out)
-    sys.stdout.write(f"wrote {tex}\n")
-    if args.no_pdf:
-        return 0
-    if latex_engine() is None:
-        sys.stdout.write("no LaTeX engine found (latexmk or pdflatex); skipped the PDF\n")
-        return 0
-    try:
-        pdf = compile_pdf(tex)
-    except RuntimeError as exc:
-        sys.stderr.write(f"gearsym derive: {exc}\n")
-        return 1
-    sys.stdout.write(f"wrote {tex.with_suffix('.pdf') if pdf else pdf}\n")
-    return 0
+    files = {"tex": str(write_latex(out))}
+    result = {"files": files, "pdf": "skipped (--no-pdf)" if args.no_pdf else "written"}
+    status = 0
+    if not args.no_pdf and latex_engine() is None:
+        result["pdf"] = "skipped: no LaTeX engine found (latexmk or pdflatex)"
+    elif not args.no_pdf:
+        try:
+            compile_pdf(Path(files["tex"]))
+            files["pdf"] = str(Path(files["tex"]).with_suffix(".pdf"))
+        except RuntimeError as exc:
+            sys.stderr.write(f"gearsym derive: {exc}\n")
+            result["pdf"] = "failed"
+            status = 1
+    text = written(files) + ("" if "pdf" in files or args.no_pdf else f"\nPDF {result['pdf']}")
+    emit(result, args.json, text)
+    return status

@@ -10,23 +10,26 @@ from __future__ import annotations
 
 import argparse
 
+from .. import defaults as D
 from ..errors import InputError
-from .common import add_model_options, check_writable, emit, finite_float, params_from, positive_int
+from .common import add_model_options, add_output_option, check_writable, emit, finite_float, params_from, positive_int, written
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("grazing", help="grazing trajectories of Section 3.3 and grazing periodic orbits")
     p.add_argument("--u0", type=finite_float, help="initial u (with --v0: integrate this state at the given params)")
     p.add_argument("--v0", type=finite_float, help="initial u'")
-    p.add_argument("--periods", type=positive_int, default=2, help="forcing periods integrated (default 2)")
-    p.add_argument("--tol", type=finite_float, default=0.05, help="|u -+ 1| at an extremum counted as grazing (default 0.05)")
+    p.add_argument("--periods", type=positive_int, default=D.GRAZING_PERIODS,
+                   help=f"forcing periods integrated (default {D.GRAZING_PERIODS})")
+    p.add_argument("--tol", type=finite_float, default=D.GRAZING_TOL,
+                   help=f"|u -+ 1| at an extremum counted as grazing (default {D.GRAZING_TOL:g})")
     p.add_argument("--solve-load", type=finite_float, nargs=2, metavar=("A", "B"),
                    help="solve for the f_av in [A, B] where the period-1 orbit grazes --which")
     p.add_argument("--solve-phase", action="store_true", help="solve for phi in [0, 2 pi) instead")
     p.add_argument("--which", type=int, choices=(1, -1), default=1, help="boundary u = +1 or -1 (default +1)")
     p.add_argument("--extremum", choices=("max", "min"), help="which extremum of u touches (default: the closer)")
     p.add_argument("--guess", type=finite_float, nargs=2, metavar=("U", "V"), help="orbit guess for the solver")
-    p.add_argument("--plot", metavar="FILE.png", help="phase diagram of the trajectories")
+    add_output_option(p, "--plot", "write the phase diagram of the trajectories")
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -41,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.tol > 0:
         raise InputError(f"--tol {args.tol} must be > 0")
-    plot = check_writable(args.plot, "plot") if args.plot else None
+    plot = check_writable(args.plot, "--plot") if args.plot else None
     params = params_from(args)
     lines = []
     if args.solve_load or args.solve_phase:
@@ -64,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         cases = [("given", params.f_av, params.phi, (args.u0, args.v0))]
     else:
         cases = [(n, f, ph, x) for n, f, ph, x in G.PAPER_CASES]
-    out, figs = [], []
+    out, figs, files = [], [], {}
     for name, fav, ph, x0 in cases:
         p = params.with_(f_av=fav, phi=ph)
         ex = G.orbit_extrema(p, x0, periods=args.periods, t0=0.0)
@@ -85,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     if plot is not None:
         from ..plotting.analysis import plot_grazing
 
-        plot_grazing(figs, plot)
-        lines.append(f"figure: {plot}")
-    emit({"cases": out, "params": params.as_dict()}, args.json, "\n".join(lines))
+        files["plot"] = str(plot_grazing(figs, plot)[0])
+        lines.append(written(files))
+    emit({"cases": out, "params": params.as_dict(), "files": files}, args.json, "\n".join(lines))
     return 0

@@ -4,21 +4,28 @@ from __future__ import annotations
 
 import argparse
 
+from .. import defaults as D
 from ..numeric.lyapunov import lyapunov_spectrum
-from .common import add_model_options, add_state_options, emit, nonnegative_int, params_from, positive_int
+from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, nonnegative_int,
+                     params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("lyapunov", help="Lyapunov spectrum by QR of the tangent dynamics")
     add_state_options(p)
-    p.add_argument("--transient", type=nonnegative_int, default=500, help="periods discarded (default 500)")
-    p.add_argument("--periods", type=positive_int, default=10000, help="periods averaged (default 10000)")
+    p.add_argument("--transient", type=nonnegative_int, default=D.LYAPUNOV_TRANSIENT,
+                   help=f"periods discarded (default {D.LYAPUNOV_TRANSIENT})")
+    p.add_argument("--periods", type=positive_int, default=D.LYAPUNOV_PERIODS,
+                   help=f"periods averaged (default {D.LYAPUNOV_PERIODS})")
+    add_output_option(p, "--plot", "write the convergence of the exponents")
     add_model_options(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     params = params_from(args)
+    if args.plot:
+        check_writable(args.plot, "--plot")
     r = lyapunov_spectrum(params, (args.u0, args.v0), transient=args.transient, periods=args.periods)
     d = r.to_dict()
     if d["exponents"] is None:
@@ -34,5 +41,11 @@ def run(args: argparse.Namespace) -> int:
             f"status {r.status} (spread of lambda1 over the last quarter: {r.spread:.2e})")
     if r.status == "not-converged":
         text += "\nthe run is too short to converge: increase --periods"
+    d["files"] = {}
+    if args.plot:
+        from ..plotting.analysis_basic import plot_lyapunov
+
+        d["files"]["plot"] = str(plot_lyapunov(r, args.plot)[0])
+        text += "\n" + written(d["files"])
     emit(d, args.json, text)
     return 0 if r.status in ("ok", "not-converged") else 3

@@ -22,7 +22,9 @@ from .bifurcation import (
     command_line,
     write_outputs,
 )
-from .common import add_model_options, add_state_options, emit, finite_float, nonnegative_int, params_from, positive_int
+from .. import defaults as D
+from .common import (add_model_options, add_output_option, add_state_options, emit, finite_float, linspace_range,
+                     nonnegative_int, params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,13 +34,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"first parameter, range and count ({', '.join(PARAM_NAMES)})")
     p.add_argument("--param2", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
                    help="second parameter, range and count")
-    p.add_argument("--periods", type=positive_int, default=500,
-                   help="periods averaged for the exponent (default 500)")
-    p.add_argument("--transient", type=nonnegative_int, default=100,
-                   help="periods discarded first (default 100)")
+    p.add_argument("--periods", type=positive_int, default=D.MAP2D_PERIODS,
+                   help=f"periods averaged for the exponent (default {D.MAP2D_PERIODS})")
+    p.add_argument("--transient", type=nonnegative_int, default=D.MAP2D_TRANSIENT,
+                   help=f"periods discarded first (default {D.MAP2D_TRANSIENT})")
     add_state_options(p)
-    p.add_argument("--out", metavar="FILE.npz", help="write the map (FILE.npz + FILE.json)")
-    p.add_argument("--plot", metavar="FILE.png", help="write the two heat maps")
+    add_output_option(p, "--out", "write the map: FILE.npz (arrays), FILE.json (metadata), FILE.csv (table)",
+                      (".npz",))
+    add_output_option(p, "--plot", "write the two heat maps")
     add_executor_options(p)
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from the chunks in <out>.chunks/")
@@ -57,9 +60,7 @@ def _axis(spec: list[str], option: str) -> tuple[str, np.ndarray]:
         n = positive_int(spec[3])
     except argparse.ArgumentTypeError as exc:
         raise InputError(f"{option} {name}: count {exc}") from None
-    if a == b and n > 1:
-        raise InputError(f"{option} {name}: {a} to {b} is an empty range; give two different ends")
-    return name, np.linspace(a, b, n)
+    return name, linspace_range(a, b, n, f"{option} {name}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -95,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
         + ", ".join(f"{k}: {v}" for k, v in summary["periods_detected"].items()),
         f"cells with lambda1 > 0: {summary['chaotic_cells']}",
     ]
-    for v in files.values():
-        lines.append(f"wrote {v}")
+    if files:
+        lines.append(written(files))
     emit(result, args.json, "\n".join(lines))
     return 0

@@ -4,17 +4,20 @@ from __future__ import annotations
 
 import argparse
 
+from .. import defaults as D
 from ..numeric.orbits import find_periodic_orbit
-from .common import add_model_options, emit, finite_float, params_from, positive_int
+from .common import add_model_options, add_output_option, check_writable, emit, finite_float, params_from, positive_int, written
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("orbit", help="find a period-n orbit and its Floquet multipliers")
-    p.add_argument("--period", type=positive_int, default=1, help="period n in forcing periods (default 1)")
+    p.add_argument("--period", type=positive_int, default=D.ORBIT_PERIOD,
+                   help=f"period n in forcing periods (default {D.ORBIT_PERIOD}); the minimal period is reported")
     p.add_argument("--guess", type=finite_float, nargs=2, metavar=("U", "V"),
                    help="initial guess (default: the attractor reached from (0, 0))")
     p.add_argument("--theta", type=finite_float, default=0.0, help="phase of the Poincaré section (rad)")
-    p.add_argument("--tol", type=finite_float, default=1e-11, help="residual tolerance (default 1e-11)")
+    p.add_argument("--tol", type=finite_float, default=D.ORBIT_TOL, help=f"residual tolerance (default {D.ORBIT_TOL:g})")
+    add_output_option(p, "--plot", "write the orbit's phase portrait and time history")
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -25,10 +28,14 @@ def run(args: argparse.Namespace) -> int:
         from ..errors import InputError
 
         raise InputError(f"--tol {args.tol} must be > 0")
+    if args.plot:
+        check_writable(args.plot, "--plot")
     orb = find_periodic_orbit(params, args.period, args.guess, theta=args.theta, tol=args.tol)
     d = orb.to_dict()
     mu = ", ".join(f"{m.real:+.8f}{m.imag:+.8f}j (|mu|={abs(m):.8f})" for m in orb.multipliers)
-    text = (f"period-{orb.period} orbit: converged={orb.converged} (residual {orb.residual:.2e}, "
+    n_min = d["minimal_period"]
+    text = (f"period-{orb.period} orbit" + (f" (minimal period {n_min})" if n_min < orb.period else "")
+            + f": converged={orb.converged} (residual {orb.residual:.2e}, "
             f"{orb.iterations} Newton steps)\n"
             f"fixed point (u, u') = ({orb.fixed_point[0]:.12f}, {orb.fixed_point[1]:.12f})\n"
             f"Floquet multipliers: {mu}\n"
@@ -37,5 +44,14 @@ def run(args: argparse.Namespace) -> int:
             f"motion {orb.motion}; mapping {orb.mapping or '(no crossing)'}")
     if orb.message:
         text += "\n" + orb.message
+    d["files"] = {}
+    if args.plot and orb.converged:
+        from ..numeric.flow import simulate
+        from ..plotting.analysis_basic import plot_orbit
+
+        tr = simulate(params, orb.fixed_point, transient=0, periods=orb.period, theta=args.theta,
+                      samples_per_period=400)
+        d["files"]["plot"] = str(plot_orbit(orb, tr.samples, args.plot)[0])
+        text += "\n" + written(d["files"])
     emit(d, args.json, text)
     return 0 if orb.converged else 3

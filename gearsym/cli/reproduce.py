@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from .common import add_io_options, check_writable_dir, emit
+from .common import add_io_options, check_writable_dir, emit, written
 
 
 def register(sub) -> None:
     """Add the ``reproduce`` sub-command."""
-    p = sub.add_parser("reproduce", help="regenerate the paper's figures and REPORT.md",
-                       description=__doc__.splitlines()[0])
+    p = sub.add_parser("reproduce", help="regenerate the paper's figures and REPORT.md")
     p.add_argument("--out", default="reports", metavar="DIR",
                    help="output folder: DIR/figures/*.png|pdf and DIR/REPORT.md (default reports)")
     p.add_argument("--quick", action="store_true", help="coarser sweeps, same figures (<= 60 s)")
@@ -26,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
     check_writable_dir(args.out)
     summary = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
     counts = ", ".join(f"{k}: {v}" for k, v in summary["verdicts"].items())
-    text = (f"wrote {len(summary['figures'])} figure files and {args.out}/REPORT.md in "
-            f"{summary['total_seconds']:.1f} s\nverdicts: {counts}")
+    text = (written([f"{args.out}/REPORT.md", f"{args.out}/figures/ ({len(summary['figures'])} figure files)"])
+            + f"\n{summary['total_seconds']:.1f} s; verdicts: {counts}")
     emit(summary, args.json, text)
     return 0

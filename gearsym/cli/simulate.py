@@ -4,17 +4,23 @@ from __future__ import annotations
 
 import argparse
 
+from .. import defaults as D
 from ..numeric.flow import simulate
-from .common import add_model_options, add_state_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
+                     nonnegative_int, params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="integrate one trajectory (exact switching)")
     add_state_options(p)
-    p.add_argument("--transient", type=nonnegative_int, default=300, help="periods discarded (default 300)")
-    p.add_argument("--periods", type=positive_int, default=50, help="periods recorded (default 50)")
+    p.add_argument("--transient", type=nonnegative_int, default=D.SIMULATE_TRANSIENT,
+                   help=f"periods discarded (default {D.SIMULATE_TRANSIENT})")
+    p.add_argument("--periods", type=positive_int, default=D.SIMULATE_PERIODS,
+                   help=f"periods recorded (default {D.SIMULATE_PERIODS})")
     p.add_argument("--theta", type=finite_float, default=0.0, help="phase of the Poincaré section (rad)")
-    p.add_argument("--plot", metavar="FILE.png", help="phase diagram with the Poincaré points")
+    add_output_option(p, "--plot", "write the phase diagram with the Poincaré points")
+    add_output_option(p, "--spectrum", "write the amplitude spectrum of u over the recorded periods "
+                      "(frequencies in units of omega, sub-harmonics marked)")
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -23,18 +29,31 @@ def run(args: argparse.Namespace) -> int:
     params = params_from(args)
     if args.plot:
         check_writable(args.plot, "--plot")
+    if args.spectrum:
+        check_writable(args.spectrum, "--spectrum")
     tr = simulate(params, (args.u0, args.v0), transient=args.transient, periods=args.periods,
                   theta=args.theta, samples_per_period=200 if args.plot else 0)
     out = tr.to_dict()
+    files: dict[str, str] = {}
     if args.plot:
         from ..plotting.analysis_basic import plot_trajectory
 
-        plot_trajectory(tr, args.plot)
-        out["plot"] = args.plot
+        files["plot"] = str(plot_trajectory(tr, args.plot)[0])
+    if args.spectrum and tr.status == "ok":
+        from ..numeric.spectrum import response_spectrum
+        from ..plotting.analysis_basic import plot_spectrum
+
+        spec = response_spectrum(params, (args.u0, args.v0), transient=args.transient,
+                                 periods=args.periods, theta=args.theta)
+        files["spectrum"] = str(plot_spectrum(spec, args.spectrum)[0])
+        out["spectrum"] = spec.to_dict()
+    out["files"] = files
     text = (f"motion {tr.motion}, mapping {tr.mapping or '(no crossing)'}, "
             f"u in [{tr.u_min:.6g}, {tr.u_max:.6g}], status {tr.status}\n"
             f"last Poincaré points (u, u'):\n" +
             "\n".join(f"  {u:.10f} {v:.10f}" for u, v in tr.poincare[-5:]))
+    if files:
+        text += "\n" + written(files)
     emit(out, args.json, text)
     if tr.status != "ok":
         import sys

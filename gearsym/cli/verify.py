@@ -8,13 +8,16 @@ import sys
 
 from ..errors import InputError
 from ..verify import available_checks, run_checks
+from .common import add_config_option, did_you_mean
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("verify", help="run every symbolic and numeric check; exit 1 if any fails")
+    p = sub.add_parser("verify", help="run every symbolic and numeric check; exit 1 if any fails",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog="checks (for --only):\n" + "\n".join(f"  {n}" for n, _ in available_checks()))
     p.add_argument("--json", action="store_true", help='print {"passed", "checks": [...]} as JSON')
-    p.add_argument("--only", nargs="+", metavar="NAME", help="run only these checks")
-    p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    p.add_argument("--only", nargs="+", metavar="NAME", help="run only these checks (listed below)")
+    add_config_option(p)
     p.set_defaults(func=run)
 
 
@@ -23,7 +26,8 @@ def run(args: argparse.Namespace) -> int:
         known = {n for n, _ in available_checks()}
         for name in args.only:
             if name not in known:
-                raise InputError(f"unknown check {name!r}; known checks: {', '.join(sorted(known))}")
+                raise InputError(f"unknown check {name!r}{did_you_mean(name, known)}; "
+                                 f"known checks: {', '.join(sorted(known))}")
     results = run_checks(args.only)
     passed = all(r.passed for r in results) and bool(results)
     if args.json:

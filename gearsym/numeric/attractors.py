@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import defaults as D
 from ..errors import InputError
 from ..params import GearParams
 from .flow import _check_count, motion_class, run_batch
@@ -124,11 +125,11 @@ def _nearest(a: np.ndarray, cloud: np.ndarray) -> np.ndarray:
 
 def find_attractors(
     params: GearParams,
-    grid: int = 40,
-    u_range=(-3.0, 3.0),
-    v_range=(-2.0, 2.0),
-    transient: int = 500,
-    record: int = 64,
+    grid: int = D.ATTRACTORS_GRID,
+    u_range=D.ATTRACTORS_U_RANGE,
+    v_range=D.ATTRACTORS_V_RANGE,
+    transient: int = D.ATTRACTORS_TRANSIENT,
+    record: int = D.ATTRACTORS_RECORD,
     seed: int | None = None,
     *,
     theta: float = 0.0,

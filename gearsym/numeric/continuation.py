@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import defaults as D
 from ..errors import InputError
 from ..params import PARAM_NAMES, GearParams
 from .flow import _check_count, _check_state, mapping_structure, motion_class, run_batch
@@ -435,10 +436,10 @@ def continue_orbit(
     param: str = "f_av",
     start: float | None = None,
     stop: float | None = None,
-    period: int = 1,
+    period: int = D.CONTINUE_PERIOD,
     guess=None,
-    step: float = 2e-3,
-    cascade: int = 0,
+    step: float = D.CONTINUE_STEP,
+    cascade: int = D.CONTINUE_CASCADE,
     *,
     theta: float = 0.0,
     max_points: int = 2000,

@@ -20,6 +20,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .. import defaults as D
 from ..codegen import numeric_system
 from ..errors import InputError
 from ..params import GearParams
@@ -310,8 +311,8 @@ def simulate(
     params: GearParams,
     x0=(0.0, 0.0),
     *,
-    transient: int = 200,
-    periods: int = 50,
+    transient: int = D.SIMULATE_TRANSIENT,
+    periods: int = D.SIMULATE_PERIODS,
     theta: float = 0.0,
     samples_per_period: int = 0,
     tangent: bool = False,

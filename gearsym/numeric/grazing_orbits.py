@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import defaults as D
 from ..codegen import numeric_system
 from ..errors import InputError
 from ..params import PARAM_NAMES, GearParams
@@ -140,8 +141,8 @@ def _side(b: int, kind: str) -> str:
     return "D2" if kind == "min" else "D3"
 
 
-def trajectory_grazings(params: GearParams, x0, duration_periods: int = 2, t0: float = 0.0,
-                        tol: float = 0.05) -> list[GrazingPoint]:
+def trajectory_grazings(params: GearParams, x0, duration_periods: int = D.GRAZING_PERIODS, t0: float = 0.0,
+                        tol: float = D.GRAZING_TOL) -> list[GrazingPoint]:
     """Where the trajectory from ``x(t0) = x0`` grazes u = +-1: extrema of u with |u -+ 1| <= tol.
 
     The sign of u'' there is compared with q(t) (eq. (32) and the symbolic layer): a minimum

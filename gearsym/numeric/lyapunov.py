@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import defaults as D
 from ..errors import InputError
 from ..params import GearParams
 from .flow import STATUS_NAMES, _check_count, _check_state, run_batch
@@ -67,8 +68,8 @@ def lyapunov_spectrum(
     params: GearParams,
     x0=(0.0, 0.0),
     *,
-    transient: int = 500,
-    periods: int = 10_000,
+    transient: int = D.LYAPUNOV_TRANSIENT,
+    periods: int = D.LYAPUNOV_PERIODS,
     theta: float = 0.0,
     tol: float = 2e-3,
 ) -> LyapunovResult:

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import defaults as D
 from ..errors import InputError
 from ..params import GearParams
 from .flow import (
@@ -40,7 +41,9 @@ class PeriodicOrbit:
     Attributes: period n, fixed_point (u, u'), multipliers (complex, by decreasing modulus),
     monodromy (2x2), converged, residual |P^n(x) - x|, iterations, stable (all |mu| < 1),
     flags (subset of "period-doubling", "fold", "neimark-sacker"), mapping (P_i structure),
-    motion class, crossings of one period, status ("ok", "not-converged", "diverged").
+    motion class, crossings of one period, status ("ok", "not-converged", "diverged"),
+    minimal_period: the smallest d dividing n with P^d(x*) = x* (:func:`minimal_period`); smaller
+    than ``period`` when the shooting found a shorter orbit traversed n/d times.
     """
 
     params: GearParams
@@ -58,6 +61,7 @@ class PeriodicOrbit:
     crossings: np.ndarray
     status: str
     message: str = field(default="")
+    minimal_period: int = field(default=0)
 
     @property
     def determinant(self) -> float:
@@ -68,6 +72,7 @@ class PeriodicOrbit:
         """The ``gearsym orbit --json`` schema."""
         return {
             "period": self.period,
+            "minimal_period": self.minimal_period or self.period,
             "converged": self.converged,
             "status": self.status,
             "residual": self.residual,
@@ -116,20 +121,41 @@ def stability_flags(mu, tol: float = FLAG_TOL) -> tuple[str, ...]:
     return tuple(flags)
 
 
+def minimal_period(points, x, tol: float) -> int:
+    """The smallest d with |P^d(x) - x| <= tol, from ``points[k] = P^(k+1)(x)`` (k = 0..n-1).
+
+    Only divisors d of n = len(points) qualify (a period-n point returns after n periods); n when
+    no smaller one does.
+
+    >>> minimal_period([[2.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 0.0]], [1.0, 0.0], 1e-12)
+    2
+    """
+    pts = np.asarray(points, dtype=float)
+    x = np.asarray(x, dtype=float)
+    n = len(pts)
+    for d in range(1, n):
+        if n % d == 0 and float(np.linalg.norm(pts[d - 1] - x)) <= tol:
+            return d
+    return n
+
+
 def find_periodic_orbit(
     params: GearParams,
-    period: int = 1,
+    period: int = D.ORBIT_PERIOD,
     guess=None,
     *,
     theta: float = 0.0,
-    tol: float = 1e-11,
+    tol: float = D.ORBIT_TOL,
     max_iter: int = 60,
-    transient: int = 300,
+    transient: int = D.ORBIT_TRANSIENT,
 ) -> PeriodicOrbit:
     """Shoot for a period-``period`` orbit of the stroboscopic map.
 
     Without ``guess`` the start is the point reached after ``transient`` periods from (0, 0).
     Newton on G(x) = P^n(x) - x with DG = M - I and backtracking; converged when |G| <= tol.
+
+    A converged period-n orbit whose points repeat after d | n periods has
+    ``minimal_period == d`` and a message saying so.
 
     >>> orb = find_periodic_orbit(GearParams(f_av=0.25), guess=(1.3, 0.0))
     >>> orb.converged, orb.motion, bool(abs(orb.determinant / orb.to_dict()["expected_determinant"] - 1) < 1e-10)
@@ -177,6 +203,13 @@ def find_periodic_orbit(
     one = run_batch(params, x, n_transient=0, n_record=period, theta=theta, cross_capacity=64 * period)
     codes = one.crossings[0, : one.n_cross[0], 3].astype(int)
     msg = ""
+    n_min = period
+    if converged and period > 1:
+        n_min = minimal_period(one.poincare[0], x, max(1e3 * tol, 1e-9 * (1.0 + float(np.linalg.norm(x)))))
+        if n_min < period:
+            msg = (f"minimal period {n_min} < {period} asked: this is the period-{n_min} orbit traversed "
+                   f"{period // n_min} times; give --guess U V near a point of a period-{period} orbit "
+                   f"(gearsym simulate prints the Poincaré points of an attractor)")
     if not converged:
         msg = (f"shooting did not converge after {it} iterations (residual {res:.3e} > tol {tol:.1e}); "
                f"try --guess U V near a point of the attractor (gearsym simulate prints some), "
@@ -197,6 +230,7 @@ def find_periodic_orbit(
         crossings=one.crossings[0, : one.n_cross[0]].copy(),
         status=status,
         message=msg,
+        minimal_period=n_min,
     )
 
 

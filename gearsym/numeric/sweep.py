@@ -50,6 +50,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from .. import defaults as D
 from ..errors import InputError, NumericalFault
 from ..fileio import atomic_write
 from ..params import PARAM_NAMES, GearParams
@@ -756,8 +757,8 @@ def bifurcation_sweep(
     param: str,
     values,
     *,
-    transient: int = 300,
-    record: int = 100,
+    transient: int = D.SWEEP_TRANSIENT,
+    record: int = D.SWEEP_RECORD,
     lyapunov: bool = False,
     x0=(0.0, 0.0),
     sweep: str = "independent",
@@ -919,8 +920,8 @@ def map2d(
     param2: str,
     values2,
     *,
-    periods: int = 500,
-    transient: int = 100,
+    periods: int = D.MAP2D_PERIODS,
+    transient: int = D.MAP2D_TRANSIENT,
     x0=(0.0, 0.0),
     theta: float = 0.0,
     executor: cf.Executor | None = None,

@@ -31,24 +31,46 @@ def _runs(points):
     return runs
 
 
+def _from_doubling(run, events):
+    """The PD event a period-2n run starts from (its first run), as a branch-like point, or None.
+
+    At a period doubling of the period-n orbit the period-2n branch leaves the same fixed point,
+    and its multipliers there are the squares of the period-n ones (mu = -1 -> +1).
+    """
+    n = run[0].period
+    for e in events:
+        if e.type == "period-doubling" and 2 * e.period == n:
+            return e.value, e.fixed_point[0], np.abs(np.asarray(e.multipliers)) ** 2
+    return None
+
+
 def plot_continuation(result, path, pdf: bool = False):
     """Branch u*(p) (stable solid, unstable dashed) and |mu_i|(p) beneath, events marked; saves ``path``.
+
+    The moduli are on a log scale (their product is exp(-2 xi n T), so one large modulus does
+    not squeeze the others), with |mu| = 1 drawn; a branch born at a period doubling starts at
+    its PD marker.
 
     >>> # plot_continuation(continue_orbit(GearParams(), "f_av", 0.1, 0.07), "branch.png")
     """
     fig, (ax, bx) = figure(2, 1, size=(6.4, 6.0), sharex=True, height_ratios=(3, 2))
     periods = sorted({b.period for b in result.branch})
     color = {n: COLORS[i % len(COLORS)] for i, n in enumerate(periods)}
-    seen = set()
+    seen, started = set(), set()
     for run in _runs(result.branch):
         n = run[0].period
         ls = "-" if run[-1].stable else "--"
         lab = f"period {n}" + ("" if run[-1].stable else " (unstable)")
         x = [b.value for b in run]
-        ax.plot(x, [b.fixed_point[0] for b in run], ls, color=color[n],
-                label=lab if lab not in seen else None)
-        seen.add(lab)
+        y = [b.fixed_point[0] for b in run]
         mods = np.array([np.abs(b.multipliers) for b in run])
+        pd = _from_doubling(run, result.events) if n not in started else None
+        started.add(n)
+        if pd is not None:
+            x, y = [pd[0], *x], [pd[1], *y]
+            mods = np.vstack([pd[2][None, :], mods])
+        ax.plot(x, y, ls, color=color[n], label=lab if lab not in seen else None)
+        seen.add(lab)
         bx.plot(x, mods[:, 0], ls, color=color[n])
         bx.plot(x, mods[:, 1], ls, color=color[n], alpha=0.6)
     seen_ev = set()
@@ -59,11 +81,13 @@ def plot_continuation(result, path, pdf: bool = False):
         bx.axvline(e.value, color="0.5", lw=0.6, ls=":")
         seen_ev.add(lab)
     bx.axhline(1.0, color="k", lw=0.7)
+    bx.set_yscale("log")
     ax.set_ylabel(r"$u^*$ (fixed point on the section)")
-    bx.set_ylabel(r"$|\mu_{1,2}|$")
+    bx.set_ylabel(r"$|\mu_{1,2}|$ (log scale)")
     bx.set_xlabel(result.param.replace("f_av", r"$f_{av}$"))
     ax.set_title(f"continuation ({result.status})\n" + param_text(result.base, skip=(result.param,)))
-    ax.legend(loc="best")
+    n_entries = len(seen) + len(seen_ev)
+    ax.legend(loc="best", ncol=2 if n_entries > 5 else 1, fontsize=7.5 if n_entries > 5 else None)
     return savefig(fig, path, pdf)
 
 

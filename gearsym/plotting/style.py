@@ -1,8 +1,9 @@
 """Shared figure style and saving: one look for every figure, written atomically and reproducibly.
 
-``savefig`` writes PNG (and PDF when asked) through :func:`gearsym.fileio.atomic_write`, so that
-an interrupted run never leaves a half-written figure, and strips creation dates from the metadata
-so that the same data give the same bytes.
+``savefig`` writes PNG, PDF or SVG (by the file's extension; and the PDF beside a PNG when asked)
+through :func:`gearsym.fileio.atomic_write`, so that an interrupted run never leaves a half-written
+figure, and strips creation dates and software names from the metadata so that the same data give
+the same bytes.
 """
 
 from __future__ import annotations
@@ -55,15 +56,33 @@ def param_text(params, skip=()) -> str:
     return ", ".join(parts)
 
 
+#: Metadata removed per format (each writer accepts only its own keys), for reproducible bytes.
+_NO_METADATA = {
+    "png": {"Software": None},
+    "pdf": {"CreationDate": None, "Producer": None, "Creator": None},
+    "svg": {"Date": None, "Creator": None},
+}
+
+
 def savefig(fig, path, pdf: bool = False) -> list[Path]:
-    """Save ``fig`` to ``path`` (PNG) and, with ``pdf``, the same name with .pdf; close it."""
+    """Save ``fig`` to ``path`` (.png, .pdf or .svg) and, with ``pdf``, the same name with .pdf; close it.
+
+    >>> import os, tempfile
+    >>> fig, ax = figure()
+    >>> [p.suffix for p in savefig(fig, os.path.join(tempfile.mkdtemp(), "f.svg"))]
+    ['.svg']
+    """
     path = Path(path)
     out = [path]
-    if pdf:
+    if pdf and path.suffix.lower() != ".pdf":
         out.append(path.with_suffix(".pdf"))
     for p in out:
-        fmt = p.suffix.lstrip(".").lower() or "png"
-        meta = {"Software": None} if fmt == "png" else {"CreationDate": None, "Producer": None, "Creator": None}
+        fmt = p.suffix.lstrip(".").lower()
+        if fmt not in _NO_METADATA:
+            from ..errors import InputError
+
+            raise InputError(f"figure {str(p)!r}: give a file name ending in .png, .pdf or .svg")
+        meta = _NO_METADATA[fmt]
         with plt.rc_context(RC):
             atomic_write(p, lambda fh: fig.savefig(fh, format=fmt, metadata=meta))
     plt.close(fig)

@@ -8,13 +8,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import COLORS, LABEL_U, figure, savefig
+from .style import COLORS, LABEL_U, figure, param_text, savefig
 
 _TEX = {"xi": r"\xi", "k1": "k_1", "omega": r"\omega", "f_e": "f_e", "f_av": r"f_{av}", "phi": r"\varphi"}
 
 
 def _label(name: str) -> str:
     return f"${_TEX.get(name, name)}$"
+
+
+def _fixed(meta: dict, *swept: str) -> str:
+    """The parameters held fixed in a sweep, for its title (empty when the metadata lack them)."""
+    from ..params import GearParams
+
+    values = (meta or {}).get("parameters")
+    return param_text(GearParams(**values), skip=swept) if values else ""
 
 
 def plot_bifurcation(sweep, path, pdf: bool = False):
@@ -74,7 +82,8 @@ def plot_bifurcation(sweep, path, pdf: bool = False):
     ax.set_ylabel(LABEL_U + " (Poincaré points)")
     meta = sweep.meta or {}
     ax.set_title(f"bifurcation diagram over {_label(sweep.param)}"
-                 + (f" ({meta.get('sweep')})" if meta.get("sweep") not in (None, "independent") else ""))
+                 + (f" ({meta.get('sweep')})" if meta.get("sweep") not in (None, "independent") else "")
+                 + (f"\n{_fixed(meta, sweep.param)}" if meta.get("parameters") else ""))
     if len(dirs) > 1 or "up" in dirs or "down" in dirs:
         ax.legend(loc="best", markerscale=8)
     if axl is not None:
@@ -144,4 +153,7 @@ def plot_map2d(m, path, pdf: bool = False):
         a.set_xlabel(_label(m.param))
         a.set_ylabel(_label(m.param2))
         a.grid(False)
+    fixed = _fixed(m.meta, m.param, m.param2)
+    if fixed:
+        fig.suptitle(fixed, fontsize=10)
     return savefig(fig, path, pdf=pdf)
