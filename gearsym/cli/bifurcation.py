@@ -115,6 +115,22 @@ def write_outputs(result, out_p: Path | None, plot_p: Path | None, ckpt: Path | 
     return files
 
 
+def value_table(s) -> dict[str, list]:
+    """One entry per computed value (JSON-ready, NaN as null): value, direction, status, period,
+    motion, the mean u of the Poincaré points and, with --lyapunov, both exponents."""
+    import numpy as np
+
+    def clean(a):
+        return [None if isinstance(x, float) and not np.isfinite(x) else x for x in a]
+
+    table = {"value": s.values.tolist(), "direction": [str(d) for d in s.direction],
+             "status": [str(x) for x in s.status], "period": s.period.tolist(),
+             "motion": [str(m) for m in s.motion], "mean_u": clean(s.points[:, :, 0].mean(axis=1).tolist())}
+    if s.lyapunov is not None:
+        table["lyapunov"] = [clean(row) for row in s.lyapunov.tolist()]
+    return table
+
+
 def chunk_dir(out: Path) -> Path:
     """The checkpoint folder of an --out file: ``<out>.chunks/``."""
     return out.with_name(out.name + ".chunks")
@@ -165,7 +181,7 @@ def run(args: argparse.Namespace) -> int:
     files = write_outputs(s, out_p, plot_p, ckpt, plot_bifurcation)
     summary = s.summary()
     timing = s.meta["timing"]
-    result = {**summary, "sweep": args.sweep, "files": files,
+    result = {**summary, "sweep": args.sweep, "files": files, "table": value_table(s),
               "seconds": round(timing["seconds"], 4),
               "chunks": {k: timing[k] for k in ("chunks_total", "chunks_computed", "chunks_resumed")}}
     per = ", ".join(f"{k}: {v}" for k, v in summary["periods_detected"].items())

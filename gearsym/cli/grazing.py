@@ -73,7 +73,10 @@ def run(args: argparse.Namespace) -> int:
         ex = G.orbit_extrema(p, x0, periods=args.periods, t0=0.0)
         gz = [g.to_dict() for g in G.trajectory_grazings(p, x0, args.periods, 0.0, args.tol)]
         closest = min(ex, key=lambda e: min(abs(e["u"] - 1), abs(e["u"] + 1))) if ex else None
-        out.append({"case": name, "f_av": fav, "phi": ph, "x0": list(x0), "grazings": gz,
+        from ..numeric.flow import simulate
+
+        motion = simulate(p, x0, transient=0, periods=args.periods).motion
+        out.append({"case": name, "f_av": fav, "phi": ph, "x0": list(x0), "motion": motion, "grazings": gz,
                     "closest_extremum": closest, "extrema": ex})
         lines.append(f"{name}: f_av={fav}, phi={ph}, x0={x0}, {args.periods} periods")
         for g in gz:
@@ -81,8 +84,6 @@ def run(args: argparse.Namespace) -> int:
         if not gz and closest is not None:
             lines.append(f"   no extremum within {args.tol} of +-1; closest u={closest['u']:.6f} at t={closest['t']:.6f}")
         if plot is not None:
-            from ..numeric.flow import simulate
-
             tr = simulate(p, x0, transient=0, periods=args.periods, samples_per_period=400)
             figs.append((f"{name}", tr.samples, gz))
     if plot is not None:

@@ -149,10 +149,11 @@ def _c_eq42(R):
 
 
 def _c_stable079(R):
-    rows = [r for r in R["floquet"]["rows"] if r["converged"] and r["f_av"] >= 0.079 - 1e-12]
-    mx = max(float(np.max(np.abs(r["mu"]))) for r in rows)
+    pts = [b for b in R["floquet"]["cont"].branch if b.period == 1 and b.value >= 0.079 - 1e-12]
+    mx = max(float(np.max(np.abs(b.multipliers))) for b in pts)
     v = REPRODUCED if mx < 1 else NOT_REPRODUCED
-    return (f"max |lambda| over {len(rows)} loads in [0.079, 0.086]: {mx:.4f}", v, "stable iff both |lambda| < 1")
+    return (f"max |lambda| over the {len(pts)} continued period-1 orbits in [0.079, 0.086]: {mx:.4f}", v,
+            "stable iff both |lambda| < 1")
 
 
 def _c_pd(R):
@@ -308,18 +309,21 @@ def _c_32law(R):
             REPRODUCED if ok else NOT_REPRODUCED, "d from 1e-6 to 1e-3; the paper gives no derivation")
 
 
-def _c_det(R):
-    rows = [r for r in R["floquet"]["rows"] if r["converged"]]
-    T = R["floquet"]["rows"][0]
-    import math
+def _branch_dets(cont) -> np.ndarray:
+    """det M = mu_1 mu_2 at every point of a continued branch."""
+    return np.array([float(np.real(np.prod(b.multipliers))) for b in cont.branch])
 
+
+def _c_det(R):
     from ..params import PAPER
 
-    dev = max(abs(r["det"] / math.exp(-2 * PAPER.xi * PAPER.period) - 1) for r in rows)
+    cont = R["floquet"]["cont"]
+    n = np.array([b.period for b in cont.branch])
+    dev = float(np.max(np.abs(_branch_dets(cont) / np.exp(-2 * PAPER.xi * n * PAPER.period) - 1)))
     ls = R["lyapunov"]["lyap"].sum(axis=1)
     sdev = float(np.max(np.abs(ls + 2 * PAPER.xi)))
-    del T
-    return (f"|det DP / exp(-2 xi T) - 1| <= {dev:.1e}; |lambda_1 + lambda_2 + 2 xi| <= {sdev:.1e}",
+    return (f"|det DP / exp(-2 xi n T) - 1| <= {dev:.1e} over the {len(cont.branch)} continued orbits; "
+            f"|lambda_1 + lambda_2 + 2 xi| <= {sdev:.1e} over the {len(ls)} loads of the Lyapunov sweep",
             REPRODUCED if dev < 1e-8 and sdev < 1e-8 else NOT_REPRODUCED,
             "trace of every region's matrix is -2 xi and S = I")
 
@@ -356,7 +360,8 @@ def _cmd_attractors(fav):
 
         S = _S(R)
         return (f"gearsym attractors --f-av {fav} --grid {S.attractor_grid} --u-range {BOX_U[0]:g} {BOX_U[1]:g} "
-                f"--v-range {BOX_V[0]:g} {BOX_V[1]:g} --transient {S.attractor_transient}")
+                f"--v-range {BOX_V[0]:g} {BOX_V[1]:g} --transient {S.attractor_transient} ; "
+                f"gearsym simulate --f-av {fav} --transient {S.attractor_transient} --periods 8")
     return f
 
 
@@ -366,6 +371,17 @@ def _cmd_lyap_sweep(R):
     S = _S(R)
     return (f"gearsym bifurcation --param f_av --from {GLOBAL_RANGE[0]:g} --to {GLOBAL_RANGE[1]:g} "
             f"--num {S.lyap_values} --transient {S.lyap_transient} --record {S.lyap_periods} --lyapunov")
+
+
+def _cmd_lyap_persist(R):
+    """The sweep, then each chaotic load above 0.06 again after the ten times longer transient."""
+    S = _S(R)
+    L = R.get("lyapunov", {})
+    cmds = [_cmd_lyap_sweep(R)]
+    for f, _ in L.get("persist", []):
+        cmds.append(f"gearsym bifurcation --param f_av --from {f:g} --to {f:g} --num 1 "
+                    f"--transient {L['long_transient']} --record {S.lyap_periods} --lyapunov")
+    return " ; ".join(cmds)
 
 
 def _cmd_local(R):
@@ -400,8 +416,23 @@ def _cmd_double_orbit(R):
 
 
 def _cmd_fig19(R):
+    from .reproduce import FIG19_LOADS
+
     S = _S(R)
-    return f"gearsym simulate --f-av 0.0624 --transient {S.fig19_transient} --periods {S.fig19_points}"
+    return " ; ".join(f"gearsym simulate --f-av {f:g} --transient {S.fig19_transient} --periods {S.fig19_points} "
+                      f"--json ; gearsym lyapunov --f-av {f:g} --transient {S.fig19_transient + S.fig19_points} "
+                      f"--periods {S.fig19_lyap}" for f in FIG19_LOADS)
+
+
+def _cmd_grazing(R):
+    return f"gearsym grazing --periods {_S(R).graze_periods} --json"
+
+
+def _cmd_floquet(R, json: bool = False):
+    from .reproduce import FLOQUET_RANGE, FLOQUET_STEP
+
+    return (f"gearsym continue --param f_av --from {FLOQUET_RANGE[1]:g} --to {FLOQUET_RANGE[0]:g} "
+            f"--step {FLOQUET_STEP:g}" + (" --json" if json else ""))
 
 
 def _cmd_alternate(R):
@@ -416,17 +447,17 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("C02", "Sec. 3.3, (26)-(27)", "on x1 = +-1, lambda -> infinity: no Filippov sliding for delta = 0",
           "gearsym derive", _c_lambda),
     Claim("C03", "Sec. 3.3, (30)-(31), Fig. 5", "sliding solution (31); (+-1, 0) attract for delta->0+, repel for delta->0-: saddle-like",
-          "gearsym derive", _c_sliding),
+          "gearsym reproduce", _c_sliding),
     Claim("C04", "Sec. 3.3, (32)", "grazing condition x2 = 0, x2' != 0 on x1 = +-1",
-          "gearsym grazing --json", _c_eq32),
+          _cmd_grazing, _c_eq32),
     Claim("C05", "Sec. 3.3, Fig. 7", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (1,0)",
-          "gearsym grazing --json", _c_fig7a),
+          _cmd_grazing, _c_fig7a),
     Claim("C06", "Sec. 3.3, Fig. 7", "f_av=0.596, phi=4.21, x0=(1,0.4) grazes (1,0)",
-          "gearsym grazing --json", _c_fig7b),
+          _cmd_grazing, _c_fig7b),
     Claim("C07", "Sec. 3.3, Fig. 8", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (-1,0)",
-          "gearsym grazing --json", _c_fig8a),
+          _cmd_grazing, _c_fig8a),
     Claim("C08", "Sec. 3.3, Fig. 8", "f_av=0.596, phi=4.21, x0=(1,-0.3) grazes (1,0)",
-          "gearsym grazing --json", _c_fig8b),
+          _cmd_grazing, _c_fig8b),
     Claim("C09", "Sec. 4.1, Fig. 10", "f_av=0.25: no-impact (meshing) motion, u >= 1 always",
           _cmd_attractors(0.25), _c_phase("fig10")),
     Claim("C10", "Sec. 4.2.1, Fig. 11", "f_av=0.223: single-sided impact periodic motion",
@@ -444,13 +475,13 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("C16", "Sec. 5, (42)", "DP = DP4·DP3·DP2·DP1 (chain rule over the basic mappings)",
           "gearsym reproduce", _c_eq42),
     Claim("C17", "Sec. 5, (43)", "multipliers from Tr and Det of DP; Det fixed by the damping",
-          "gearsym orbit --f-av 0.08 --json", _c_det),
+          lambda R: _cmd_floquet(R, json=True) + " ; " + _cmd_lyap_sweep(R) + " --json", _c_det),
     Claim("C18", "Sec. 5, Fig. 15", "the period-1 orbit is stable for f_av >= 0.079",
-          "gearsym continue --param f_av --from 0.086 --to 0.075 --json", _c_stable079),
+          lambda R: _cmd_floquet(R, json=True), _c_stable079),
     Claim("C19", "Sec. 5, Fig. 15", "period doubling near f_av = 0.0785, the other multiplier inside the unit circle",
-          "gearsym continue --param f_av --from 0.086 --to 0.075", _c_pd),
+          _cmd_floquet, _c_pd),
     Claim("C20", "Sec. 5, Fig. 16", "largest Lyapunov exponent negative for f_av >= 0.06",
-          _cmd_lyap_sweep, _c_mle_neg),
+          _cmd_lyap_persist, _c_mle_neg),
     Claim("C21", "Sec. 5, Fig. 16", "largest Lyapunov exponent positive for f_av <= 0.06 (chaos)",
           _cmd_lyap_sweep, _c_mle_pos),
     Claim("C22", "Sec. 5, Figs. 16-18", "Lyapunov exponents consistent with the bifurcation diagram and sections",

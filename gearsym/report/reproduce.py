@@ -23,7 +23,7 @@ import numpy as np
 from ..fileio import atomic_write
 from ..params import PAPER, GearParams
 from ..numeric.flow import motion_class, run_batch, simulate
-from ..numeric.lyapunov import exponents_from_sums
+from ..numeric.lyapunov import exponents_from_sums, lyapunov_spectrum
 from ..numeric.orbits import find_periodic_orbit, mapping_chain
 
 
@@ -66,6 +66,8 @@ PHASE_CASES = (("fig10", 10, 0.25, "no-impact"), ("fig11", 11, 0.223, "single-si
 GLOBAL_RANGE = (0.05, 0.30)
 LOCAL_RANGE = (0.06, 0.08)
 FLOQUET_RANGE = (0.075, 0.086)
+#: Arclength step of the continuation of Fig. 15 (``gearsym continue --step``).
+FLOQUET_STEP = 1e-3
 #: Box of initial states searched for coexisting attractors.
 BOX_U = (-3.0, 4.0)
 BOX_V = (-2.5, 2.5)
@@ -269,7 +271,7 @@ def compute_floquet(S: Settings) -> dict:
         rows.append({"f_av": float(v), "mu": o.multipliers, "converged": o.converged,
                      "stable": o.stable, "det": o.determinant, "mapping": o.mapping,
                      "fixed_point": o.fixed_point})
-    cont = continue_orbit(PAPER, "f_av", FLOQUET_RANGE[1], FLOQUET_RANGE[0], step=1e-3)
+    cont = continue_orbit(PAPER, "f_av", FLOQUET_RANGE[1], FLOQUET_RANGE[0], step=FLOQUET_STEP)
     pds = [e for e in cont.events if e.type == "period-doubling"]
     pd = pds[0] if pds else None
     # grid estimate: where the most negative real multiplier crosses -1
@@ -325,9 +327,18 @@ def compute_local(S: Settings) -> dict:
     vals = np.linspace(*LOCAL_RANGE, S.local_values)
     sw = _indep(vals, S.local_transient, S.local_record)
     per = np.array([_period(sw.points[i]) for i in range(len(vals))])
-    # onset of period 2, 4, 8: the largest load with that period; chaos: the largest
-    # non-periodic load below the onset of period 8
-    first = {}
+    return {"values": vals, "sweep": sw, "period": per, "cascade": cascade_loads(vals, per)}
+
+
+def cascade_loads(values, periods) -> dict[int, float]:
+    """Onset of period 2, 4, 8 (the largest load with that period) and of chaos (the largest
+    non-periodic load below the onset of period 8), keyed 2, 4, 8 and 0.
+
+    >>> cascade_loads([0.06, 0.061, 0.062, 0.063, 0.07], [0, 8, 8, 4, 2])
+    {2: 0.07, 4: 0.063, 8: 0.062, 0: 0.06}
+    """
+    vals, per = np.asarray(values, dtype=float), np.asarray(periods)
+    first: dict[int, float] = {}
     for target in (2, 4, 8):
         sel = vals[per == target]
         if sel.size:
@@ -336,7 +347,7 @@ def compute_local(S: Settings) -> dict:
         sel = vals[(per == 0) & (vals < first[8])]
         if sel.size:
             first[0] = float(sel.max())
-    return {"values": vals, "sweep": sw, "period": per, "cascade": first}
+    return first
 
 
 def compute_fig19(S: Settings) -> dict:
@@ -347,8 +358,9 @@ def compute_fig19(S: Settings) -> dict:
         tr = simulate(p, (0.0, 0.0), transient=S.fig19_transient, periods=S.fig19_points)
         ph = simulate(p, tr.final_state, transient=0, periods=40, samples_per_period=400)
         per = _period(tr.poincare[-128:])
-        r = run_batch(p, tr.final_state, n_record=S.fig19_lyap, tangent=True, qr=True)
-        ex = exponents_from_sums(r.lyap_sums, S.fig19_lyap, r.period)[0]
+        # the exponents continue the same trajectory (as `gearsym lyapunov --transient T+P` does)
+        ex = lyapunov_spectrum(p, (0.0, 0.0), transient=S.fig19_transient + S.fig19_points,
+                               periods=S.fig19_lyap).exponents
         out[fav] = {"poincare": tr.poincare, "samples": ph.samples, "period": per,
                     "lyap": ex, "motion": tr.motion, "u_min": tr.u_min, "u_max": tr.u_max,
                     "crossings": tr.crossings, "period_mappings": tr.period_mappings}

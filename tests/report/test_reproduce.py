@@ -81,3 +81,171 @@ def test_unwritable_out_is_exit_2(tmp_path, capsys):
     f.write_text("x")
     assert main(["reproduce", "--quick", "--out", str(f)]) == 2
     assert "error" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ every claim's command, as written
+
+
+def _command_json(cmd: str):
+    """Run one ``gearsym ...`` command of the report through the CLI (adding --json); its result."""
+    import contextlib
+    import io
+    import shlex
+
+    argv = shlex.split(cmd)
+    assert argv[0] == "gearsym"
+    argv = argv[1:] + ([] if "--json" in argv else ["--json"])
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = main(argv)
+    assert rc == 0, cmd
+    return json.loads(buf.getvalue())
+
+
+def _commands(report: str, cid: str) -> list[str]:
+    cell = _row(report, cid)[4]
+    assert cell.startswith("`") and cell.endswith("`"), cell
+    return [c.strip() for c in cell.strip("`").split(" ; ")]
+
+
+def _computed(report: str, cid: str) -> str:
+    return _row(report, cid)[3].replace("\\|", "|")
+
+
+def _near(extrema: list[dict]) -> dict:
+    return {b: dict(e, distance=abs(e["u"] - b)) for b in (1, -1)
+            for e in [min(extrema, key=lambda e: abs(e["u"] - b))]}
+
+
+# the report's case names and the CLI's
+_GRAZING_CASES = {"A": "fig7a/fig8a", "B": "fig7b", "B*": "fig7b (f_av=0.0596)", "C": "fig8b",
+                  "C*": "fig8b (f_av=0.0596)"}
+
+
+def test_claim_commands_grazing(run):
+    """C04-C08: `gearsym grazing --periods 3 --json` gives the numbers of the claims."""
+    from gearsym.report import claims as C
+
+    _, _, report = run
+    cmds = {c for cid in ("C04", "C05", "C06", "C07", "C08") for c in _commands(report, cid)}
+    assert len(cmds) == 1
+    out = _command_json(cmds.pop())
+    by = {c["case"]: c for c in out["cases"]}
+    R = {"grazing": {k: {"near": _near(by[v]["extrema"]), "motion": by[v]["motion"]}
+                     for k, v in _GRAZING_CASES.items()}}
+    for cid, rule in (("C04", C._c_eq32), ("C05", C._c_fig7a), ("C06", C._c_fig7b), ("C07", C._c_fig8a),
+                      ("C08", C._c_fig8b)):
+        assert rule(R)[0] == _computed(report, cid), cid
+
+
+def test_claim_commands_attractors(run):
+    """C09-C12: `gearsym attractors ...` and `gearsym simulate ...` (what (0, 0) reaches)."""
+    from gearsym.report import claims as C
+
+    _, _, report = run
+    R = {"phase": {}}
+    for key, fav, claim in (("fig10", 0.25, "no-impact"), ("fig11", 0.223, "single-sided"),
+                            ("fig13", 0.233, "double-sided")):
+        cid = {"fig10": "C09", "fig11": "C10", "fig13": "C11"}[key]
+        att_cmd, sim_cmd = _commands(report, cid)
+        A, z = _command_json(att_cmd), _command_json(sim_cmd)
+        R["phase"][key] = {
+            "attractors": [{"period": a["period"] or 0, "motion": a["motion"], "mapping": a["mapping"],
+                            "basin_fraction": a["basin_fraction"]} for a in A["attractors"]],
+            "from_origin": {"motion": z["motion"], "mapping": z["mapping"], "u_min": z["u_min"], "u_max": z["u_max"]},
+            "claim": claim}
+        assert C._c_phase(key)(R)[0] == _computed(report, cid), cid
+    assert _commands(report, "C12") == _commands(report, "C10") + _commands(report, "C11")
+    assert C._c_dbl_load(R)[0] == _computed(report, "C12")
+
+
+def test_claim_commands_orbits(run):
+    """C14, C15: `gearsym orbit ...` gives the orbit's motion, mapping and stability."""
+    from types import SimpleNamespace
+
+    from gearsym.params import GearParams
+    from gearsym.report import claims as C
+
+    _, _, report = run
+    R = {"mappings": {}}
+    for cid, key in (("C14", "single"), ("C15", "double")):
+        (cmd,) = _commands(report, cid)
+        d = _command_json(cmd)
+        R["mappings"][key] = {"orbit": SimpleNamespace(params=GearParams(**d["params"]), motion=d["motion"],
+                                                       mapping=d["mapping"], stable=d["stable"])}
+    assert C._c_eq39(R)[0] == _computed(report, "C14")
+    assert C._c_eq41(R)[0] == _computed(report, "C15")
+
+
+def _cont_from_json(d):
+    from types import SimpleNamespace
+
+    def mu(m):
+        return np.array([complex(a, b) for a, b in m])
+
+    k = d["param"]
+    branch = [SimpleNamespace(value=b[k], period=b["period"], multipliers=mu(b["multipliers"])) for b in d["branch"]]
+    events = [SimpleNamespace(type=e["type"], value=e[k], period=e["period"], multipliers=mu(e["multipliers"]))
+              for e in d["events"]]
+    return SimpleNamespace(branch=branch, events=events)
+
+
+def _lyap_from_json(d):
+    t = d["table"]
+    return {"values": np.array(t["value"]), "lyap": np.array(t["lyapunov"], dtype=float),
+            "period": np.array(t["period"])}
+
+
+def test_claim_commands_floquet_and_lyapunov_sweep(run):
+    """C17-C22: the continuation of Fig. 15 and the Lyapunov sweep of Fig. 16, as cited."""
+    from gearsym.report import claims as C
+    from gearsym.report.reproduce import QUICK
+
+    _, _, report = run
+    cont_cmd, sweep_cmd = _commands(report, "C17")
+    assert _commands(report, "C18") == [cont_cmd]
+    cont = _cont_from_json(_command_json(cont_cmd))
+    sweep = _command_json(sweep_cmd)
+    L = dict(_lyap_from_json(sweep), persist=[], long_transient=10 * QUICK.lyap_transient)
+    for extra in _commands(report, "C20")[1:]:
+        d = _command_json(extra)
+        L["persist"].append((d["table"]["value"][0], d["table"]["lyapunov"][0][0]))
+    plain_sweep = sweep_cmd.removesuffix(" --json")
+    assert _commands(report, "C20")[0] == plain_sweep
+    pd = next(e for e in cont.events if e.type == "period-doubling")
+    R = {"floquet": {"cont": cont, "pd": pd, "grid_pd": None}, "lyapunov": L, "settings": QUICK}
+    assert C._c_det(R)[0] == _computed(report, "C17")
+    assert C._c_stable079(R)[0] == _computed(report, "C18")
+    # C19: the continuation's numbers (the grid interpolation is the run's cross-check)
+    (pd_cmd,) = _commands(report, "C19")
+    assert pd_cmd + " --json" == cont_cmd
+    text = _computed(report, "C19")
+    assert C._c_pd(R)[0] == re.sub(r"; grid interpolation [0-9.]+", "", text)
+    for cid, rule in (("C20", C._c_mle_neg), ("C21", C._c_mle_pos), ("C22", C._c_consistent)):
+        if cid != "C20":
+            assert _commands(report, cid) == [plain_sweep]
+        assert rule(R)[0] == _computed(report, cid), cid
+
+
+def test_claim_commands_transition_and_cascade(run):
+    """C23 (five loads: period and lambda_1), C24 (local diagram), C25 (down sweep)."""
+    from types import SimpleNamespace
+
+    from gearsym.report import claims as C
+    from gearsym.report.reproduce import FIG19_LOADS, cascade_loads
+
+    _, _, report = run
+    cmds = _commands(report, "C23")
+    assert len(cmds) == 2 * len(FIG19_LOADS)
+    F = {}
+    for f, sim, lya in zip(FIG19_LOADS, cmds[::2], cmds[1::2]):
+        assert f"--f-av {f:g} " in sim and f"--f-av {f:g} " in lya
+        F[f] = {"period": _command_json(sim)["period"], "lyap": _command_json(lya)["exponents"]}
+    assert C._c_fig19({"fig19": F})[0] == _computed(report, "C23")
+    (local,) = _commands(report, "C24")
+    t = _command_json(local)["table"]
+    assert C._c_route({"local": {"cascade": cascade_loads(t["value"], t["period"])}})[0] == _computed(report, "C24")
+    (down,) = _commands(report, "C25")
+    t = _command_json(down)["table"]
+    R = {"global": {"down": SimpleNamespace(motion=np.array(t["motion"]), values=np.array(t["value"]))}}
+    assert C._c_sequence(R)[0] == _computed(report, "C25")
