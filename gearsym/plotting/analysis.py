@@ -44,6 +44,21 @@ def _from_doubling(run, events):
     return None
 
 
+def _plain_log_labels(ax) -> None:
+    """Label a log y axis with plain numbers (0.5, 1, 2, not 5x10^-1); minor labels at 2 and 5
+    only when the axis spans less than two decades."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
+    lo, hi = ax.get_ylim()
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))
+    if np.log10(hi / lo) < 2:
+        def minor(y, _):
+            return f"{y:g}" if round(y / 10 ** np.floor(np.log10(y))) in (2, 5) else ""
+        ax.yaxis.set_minor_formatter(FuncFormatter(minor))
+    else:
+        ax.yaxis.set_minor_formatter(NullFormatter())
+
+
 def plot_continuation(result, path, pdf: bool = False):
     """Branch u*(p) (stable solid, unstable dashed) and |mu_i|(p) beneath, events marked; saves ``path``.
 
@@ -82,6 +97,7 @@ def plot_continuation(result, path, pdf: bool = False):
         seen_ev.add(lab)
     bx.axhline(1.0, color="k", lw=0.7)
     bx.set_yscale("log")
+    _plain_log_labels(bx)
     ax.set_ylabel(r"$u^*$ (fixed point on the section)")
     bx.set_ylabel(r"$|\mu_{1,2}|$ (log scale)")
     bx.set_xlabel(result.param.replace("f_av", r"$f_{av}$"))
