@@ -403,8 +403,20 @@ def _cmd_global(direction, u0):
     return f
 
 
+def _cmd_fold(R):
+    """The continuation of the no-impact branch that locates the fold (started on its first orbit)."""
+    from .reproduce import GLOBAL_RANGE
+
+    runs = R.get("branches", {}).get("no-impact", [])
+    if not runs or not runs[0].branch:
+        return "gearsym reproduce"
+    x = runs[0].branch[0].fixed_point
+    return (f"gearsym continue --param f_av --from {GLOBAL_RANGE[1]:g} --to {GLOBAL_RANGE[0]:g} "
+            f"--guess {x[0]:.6f} {x[1]:.6f}")
+
+
 def _cmd_jump(R):
-    return _cmd_global("up", 0.0)(R) + " ; " + _cmd_global("down", 1.5)(R)
+    return _cmd_global("up", 0.0)(R) + " ; " + _cmd_global("down", 1.5)(R) + " ; " + _cmd_fold(R)
 
 
 def _cmd_double_orbit(R):
@@ -497,7 +509,7 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("C27", "Abstract, Sec. 6, Fig. 17", "a jump phenomenon in the bifurcation diagram (explained)",
           _cmd_jump, _c_jump),
     Claim("C28", "Abstract, Sec. 6", "'a reasonable explanation is given for the jump phenomenon'",
-          "gearsym continue --param f_av --from 0.3 --to 0.1 --guess 1.35 0", _c_jump_expl),
+          _cmd_fold, _c_jump_expl),
 )
 
 

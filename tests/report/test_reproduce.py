@@ -249,3 +249,29 @@ def test_claim_commands_transition_and_cascade(run):
     t = _command_json(down)["table"]
     R = {"global": {"down": SimpleNamespace(motion=np.array(t["motion"]), values=np.array(t["value"]))}}
     assert C._c_sequence(R)[0] == _computed(report, "C25")
+
+
+def test_claim_commands_jump_and_fold(run):
+    """C27 (the up and down sweeps, the fold) and C28 (the fold), as cited."""
+    from types import SimpleNamespace
+
+    from gearsym.report import claims as C
+
+    _, _, report = run
+    up_cmd, down_cmd, fold_cmd = _commands(report, "C27")
+    assert _commands(report, "C28") == [fold_cmd]
+    assert _commands(report, "C25") == [down_cmd]
+
+    def sweep(cmd):
+        t = _command_json(cmd)["table"]
+        return SimpleNamespace(values=np.array(t["value"]), period=np.array(t["period"]),
+                               direction=np.array(t["direction"]),
+                               points=np.array(t["mean_u"], dtype=float)[:, None, None])
+
+    cont = _command_json(fold_cmd)
+    branch = SimpleNamespace(events=[SimpleNamespace(type=e["type"], period=e["period"], value=e["f_av"])
+                                     for e in cont["events"]])
+    R = {"global": {"up": sweep(up_cmd), "down": sweep(down_cmd)}, "branches": {"no-impact": [branch]}}
+    R["jump"] = C.jump_summary(R)
+    assert C._c_jump(R)[0] == _computed(report, "C27")
+    assert C._c_jump_expl(R)[0] == _computed(report, "C28")
