@@ -14,22 +14,24 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
+from .. import defaults as D
 from ..errors import InputError
 from ..params import PARAM_NAMES, GearParams
 from .common import (
     add_force_option,
     add_state_options,
     add_model_options,
+    add_output_option,
     check_writable,
     emit,
     guard_output,
     guard_resume,
     finite_float,
+    linspace_range,
     nonnegative_int,
     params_from,
     positive_int,
+    written,
 )
 
 
@@ -44,18 +46,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="last value")
     p.add_argument("--num", type=positive_int, required=True, metavar="N",
                    help="number of values (evenly spaced, both ends included)")
-    p.add_argument("--transient", type=nonnegative_int, default=300,
-                   help="periods discarded per value (default 300)")
-    p.add_argument("--record", type=positive_int, default=100,
-                   help="Poincaré points recorded per value (default 100)")
+    p.add_argument("--transient", type=nonnegative_int, default=D.SWEEP_TRANSIENT,
+                   help=f"periods discarded per value (default {D.SWEEP_TRANSIENT})")
+    p.add_argument("--record", type=positive_int, default=D.SWEEP_RECORD,
+                   help=f"Poincaré points recorded per value (default {D.SWEEP_RECORD})")
     p.add_argument("--lyapunov", action="store_true",
                    help="also compute both Lyapunov exponents over the recorded periods")
     p.add_argument("--sweep", choices=("independent", "up", "down", "both"), default="independent",
                    help="independent: every value from (u0, v0); up/down/both: continue the "
                         "attractor from the previous value (hysteresis)")
     add_state_options(p)
-    p.add_argument("--out", metavar="FILE.npz", help="write the sweep (FILE.npz + FILE.json)")
-    p.add_argument("--plot", metavar="FILE.png", help="write the bifurcation diagram")
+    add_output_option(p, "--out", "write the sweep: FILE.npz (arrays), FILE.json (metadata), FILE.csv (table)",
+                      (".npz",))
+    add_output_option(p, "--plot", "write the bifurcation diagram")
     add_executor_options(p)
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from the chunks in <out>.chunks/")
@@ -119,6 +122,22 @@ def write_outputs(result, out_p: Path | None, plot_p: Path | None, ckpt: Path | 
     return files
 
 
+def value_table(s) -> dict[str, list]:
+    """One entry per computed value (JSON-ready, NaN as null): value, direction, status, period,
+    motion, the mean u of the Poincaré points and, with --lyapunov, both exponents."""
+    import numpy as np
+
+    def clean(a):
+        return [None if isinstance(x, float) and not np.isfinite(x) else x for x in a]
+
+    table = {"value": s.values.tolist(), "direction": [str(d) for d in s.direction],
+             "status": [str(x) for x in s.status], "period": s.period.tolist(),
+             "motion": [str(m) for m in s.motion], "mean_u": clean(s.points[:, :, 0].mean(axis=1).tolist())}
+    if s.lyapunov is not None:
+        table["lyapunov"] = [clean(row) for row in s.lyapunov.tolist()]
+    return table
+
+
 def chunk_dir(out: Path) -> Path:
     """The checkpoint folder of an --out file: ``<out>.chunks/``."""
     return out.with_name(out.name + ".chunks")
@@ -152,10 +171,7 @@ def run(args: argparse.Namespace) -> int:
 
     base = params_from(args)
     param = check_param(args.param, base=base)
-    if args.start == args.stop:
-        raise InputError(f"--from {args.start} equals --to {args.stop}: the range is empty; "
-                         "give two different ends")
-    values = np.linspace(args.start, args.stop, args.num)
+    values = linspace_range(args.start, args.stop, args.num, "--from/--to/--num")
     for v in (args.start, args.stop):
         base.with_(**{param: float(v)})  # an invalid end of the range fails here, before work
     out_p, plot_p = check_outputs(args.out, args.plot, args.resume, args.force)
@@ -173,7 +189,7 @@ def run(args: argparse.Namespace) -> int:
     files = write_outputs(s, out_p, plot_p, ckpt, plot_bifurcation, args.force)
     summary = s.summary()
     timing = s.meta["timing"]
-    result = {**summary, "sweep": args.sweep, "files": files,
+    result = {**summary, "sweep": args.sweep, "files": files, "table": value_table(s),
               "seconds": round(timing["seconds"], 4),
               "chunks": {k: timing[k] for k in ("chunks_total", "chunks_computed", "chunks_resumed",
                                                 "chunks_corrupt")}}
@@ -188,7 +204,7 @@ def run(args: argparse.Namespace) -> int:
         lines.append(f"values with lambda1 > 0: {summary['chaotic_values']}")
     if timing["chunks_resumed"]:
         lines.append(f"resumed {timing['chunks_resumed']} of {timing['chunks_total']} chunks")
-    for k, v in files.items():
-        lines.append(f"wrote {v}")
+    if files:
+        lines.append(written(files))
     emit(result, args.json, "\n".join(lines))
     return 0

@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import defaults as D
 from ..errors import InputError
 from ..model.convert import check_parameter, check_params
 from ..params import GearParams
@@ -454,10 +455,10 @@ def continue_orbit(
     param: str = "f_av",
     start: float | None = None,
     stop: float | None = None,
-    period: int = 1,
+    period: int = D.CONTINUE_PERIOD,
     guess=None,
-    step: float = 2e-3,
-    cascade: int = 0,
+    step: float = D.CONTINUE_STEP,
+    cascade: int = D.CONTINUE_CASCADE,
     *,
     theta: float = 0.0,
     max_points: int = 2000,

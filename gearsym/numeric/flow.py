@@ -21,6 +21,7 @@ from typing import Sequence
 import numpy as np
 
 from ..codegen import compiled
+from .. import defaults as D
 from ..errors import InputError
 from ..model.convert import as_model, check_params
 from ..model.spec import Model
@@ -328,8 +329,8 @@ def simulate(
     params: GearParams,
     x0=(0.0, 0.0),
     *,
-    transient: int = 200,
-    periods: int = 50,
+    transient: int = D.SIMULATE_TRANSIENT,
+    periods: int = D.SIMULATE_PERIODS,
     theta: float = 0.0,
     samples_per_period: int = 0,
     tangent: bool = False,

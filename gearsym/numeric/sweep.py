@@ -56,6 +56,7 @@ from ..errors import InputError, NumericalFault, Stopped
 from ..model.convert import check_parameter, check_params
 from ..model.spec import Model
 from ..params import GearParams
+from .. import defaults as D
 from .executors import SerialExecutor
 from .flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
 from .lyapunov import exponents_from_sums
@@ -669,8 +670,8 @@ def bifurcation_sweep(
     param: str,
     values,
     *,
-    transient: int = 300,
-    record: int = 100,
+    transient: int = D.SWEEP_TRANSIENT,
+    record: int = D.SWEEP_RECORD,
     lyapunov: bool = False,
     x0=(0.0, 0.0),
     sweep: str = "independent",
@@ -828,8 +829,8 @@ def map2d(
     param2: str,
     values2,
     *,
-    periods: int = 500,
-    transient: int = 100,
+    periods: int = D.MAP2D_PERIODS,
+    transient: int = D.MAP2D_TRANSIENT,
     x0=(0.0, 0.0),
     theta: float = 0.0,
     executor: cf.Executor | None = None,
