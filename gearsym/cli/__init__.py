@@ -44,10 +44,12 @@ command line wins) and --json when it prints a result; files are written only wh
 
 exit status:
   0  success
-  1  a check failed (verify, bench) or LaTeX failed (derive)
+  1  a check failed (verify, bench), LaTeX failed (derive), or an output could not be
+     written (disk full, file-size limit); no partial file is left
   2  bad input: one line on stderr naming the value and what is allowed; nothing written
   3  numerical fault: no trustworthy result (unbounded growth, shooting did not converge,
      continuation stopped); the partial result is printed
+  143  stopped by SIGTERM after writing the chunk being computed (--resume finishes it)
 
 Run 'gearsym COMMAND --help' for a command's options."""
 
