@@ -116,3 +116,193 @@ CHECKS = (
     ("chain_rule_DP", check_chain_rule),
     ("discontinuity_map_3_2", check_discontinuity_map),
 )
+
+
+# ---------------------------------------------------------------------------------------------
+# The same checks for any one-coordinate model (``gearsym verify --config FILE``).
+
+
+def _energetic_starts(model) -> list[tuple[float, float]]:
+    """Starts at rest a gap width above the top boundary and below the bottom one (they swing
+    through every region in the first periods)."""
+    from ..codegen import compiled
+
+    b = compiled(model).bounds(model)
+    w = float(b[0] - b[-1]) if b.size > 1 else 1.0
+    return [(float(b[0]) + w, 0.0), (float(b[-1]) - w, 0.0)]
+
+
+def attractor_point(model, transient: int = 200) -> np.ndarray:
+    """The stroboscopic point reached after ``transient`` periods from rest in the gap."""
+    from ..codegen import compiled
+    from .flow import run_batch
+
+    b = compiled(model).bounds(model)
+    u0 = float(0.5 * (b[0] + b[-1])) if b.size > 1 else float(b[0])
+    return run_batch(model, (u0, 0.0), n_transient=transient - 1, n_record=1).poincare[0, 0].copy()
+
+
+def model_mpmath_agreement(model, periods: int = 5, tol: float = 1e-12) -> tuple[bool, str]:
+    """Engine vs the 40-digit mpmath reference (Taylor series, tables from the model's data):
+    Poincaré points over ``periods`` periods from a point of the attractor and from two
+    energetic starts, every boundary crossed in both directions among them; max |difference|
+    (absolute, relative to max(1, |x|)) <= ``tol``."""
+    from .flow import run_batch
+    from .precise import precise_poincare
+
+    starts = [tuple(attractor_point(model))] + _energetic_starts(model)
+    worst, codes = 0.0, set()
+    for x0 in starts:
+        fast = run_batch(model, x0, n_transient=0, n_record=periods, cross_capacity=64 * periods)
+        ref = np.array([[float(a), float(b)] for a, b in precise_poincare(model, x0, periods, dps=40)])[1:]
+        worst = max(worst, float(np.max(np.abs(fast.poincare[0] - ref) / np.maximum(1.0, np.abs(ref)))))
+        codes |= set(fast.crossings[0, : fast.n_cross[0], 3].astype(int).tolist())
+    from ..codegen import compiled
+
+    n_codes = 2 * compiled(model).bounds(model).size
+    every = codes == set(range(n_codes))
+    return worst <= tol and every, (f"max |engine - mpmath(40 digits)| = {worst:.2e} over {periods} periods "
+                                    f"from {len(starts)} starts (tol {tol:.0e}); subsets crossed "
+                                    f"{len(codes)}/{n_codes}")
+
+
+def model_tangent_agreement(model, periods: int = 2, tol: float = 1e-10) -> tuple[bool, str]:
+    """Engine monodromy (tangent with the saltation matrix at every crossing) vs the mpmath
+    tangent over ``periods`` periods from an energetic start; max |difference| / max(1, |Y|)."""
+    from mpmath import mp, mpf
+
+    from .flow import run_batch
+    from .precise import precise_flow
+
+    x0 = _energetic_starts(model)[1]
+    fast = run_batch(model, x0, n_transient=0, n_record=periods, tangent=True, cross_capacity=64 * periods)
+    with mp.workdps(50):
+        T = 2 * mp.pi / mpf(model.omega)
+        ref = precise_flow(model, x0, 0, [periods * T], dps=40, tangent=True)
+    Y = np.array(ref.tangent[0].tolist(), dtype=float)
+    err = float(np.max(np.abs(fast.tangent[0] - Y)) / max(1.0, float(np.max(np.abs(Y)))))
+    n_cross = len(ref.crossings)
+    return err <= tol and n_cross > 0, (f"max |M_engine - M_mpmath| / max(1, |M|) = {err:.2e} over "
+                                        f"{periods} periods, {n_cross} crossings (tol {tol:.0e})")
+
+
+def model_orbit(model, max_period: int = 4):
+    """The first converged periodic orbit of period 1 .. ``max_period`` from the attractor."""
+    from .orbits import find_periodic_orbit
+
+    guess = attractor_point(model)
+    orb = None
+    for n in range(1, max_period + 1):
+        orb = find_periodic_orbit(model, n, guess)
+        if orb.converged:
+            return orb
+    return orb
+
+
+def fd_monodromy(model, x, period: int = 1, eps: float = 1e-5, rtol: float = 1e-12,
+                 atol: float = 1e-14) -> np.ndarray:
+    """Central finite differences of P^period with the SciPy event-driven baseline (no tangent,
+    no saltation): column j = (P(x + eps e_j) - P(x - eps e_j)) / (2 eps)."""
+    from .baseline import baseline_poincare
+
+    x = np.asarray(x, dtype=float)
+    J = np.zeros((2, 2))
+    for j in range(2):
+        d = np.zeros(2)
+        d[j] = eps
+        yp = baseline_poincare(model, x + d, 0, period + 1, rtol=rtol, atol=atol)[-1]
+        ym = baseline_poincare(model, x - d, 0, period + 1, rtol=rtol, atol=atol)[-1]
+        J[:, j] = (yp - ym) / (2 * eps)
+    return J
+
+
+def model_floquet_vs_scipy(model, tol: float = 1e-6) -> tuple[bool, str]:
+    """Floquet multipliers of a periodic orbit (engine, saltation) vs the eigenvalues of a
+    central finite-difference monodromy of the SciPy event-driven integration (no saltation)."""
+    from .orbits import floquet_multipliers
+
+    orb = model_orbit(model)
+    if not orb.converged:
+        return False, f"no periodic orbit of period 1..4 converged: {orb.message}"
+    mu_fd = floquet_multipliers(fd_monodromy(model, orb.fixed_point, orb.period))
+    err = float(np.max(np.abs(mu_fd - orb.multipliers)))
+    mu = ", ".join(f"{m.real:+.6f}{m.imag:+.6f}i" for m in orb.multipliers)
+    return err <= tol, (f"period-{orb.period} orbit ({orb.mapping or orb.motion}): mu = {mu}; "
+                        f"max |mu - mu_SciPy-FD| = {err:.2e} (tol {tol:.0e})")
+
+
+def model_monodromy_determinant(model, tol: float = 1e-10) -> tuple[bool, str]:
+    """det M of a periodic orbit vs the derived invariant exp(int tr A dt) prod det S_i."""
+    orb = model_orbit(model)
+    if not orb.converged:
+        return False, f"no periodic orbit of period 1..4 converged: {orb.message}"
+    err = abs(orb.determinant / orb.expected_determinant - 1)
+    return err <= tol, (f"period-{orb.period} orbit: det M = {orb.determinant:.15f}, invariant "
+                        f"{orb.expected_determinant:.15f}, relative error {err:.2e} (tol {tol:.0e})")
+
+
+def model_lyapunov_sum(model, tol: float = 1e-9) -> tuple[bool, str]:
+    """lambda1 + lambda2 vs the invariant's mean rate (1 / t) (int tr A dt + sum log det S_i) on
+    the attractor (for contact damping -2 xi times the fraction of time in contact)."""
+    from .lyapunov import lyapunov_spectrum
+
+    r = lyapunov_spectrum(model, attractor_point(model), transient=100, periods=3000)
+    if not np.all(np.isfinite(r.exponents)):
+        return False, f"the Lyapunov run stopped: {r.status}"
+    err = abs(r.sum - r.expected_sum)
+    return err <= tol, (f"lambda1 + lambda2 = {r.sum:+.12f}, derived mean rate {r.expected_sum:+.12f}, "
+                        f"|diff| = {err:.2e} (tol {tol:.0e}); lambda1 = {r.exponents[0]:+.5f}")
+
+
+def model_checks(model) -> tuple[tuple[str, object], ...]:
+    """The numeric checks of ``model`` as ``(name, () -> (passed, detail))`` pairs (like CHECKS).
+
+    >>> [n for n, _ in model_checks(None)][:2]
+    ['mpmath_agreement', 'tangent_vs_mpmath']
+    """
+    return (
+        ("mpmath_agreement", lambda: model_mpmath_agreement(model)),
+        ("tangent_vs_mpmath", lambda: model_tangent_agreement(model)),
+        ("floquet_vs_scipy_fd", lambda: model_floquet_vs_scipy(model)),
+        ("monodromy_determinant", lambda: model_monodromy_determinant(model)),
+        ("lyapunov_sum", lambda: model_lyapunov_sum(model)),
+    )
+
+
+def numeric_checks(model, only=None) -> list[tuple[str, bool, str]]:
+    """Run every numeric check on ``model`` (any one-coordinate Model, or a GearParams), or those
+    named in ``only``: a list of ``(name, passed, detail)``; a check that raises counts as failed
+    with its error.
+
+    * ``mpmath_agreement``: engine vs 40-digit mpmath Poincaré points, <= 1e-12;
+    * ``tangent_vs_mpmath``: engine monodromy (with saltation) vs the mpmath tangent, <= 1e-10;
+    * ``floquet_vs_scipy_fd``: Floquet multipliers vs a SciPy finite-difference monodromy, <= 1e-6;
+    * ``monodromy_determinant``: det M vs the derived invariant, relative <= 1e-10;
+    * ``lyapunov_sum``: lambda1 + lambda2 vs the invariant's mean rate, <= 1e-9.
+
+    Example (about a minute)::
+
+        >>> from gearsym.model import gear_model
+        >>> all(ok for _, ok, _ in numeric_checks(gear_model(damping="contact")))  # doctest: +SKIP
+        True
+    """
+    from ..model.convert import as_model
+
+    from ..errors import InputError
+
+    model = as_model(model)
+    checks = model_checks(model)
+    names = [n for n, _ in checks]
+    for n in only or ():
+        if n not in names:
+            raise InputError(f"unknown check {n!r}; known checks: {', '.join(names)}")
+    out = []
+    for name, fn in checks:
+        if only and name not in only:
+            continue
+        try:
+            passed, detail = fn()
+        except Exception as exc:  # a crashing check is a failed check, reported with its error
+            passed, detail = False, f"raised {type(exc).__name__}: {exc}"
+        out.append((name, bool(passed), str(detail)))
+    return out

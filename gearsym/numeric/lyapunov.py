@@ -5,8 +5,13 @@ end of every forcing period, ``Y = Q R``; the exponents are, per unit dimensionl
 
     lambda_i = (1 / (N T)) sum_{k=1..N} log |R_ii^(k)|,
 
-and since tr A_r = -2 xi in every region and S = I, ``lambda_1 + lambda_2 = -2 xi`` exactly
-(a check on every run).  Convergence: the running estimate of lambda_1 over the last quarter of
+and by Liouville's formula with saltation (:mod:`gearsym.model.invariants`)
+``lambda_1 + lambda_2 = (1 / (N T)) (int tr A_r(t) dt + sum_i log |det S_i|)`` over the recorded
+run: for the paper's model tr A_r = -2 xi in every region and S = I, so the sum is ``-2 xi``
+exactly; with damping only in contact tr A = -2 xi in contact and 0 in the gap and det S = 1,
+so the sum is ``-2 xi`` times the fraction of time in contact (taken from the engine's recorded
+crossings).  :attr:`LyapunovResult.expected_sum` is that derived value (a check on every run).
+Convergence: the running estimate of lambda_1 over the last quarter of
 the run must vary by less than ``tol`` (absolute), otherwise the result's status says so.
 """
 
@@ -17,8 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..model.convert import check_params
+from ..model.convert import as_model, check_params
+from ..model.invariants import expected_log_det, liouville
 from ..params import GearParams
+from . import kernel as _k
 from .flow import STATUS_NAMES, _check_count, _check_state, run_batch
 
 
@@ -37,10 +44,11 @@ class LyapunovResult:
     times: np.ndarray
     spread: float
     status: str
+    expected_sum: float = float("nan")
 
     @property
     def sum(self) -> float:
-        """lambda1 + lambda2 (equals -2 xi)."""
+        """lambda1 + lambda2 (equals :attr:`expected_sum`; -2 xi for the paper's model)."""
         return float(self.exponents.sum())
 
     def to_dict(self) -> dict:
@@ -49,7 +57,7 @@ class LyapunovResult:
         return {
             "exponents": [float(e) for e in self.exponents] if ok else None,
             "sum": self.sum if ok else None,
-            "expected_sum": -2.0 * self.params.xi,
+            "expected_sum": self.expected_sum,
             "units": "per unit time",
             "periods": int(self.times.size),
             "convergence_spread": self.spread if ok else None,
@@ -75,16 +83,24 @@ def lyapunov_spectrum(
 ) -> LyapunovResult:
     """Both Lyapunov exponents of the trajectory from ``x0`` (after ``transient`` periods).
 
+    ``expected_sum`` is the derived mean rate of :func:`expected_mean_rate` over the recorded run.
+
     >>> r = lyapunov_spectrum(GearParams(f_av=0.25), (1.3, 0.0), transient=100, periods=2000)
-    >>> bool(abs(r.sum + 2 * 0.024) < 1e-9), r.exponents[0] < 0
-    (True, np.True_)
+    >>> bool(abs(r.sum + 2 * 0.024) < 1e-9), r.exponents[0] < 0, r.expected_sum
+    (True, np.True_, -0.048)
     """
     check_params(params)
     transient = _check_count(transient, "transient", 0)
     periods = _check_count(periods, "periods", 1)
     x = _check_state(x0)
-    res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta,
-                    tangent=True, qr=True)
+    rate = constant_rate(params)
+    cap = 0 if rate is not None else 8 * periods + 64
+    while True:
+        res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta,
+                        tangent=True, qr=True, cross_capacity=cap)
+        if rate is not None or int(res.status[0]) != _k.STATUS_CROSS_OVERFLOW:
+            break
+        cap *= 4  # more crossings than room for them: the mean rate needs every one
     T = res.period
     hist = res.lyap_hist[0]
     status = STATUS_NAMES[int(res.status[0])]
@@ -101,4 +117,49 @@ def lyapunov_spectrum(
         n_done = int(np.count_nonzero(np.any(hist != 0.0, axis=1)))
         ex = np.full(2, np.nan)
         running, k, spread = running[:n_done], k[:n_done], float("nan")
-    return LyapunovResult(params, ex, running, k * T, spread, status)
+    if rate is None:
+        if status in ("ok", "not-converged"):
+            start = run_batch(params, x, n_transient=transient, n_record=0, theta=theta).final[0, :2]
+            t_start = theta / params.omega + transient * T
+            rate = expected_mean_rate(params, start, t_start, periods * T,
+                                      res.crossings[0, : res.n_cross[0]])
+        else:
+            rate = float("nan")
+    return LyapunovResult(params, ex, running, k * T, spread, status, rate)
+
+
+def constant_rate(params) -> float | None:
+    """tr A when it is one constant in every region and every det S = 1, else None.
+
+    Then ``lambda1 + lambda2 = tr A`` whatever the trajectory (the paper's model: ``-2 xi``).
+
+    >>> from gearsym.model import gear_model
+    >>> constant_rate(GearParams()), constant_rate(gear_model(damping="contact"))
+    (-0.048, None)
+    """
+    model = as_model(params)
+    L = liouville(model.structure)
+    if len(set(L.trace)) == 1 and not L.trace[0].free_symbols - set(model.structure.symbols) \
+            and all(d == 1 for d in L.det_s.values()):
+        return float(L.trace_fn[0](0.0, 0.0, 0.0, *model.values))
+    return None
+
+
+def expected_mean_rate(params, x_start, t_start: float, duration: float, crossings) -> float:
+    """The derived lambda1 + lambda2 over a run: log det Y / duration from the invariant.
+
+    ``(1 / duration) (int tr A_r dt + sum_i log |det S_i|)`` along the trajectory from
+    ``x_start`` at ``t_start`` with these crossings (rows (t, u, v, code), as the engine records
+    them), :func:`gearsym.model.invariants.expected_log_det`; with contact damping it is
+    ``-2 xi`` times the fraction of the time spent in contact.
+
+    >>> import numpy as np
+    >>> from gearsym.model import gear_model
+    >>> m = gear_model(damping="contact")
+    >>> round(expected_mean_rate(m, (0.0, 0.0), 0.0, 4.0, np.array([[1.0, 1.0, 0.5, 1]])), 12)  # 3/4 in D1
+    -0.036
+    """
+    rate = constant_rate(params)
+    if rate is not None:
+        return rate
+    return expected_log_det(params, x_start, t_start, duration, np.asarray(crossings)) / duration

@@ -17,6 +17,8 @@ from gearsym.numeric.baseline import baseline_trajectory
 from gearsym.numeric.precise import PreciseCrossing, PreciseResult, precise_field, precise_flow, precise_poincare
 from gearsym.symbolic import model as M
 
+from general_models import general_model, three_harmonic_model, two_element_model
+
 
 def _period(p):
     return 2 * mp.pi / mpf(p.omega)
@@ -264,3 +266,95 @@ def test_poincare_input_errors():
         precise_poincare(PAPER, (0, 0), -1)
     with pytest.raises(InputError, match="params="):
         precise_poincare({"xi": 0.1}, (0, 0), 1)
+
+
+# ---------------------------------------------------------------------------------------------
+# General one-coordinate models: harmonics, asymmetric gaps, contact damping, several elements.
+
+
+GENERAL = {"gear_general": general_model, "three_harmonic": three_harmonic_model, "two_elements": two_element_model}
+
+
+@pytest.mark.parametrize("name", sorted(GENERAL))
+def test_general_field_equals_codegen_mp_fields_at_random_points(name):
+    from gearsym.codegen import compile_model
+
+    model = GENERAL[name]()
+    cm = compile_model(model.structure)
+    rng = random.Random(11)
+    for r in range(cm.regions):
+        for _ in range(4):
+            t, u, v = rng.uniform(-50, 50), rng.uniform(-3, 3), rng.uniform(-2, 2)
+            mine = precise_field(model, r, t, (u, v), dps=40)
+            with mp.workdps(50):
+                ref = cm.mp_fields[r](mpf(t), mpf(u), mpf(v), *(mpf(a) for a in model.values))
+                for a, b in zip(mine, ref):
+                    assert abs(a - b) < mpf(10) ** -35 * (1 + abs(b))
+
+
+@pytest.mark.parametrize("name", sorted(GENERAL))
+def test_general_tables_bounds_and_branches_match_codegen_and_symbolic_layer(name):
+    from gearsym.codegen import compile_model
+
+    model = GENERAL[name]()
+    cm = compile_model(model.structure)
+    A, W = cm.tables(model)
+    with mp.workdps(30):
+        tab = P.precise_tables(model)
+        assert (tab.regions, 2 * tab.H + 1) == A.shape[:2]
+        np.testing.assert_allclose(np.array(tab.A, dtype=float), A, rtol=1e-14, atol=1e-15)
+        np.testing.assert_allclose(np.array(tab.W, dtype=float), W, rtol=1e-14, atol=1e-15)
+        np.testing.assert_array_equal([float(b) for b in tab.bounds], cm.bounds(model))
+        # each element's branch per region: the symbolic layer's label '+', '0', '-'
+        values = dict(zip(model.structure.symbols, model.values))
+        for region, branches in zip(cm.symbolic.regions, tab.branches):
+            for e, lab, (kappa, d) in zip(model.structure.elements, region.branches, branches):
+                want = {"+": (1, float(e.gap_drive.subs(values))), "0": (0, 0.0),
+                        "-": (1, -float(e.gap_back.subs(values)))}[lab]
+                assert (kappa, float(d)) == want
+
+
+def test_contact_damped_tangent_matches_finite_differences_and_liouville():
+    """S = I + (F+ - F-) e1^T / u' is a shear here; the tangent it gives equals central
+    differences of the flow itself, and det Y = exp(-2 xi * time in contact) (S has det 1)."""
+    model = three_harmonic_model()
+    x0 = ("-1.0", "-1.2")
+    with mp.workdps(50):
+        T = 2 * mp.pi / mpf(model.omega)
+        res = precise_flow(model, x0, 0, [T], tangent=True)
+        assert {c.subset for c in res.crossings} == {"dD12", "dD21", "dD23", "dD32"}
+        eps = mpf(10) ** -15
+        columns = []
+        for du, dv in ((eps, 0), (0, eps)):
+            plus = precise_flow(model, (mpf(x0[0]) + du, mpf(x0[1]) + dv), 0, [T]).states[0]
+            minus = precise_flow(model, (mpf(x0[0]) - du, mpf(x0[1]) - dv), 0, [T]).states[0]
+            columns.append([(a - b) / (2 * eps) for a, b in zip(plus, minus)])
+        fd = mpmath.matrix(columns).T
+        assert mpmath.mnorm(fd - res.tangent[0], 1) < mpf(10) ** -20
+        assert mpmath.mnorm(res.tangent[0] - mpmath.eye(2), 1) > mpf("0.1")  # a real test
+        # time spent in the gap D2: from each crossing into D2 to the next crossing (or T)
+        ts = [c.t for c in res.crossings] + [T]
+        gap = sum(ts[i + 1] - ts[i] for i, c in enumerate(res.crossings) if c.subset in ("dD12", "dD32"))
+        assert mpf(x0[0]) < -0.6  # starts in contact (D3)
+        expected = mpmath.exp(-2 * mpf(model.xi) * (T - gap))
+        assert abs(mpmath.det(res.tangent[0]) - expected) < mpf(10) ** -30
+
+
+def test_general_crossing_codes_and_values():
+    model = two_element_model()
+    with mp.workdps(40):
+        res = precise_flow(model, (2.5, 0.0), 0, [mpf(20)], dps=30)
+    names = [c.subset for c in res.crossings]
+    assert names[0] == "dD12"  # from u = 2.5 (D1, the stop engaged) down through u = 2
+    for c in res.crossings:
+        i, j = int(c.subset[2]) - 1, int(c.subset[3]) - 1
+        b = min(i, j)
+        assert c.code == 2 * b + (1 if j < i else 0)
+        assert float(c.x[0]) == [2.0, 1.0, -0.625, -1.5][b]
+
+
+def test_general_region_and_model_errors():
+    with pytest.raises(InputError, match=r"region=5 must be an integer 0..4 \(D1, D2, D3, D4, D5\)"):
+        precise_field(two_element_model(), 5, 0, (0, 0))
+    with pytest.raises(InputError, match=r"region=3 must be an integer 0..2"):
+        precise_field(PAPER, 3, 0, (0, 0))
