@@ -7,6 +7,11 @@
 * ``chain_rule_DP``: eq. (42), the product of basic-mapping Jacobians has the eigenvalues of the
   stroboscopic monodromy;
 * ``discontinuity_map_3_2``: the grazing correction scales as d^(3/2) with the derived coefficient.
+
+For any one-coordinate model (``gearsym verify --config FILE``) :func:`numeric_checks` runs
+:func:`model_checks`: engine vs mpmath (Poincaré points 1e-12, monodromy with saltation 1e-10),
+Floquet multipliers vs a SciPy finite-difference monodromy (1e-6), det M vs the derived invariant
+(1e-10) and the Lyapunov sum vs the invariant's mean rate (1e-9).
 """
 
 from __future__ import annotations
