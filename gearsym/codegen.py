@@ -77,6 +77,8 @@ def harmonic_split(expr: sp.Expr, omega: sp.Expr | None = None, t: sp.Symbol | N
             raise ValueError(f"{f} is not a harmonic of omega t")
         m = sp.simplify(lin.coeff_monomial(t) / omega)
         beta = lin.coeff_monomial(1)
+        if m.is_number and m.is_real and float(m) == round(float(m)):
+            m = sp.Integer(round(float(m)))  # a float coefficient (element form) of a whole multiple
         if not (m.is_Integer and 1 <= int(m) <= H):
             raise ValueError(f"{f}: frequency {m} omega is not a multiple 1..{H} of omega")
         m = int(m)

@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
                          f"resonant; use xi > 0)\n")
         return 3
     text = (f"lambda1 = {d['exponents'][0]:+.6e}, lambda2 = {d['exponents'][1]:+.6e} per unit time\n"
-            f"sum = {d['sum']:+.12e} (expected -2 xi = {d['expected_sum']:+.12e})\n"
+            f"sum = {d['sum']:+.12e} (derived invariant: mean tr A = {d['expected_sum']:+.12e})\n"
             f"status {r.status} (spread of lambda1 over the last quarter: {r.spread:.2e})")
     if r.status == "not-converged":
         text += "\nthe run is too short to converge: increase --periods"
