@@ -3,6 +3,14 @@
 A check is a function ``() -> (passed: bool, detail: str)`` listed in the ``CHECKS`` tuple of one
 of the modules named in :data:`CHECK_MODULES` as ``(name, function)``.  Modules that do not exist
 yet are skipped, so each layer adds its checks without touching this file's logic.
+
+``CHECKS`` are the paper model's checks (``gearsym verify``).  For another model
+(``gearsym verify --config FILE`` with a ``[model]`` table) a module provides the hook
+``model_checks(model) -> ((name, function), ...)``: the checks of that model, built from the
+Model object passed in; modules without the hook contribute nothing for such a model.  The
+symbolic layer (:func:`gearsym.symbolic.checks.model_checks`), the saltation-versus-tangent-jump
+cross-check (:func:`gearsym.tangent_jump.model_checks`) and, when it defines the hook, the numeric
+layer (``gearsym.numeric.checks.model_checks``) plug in this way.
 """
 
 from __future__ import annotations
@@ -15,6 +23,7 @@ CHECK_MODULES = (
     "gearsym.symbolic.checks",
     "gearsym.numeric.checks",
     "gearsym.numeric.analysis_checks",
+    "gearsym.tangent_jump",
 )
 
 
@@ -28,24 +37,35 @@ class CheckResult:
     seconds: float
 
 
-def available_checks() -> list[tuple[str, object]]:
-    """All registered ``(name, function)`` pairs in a stable order."""
-    out: list[tuple[str, object]] = []
+def _modules():
     for modname in CHECK_MODULES:
         try:
-            mod = importlib.import_module(modname)
+            yield importlib.import_module(modname)
         except ModuleNotFoundError as exc:
             if exc.name == modname:
                 continue
             raise
-        out.extend(mod.CHECKS)
+
+
+def available_checks(model=None) -> list[tuple[str, object]]:
+    """All registered ``(name, function)`` pairs in a stable order.
+
+    ``model`` None: the paper's ``CHECKS``; a Model: every module's ``model_checks(model)``.
+    """
+    out: list[tuple[str, object]] = []
+    for mod in _modules():
+        if model is None:
+            out.extend(mod.CHECKS)
+        elif hasattr(mod, "model_checks"):
+            out.extend(mod.model_checks(model))
     return out
 
 
-def run_checks(only: list[str] | None = None) -> list[CheckResult]:
-    """Run the checks (all, or those named in ``only``); an exception counts as a failure."""
+def run_checks(only: list[str] | None = None, model=None) -> list[CheckResult]:
+    """Run the checks (all, or those named in ``only``) of the paper's model or of ``model``;
+    an exception counts as a failure."""
     results = []
-    for name, func in available_checks():
+    for name, func in available_checks(model):
         if only and name not in only:
             continue
         t0 = time.perf_counter()

@@ -1,4 +1,8 @@
-"""``gearsym verify [--json] [--only NAME ...]``: run every check and print a table."""
+"""``gearsym verify [--json] [--only NAME ...] [--config FILE]``: run every check and print a table.
+
+Without a model file: the paper's checks.  A ``[model]`` table beyond the paper's shorthand runs
+that model's checks (:func:`gearsym.verify.available_checks` with the model).
+"""
 
 from __future__ import annotations
 
@@ -14,17 +18,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("verify", help="run every symbolic and numeric check; exit 1 if any fails")
     p.add_argument("--json", action="store_true", help='print {"passed", "checks": [...]} as JSON')
     p.add_argument("--only", nargs="+", metavar="NAME", help="run only these checks")
-    p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
+    p.add_argument("--config", metavar="FILE.toml", help="read options and a [model] table from a TOML file")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    model = getattr(args, "model_spec", None)
     if args.only:
-        known = {n for n, _ in available_checks()}
+        known = {n for n, _ in available_checks(model)}
         for name in args.only:
             if name not in known:
                 raise InputError(f"unknown check {name!r}; known checks: {', '.join(sorted(known))}")
-    results = run_checks(args.only)
+    results = run_checks(args.only, model)
     passed = all(r.passed for r in results) and bool(results)
     if args.json:
         out = {

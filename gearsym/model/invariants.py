@@ -28,8 +28,47 @@ from .convert import as_model
 from .spec import Structure
 
 
+def saltation_formula(
+    f_minus: sp.Matrix,
+    f_plus: sp.Matrix,
+    h: sp.Expr,
+    state: sp.Matrix | tuple[sp.Symbol, ...],
+    time: sp.Symbol | None = None,
+) -> sp.Matrix:
+    """The general saltation matrix S = I + (f+ - f-) grad h / (grad h . f- + dh/dt), any dimension.
+
+    ``f_minus``/``f_plus`` are the fields (columns) before and after the crossing of ``h = 0``,
+    ``state`` the state symbols; ``time`` (if given and ``h`` depends on it) adds ``dh/dt`` to the
+    denominator, for a moving boundary.  Not simplified.  A ValueError when ``grad h . f-`` is
+    identically zero (no transversal crossing).
+
+    >>> a, b1, b2 = sp.symbols("a b1 b2")
+    >>> X = sp.Matrix(sp.symbols("y1 y2"))
+    >>> sp.simplify(saltation_formula(sp.Matrix([a, 0]), sp.Matrix([b1, b2]), X[0], X))
+    Matrix([
+    [b1/a, 0],
+    [b2/a, 1]])
+    """
+    X = sp.Matrix(state)
+    fm, fp = sp.Matrix(f_minus), sp.Matrix(f_plus)
+    n = X.shape[0]
+    if fm.shape != (n, 1) or fp.shape != (n, 1):
+        raise ValueError(f"fields must be {n}x1 column vectors, got {fm.shape} and {fp.shape}")
+    grad = sp.Matrix([h]).jacobian(X)
+    denom = (grad * fm)[0, 0]
+    if time is not None:
+        denom += sp.diff(h, time)
+    if denom == 0:
+        raise ValueError("grad(h) . f- is identically zero: the crossing is not transversal")
+    return sp.eye(n) + (fp - fm) * grad / denom
+
+
+@lru_cache(maxsize=64)
 def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
-    """S of a boundary subset from the general formula, simplified (n = 1).
+    """S of a boundary subset from the general formula (:func:`saltation_formula`) on its boundary.
+
+    The fields of the source and target regions are evaluated on the boundary, then the formula
+    is applied and simplified (n = 1).
 
     >>> from gearsym.model import paper_model
     >>> saltation_matrix(paper_model().structure, "dD21")
@@ -42,9 +81,7 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
     bd = sm.boundary(ss.boundary)
     Fm = sm.region(ss.source).field.subs(sm.x[0], bd.value)
     Fp = sm.region(ss.target).field.subs(sm.x[0], bd.value)
-    g = bd.gradient
-    S = sp.eye(len(sm.x)) + (Fp - Fm) * g / (g * Fm)[0, 0]
-    return sp.simplify(S)
+    return sp.simplify(saltation_formula(Fm, Fp, bd.h, sm.STATE))
 
 
 @dataclass(frozen=True)

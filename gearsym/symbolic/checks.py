@@ -104,3 +104,143 @@ CHECKS = (
     ("grazing_conditions", check_grazing_conditions),
     ("sliding_solution_eq31", check_sliding_solution_eq31),
 )
+
+
+# ---------------------------------------------------------------------------------------------
+# The same checks for any model (``gearsym verify --config FILE``).
+
+
+def check_model_fields(model) -> tuple[bool, str]:
+    """Every region's field equals the equation of motion with that region's branch substituted.
+
+    A second construction, sharing nothing with :mod:`gearsym.model.clearance` but the structure:
+    the dead zone and the damping switch are written as Piecewise functions of u, evaluated at a
+    point strictly inside each region, and the result is compared with the region's field.
+    """
+    sm = M.resolve(model)
+    st = sm.structure
+    x1, x2 = sm.x
+    t = sm.t
+    bad = []
+    for r in sm.regions:
+        lo = r.lower if not isinstance(r.lower, float) or abs(r.lower) != float("inf") else None
+        hi = r.upper if not isinstance(r.upper, float) or abs(r.upper) != float("inf") else None
+        probe = {sym: sp.Rational(1, 2) + sp.Rational(i, 97) for i, sym in enumerate(st.symbols)}
+        lo_v = None if lo is None else sp.sympify(lo).subs(probe)
+        hi_v = None if hi is None else sp.sympify(hi).subs(probe)
+        u_in = (lo_v + hi_v) / 2 if lo_v is not None and hi_v is not None else \
+            (hi_v - 1 if lo_v is None else lo_v + 1)
+        acc = st.load[0] + sum((f.amplitude[0] * sp.cos(f.order * st.omega * t + f.phase) for f in st.forcing),
+                               sp.Integer(0))
+        acc -= st.damping[0][0] * x2 + st.stiffness[0][0] * x1
+        for e in st.elements:
+            le = e.direction[0]
+            dl = le * x1
+            dz = sp.Piecewise((dl - e.gap_drive, dl >= e.gap_drive), (dl + e.gap_back, dl <= -e.gap_back), (0, True))
+            on = sp.Piecewise((0, (dl > -e.gap_back) & (dl < e.gap_drive)), (1, True)) \
+                if e.damping_when == "contact" else sp.Integer(1)
+            acc -= le * (e.damping * on * le * x2 + e.stiffness_expr(st.omega, t) * dz)
+        acc = acc / st.mass[0][0]
+        # the branch is the one at the probe point inside the region
+        at = {x1: u_in, **probe}
+        expected = sp.piecewise_fold(acc).subs(at)
+        got = r.field[1].subs(at)
+        if sp.simplify(expected - got) != 0 or r.field[0] != x2:
+            bad.append(r.name)
+    return not bad, (f"{len(sm.regions)} region fields equal the equation of motion with the region's branch"
+                     if not bad else f"fields differ in {', '.join(bad)}")
+
+
+def check_model_saltation(model) -> tuple[bool, str]:
+    """S of every subset: S f- = f+, S = I on the boundary's tangent, det S by the determinant lemma,
+    S_rev S = I; S = I exactly where the field is continuous."""
+    from ..model.invariants import liouville
+
+    sm = M.resolve(model)
+    L = liouville(sm.structure)
+    parts, ok = [], True
+    for s in sm.subsets:
+        Sm = S.model_saltation(s.name, model=sm)
+        fm = S.on_boundary(sm.region(s.source).field, s.name, sm)
+        fp = S.on_boundary(sm.region(s.target).field, s.name, sm)
+        maps = sp.simplify(Sm * fm - fp) == sp.zeros(2, 1)
+        tangent = sp.simplify((Sm - sp.eye(2)) * sp.Matrix([0, 1])) == sp.zeros(2, 1)
+        det = sp.simplify(Sm.det() - S.saltation_determinant(s.name, sm)) == 0 \
+            and sp.simplify(Sm.det() - L.det_s[s.code]) == 0
+        ident = Sm == sp.eye(2)
+        cont = S.field_jump(s.name, sm) == sp.zeros(2, 1)
+        ok &= maps and tangent and det and ident == cont
+        parts.append(f"{S.saltation_name(s.name)} = {Sm.tolist()}")
+    inv = S.inverse_relation_model(sm)
+    ok &= all(v == sp.eye(2) for v in inv.values())
+    return bool(ok), "; ".join(parts) + f"; S f- = f+, det S = lemma, {', '.join(inv)} = I: {bool(ok)}"
+
+
+def check_model_liouville(model) -> tuple[bool, str]:
+    """The Liouville invariant log det M = sum_r tr(A_r) tau_r + sum log det S_i, derived; tr A_r equal
+    to the trace of each region's Jacobian, det S_i the determinant of each saltation matrix and, where
+    A_r is constant, det exp(A_r tau) = exp(tr A_r tau) (Jacobi's formula)."""
+    from .derivation import liouville_invariant
+
+    sm = M.resolve(model)
+    logdet, taus, traces, dets = liouville_invariant(sm)
+    tau = sp.Symbol("tau", positive=True)
+    ok = all(sp.simplify(tr - r.jacobian.trace()) == 0 for tr, r in zip(traces, sm.regions))
+    for r, tr in zip(sm.regions, traces):
+        if not r.jacobian.has(sm.t):
+            ok &= sp.simplify((r.jacobian * tau).exp().det() - sp.exp(tr * tau)) == 0
+    ok &= all(sp.simplify(dets[s.name] - S.model_saltation(s.name, model=sm).det()) == 0 for s in sm.subsets)
+    return bool(ok), f"log det M = {logdet}; tr A = {list(traces)}; det S = {sorted(set(dets.values()), key=str)}"
+
+
+def check_model_grazing(model) -> tuple[bool, str]:
+    """L_F h = x2 and L_F^2 h = q(t) at (u_b, 0) for every boundary (asymmetric ones included) and
+    adjacent region; degenerate phases zero q; the 3/2 law of the top boundary."""
+    sm = M.resolve(model)
+    conds = G.all_grazing_conditions(sm)
+    ok = all(g.Lh == sm.x[1] and sp.simplify(g.L2h_at_point - sm.forcing) == 0 for g in conds)
+    ok &= all(g.h.subs(sm.x[0], g.point[0]) == 0 for g in conds)
+    phases = G.degenerate_grazing_phases(sm)
+    phase = sm.structure.forcing[0].phase if sm.structure.forcing else None
+    ok_phi = all(sp.simplify(sp.expand(sm.forcing.subs(phase, p))) == 0 for p in phases)
+    gc = G.grazing_correction(sm)
+    expected = -G.k_g * 4 * sp.sqrt(2) / 3 * G.d ** sp.Rational(3, 2) / sp.sqrt(-G.a)
+    ok_dv = sp.simplify(gc.delta_v - expected) == 0
+    points = sorted({str(g.point) for g in conds})
+    return bool(ok and ok_phi and ok_dv), (
+        f"{len(conds)} boundary/region pairs at {', '.join(points)} give L2h = q(t): {ok}; "
+        f"degenerate phases: {ok_phi}; delta_v = {gc.delta_v}: {ok_dv}"
+    )
+
+
+def check_model_sliding(model) -> tuple[bool, str]:
+    """On every boundary x1 + delta x2 = u_b: F0 = (x2, -x2/delta) from (25) and from n.F0 = 0; the
+    dsolve solution from (u_b, x20) satisfies (30) and its initial values."""
+    sm = M.resolve(model)
+    ok = True
+    parts = []
+    for B in sm.boundaries:
+        p = SL.perturbed_sliding(B.name, sm)
+        ok &= sp.simplify(p.F0_convex - p.F0) == sp.zeros(2, 1)
+        ok &= p.F0 == sp.Matrix([sm.x[1], -sm.x[1] / SL.delta])
+        ok &= SL.unperturbed_sliding(B.name, sm).denominator == 0
+    for sign in (1, -1):
+        s = SL.sliding_solutions(sign, sm)
+        ok &= s.dsolve_residual == sp.zeros(2, 1) and s.dsolve_initial == (s.sign, SL.x20)
+        parts.append(f"x1(0)={s.sign}: x1 = {s.dsolve[0].rhs}")
+    return bool(ok), "; ".join(parts)
+
+
+def model_checks(model) -> tuple[tuple[str, object], ...]:
+    """The symbolic checks of ``model`` as ``(name, () -> (passed, detail))`` pairs (the verify hook).
+
+    :mod:`gearsym.verify` calls ``model_checks(model)`` of every check module that defines it when
+    ``gearsym verify --config FILE`` names a model; ``CHECKS`` stays the paper's list.
+    """
+    return tuple((name, (lambda fn=fn: fn(model))) for name, fn in (
+        ("model_fields", check_model_fields),
+        ("model_saltation", check_model_saltation),
+        ("model_liouville", check_model_liouville),
+        ("model_grazing", check_model_grazing),
+        ("model_sliding", check_model_sliding),
+    ))

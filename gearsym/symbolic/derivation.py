@@ -302,6 +302,7 @@ class Derivation:
     title: str
     sections: list[Section]
     raw_blocks: dict[int, list[str]] = field(default_factory=dict)
+    abstract: str = ""
 
     def checks(self) -> list[tuple[str, bool, str]]:
         """All (section title, passed, detail) of the steps that carry a check."""
@@ -309,7 +310,7 @@ class Derivation:
 
     def to_latex(self) -> str:
         """The LaTeX source (deterministic)."""
-        out = [_PREAMBLE.replace("@TITLE@", self.title)]
+        out = [_PREAMBLE.replace("@TITLE@", self.title).replace("@ABSTRACT@", self.abstract or _ABSTRACT_PAPER)]
         for i, sec in enumerate(self.sections):
             out.append(f"\\section{{{sec.title}}}")
             if sec.intro:
@@ -348,10 +349,7 @@ _PREAMBLE = r"""\documentclass[11pt]{article}
 \sloppy
 \maketitle
 \begin{abstract}
-Every formula in this document was computed by SymPy from the model of He et al.\ (Discrete Dyn.\
-Nat.\ Soc.\ 2018, 3498057) and printed with \texttt{sympy.latex}; nothing is typed by hand. Each
-``Check'' line reports a symbolic verification that the code performed while writing this file.
-The last section lists the corrections to the paper that these computations found.
+@ABSTRACT@
 \end{abstract}"""
 
 
@@ -481,55 +479,73 @@ def _reduction_section() -> Section:
     return sec
 
 
-def _system_section() -> Section:
+def _bound(v) -> sp.Expr:
+    """A region bound for printing: +-oo, an integer, or the symbolic gap."""
+    if isinstance(v, float):
+        if math.isinf(v):
+            return sp.oo if v > 0 else -sp.oo
+        return sp.Integer(int(v)) if v == int(v) else sp.Float(v)
+    return v
+
+
+def _system_section(sm=None) -> Section:
+    sm = M.resolve(sm)
+    paper = M.is_paper(sm)
+    x1, x2 = sm.x
     sec = Section(
         "The piecewise-smooth system",
         "Regions (eq.\\ (9)), boundaries (eq.\\ (10)), boundary subsets (eq.\\ (11)) and basic "
         "mappings (eq.\\ (12)) are tables of \\texttt{gearsym.symbolic.model}; they are printed "
-        "from those tables.",
+        "from those tables." if paper else
+        "Regions, boundaries, boundary subsets and basic mappings are derived from the model object "
+        "by \\texttt{gearsym.model.symbolic\\_model}; they are printed from those tables.",
     )
     rows = []
-    for r in M.REGIONS:
-        lo = -sp.oo if math.isinf(r.lower) else sp.Integer(int(r.lower))
-        hi = sp.oo if math.isinf(r.upper) else sp.Integer(int(r.upper))
+    for r in sm.regions:
+        lo, hi = _bound(r.lower), _bound(r.upper)
         rows.append([m(M.region_symbol(r.name)), m(sp.Interval.open(lo, hi)), m(r.branch),
-                     m(M.stiffness * r.branch)])
+                     m(sm.stiffness * r.branch)])
+    first, last = sm.regions[0].name, sm.regions[-1].name
     sec.add(
-        "Regions " + m(M.region_symbol("D1")) + "--" + m(M.region_symbol("D3")) + " (the velocity "
-        + m(M.x2) + " is unrestricted), the dead-zone branch " + m(sp.Function("f")(M.x1))
+        "Regions " + m(M.region_symbol(first)) + "--" + m(M.region_symbol(last)) + " (the velocity "
+        + m(x2) + " is unrestricted), the dead-zone branch " + m(sp.Function("f")(x1))
         + " and the restoring term in each:",
-        _table(["region", m(M.x1), m(sp.Function("f")(M.x1)), m(sp.Function("k")(M.t) * sp.Function("f")(M.x1))],
+        _table(["region", m(x1), m(sp.Function("f")(x1)), m(sp.Function("k")(M.t) * sp.Function("f")(x1))],
                rows, "llll"),
     )
     rows = [[m(M.region_symbol(b.name)), m(_eq(b.h, 0)), m(M.region_symbol(b.plus)),
-             m(M.region_symbol(b.minus)), m(b.gradient)] for b in M.BOUNDARIES]
+             m(M.region_symbol(b.minus)), m(b.gradient)] for b in sm.boundaries]
     sec.add("Boundaries " + m(_eq(sp.Symbol("h"), 0)) + ":",
             _table(["boundary", m(_eq(sp.Symbol("h"), 0)), m(sp.StrictGreaterThan(sp.Symbol("h"), 0)),
                     m(sp.StrictLessThan(sp.Symbol("h"), 0)), m(sp.Symbol("h_x"))], rows, "lllll"))
     rows = []
-    for s in M.BOUNDARY_SUBSETS:
-        rel = sp.StrictGreaterThan(M.x2, 0) if s.sign_v > 0 else sp.StrictLessThan(M.x2, 0)
-        rows.append([m(M.subset_symbol(s.name)), m(_eq(M.x1, s.u)), m(rel),
-                     m(M.region_symbol(s.source)) + " $\\to$ " + m(M.region_symbol(s.target))])
-    sec.add("Boundary subsets (eq.\\ (11)); " + m(M.subset_symbol("dD12")) + " is crossed from "
-            + m(M.region_symbol("D1")) + " into " + m(M.region_symbol("D2")) + ":",
+    for s_ in sm.subsets:
+        rel = sp.StrictGreaterThan(x2, 0) if s_.sign_v > 0 else sp.StrictLessThan(x2, 0)
+        rows.append([m(M.subset_symbol(s_.name)), m(_eq(x1, s_.u)), m(rel),
+                     m(M.region_symbol(s_.source)) + " $\\to$ " + m(M.region_symbol(s_.target))])
+    s0 = sm.subsets[0]
+    sec.add("Boundary subsets (eq.\\ (11)); " + m(M.subset_symbol(s0.name)) + " is crossed from "
+            + m(M.region_symbol(s0.source)) + " into " + m(M.region_symbol(s0.target)) + ":",
             _table(["subset", "boundary", "velocity", "crossing"], rows, "llll"))
     rows = []
-    for p in M.BASIC_MAPPINGS:
+    for p in sm.mappings:
         note = ""
-        if p.paper_departure or p.paper_arrival:
+        if paper and (p.paper_departure or p.paper_arrival):
             note = "paper: " + m(M.subset_symbol(p.paper_departure or p.departure)) + " $\\to$ " + m(
                 M.subset_symbol(p.paper_arrival or p.arrival))
-        rows.append([m(sp.Symbol(f"P_{p.name[1:]}")), m(M.subset_symbol(p.departure)),
-                     m(M.subset_symbol(p.arrival)), m(M.region_symbol(p.region)), note])
+        row = [m(sp.Symbol(f"P_{p.name[1:]}")), m(M.subset_symbol(p.departure)),
+               m(M.subset_symbol(p.arrival)), m(M.region_symbol(p.region))]
+        rows.append(row + [note] if paper else row)
     sec.add(
         "Basic mappings (eq.\\ (12), $P_2$ corrected): each flows in one region from a departure "
-        "subset to an arrival subset:",
-        _table(["mapping", "departure", "arrival", "region", "note"], rows, "lllll"),
+        "subset to an arrival subset:" if paper else
+        "Basic mappings: each flows in one region from a departure subset to an arrival subset:",
+        _table(["mapping", "departure", "arrival", "region", "note"], rows, "lllll") if paper else
+        _table(["mapping", "departure", "arrival", "region"], rows, "llll"),
         check=(
             all(
-                M.SUBSET_BY_NAME[p.departure].target == p.region == M.SUBSET_BY_NAME[p.arrival].source
-                for p in M.BASIC_MAPPINGS
+                sm.subset(p.departure).target == p.region == sm.subset(p.arrival).source
+                for p in sm.mappings
             ),
             "for every mapping the region entered at the departure subset is the region the arrival "
             "subset is reached from.",
@@ -538,59 +554,200 @@ def _system_section() -> Section:
     return sec
 
 
-def _saltation_section() -> Section:
+def _formula16() -> sp.Eq:
+    """Eq. (16) for display: S = I + (f+ - f-) h_x / <h_x, f->."""
+    fp = sp.MatrixSymbol("f_p+", 2, 1)
+    fm = sp.MatrixSymbol("f_p-", 2, 1)
+    hx = sp.MatrixSymbol("h_x", 1, 2)
+    return sp.Eq(sp.MatrixSymbol("S", 2, 2), sp.Identity(2) + (fp - fm) * hx / G.Inner(hx.T, fm))
+
+
+def _saltation_section(sm=None) -> Section:
+    sm = M.resolve(sm)
+    paper = M.is_paper(sm)
+    x1 = sm.x[0]
     sec = Section(
         "Saltation matrices",
         "For a transversal crossing of " + m(_eq(sp.Symbol("h"), 0)) + " from the field " + m(sp.Symbol("f_p-"))
         + " into " + m(sp.Symbol("f_p+")) + " (eq.\\ (16); " + m(sp.Symbol("h_x")) + " is the gradient of "
         + m(sp.Symbol("h")) + "):",
     )
-    corr17 = next(c for c in C.corrections() if c.equation == "(17)")
-    sec.add("", corr17.paper)
-    for s in M.BOUNDARY_SUBSETS:
-        off = S.model_saltation(s.name, evaluate_on_boundary=False)
-        on = S.model_saltation(s.name)
+    if paper:
+        corr17 = next(c for c in C.corrections() if c.equation == "(17)")
+        sec.add("", corr17.paper)
+    else:
+        sec.add("", _formula16())
+    for s in sm.subsets:
+        off = S.model_saltation(s.name, evaluate_on_boundary=False, model=sm)
+        on = S.model_saltation(s.name, model=sm)
         name = sp.Symbol(f"S_{s.name[2:]}")
+        if paper:
+            check = (on == sp.eye(2), m(sp.Symbol(f"S_{s.name[2:]}") - sp.Symbol("I"))
+                     + " simplifies to the zero matrix on the boundary.")
+        else:
+            fm = S.on_boundary(sm.region(s.source).field, s.name, sm)
+            fp = S.on_boundary(sm.region(s.target).field, s.name, sm)
+            maps = _zero(on * fm - fp)
+            tangent = _zero((on - sp.eye(2)) * sp.Matrix([0, 1]))
+            check = (maps and tangent,
+                     m(sp.Symbol(f"S_{s.name[2:]}")) + " maps the field before the crossing to the field "
+                     "after it, " + m(_eq(sp.Symbol("S") * sp.Symbol("f_p-"), sp.Symbol("f_p+")))
+                     + ", and is the identity on the boundary's tangent " + m(sp.Tuple(0, 1))
+                     + (" (it is not the identity)." if on != sp.eye(2) else "."))
         sec.add(
             "Crossing " + m(M.subset_symbol(s.name)) + " (" + m(M.region_symbol(s.source)) + " $\\to$ "
             + m(M.region_symbol(s.target)) + "): the formula, and its value on the boundary "
-            + m(_eq(M.x1, s.u)) + ":",
+            + m(_eq(x1, s.u)) + ":",
             _eq(name, off),
             _eq(name, on),
-            check=(on == sp.eye(2), m(sp.Symbol(f"S_{s.name[2:]}") - sp.Symbol("I")) + " simplifies to the zero matrix on the boundary."),
+            check=check,
         )
-    jumps = [S.field_jump(s.name) for s in M.BOUNDARY_SUBSETS]
-    sec.add(
-        "The reason: the fields of adjacent regions differ only through " + m(M.stiffness * sp.Function("f")(M.x1))
-        + ", and the dead zone vanishes at " + m(_eq(M.x1, 1)) + " and " + m(_eq(M.x1, -1))
-        + ", so the field is continuous across the boundaries; only its Jacobian jumps:",
-        _eq(sp.Symbol("A_1") - sp.Symbol("A_2"), S.jacobian_jump("D1", "D2")),
-        _Raw(display(_eq(sp.Add(sp.Symbol("A_3"), -sp.Symbol("A_2"), evaluate=False), S.jacobian_jump("D3", "D2")),
-                     order="none")),
-        check=(all(j == sp.zeros(2, 1) for j in jumps),
-               m(sp.Symbol("f_p+") - sp.Symbol("f_p-")) + " is the zero vector on each subset."),
-    )
+    jumps = [S.field_jump(s.name, sm) for s in sm.subsets]
+    if paper:
+        sec.add(
+            "The reason: the fields of adjacent regions differ only through " + m(M.stiffness * sp.Function("f")(M.x1))
+            + ", and the dead zone vanishes at " + m(_eq(M.x1, 1)) + " and " + m(_eq(M.x1, -1))
+            + ", so the field is continuous across the boundaries; only its Jacobian jumps:",
+            _eq(sp.Symbol("A_1") - sp.Symbol("A_2"), S.jacobian_jump("D1", "D2")),
+            _Raw(display(_eq(sp.Add(sp.Symbol("A_3"), -sp.Symbol("A_2"), evaluate=False), S.jacobian_jump("D3", "D2")),
+                         order="none")),
+            check=(all(j == sp.zeros(2, 1) for j in jumps),
+                   m(sp.Symbol("f_p+") - sp.Symbol("f_p-")) + " is the zero vector on each subset."),
+        )
+    else:
+        rows = [[m(M.subset_symbol(s.name)), m(_eq(x1, s.u)), m(j.T)] for s, j in zip(sm.subsets, jumps)]
+        jac = []
+        for B in sm.boundaries:
+            gap, contact = S.gap_and_contact(B.name, sm)
+            lhs = sp.Add(sp.Symbol("A_" + contact[1:]), -sp.Symbol("A_" + gap[1:]), evaluate=False)
+            jac.append(_Raw(display(_eq(lhs, S.jacobian_jump(contact, gap, sm)), order="none")))
+        cont = all(j == sp.zeros(2, 1) for j in jumps)
+        sec.add(
+            "The field jump " + m(sp.Symbol("f_p+") - sp.Symbol("f_p-")) + " on each subset ("
+            + ("zero: the field is continuous across the boundaries" if cont else
+               "not zero: the damping acts only in contact, so the field jumps by the damping force and "
+               "the saltation matrices are not the identity") + "), and the jumps of the Jacobian:",
+            _table(["subset", "boundary", m(sp.Symbol("f_p+") - sp.Symbol("f_p-"))], rows, "lll"),
+            *jac,
+            check=(all(_zero(S.model_saltation(s.name, model=sm) - sp.eye(2)) == _zero(j) for s, j in zip(sm.subsets, jumps)),
+                   "on each subset " + m(_eq(sp.Symbol("S"), sp.Symbol("I"))) + " exactly where the field jump vanishes."),
+        )
     _, _, prod = S.inverse_relation_general()
-    sec.add(
-        "The reverse crossing has the saltation matrix below (what eq.\\ (17) should state); for "
-        "generic two-dimensional fields and a generic linear boundary SymPy simplifies the product "
-        "of the two to the identity, so " + m(_eq(_nc("S_12"), _nc("S_21") ** -1)) + ":",
-        corr17.derived,
-        _eq(_nc("S_12") * _nc("S_21"), prod),
-        check=(prod == sp.eye(2), "the product simplifies to the identity."),
-    )
-    f39, b39 = S.periodic_mapping_chain(["P1", "P5"])
-    f41, b41 = S.periodic_mapping_chain(["P1", "P2", "P3", "P4"])
-    sec.add(
-        "Periodic mappings are composed from the tables: after each basic mapping comes the "
-        "saltation matrix of its arrival subset. Single-sided impact (eq.\\ (39)) and "
-        "double-sided impact (eq.\\ (40), corrected):",
-        _eq(sp.Symbol("P_T"), S.chain_symbol(f39), evaluate=False),
-        _eq(sp.Symbol("P_T"), S.chain_symbol(f41), evaluate=False),
-        check=(not b39 and not b41, "every arrival is the next departure; with all "
-               + m(_eq(sp.Symbol("S_ij"), sp.Symbol("I"))) + " these are (39) and (41)."),
-    )
+    if paper:
+        sec.add(
+            "The reverse crossing has the saltation matrix below (what eq.\\ (17) should state); for "
+            "generic two-dimensional fields and a generic linear boundary SymPy simplifies the product "
+            "of the two to the identity, so " + m(_eq(_nc("S_12"), _nc("S_21") ** -1)) + ":",
+            corr17.derived,
+            _eq(_nc("S_12") * _nc("S_21"), prod),
+            check=(prod == sp.eye(2), "the product simplifies to the identity."),
+        )
+    else:
+        inv = S.inverse_relation_model(sm)
+        pairs = []
+        for key, val in inv.items():
+            a_, b_ = key.split("*")
+            pairs.append(_eq(_nc("S_" + a_[1:]) * _nc("S_" + b_[1:]), val))
+        sec.add(
+            "The reverse crossing has " + m(_eq(_nc("S_rev"), _nc("S") ** -1)) + " (for generic "
+            "two-dimensional fields and a generic linear boundary SymPy simplifies the product of the "
+            "two to the identity); for this model:",
+            *pairs,
+            check=(prod == sp.eye(2) and all(v == sp.eye(2) for v in inv.values()),
+                   "each product simplifies to the identity."),
+        )
+    names = {p.name for p in sm.mappings}
+    if {"P1", "P2", "P3", "P4", "P5"} <= names and len(sm.regions) == 3:
+        f39, b39 = S.periodic_mapping_chain(["P1", "P5"], model=sm)
+        f41, b41 = S.periodic_mapping_chain(["P1", "P2", "P3", "P4"], model=sm)
+        sec.add(
+            "Periodic mappings are composed from the tables: after each basic mapping comes the "
+            "saltation matrix of its arrival subset. Single-sided impact (eq.\\ (39)) and "
+            "double-sided impact (eq.\\ (40), corrected):",
+            _eq(sp.Symbol("P_T"), S.chain_symbol(f39), evaluate=False),
+            _eq(sp.Symbol("P_T"), S.chain_symbol(f41), evaluate=False),
+            check=(not b39 and not b41, "every arrival is the next departure; with all "
+                   + m(_eq(sp.Symbol("S_ij"), sp.Symbol("I"))) + " these are (39) and (41).") if paper else
+            (not b39 and not b41, "every arrival is the next departure; the saltation matrices above "
+             "are the factors between the mappings."),
+        )
+    if not paper:
+        _liouville_steps(sec, sm)
     return sec
+
+
+def liouville_invariant(model=None) -> tuple[sp.Expr, dict[str, sp.Symbol], tuple[sp.Expr, ...], dict[str, sp.Expr]]:
+    """log det M of one period from Liouville's formula with saltation, as a SymPy expression.
+
+    ``det M = exp(int_0^T tr A(t) dt) prod_i det S_i``; in the model class here every tr A_r is
+    constant in time, so ``log det M = sum_r tr(A_r) tau_r + sum_i log det S_i`` with ``tau_r``
+    the time the orbit spends in region r during the period (symbols ``tau_D1 ..``).  Returns
+    ``(log det M, {region: tau symbol}, tr A_r per region, det S per subset)``; tr A_r and det S
+    are :func:`gearsym.model.invariants.liouville`'s.
+
+    >>> from gearsym.model import gear_model
+    >>> liouville_invariant(gear_model(damping="contact"))[0]
+    -2*xi*(tau_D1 + tau_D3)
+    """
+    from ..model.invariants import liouville
+
+    sm = M.resolve(model)
+    L = liouville(sm.structure)
+    taus = {r.name: sp.Symbol(f"tau_{r.name}", nonnegative=True) for r in sm.regions}
+    dets = {s.name: L.det_s[s.code] for s in sm.subsets}
+    if any(tr.has(sm.t) or any(tr.has(x) for x in sm.x) for tr in L.trace):
+        raise NotImplementedError("tr A_r depends on t or the state; the invariant needs its integral")
+    logdet = sp.factor(sum((tr * taus[r.name] for tr, r in zip(L.trace, sm.regions)), sp.Integer(0))
+                       + sum((sp.log(d) for d in dets.values()), sp.Integer(0)))
+    return logdet, taus, L.trace, dets
+
+
+def _det(x) -> sp.Expr:
+    """det(x) for display."""
+    return sp.Function("det")(x)
+
+
+def _tr(x) -> sp.Expr:
+    """tr(x) for display."""
+    return sp.Function("tr")(x)
+
+
+def _liouville_steps(sec: Section, sm) -> None:
+    logdet, taus, traces, dets = liouville_invariant(sm)
+    Ar, Si, Ym = sp.Symbol("A_r"), sp.Symbol("S_i"), sp.Function("Y")(M.t)
+    rows = [[m(M.region_symbol(r.name)), m(tr), m(taus[r.name])] for r, tr in zip(sm.regions, traces)]
+    # Jacobi's formula checked where A_r is constant: det exp(A tau) = exp(tr A tau)
+    tau = sp.Symbol("tau", positive=True)
+    jac_ok = True
+    for r, tr in zip(sm.regions, traces):
+        A = r.jacobian
+        if not A.has(sm.t):
+            jac_ok &= _zero(sp.simplify((A * tau).exp().det()) - sp.exp(tr * tau))
+    lemma_ok = all(_zero(dets[s.name] - S.saltation_determinant(s.name, sm)) for s in sm.subsets)
+    hx = sp.MatrixSymbol("h_x", 1, 2)
+    lemma = G.Inner(hx.T, sp.MatrixSymbol("f_p+", 2, 1)) / G.Inner(hx.T, sp.MatrixSymbol("f_p-", 2, 1))
+    sec.add(
+        "\\textbf{Liouville's formula with saltation.} The fundamental matrix of the tangent flow "
+        "obeys " + m(_eq(sp.Derivative(_det(Ym), M.t), _tr(Ar) * _det(Ym)))
+        + " inside region " + m(sp.Symbol("r")) + " and is multiplied by " + m(_det(Si))
+        + " at each crossing, so over one period the monodromy matrix has "
+        + m(_eq(_det(sp.Symbol("M")), sp.exp(sp.Integral(_tr(sp.Symbol("A")), (M.t, 0, sp.Symbol("T"))))
+                * sp.Product(_det(Si), (sp.Symbol("i"), 1, sp.Symbol("N")))))
+        + ". The traces (constant in time) and the time spent in each region:",
+        _table(["region", m(_tr(Ar)), "time in it"], rows, "lll"),
+        check=(jac_ok, "where " + m(Ar) + " is constant, "
+               + m(_eq(_det(sp.exp(Ar * tau)), sp.exp(_tr(Ar) * tau)))
+               + " holds for the derived matrices (Jacobi's formula)."),
+    )
+    rows = [[m(M.subset_symbol(s.name)), m(dets[s.name])] for s in sm.subsets]
+    sec.add(
+        "The determinants of the saltation matrices, and the invariant they give (" + m(taus[sm.regions[0].name])
+        + " etc.: the time spent in each region during the period):",
+        _table(["subset", m(_det(sp.Symbol("S")))], rows, "ll"),
+        _eq(sp.log(_det(sp.Symbol("M"))), logdet),
+        check=(lemma_ok, m(_det(sp.Symbol("S"))) + " equals " + m(lemma)
+               + " (the matrix determinant lemma, computed without forming " + m(sp.Symbol("S")) + ") on every subset."),
+    )
 
 
 def _LF(order: int) -> sp.Expr:
@@ -598,7 +755,24 @@ def _LF(order: int) -> sp.Expr:
     return sp.Symbol("L_F") ** order * sp.Symbol("h")
 
 
-def _grazing_section() -> Section:
+def _most_negative_forcing(model) -> float:
+    """The time in [0, T) where the model's q(t) is smallest (grid of 4096 points, then refined)."""
+    from scipy.optimize import minimize_scalar
+
+    sm = M.resolve(model)
+    q = sp.lambdify(sm.t, sm.forcing.subs(dict(zip(model.structure.symbols, model.values))), modules="math")
+    T = model.period
+    grid = [T * i / 4096 for i in range(4096)]
+    t0 = min(grid, key=q)
+    res = minimize_scalar(q, bounds=(t0 - T / 4096, t0 + T / 4096), method="bounded",
+                          options={"xatol": 1e-12})
+    return float(res.x) % T
+
+
+def _grazing_section(sm=None, model=None) -> Section:
+    sm = M.resolve(sm)
+    paper = M.is_paper(sm)
+    x1, x2 = sm.x
     sec = Section(
         "Grazing",
         "For the time-dependent field the Lie derivative is "
@@ -610,28 +784,32 @@ def _grazing_section() -> Section:
     )
     rows = []
     allq = True
-    for g in G.all_grazing_conditions():
+    for g in G.all_grazing_conditions(sm):
         rows.append([m(M.region_symbol(g.region)), m(_eq(g.h, 0)), m(g.Lh),
                      m(sp.Tuple(*g.point)), m(g.L2h_at_point)])
-        allq &= _zero(g.L2h_at_point - M.forcing)
+        allq &= _zero(g.L2h_at_point - sm.forcing)
+    B0 = sm.boundaries[0]
+    gap0, contact0 = S.gap_and_contact(B0.name, sm)
     sec.add(
         "Derived for each boundary and adjacent region (the full " + m(_LF(2))
-        + " is the second field component, e.g. in " + m(M.region_symbol("D1")) + " "
-        + m(G.grazing_conditions("D12", "D1").L2h) + "):",
+        + " is the second field component, e.g. in " + m(M.region_symbol(contact0)) + " "
+        + m(G.grazing_conditions(B0.name, contact0, sm).L2h) + "):",
         _table(["field", "boundary", m(_LF(1)), "point", m(_LF(2)) + " there"], rows, "lllll"),
         check=(allq, "at each grazing point " + m(_eq(_LF(2), sp.Function("q")(M.t))) + " for every adjacent region."),
     )
+    phases = G.degenerate_grazing_phases(sm)
+    phase = sm.structure.forcing[0].phase if sm.structure.forcing else None
+    values = " or ".join(m(_eq(x1, b.value)) for b in sm.boundaries)
     sec.add(
-        "So the grazing conditions (32) read " + m(_eq(M.x1, 1))
-        + " or " + m(_eq(M.x1, -1)) + ", " + m(_eq(M.x2, 0)) + " and " + m(sp.Ne(M.forcing, 0))
-        + "; " + m(sp.StrictLessThan(M.forcing, 0)) + " means a touch from below (from "
-        + m(M.region_symbol("D2")) + " at " + m(_eq(M.x1, 1)) + "). Degenerate grazing "
-        + m(_eq(M.forcing, 0)) + " occurs for the phases",
-        *(_eq(M.phi, p) for p in G.degenerate_grazing_phases()),
+        "So the grazing conditions (32) read " + values + ", " + m(_eq(x2, 0)) + " and " + m(sp.Ne(sm.forcing, 0))
+        + "; " + m(sp.StrictLessThan(sm.forcing, 0)) + " means a touch from below (from "
+        + m(M.region_symbol(gap0)) + " at " + m(_eq(x1, B0.value)) + "). Degenerate grazing "
+        + m(_eq(sm.forcing, 0)) + " occurs for the phases",
+        *(_eq(phase, p) for p in phases),
         check=(
-            all(_zero(M.forcing.subs(M.phi, p)) for p in G.degenerate_grazing_phases()),
+            all(_zero(sm.forcing.subs(phase, p)) for p in phases),
             "each solution substituted into $q$ gives 0; they are real only when "
-            + m(G.degenerate_grazing_existence()) + ".",
+            + m(G.degenerate_grazing_existence(sm)) + ".",
         ),
     )
     sec.add(
@@ -644,22 +822,22 @@ def _grazing_section() -> Section:
         _eq(sp.Symbol("Hddot"), G.second_derivative_derived()),
         check=(G.check_second_derivative() == 0, "the direct chain rule minus this formula simplifies to 0."),
     )
-    gc = G.grazing_correction()
+    gc = G.grazing_correction(sm)
     sec.add(
-        "\\textbf{Discontinuity map near grazing.} Take a free-flight ($" + tex(M.region_symbol("D2"))
-        + "$) orbit with its apex at " + m(sp.Tuple(1 + G.d, 0)) + " at time " + m(G.t_g)
+        "\\textbf{Discontinuity map near grazing.} Take a free-flight ($" + tex(M.region_symbol(gap0))
+        + "$) orbit with its apex at " + m(sp.Tuple(B0.value + G.d, 0)) + " at time " + m(G.t_g)
         + ", so that its acceleration there is " + m(_eq(sp.Symbol("a"), gc.acceleration))
         + ", taken negative. Near the apex (" + m(_eq(M.t, G.t_g + G.s)) + ")",
-        _eq(M.x1 - 1, gc.expansion),
+        _eq(x1 - B0.value, gc.expansion),
     )
     sec.add(
-        "It lies in " + m(M.region_symbol("D1")) + " between the roots " + m(_eq(G.s, gc.exit_times[0]))
+        "It lies in " + m(M.region_symbol(contact0)) + " between the roots " + m(_eq(G.s, gc.exit_times[0]))
         + " and " + m(_eq(G.s, gc.exit_times[1])) + ", an excursion of duration",
         _eq(sp.Symbol(r"\Delta s"), gc.excursion_time),
     )
     sec.add(
         "There the true field differs from the free flight by the extra acceleration "
-        + m(gc.force) + "; with " + m(_eq(G.k_g, M.stiffness.subs(M.t, G.t_g))) + " frozen over "
+        + m(gc.force) + "; with " + m(_eq(G.k_g, sm.stiffness.subs(M.t, G.t_g))) + " frozen over "
         "the short excursion, SymPy integrates the velocity and position corrections:",
         _eq(sp.Symbol(r"\Delta v"), gc.delta_v),
         _eq(sp.Symbol(r"\Delta u"), gc.delta_u),
@@ -669,81 +847,105 @@ def _grazing_section() -> Section:
             "singularity) while the position correction is " + m(sp.O(G.d**2)) + ", of higher order.",
         ),
     )
-    from ..params import PAPER
+    if paper:
+        from ..params import PAPER
 
-    tg = (math.pi - PAPER.phi) / PAPER.omega
-    coef = G.velocity_correction_coefficient(tg, PAPER)
-    sec.add(
-        "For the paper's parameters ("
-        + ", ".join(m(_eq(s_, sp.Float(getattr(PAPER, s_.name), 4))) for s_ in M.PARAMS)
-        + ") at the time of the most negative " + m(sp.Symbol("q")) + ", "
-        + m(_eq(G.t_g, sp.Float(tg, 6))) + ", the coefficient is "
-        + m(_eq(sp.Symbol(r"\Delta v") / G.d ** sp.Rational(3, 2), sp.Float(coef, 6)))
-        + ". \\texttt{gearsym.numeric.discontinuity.verify\\_discontinuity\\_map} checks the "
-        "exponent " + m(sp.Rational(3, 2)) + " and this coefficient against accurate integrations.",
-    )
+        tg = (math.pi - PAPER.phi) / PAPER.omega
+        coef = G.velocity_correction_coefficient(tg, PAPER)
+        pairs = [(s_, getattr(PAPER, s_.name)) for s_ in M.PARAMS]
+        who = "the paper's parameters"
+    elif model is not None:
+        tg = _most_negative_forcing(model)
+        qv = float(sm.forcing.subs(dict(zip(model.structure.symbols, model.values))).subs(M.t, tg))
+        coef = G.velocity_correction_coefficient(tg, model) if qv < 0 else None
+        pairs = list(zip(model.structure.symbols, model.values))
+        who = "the model's parameters"
+    else:
+        coef = None
+    if coef is not None:
+        sec.add(
+            "For " + who + " ("
+            + ", ".join(m(_eq(s_, sp.Float(v, 4))) for s_, v in pairs)
+            + ") at the time of the most negative " + m(sp.Symbol("q")) + ", "
+            + m(_eq(G.t_g, sp.Float(tg, 6))) + ", the coefficient is "
+            + m(_eq(sp.Symbol(r"\Delta v") / G.d ** sp.Rational(3, 2), sp.Float(coef, 6)))
+            + (". \\texttt{gearsym.numeric.discontinuity.verify\\_discontinuity\\_map} checks the "
+               "exponent " + m(sp.Rational(3, 2)) + " and this coefficient against accurate integrations."
+               if paper else "."),
+        )
     return sec
 
 
-def _sliding_section() -> Section:
+def _sliding_section(sm=None) -> Section:
+    sm = M.resolve(sm)
+    paper = M.is_paper(sm)
+    x1, x2 = sm.x
+    B0 = sm.boundaries[0]
+    gap0, contact0 = S.gap_and_contact(B0.name, sm)
+    others = [S.gap_and_contact(b.name, sm)[1] for b in sm.boundaries[1:]]
     sec = Section(
         "Sliding along the boundaries",
         "The Filippov field on a boundary with normal " + m(sp.Symbol("n")) + " is the convex "
         "combination (25), " + m(_eq(sp.MatrixSymbol("F^0", 2, 1), SL.lam * sp.MatrixSymbol("F^beta", 2, 1)
                                  + (1 - SL.lam) * sp.MatrixSymbol("F^alpha", 2, 1)))
         + ", with " + m(SL.lam) + " from " + m(_eq(_nF("F^0"), 0)) + " (eq.\\ (26)); the input field is "
-        + m(sp.Symbol("F^(2)")) + ", the output field " + m(sp.Symbol("F^(1)")) + " (or " + m(sp.Symbol("F^(3)")) + ").",
+        + m(sp.Symbol(f"F^({gap0[1:]})")) + ", the output field " + m(sp.Symbol(f"F^({contact0[1:]})"))
+        + "".join(" (or " + m(sp.Symbol(f"F^({o[1:]})")) + ")" for o in others) + ".",
     )
     lam = SL.lam
-    for b in ("D12", "D23"):
-        u = SL.unperturbed_sliding(b)
+    for b in sm.boundaries:
+        u = SL.unperturbed_sliding(b.name, sm)
         sec.add(
-            "On " + m(_eq(M.BOUNDARY_BY_NAME[b].h, 0)) + " with " + m(_eq(sp.Symbol("n"), sp.Matrix([1, 0]).T))
+            "On " + m(_eq(b.h, 0)) + " with " + m(_eq(sp.Symbol("n"), sp.Matrix([1, 0]).T))
             + " the numerator and the denominator of " + m(lam) + " are "
             + m(u.numerator) + " and " + m(u.denominator) + ":",
             check=(u.denominator == 0, "the denominator is identically zero, so $\\lambda$ is undefined: "
                    + m(u.value_at_x2_zero) + " ($0/0$) at $x_2 = 0$ and unbounded otherwise."),
         )
-    p = SL.perturbed_sliding("D12")
+    p = SL.perturbed_sliding(B0.name, sm)
     sec.add(
-        "On the perturbed boundary " + m(_eq(M.x1 + SL.delta * M.x2, 1)) + " with "
+        "On the perturbed boundary " + m(_eq(x1 + SL.delta * x2, B0.value)) + " with "
         + m(_eq(sp.Symbol("n"), p.normal.T)) + " (eq.\\ (28)):",
-        _eq(_nF("F^(2)"), p.nF_alpha),
-        _eq(_nF("F^(1)"), p.nF_beta),
+        _eq(_nF(f"F^({gap0[1:]})"), p.nF_alpha),
+        _eq(_nF(f"F^({contact0[1:]})"), p.nF_beta),
         _eq(lam, p.lam),
     )
+    rest = [SL.perturbed_sliding(b.name, sm) for b in sm.boundaries[1:]]
+    last = sm.boundaries[-1]
     sec.add(
         "The convex combination (25) with this " + m(lam) + ", evaluated on the perturbed boundary, and the "
-        "field solved from " + m(_eq(_nF("F^0"), 0)) + " with " + m(_eq(sp.Symbol("F^0_1"), M.x2))
+        "field solved from " + m(_eq(_nF("F^0"), 0)) + " with " + m(_eq(sp.Symbol("F^0_1"), x2))
         + " agree:",
         _eq(sp.Symbol("F^0"), p.F0_convex),
         _eq(sp.Symbol("F^0"), p.F0),
-        check=(_zero(p.F0_convex - p.F0), "the difference simplifies to zero (also on $x_1 + \\delta x_2 = -1$)."
-               if _zero(SL.perturbed_sliding("D23").F0_convex - p.F0) else "D23 differs."),
+        check=(_zero(p.F0_convex - p.F0), ("the difference simplifies to zero (also on $x_1 + \\delta x_2 = -1$)."
+               if paper else "the difference simplifies to zero (also on "
+               + m(_eq(x1 + SL.delta * x2, last.value)) + ").")
+               if all(_zero(q.F0_convex - p.F0) for q in rest) else last.name + " differs."),
     )
     Y = sp.Matrix([sp.Function("x1")(M.t), sp.Function("x2")(M.t)])
     sec.add("So the sliding dynamics is the linear system (30):",
             _eq(Y.diff(M.t), sp.MatMul(p.matrix, Y, evaluate=False), evaluate=False))
     for sign in (1, -1):
-        s = SL.sliding_solutions(sign)
+        s = SL.sliding_solutions(sign, sm)
         sec.add(
-            "With " + m(_eq(sp.Function("x1")(0), sign)) + ", " + m(_eq(sp.Function("x2")(0), SL.x20))
+            "With " + m(_eq(sp.Function("x1")(0), s.sign)) + ", " + m(_eq(sp.Function("x2")(0), SL.x20))
             + " \\texttt{sp.dsolve} gives",
             *s.dsolve,
             check=(
-                s.dsolve_residual == sp.zeros(2, 1) and s.dsolve_initial == (sign, SL.x20),
+                s.dsolve_residual == sp.zeros(2, 1) and s.dsolve_initial == (s.sign, SL.x20),
                 "substituted into (30) the residual is zero and the initial values are met.",
             ),
         )
         sec.add(
-            "The paper's (31) for this sign,",
+            "The paper's (31) for this sign," if paper else "The form of the paper's (31) on this boundary,",
             s.paper[0],
             check=(
-                s.paper_residual == sp.zeros(2, 1) and not _zero(s.paper_initial[0] - sign)
+                s.paper_residual == sp.zeros(2, 1) and not _zero(s.paper_initial[0] - s.sign)
                 and s.paper_on_perturbed_boundary == 0,
                 "it solves (30), but at $t = 0$ it gives " + m(_eq(sp.Function("x1")(0), s.paper_initial[0]))
                 + ": it is the solution starting on the perturbed boundary, and "
-                + m(_eq(sp.Function("x1")(M.t) + SL.delta * sp.Function("x2")(M.t) - sign,
+                + m(_eq(sp.Function("x1")(M.t) + SL.delta * sp.Function("x2")(M.t) - s.sign,
                           s.paper_on_perturbed_boundary)) + " along it.",
             ),
         )
@@ -782,9 +984,110 @@ def _objs(obj) -> list:
     return [obj]
 
 
+def _model_section(sm, model=None) -> Section:
+    """The model's equation of motion, its parts and its first-order fields (replaces the reduction)."""
+    st = sm.structure
+    x1, x2 = sm.x
+    t = M.t
+    u = sp.Function("u")(t)
+    if st.n != 1:  # pragma: no cover - symbolic_model refuses n > 1 first
+        raise NotImplementedError("the derivation of models with more than one coordinate")
+    f = sp.Function("f")
+    dfun = sp.Function("d")
+    lhs = st.mass[0][0] * u.diff(t, 2) + st.damping[0][0] * u.diff(t) + st.stiffness[0][0] * u
+    parts = []
+    for i, e in enumerate(st.elements):
+        tag = "" if len(st.elements) == 1 else f"_{i + 1}"
+        le = e.direction[0]
+        fe, de = sp.Function("f" + tag), sp.Function("d" + tag)
+        ke = sp.Function("k" + tag)(t)
+        dd = de(le * u) if e.damping_when == "contact" else sp.Integer(1)
+        lhs += le * (e.damping * dd * le * u.diff(t) + ke * fe(le * u))
+        dz = sp.Piecewise((x1 - e.gap_drive, x1 >= e.gap_drive), (x1 + e.gap_back, x1 <= -e.gap_back), (0, True))
+        parts.append(_eq(ke, e.stiffness_expr(st.omega, t)))
+        parts.append(_eq(fe(x1), dz))
+        if e.damping_when == "contact":
+            parts.append(_eq(de(x1), sp.Piecewise((0, (x1 > -e.gap_back) & (x1 < e.gap_drive)), (1, True))))
+    q = sp.Function("q")(t)
+    sec = Section(
+        "The model",
+        "The model object (structure " + prose(f"`{st.name}`") + ", fingerprint "
+        + prose(f"`{st.fingerprint}`") + ") describes a clearance-type gear model; its equation of "
+        "motion, printed from its SymPy expressions, is",
+    )
+    sec.add("", _eq(lhs, q))
+    sec.add("with the stiffness, the dead zone of the clearance"
+            + (" and the damping switch (the damping acts only in contact)"
+               if any(e.damping_when == "contact" for e in st.elements) else "")
+            + " and the right-hand side", *parts, _eq(q, sm.forcing))
+    rows = []
+    vals = dict(zip(st.parameters, model.values)) if model is not None else {}
+    for name, sym in zip(st.parameters, st.symbols):
+        rows.append([prose(f"`{name}`"), m(sym)] + ([m(sp.Float(vals[name], 6))] if vals else []))
+    sec.add("Its parameters" + (" and their values" if vals else "") + ":",
+            _table(["name", "symbol"] + (["value"] if vals else []), rows, "lll" if vals else "ll"))
+    # second construction of the fields: the branch of f (and d) substituted into the equation of motion
+    ok = True
+    for r in sm.regions:
+        sub = {}
+        for i, e in enumerate(st.elements):
+            tag = "" if len(st.elements) == 1 else f"_{i + 1}"
+            lab = r.branches[i]
+            delta = e.direction[0] * u
+            sub[sp.Function("f" + tag)(delta)] = {"+": delta - e.gap_drive, "0": 0, "-": delta + e.gap_back}[lab]
+            sub[sp.Function("d" + tag)(delta)] = 0 if lab == "0" else 1
+            sub[sp.Function("k" + tag)(t)] = e.stiffness_expr(st.omega, t)
+        acc = sp.solve(sp.Eq(lhs.subs(sub), sm.forcing), u.diff(t, 2))[0]
+        acc = acc.subs({u.diff(t): x2}).subs({u: x1})
+        ok &= _zero(sp.Matrix([x2, acc]) - r.field)
+    sec.add(
+        "With " + m(_eq(x1, u)) + ", " + m(_eq(x2, u.diff(t))) + " and the branch of the dead zone in "
+        "each region, the first-order fields are",
+        *(_eq(sp.Symbol(f"F^({r.index})"), r.field) for r in sm.regions),
+        check=(ok, "each equals the equation of motion above with the region's branch of "
+               + m(f(x1)) + (" and " + m(dfun(x1)) if any(e.damping_when == "contact" for e in st.elements) else "")
+               + " substituted and solved for " + m(u.diff(t, 2)) + "."),
+    )
+    return sec
+
+
+_ABSTRACT_PAPER = r"""Every formula in this document was computed by SymPy from the model of He et al.\ (Discrete Dyn.\
+Nat.\ Soc.\ 2018, 3498057) and printed with \texttt{sympy.latex}; nothing is typed by hand. Each
+``Check'' line reports a symbolic verification that the code performed while writing this file.
+The last section lists the corrections to the paper that these computations found."""
+
+_ABSTRACT_MODEL = r"""Every formula in this document was computed by SymPy from a model object of gearsym (the class
+of clearance-type gear models of He et al.\ (Discrete Dyn.\ Nat.\ Soc.\ 2018, 3498057), eq.\ (2))
+and printed with \texttt{sympy.latex}; nothing is typed by hand. Each ``Check'' line reports a
+symbolic verification that the code performed while writing this file."""
+
+
+def _model_key(model):
+    """(structure, Model or None) of a ``model`` argument, for the cache."""
+    from ..model.convert import as_model
+    from ..model.spec import Model
+    from ..params import GearParams
+
+    if isinstance(model, GearParams):
+        model = as_model(model)
+    return M.resolve(model).structure, (model if isinstance(model, Model) else None)
+
+
+def build_derivation(model=None) -> Derivation:
+    """The full derivation of a model (None: the paper's): the paper's has reduction, system,
+    saltation, grazing, sliding and corrections; any other model the same structure with its own
+    equations, its saltation matrices and Liouville invariant, and no corrections section.
+
+    ``model``: a Model (its values give the numeric example), a Structure or a SymbolicModel.
+    """
+    structure, values_model = _model_key(model)
+    if structure == M.PAPER_SYMBOLIC.structure:
+        return _paper_derivation()
+    return _model_derivation(structure, values_model)
+
+
 @lru_cache(maxsize=1)
-def build_derivation() -> Derivation:
-    """The full derivation: reduction, system, saltation, grazing, sliding, corrections."""
+def _paper_derivation() -> Derivation:
     return Derivation(
         "The gear pair with backlash: a SymPy derivation",
         [
@@ -798,17 +1101,53 @@ def build_derivation() -> Derivation:
     )
 
 
+@lru_cache(maxsize=8)
+def _model_derivation(structure, model) -> Derivation:
+    sm = M.resolve(structure)
+    return Derivation(
+        f"Model \\texttt{{{_latex_name(structure.name)}}}: a SymPy derivation",
+        [
+            _model_section(sm, model),
+            _system_section(sm),
+            _saltation_section(sm),
+            _grazing_section(sm, model),
+            _sliding_section(sm),
+        ],
+        abstract=_ABSTRACT_MODEL,
+    )
+
+
+def _latex_name(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9 .,:+-]", lambda mt: "\\" + mt.group(0) if mt.group(0) in "_&%#$" else "", name)
+
+
+def derivation_name(model=None) -> str:
+    """The file name of a model's derivation: ``gear_pair.tex`` for the paper's, else the structure's
+    name (letters, digits, ``-`` and ``_`` kept) with ``.tex``.
+
+    >>> from gearsym.model import gear_model
+    >>> derivation_name(), derivation_name(gear_model(damping="contact"))
+    ('gear_pair.tex', 'gear.tex')
+    """
+    sm = M.resolve(model)
+    if sm.structure == M.PAPER_SYMBOLIC.structure:
+        return "gear_pair.tex"
+    stem = re.sub(r"[^A-Za-z0-9_-]", "_", sm.structure.name) or "model"
+    return ("model_" + stem if stem == "gear_pair" else stem) + ".tex"
+
+
 # ---------------------------------------------------------------------------------------------
 # Files.
 
 
-def write_latex(out_dir: str | os.PathLike[str], name: str = "gear_pair.tex") -> Path:
-    """Write the document to ``out_dir/name`` atomically (temp file + os.replace); returns the path.
+def write_latex(out_dir: str | os.PathLike[str], name: str | None = None, model=None) -> Path:
+    """Write the derivation of ``model`` (None: the paper's) to ``out_dir/name`` atomically
+    (temp file + os.replace); returns the path.  ``name`` defaults to :func:`derivation_name`.
 
     The folder must exist and be writable (the CLI checks it with ``check_writable_dir``).
     """
-    path = Path(out_dir) / name
-    atomic_write(path, build_derivation().to_latex().encode("utf-8"))
+    path = Path(out_dir) / (name or derivation_name(model))
+    atomic_write(path, build_derivation(model).to_latex().encode("utf-8"))
     return path
 
 

@@ -55,73 +55,110 @@ class GrazingConditions:
     L2h_at_point: sp.Expr
 
 
-@lru_cache(maxsize=8)
-def grazing_conditions(boundary: str, region: str) -> GrazingConditions:
-    """Conditions (19)/(32) derived for boundary ``D12`` or ``D23`` and an adjacent region.
+def grazing_conditions(boundary: str, region: str, model=None) -> GrazingConditions:
+    """Conditions (19)/(32) derived for a boundary of the model and an adjacent region.
 
-    The grazing point is ``(u_b, 0)`` with ``u_b = +1`` (D12) or ``-1`` (D23): there ``h = 0`` and
-    ``L_F h = x2 = 0``; ``L_F^2 h`` is evaluated there.
+    The grazing point is ``(u_b, 0)`` with ``u_b`` the boundary's value (paper: ``+1`` for D12,
+    ``-1`` for D23; ``-backlash_back`` for an asymmetric gap): there ``h = 0`` and
+    ``L_F h = x2 = 0``; ``L_F^2 h`` is evaluated there.  ``model``: None for the paper's.
 
     >>> g = grazing_conditions("D12", "D1")
     >>> g.Lh, g.L2h_at_point
     (x2, f_av + f_e*omega**2*cos(omega*t + phi))
     """
-    B = M.BOUNDARY_BY_NAME[boundary]
+    return _grazing_conditions(boundary, region, M.resolve(model).structure)
+
+
+@lru_cache(maxsize=64)
+def _grazing_conditions(boundary: str, region: str, structure) -> GrazingConditions:
+    sm = M.resolve(structure)
+    B = sm.boundary(boundary)
     if region not in (B.plus, B.minus):
         raise ValueError(f"region {region} is not adjacent to boundary {boundary}")
-    F = M.REGION_BY_NAME[region].field
-    Lh = lie_derivative(B.h, F)
-    L2h = lie_derivative(Lh, F)
-    ub = int(sp.solve(B.h, M.x1)[0])
-    at = sp.simplify(L2h.subs({M.x1: ub, M.x2: 0}))
+    F = sm.region(region).field
+    Lh = lie_derivative(B.h, F, sm.STATE, sm.t)
+    L2h = lie_derivative(Lh, F, sm.STATE, sm.t)
+    ub = sp.solve(B.h, sm.x[0])[0]
+    ub = int(ub) if ub.is_Integer else ub
+    at = sp.simplify(L2h.subs({sm.x[0]: ub, sm.x[1]: 0}))
     return GrazingConditions(boundary, region, B.h, Lh, L2h, (ub, 0), at)
 
 
-def all_grazing_conditions() -> list[GrazingConditions]:
-    """The four (boundary, adjacent region) pairs: D12 with D1, D2; D23 with D2, D3."""
+def all_grazing_conditions(model=None) -> list[GrazingConditions]:
+    """Every (boundary, adjacent region) pair of the model: for the paper D12 with D1, D2; D23 with D2, D3."""
+    sm = M.resolve(model)
     out = []
-    for B in M.BOUNDARIES:
+    for B in sm.boundaries:
         for r in (B.plus, B.minus):
-            out.append(grazing_conditions(B.name, r))
+            out.append(grazing_conditions(B.name, r, sm))
     return out
 
 
-def touching_side(boundary: str, L2h_value: float) -> str:
+def touching_side(boundary: str, L2h_value: float, model=None) -> str:
     """The region from which the flow touches the boundary: ``plus`` side if L_F^2 h > 0, else ``minus``.
 
     >>> touching_side("D12", -0.01)
     'D2'
     """
-    B = M.BOUNDARY_BY_NAME[boundary]
+    B = M.resolve(model).boundary(boundary)
     if L2h_value == 0:
         raise ValueError("L_F^2 h = 0: degenerate grazing, higher derivatives decide")
     return B.plus if L2h_value > 0 else B.minus
 
 
-@lru_cache(maxsize=1)
-def degenerate_grazing_phases() -> tuple[sp.Expr, ...]:
-    """Solutions phi of q(t) = 0 (sorted), i.e. phi = +-arccos(-f_av/(f_e omega^2)) - omega t mod 2 pi.
+def _first_forcing(model=None) -> tuple[sp.Expr, sp.Expr, sp.Symbol | None]:
+    """(B, rest, phase): the forcing q(t) = rest + B cos(m omega t + phase) split at its first harmonic.
+
+    ``phase`` is None when the model has no harmonic forcing or its first phase is not a symbol.
+    """
+    sm = M.resolve(model)
+    s = sm.structure
+    if not s.forcing:
+        return sp.Integer(0), sm.forcing, None
+    f = s.forcing[0]
+    B = f.amplitude[0]
+    term = B * sp.cos(f.order * s.omega * sm.t + f.phase)
+    rest = sp.simplify(sm.forcing - term)
+    return B, rest, (f.phase if isinstance(f.phase, sp.Symbol) else None)
+
+
+def degenerate_grazing_phases(model=None) -> tuple[sp.Expr, ...]:
+    """Solutions phi of q(t) = 0 (sorted), for the paper phi = +-arccos(-f_av/(f_e omega^2)) - omega t mod 2 pi.
+
+    ``phi`` is the phase of the model's first forcing harmonic (empty when it has none).
 
     >>> sols = degenerate_grazing_phases()
     >>> all(sp.simplify(M.forcing.subs(M.phi, s)) == 0 for s in sols)
     True
     """
-    sols = sp.solve(sp.Eq(M.forcing, 0), M.phi)
+    return _degenerate_grazing_phases(M.resolve(model).structure)
+
+
+@lru_cache(maxsize=16)
+def _degenerate_grazing_phases(structure) -> tuple[sp.Expr, ...]:
+    sm = M.resolve(structure)
+    B, rest, phase = _first_forcing(sm)
+    if phase is None:
+        return ()
+    f = structure.forcing[0]
+    # rest + B cos(theta) = 0 with theta = m omega t + phi: theta = +-acos(-rest/B) (mod 2 pi)
+    theta = f.order * structure.omega * sm.t
+    root = sp.acos(-rest / B)
+    sols = (root - theta, 2 * sp.pi - root - theta)
     return tuple(sorted((sp.simplify(s) for s in sols), key=sp.default_sort_key))
 
 
-def degenerate_grazing_existence() -> sp.Expr:
-    """The condition |f_av| <= |f_e| omega^2 for the arccos of :func:`degenerate_grazing_phases` to be real.
+def degenerate_grazing_existence(model=None) -> sp.Expr:
+    """The condition for the arccos of :func:`degenerate_grazing_phases` to be real.
 
-    It is derived as the condition that ``-f_av/(f_e omega^2)`` lies in [-1, 1] (the range of
-    cos), i.e. ``|f_av/(f_e omega^2)| <= 1``.
+    With ``q(t) = rest(t) + B cos(m omega t + phi)`` it is ``|rest| <= |B|`` (the range of cos);
+    for the paper ``rest = f_av``, ``B = f_e omega^2``: ``|f_av| <= |f_e| omega^2``.
 
     >>> degenerate_grazing_existence()
     Abs(f_av) <= omega**2*Abs(f_e)
     """
-    arg = -M.f_av / (M.f_e * M.omega**2)
-    scale = sp.Abs(M.f_e) * M.omega**2  # > 0 for f_e != 0
-    return sp.Le(sp.simplify(sp.Abs(arg) * scale), scale)
+    B, rest, _ = _first_forcing(model)
+    return sp.Le(sp.simplify(sp.Abs(rest)), sp.simplify(sp.Abs(B)))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -237,30 +274,51 @@ class GrazingCorrection:
     coefficient: sp.Expr
 
 
-@lru_cache(maxsize=1)
-def grazing_correction() -> GrazingCorrection:
+def grazing_correction(model=None) -> GrazingCorrection:
     """Derive the 3/2-law correction with sympy.integrate (symbols d > 0, a < 0, k_g = k(t_g) > 0).
+
+    The top boundary (D12, u = b+) of the model, grazed from the gap region below it into the
+    contact region above.  The extra force of contact is linear in the state,
+    ``-k(t) (x1 - b+) - c x2``; along the excursion ``x1 = b+ + d + a s^2/2``, ``x2 = a s``, the
+    damping part integrates to zero over the symmetric excursion, so the law is that of the paper
+    for every model of the class.
 
     >>> g = grazing_correction()
     >>> sp.simplify(g.delta_v + k_g*4*sp.sqrt(2)/3*d**sp.Rational(3, 2)/sp.sqrt(-a))
     0
     """
-    D1, D2 = M.REGION_BY_NAME["D1"], M.REGION_BY_NAME["D2"]
-    apex = {M.x1: 1 + d, M.x2: 0, M.t: t_g}
-    acc = sp.simplify(D2.field[1].subs(apex))  # = q(t_g)
-    assert sp.simplify(acc - M.forcing.subs(M.t, t_g)) == 0
-    # Taylor expansion of the reference (D2) orbit about the apex, with q(t_g) named a.
-    expansion = (1 + d) - 1 + 0 * s + a * s**2 / 2
+    return _grazing_correction(M.resolve(model).structure)
+
+
+@lru_cache(maxsize=16)
+def _grazing_correction(structure) -> GrazingCorrection:
+    from .saltation import gap_and_contact
+
+    sm = M.resolve(structure)
+    x1, x2 = sm.x
+    B = sm.boundaries[0]
+    gap, contact = gap_and_contact(B.name, sm)
+    if contact != B.plus:  # pragma: no cover - the top boundary always has contact above
+        raise ValueError(f"boundary {B.name}: no contact region above it")
+    ub = B.value
+    G2, C2 = sm.region(gap).field[1], sm.region(contact).field[1]
+    apex = {x1: ub + d, x2: 0, sm.t: t_g}
+    acc = sp.simplify(G2.subs(apex))  # = q(t_g)
+    assert sp.simplify(acc - sm.forcing.subs(sm.t, t_g)) == 0
+    # Taylor expansion of the reference (gap) orbit about the apex, with q(t_g) named a.
+    expansion = (ub + d) - ub + 0 * s + a * s**2 / 2
     roots = tuple(sorted(sp.solve(sp.Eq(expansion, 0), s), key=sp.default_sort_key))
     lo, hi = min(roots, key=lambda r: float(r.subs({d: 1, a: -1}))), max(
         roots, key=lambda r: float(r.subs({d: 1, a: -1}))
     )
     duration = sp.simplify(hi - lo)
-    force = sp.simplify(D1.field[1] - D2.field[1])  # -k(t)(x1 - 1)
-    stiff = sp.simplify(-force / (M.x1 - 1))
-    assert sp.simplify(stiff - M.stiffness) == 0
+    force = sp.simplify(C2 - G2)  # -k(t)(x1 - b+) [- c x2 with contact damping]
+    stiff = sp.simplify(-force.diff(x1))
+    assert sp.simplify(stiff - sm.stiffness) == 0
+    damp = sp.simplify(-force.diff(x2))
+    assert sp.simplify(force + stiff * (x1 - ub) + damp * x2) == 0
     # Leading order: k(t) frozen at k_g = k(t_g) over the short excursion.
-    force_along = (sp.simplify(force / stiff) * k_g).subs(M.x1, 1 + expansion)
+    force_along = -k_g * expansion - damp * sp.diff(expansion, s)
     dv = sp.simplify(sp.integrate(force_along, (s, lo, hi)))
     du = sp.simplify(sp.integrate((hi - s) * force_along, (s, lo, hi)))
     coef = sp.simplify(dv / d ** sp.Rational(3, 2))
@@ -273,7 +331,7 @@ def velocity_correction_coefficient(t_graze: float, params) -> float:
     Parameters
     ----------
     t_graze : grazing time t_g (dimensionless), where q(t_g) < 0 is required.
-    params : any object with attributes xi, k1, omega, f_e, f_av, phi (e.g. GearParams).
+    params : a GearParams (the paper's model) or any Model.
 
     Returns
     -------
@@ -284,9 +342,13 @@ def velocity_correction_coefficient(t_graze: float, params) -> float:
     >>> round(velocity_correction_coefficient(3.141592653589793, p), 6)   # k = 1, a = -1
     -1.885618
     """
-    values = {sym: float(getattr(params, sym.name)) for sym in M.PARAMS}
-    kv = float(M.stiffness.subs(values).subs(M.t, t_graze))
-    av = float(M.forcing.subs(values).subs(M.t, t_graze))
+    from ..model.convert import as_model
+
+    model = as_model(params)
+    sm = M.resolve(model)
+    values = dict(zip(model.structure.symbols, model.values))
+    kv = float(sm.stiffness.subs(values).subs(sm.t, t_graze))
+    av = float(sm.forcing.subs(values).subs(sm.t, t_graze))
     if not av < 0:
-        raise ValueError(f"q(t_g) = {av} must be < 0 for a D2 orbit to graze u = 1 from below")
-    return float(grazing_correction().coefficient.subs({k_g: kv, a: av}))
+        raise ValueError(f"q(t_g) = {av} must be < 0 for a gap orbit to graze the top boundary from below")
+    return float(grazing_correction(model).coefficient.subs({k_g: kv, a: av}))

@@ -12,7 +12,9 @@ the branches of the dead zone f(u) of eq. (8).  Every field is linear in the sta
 Nothing here is typed by hand any more: every table is the :class:`~gearsym.model.SymbolicModel`
 that :func:`gearsym.model.symbolic_model` derives from the paper's model object
 (:func:`gearsym.model.paper_model`); this module names its parts the way the paper does, for the
-derivation and the checks.  Any other model's tables come from ``symbolic_model(model.structure)``.
+derivation and the checks.  Any other model's tables come from ``symbolic_model(model.structure)``;
+:func:`resolve` is the one place where the symbolic modules turn a ``model`` argument (None for the
+paper, a Model, a Structure, a SymbolicModel or a GearParams) into its SymbolicModel.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from ..model.clearance import BoundarySubset as BoundarySubset
 from ..model.clearance import Region as Region
 from ..model.clearance import region_symbol as region_symbol
 from ..model.clearance import subset_symbol as subset_symbol
+from ..model.clearance import SymbolicModel
 from ..model.clearance import symbolic_model
 from ..model.gear import F_AV as f_av
 from ..model.gear import F_E as f_e
@@ -33,6 +36,7 @@ from ..model.gear import OMEGA as omega
 from ..model.gear import PHI as phi
 from ..model.gear import XI as xi
 from ..model.gear import gear_structure
+from ..model.spec import Structure
 
 PAPER_SYMBOLIC = symbolic_model(gear_structure())
 
@@ -45,6 +49,39 @@ PARAMS = PAPER_SYMBOLIC.PARAMS
 #: Mesh stiffness k(t) (eq. (6) made dimensionless) and the right-hand side q(t) of eq. (7).
 stiffness = PAPER_SYMBOLIC.stiffness
 forcing = PAPER_SYMBOLIC.forcing
+
+
+def resolve(model=None) -> "SymbolicModel":
+    """The :class:`~gearsym.model.SymbolicModel` of ``model``; None means the paper's model.
+
+    Accepts a SymbolicModel (returned as is), a :class:`~gearsym.model.Structure`, a
+    :class:`~gearsym.model.Model` or a :class:`~gearsym.params.GearParams`.
+
+    >>> resolve() is PAPER_SYMBOLIC
+    True
+    >>> from gearsym.model import gear_model
+    >>> [b.value for b in resolve(gear_model(backlash_back=0.6)).boundaries]
+    [1, -b_b]
+    """
+    if model is None:
+        return PAPER_SYMBOLIC
+    if isinstance(model, SymbolicModel):
+        return model
+    if isinstance(model, Structure):
+        return symbolic_model(model)
+    from ..model.convert import as_model
+
+    return symbolic_model(as_model(model).structure)
+
+
+def is_paper(model=None) -> bool:
+    """True when ``model`` (any kind :func:`resolve` takes) has the paper's structure, eq. (7)-(8).
+
+    >>> from gearsym.model import gear_model
+    >>> is_paper(), is_paper(gear_model(f_av=0.3)), is_paper(gear_model(damping="contact"))
+    (True, True, False)
+    """
+    return resolve(model).structure == PAPER_SYMBOLIC.structure
 
 
 def dead_zone(u: sp.Expr) -> sp.Piecewise:

@@ -12,6 +12,12 @@ Jacobians jump: ``A_1 - A_2 = [[0, 0], [-k(t), 0]]``.
 The reverse crossing has ``S_rev = I + (f- - f+) grad(h) / (grad(h) . f+)``, and by the
 Sherman-Morrison formula ``S_rev = S^{-1}`` for any fields: this is what eq. (17) should say
 (``S_12 = S_21^{-1}``, as the paper's (38) does); the paper's (17) repeats (16).
+
+Every function takes a ``model`` (None: the paper's; a Model, Structure or SymbolicModel) and
+derives from its regions, boundaries and subsets.  With mesh damping only in contact
+(``damping = "contact"``) the field jumps across a boundary by the damping force ``-c u'``, and
+``S = I + (0, -c u')^T (1, 0) / u'`` is the shear ``[[1, 0], [-c, 1]]`` entering contact
+(``[[1, 0], [c, 1]]`` leaving it), with ``det S = 1``.
 """
 
 from __future__ import annotations
@@ -20,106 +26,88 @@ from functools import lru_cache
 
 import sympy as sp
 
+from ..model.invariants import saltation_formula
+from ..model.invariants import saltation_matrix as saltation_on_boundary
 from . import model as M
 
 
-def saltation_matrix(
-    f_minus: sp.Matrix,
-    f_plus: sp.Matrix,
-    h: sp.Expr,
-    state: sp.Matrix | tuple[sp.Symbol, ...],
-    time: sp.Symbol | None = None,
-) -> sp.Matrix:
-    """Saltation matrix S = I + (f+ - f-) grad h / (grad h . f- + dh/dt) of eq. (16), any dimension n.
-
-    Parameters
-    ----------
-    f_minus : field (n x 1) before the crossing.
-    f_plus : field (n x 1) after the crossing.
-    h : scalar boundary function, the boundary is h = 0.
-    state : the n state symbols.
-    time : if given and ``h`` depends on it, ``dh/dt`` is added to the denominator (a moving
-        boundary); the model's boundaries do not move.
-
-    Returns
-    -------
-    The n x n matrix S (not simplified).
-
-    >>> a, b1, b2 = sp.symbols("a b1 b2")
-    >>> X = sp.Matrix(sp.symbols("y1 y2"))
-    >>> sp.simplify(saltation_matrix(sp.Matrix([a, 0]), sp.Matrix([b1, b2]), X[0], X))
-    Matrix([
-    [b1/a, 0],
-    [b2/a, 1]])
-    """
-    X = sp.Matrix(state)
-    fm, fp = sp.Matrix(f_minus), sp.Matrix(f_plus)
-    n = X.shape[0]
-    if fm.shape != (n, 1) or fp.shape != (n, 1):
-        raise ValueError(f"fields must be {n}x1 column vectors, got {fm.shape} and {fp.shape}")
-    grad = sp.Matrix([h]).jacobian(X)
-    denom = (grad * fm)[0, 0]
-    if time is not None:
-        denom += sp.diff(h, time)
-    if denom == 0:
-        raise ValueError("grad(h) . f- is identically zero: the crossing is not transversal")
-    return sp.eye(n) + (fp - fm) * grad / denom
+#: The general formula (eq. (16)), one implementation for every layer.
+saltation_matrix = saltation_formula
 
 
-def on_boundary(expr, subset: str):
+def on_boundary(expr, subset: str, model=None):
     """Evaluate ``expr`` on the boundary of a subset dD_ij: substitute x1 = u of that subset.
+
+    ``model``: any kind :func:`gearsym.symbolic.model.resolve` takes (None: the paper's).
 
     >>> on_boundary(M.x1 - 1, "dD21")
     0
     """
-    return expr.subs(M.x1, M.SUBSET_BY_NAME[subset].u)
+    sm = M.resolve(model)
+    return expr.subs(sm.x[0], sm.subset(subset).u)
 
 
-@lru_cache(maxsize=8)
-def model_saltation(subset: str, evaluate_on_boundary: bool = True) -> sp.Matrix:
-    """S_ij of the model for the crossing of subset ``dD_ij`` (from D_i into D_j), eq. (37).
+def model_saltation(subset: str, evaluate_on_boundary: bool = True, model=None) -> sp.Matrix:
+    """S_ij of a model for the crossing of subset ``dD_ij`` (from D_i into D_j), eq. (37).
 
-    The boundary is that of the subset (h = x1 - 1 or x1 + 1), ``f-`` the field of D_i and
-    ``f+`` that of D_j (from :data:`~gearsym.symbolic.model.BOUNDARY_SUBSETS`).
+    The boundary is that of the subset, ``f-`` the field of D_i and ``f+`` that of D_j (from the
+    model's :class:`~gearsym.model.SymbolicModel`); on the boundary the matrix is
+    :func:`gearsym.model.invariants.saltation_matrix`.  For the paper's model every S is I; with
+    damping only in contact (``damping = "contact"``) the field jumps by ``(0, -+c u')`` and S is
+    the shear ``[[1, 0], [-c, 1]]`` entering contact, ``[[1, 0], [c, 1]]`` leaving it.
 
     Parameters
     ----------
-    subset : "dD12", "dD21", "dD23" or "dD32".
-    evaluate_on_boundary : substitute x1 = +-1 and simplify (then S = I); False returns the
+    subset : a boundary subset name of the model, e.g. "dD12", "dD21", "dD23" or "dD32".
+    evaluate_on_boundary : substitute x1 = u of the boundary and simplify; False returns the
         formula off the boundary (not I: it shows why the evaluation point matters).
+    model : None for the paper's model, else a Model, Structure or SymbolicModel.
 
     >>> model_saltation("dD21")
     Matrix([
     [1, 0],
     [0, 1]])
+    >>> from gearsym.model import gear_model
+    >>> model_saltation("dD21", model=gear_model(damping="contact")).tolist()
+    [[1, 0], [-2*xi, 1]]
     """
-    s = M.SUBSET_BY_NAME[subset]
-    fm = M.REGION_BY_NAME[s.source].field
-    fp = M.REGION_BY_NAME[s.target].field
-    h = M.BOUNDARY_BY_NAME[s.boundary].h
-    S = saltation_matrix(fm, fp, h, M.STATE)
+    return _model_saltation(subset, evaluate_on_boundary, M.resolve(model).structure)
+
+
+@lru_cache(maxsize=64)
+def _model_saltation(subset: str, evaluate_on_boundary: bool, structure) -> sp.Matrix:
     if evaluate_on_boundary:
-        return sp.simplify(on_boundary(S, subset))
+        return saltation_on_boundary(structure, subset)
+    sm = M.resolve(structure)
+    s = sm.subset(subset)
+    S = saltation_formula(sm.region(s.source).field, sm.region(s.target).field,
+                          sm.boundary(s.boundary).h, sm.STATE)
     return sp.simplify(S)
 
 
-def all_model_saltations() -> dict[str, sp.Matrix]:
-    """{"S12": S_12, "S21": ..., "S23": ..., "S32": ...} on the boundary (all the identity)."""
-    return {"S" + s.name[2:]: model_saltation(s.name) for s in M.BOUNDARY_SUBSETS}
+def saltation_name(subset: str) -> str:
+    """The matrix name of a subset: ``"dD21"`` -> ``"S21"``."""
+    return "S" + subset[2:]
 
 
-def field_jump(subset: str) -> sp.Matrix:
-    """f+ - f- across a subset, simplified on the boundary: the zero vector (f(+-1) = 0).
+def all_model_saltations(model=None) -> dict[str, sp.Matrix]:
+    """{"S12": S_12, "S21": ..., ...} on the boundary for every subset of the model (paper: all I)."""
+    return {saltation_name(s.name): model_saltation(s.name, model=model) for s in M.resolve(model).subsets}
+
+
+def field_jump(subset: str, model=None) -> sp.Matrix:
+    """f+ - f- across a subset, simplified on the boundary: the zero vector for the paper (f(+-1) = 0).
 
     >>> field_jump("dD12").T
     Matrix([[0, 0]])
     """
-    s = M.SUBSET_BY_NAME[subset]
-    jump = M.REGION_BY_NAME[s.target].field - M.REGION_BY_NAME[s.source].field
-    return sp.simplify(on_boundary(jump, subset))
+    sm = M.resolve(model)
+    s = sm.subset(subset)
+    jump = sm.region(s.target).field - sm.region(s.source).field
+    return sp.simplify(on_boundary(jump, subset, sm))
 
 
-def jacobian_jump(region_a: str = "D1", region_b: str = "D2") -> sp.Matrix:
+def jacobian_jump(region_a: str = "D1", region_b: str = "D2", model=None) -> sp.Matrix:
     """A_a - A_b, the jump of the Jacobian dF/dx between two regions.
 
     >>> jacobian_jump("D1", "D2")
@@ -127,8 +115,42 @@ def jacobian_jump(region_a: str = "D1", region_b: str = "D2") -> sp.Matrix:
     [                   0, 0],
     [-k1*cos(omega*t) - 1, 0]])
     """
-    A = M.REGION_BY_NAME[region_a].jacobian - M.REGION_BY_NAME[region_b].jacobian
+    sm = M.resolve(model)
+    A = sm.region(region_a).jacobian - sm.region(region_b).jacobian
     return sp.simplify(A)
+
+
+def gap_and_contact(boundary: str, model=None) -> tuple[str, str]:
+    """(gap region, contact region) on the two sides of a boundary: the side where the boundary's
+    element is inside its gap (branch ``0``), and the other side.
+
+    >>> gap_and_contact("D12"), gap_and_contact("D23")
+    (('D2', 'D1'), ('D2', 'D3'))
+    """
+    sm = M.resolve(model)
+    B = sm.boundary(boundary)
+    plus, minus = sm.region(B.plus), sm.region(B.minus)
+    if plus.branches[B.element] == "0":
+        return plus.name, minus.name
+    return minus.name, plus.name
+
+
+def saltation_determinant(subset: str, model=None) -> sp.Expr:
+    """det S of a subset by the matrix determinant lemma: det(I + w g^T) = 1 + g.w = (g.f+)/(g.f-).
+
+    A formula independent of the matrix (it never forms S), both normal components evaluated on
+    the boundary: for every model of the class here ``g.f = x2`` on both sides, so det S = 1.
+
+    >>> from gearsym.model import gear_model
+    >>> saltation_determinant("dD21", gear_model(damping="contact"))
+    1
+    """
+    sm = M.resolve(model)
+    s = sm.subset(subset)
+    g = sm.boundary(s.boundary).gradient
+    fm = on_boundary(sm.region(s.source).field, subset, sm)
+    fp = on_boundary(sm.region(s.target).field, subset, sm)
+    return sp.simplify((g * fp)[0, 0] / (g * fm)[0, 0])
 
 
 @lru_cache(maxsize=1)
@@ -152,17 +174,33 @@ def inverse_relation_general(n: int = 2) -> tuple[sp.Matrix, sp.Matrix, sp.Matri
     return S_fwd, S_rev, sp.simplify(S_rev * S_fwd)
 
 
-def inverse_relation_model() -> dict[str, sp.Matrix]:
-    """S_12 * S_21 and S_32 * S_23 for the model (both I)."""
-    S = all_model_saltations()
-    return {"S12*S21": sp.simplify(S["S12"] * S["S21"]), "S32*S23": sp.simplify(S["S32"] * S["S23"])}
+def inverse_relation_model(model=None) -> dict[str, sp.Matrix]:
+    """Per boundary, S(leaving contact) * S(entering contact): for the paper S_12 * S_21 and
+    S_32 * S_23 (both I); the identity for every model (S_rev = S^{-1}).
+
+    >>> from gearsym.model import gear_model
+    >>> inverse_relation_model(gear_model(damping="contact"))["S12*S21"]
+    Matrix([
+    [1, 0],
+    [0, 1]])
+    """
+    sm = M.resolve(model)
+    S = all_model_saltations(sm)
+    out = {}
+    for B in sm.boundaries:
+        gap, contact = gap_and_contact(B.name, sm)
+        leave = next(s.name for s in sm.subsets if s.boundary == B.name and s.source == contact)
+        enter = next(s.name for s in sm.subsets if s.boundary == B.name and s.target == contact)
+        a, b = saltation_name(leave), saltation_name(enter)
+        out[f"{a}*{b}"] = sp.simplify(S[a] * S[b])
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
 # Periodic mappings (39)-(41): basic mappings composed with the saltation matrix of each crossing.
 
 
-def chain_breaks(sequence: list[tuple[str, str, str]]) -> list[str]:
+def chain_breaks(sequence: list[tuple[str, str, str]], model=None) -> list[str]:
     """Where a cyclic sequence of (name, departure, arrival) does not compose.
 
     A break is an arrival that differs from the next departure (cyclically), or a mapping whose
@@ -172,19 +210,21 @@ def chain_breaks(sequence: list[tuple[str, str, str]]) -> list[str]:
     >>> chain_breaks([("P1", "dD21", "dD12"), ("P5", "dD12", "dD21")])
     []
     """
+    sm = M.resolve(model)
     out = []
     for i, (name, dep, arr) in enumerate(sequence):
         nxt = sequence[(i + 1) % len(sequence)]
         if arr != nxt[1]:
             out.append(f"{name} arrives on {arr} but {nxt[0]} departs from {nxt[1]}")
-        into = M.SUBSET_BY_NAME[dep].target
-        from_ = M.SUBSET_BY_NAME[arr].source
+        into = sm.subset(dep).target
+        from_ = sm.subset(arr).source
         if into != from_:
             out.append(f"{name}: leaving {dep} the flow is in {into}, but {arr} is reached from {from_}")
     return out
 
 
-def periodic_mapping_chain(mapping_names: list[str], paper: bool = False) -> tuple[list[str], list[str]]:
+def periodic_mapping_chain(mapping_names: list[str], paper: bool = False,
+                           model=None) -> tuple[list[str], list[str]]:
     """The periodic mapping for basic mappings applied in the given order, with saltations inserted.
 
     After each mapping comes the saltation matrix of its arrival subset ``dD_ij`` (the crossing
@@ -195,11 +235,13 @@ def periodic_mapping_chain(mapping_names: list[str], paper: bool = False) -> tup
     ----------
     mapping_names : e.g. ["P1", "P2", "P3", "P4"] (P1 applied first).
     paper : use the paper's printed departure/arrival where it differs (P2 of eq. (12)).
+    model : whose basic mappings (None: the paper's).
 
     >>> periodic_mapping_chain(["P1", "P2", "P3", "P4"])
     (['S21', 'P4', 'S32', 'P3', 'S23', 'P2', 'S12', 'P1'], [])
     """
-    by_name = {m.name: m for m in M.BASIC_MAPPINGS}
+    sm = M.resolve(model)
+    by_name = {m.name: m for m in sm.mappings}
     seq = []
     factors: list[str] = []
     for name in mapping_names:
@@ -207,8 +249,8 @@ def periodic_mapping_chain(mapping_names: list[str], paper: bool = False) -> tup
         dep = (m.paper_departure or m.departure) if paper else m.departure
         arr = (m.paper_arrival or m.arrival) if paper else m.arrival
         seq.append((name, dep, arr))
-        factors = ["S" + arr[2:], name] + factors
-    return factors, chain_breaks(seq)
+        factors = [saltation_name(arr), name] + factors
+    return factors, chain_breaks(seq, sm)
 
 
 def chain_symbol(factors: list[str]) -> sp.Expr:

@@ -15,6 +15,10 @@ For ``x1 = +-1`` (``n = (1, 0)``) both fields have first component ``x2``: the d
 ``x(0) = (+-1, x20)`` is ``x1 = +-1 + delta x20 (1 - exp(-t/delta))``; the paper's (31)
 ``x1 = +-1 - delta x20 exp(-t/delta)`` solves (30) with ``x1(0) = +-1 - delta x20`` instead
 (a start on the perturbed boundary, on which it stays).
+
+Every function takes a ``model`` (None: the paper's) and works on its boundaries ``x1 = u_b``
+(for an asymmetric gap ``u_b = -backlash_back`` at the back side), with the gap region's field as
+input and the contact region's as output.
 """
 
 from __future__ import annotations
@@ -71,26 +75,39 @@ class UnperturbedSliding:
     value_for_x2_nonzero: sp.Expr
 
 
-@lru_cache(maxsize=2)
-def unperturbed_sliding(boundary: str = "D12") -> UnperturbedSliding:
+def _sides(boundary: str, model=None):
+    """(SymbolicModel, boundary, input field (gap side), output field (contact side), u_b)."""
+    from .saltation import gap_and_contact
+
+    sm = M.resolve(model)
+    B = sm.boundary(boundary)
+    gap, contact = gap_and_contact(boundary, sm)
+    ub = sp.solve(B.h, sm.x[0])[0]
+    return sm, B, sm.region(gap).field, sm.region(contact).field, ub
+
+
+def unperturbed_sliding(boundary: str = "D12", model=None) -> UnperturbedSliding:
     """Eq. (26)-(27) for n = (1, 0): the denominator is identically 0 (even off the boundary).
 
-    Input field: D2's, output: D1's (D12) or D3's (D23).  ``value_at_x2_zero`` is ``nan``
-    (0/0), ``value_for_x2_nonzero`` is ``zoo`` (complex infinity, x2/0).
+    Input field: the gap region's (paper: D2's), output: the contact region's (D1's for D12,
+    D3's for D23).  ``value_at_x2_zero`` is ``nan`` (0/0), ``value_for_x2_nonzero`` is ``zoo``
+    (complex infinity, x2/0), for every model of the class (both first components are x2).
 
     >>> u = unperturbed_sliding("D12")
     >>> u.denominator, u.value_at_x2_zero, u.value_for_x2_nonzero
     (0, nan, zoo)
     """
-    B = M.BOUNDARY_BY_NAME[boundary]
-    other = B.plus if B.minus == "D2" else B.minus
-    Fa, Fb = M.REGION_BY_NAME["D2"].field, M.REGION_BY_NAME[other].field
-    n = sp.Matrix([B.h]).jacobian(M.STATE).T
+    return _unperturbed_sliding(boundary, M.resolve(model).structure)
+
+
+@lru_cache(maxsize=16)
+def _unperturbed_sliding(boundary: str, structure) -> UnperturbedSliding:
+    sm, B, Fa, Fb, ub = _sides(boundary, structure)
+    n = sp.Matrix([B.h]).jacobian(sm.STATE).T
     num, den = filippov_lambda(n, Fa, Fb)
-    ub = sp.solve(B.h, M.x1)[0]
-    num_b, den_b = num.subs(M.x1, ub), den.subs(M.x1, ub)
-    at_zero = sp.Mul(num_b.subs(M.x2, 0), sp.Pow(den_b, -1, evaluate=True))
-    nonzero = sp.Mul(num_b.subs(M.x2, 1), sp.Pow(den_b, -1, evaluate=True))
+    num_b, den_b = num.subs(sm.x[0], ub), den.subs(sm.x[0], ub)
+    at_zero = sp.Mul(num_b.subs(sm.x[1], 0), sp.Pow(den_b, -1, evaluate=True))
+    nonzero = sp.Mul(num_b.subs(sm.x[1], 1), sp.Pow(den_b, -1, evaluate=True))
     return UnperturbedSliding(boundary, num, den, at_zero, nonzero)
 
 
@@ -120,29 +137,35 @@ class PerturbedSliding:
     matrix: sp.Matrix
 
 
-@lru_cache(maxsize=2)
-def perturbed_sliding(boundary: str = "D12") -> PerturbedSliding:
-    """Derive lambda(delta) and the sliding field F0 on x1 + delta x2 = +-1 (eqs. (28)-(30)).
+def perturbed_sliding(boundary: str = "D12", model=None) -> PerturbedSliding:
+    """Derive lambda(delta) and the sliding field F0 on x1 + delta x2 = u_b (eqs. (28)-(30)).
+
+    ``u_b`` is the boundary's value (paper: +-1; ``sign`` holds it).  F0 does not depend on the
+    fields: ``n^T F0 = 0`` with ``F0_1 = x2`` forces ``F0 = (x2, -x2/delta)`` for every model.
 
     >>> p = perturbed_sliding("D12")
     >>> p.F0.T
     Matrix([[x2, -x2/delta]])
     """
-    B = M.BOUNDARY_BY_NAME[boundary]
-    sign = int(sp.solve(B.h, M.x1)[0])
-    other = B.plus if B.minus == "D2" else B.minus
-    Fa, Fb = M.REGION_BY_NAME["D2"].field, M.REGION_BY_NAME[other].field
+    return _perturbed_sliding(boundary, M.resolve(model).structure)
+
+
+@lru_cache(maxsize=16)
+def _perturbed_sliding(boundary: str, structure) -> PerturbedSliding:
+    sm, B, Fa, Fb, ub = _sides(boundary, structure)
+    x1, x2 = sm.x
+    sign = int(ub) if ub.is_Integer else ub
     n = sp.Matrix([1, delta])
-    on_b = {M.x1: sign - delta * M.x2}
+    on_b = {x1: sign - delta * x2}
     nFa = sp.expand((n.T * Fa)[0, 0])
     nFb = sp.expand((n.T * Fb)[0, 0])
     num, den = filippov_lambda(n, Fa, Fb)
     lam_d = sp.simplify((num / den).subs(on_b))
     F0c = sp.simplify(filippov_field(lam_d, Fa, Fb).subs(on_b))
     y = sp.Symbol("y")
-    F0_2 = sp.solve(sp.Eq((n.T * sp.Matrix([M.x2, y]))[0, 0], 0), y)[0]
-    F0 = sp.Matrix([M.x2, F0_2])
-    A = F0.jacobian(M.STATE)
+    F0_2 = sp.solve(sp.Eq((n.T * sp.Matrix([x2, y]))[0, 0], 0), y)[0]
+    F0 = sp.Matrix([x2, F0_2])
+    A = F0.jacobian(sm.STATE)
     return PerturbedSliding(boundary, sign, n, nFa, nFb, lam_d, F0c, F0, A)
 
 
@@ -179,12 +202,25 @@ def _residual(X1: sp.Expr, X2: sp.Expr, A: sp.Matrix) -> sp.Matrix:
     return sp.simplify(X.diff(M.t) - A * X)
 
 
-@lru_cache(maxsize=2)
-def sliding_solutions(sign: int = 1) -> SlidingSolutions:
+def sliding_boundary(sign: int = 1, model=None) -> str:
+    """The boundary of ``sign``: +1 the top one (paper D12, u = 1), -1 the bottom one (D23).
+
+    >>> sliding_boundary(-1)
+    'D23'
+    """
+    if sign not in (1, -1):
+        raise ValueError("sign must be +1 or -1")
+    bs = M.resolve(model).boundaries
+    return (bs[0] if sign == 1 else bs[-1]).name
+
+
+def sliding_solutions(sign: int = 1, model=None) -> SlidingSolutions:
     """Solve eq. (30) by sp.dsolve and test the paper's (31) by substitution.
 
-    Also solves (30) from the paper's implied start ``(sign - delta x20, x20)`` (``dsolve_paper_start``),
-    which reproduces (31).
+    ``sign`` picks the boundary (:func:`sliding_boundary`); its value u_b (paper: +-1,
+    ``-backlash_back`` for the back side of an asymmetric gap) is the start ``x1(0) = u_b`` and
+    the result's ``sign``.  Also solves (30) from the paper's implied start
+    ``(u_b - delta x20, x20)`` (``dsolve_paper_start``), which reproduces (31).
 
     >>> s = sliding_solutions(1)
     >>> sp.simplify(s.dsolve[0].rhs - (1 + delta*x20*(1 - sp.exp(-M.t/delta))))
@@ -192,37 +228,43 @@ def sliding_solutions(sign: int = 1) -> SlidingSolutions:
     >>> s.paper_initial
     (-delta*x_20 + 1, x_20)
     """
-    if sign not in (1, -1):
-        raise ValueError("sign must be +1 or -1")
-    A = perturbed_sliding("D12" if sign == 1 else "D23").matrix
+    return _sliding_solutions(sliding_boundary(sign, model), M.resolve(model).structure)
+
+
+@lru_cache(maxsize=16)
+def _sliding_solutions(boundary: str, structure) -> SlidingSolutions:
+    p = perturbed_sliding(boundary, structure)
+    A = p.matrix
+    ub = p.sign
+    t = M.t
     y1, y2 = sp.Function("x1"), sp.Function("x2")
-    Y = sp.Matrix([y1(M.t), y2(M.t)])
-    odes = [sp.Eq(lhs, rhs) for lhs, rhs in zip(Y.diff(M.t), A * Y)]
+    Y = sp.Matrix([y1(t), y2(t)])
+    odes = [sp.Eq(lhs, rhs) for lhs, rhs in zip(Y.diff(t), A * Y)]
 
     def solve(x1_0):
-        sol = sp.dsolve(odes, [y1(M.t), y2(M.t)], ics={y1(0): x1_0, y2(0): x20})
+        sol = sp.dsolve(odes, [y1(t), y2(t)], ics={y1(0): x1_0, y2(0): x20})
         sol = {s.lhs: sp.expand(sp.simplify(s.rhs)) for s in sol}
-        return sp.Eq(y1(M.t), sol[y1(M.t)]), sp.Eq(y2(M.t), sol[y2(M.t)])
+        return sp.Eq(y1(t), sol[y1(t)]), sp.Eq(y2(t), sol[y2(t)])
 
-    ds = solve(sp.Integer(sign))
+    ds = solve(sp.sympify(ub))
     grouped = sp.Add(
-        sp.Integer(sign), sp.Mul(delta, x20, 1 - sp.exp(-M.t / delta), evaluate=False), evaluate=False
+        sp.sympify(ub), sp.Mul(delta, x20, 1 - sp.exp(-t / delta), evaluate=False), evaluate=False
     )
     if sp.simplify(grouped - ds[0].rhs) != 0:  # pragma: no cover - would be a SymPy change
         raise AssertionError("grouped form of the sliding solution differs from dsolve's")
-    ds = (sp.Eq(y1(M.t), grouped), ds[1])
-    ds_paper = solve(sign - delta * x20)
-    p1 = sign - delta * x20 * sp.exp(-M.t / delta)
-    p2 = x20 * sp.exp(-M.t / delta)
-    paper = (sp.Eq(y1(M.t), p1), sp.Eq(y2(M.t), p2))
+    ds = (sp.Eq(y1(t), grouped), ds[1])
+    ds_paper = solve(ub - delta * x20)
+    p1 = ub - delta * x20 * sp.exp(-t / delta)
+    p2 = x20 * sp.exp(-t / delta)
+    paper = (sp.Eq(y1(t), p1), sp.Eq(y2(t), p2))
     return SlidingSolutions(
-        sign=sign,
+        sign=ub,
         dsolve=ds,
         paper=paper,
         paper_residual=_residual(p1, p2, A),
-        paper_initial=(sp.expand(p1.subs(M.t, 0)), p2.subs(M.t, 0)),
-        paper_on_perturbed_boundary=sp.simplify(p1 + delta * p2 - sign),
+        paper_initial=(sp.expand(p1.subs(t, 0)), p2.subs(t, 0)),
+        paper_on_perturbed_boundary=sp.simplify(p1 + delta * p2 - ub),
         dsolve_residual=_residual(ds[0].rhs, ds[1].rhs, A),
-        dsolve_initial=(ds[0].rhs.subs(M.t, 0), ds[1].rhs.subs(M.t, 0)),
+        dsolve_initial=(ds[0].rhs.subs(t, 0), ds[1].rhs.subs(t, 0)),
         dsolve_paper_start=ds_paper,
     )
