@@ -1,7 +1,9 @@
 """Symbolic checks run by ``gearsym verify`` (each ``() -> (passed, detail)``).
 
 ``CHECKS`` is picked up by :mod:`gearsym.verify`; every check recomputes its objects with SymPy
-and simplifies a difference to zero (nothing is compared as text).
+and simplifies a difference to zero (nothing is compared as text).  ``CHECKS`` are the paper's
+model's; :func:`model_checks` gives the same kinds of check for any model (the hook that
+``gearsym verify --config FILE`` calls).
 """
 
 from __future__ import annotations
@@ -145,7 +147,7 @@ def check_model_fields(model) -> tuple[bool, str]:
         at = {x1: u_in, **probe}
         expected = sp.piecewise_fold(acc).subs(at)
         got = r.field[1].subs(at)
-        if sp.simplify(expected - got) != 0 or r.field[0] != x2:
+        if not M.is_zero(expected - got) or r.field[0] != x2:
             bad.append(r.name)
     return not bad, (f"{len(sm.regions)} region fields equal the equation of motion with the region's branch"
                      if not bad else f"fields differ in {', '.join(bad)}")
@@ -163,10 +165,9 @@ def check_model_saltation(model) -> tuple[bool, str]:
         Sm = S.model_saltation(s.name, model=sm)
         fm = S.on_boundary(sm.region(s.source).field, s.name, sm)
         fp = S.on_boundary(sm.region(s.target).field, s.name, sm)
-        maps = sp.simplify(Sm * fm - fp) == sp.zeros(2, 1)
-        tangent = sp.simplify((Sm - sp.eye(2)) * sp.Matrix([0, 1])) == sp.zeros(2, 1)
-        det = sp.simplify(Sm.det() - S.saltation_determinant(s.name, sm)) == 0 \
-            and sp.simplify(Sm.det() - L.det_s[s.code]) == 0
+        maps = M.is_zero(Sm * fm - fp)
+        tangent = M.is_zero((Sm - sp.eye(2)) * sp.Matrix([0, 1]))
+        det = M.is_zero(Sm.det() - S.saltation_determinant(s.name, sm)) and M.is_zero(Sm.det() - L.det_s[s.code])
         ident = Sm == sp.eye(2)
         cont = S.field_jump(s.name, sm) == sp.zeros(2, 1)
         ok &= maps and tangent and det and ident == cont
@@ -185,11 +186,11 @@ def check_model_liouville(model) -> tuple[bool, str]:
     sm = M.resolve(model)
     logdet, taus, traces, dets = liouville_invariant(sm)
     tau = sp.Symbol("tau", positive=True)
-    ok = all(sp.simplify(tr - r.jacobian.trace()) == 0 for tr, r in zip(traces, sm.regions))
+    ok = all(M.is_zero(tr - r.jacobian.trace()) for tr, r in zip(traces, sm.regions))
     for r, tr in zip(sm.regions, traces):
         if not r.jacobian.has(sm.t):
-            ok &= sp.simplify((r.jacobian * tau).exp().det() - sp.exp(tr * tau)) == 0
-    ok &= all(sp.simplify(dets[s.name] - S.model_saltation(s.name, model=sm).det()) == 0 for s in sm.subsets)
+            ok &= M.is_zero((r.jacobian * tau).exp().det() - sp.exp(tr * tau))
+    ok &= all(M.is_zero(dets[s.name] - S.model_saltation(s.name, model=sm).det()) for s in sm.subsets)
     return bool(ok), f"log det M = {logdet}; tr A = {list(traces)}; det S = {sorted(set(dets.values()), key=str)}"
 
 
@@ -198,11 +199,11 @@ def check_model_grazing(model) -> tuple[bool, str]:
     adjacent region; degenerate phases zero q; the 3/2 law of the top boundary."""
     sm = M.resolve(model)
     conds = G.all_grazing_conditions(sm)
-    ok = all(g.Lh == sm.x[1] and sp.simplify(g.L2h_at_point - sm.forcing) == 0 for g in conds)
+    ok = all(g.Lh == sm.x[1] and M.is_zero(g.L2h_at_point - sm.forcing) for g in conds)
     ok &= all(g.h.subs(sm.x[0], g.point[0]) == 0 for g in conds)
     phases = G.degenerate_grazing_phases(sm)
     phase = sm.structure.forcing[0].phase if sm.structure.forcing else None
-    ok_phi = all(sp.simplify(sp.expand(sm.forcing.subs(phase, p))) == 0 for p in phases)
+    ok_phi = all(M.is_zero(sp.expand(sm.forcing.subs(phase, p))) for p in phases)
     gc = G.grazing_correction(sm)
     expected = -G.k_g * 4 * sp.sqrt(2) / 3 * G.d ** sp.Rational(3, 2) / sp.sqrt(-G.a)
     ok_dv = sp.simplify(gc.delta_v - expected) == 0
@@ -221,7 +222,7 @@ def check_model_sliding(model) -> tuple[bool, str]:
     parts = []
     for B in sm.boundaries:
         p = SL.perturbed_sliding(B.name, sm)
-        ok &= sp.simplify(p.F0_convex - p.F0) == sp.zeros(2, 1)
+        ok &= M.is_zero(p.F0_convex - p.F0)
         ok &= p.F0 == sp.Matrix([sm.x[1], -sm.x[1] / SL.delta])
         ok &= SL.unperturbed_sliding(B.name, sm).denominator == 0
     for sign in (1, -1):

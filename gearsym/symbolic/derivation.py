@@ -1,5 +1,11 @@
 """The whole derivation as data, and its LaTeX document ``derivations/gear_pair.tex``.
 
+:func:`build_derivation` takes a model (None: the paper's).  The paper's document is the committed
+``derivations/gear_pair.tex``; any other model gets the same structure with its own equations
+(its equation of motion instead of the reduction from the torsional equations, its saltation
+matrices and Liouville invariant, no corrections section), written to ``<name>.tex``
+(:func:`derivation_name`).
+
 A :class:`Derivation` is an ordered list of :class:`Section` s, each an ordered list of
 :class:`Step` s: a claim (prose), the SymPy objects the code computed, and optionally the result
 of a check.  :meth:`Derivation.to_latex` prints every formula with (a subclass of) SymPy's LaTeX
@@ -381,9 +387,7 @@ def _nF(field_name: str) -> sp.Expr:
 
 
 def _zero(expr) -> bool:
-    if isinstance(expr, sp.MatrixBase):
-        return all(sp.simplify(e) == 0 for e in expr)
-    return sp.simplify(expr) == 0
+    return M.is_zero(expr)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -20,6 +20,10 @@ Discontinuity map (3/2 law): a D2 trajectory whose apex is at ``u = 1 + d`` (``d
 
 while the position changes only by ``O(d^2)``: the square-root-type singularity (the paper's
 "3/2-type") of the map near grazing.  All of this is computed by :func:`grazing_correction`.
+
+Every function takes a ``model`` (None: the paper's) and derives from its boundaries and fields:
+for an asymmetric gap the back boundary is ``u = -backlash_back``, and with several harmonics
+``q(t)`` is the model's full right-hand side.
 """
 
 from __future__ import annotations

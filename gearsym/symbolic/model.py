@@ -84,6 +84,24 @@ def is_paper(model=None) -> bool:
     return resolve(model).structure == PAPER_SYMBOLIC.structure
 
 
+def is_zero(expr) -> bool:
+    """True when ``expr`` (a scalar or a matrix) simplifies to zero, up to the rounding of float
+    coefficients (|c| < 1e-12): a model file's numbers enter the expressions as floats.
+
+    >>> is_zero(sp.Float(0.1) * 3 - sp.Float(0.3)), is_zero(x1 - 1)
+    (True, False)
+    """
+    items = list(expr) if isinstance(expr, sp.MatrixBase) else [expr]
+    for e in items:
+        e = sp.simplify(e)
+        if e == 0:
+            continue
+        e = e.xreplace({f: 0 for f in e.atoms(sp.Float) if abs(f) < 1e-12})
+        if sp.simplify(e) != 0:
+            return False
+    return True
+
+
 def dead_zone(u: sp.Expr) -> sp.Piecewise:
     """The backlash function f(u) of eq. (8): u-1 for u>=1, 0 for |u|<=1, u+1 for u<=-1.
 

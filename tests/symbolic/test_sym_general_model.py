@@ -149,3 +149,22 @@ def test_verify_without_config_keeps_paper_checks():
     assert "model_saltation" not in names and "saltation_tangent_jump" not in names
     assert names[:5] == ["reduction_eq5", "nondimensional_eq7", "saltation_identity", "grazing_conditions",
                          "sliding_solution_eq31"]
+
+
+def test_element_form_model_derivation_and_checks():
+    """A model written in the element form, with float coefficients and a named back gap."""
+    from gearsym.symbolic.checks import model_checks
+    from gearsym.symbolic.derivation import build_derivation, derivation_name
+
+    tab = {"name": "two gaps", "coordinates": ["u"], "mass": [[1.0]], "omega": 0.8, "load": [0.1],
+           "parameters": {"c": 0.05, "g": 0.5},
+           "element": [{"name": "mesh", "direction": [1.0], "gap": [1.0, "g"], "stiffness": [1.0, 0.1],
+                        "damping": "c", "damping_when": "contact"}],
+           "forcing": [{"order": 1, "amplitude": [0.2], "phase": 0.0}]}
+    model = model_from_table(tab)
+    assert derivation_name(model) == "two_gaps.tex"
+    assert all(ok for _, ok, _ in build_derivation(model).checks())
+    for name, fn in model_checks(model):
+        assert fn()[0], name
+    c = model.structure.symbol("c")
+    assert S.model_saltation("dD23", model=model) == sp.Matrix([[1, 0], [-c, 1]])
