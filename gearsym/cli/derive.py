@@ -1,4 +1,9 @@
-"""``gearsym derive --out DIR [--no-pdf] [--json]``: write the SymPy derivation as LaTeX (and a PDF)."""
+"""``gearsym derive --out DIR [--no-pdf] [--config FILE]``: write the SymPy derivation as LaTeX (and a PDF).
+
+Without a model file (or with the paper's shorthand) it is the paper's model, written to
+``DIR/gear_pair.tex``; a ``[model]`` table beyond the shorthand writes that model's derivation to
+``DIR/<structure name>.tex`` (:func:`gearsym.symbolic.derivation.derivation_name`).
+"""
 
 from __future__ import annotations
 
@@ -13,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``derive`` sub-command."""
     p = sub.add_parser(
         "derive",
-        help="write the symbolic derivation to DIR/gear_pair.tex and compile DIR/gear_pair.pdf",
+        help="write the symbolic derivation to DIR/gear_pair.tex (another model: DIR/NAME.tex) and compile the PDF",
     )
     p.add_argument("--out", default="derivations", metavar="DIR", help="output folder (default: derivations)")
     p.add_argument("--no-pdf", action="store_true", help="write the .tex only, do not run LaTeX")
@@ -24,16 +29,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the .tex (atomically) and, unless --no-pdf, compile it when a LaTeX engine exists."""
+    from ..symbolic.derivation import compile_pdf, derivation_name, latex_engine, write_latex
+
+    model = getattr(args, "model_spec", None)
     out = check_writable_dir(args.out)
-    tex_p = guard_output(out / "gear_pair.tex", "derivation", args.force)
+    name = derivation_name(model)
+    tex_p = guard_output(out / name, "derivation", args.force)
     if not args.no_pdf:  # the PDF is gearsym's when the .tex beside it is
         from ..fileio import output_kind
 
-        guard_output(out / "gear_pair.pdf", "derivation", args.force,
+        guard_output((out / name).with_suffix(".pdf"), "derivation", args.force,
                      ours=output_kind(tex_p) == "derivation")
-    from ..symbolic.derivation import compile_pdf, latex_engine, write_latex
-
-    files = {"tex": str(write_latex(out))}
+    files = {"tex": str(write_latex(out, model=model))}
     result = {"files": files, "pdf": "skipped (--no-pdf)" if args.no_pdf else "written"}
     status = 0
     if not args.no_pdf and latex_engine() is None:

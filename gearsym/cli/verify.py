@@ -1,4 +1,8 @@
-"""``gearsym verify [--json] [--only NAME ...]``: run every check and print a table."""
+"""``gearsym verify [--json] [--only NAME ...] [--config FILE]``: run every check and print a table.
+
+Without a model file: the paper's checks.  A ``[model]`` table beyond the paper's shorthand runs
+that model's checks (:func:`gearsym.verify.available_checks` with the model).
+"""
 
 from __future__ import annotations
 
@@ -22,13 +26,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    model = getattr(args, "model_spec", None)
     if args.only:
-        known = {n for n, _ in available_checks()}
+        known = {n for n, _ in available_checks(model)}
         for name in args.only:
             if name not in known:
                 raise InputError(f"unknown check {name!r}{did_you_mean(name, known)}; "
                                  f"known checks: {', '.join(sorted(known))}")
-    results = run_checks(args.only)
+    results = run_checks(args.only, model)
     passed = all(r.passed for r in results) and bool(results)
     if args.json:
         out = {
