@@ -43,7 +43,11 @@ def test_tangent_determinant_is_exp_minus_2xi_t(p, x0, n):
 @given(params_st, state_st)
 def test_lyapunov_exponents_sum_to_minus_2xi(p, x0):
     res = run_batch(p, x0, n_transient=5, n_record=200, tangent=True, qr=True)
-    total = res.lyap_sums[0].sum() / (200 * p.period)
+    # a run that grows without bound (parametric resonance, small xi) stops early: the sums cover
+    # the periods it completed, which the cumulative history tells
+    n = int(np.count_nonzero(np.any(res.lyap_hist[0] != 0.0, axis=1)))
+    assert n >= 1
+    total = res.lyap_hist[0, n - 1].sum() / (n * p.period)
     assert abs(total + 2 * p.xi) <= 1e-9
 
 
