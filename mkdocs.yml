@@ -1,0 +1,85 @@
+# The documentation site: `pip install -e '.[docs]'`, then `mkdocs serve` (read locally) or
+# `mkdocs build --strict` (what .ci/run does).  Most pages are generated from the code at build
+# time by docs/hooks.py (see docs/generate.py); the build needs no network.
+site_name: gearsym
+site_description: Symbolic-numeric toolkit for the nonsmooth vibration of a gear pair with backlash
+docs_dir: docs
+site_dir: site
+# no site_url: the built pages work opened from disk (file://) as well as served
+use_directory_urls: true
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - toc.follow
+    - content.code.copy
+  palette:
+    primary: indigo
+
+hooks:
+  - docs/hooks.py
+
+exclude_docs: |
+  generate.py
+  hooks.py
+  griffe_gearsym.py
+
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+
+extra_javascript:
+  - javascripts/mathjax.js
+  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            extensions:
+              - docs/griffe_gearsym.py:GearsymDocstrings
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            show_submodules: false
+            members_order: source
+            filters: ["!^_"]
+            heading_level: 2
+            merge_init_into_class: true
+            separate_signature: true
+            show_signature_annotations: true
+            signature_crossrefs: false
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - The model: model.md
+  - Theory: theory.md
+  - CLI reference: cli.md
+  - API reference: api/index.md
+  - Gallery:
+      - Figures: gallery.md
+      - Reproduction report: reproduction.md
+      - Benchmarks: benchmarks.md
+  - Architecture: architecture.md

@@ -1,0 +1,207 @@
+"""The documentation site's generated pages (docs/generate.py) cover what they claim to cover.
+
+The generator functions are called directly (no mkdocs needed: the test extra stays as it is;
+.ci/run builds the site itself with ``mkdocs build --strict``).  Each check compares a page with
+the thing it documents, read here independently: argparse's own actions, the SCHEMA rows, the
+README, REPORT.md, the LaTeX document of the derivation.
+"""
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "docs"))
+import generate  # noqa: E402  (docs/generate.py)
+
+
+def _commands(parser, words=("gearsym",)):
+    """(words, parser) of every (sub-)command, walked with argparse's public-ish attributes."""
+    for a in parser._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            for name, sub in a.choices.items():
+                yield words + (name,), sub
+                yield from _commands(sub, words + (name,))
+
+
+def _sections(page: str) -> dict[str, str]:
+    """Command line -> the text of its section on the CLI page."""
+    parts = re.split(r"^## (gearsym[^{\n]*?) \{#[^}]*\}$", page, flags=re.M)
+    return {parts[i].strip(): parts[i + 1] for i in range(1, len(parts), 2)}
+
+
+def _row(section: str, option: str) -> str:
+    rows = [ln for ln in section.splitlines() if ln.startswith("| ") and f"`{option}`" in ln.split(" | ")[0]]
+    assert len(rows) == 1, (option, rows)
+    return rows[0]
+
+
+def _check_cli_page(page: str, parser) -> int:
+    sections = _sections(page)
+    n = 0
+    for words, sub in _commands(parser):
+        cmd = " ".join(words)
+        assert cmd in sections, f"{cmd} has no section"
+        for a in sub._actions:
+            for opt in a.option_strings:
+                row = _row(sections[cmd], opt)
+                n += 1
+                d = a.default
+                if isinstance(d, bool) or d is None or d is argparse.SUPPRESS:
+                    continue
+                shown = " ".join(f"{x:g}" for x in d) if isinstance(d, (tuple, list)) else (
+                    f"{d:g}" if isinstance(d, float) else str(d))
+                assert f"`{shown}`" in row, (cmd, opt, d, row)
+                if a.help and a.help is not argparse.SUPPRESS:
+                    assert a.help.split("%")[0].replace("|", "\\|").strip()[:30] in row, (cmd, opt)
+    return n
+
+
+def test_cli_reference_has_every_command_option_and_default(tmp_path):
+    from gearsym.cli import build_parser
+
+    (path,) = generate.write_all(tmp_path, only=("cli.md",))
+    n = _check_cli_page(path.read_text(), build_parser())
+    assert n >= 100  # 12 commands with a dozen options each on main
+
+
+def test_cli_reference_walks_whatever_parsers_exist():
+    """A command, a nested sub-command and an option the generator has never seen are documented."""
+    parser = argparse.ArgumentParser(prog="gearsym")
+    sub = parser.add_subparsers()
+    new = sub.add_parser("response", help="frequency response")
+    new.add_argument("--force", action="store_true", help="overwrite")
+    new.add_argument("--omega-range", nargs=2, type=float, default=(0.4, 1.2), help="sweep range")
+    g = new.add_argument_group("units")
+    g.add_argument("--module-mm", type=float, default=2.5, help="normal module")
+    deeper = new.add_subparsers().add_parser("plot", help="plot it")
+    deeper.add_argument("--dpi", type=int, default=150, help="resolution")
+    page = generate.cli_reference(parser)
+    # -h/--help twice, --force, --omega-range, --module-mm, --dpi
+    assert _check_cli_page(page, parser) == 2 * 2 + 4
+    assert "**Units**" in page and "[`gearsym response plot`](#gearsym-response-plot)" in page
+
+
+def test_model_page_has_every_schema_key(tmp_path):
+    from gearsym.model.toml import SCHEMA
+
+    (path,) = generate.write_all(tmp_path, only=("model.md",))
+    page = path.read_text()
+    keys = page[page.index("## Model-file keys"):page.index("## Shipped examples")]
+    rows = {ln.split(" | ")[0][2:]: ln for ln in keys.splitlines() if ln.startswith("| `")}
+    for key, *rest in SCHEMA:
+        row = rows[f"`{key}`"]
+        for cell in rest:  # form, type, default (with the allowed range), meaning
+            assert f" {cell.replace('|', chr(92) + '|')} " in row, (key, cell)
+    assert len(rows) == len(SCHEMA)
+
+
+def test_model_key_table_takes_new_schema_rows_and_columns():
+    schema = (("gear.module", "gear", "float > 0", "-", "normal module m_n (mm)", "mm"),)
+    table = generate.model_keys(schema)
+    assert "| `gear.module` | gear | float > 0 | - | normal module m_n (mm) | mm |" in table
+    assert table.splitlines()[0].count("|") == 7
+
+
+def test_model_page_renders_every_shipped_example(tmp_path):
+    page = generate.model_page()
+    for f in sorted((ROOT / "gearsym" / "examples").glob("*.toml")):
+        assert f"### gearsym/examples/{f.name}" in page
+        assert f.read_text().rstrip("\n") in page  # the file itself, as shipped
+    # gear_general.toml has contact damping: tr A is 0 in the gap region, -2 xi in contact
+    general = page[page.index("### gearsym/examples/gear_general.toml"):]
+    general = general[:general.index("### ", 5)] if "### " in general[5:] else general
+    assert r"| $- 2 \xi$ |" in general and "| $0$ |" in general
+
+
+def test_getting_started_is_the_readme_tutorial():
+    readme = (ROOT / "README.md").read_text()
+    tutorial = readme[readme.index("## Tutorial"):readme.index("## How to cite")]
+    body = tutorial.split("\n", 1)[1].strip()
+    page = generate.getting_started()
+    assert body in page
+    for line in readme[readme.index("## Quick start"):].split("\n## ")[0].splitlines()[1:]:
+        assert line in page
+
+
+def test_gallery_shows_every_figure_with_its_commands():
+    page = generate.gallery_page()
+    report = (ROOT / "reports" / "REPORT.md").read_text()
+    pngs = sorted((ROOT / "reports" / "figures").glob("*.png"))
+    assert pngs
+    for png in pngs:
+        assert f"![{png.stem}](figures/{png.name})" in page
+    assert set(generate.figure_files()) == {f"figures/{p.name}" for p in pngs}
+    sections = dict(re.findall(r"^## (\S+)\n(.*?)(?=^## |\Z)", page, flags=re.M | re.S))
+    for line in report.splitlines():
+        m = re.match(r"\| (C\d\d) \| [^|]*Fig\. 19[^|]*\|", line)
+        if m:  # a claim citing Fig. 19: its id and its command are under fig19_*
+            command = re.findall(r"`(gearsym [^`]*)`", line)[0]
+            sec = next(v for k, v in sections.items() if k.startswith("fig19"))
+            assert m.group(1) in sec and command in sec
+
+
+def test_included_report_tables_keep_their_columns():
+    """reports/benchmarks.md has |x - y| in cells: every row of the page has the header's columns."""
+    for name in ("benchmarks.md", "REPORT.md"):
+        text = generate.included(name)
+        assert text.replace("\\|", "|") == (ROOT / "reports" / name).read_text().replace("\\|", "|")
+        header = None
+        for line in text.splitlines():
+            if not line.startswith("|"):
+                header = None
+                continue
+            n = len(re.findall(r"(?<!\\)\|", line))
+            header = header or n
+            assert n == header, (name, line)
+
+
+def test_api_pages_cover_every_module():
+    import pkgutil
+
+    import gearsym
+
+    mods = {m.name for m in pkgutil.walk_packages(gearsym.__path__, prefix="gearsym.")} - {"gearsym.__main__"}
+    text = "\n".join(generate.api_pages().values())
+    assert {m for m in mods if f"::: {m}\n" not in text} == set()
+
+
+def test_package_layout_lists_every_module():
+    import pkgutil
+
+    import gearsym
+
+    table = generate.package_layout()
+    for m in pkgutil.walk_packages(gearsym.__path__, prefix="gearsym."):
+        if not m.name.endswith("__main__"):
+            assert f"[`{m.name}`]" in table
+
+
+def test_theory_page_has_every_formula_of_the_derivation():
+    """Each display of derivations/gear_pair.tex is a $$ block of the page, each table a table."""
+    from gearsym.symbolic.derivation import build_derivation
+
+    doc = build_derivation()
+    latex = doc.to_latex()
+    md = generate.derivation_markdown(doc)
+    displays = len(re.findall(r"\\begin\{(?:equation|align)\*\}", latex))
+    assert md.count("$$\n") == 2 * displays
+    assert len(re.findall(r"^\|(?: --- \|)+$", md, flags=re.M)) == latex.count(r"\midrule")
+    for sec in doc.sections:
+        assert "## " + generate.latex_prose(sec.title) in md
+    assert md.count('!!! success "Check passed"') == sum(ok for _, ok, _ in doc.checks()) == len(doc.checks())
+    assert "\\texttt" not in md and "\\textbf" not in md and "\\ref{" not in md
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("see `x`: :func:`gearsym.a.b` and :class:`~gearsym.model.Model`", "see `x`: `gearsym.a.b` and `Model`"),
+    ("Formula::\n\n    x = 1", "Formula:\n\n    x = 1"),
+    ("Text.\n>>> 1 + 1\n2\n\nMore.", "Text.\n\n```pycon\n>>> 1 + 1\n2\n```\n\nMore."),
+    ("Returns\n-------\nint\n>>> f()\n1", "Returns\n-------\nint\n\nExamples\n--------\n>>> f()\n1"),
+    ("Example\n-------\n>>> f()\n1", "Examples\n--------\n>>> f()\n1"),
+])
+def test_griffe_extension_markdown(text, expected):
+    assert generate.markdown_docstring(text) == expected
