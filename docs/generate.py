@@ -21,6 +21,7 @@ folder.  ``docs/hooks.py`` hands them to mkdocs at build time.
 from __future__ import annotations
 
 import argparse
+import copy
 import importlib
 import inspect
 import math
@@ -117,6 +118,9 @@ def _value_text(parser: argparse.ArgumentParser, action: argparse.Action) -> str
         return "(flag)"
     fmt = parser._get_formatter()
     default_metavar = action.dest.upper() if action.option_strings else action.dest
+    if action.choices is not None and action.metavar is None:  # the type column lists the choices
+        action = copy.copy(action)
+        action.metavar = default_metavar
     return fmt._format_args(action, default_metavar)
 
 
