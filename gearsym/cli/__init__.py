@@ -26,6 +26,8 @@ COMMAND_MODULES = (
     "continue_",
     "attractors",
     "grazing",
+    "response",
+    "regimes",
     "reproduce",
     "bench",
 )

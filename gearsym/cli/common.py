@@ -128,6 +128,12 @@ def apply_config(
         return args
     data = load_toml(path)
     model = _model_table(path, data)
+    gear = None
+    if "gear" in data:  # physical data (gearsym/model/units.py) give the model when [model] does not
+        from ..model.units import gear_from_table
+
+        gear = gear_from_table(data.pop("gear"), where=f"config {path!r} [gear]")
+        model = gear.model if model is None else model
     sub = _subparser(parser, args.command)
     allowed = {a.dest: a for a in sub._actions if a.dest not in ("help", "config")}
     defaults: dict[str, Any] = {}
@@ -152,6 +158,7 @@ def apply_config(
     sub.set_defaults(**defaults)
     out = parser.parse_args(argv)
     out.model_spec = model
+    out.gear_spec = gear
     return out
 
 

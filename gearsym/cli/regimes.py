@@ -1,0 +1,79 @@
+"""``gearsym regimes``: the design chart -- motion class (no impact / single-sided / double-sided /
+chaotic), period and lambda1 per cell of a two-parameter grid, with the boundaries drawn from the
+continued grazing, period-doubling and fold loci.
+
+Example::
+
+    gearsym regimes --param omega 0.5 1.2 40 --param2 f_av 0.05 0.3 30 --plot chart.png --json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ..errors import InputError
+from .common import add_model_options, emit, finite_float, nonnegative_int, params_from, positive_int
+from .map2d import _axis
+from .response import check_json_out, check_plot
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``regimes`` sub-command."""
+    p = sub.add_parser("regimes", help="design chart: motion class, period, lambda1; continued boundaries")
+    p.add_argument("--param", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
+                   help="first parameter (abscissa), range and count")
+    p.add_argument("--param2", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
+                   help="second parameter (ordinate), range and count")
+    p.add_argument("--periods", type=positive_int, default=200, help="periods for lambda1 and the period (default 200)")
+    p.add_argument("--transient", type=nonnegative_int, default=200, help="periods discarded first (default 200)")
+    p.add_argument("--loci", type=nonnegative_int, default=5,
+                   help="rows of param2 on which the period-1 orbit is continued for the boundaries (default 5; 0: none)")
+    p.add_argument("--step", type=finite_float, default=0.02, help="continuation step (default 0.02)")
+    p.add_argument("--plot", metavar="FILE.png", help="write the chart (.png, .pdf or .svg)")
+    p.add_argument("--out", metavar="FILE.json", help="write the JSON result to FILE.json")
+    p.add_argument("--progress", action="store_true", help="progress bar on stderr even if not a TTY")
+    add_model_options(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``gearsym regimes``."""
+    from ..fileio import atomic_write
+    from ..numeric.regimes import regime_chart
+
+    base = params_from(args)
+    p1, v1 = _axis(args.param, "--param", base=base)
+    p2, v2 = _axis(args.param2, "--param2", base=base)
+    if p1 == p2:
+        raise InputError(f"--param and --param2 are both {p1!r}; give two different parameters")
+    for name, vals in ((p1, v1), (p2, v2)):
+        for v in (vals[0], vals[-1]):
+            base.with_(**{name: float(v)})
+    plot_p, out_p = check_plot(args.plot), check_json_out(args.out)
+    chart = regime_chart(base, p1, v1, p2, v2, periods=args.periods, transient=args.transient,
+                         loci=args.loci, step=args.step, progress=True if args.progress else None)
+    d = chart.to_dict()
+    files = {}
+    if plot_p is not None:
+        from ..plotting.response import plot_regimes
+
+        files["plot"] = str(plot_regimes(chart, plot_p)[0])
+    if out_p is not None:
+        atomic_write(out_p, json.dumps(d, indent=1, allow_nan=False) + "\n")
+        files["json"] = str(out_p)
+    d["files"] = files
+    lines = [f"regime chart {p1} x {p2}: {v1.size} x {v2.size} cells: "
+             + ", ".join(f"{k} {n}" for k, n in d["regime_counts"].items())]
+    kinds = sorted({e["type"] for e in chart.events})
+    for k in kinds:
+        lines.append(f"  {k}: {sum(e['type'] == k for e in chart.events)} located points on "
+                     f"{len(chart.curves(k))} curves")
+    for m in chart.messages:
+        lines.append("  note: " + m)
+    for v in files.values():
+        lines.append(f"wrote {v}")
+    emit(d, args.json, "\n".join(lines))
+    return 0

@@ -1,0 +1,166 @@
+"""``gearsym response``: the frequency response -- response measures along up/down sweeps and the
+continued periodic branch, with the jumps, folds, period doublings and grazings as events.
+
+Example::
+
+    gearsym response --param omega --from 0.3 --to 2.2 --num 400 --sweep both --continue \\
+        --plot fr.png --json
+
+With a ``[gear]`` section in ``--config`` (physical data), ``--units physical`` draws the figure
+in pinion rpm (for omega), DTE in micrometre and mesh force in newton, and the JSON gains a
+``"physical"`` block with the same series in those units.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from ..errors import InputError
+from ..params import PARAM_NAMES
+from .common import add_model_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``response`` sub-command."""
+    from ..numeric.response import MEASURES
+
+    p = sub.add_parser("response", help="frequency response: DTE, mesh force, dynamic factor; jumps, folds, grazing")
+    p.add_argument("--param", default="omega", metavar="NAME",
+                   help=f"abscissa: any parameter of the model (paper: {', '.join(PARAM_NAMES)}; default omega)")
+    p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A", help="first value")
+    p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B", help="last value")
+    p.add_argument("--num", type=positive_int, default=200, metavar="N", help="sweep values (default 200)")
+    p.add_argument("--measure", action="append", choices=MEASURES, metavar="NAME",
+                   help=f"measure(s) to print and plot (repeatable; default u_p2p): {', '.join(MEASURES)}")
+    p.add_argument("--sweep", choices=("both", "up", "down", "independent", "none"), default="both",
+                   help="both/up/down: follow the attractor from value to value (jumps show); "
+                        "independent: every value from (0, 0); none: only --continue (default both)")
+    p.add_argument("--continue", dest="continued", action="store_true",
+                   help="also continue the period-1 orbit from A to B (stable/unstable, folds, grazing)")
+    p.add_argument("--step", type=finite_float, default=0.02, help="continuation arclength step (default 0.02)")
+    p.add_argument("--transient", type=nonnegative_int, default=300, help="sweep periods discarded per value (default 300)")
+    p.add_argument("--record", type=positive_int, default=64, help="sweep periods recorded per value (default 64)")
+    p.add_argument("--units", choices=("dimensionless", "physical"), default="dimensionless",
+                   help="axes of the figure and extra JSON block: physical needs a [gear] section in --config")
+    p.add_argument("--plot", metavar="FILE.png", help="write the response figure (.png, .pdf or .svg)")
+    p.add_argument("--out", metavar="FILE.json", help="write the JSON result to FILE.json")
+    p.add_argument("--progress", action="store_true", help="show progress bars on stderr even when not a terminal")
+    add_model_options(p)
+    p.set_defaults(func=run)
+
+
+def check_plot(path: str | None):
+    """--plot must be a writable .png/.pdf/.svg path."""
+    if path is None:
+        return None
+    p = check_writable(path, "--plot")
+    if p.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise InputError(f"--plot {path!r} must end in .png, .pdf or .svg")
+    return p
+
+
+def check_json_out(path: str | None):
+    """--out must be a writable .json path."""
+    if path is None:
+        return None
+    p = check_writable(path, "--out")
+    if p.suffix.lower() != ".json":
+        raise InputError(f"--out {path!r} must end in .json")
+    return p
+
+
+def physical_axes(gear, param: str):
+    """(xmap, xlabel, ymap per measure, ylabel per measure) of a PhysicalGear."""
+    if param == "omega":
+        xmap, xlabel = gear.pinion_rpm, "pinion speed (rpm)"
+    else:
+        xmap, xlabel = (lambda x: np.asarray(x, float)), param
+    ymaps = {"u_p2p": (gear.dte_um, "DTE peak-to-peak (µm)"), "u_rms": (gear.dte_um, "DTE RMS (µm)"),
+             "u_rms_ac": (gear.dte_um, "DTE RMS about the mean (µm)"), "u_mean": (gear.dte_um, "mean DTE (µm)"),
+             "u_min": (gear.dte_um, "DTE min (µm)"), "u_max": (gear.dte_um, "DTE max (µm)"),
+             "force_max": (gear.force_n, "max mesh force (N)"), "force_min": (gear.force_n, "min mesh force (N)"),
+             "force_rms": (gear.force_n, "RMS mesh force (N)"), "force_mean": (gear.force_n, "mean mesh force (N)")}
+    return xmap, xlabel, ymaps
+
+
+def physical_block(result, gear) -> dict:
+    """The JSON block in physical units: abscissa, DTE in µm, forces in N per branch."""
+    xmap, xlabel, ymaps = physical_axes(gear, result.param)
+    out = {"abscissa": xlabel, "branches": []}
+    for br in result.branches:
+        d = {"kind": br.kind, "values": [float(v) for v in xmap(np.asarray(br.values, float))]}
+        for name, (fn, label) in ymaps.items():
+            d[label] = [float(v) for v in fn(np.asarray(br.series(name), float))]
+        out["branches"].append(d)
+    out["scales"] = {"half_backlash_m": gear.b, "mean_stiffness_N_per_m": gear.k0,
+                     "natural_frequency_rad_per_s": gear.omega_0, "effective_mass_kg": gear.m_e}
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``gearsym response``."""
+    from ..fileio import atomic_write
+    from ..model.convert import check_parameter
+    from ..numeric.response import frequency_response
+
+    base = params_from(args)
+    param = check_parameter(base, args.param, "--param")
+    if args.start == args.stop:
+        raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")
+    for v in (args.start, args.stop):
+        base.with_(**{param: float(v)})
+    plot_p, out_p = check_plot(args.plot), check_json_out(args.out)
+    gear = getattr(args, "gear_spec", None)
+    if args.units == "physical" and gear is None:
+        raise InputError("--units physical needs a [gear] section (physical data) in --config")
+    measures = args.measure or ["u_p2p"]
+    values = np.linspace(args.start, args.stop, args.num)
+    progress = True if args.progress else None
+    if args.continued:
+        sys.stderr.write(f"gearsym response: sweeps ({args.sweep}) of {args.num} values, then the "
+                         f"continued period-1 branch {param} = {args.start:g} -> {args.stop:g}\n")
+    res = frequency_response(base, param, values, sweep=args.sweep, continued=args.continued,
+                             transient=args.transient, record=args.record, step=args.step,
+                             progress=progress)
+    d = res.to_dict()
+    if gear is not None:
+        d["physical"] = physical_block(res, gear)
+    files = {}
+    if plot_p is not None:
+        from ..plotting.response import plot_response
+
+        kw = {}
+        if args.units == "physical":
+            xmap, xlabel, ymaps = physical_axes(gear, param)
+            kw = dict(xmap=xmap, xlabel=xlabel, ymap=ymaps.get(measures[0], (None, None))[0],
+                      ylabel=ymaps.get(measures[0], (None, measures[0]))[1])
+        files["plot"] = str(plot_response(res, plot_p, measure=measures[0], **kw)[0])
+    if out_p is not None:
+        atomic_write(out_p, json.dumps(d, indent=1, allow_nan=False) + "\n")
+        files["json"] = str(out_p)
+    d["files"] = files
+    lines = [f"frequency response in {param} over [{args.start:g}, {args.stop:g}]: "
+             + ", ".join(f"{b.kind} ({len(b.values)} points)" for b in res.branches)]
+    for b in res.branches:
+        for m in measures:
+            s = np.asarray(b.series(m), float)
+            if np.any(np.isfinite(s)):
+                i = int(np.nanargmax(s))
+                lines.append(f"  {b.kind:<10} max {m} = {s[i]:.6g} at {param} = {b.values[i]:.6g}")
+    for e in res.events:
+        extra = ""
+        if e["type"] == "jump":
+            extra = f" ({e['sweep']} sweep, between {e['bracket'][0]:.6g} and {e['bracket'][1]:.6g})"
+        elif e["type"] == "grazing":
+            extra = f" ({e.get('mapping_before') or 'no crossing'} -> {e.get('mapping_after') or 'no crossing'})"
+        lines.append(f"  {e['type']:<15} {param} = {e['value']:.10g}{extra}")
+    for msg in res.messages:
+        lines.append("  note: " + msg)
+    for k, v in files.items():
+        lines.append(f"wrote {v}")
+    emit(d, args.json, "\n".join(lines))
+    return 0
