@@ -22,8 +22,9 @@ def test_tutorial_runs_as_written(tmp_path, monkeypatch, capsys):
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "gearsym" / "examples").mkdir(parents=True)
-    (tmp_path / "gearsym" / "examples" / "paper.toml").write_text(
-        (ROOT / "gearsym" / "examples" / "paper.toml").read_text())
+    for name in ("paper.toml", "spur_gear.toml"):
+        (tmp_path / "gearsym" / "examples" / name).write_text(
+            (ROOT / "gearsym" / "examples" / name).read_text())
     namespace: dict = {}
     for kind, body in BLOCKS:
         if kind == "python":
@@ -40,7 +41,7 @@ def test_tutorial_runs_as_written(tmp_path, monkeypatch, capsys):
                 code = exc.code
             assert code == 0, f"{line!r} exited {code}: {capsys.readouterr().err}"
     for f in ("sweep.npz", "sweep.json", "sweep.png", "hysteresis.png", "map.png", "branch.png",
-              "basins.png", "no_impact.png", "sweep_py.npz", "derivations/gear_pair.tex"):
+              "basins.png", "no_impact.png", "response.png", "regimes.png", "spur.png", "sweep_py.npz", "derivations/gear_pair.tex"):
         assert (tmp_path / f).is_file(), f
 
 

@@ -100,7 +100,7 @@ def regime_chart(base, param: str, values1, param2: str, values2, *, periods: in
     second parameter carry the continued boundaries (0: none).
 
     >>> from gearsym import GearParams
-    >>> c = regime_chart(GearParams(), "omega", [0.55, 0.6], "f_av", [0.25], periods=20,
+    >>> c = regime_chart(GearParams(), "omega", [0.55, 0.6], "f_av", [0.6], periods=20,
     ...                  transient=50, loci=0)
     >>> c.regime.tolist()
     [['no-impact'], ['no-impact']]

@@ -489,6 +489,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
     from ..cli.common import check_writable_dir
     from ..plotting import paper as P
     from . import claims as C
+    from . import response_section as RS
 
     S = QUICK if quick else FULL
     outp = check_writable_dir(out)
@@ -527,6 +528,8 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
         ("basins", lambda: (R.__setitem__("basins", compute_basins(S)),
                             save(P.fig_basins(R["basins"], figdir)))),
         ("checks", lambda: R.__setitem__("checks", compute_checks(S, R["mappings"]))),
+        ("response", lambda: (R.__setitem__("response", RS.compute(quick)),
+                              save(RS.figures(R["response"], figdir)))),
         ("report", lambda: None),
     ]
     t_all = time.perf_counter()
@@ -539,6 +542,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
                 rows = C.evaluate_all(R)
                 R["rows"] = rows
                 text = C.render_report(R, rows, files, timing, time.perf_counter() - t_all)
+                text += RS.section(R["response"])
                 atomic_write(outp / "REPORT.md", text)
             else:
                 fn()
