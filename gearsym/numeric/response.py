@@ -490,6 +490,9 @@ def continued_branch(base, param, start, stop, *, period: int = 1, step: float =
         for k, v in e.detail.items():
             if isinstance(v, (int, float, str, bool)):
                 d[k] = v if not isinstance(v, float) else float(v)
+        # the measures of the event's own orbit (so a figure marks it on the right sheet)
+        em = response_measures(base.with_(**{param: float(e.value)}), e.fixed_point, e.period)
+        d.update({k: _num(em.value(k)) for k in ("u_p2p", "u_rms", "dynamic_factor")})
         events.append(d)
     msg = res.message if res.status == "ok" else f"{res.status}: {res.message}"
     return ResponseBranch("continued", vals, ms, stab, per, mot), events, msg

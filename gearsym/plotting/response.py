@@ -62,12 +62,10 @@ def plot_response(result, path, measure: str = "u_p2p", xmap=None, ymap=None, xl
     for e in result.events:
         if e["type"] not in _EVENT_STYLE or not cont:
             continue
-        br = cont[0]
-        vals = np.asarray(br.values, float)
-        yv = np.asarray(br.series(measure), float)
-        i = int(np.argmin(np.abs(vals - e["value"])))
+        if e.get(measure) is None:
+            continue
         mk, lab = _EVENT_STYLE[e["type"]]
-        ax.plot(xmap(np.array([e["value"]])), ymap(np.array([yv[i]])), mk, color=COLORS[2], ms=6,
+        ax.plot(xmap(np.array([e["value"]])), ymap(np.array([e[measure]])), mk, color=COLORS[2], ms=6,
                 mfc="none", mew=1.4, label=lab if lab not in seen else None)
         seen.add(lab)
     for e in result.jumps():

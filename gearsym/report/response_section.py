@@ -59,9 +59,9 @@ def figures(R: dict, figdir) -> list:
     from ..plotting.response import plot_regimes, plot_response
 
     out = []
-    out += plot_response(R["primary"], figdir / "response_primary.png")
-    out += plot_response(R["sub"], figdir / "response_subharmonic.png")
-    out += plot_regimes(R["chart"], figdir / "regimes.png")
+    out += plot_response(R["primary"], figdir / "response_primary.png", pdf=True)
+    out += plot_response(R["sub"], figdir / "response_subharmonic.png", pdf=True)
+    out += plot_regimes(R["chart"], figdir / "regimes.png", pdf=True)
     return out
 
 

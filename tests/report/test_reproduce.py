@@ -81,3 +81,20 @@ def test_unwritable_out_is_exit_2(tmp_path, capsys):
     f.write_text("x")
     assert main(["reproduce", "--quick", "--out", str(f)]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_frequency_response_section(run):
+    """The section exists, its figures were written, and the jump intervals it states bracket the
+    folds it states (both computed: sweeps and continuation share no event logic), the band
+    width being the distance of the outermost folds."""
+    out, _, report = run
+    sec = report[report.index("## Frequency response (beyond the paper)"):]
+    for f in ("response_primary", "response_subharmonic", "regimes"):
+        assert (out / "figures" / f"{f}.png").stat().st_size > 1000
+    folds = [float(x) for x in re.search(r"folds at omega = ([0-9., ]+)\.", sec).group(1).split(", ")]
+    jumps = re.findall(r"sweep jumps between omega = ([0-9.]+) and ([0-9.]+)", sec)
+    assert len(jumps) >= 2
+    for lo, hi in jumps:
+        assert any(float(lo) - 5e-5 <= f <= float(hi) + 5e-5 for f in folds), (lo, hi, folds)
+    width = float(re.search(r"hysteresis band \(between the outermost folds\): ([0-9.]+)", sec).group(1))
+    assert abs(width - (max(folds) - min(folds))) < 2e-4
