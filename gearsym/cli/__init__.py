@@ -30,6 +30,8 @@ COMMAND_MODULES = (
     "continue_",
     "attractors",
     "grazing",
+    "response",
+    "regimes",
     "reproduce",
     "bench",
 )

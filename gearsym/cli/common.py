@@ -298,8 +298,14 @@ def apply_config(
     path = getattr(args, "config", None)
     if path:
         commands = set(_subparser(parser, None).choices)
+        gear_spec = None
         data = load_toml(path)
         model_spec = _model_table(path, data)
+        if "gear" in data:  # physical data (gearsym/model/units.py) give the model when [model] does not
+            from ..model.units import gear_from_table
+
+            gear_spec = gear_from_table(data.pop("gear"), where=f"config {path!r} [gear]")
+            model_spec = gear_spec.model if model_spec is None else model_spec
         if model_spec is not None:  # its paper-named values become the model options' defaults
             data = {**data, "model": {n: model_spec.value(n) for n in PARAM_NAMES
                                       if n in model_spec.parameters}}
@@ -320,6 +326,7 @@ def apply_config(
         sub.set_defaults(**defaults)
         args = parser.parse_args(argv)
         args.model_spec = model_spec
+        args.gear_spec = gear_spec
     check_required(sub, args)
     return args
 
