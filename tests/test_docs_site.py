@@ -119,7 +119,8 @@ def test_model_page_renders_every_shipped_example(tmp_path):
 
 def test_getting_started_is_the_readme_tutorial():
     readme = (ROOT / "README.md").read_text()
-    tutorial = readme[readme.index("## Tutorial"):readme.index("## How to cite")]
+    tutorial = readme[readme.index("## Tutorial"):]
+    tutorial = tutorial[:tutorial.index("\n## ")]  # up to the next section
     body = tutorial.split("\n", 1)[1].strip()
     page = generate.getting_started()
     assert body in page

@@ -15,7 +15,7 @@ import json
 import numpy as np
 
 from ..errors import InputError
-from .common import add_model_options, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_force_option, add_model_options, add_output_option, emit, guard_output, finite_float, nonnegative_int, params_from, positive_int
 from .map2d import _axis
 from .response import check_json_out, check_plot
 
@@ -32,8 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--loci", type=nonnegative_int, default=5,
                    help="rows of param2 on which the period-1 orbit is continued for the boundaries (default 5; 0: none)")
     p.add_argument("--step", type=finite_float, default=0.02, help="continuation step (default 0.02)")
-    p.add_argument("--plot", metavar="FILE.png", help="write the chart (.png, .pdf or .svg)")
-    p.add_argument("--out", metavar="FILE.json", help="write the JSON result to FILE.json")
+    add_output_option(p, "--plot", "write the chart")
+    add_output_option(p, "--out", "write the JSON result to FILE.json", (".json",))
+    add_force_option(p)
     p.add_argument("--progress", action="store_true", help="progress bar on stderr even if not a TTY")
     add_model_options(p)
     p.set_defaults(func=run)
@@ -53,6 +54,8 @@ def run(args: argparse.Namespace) -> int:
         for v in (vals[0], vals[-1]):
             base.with_(**{name: float(v)})
     plot_p, out_p = check_plot(args.plot), check_json_out(args.out)
+    if out_p is not None:
+        out_p = guard_output(out_p, "regimes", args.force)
     chart = regime_chart(base, p1, v1, p2, v2, periods=args.periods, transient=args.transient,
                          loci=args.loci, step=args.step, progress=True if args.progress else None)
     d = chart.to_dict()
@@ -62,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
 
         files["plot"] = str(plot_regimes(chart, plot_p)[0])
     if out_p is not None:
-        atomic_write(out_p, json.dumps(d, indent=1, allow_nan=False) + "\n")
+        atomic_write(out_p, json.dumps({"kind": "regimes", **d}, indent=1, allow_nan=False) + "\n")
         files["json"] = str(out_p)
     d["files"] = files
     lines = [f"regime chart {p1} x {p2}: {v1.size} x {v2.size} cells: "

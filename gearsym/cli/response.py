@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..params import PARAM_NAMES
-from .common import add_model_options, check_writable, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_force_option, add_model_options, add_output_option, check_writable, guard_output, emit, finite_float, nonnegative_int, params_from, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -46,8 +46,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record", type=positive_int, default=64, help="sweep periods recorded per value (default 64)")
     p.add_argument("--units", choices=("dimensionless", "physical"), default="dimensionless",
                    help="axes of the figure and extra JSON block: physical needs a [gear] section in --config")
-    p.add_argument("--plot", metavar="FILE.png", help="write the response figure (.png, .pdf or .svg)")
-    p.add_argument("--out", metavar="FILE.json", help="write the JSON result to FILE.json")
+    add_output_option(p, "--plot", "write the response figure")
+    add_output_option(p, "--out", "write the JSON result to FILE.json", (".json",))
+    add_force_option(p)
     p.add_argument("--progress", action="store_true", help="show progress bars on stderr even when not a terminal")
     add_model_options(p)
     p.set_defaults(func=run)
@@ -114,6 +115,8 @@ def run(args: argparse.Namespace) -> int:
     for v in (args.start, args.stop):
         base.with_(**{param: float(v)})
     plot_p, out_p = check_plot(args.plot), check_json_out(args.out)
+    if out_p is not None:
+        out_p = guard_output(out_p, "response", args.force)
     gear = getattr(args, "gear_spec", None)
     if args.units == "physical" and gear is None:
         raise InputError("--units physical needs a [gear] section (physical data) in --config")
@@ -140,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
                       ylabel=ymaps.get(measures[0], (None, measures[0]))[1])
         files["plot"] = str(plot_response(res, plot_p, measure=measures[0], **kw)[0])
     if out_p is not None:
-        atomic_write(out_p, json.dumps(d, indent=1, allow_nan=False) + "\n")
+        atomic_write(out_p, json.dumps({"kind": "response", **d}, indent=1, allow_nan=False) + "\n")
         files["json"] = str(out_p)
     d["files"] = files
     lines = [f"frequency response in {param} over [{args.start:g}, {args.stop:g}]: "

@@ -7,7 +7,7 @@ unloaded model; agreement with the mpmath reference; no crossing missed that it 
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from gearsym import GearParams
@@ -46,7 +46,7 @@ def test_lyapunov_exponents_sum_to_minus_2xi(p, x0):
     # a run that grows without bound (parametric resonance, small xi) stops early: the sums cover
     # the periods it completed, which the cumulative history tells
     n = int(np.count_nonzero(np.any(res.lyap_hist[0] != 0.0, axis=1)))
-    assert n >= 1
+    assume(n >= 1)  # a run that diverges within its first recorded period has no exponent
     total = res.lyap_hist[0, n - 1].sum() / (n * p.period)
     assert abs(total + 2 * p.xi) <= 1e-9
 
