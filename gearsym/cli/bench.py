@@ -18,6 +18,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="write the Markdown report (e.g. reports/benchmarks.md) from this run")
     p.add_argument("--workers", type=positive_int, default=2,
                    help="process-pool size for the parallel workloads (default 2)")
+    p.add_argument("--work-precision", metavar="FILE.png", nargs="?", default=None,
+                   const="reports/figures/work_precision.png",
+                   help="also run the work-precision comparison and write its diagram "
+                        "(default reports/figures/work_precision.png; the table goes into "
+                        "--write-report)")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster run")
     p.add_argument("--progress", action="store_true", help="one line per step on stderr")
     p.add_argument("--config", metavar="FILE.toml", help="read options from a TOML file")
@@ -26,14 +31,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym bench`` with the parsed options; returns the exit status."""
-    from ..numeric.bench import format_table, run_bench, to_json_text, write_report
+    from ..numeric.bench import (format_table, plot_work_precision, run_bench, to_json_text,
+                                 write_report)
     from .bifurcation import command_line
 
     report_path = check_writable(args.write_report, "--write-report") if args.write_report else None
+    fig_path = check_writable(args.work_precision, "--work-precision") if args.work_precision else None
     rep = run_bench(quick=args.quick, progress=args.progress, workers=args.workers,
-                    dask=False if args.no_dask else None)
+                    dask=False if args.no_dask else None, work_precision=fig_path is not None)
+    if fig_path is not None:
+        plot_work_precision(rep.work_precision, fig_path)
     if report_path is not None:
-        write_report(rep, report_path, command_line())
+        write_report(rep, report_path, command_line(), figure=fig_path)
     if args.json:
         sys.stdout.write(to_json_text(rep))
     else:
@@ -43,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(format_table(rep) + "\n")
         for n in rep.notes:
             sys.stdout.write(f"note: {n}\n")
+        if fig_path is not None:
+            sys.stdout.write(f"wrote {fig_path}\n")
         if report_path is not None:
             sys.stdout.write(f"wrote {report_path}\n")
     # exit 1 only when a correctness check fails; missed time targets are reported, not fatal

@@ -61,7 +61,8 @@ class Workload:
     baseline_seconds (the SciPy baseline's estimated cost of the same trajectory-periods, or
     measured for the agreement workload); speedup (baseline_seconds / seconds); max_abs_diff
     (the workload's check: vs the baseline, the reference, or an invariant -- see ``check``);
-    target_seconds and met; size and notes.
+    target_seconds and met; size and notes; compile_seconds (library peers: JIT compilation,
+    excluded from seconds); profile (the kernel-per-period row's measured decomposition).
     """
 
     name: str
@@ -80,6 +81,8 @@ class Workload:
     notes: str = ""
     substeps: float | None = None
     workers: int = 1
+    compile_seconds: float | None = None
+    profile: dict | None = None
 
     def as_json(self) -> dict:
         """The ``gearsym bench --json`` record of this workload."""
@@ -101,6 +104,7 @@ class BenchReport:
     started: str
     total_seconds: float = 0.0
     notes: list[str] = field(default_factory=list)
+    work_precision: dict | None = None
 
     def as_json(self) -> dict:
         """``{"machine": {...}, "workloads": [...]}`` plus run information."""
@@ -112,6 +116,7 @@ class BenchReport:
             "started": self.started,
             "total_seconds": self.total_seconds,
             "notes": self.notes,
+            "work_precision": self.work_precision,
         }
 
 
@@ -160,7 +165,17 @@ def machine_info() -> dict:
         "scipy": scipy.__version__,
         "numba": numba.__version__,
         "gearsym": __version__,
+        **_peer_version_info(),
     }
+
+
+def _peer_version_info() -> dict:
+    from .peers import peer_versions
+
+    v = peer_versions()
+    if v is None:
+        return {"jax": "not installed", "diffrax": "not installed"}
+    return {k: v[k] for k in ("jax", "jaxlib", "diffrax", "equinox", "optimistix")}
 
 
 def _measure(fn: Callable[[], Any], trace: bool = True) -> tuple[Any, float, float, float]:
@@ -209,7 +224,7 @@ def general_model():
 
 
 def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
-              dask: bool | None = None) -> BenchReport:
+              dask: bool | None = None, work_precision: bool = False) -> BenchReport:
     """Run every workload once (see the module docstring) and return the report.
 
     Parameters
@@ -218,6 +233,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     progress : one line per step on stderr.
     workers : process-pool size of the map2d workload (default 2).
     dask : also run the map on a Dask LocalCluster (None: when dask.distributed is installed).
+    work_precision : also run :func:`run_work_precision` (``report.work_precision``).
 
     Returns
     -------
@@ -315,6 +331,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       size="the same work as one run_batch call (kernel only, 1 process)",
                       notes=f"kernel share of the serial sweep: {100 * dt_k / dt:.0f} %",
                       substeps=nb * (n_tr + n_rec) * M0))
+    W.append(kernel_profile(base, plist, n_tr, n_rec, dt_k, M0, progress))
     with process_executor(workers) as ex:
         list(ex.map(_sleep_warm, [0.2] * workers))  # start and warm every worker first
         s2, dt, peak, rss = _measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr,
@@ -422,28 +439,27 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     # ---- accuracy against mpmath
     _say(progress, "accuracy: a few periods vs the mpmath reference (40 digits)")
     n_acc = 3
-    worst = 0.0
-    worst_base = 0.0
-    t_ref = 0.0
-    t_eng = 0.0
-    for p in loads:
-        x = run_batch(p, (0.0, 0.0), n_transient=n_tr, n_record=1).poincare[0, -1]
-        t0 = time.perf_counter()
-        ref = precise_poincare(p, (float(x[0]), float(x[1])), n_acc, dps=40)
-        t_ref += time.perf_counter() - t0
-        t0 = time.perf_counter()
-        eng = run_batch(p, x, n_transient=0, n_record=n_acc).poincare[0]
-        t_eng += time.perf_counter() - t0
-        refa = np.array([[float(c) for c in ref[k + 1]] for k in range(n_acc)])
-        worst = max(worst, float(np.max(np.abs(eng - refa))))
-        bpts = baseline_poincare(p, (float(x[0]), float(x[1])), 1, n_acc)
-        worst_base = max(worst_base, float(np.max(np.abs(bpts - refa))))
+    starts, refa, t_ref = reference_points(loads, n_tr, n_acc)
+    t0 = time.perf_counter()
+    eng = run_batch(loads, starts, n_transient=0, n_record=n_acc).poincare
+    t_eng = time.perf_counter() - t0
+    worst = float(np.max(np.abs(eng - refa)))
+    worst_base = max(float(np.max(np.abs(baseline_poincare(p, tuple(x), 1, n_acc) - refa[i])))
+                     for i, (p, x) in enumerate(zip(loads, starts)))
     W.append(Workload("accuracy", t_eng, 0.0, 0.0, None, None, worst,
                       "max |engine - mpmath(40 digits)|", None, None, 1e-9, met=worst <= 1e-9,
                       size=f"{len(loads)} periodic attractors x {n_acc} periods",
                       notes=f"SciPy baseline vs mpmath on the same: {worst_base:.1e}; "
                             f"mpmath reference took {t_ref:.2f} s"))
-    rep = BenchReport(machine, W, quick, warm, started, time.perf_counter() - t_all, notes)
+
+    # ---- library peer: diffrax (JAX) on the same diagram, same Poincaré points
+    par = next(w for w in W if w.name == f"bifurcation-{nb}")
+    W += peer_rows(base, np.linspace(0.05, 0.1, nb), n_tr, n_rec, loads, starts, refa, par.seconds,
+                   worst, progress, quick, notes)
+    wp = None
+    if work_precision:
+        wp = run_work_precision(quick=quick, progress=progress)
+    rep = BenchReport(machine, W, quick, warm, started, time.perf_counter() - t_all, notes, wp)
     rep.machine["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
     return rep
 
@@ -479,6 +495,8 @@ def _fmt(v: Any, kind: str = "g") -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "–"
     if kind == "s":
+        if 0 < v < 1e-3:
+            return f"{v:.2e}"
         return f"{v:.3f}" if v < 100 else f"{v:.1f}"
     if kind == "x":
         return f"{v:,.0f}×" if v >= 10 else f"{v:.1f}×"
@@ -504,8 +522,13 @@ def format_table(report: BenchReport) -> str:
     return "\n".join(rows)
 
 
-def write_report(report: BenchReport, path: str | os.PathLike[str], command: str) -> Path:
-    """Write ``reports/benchmarks.md`` from a run (table, machine, date, command), atomically."""
+def write_report(report: BenchReport, path: str | os.PathLike[str], command: str,
+                 figure: str | os.PathLike[str] | None = None) -> Path:
+    """Write ``reports/benchmarks.md`` from a run (table, machine, date, command), atomically.
+
+    With a work-precision run in the report its section is added, linking ``figure`` (the PNG
+    of :func:`plot_work_precision`) relative to the report.
+    """
     from ..fileio import atomic_write
 
     m = report.machine
@@ -519,7 +542,8 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
         f"- machine: {m['cpu_model']}, {m['cores_logical']} logical cores "
         f"({m['cores_available']} available), {m.get('memory_gib')} GiB RAM; {m['platform']}",
         f"- software: Python {m['python']}, numpy {m['numpy']}, scipy {m['scipy']}, "
-        f"numba {m['numba']}, gearsym {m['gearsym']}",
+        f"numba {m['numba']}, gearsym {m['gearsym']}; peers: jax {m.get('jax')}, "
+        f"diffrax {m.get('diffrax')}",
         f"- load average at start / end: {m.get('load_average_at_start')} / "
         f"{m.get('load_average_at_end')} (other jobs on the machine slow every timing)",
         f"- warm-up (numeric system + numba kernel load/compile, excluded from the timings): "
@@ -549,6 +573,11 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
     else:
         lines.append("Missed in this run: " + ", ".join(f"`{w.name}`" for w in missed) + ".")
     lines += ["", "## Where the time goes", ""] + _profile_notes(report) + [""]
+    if report.work_precision is not None:
+        rel = None
+        if figure is not None:
+            rel = os.path.relpath(Path(figure).resolve(), Path(path).resolve().parent)
+        lines += work_precision_markdown(report.work_precision, rel)
     text = "\n".join(lines)
     p = Path(path)
     atomic_write(p, text)
@@ -584,6 +613,8 @@ def _profile_notes(report: BenchReport) -> list[str]:
         f"number of sub-steps (map2d: {M_lo}-{M_hi} sub-steps per period over its omega range), divided "
         "by the cores actually free: the load average above shows how many other jobs shared them.",
         "",
+    ] + _bound_notes(by_name.get("kernel-per-period")) + [
+        "",
         "Pool start-up (spawned interpreters importing gearsym, about 2 s per worker) is excluded "
         "by starting the pool before timing; Dask adds scheduling and serialisation per chunk.  "
         "All parallel results are bit-identical to the serial run (the checks above).",
@@ -594,3 +625,355 @@ def _profile_notes(report: BenchReport) -> list[str]:
 def to_json_text(report: BenchReport) -> str:
     """``json.dumps`` of :meth:`BenchReport.as_json` (NaN written as null)."""
     return json.dumps(report.as_json(), indent=2, allow_nan=False) + "\n"
+
+
+def reference_points(loads, n_transient: int, n_periods: int, dps: int = 40):
+    """Start points after ``n_transient`` periods from (0, 0) and the mpmath reference after them.
+
+    Returns ``(starts (B, 2), ref (B, n_periods, 2), seconds of the reference)`` with
+    ``ref[b, k] = P^{k+1}(starts[b])`` from :func:`gearsym.numeric.precise.precise_poincare`.
+    """
+    from .flow import run_batch
+    from .precise import precise_poincare
+
+    starts = run_batch(list(loads), (0.0, 0.0), n_transient=n_transient, n_record=1).poincare[:, -1]
+    t0 = time.perf_counter()
+    ref = np.array([[[float(c) for c in pt] for pt in
+                     precise_poincare(p, (float(x[0]), float(x[1])), n_periods, dps=dps)[1:]]
+                    for p, x in zip(loads, starts)])
+    return starts, ref, time.perf_counter() - t0
+
+
+#: The peer's tolerances in the bench rows (those of the SciPy baseline).
+PEER_RTOL, PEER_ATOL = 1e-10, 1e-12
+PEER_VARIANTS = (("peer-diffrax", False), ("peer-diffrax-events", True))
+
+
+def peer_rows(base, vals, n_tr, n_rec, loads, starts, ref, gearsym_seconds, gearsym_err,
+              progress, quick, notes) -> list[Workload]:
+    """Rows ``peer-diffrax-N`` and ``peer-diffrax-events-N``: the diagram with diffrax.
+
+    ``seconds`` is the run of the ``N``-value diagram (``n_tr`` + ``n_rec`` periods, every value
+    of the batch sharded over the cores), ``compile_seconds`` its compilation, ``max_abs_diff``
+    the largest difference of the peer's Poincaré points on the periodic attractors ``starts``
+    from the mpmath reference ``ref`` (the engine's own is ``gearsym_err``), and ``speedup`` the
+    peer's seconds over gearsym's ``gearsym_seconds`` for the same diagram.  Without diffrax the
+    rows say "not installed".
+    """
+    from .peers import diffrax_poincare, peer_versions
+
+    n = len(vals)
+    out = []
+    versions = peer_versions()
+    for name, ev in PEER_VARIANTS:
+        row = f"{name}-{n}"
+        size = f"{n} values of f_av, {n_tr}+{n_rec} periods, Dopri8 + PID rtol {PEER_RTOL:g}"
+        if versions is None:
+            out.append(Workload(row, float("nan"), float("nan"), size=size, check="not installed",
+                                notes="not installed: pip install 'gearsym[peers]' (jax, diffrax)"))
+            continue
+        _say(progress, f"{row}: diffrax {versions['diffrax']} on jax {versions['jax']}")
+        plist = [base.with_(f_av=float(v)) for v in vals]
+        try:
+            run = diffrax_poincare(plist, (0.0, 0.0), n_tr, n_rec, rtol=PEER_RTOL, atol=PEER_ATOL,
+                                   events=ev)
+            acc = diffrax_poincare(list(loads), starts, 0, ref.shape[1], rtol=PEER_RTOL,
+                                   atol=PEER_ATOL, events=ev)
+        except Exception as exc:  # report, do not lose the other numbers
+            notes.append(f"{row} failed: {type(exc).__name__}: {exc}")
+            continue
+        err = float(np.max(np.abs(acc.points - ref)))
+        sp = run.seconds / gearsym_seconds
+        ratio = err / gearsym_err if gearsym_err > 0 else float("inf")
+        out.append(Workload(
+            row, run.seconds, float("nan"), 0.0, None, sp, err,
+            "max |peer - mpmath(40 digits)| on the periodic attractors",
+            target_speedup=20.0, met=(sp >= 20.0 and ratio >= 1000.0) if not quick else None,
+            size=size + f", jit+vmap sharded over {run.devices} CPU devices",
+            compile_seconds=run.compile_seconds, workers=run.devices,
+            notes=(f"speed-up of gearsym (bifurcation-{n}, {gearsym_seconds:.3f} s) over the peer: "
+                   f"{sp:.1f}x (target >= 20x); peer error / gearsym error = {ratio:.3g} (target >= "
+                   f"1000); compile {run.compile_seconds:.1f} s (excluded); {_variant_text(ev)}")))
+    return out
+
+
+def _variant_text(events: bool) -> str:
+    if events:
+        return "Event (u_hi - u, u - u_lo) + optimistix Newton, restart in the new region"
+    return "one solve, dead zone as jnp.where"
+
+
+#: Work-precision settings.  gearsym: (sub-steps per period M, Taylor order K), M >= the
+#: default so that the never-miss argument holds; the peers: rtol (atol = rtol / 100).
+WP_GEARSYM = ((36, 4), (36, 6), (36, 8), (36, 10), (36, 12), (36, 14), (48, 14))
+WP_RTOLS = (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+WP_PERIODS = 10
+#: Horizon on the chaotic attractor: errors there grow by sensitivity (not the method's), so a
+#: short fixed horizon.
+WP_CHAOTIC_PERIODS = 3
+WP_COPIES = 50
+
+
+def run_work_precision(quick: bool = False, progress: bool = False, dps: int = 40) -> dict:
+    """Error against the mpmath reference vs seconds per trajectory-period, for every method.
+
+    Workload: the three periodic attractors of the bench (f_av 0.08, 0.09, 0.1, start points
+    after 300 periods) and the chaotic load f_av = 0.05 (start after 300 periods), each
+    integrated ``WP_PERIODS`` periods; the error of a method is the largest difference of its
+    Poincaré points from :func:`gearsym.numeric.precise.precise_poincare` at ``dps`` digits: all
+    ``WP_PERIODS`` on the periodic attractors (``error_periodic``), the first
+    ``WP_CHAOTIC_PERIODS`` on the chaotic one (``error_chaotic``), ``error`` the larger.  Cost: wall seconds
+    per trajectory-period, the batched methods (gearsym, diffrax) timed on ``WP_COPIES`` copies of
+    the four trajectories (best of 3 for gearsym), SciPy on the four.
+
+    Returns ``{"curves": {method: [{"setting", "error", "seconds_per_period"}, ..]}, ...}``.
+    """
+    from .baseline import baseline_poincare
+    from .flow import run_batch
+    from .peers import diffrax_poincare, peer_versions
+    from .propagator import build_tables
+
+    base = GearParams()
+    rtols = WP_RTOLS[::2] if quick else WP_RTOLS
+    copies = 10 if quick else WP_COPIES
+    n = WP_PERIODS
+    loads = [base.with_(f_av=f) for f in (*PERIODIC_LOADS, CHAOTIC_LOAD)]
+    _say(progress, f"work-precision: mpmath reference, {len(loads)} trajectories x {n} periods")
+    starts, ref, t_ref = reference_points(loads, 300, n, dps)
+    many = loads * copies
+    xs = np.tile(starts, (copies, 1))
+    per = len(many) * n
+    nc = WP_CHAOTIC_PERIODS
+
+    def errors(pts) -> dict:
+        d = np.abs(pts[: len(loads)] - ref)
+        ep, ec = float(np.max(d[:-1])), float(np.max(d[-1, :nc]))
+        return {"error": max(ep, ec), "error_periodic": ep, "error_chaotic": ec}
+
+    curves: dict[str, list] = {}
+    for M, K in WP_GEARSYM:
+        tab = build_tables(base, steps=M, order=K)
+        pts = run_batch(loads, starts, n_transient=0, n_record=n, tables=tab).poincare
+        run_batch(many, xs, n_transient=0, n_record=n, tables=tab)  # warm
+        best = min(_timed(lambda: run_batch(many, xs, n_transient=0, n_record=n, tables=tab))
+                   for _ in range(3))
+        curves.setdefault("gearsym", []).append(
+            {"setting": f"M={M}, K={K}", **errors(pts), "seconds_per_period": best / per})
+    _say(progress, "work-precision: SciPy DOP853 + events")
+    for rt in rtols:
+        t0 = time.perf_counter()
+        pts = np.array([baseline_poincare(p, tuple(x), 1, n, rtol=rt, atol=rt / 100)
+                        for p, x in zip(loads, starts)])
+        dt = time.perf_counter() - t0
+        curves.setdefault("SciPy DOP853 + events", []).append(
+            {"setting": f"rtol={rt:g}", **errors(pts), "seconds_per_period": dt / (len(loads) * n)})
+    missing = []
+    if peer_versions() is None:
+        missing = ["diffrax (not installed)"]
+    else:
+        for label, ev in (("diffrax Dopri8", False), ("diffrax Dopri8 + events", True)):
+            _say(progress, f"work-precision: {label}")
+            for rt in rtols:
+                run = diffrax_poincare(many, xs, 0, n, rtol=rt, atol=rt / 100, events=ev)
+                curves.setdefault(label, []).append(
+                    {"setting": f"rtol={rt:g}", **errors(run.points),
+                     "seconds_per_period": run.seconds / per,
+                     "compile_seconds": run.compile_seconds})
+    return {"curves": curves, "periods": n, "chaotic_periods": nc, "trajectories": len(loads), "copies": copies,
+            "reference_dps": dps, "reference_seconds": t_ref, "missing": missing,
+            "loads": [p.f_av for p in loads]}
+
+
+def _timed(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def work_precision_verdict(wp: dict, lo: float = 1e-12, hi: float = 1e-6) -> dict:
+    """Per peer: at how many of its points with error in [lo, hi] gearsym is cheaper.
+
+    gearsym's cost at a peer point of error e is its cheapest setting with error <= e.
+
+    >>> wp = {"curves": {"gearsym": [{"error": 1e-14, "seconds_per_period": 1e-6}],
+    ...                  "p": [{"error": 1e-8, "seconds_per_period": 1e-3}]}}
+    >>> work_precision_verdict(wp)["p"]
+    {'points': 1, 'gearsym_cheaper': 1}
+    """
+    g = wp["curves"].get("gearsym", [])
+    out = {}
+    for name, pts in wp["curves"].items():
+        if name == "gearsym":
+            continue
+        inside = [q for q in pts if lo <= q["error"] <= hi]
+        cheaper = 0
+        for q in inside:
+            costs = [c["seconds_per_period"] for c in g if c["error"] <= q["error"]]
+            if costs and min(costs) < q["seconds_per_period"]:
+                cheaper += 1
+        out[name] = {"points": len(inside), "gearsym_cheaper": cheaper}
+    return out
+
+
+def plot_work_precision(wp: dict, path) -> Path:
+    """The work-precision diagram (log-log, one curve per method) as a PNG at ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..fileio import atomic_write
+
+    fig, ax = plt.subplots(figsize=(7.0, 4.8))
+    marks = {"gearsym": "o-", "SciPy DOP853 + events": "s--", "diffrax Dopri8": "^-.",
+             "diffrax Dopri8 + events": "v:"}
+    for name, pts in wp["curves"].items():
+        pts = sorted(pts, key=lambda q: q["seconds_per_period"])
+        ax.loglog([q["seconds_per_period"] for q in pts], [max(q["error"], 1e-17) for q in pts],
+                  marks.get(name, "x-"), label=name)
+    ax.axhspan(1e-12, 1e-6, color="0.92", zorder=0)
+    ax.set_xlabel("wall seconds per trajectory-period")
+    ax.set_ylabel("max |Poincaré point - mpmath reference|")
+    ax.set_title(f"work-precision, paper model: 3 periodic attractors x {wp['periods']} periods"
+                 f" + chaotic f_av={wp['loads'][-1]:g} x {wp['chaotic_periods']} periods", fontsize=9)
+    ax.grid(True, which="major", alpha=0.4)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=120)
+    plt.close(fig)
+    p = Path(path)
+    atomic_write(p, buf.getvalue())
+    return p
+
+
+def work_precision_markdown(wp: dict, figure: str | None) -> list[str]:
+    """The work-precision section of ``reports/benchmarks.md``: table and what it shows."""
+    lines = ["## Work-precision", ""]
+    if figure:
+        lines += [f"![work-precision diagram]({figure})", ""]
+    lines += [f"Error: the largest difference of the Poincaré points from the mpmath reference "
+              f"({wp['reference_dps']} digits, {wp['reference_seconds']:.1f} s): "
+              f"{wp['periods']} periods on each periodic attractor (f_av "
+              f"{', '.join(f'{v:g}' for v in wp['loads'][:-1])}) and the first "
+              f"{wp['chaotic_periods']} periods on the chaotic one (f_av {wp['loads'][-1]:g}; "
+              f"there errors grow by sensitivity, so the horizon is short and fixed); *error* is the "
+              f"larger of the two.  Cost: wall seconds per trajectory-period (the batched "
+              f"methods on {wp['copies']} copies of the trajectories, compilation excluded).", "",
+              "| method | setting | error | periodic | chaotic | seconds per period |",
+              "|---|---|---:|---:|---:|---:|"]
+    for name, pts in wp["curves"].items():
+        for q in pts:
+            lines.append(f"| {name} | {q['setting']} | {q['error']:.2e} | {q['error_periodic']:.2e} "
+                         f"| {q['error_chaotic']:.2e} | {q['seconds_per_period']:.3g} |")
+    lines.append("")
+    for m in wp.get("missing", []):
+        lines.append(f"- {m}: no curve")
+    g = wp["curves"].get("gearsym", [])
+    if g:
+        best = min(g, key=lambda q: q["error"])
+        lines.append(f"- gearsym: error {min(q['error'] for q in g):.1e} at best ({best['setting']}, "
+                     f"{best['seconds_per_period'] * 1e6:.2f} µs per period); from "
+                     f"{max(q['error'] for q in g):.1e} at the lowest order.")
+    for name, pts in wp["curves"].items():
+        if name == "gearsym":
+            continue
+        best = min(pts, key=lambda q: q["error"])
+        lines.append(f"- {name}: smallest error {best['error']:.1e} ({best['setting']}, "
+                     f"{best['seconds_per_period'] * 1e6:.0f} µs per period); cheapest "
+                     f"{min(q['seconds_per_period'] for q in pts) * 1e6:.0f} µs per period.")
+    for name, v in work_precision_verdict(wp).items():
+        ok = v["points"] > 0 and v["gearsym_cheaper"] == v["points"]
+        lines.append(f"- gearsym vs {name} over errors 1e-12 ... 1e-6: cheaper at "
+                     f"{v['gearsym_cheaper']} of the peer's {v['points']} points in that range"
+                     + (" (gearsym's curve is below)" if ok else ""))
+    lines.append("")
+    return lines
+
+
+#: A load whose motion never leaves the contact region D1 (u > 1, no crossing at all).
+NO_IMPACT_LOAD = 0.3
+#: Target kernel cost per trajectory-period of the paper model.
+KERNEL_TARGET_PER_PERIOD = 1.0e-6
+
+
+def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) -> Workload:
+    """Row ``kernel-per-period``: the kernel's cost per trajectory-period and what it is made of.
+
+    Measured: the diagram's kernel time per trajectory-period (``kernel_seconds`` over
+    ``len(plist) (n_tr + n_rec)`` periods of ``M`` sub-steps); the cost per sub-step of the same
+    batch on the no-impact load ``NO_IMPACT_LOAD`` (no crossing: the fast path and the extreme
+    steps only, best of 3); and the diagram's crossings per period (a run storing crossings, not
+    timed).  The cost per located crossing is then (per period - M x no-crossing cost) / crossings.
+    """
+    from .flow import run_batch
+
+    B, n = len(plist), n_tr + n_rec
+    _say(progress, "kernel profile: no-impact batch, crossings per period")
+    quiet = [base.with_(f_av=NO_IMPACT_LOAD)] * B
+    x0 = (1.0 + NO_IMPACT_LOAD, 0.0)
+    r = run_batch(quiet[:2], x0, n_transient=1, n_record=1, cross_capacity=8)
+    t_quiet = min(_timed(lambda: run_batch(quiet, x0, n_transient=n_tr, n_record=n_rec))
+                  for _ in range(3))
+    ns_quiet = t_quiet / (B * n * M) * 1e9
+    rc = run_batch(plist, (0.0, 0.0), n_transient=n_tr, n_record=n_rec, cross_capacity=64 * n_rec)
+    cpp = float(rc.n_cross.mean()) / n_rec
+    per = kernel_seconds / (B * n)
+    per_cross = (per - M * ns_quiet * 1e-9) / cpp if cpp > 0 else float("nan")
+    return Workload(
+        "kernel-per-period", per, float("nan"), target_seconds=KERNEL_TARGET_PER_PERIOD,
+        met=per <= KERNEL_TARGET_PER_PERIOD, check="seconds per trajectory-period (kernel)",
+        size=f"paper model, the diagram's {B} values, {M} sub-steps per period",
+        profile={"per_period": per, "ns_per_substep": per / M * 1e9, "ns_no_crossing": ns_quiet,
+                 "crossings_per_period": cpp, "ns_per_crossing": per_cross * 1e9, "substeps": M},
+        notes=(f"{per * 1e6:.2f} µs per period = {M} sub-steps x {per / M * 1e9:.0f} ns; with no "
+               f"crossing (f_av={NO_IMPACT_LOAD}, {int(r.n_cross.max())} crossings) "
+               f"{ns_quiet:.1f} ns per sub-step ({M * ns_quiet / 1e3:.2f} µs per period); the diagram "
+               f"has {cpp:.2f} crossings per period (recorded periods), so each located crossing "
+               f"costs about {per_cross * 1e9:.0f} ns"))
+
+
+def _bound_notes(row: Workload | None) -> list[str]:
+    """What bounds the kernel's cost per sub-step and per period (an estimate from the code's
+    arithmetic, with the row's measured numbers)."""
+    from .propagator import ORDER
+
+    if row is None or not row.profile:
+        return []
+    q = row.profile
+    K, M = ORDER, q["substeps"]
+    fast_share = M * q["ns_no_crossing"] / (q["per_period"] * 1e9)
+    table_kib = 3 * M * (K + 1) * 6 * 8 / 1024
+    end_kib = 3 * M * 12 * 8 / 1024
+    return [
+        "",
+        "### The bound",
+        "",
+        f"Measured (`kernel-per-period`): {q['per_period'] * 1e6:.2f} µs per trajectory-period = "
+        f"{M} sub-steps x {q['ns_per_substep']:.0f} ns (target <= "
+        f"{KERNEL_TARGET_PER_PERIOD * 1e6:.1f} µs: {'met' if row.met else 'not met'}).  With no "
+        f"crossing the same batch costs {q['ns_no_crossing']:.1f} ns per sub-step; the diagram has "
+        f"{q['crossings_per_period']:.2f} crossings per period, so a located crossing costs about "
+        f"{q['ns_per_crossing']:.0f} ns and the crossings are {100 * (1 - fast_share):.0f} % of the "
+        "kernel's time.",
+        "",
+        "Estimate from the arithmetic.  A fast-path sub-step is one 2x2 affine map (the end state), "
+        "two 2-term dot products (u'' at both ends) and three comparisons: about 20 flops on 12 "
+        f"doubles of the end-value tables ({end_kib:.0f} KiB for all regions and sub-steps, "
+        "L1-resident), with a dependency chain of two fused multiply-adds per sub-step through the "
+        "state, i.e. a few ns; what the no-crossing figure adds on top are the sub-steps holding an "
+        "extreme of u (u' changes sign, the fast test fails), where the order-"
+        f"{K} polynomial is built (4(K+1) = {4 * (K + 1)} multiply-adds from {table_kib:.0f} KiB of "
+        "Taylor tables) and bounded.  A crossing sub-step builds the polynomial, brackets the roots "
+        "of u'' and u' and of u - boundary by safeguarded Newton (each iteration two Horner "
+        f"evaluations of degree {K}, a dependent chain of about 2K multiply-add latencies, "
+        "~100 cycles) and restarts the virtual state (Phi(s*), c(s*) by Horner, 6(K+1) "
+        "multiply-adds): several hundred ns.  Memory traffic is not the bound (every table a "
+        "trajectory touches stays in L1/L2 across the batch); the latency of these dependent "
+        "polynomial evaluations at the crossings is.  Cost per period ~ M x (fast) + crossings x "
+        "(crossing): halving M would only halve the first term; the 1 µs target needs the crossing "
+        "cost itself cut (fewer Newton iterations from a better start, a lower-degree local "
+        "polynomial for the root search).",
+    ]

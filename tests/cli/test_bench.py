@@ -23,5 +23,16 @@ def test_bench_quick_json(capsys, tmp_path):
     by = {w["name"]: w for w in out["workloads"]}
     assert by["agreement"]["max_abs_diff"] <= 1e-8      # same Poincaré points as the SciPy baseline
     assert by["accuracy"]["max_abs_diff"] <= 1e-9       # and as the 40-digit mpmath reference
+    # the library peer's rows: measured with the peers extra, "not installed" without it
+    for name in ("peer-diffrax-100", "peer-diffrax-events-100"):
+        w = by[name]
+        assert "compile_seconds" in w
+        if out["machine"]["diffrax"] == "not installed":
+            assert w["check"] == "not installed" and w["seconds"] is None
+        else:
+            assert w["seconds"] > 0 and w["compile_seconds"] > 0
+            assert w["max_abs_diff"] <= 1e-4       # Dopri8 at rtol 1e-10 vs mpmath
+    kp = by["kernel-per-period"]["profile"]
+    assert kp["substeps"] == 36 and kp["crossings_per_period"] > 0
     text = (tmp_path / "b.md").read_text()
     assert "| workload |" in text and out["machine"]["cpu_model"] in text
