@@ -827,8 +827,7 @@ def plot_work_precision(wp: dict, path) -> Path:
     fig, ax = plt.subplots(figsize=(7.0, 4.8))
     marks = {"gearsym": "o-", "SciPy DOP853 + events": "s--", "diffrax Dopri8": "^-.",
              "diffrax Dopri8 + events": "v:"}
-    for name, pts in wp["curves"].items():
-        pts = sorted(pts, key=lambda q: q["seconds_per_period"])
+    for name, pts in wp["curves"].items():  # joined in the order of the settings (tolerance)
         ax.loglog([q["seconds_per_period"] for q in pts], [max(q["error"], 1e-17) for q in pts],
                   marks.get(name, "x-"), label=name)
     ax.axhspan(1e-12, 1e-6, color="0.92", zorder=0)
@@ -902,7 +901,8 @@ KERNEL_TARGET_PER_PERIOD = 1.0e-6
 def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) -> Workload:
     """Row ``kernel-per-period``: the kernel's cost per trajectory-period and what it is made of.
 
-    Measured: the diagram's kernel time per trajectory-period (``kernel_seconds`` over
+    Measured: the diagram's kernel time per trajectory-period (best of ``kernel_seconds`` and two
+    more runs, over
     ``len(plist) (n_tr + n_rec)`` periods of ``M`` sub-steps); the cost per sub-step of the same
     batch on the no-impact load ``NO_IMPACT_LOAD`` (no crossing: the fast path and the extreme
     steps only, best of 3); and the diagram's crossings per period (a run storing crossings, not
@@ -918,6 +918,9 @@ def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) 
     t_quiet = min(_timed(lambda: run_batch(quiet, x0, n_transient=n_tr, n_record=n_rec))
                   for _ in range(3))
     ns_quiet = t_quiet / (B * n * M) * 1e9
+    kernel_seconds = min(kernel_seconds, *(_timed(lambda: run_batch(plist, (0.0, 0.0), n_transient=n_tr,
+                                                                     n_record=n_rec))
+                                           for _ in range(2)))
     rc = run_batch(plist, (0.0, 0.0), n_transient=n_tr, n_record=n_rec, cross_capacity=64 * n_rec)
     cpp = float(rc.n_cross.mean()) / n_rec
     per = kernel_seconds / (B * n)

@@ -61,8 +61,10 @@ def paper_field(t, x1, x2, p, xp=np):
     ``p = (xi, k1, omega, f_e, f_av, phi)`` (arrays broadcast); the dead zone ``f`` is an
     ``xp.where``.  Returns ``(x1', x2')``.
 
-    >>> paper_field(0.0, 1.5, 0.0, (0.024, 0.06, 0.61, 0.25, 0.08, 0.0))[1]  # doctest: +ELLIPSIS
-    np.float64(-0.34...)
+    At t = 0, u = 1.5 (f = 0.5), u' = 0: ``u'' = -(1 + k1) 0.5 + f_av + f_e omega^2``.
+
+    >>> round(float(paper_field(0.0, 1.5, 0.0, (0.024, 0.06, 0.61, 0.25, 0.08, 0.0))[1]), 9)
+    -0.356975
     """
     xi, k1, om, fe, fav, ph = p
     f = xp.where(x1 > 1.0, x1 - 1.0, xp.where(x1 < -1.0, x1 + 1.0, 0.0 * x1))
@@ -72,8 +74,10 @@ def paper_field(t, x1, x2, p, xp=np):
 def region_field(t, x1, x2, p, r, xp=np):
     """The smooth field of region ``r`` (0: u > 1, 1: |u| < 1, 2: u < -1), continued beyond it.
 
-    >>> region_field(0.0, 0.5, 0.0, (0.024, 0.06, 0.61, 0.25, 0.08, 0.0), 0)[1]  # doctest: +ELLIPSIS
-    np.float64(0.6...)
+    Region 0's field continued to u = 0.5 (f = u - 1 = -0.5): ``u'' = (1 + k1) 0.5 + f_av + f_e omega^2``.
+
+    >>> round(float(region_field(0.0, 0.5, 0.0, (0.024, 0.06, 0.61, 0.25, 0.08, 0.0), 0)[1]), 9)
+    0.703025
     """
     xi, k1, om, fe, fav, ph = p
     shift = xp.where(r == 0, -1.0, xp.where(r == 2, 1.0, 0.0))
