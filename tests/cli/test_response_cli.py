@@ -12,7 +12,7 @@ from gearsym.cli import main
     (["response", "--from", "0.5", "--to", "0.5"], "--from 0.5 equals --to 0.5"),
     (["response", "--param", "k9", "--from", "0.5", "--to", "0.6"], "k9"),
     (["response", "--from", "0.5", "--to", "0.6", "--plot", "fr.txt"], ".png, .pdf or .svg"),
-    (["response", "--from", "0.5", "--to", "0.6", "--out", "fr.npz"], "must end in .json"),
+    (["response", "--from", "0.5", "--to", "0.6", "--out", "fr.npz"], "ending in .json"),
     (["response", "--from", "0.5", "--to", "0.6", "--units", "physical"], "[gear]"),
     (["response", "--from", "-0.5", "--to", "0.6"], "omega"),
     (["regimes", "--param", "omega", "0.5", "0.6", "3", "--param2", "omega", "0.1", "0.2", "2"], "two different"),
@@ -21,7 +21,11 @@ from gearsym.cli import main
 ])
 def test_bad_input(argv, fragment, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert main(argv) == 2
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse rejects a bad --plot/--out extension while parsing
+        code = exc.code
+    assert code == 2
     err = capsys.readouterr().err
     assert fragment in err and err.count("\n") == 1 and "Traceback" not in err
     assert list(tmp_path.iterdir()) == []
