@@ -49,12 +49,15 @@ def basis(omega: sp.Expr, t: sp.Symbol, H: int) -> tuple[sp.Expr, ...]:
 
 
 def harmonic_split(expr: sp.Expr, omega: sp.Expr | None = None, t: sp.Symbol | None = None,
-                   H: int = 1) -> tuple[sp.Expr, ...]:
+                   H: int = 1, simplify: bool = True) -> tuple[sp.Expr, ...]:
     """Coefficients (c_0, c_1, s_1, .., c_H, s_H) of ``expr`` over :func:`basis`.
 
     Every ``cos(m omega t + beta)`` and ``sin(m omega t + beta)`` with integer ``1 <= m <= H`` is
     expanded by the addition theorem; what is left must be free of t and linear in the basis, or a
     ValueError says why (the propagator engine would be wrong).  The split is verified exactly.
+    With ``simplify=False`` the coefficients are returned expanded (not simplified) and the
+    check is by expansion first (what the 3^E regions of an n-coordinate model need: simplify
+    costs seconds per entry there).
 
     >>> from gearsym.symbolic import model as M
     >>> harmonic_split(M.forcing)
@@ -64,6 +67,9 @@ def harmonic_split(expr: sp.Expr, omega: sp.Expr | None = None, t: sp.Symbol | N
         from .symbolic import model as M
 
         omega, t = M.omega, M.t
+    if not simplify and not sp.sympify(expr).has(t):
+        # free of time: the constant term alone (most entries of a 3^E-region model)
+        return (sp.expand(expr),) + (sp.Integer(0),) * (2 * H)
     C = [sp.Dummy(f"c{m}") for m in range(H + 1)]
     S = [sp.Dummy(f"s{m}") for m in range(H + 1)]
     e = sp.expand(expr)
@@ -98,6 +104,10 @@ def harmonic_split(expr: sp.Expr, omega: sp.Expr | None = None, t: sp.Symbol | N
         out.append(poly.coeff_monomial(g))
     B = basis(omega, t, H)
     back = sum((c * b for c, b in zip(out, B)), sp.Integer(0))
+    if not simplify:
+        diff = sp.expand(sp.expand_trig(sp.expand(back - expr)))
+        assert diff == 0 or sp.simplify(diff) == 0
+        return tuple(sp.expand(c) for c in out)
     assert sp.simplify(sp.expand_trig(sp.expand(back - expr))) == 0
     return tuple(sp.simplify(c) for c in out)
 
@@ -107,15 +117,16 @@ def _tables(sm: SymbolicModel, H: int) -> tuple[list, list]:
     om, t = sm.structure.omega, sm.t
     d = len(sm.x)
     Q = 2 * H + 1
+    simp = d <= 2
     A = [[[[0] * d for _ in range(d)] for _ in range(Q)] for _ in sm.regions]
     W = [[[0] * d for _ in range(Q)] for _ in sm.regions]
     for r, region in enumerate(sm.regions):
         Ar, br = region.jacobian, region.inhomogeneity
         for i in range(d):
             for j in range(d):
-                for q, cq in enumerate(harmonic_split(Ar[i, j], om, t, H)):
+                for q, cq in enumerate(harmonic_split(Ar[i, j], om, t, H, simp)):
                     A[r][q][i][j] = cq
-            for q, cq in enumerate(harmonic_split(br[i], om, t, H)):
+            for q, cq in enumerate(harmonic_split(br[i], om, t, H, simp)):
                 W[r][q][i] = cq
     return A, W
 
@@ -138,6 +149,30 @@ def _jumps(sm: SymbolicModel, H: int) -> tuple[list, list]:
             for q, cq in enumerate(harmonic_split(c0, om, t, H)):
                 J0[b][q][i] = cq
     return JV, J0
+
+
+class _Generated(tuple):
+    """A tuple of generated per-region functions, each lambdified on first use.
+
+    A model with E elements has 3^E regions; most commands use a few of their fields (the
+    kernel none), so generation is deferred to the first access of each.
+    """
+
+    def __new__(cls, gen: Callable, kind: str, regions):
+        self = super().__new__(cls, [None] * len(regions))
+        self._gen, self._kind, self._regions, self._done = gen, kind, regions, {}
+        return self
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return tuple(self[k] for k in range(len(self))[i])
+        i = range(len(self))[i]
+        if i not in self._done:
+            self._done[i] = self._gen(self._kind, self._regions[i])
+        return self._done[i]
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
 
 
 def _doc(fn: Callable, text: str) -> Callable:
@@ -166,6 +201,23 @@ class CompiledModel:
     arg_order: str
     A_symbolic: Any
     W_symbolic: Any
+    geometry_values: Callable
+
+    @property
+    def dimension(self) -> int:
+        """d = 2n, the state dimension."""
+        return 2 * self.structure.n
+
+    def geometry(self, params) -> tuple[np.ndarray, np.ndarray]:
+        """Numeric element geometry: directions l_e (E, n) and gaps (b+, b-) (E, 2).
+
+        Region ``r`` of an n > 1 model has the branch ``(r // 3^(E-1-e)) % 3`` of element e
+        (0 ``+`` contact on the drive side, 1 ``0`` in the gap, 2 ``-`` back side), the order of
+        :func:`gearsym.model.clearance.symbolic_model`'s product regions.
+        """
+        L, G = self.geometry_values(*self.values(params))
+        return (np.asarray(L, dtype=float).reshape(len(self.structure.elements), -1),
+                np.asarray(G, dtype=float).reshape(-1, 2))
 
     @property
     def regions(self) -> int:
@@ -241,11 +293,6 @@ def compile_model(structure: Structure) -> CompiledModel:
     hit = _CACHE.get(structure.fingerprint)
     if hit is not None:
         return hit
-    if structure.n != 1:
-        from .errors import InputError
-
-        raise InputError(f"model {structure.name!r} has {structure.n} coordinates; the numeric engine "
-                         "handles one coordinate so far (its symbolic derivation works for any n)")
     sm = symbolic_model(structure)
     H = structure.harmonics
     P = structure.symbols
@@ -253,23 +300,35 @@ def compile_model(structure: Structure) -> CompiledModel:
     xs = ", ".join(str(s) for s in sm.x)
     order = f"(t, {xs}, {names})"
     args = (sm.t, *sm.x, *P)
-    fields, jacs, mps = [], [], []
-    for region in sm.regions:
-        F, J = region.field, region.jacobian
-        f = sp.lambdify(args, list(F), modules="numpy", cse=True)
-        fields.append(_doc(f, f"F^({region.index}) in {region.name}: field{order} -> (F1..)"))
-        j = sp.lambdify(args, J.tolist(), modules="numpy", cse=True)
-        jacs.append(_doc(j, f"dF^({region.index})/dx: jacobian{order} -> nested list"))
-        m = sp.lambdify(args, list(F), modules="mpmath", cse=True)
-        mps.append(_doc(m, f"F^({region.index}) with mpmath: field{order} -> (F1..)"))
+    def gen(kind: str, region):
+        if kind == "field":
+            f = sp.lambdify(args, list(region.field), modules="numpy", cse=True)
+            return _doc(f, f"F^({region.index}) in {region.name}: field{order} -> (F1..)")
+        if kind == "jacobian":
+            f = sp.lambdify(args, region.jacobian.tolist(), modules="numpy", cse=True)
+            return _doc(f, f"dF^({region.index})/dx: jacobian{order} -> nested list")
+        f = sp.lambdify(args, list(region.field), modules="mpmath", cse=True)
+        return _doc(f, f"F^({region.index}) with mpmath: field{order} -> (F1..)")
+
+    fields, jacs, mps = (_Generated(gen, kind, sm.regions) for kind in ("field", "jacobian", "mp"))
     A, W = _tables(sm, H)
     coeff = _doc(sp.lambdify(P, [A, W], modules="numpy", cse=True),
                  f"Linear-harmonic split: coefficients({names}) -> (A, W)")
-    JV, J0 = _jumps(sm, H)
+    if structure.n == 1:
+        JV, J0 = _jumps(sm, H)
+        bv = [b.value for b in sm.boundaries]
+    else:
+        # n > 1: the engine takes the field jump from the region tables themselves
+        # (F^(r') - F^(r) at the crossing point) and the boundaries from the element geometry
+        JV, J0, bv = [], [], []
     jump = _doc(sp.lambdify(P, [JV, J0], modules="numpy", cse=True),
                 f"Field jump on the boundaries: jump_coefficients({names}) -> (JV, J0)")
-    bvals = _doc(sp.lambdify(P, [b.value for b in sm.boundaries], modules="numpy"),
+    bvals = _doc(sp.lambdify(P, bv, modules="numpy"),
                  f"Boundary values of u from the top: boundary_values({names})")
+    geo = [[list(e.direction) for e in structure.elements],
+           [[e.gap_drive, e.gap_back] for e in structure.elements]]
+    geom = _doc(sp.lambdify(P, geo, modules="numpy"),
+                f"Element geometry: geometry({names}) -> (directions (E, n), gaps (E, 2) = (b+, b-))")
     free = set()
     for r in A:
         for q in r:
@@ -278,8 +337,8 @@ def compile_model(structure: Structure) -> CompiledModel:
                     free |= sp.sympify(e).free_symbols
     free.add(structure.omega)
     tp = tuple(i for i, s in enumerate(P) if s in free)
-    cm = CompiledModel(structure, sm, H, tuple(fields), tuple(jacs), tuple(mps), coeff, jump,
-                       bvals, tp, order, A, W)
+    cm = CompiledModel(structure, sm, H, fields, jacs, mps, coeff, jump,
+                       bvals, tp, order, A, W, geom)
     _CACHE[structure.fingerprint] = cm
     return cm
 

@@ -63,6 +63,9 @@ class Region:
     @property
     def inhomogeneity(self) -> sp.Matrix:
         """b_r(t) = F^(r) - A_r x  (independent of the state)."""
+        if len(self.state) > 2:
+            # the field is affine in the state, so b_r = F^(r)(t, 0) exactly
+            return self.field.subs({x: 0 for x in self.state})
         return sp.simplify(self.field - self.jacobian * self.state)
 
 
@@ -204,6 +207,10 @@ def _rhs(s: Structure, branches: tuple[str, ...], x: tuple[sp.Symbol, ...]) -> l
     if Mm == sp.eye(n):
         return force
     acc = Mm.inv() * sp.Matrix(force)
+    if n > 1:
+        # linear in the state: expanding is exact and keeps the 3^E regions cheap to derive
+        # (simplify costs ~0.5 s per entry there)
+        return [sp.expand(a) for a in acc]
     return [sp.simplify(a) for a in acc]
 
 

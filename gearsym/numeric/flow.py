@@ -132,6 +132,10 @@ def run_batch(
         raise InputError("params is empty; give at least one GearParams or Model")
     plist = [as_model(p) for p in plist]
     base = plist[0]
+    if base.structure.n != 1:
+        raise InputError(f"model {base.structure.name!r} has {base.structure.n} coordinates; the "
+                         "numeric engine handles one coordinate so far (its symbolic derivation "
+                         "works for any n)")
     cm = compiled(base)
     key = cm.table_key(base)
     for p in plist[1:]:
