@@ -43,15 +43,27 @@ STATUS_NAMES = {
 BLOWUP = 1.0e6
 
 
-def _check_state(x0, name: str = "x0") -> np.ndarray:
+def state_names(coords: Sequence[str] = ("u",)) -> str:
+    """The state's components in order: ``(q_1 .. q_n, q_1' .. q_n')``.
+
+    >>> state_names(("u", "u_p"))
+    "(u, u_p, u', u_p')"
+    """
+    return "(" + ", ".join([*coords, *(f"{c}'" for c in coords)]) + ")"
+
+
+def _check_state(x0, name: str = "x0", dim: int = 2, coords: Sequence[str] = ("u",)) -> np.ndarray:
+    what = state_names(coords)
     try:
         arr = np.asarray(x0, dtype=float)
     except (TypeError, ValueError):
-        raise InputError(f"{name}={x0!r} is not a pair of numbers (u, u')") from None
-    if arr.shape[-1:] != (2,):
-        raise InputError(f"{name} must have shape (2,) or (N, 2): (u, u'); got shape {arr.shape}")
+        count = "a pair of" if dim == 2 else str(dim)
+        raise InputError(f"{name}={x0!r} is not {count} numbers {what}") from None
+    if arr.shape[-1:] != (dim,) or arr.ndim > 2:
+        raise InputError(f"{name} must have shape ({dim},) or (N, {dim}): {what}; "
+                         f"got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name}={x0!r} is not finite; give finite (u, u')")
+        raise InputError(f"{name}={x0!r} is not finite; give finite {what}")
     return arr
 
 
@@ -86,6 +98,7 @@ class BatchResult:
     lyap_hist: np.ndarray
     dense: np.ndarray
     period: float
+    regions: np.ndarray | None = None
 
 
 def run_batch(
@@ -132,17 +145,14 @@ def run_batch(
         raise InputError("params is empty; give at least one GearParams or Model")
     plist = [as_model(p) for p in plist]
     base = plist[0]
-    if base.structure.n != 1:
-        raise InputError(f"model {base.structure.name!r} has {base.structure.n} coordinates; the "
-                         "numeric engine handles one coordinate so far (its symbolic derivation "
-                         "works for any n)")
     cm = compiled(base)
     key = cm.table_key(base)
     for p in plist[1:]:
         if p.structure != base.structure or cm.table_key(p) != key:
             names = ", ".join(base.parameters[i] for i in cm.table_parameters)
             raise InputError(f"run_batch needs one model and one ({names}) per batch; split the batch")
-    x = _check_state(x0)
+    d = 2 * base.structure.n
+    x = _check_state(x0, dim=d, coords=base.structure.coordinates)
     B = max(len(plist), x.shape[0] if x.ndim == 2 else 1)
     if len(plist) == 1:
         plist = plist * B
@@ -153,9 +163,6 @@ def run_batch(
     t_off = float(theta) / base.omega
     tab = tables if tables is not None else build_tables(base, t_off=t_off)
     M = tab.steps
-    W = np.ascontiguousarray(np.stack([cm.tables(p)[1] for p in plist]))
-    bnd = np.ascontiguousarray(np.stack([cm.bounds(p) for p in plist]))
-    JV, J0 = cm.jump_tables(base)
     if start_time is None:
         g0 = np.zeros(B, dtype=np.int64)
         s0 = np.zeros(B)
@@ -167,6 +174,12 @@ def run_batch(
         s0 = np.clip(s0, 0.0, tab.h)
     n_steps = (n_transient + n_record) * M
     rec_from = g0 + int(n_transient * M)
+    if d > 2:
+        return _run_batch_nd(cm, base, plist, tab, x, g0, s0, n_steps, rec_from, n_record,
+                             tangent, qr, cross_capacity, stop_code, stop_count, dense_output)
+    W = np.ascontiguousarray(np.stack([cm.tables(p)[1] for p in plist]))
+    bnd = np.ascontiguousarray(np.stack([cm.bounds(p) for p in plist]))
+    JV, J0 = cm.jump_tables(base)
     strobe = np.zeros((B, n_record, 2))
     cross = np.zeros((B, int(cross_capacity), 4))
     hist = np.zeros((B, n_record if qr else 0, 2))
@@ -193,6 +206,58 @@ def run_batch(
         lyap_hist=hist,
         dense=dense[:, : int(info[:, 9].max()) if B else 0],
         period=tab.period,
+    )
+
+
+def _run_batch_nd(cm, base, plist, tab, x, g0, s0, n_steps, rec_from, n_record, tangent, qr,
+                  cross_capacity, stop_code, stop_count, dense_output) -> BatchResult:
+    """run_batch for n > 1 coordinates (:mod:`gearsym.numeric.kernel_nd`).
+
+    The arrays are those of :class:`BatchResult` with d = 2n: poincare (B, n, d); crossings
+    (B, cap, 2 + d) rows (t, code, x*) with codes 4 e + offset; final (B, d + 2) = (x, t,
+    region); tangent (B, d, d); u_min, u_max (B, E) the extremes of every element's deflection
+    delta_e; visited (B,) element-branch bits (bit 3 e + b, b = 0 '+', 1 gap, 2 '-');
+    regions (B,) region bits; lyap_sums (B, d); lyap_hist (B, n, d); dense (B, n, 1 + d).
+    """
+    from . import kernel_nd as _kn
+
+    B = x.shape[0]
+    d = x.shape[1]
+    E = len(base.structure.elements)
+    A, _ = cm.tables(base)
+    W = np.ascontiguousarray(np.stack([cm.tables(p)[1] for p in plist]))
+    geo = [cm.geometry(p) for p in plist]
+    L = np.ascontiguousarray(np.stack([g[0] for g in geo]))
+    gaps = np.ascontiguousarray(np.stack([g[1] for g in geo]))
+    M = tab.steps
+    strobe = np.zeros((B, n_record, d))
+    cross = np.zeros((B, int(cross_capacity), 2 + d))
+    hist = np.zeros((B, n_record if qr else 0, d))
+    dense = np.zeros((B, n_record * M if dense_output else 0, 1 + d))
+    out_state = np.zeros((B, d + 2))
+    out_tan = np.zeros((B, d, d))
+    info = np.zeros((B, 7 + d))
+    dext = np.zeros((B, E, 2))
+    _kn.integrate_batch_nd(
+        tab.phi_t, tab.resp_t, np.ascontiguousarray(A), W, L, gaps, tab.h, base.omega, tab.t_off,
+        np.ascontiguousarray(x), g0, s0, n_steps, rec_from, tangent, qr, stop_code, stop_count,
+        BLOWUP, strobe, cross, hist, dense, out_state, out_tan, info, dext,
+    )
+    return BatchResult(
+        poincare=strobe,
+        crossings=cross,
+        n_cross=info[:, 2].astype(np.int64),
+        final=out_state,
+        tangent=out_tan,
+        status=info[:, 0].astype(np.int64),
+        u_min=dext[:, :, 0].copy(),
+        u_max=dext[:, :, 1].copy(),
+        visited=info[:, 5].astype(np.int64),
+        lyap_sums=info[:, 7:].copy(),
+        lyap_hist=hist,
+        dense=dense[:, : int(info[:, 4].max()) if B else 0],
+        period=tab.period,
+        regions=info[:, 6].astype(np.int64),
     )
 
 

@@ -204,11 +204,9 @@ def test_multi_coordinate_regions_are_branch_products():
     assert m.kappa == 4.0 and "kappa" in m.parameters
 
 
-def test_multi_coordinate_model_is_refused_by_the_engine_in_one_line(tmp_path, capsys):
-    from gearsym.cli import main
+def test_multi_coordinate_state_of_wrong_length_is_refused_in_one_line():
+    from gearsym.numeric.flow import run_batch
 
-    cfg = tmp_path / "b.toml"
-    cfg.write_text(BEARING)
-    assert main(["simulate", "--config", str(cfg)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "3 coordinates" in err[0]
+    m = model_from_table(tomllib.loads(BEARING)["model"])
+    with pytest.raises(InputError, match=r"shape \(6,\) or \(N, 6\): \(u, u_p, u_g, u', u_p', u_g'\)"):
+        run_batch(m, (0.0, 0.0))

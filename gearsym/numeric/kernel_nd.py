@@ -1,0 +1,688 @@
+"""The compiled exact-switching kernel for n coordinates (state dimension d = 2n), with tangent.
+
+The one-coordinate kernel (:mod:`gearsym.numeric.kernel`) is the specialised fast path for
+n = 1; this one serves every model with n > 1.  Both step with the same propagator tables
+(:mod:`gearsym.numeric.propagator`, d x d blocks) and the same idea: on sub-step ``j`` in region
+``r`` the trajectory is a *virtual initial state* ``y`` at ``t_j`` and
+
+    x(s) = Phi_{r,j}(s) y + c_{r,j}(s),     0 <= s <= h,
+
+a polynomial in s.  Region ``r`` is a product of the elements' branches,
+``r = sum_e b_e 3^(E-1-e)`` with ``b_e = 0`` (element e in drive-side contact,
+``delta_e > b+``), ``1`` (in the gap) or ``2`` (back side, ``delta_e < -b-``), where
+``delta_e = l_e . q`` (the order of :func:`gearsym.model.clearance.symbolic_model`).
+
+Crossing detection is the one-coordinate kernel's, applied to every element's deflection
+``delta_e(s) = l_e . q(s)`` (itself a polynomial in s): a step is taken on the fast path only
+when, for every element, ``delta_e`` ends inside the element's current branch and both
+``delta_e'`` and ``delta_e''`` have the same sign at both ends of the step; then ``delta_e`` is
+monotone on the step and cannot cross and come back.  ``delta_e''`` is a combination of the
+model's modes and harmonics, whose rates are bounded by :func:`gearsym.model.spec.rate_scale`;
+the tables take ``h <= 0.3 / rate``, so ``delta_e''`` cannot change sign twice in a step.
+Otherwise each element whose deflection is not proved inside its branch by a coefficient bound
+is searched for its first crossing on the pieces between the roots of ``delta_e''`` and
+``delta_e'`` (:func:`gearsym.numeric.kernel._find_crossing`), and the earliest crossing over all
+elements is taken.  The step then continues from the crossing in the new region, so two elements
+crossing inside one step are both found, in time order; an element that sits on its boundary
+while another crosses is treated like any other (its branch is the one its flow heads into).
+
+At a crossing of element e at ``x*`` from region r into r' the tangent is mapped by the general
+saltation matrix
+
+    S = I + (F^(r')(t*, x*) - F^(r)(t*, x*)) grad(h)^T / (grad(h) . F^(r)(t*, x*)),
+    grad(h) = (l_e, 0),   grad(h) . F^(r) = delta_e'(t*),
+
+with both fields evaluated from the model's own harmonic tables A, W (the jump is zero for a
+continuous field and S = I to rounding).  The new virtual state solves
+``Phi_{r',j}(s*) y' = x* - c_{r',j}(s*)`` (LU with partial pivoting).
+
+The forcing part ``c`` of the tables depends on each trajectory's load and forcing; it is
+assembled for a region when the trajectory first enters it (a model with E elements has 3^E
+regions and a trajectory visits few of them).
+
+Status codes are those of the one-coordinate kernel: 0 ok, 1 unbounded growth, 2 chattering
+(more than ``MAX_SEGMENTS`` crossings inside one step), 3 crossing buffer overflow.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .kernel import (MAX_SEGMENTS, STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED,
+                     STATUS_OK, _bracket_root, _find_crossing, _horner, _horner_d, _range_inside)
+
+#: Crossing-code offset of each branch change of one element (code = 4 e + offset):
+#: '+' -> gap 0, gap -> '+' 1, gap -> '-' 2, '-' -> gap 3 (gearsym.model.clearance._TRANSITIONS).
+_OFFSET = np.array([[-1, 0, -1], [1, -1, 2], [-1, 3, -1]], dtype=np.int64)
+
+
+@njit(cache=True)
+def _branch_bounds(gaps, e, b):
+    """(lo, hi) of element e's deflection in branch b (0 '+', 1 gap, 2 '-')."""
+    if b == 0:
+        return gaps[e, 0], np.inf
+    if b == 1:
+        return -gaps[e, 1], gaps[e, 0]
+    return -np.inf, -gaps[e, 1]
+
+
+@njit(cache=True)
+def _assemble_phi(phi_t, L, r, h, Lp, Lpdd):
+    """Deflection rows of region r's tables: Lp[r, j, k, e] = l_e . (rows q of phi_t[r, j, k]),
+    Lpdd[r, j, e] the row giving delta_e''(h) (both per state component of y)."""
+    M, K1, d = phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
+    K = K1 - 1
+    n = d // 2
+    E = L.shape[0]
+    for j in range(M):
+        for e in range(E):
+            for b in range(d):
+                dd = 0.0
+                hk = 1.0
+                for k in range(K1):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += L[e, i] * phi_t[r, j, k, i, b]
+                    Lp[r, j, k, e, b] = acc
+                    if k >= 2:
+                        dd += (k * (k - 1)) * hk * acc
+                        hk *= h
+                Lpdd[r, j, e, b] = dd
+
+
+@njit(cache=True)
+def _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, h):
+    """ct[r] = sum_q resp_t[r, :, :, q] @ W[r, q], its value at s = h, and its deflections
+    Lc[r, j, k, e] = l_e . (q rows of ct[r, j, k]) with Lcdd[r, j, e] = delta_e'' part at h."""
+    M, K1, Q, d = resp_t.shape[1], resp_t.shape[2], resp_t.shape[3], resp_t.shape[4]
+    K = K1 - 1
+    n = d // 2
+    E = L.shape[0]
+    for j in range(M):
+        for k in range(K1):
+            for a in range(d):
+                acc = 0.0
+                for q in range(Q):
+                    for b in range(d):
+                        acc += resp_t[r, j, k, q, a, b] * W[r, q, b]
+                ct[r, j, k, a] = acc
+        for a in range(d):
+            p = ct[r, j, K, a]
+            for k in range(K - 1, -1, -1):
+                p = p * h + ct[r, j, k, a]
+            cH[r, j, a] = p
+        for e in range(E):
+            dd = 0.0
+            hk = 1.0
+            for k in range(K1):
+                acc = 0.0
+                for i in range(n):
+                    acc += L[e, i] * ct[r, j, k, i]
+                Lc[r, j, k, e] = acc
+                if k >= 2:
+                    dd += (k * (k - 1)) * hk * acc
+                    hk *= h
+            Lcdd[r, j, e] = dd
+
+
+@njit(cache=True)
+def end_values(phi_t, h):
+    """Phi_{r,j}(h) and its s-derivative, (R, M, d, d) each (trajectory-independent)."""
+    R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
+    K = K1 - 1
+    phiH = np.zeros((R, M, d, d))
+    dphiH = np.zeros((R, M, d, d))
+    for r in range(R):
+        for j in range(M):
+            for a in range(d):
+                for b in range(d):
+                    p = phi_t[r, j, K, a, b]
+                    dp = K * phi_t[r, j, K, a, b]
+                    for k in range(K - 1, -1, -1):
+                        p = p * h + phi_t[r, j, k, a, b]
+                        if k >= 1:
+                            dp = dp * h + k * phi_t[r, j, k, a, b]
+                    phiH[r, j, a, b] = p
+                    dphiH[r, j, a, b] = dp
+    return phiH, dphiH
+
+
+@njit(cache=True)
+def _mat_at(phi_t, r, j, K, s, out):
+    """out = Phi_{r,j}(s) by Horner on the matrix Taylor coefficients."""
+    d = out.shape[0]
+    for a in range(d):
+        for b in range(d):
+            p = phi_t[r, j, K, a, b]
+            for k in range(K - 1, -1, -1):
+                p = p * s + phi_t[r, j, k, a, b]
+            out[a, b] = p
+
+
+@njit(cache=True)
+def _vec_at(ct, r, j, K, s, out):
+    d = out.shape[0]
+    for a in range(d):
+        p = ct[r, j, K, a]
+        for k in range(K - 1, -1, -1):
+            p = p * s + ct[r, j, k, a]
+        out[a] = p
+
+
+@njit(cache=True)
+def _solve(Am, B, work):
+    """Solve Am X = B in place of B (d x m) by LU with partial pivoting; Am is copied to work."""
+    d = Am.shape[0]
+    m = B.shape[1]
+    for a in range(d):
+        for b in range(d):
+            work[a, b] = Am[a, b]
+    for c in range(d):
+        p = c
+        big = abs(work[c, c])
+        for a in range(c + 1, d):
+            if abs(work[a, c]) > big:
+                big = abs(work[a, c])
+                p = a
+        if p != c:
+            for b in range(d):
+                tmp = work[c, b]
+                work[c, b] = work[p, b]
+                work[p, b] = tmp
+            for b in range(m):
+                tmp = B[c, b]
+                B[c, b] = B[p, b]
+                B[p, b] = tmp
+        piv = work[c, c]
+        for a in range(c + 1, d):
+            f = work[a, c] / piv
+            if f != 0.0:
+                for b in range(c + 1, d):
+                    work[a, b] -= f * work[c, b]
+                for b in range(m):
+                    B[a, b] -= f * B[c, b]
+    for c in range(d - 1, -1, -1):
+        for b in range(m):
+            acc = B[c, b]
+            for a in range(c + 1, d):
+                acc -= work[c, a] * B[a, b]
+            B[c, b] = acc / work[c, c]
+
+
+@njit(cache=True)
+def _field(A, W, r, t, omega, x, out):
+    """F^(r)(t, x) = sum_q beta_q(t) (A[r, q] x + W[r, q]) over the harmonic basis."""
+    Q, d = A.shape[1], A.shape[2]
+    for a in range(d):
+        out[a] = 0.0
+    for q in range(Q):
+        if q == 0:
+            beta = 1.0
+        else:
+            m = (q + 1) // 2
+            beta = math.cos(m * omega * t) if q % 2 == 1 else math.sin(m * omega * t)
+        for a in range(d):
+            acc = W[r, q, a]
+            for b in range(d):
+                acc += A[r, q, a, b] * x[b]
+            out[a] += beta * acc
+
+
+@njit(cache=True)
+def _delta_poly(Lp, Lc, r, j, K, y, e, dc):
+    """Taylor coefficients of delta_e(s) = l_e . q(s) on sub-step j in region r."""
+    d = y.shape[0]
+    for k in range(K + 1):
+        acc = Lc[r, j, k, e]
+        for b in range(d):
+            acc += Lp[r, j, k, e, b] * y[b]
+        dc[k] = acc
+
+
+@njit(cache=True)
+def _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p):
+    """Fill region r's work tables on its first use."""
+    if not ready_p[r]:
+        _assemble_phi(phi_t, L, r, h, Lp, Lpdd)
+        ready_p[r] = True
+    if not ready_c[r]:
+        _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, h)
+        ready_c[r] = True
+
+
+@njit(cache=True)
+def _labels_of(x, acc, L, gaps, pow3, n):
+    """Region index of a state; on a boundary the branch the element's flow heads into.
+
+    ``acc`` are the accelerations q'' (from any field that agrees on the boundary; only their
+    sign along l_e matters when delta_e' = 0); a state at rest on a boundary goes to the gap.
+    """
+    E = L.shape[0]
+    r = 0
+    for e in range(E):
+        dl = 0.0
+        dv = 0.0
+        da = 0.0
+        for i in range(n):
+            dl += L[e, i] * x[i]
+            dv += L[e, i] * x[n + i]
+            da += L[e, i] * acc[i]
+        bp, bm = gaps[e, 0], gaps[e, 1]
+        if dl > bp:
+            b = 0
+        elif dl < -bm:
+            b = 2
+        elif dl == bp and (dv > 0.0 or (dv == 0.0 and da > 0.0)):
+            b = 0
+        elif dl == -bm and (dv < 0.0 or (dv == 0.0 and da < 0.0)):
+            b = 2
+        else:
+            b = 1
+        r += b * pow3[e]
+    return r
+
+
+@njit(cache=True)
+def _start_record(x, L, n, r, pow3, dext, R):
+    """Start of recording at state x in region r: extremes of delta_e := delta_e(x); the bits
+    (element-branch bits, region bits) to set."""
+    eb = 0
+    for e in range(L.shape[0]):
+        dl = 0.0
+        for i in range(n):
+            dl += L[e, i] * x[i]
+        dext[e, 0] = dl
+        dext[e, 1] = dl
+        eb |= 1 << (3 * e + (r // pow3[e]) % 3)
+    return eb, (1 << r) if R <= 52 else 0
+
+
+@njit(cache=True)
+def integrate_one_nd(
+    phi_t, phiH, resp_t, A, W, L, gaps, h, omega, t_off, x0, g0, s0, n_steps, rec_from,
+    tangent, qr_every_period, stop_code, stop_count, blowup,
+    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, dext,
+    ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p,
+):
+    """Integrate one trajectory of an n-coordinate model (see the module docstring).
+
+    Arrays written: ``strobe (n_rec, d)`` states at period ends; ``cross (cap, 2 + d)`` rows
+    (t, code, x*); ``dense (cap, 1 + d)`` rows (t, x) at recorded step ends; ``out_state (d + 2)``
+    = (x, t, region); ``out_tan (d, d)``; ``lyap_hist (n, d)`` cumulative log R_ii;
+    ``dext (E, 2)`` the exact extremes of every delta_e over the recorded part; ``out_info`` =
+    (status, n_strobe, n_cross, steps done, n_dense, element-branch bits (bit 3 e + b),
+    region bits (R <= 52, else 0), then the d Lyapunov sums).  The remaining arguments are work
+    arrays of region tables filled on first entry (``ready_c`` must be all False on the call,
+    ``ready_p`` may carry over between trajectories with the same directions L).
+    """
+    R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
+    K = K1 - 1
+    n = d // 2
+    E = L.shape[0]
+    pow3 = np.empty(E, dtype=np.int64)
+    p3 = 1
+    for e in range(E - 1, -1, -1):
+        pow3[e] = p3
+        p3 *= 3
+    y = np.empty(d)
+    xe = np.empty(d)
+    xs = np.empty(d)
+    cv = np.empty(d)
+    f_old = np.empty(d)
+    f_new = np.empty(d)
+    P = np.empty((d, d))
+    work = np.empty((d, d))
+    Yv = np.eye(d)
+    T = np.empty((d, d))
+    rhs = np.empty((d, d + 1))
+    dc = np.empty(K1)
+    lo = np.empty(1)
+    hi = np.empty(1)
+    blab = np.empty(E, dtype=np.int64)
+
+    # ---- initial region and virtual state
+    j = g0 % M
+    t0 = t_off + g0 * h + s0
+    for a in range(d):
+        xs[a] = x0[a]
+    # provisional region: elements on a boundary in their gap (the fields agree there when the
+    # velocity along l_e is zero, the only case where the acceleration decides)
+    r = 0
+    for e in range(E):
+        dl = 0.0
+        for i in range(n):
+            dl += L[e, i] * xs[i]
+        b = 0 if dl > gaps[e, 0] else (2 if dl < -gaps[e, 1] else 1)
+        r += b * pow3[e]
+    _field(A, W, r, t0, omega, xs, f_old)
+    r = _labels_of(xs, f_old[n:], L, gaps, pow3, n)
+    _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p)
+    _mat_at(phi_t, r, j, K, s0, P)
+    _vec_at(ct, r, j, K, s0, cv)
+    for a in range(d):
+        rhs[a, 0] = xs[a] - cv[a]
+        for b in range(d):
+            rhs[a, 1 + b] = 1.0 if a == b else 0.0
+    _solve(P, rhs, work)
+    for a in range(d):
+        y[a] = rhs[a, 0]
+        if tangent:
+            for b in range(d):
+                Yv[a, b] = rhs[a, 1 + b]
+    s_start = s0
+
+    status = STATUS_OK
+    n_strobe = 0
+    n_cross = 0
+    n_stop = 0
+    n_per = 0
+    n_dense = 0
+    cap = cross.shape[0]
+    ebits = 0
+    rbits = 0
+    lyap = np.zeros(d)
+    recording = g0 >= rec_from
+    for e in range(E):
+        dext[e, 0] = np.inf
+        dext[e, 1] = -np.inf
+
+    if recording:
+        eb, rb = _start_record(xs, L, n, r, pow3, dext, R)
+        ebits |= eb
+        rbits |= rb
+    done = 0
+    stopped = False
+    for a in range(d):
+        xe[a] = xs[a]
+    t_end = t0
+    for step in range(n_steps):
+        g = g0 + step
+        if step == 0:
+            j = g % M
+        else:
+            j += 1
+            if j == M:
+                j = 0
+        if g == rec_from and not recording:
+            recording = True
+            if tangent:
+                for a in range(d):
+                    for b in range(d):
+                        Yv[a, b] = 1.0 if a == b else 0.0
+            eb, rb = _start_record(y, L, n, r, pow3, dext, R)
+            ebits |= eb
+            rbits |= rb
+        nseg = 0
+        while True:
+            for a in range(d):
+                acc = cH[r, j, a]
+                for b in range(d):
+                    acc += phiH[r, j, a, b] * y[b]
+                xe[a] = acc
+            # earliest crossing over the elements in (s_start, h]
+            s_best = -1.0
+            e_best = -1
+            b_best = 0
+            val_best = 0.0
+            for e in range(E):
+                be = (r // pow3[e]) % 3
+                blab[e] = be
+                elo, ehi = _branch_bounds(gaps, e, be)
+                de = 0.0
+                for i in range(n):
+                    de += L[e, i] * xe[i]
+                inside = elo < de < ehi
+                if inside:
+                    # velocity and acceleration of delta_e at both ends of the step
+                    if s_start == 0.0:
+                        v0 = 0.0
+                        v1 = 0.0
+                        for i in range(n):
+                            v0 += L[e, i] * y[n + i]
+                            v1 += L[e, i] * xe[n + i]
+                        a0 = Lc[r, j, 2, e]
+                        a1 = Lcdd[r, j, e]
+                        for b in range(d):
+                            a0 += Lp[r, j, 2, e, b] * y[b]
+                            a1 += Lpdd[r, j, e, b] * y[b]
+                        if v0 * v1 > 0.0 and a0 * a1 > 0.0:
+                            if recording:
+                                if de < dext[e, 0]:
+                                    dext[e, 0] = de
+                                if de > dext[e, 1]:
+                                    dext[e, 1] = de
+                            continue
+                _delta_poly(Lp, Lc, r, j, K, y, e, dc)
+                lo[0] = elo
+                hi[0] = ehi
+                if inside and s_start > 0.0:
+                    # just after a crossing (of this or another element): monotone to the end?
+                    v_s = _horner_d(dc, K, s_start, 1)
+                    a_s = _horner_d(dc, K, s_start, 2)
+                    v_h = _horner_d(dc, K, h, 1)
+                    a_h = _horner_d(dc, K, h, 2)
+                    if v_s * v_h > 0.0 and a_s * a_h > 0.0:
+                        if recording:
+                            if de < dext[e, 0]:
+                                dext[e, 0] = de
+                            if de > dext[e, 1]:
+                                dext[e, 1] = de
+                        continue
+                if _range_inside(dc, K, 0, s_start, h, lo, hi):
+                    if recording:
+                        vp = _horner_d(dc, K, s_start, 1)
+                        vq = _horner_d(dc, K, h, 1)
+                        ue = de
+                        if vp * vq < 0.0:
+                            ue = _horner(dc, K, _bracket_root(dc, K, s_start, h, vp, 1, 0.0, vp, vq))
+                        dext[e, 0] = min(dext[e, 0], ue, de)
+                        dext[e, 1] = max(dext[e, 1], ue, de)
+                    continue
+                sc, bval, dirn, pmin, pmax = _find_crossing(dc, dc, K, 0, s_start, h, lo, hi)
+                if recording:
+                    dext[e, 0] = min(dext[e, 0], pmin)
+                    dext[e, 1] = max(dext[e, 1], pmax)
+                if sc >= 0.0 and (s_best < 0.0 or sc < s_best):
+                    s_best = sc
+                    e_best = e
+                    b_best = be - 1 if dirn > 0 else be + 1
+                    val_best = bval
+            if s_best < 0.0:
+                break
+            # ---- crossing of element e_best at local time s_best through delta = val_best
+            sc = s_best
+            e = e_best
+            _mat_at(phi_t, r, j, K, sc, P)
+            _vec_at(ct, r, j, K, sc, cv)
+            for a in range(d):
+                acc = cv[a]
+                for b in range(d):
+                    acc += P[a, b] * y[b]
+                xs[a] = acc
+            # put delta_e exactly on its boundary (a correction of rounding size along l_e)
+            dl = 0.0
+            l2 = 0.0
+            for i in range(n):
+                dl += L[e, i] * xs[i]
+                l2 += L[e, i] * L[e, i]
+            corr = (val_best - dl) / l2
+            for i in range(n):
+                xs[i] += corr * L[e, i]
+            rn = r + (b_best - blab[e]) * pow3[e]
+            code = 4 * e + _OFFSET[blab[e], b_best]
+            tc = t_off + g * h + sc
+            if recording:
+                if n_cross < cap:
+                    cross[n_cross, 0] = tc
+                    cross[n_cross, 1] = code
+                    for a in range(d):
+                        cross[n_cross, 2 + a] = xs[a]
+                    n_cross += 1
+                elif status == STATUS_OK and cap > 0:
+                    status = STATUS_CROSS_OVERFLOW
+                ebits |= 1 << (3 * e + b_best)
+                if R <= 52:
+                    rbits |= 1 << rn
+            if tangent:
+                # T = S Phi_r(sc) Yv,  S = I + (F_new - F_old) grad(h)^T / (grad(h) . F_old)
+                for a in range(d):
+                    for b in range(d):
+                        acc = 0.0
+                        for c in range(d):
+                            acc += P[a, c] * Yv[c, b]
+                        T[a, b] = acc
+                _field(A, W, r, tc, omega, xs, f_old)
+                _field(A, W, rn, tc, omega, xs, f_new)
+                gf = 0.0
+                for i in range(n):
+                    gf += L[e, i] * f_old[i]
+                for b in range(d):
+                    gt = 0.0
+                    for i in range(n):
+                        gt += L[e, i] * T[i, b]
+                    if gt != 0.0:
+                        w = gt / gf
+                        for a in range(d):
+                            T[a, b] += (f_new[a] - f_old[a]) * w
+            r = rn
+            _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p)
+            _mat_at(phi_t, r, j, K, sc, P)
+            _vec_at(ct, r, j, K, sc, cv)
+            m = d + 1 if tangent else 1
+            for a in range(d):
+                rhs[a, 0] = xs[a] - cv[a]
+                if tangent:
+                    for b in range(d):
+                        rhs[a, 1 + b] = T[a, b]
+            _solve(P, rhs[:, :m], work)
+            for a in range(d):
+                y[a] = rhs[a, 0]
+                if tangent:
+                    for b in range(d):
+                        Yv[a, b] = rhs[a, 1 + b]
+            s_start = sc
+            if recording and stop_code >= 0 and code == stop_code:
+                n_stop += 1
+                if n_stop >= stop_count:
+                    for a in range(d):
+                        xe[a] = xs[a]
+                    t_end = tc
+                    stopped = True
+                    if tangent:
+                        for a in range(d):
+                            for b in range(d):
+                                out_tan[a, b] = T[a, b]
+                    break
+            nseg += 1
+            if nseg > MAX_SEGMENTS:
+                status = STATUS_CHATTER
+                break
+        if stopped or status == STATUS_CHATTER:
+            done = step + 1
+            break
+        # ---- end of step: the real state at t_{j+1}
+        if tangent:
+            for a in range(d):
+                for b in range(d):
+                    acc = 0.0
+                    for c in range(d):
+                        acc += phiH[r, j, a, c] * Yv[c, b]
+                    T[a, b] = acc
+            for a in range(d):
+                for b in range(d):
+                    Yv[a, b] = T[a, b]
+        big = 0.0
+        for a in range(d):
+            y[a] = xe[a]
+            if not abs(xe[a]) < blowup:
+                big = 1.0
+        s_start = 0.0
+        t_end = t_off + (g + 1) * h
+        done = step + 1
+        if big > 0.0:
+            status = STATUS_DIVERGED
+            break
+        if recording and n_dense < dense.shape[0]:
+            dense[n_dense, 0] = t_end
+            for a in range(d):
+                dense[n_dense, 1 + a] = y[a]
+            n_dense += 1
+        if j == M - 1 and recording:
+            if n_strobe < strobe.shape[0]:
+                for a in range(d):
+                    strobe[n_strobe, a] = y[a]
+                n_strobe += 1
+            if tangent and qr_every_period:
+                # modified Gram-Schmidt QR of the tangent; log R_ii accumulate
+                for c in range(d):
+                    for c2 in range(c):
+                        proj = 0.0
+                        for a in range(d):
+                            proj += Yv[a, c2] * Yv[a, c]
+                        for a in range(d):
+                            Yv[a, c] -= proj * Yv[a, c2]
+                    nrm = 0.0
+                    for a in range(d):
+                        nrm += Yv[a, c] * Yv[a, c]
+                    nrm = math.sqrt(nrm)
+                    lyap[c] += math.log(nrm)
+                    for a in range(d):
+                        Yv[a, c] /= nrm
+                if n_per < lyap_hist.shape[0]:
+                    for c in range(d):
+                        lyap_hist[n_per, c] = lyap[c]
+                n_per += 1
+    if tangent and not stopped:
+        for a in range(d):
+            for b in range(d):
+                out_tan[a, b] = Yv[a, b]
+    for a in range(d):
+        out_state[a] = xe[a]
+    out_state[d] = t_end
+    out_state[d + 1] = r
+    out_info[0] = status
+    out_info[1] = n_strobe
+    out_info[2] = n_cross
+    out_info[3] = done
+    out_info[4] = n_dense
+    out_info[5] = ebits
+    out_info[6] = rbits
+    for c in range(d):
+        out_info[7 + c] = lyap[c]
+
+
+@njit(cache=True)
+def integrate_batch_nd(
+    phi_t, resp_t, A, W, L, gaps, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
+    qr_every_period, stop_code, stop_count, blowup,
+    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, dext,
+):
+    """:func:`integrate_one_nd` over a batch: W (B, R, Q, d), L (B, E, n), gaps (B, E, 2),
+    x0 (B, d), g0, s0, rec_from (B,); the output arrays have a leading batch axis."""
+    R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
+    E = L.shape[1]
+    phiH, _ = end_values(phi_t, h)
+    ct = np.empty((R, M, K1, d))
+    cH = np.empty((R, M, d))
+    Lc = np.empty((R, M, K1, E))
+    Lcdd = np.empty((R, M, E))
+    Lp = np.empty((R, M, K1, E, d))
+    Lpdd = np.empty((R, M, E, d))
+    ready_c = np.zeros(R, dtype=np.bool_)
+    ready_p = np.zeros(R, dtype=np.bool_)
+    for b in range(x0.shape[0]):
+        ready_c[:] = False
+        if b > 0:
+            for e in range(E):
+                for i in range(L.shape[2]):
+                    if L[b, e, i] != L[b - 1, e, i]:
+                        ready_p[:] = False
+        integrate_one_nd(
+            phi_t, phiH, resp_t, A, W[b], L[b], gaps[b], h, omega, t_off, x0[b], g0[b],
+            s0[b], n_steps, rec_from[b], tangent, qr_every_period, stop_code, stop_count, blowup,
+            strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
+            dext[b], ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p,
+        )
