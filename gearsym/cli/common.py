@@ -110,9 +110,50 @@ def add_output_option(p: argparse.ArgumentParser, option: str, what: str,
 
 
 def add_state_options(p: argparse.ArgumentParser) -> None:
-    """--u0 and --v0: the initial state (u, u'), default (0, 0)."""
+    """--u0 and --v0: the initial state (u, u') of a one-coordinate model, default (0, 0);
+    --x0: the whole initial state of any model (2n numbers)."""
     p.add_argument("--u0", type=finite_float, default=0.0, help="initial u (default 0)")
     p.add_argument("--v0", type=finite_float, default=0.0, help="initial u' (default 0)")
+    p.add_argument("--x0", type=finite_float, nargs="+", metavar="X",
+                   help="initial state of a model with n coordinates: 2n numbers "
+                        "(q_1 .. q_n, q_1' .. q_n') in the model's coordinate order "
+                        "(default: at rest; for one coordinate the same as --u0 --v0)")
+
+
+def state_vector(params, values, option: str = "--x0"):
+    """2n numbers for the model's state, or an InputError naming the order.
+
+    >>> state_vector(GearParams(), [0.5, 0.0])
+    (0.5, 0.0)
+    """
+    from ..model.convert import as_model
+    from ..numeric.flow import state_names
+
+    s = as_model(params).structure
+    d = 2 * s.n
+    if len(values) != d:
+        raise InputError(f"{option} takes {d} numbers {state_names(s.coordinates)} for model "
+                         f"{s.name!r}; got {len(values)}")
+    return tuple(float(v) for v in values)
+
+
+def initial_state(args: argparse.Namespace, params):
+    """The initial state of the parsed state options: --x0 (2n numbers), else (--u0, --v0) for a
+    one-coordinate model, else rest; --u0/--v0 with an n > 1 model is refused."""
+    from ..model.convert import as_model
+
+    n = as_model(params).structure.n
+    x0 = getattr(args, "x0", None)
+    if x0 is not None:
+        if args.u0 != 0.0 or args.v0 != 0.0:
+            raise InputError("give the initial state either as --x0 or as --u0/--v0, not both")
+        return state_vector(params, x0)
+    if n == 1:
+        return (args.u0, args.v0)
+    if args.u0 != 0.0 or args.v0 != 0.0:
+        raise InputError(f"--u0/--v0 set the state of a one-coordinate model; this model has {n} "
+                         f"coordinates: give --x0 with {2 * n} numbers")
+    return (0.0,) * (2 * n)
 
 
 def add_config_option(p: argparse.ArgumentParser) -> None:

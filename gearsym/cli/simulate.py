@@ -7,7 +7,7 @@ import argparse
 from .. import defaults as D
 from ..numeric.flow import simulate
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
-                     nonnegative_int, params_from, positive_int, written)
+                     initial_state, nonnegative_int, params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,7 +31,13 @@ def run(args: argparse.Namespace) -> int:
         check_writable(args.plot, "--plot")
     if args.spectrum:
         check_writable(args.spectrum, "--spectrum")
-    tr = simulate(params, (args.u0, args.v0), transient=args.transient, periods=args.periods,
+    x0 = initial_state(args, params)
+    if len(x0) > 2 and (args.plot or args.spectrum):
+        from ..errors import InputError
+
+        raise InputError("--plot and --spectrum draw (u, u') of a one-coordinate model; for n "
+                         "coordinates use --json (full states) or gearsym bifurcation")
+    tr = simulate(params, x0, transient=args.transient, periods=args.periods,
                   theta=args.theta, samples_per_period=200 if args.plot else 0)
     out = tr.to_dict()
     files: dict[str, str] = {}
@@ -43,12 +49,19 @@ def run(args: argparse.Namespace) -> int:
         from ..numeric.spectrum import response_spectrum
         from ..plotting.analysis_basic import plot_spectrum
 
-        spec = response_spectrum(params, (args.u0, args.v0), transient=args.transient,
+        spec = response_spectrum(params, x0, transient=args.transient,
                                  periods=args.periods, theta=args.theta)
         files["spectrum"] = str(plot_spectrum(spec, args.spectrum)[0])
         out["spectrum"] = spec.to_dict()
     out["files"] = files
-    text = (f"motion {tr.motion}, mapping {tr.mapping or '(no crossing)'}, "
+    if tr.elements is not None:
+        ranges = ", ".join(f"{k} in [{a:.6g}, {b:.6g}]" for k, (a, b) in tr.deflection_range.items())
+        text = (f"motion: {tr.motion}\ndeflections: {ranges}\nperiod {tr.period or 'none detected'}, "
+                f"status {tr.status}\nlast Poincaré points {', '.join(out['state'])}:\n" +
+                "\n".join("  " + " ".join(f"{v:.10f}" for v in x) for x in tr.poincare[-5:]))
+    else:
+        text = None
+    text = text or (f"motion {tr.motion}, mapping {tr.mapping or '(no crossing)'}, "
             f"u in [{tr.u_min:.6g}, {tr.u_max:.6g}], status {tr.status}\n"
             f"last Poincaré points (u, u'):\n" +
             "\n".join(f"  {u:.10f} {v:.10f}" for u, v in tr.poincare[-5:]))

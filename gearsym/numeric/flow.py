@@ -296,6 +296,31 @@ def motion_class(visited: int) -> str:
     return "none"
 
 
+def element_motions(bits: int, names: Sequence[str]) -> dict[str, str]:
+    """Motion class of every clearance element from the element-branch bits of an n-D run.
+
+    Bit ``3 e + b`` is set when element e was in branch b (0 ``+`` drive-side contact, 1 in the
+    gap, 2 ``-`` back side); each element's three bits are classified like the paper's regions
+    D1, D2, D3 by :func:`motion_class` (``no-impact``: always in ``+`` contact, ``single-sided``,
+    ``double-sided``: both sides of the clearance touched, ``no-contact``: never leaves the gap,
+    ``back-side``).
+
+    >>> element_motions(0b010_011, ["mesh", "bearing"])
+    {'mesh': 'single-sided', 'bearing': 'no-contact'}
+    """
+    return {name: motion_class((int(bits) >> (3 * e)) & 7) for e, name in enumerate(names)}
+
+
+def crossing_sequence(codes: Sequence[int], structure) -> str:
+    """The boundary subsets crossed by an n-D motion, in time order (names of
+    :func:`gearsym.model.clearance.symbolic_model`, e.g. ``dB1p0`` for element 1 leaving its
+    ``+`` contact), separated by spaces."""
+    from ..model.clearance import symbolic_model
+
+    sm = symbolic_model(structure)
+    return " ".join(sm.subset_by_code(int(c)).name for c in codes)
+
+
 def mapping_structure(codes: Sequence[int]) -> str:
     """Name a closed sequence of crossings with the paper's basic mappings.
 
@@ -344,7 +369,7 @@ class Trajectory:
     final_state, final_time : where the integration ended.
     """
 
-    params: GearParams
+    params: GearParams | Model
     theta: float
     poincare: np.ndarray
     crossings: np.ndarray
@@ -359,14 +384,49 @@ class Trajectory:
     final_state: np.ndarray
     final_time: float
     monodromy: np.ndarray | None = field(default=None)
+    elements: dict[str, str] | None = field(default=None)
+    deflection_range: dict[str, tuple[float, float]] | None = field(default=None)
+
+    @property
+    def dimension(self) -> int:
+        """d = 2n, the state dimension."""
+        return int(self.poincare.shape[1]) if self.poincare.ndim == 2 else 2
 
     @property
     def subsets(self) -> list[str]:
-        """Names (dD12, dD21, dD23, dD32) of the recorded crossings."""
+        """Names of the recorded crossings (for the paper's model dD12, dD21, dD23, dD32)."""
+        if self.elements is not None:
+            return crossing_sequence(self.crossings[:, 1], as_model(self.params).structure).split()
         return [SUBSET_NAMES[int(c)] for c in self.crossings[:, 3]]
 
     def to_dict(self, max_points: int = 1000) -> dict:
-        """A JSON-ready dict (the ``gearsym simulate --json`` schema)."""
+        """A JSON-ready dict (the ``gearsym simulate --json`` schema).
+
+        For an n-coordinate model the Poincaré points are full states in the order ``state``
+        (q_1 .. q_n, q_1' .. q_n'), ``motion`` is the class of every clearance element and
+        ``deflection_range`` the extremes of every element's deflection; a crossing carries
+        its element, subset name and state.
+        """
+        if self.elements is not None:
+            m = as_model(self.params)
+            names = [e.name for e in m.structure.elements]
+            sub = self.subsets
+            return {
+                "state": state_names(m.structure.coordinates)[1:-1].split(", "),
+                "poincare": self.poincare[-max_points:].tolist(),
+                "motion": dict(self.elements),
+                "deflection_range": {k: [float(a), float(b)] for k, (a, b) in self.deflection_range.items()},
+                "mapping": self.mapping,
+                "period": self.period,
+                "n_crossings": int(self.crossings.shape[0]),
+                "crossings": [
+                    {"t": float(c[0]), "element": names[int(c[1]) // 4], "subset": sub[i],
+                     "x": [float(v) for v in c[2:]]}
+                    for i, c in enumerate(self.crossings) if i >= self.crossings.shape[0] - max_points
+                ],
+                "status": self.status,
+                "params": dict(zip(m.parameters, m.values)),
+            }
         return {
             "poincare": self.poincare[-max_points:].tolist(),
             "u_min": float(self.u_min),
@@ -417,9 +477,13 @@ def simulate(
     transient = _check_count(transient, "transient", 0)
     periods = _check_count(periods, "periods", 1)
     samples_per_period = _check_count(samples_per_period, "samples_per_period", 0)
-    x = _check_state(x0)
+    model = as_model(params)
+    n = model.structure.n
+    if n > 1 and np.size(x0) == 2 and not np.any(x0):
+        x0 = np.zeros(2 * n)  # the default: at rest
+    x = _check_state(x0, dim=2 * n, coords=model.structure.coordinates)
     if x.ndim != 1:
-        raise InputError("simulate takes one initial state (u, u')")
+        raise InputError(f"simulate takes one initial state {state_names(model.structure.coordinates)}")
     cap = 64 * periods + 64
     tab = None
     if samples_per_period:
@@ -433,6 +497,9 @@ def simulate(
     T = res.period
     t_start = theta / params.omega + transient * T
     cr = res.crossings[0, : res.n_cross[0]].copy()
+    if n > 1:
+        return _trajectory_nd(params, model, x, theta, transient, res, cr, t_start,
+                              samples_per_period, tangent)
     status = STATUS_NAMES[int(res.status[0])]
     poincare = res.poincare[0]
     n_ok = periods
@@ -471,3 +538,56 @@ def simulate(
         monodromy=res.tangent[0].copy() if tangent else None,
     )
 
+
+
+def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples_per_period,
+                   tangent) -> Trajectory:
+    """The :class:`Trajectory` of an n-coordinate run (crossing rows (t, code, x*))."""
+    T = res.period
+    d = x.shape[0]
+    status = STATUS_NAMES[int(res.status[0])]
+    poincare = res.poincare[0]
+    periods = poincare.shape[0]
+    n_ok = periods
+    if status != "ok":
+        n_ok = max(0, int(np.floor((res.final[0, d] - t_start) / T)))
+        poincare = poincare[:n_ok]
+    if cr.size:
+        per = _period_codes(cr[:, [0, 0, 0, 1]], t_start, T, n_ok)
+    else:
+        per = [[] for _ in range(n_ok)]
+    p_det = detect_period(poincare)
+    s = model.structure
+    if p_det:
+        mapping = crossing_sequence([c for codes in per[-p_det:] for c in codes], s)
+    else:
+        mapping = "aperiodic" if n_ok and status == "ok" else ""
+    samples = np.zeros((0, 1 + d))
+    if samples_per_period:
+        samples = res.dense[0]
+        if transient == 0:
+            samples = np.concatenate([[[t_start, *x]], samples])
+        if cr.size:
+            samples = np.concatenate([samples, cr[:, [0, *range(2, 2 + d)]]])
+            samples = samples[np.argsort(samples[:, 0], kind="stable")]
+    names = [e.name for e in s.elements]
+    return Trajectory(
+        params=params,
+        theta=float(theta),
+        poincare=poincare,
+        crossings=cr,
+        samples=samples,
+        u_min=float(res.u_min[0, 0]),
+        u_max=float(res.u_max[0, 0]),
+        motion=", ".join(f"{k} {v}" for k, v in element_motions(res.visited[0], names).items()),
+        mapping=mapping,
+        period=p_det,
+        period_mappings=tuple(crossing_sequence(c, s) for c in per),
+        status=status,
+        final_state=res.final[0, :d].copy(),
+        final_time=float(res.final[0, d]),
+        monodromy=res.tangent[0].copy() if tangent else None,
+        elements=element_motions(res.visited[0], names),
+        deflection_range={k: (float(res.u_min[0, e]), float(res.u_max[0, e]))
+                          for e, k in enumerate(names)},
+    )
