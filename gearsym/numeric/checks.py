@@ -127,12 +127,25 @@ CHECKS = (
 # The same checks for any one-coordinate model (``gearsym verify --config FILE``).
 
 
-def _energetic_starts(model) -> list[tuple[float, float]]:
+def _energetic_starts(model) -> list[tuple[float, ...]]:
     """Starts at rest a gap width above the top boundary and below the bottom one (they swing
-    through every region in the first periods)."""
+    through every region in the first periods).  For n coordinates: at rest with the first
+    element's deflection a gap width beyond each side of its clearance (q along l_1)."""
     from ..codegen import compiled
 
-    b = compiled(model).bounds(model)
+    cm = compiled(model)
+    if model.structure.n > 1:
+        L, G = cm.geometry(model)
+        w = float(G[0, 0] + G[0, 1])
+        l1 = L[0] / float(L[0] @ L[0])
+        d = 2 * model.structure.n
+        out = []
+        for target in (G[0, 0] + w, -G[0, 1] - w):
+            x = np.zeros(d)
+            x[: d // 2] = l1 * target
+            out.append(tuple(float(v) for v in x))
+        return out
+    b = cm.bounds(model)
     w = float(b[0] - b[-1]) if b.size > 1 else 1.0
     return [(float(b[0]) + w, 0.0), (float(b[-1]) - w, 0.0)]
 
@@ -142,9 +155,18 @@ def attractor_point(model, transient: int = 200) -> np.ndarray:
     from ..codegen import compiled
     from .flow import run_batch
 
-    b = compiled(model).bounds(model)
-    u0 = float(0.5 * (b[0] + b[-1])) if b.size > 1 else float(b[0])
-    return run_batch(model, (u0, 0.0), n_transient=transient - 1, n_record=1).poincare[0, 0].copy()
+    if model.structure.n > 1:
+        x0 = np.zeros(2 * model.structure.n)
+    else:
+        b = compiled(model).bounds(model)
+        x0 = (float(0.5 * (b[0] + b[-1])) if b.size > 1 else float(b[0]), 0.0)
+    return run_batch(model, x0, n_transient=transient - 1, n_record=1).poincare[0, 0].copy()
+
+
+def _codes(res) -> set[int]:
+    """Subset codes among a one-trajectory BatchResult's crossings (column 3 for n = 1, 1 else)."""
+    col = 3 if res.crossings.shape[2] == 4 else 1
+    return set(res.crossings[0, : res.n_cross[0], col].astype(int).tolist())
 
 
 def model_mpmath_agreement(model, periods: int = 5, tol: float = 1e-12) -> tuple[bool, str]:
@@ -159,13 +181,20 @@ def model_mpmath_agreement(model, periods: int = 5, tol: float = 1e-12) -> tuple
     worst, codes = 0.0, set()
     for x0 in starts:
         fast = run_batch(model, x0, n_transient=0, n_record=periods, cross_capacity=64 * periods)
-        ref = np.array([[float(a), float(b)] for a, b in precise_poincare(model, x0, periods, dps=40)])[1:]
+        ref = np.array([[float(a) for a in x] for x in precise_poincare(model, x0, periods, dps=40)])[1:]
         worst = max(worst, float(np.max(np.abs(fast.poincare[0] - ref) / np.maximum(1.0, np.abs(ref)))))
-        codes |= set(fast.crossings[0, : fast.n_cross[0], 3].astype(int).tolist())
+        codes |= _codes(fast)
     from ..codegen import compiled
 
-    n_codes = 2 * compiled(model).bounds(model).size
-    every = codes == set(range(n_codes))
+    if model.structure.n > 1:
+        # every element's clearance crossed (not every one of the 4 E subsets: a bearing may
+        # only ever touch one side from these starts)
+        E = len(model.structure.elements)
+        n_codes = 4 * E
+        every = all(any(c // 4 == e for c in codes) for e in range(E))
+    else:
+        n_codes = 2 * compiled(model).bounds(model).size
+        every = codes == set(range(n_codes))
     return worst <= tol and every, (f"max |engine - mpmath(40 digits)| = {worst:.2e} over {periods} periods "
                                     f"from {len(starts)} starts (tol {tol:.0e}); subsets crossed "
                                     f"{len(codes)}/{n_codes}")
@@ -211,9 +240,10 @@ def fd_monodromy(model, x, period: int = 1, eps: float = 1e-5, rtol: float = 1e-
     from .baseline import baseline_poincare
 
     x = np.asarray(x, dtype=float)
-    J = np.zeros((2, 2))
-    for j in range(2):
-        d = np.zeros(2)
+    n = x.size
+    J = np.zeros((n, n))
+    for j in range(n):
+        d = np.zeros(n)
         d[j] = eps
         yp = baseline_poincare(model, x + d, 0, period + 1, rtol=rtol, atol=atol)[-1]
         ym = baseline_poincare(model, x - d, 0, period + 1, rtol=rtol, atol=atol)[-1]
@@ -247,7 +277,7 @@ def model_monodromy_determinant(model, tol: float = 1e-10) -> tuple[bool, str]:
 
 
 def model_lyapunov_sum(model, tol: float = 1e-9) -> tuple[bool, str]:
-    """lambda1 + lambda2 vs the invariant's mean rate (1 / t) (int tr A dt + sum log det S_i) on
+    """lambda1 + .. + lambda_2n vs the invariant's mean rate (1 / t) (int tr A dt + sum log det S_i) on
     the attractor (for contact damping -2 xi times the fraction of time in contact)."""
     from .lyapunov import lyapunov_spectrum
 
@@ -255,7 +285,7 @@ def model_lyapunov_sum(model, tol: float = 1e-9) -> tuple[bool, str]:
     if not np.all(np.isfinite(r.exponents)):
         return False, f"the Lyapunov run stopped: {r.status}"
     err = abs(r.sum - r.expected_sum)
-    return err <= tol, (f"lambda1 + lambda2 = {r.sum:+.12f}, derived mean rate {r.expected_sum:+.12f}, "
+    return err <= tol, (f"sum of the {len(r.exponents)} exponents = {r.sum:+.12f}, derived mean rate {r.expected_sum:+.12f}, "
                         f"|diff| = {err:.2e} (tol {tol:.0e}); lambda1 = {r.exponents[0]:+.5f}")
 
 
@@ -275,7 +305,7 @@ def model_checks(model) -> tuple[tuple[str, object], ...]:
 
 
 def numeric_checks(model, only=None) -> list[tuple[str, bool, str]]:
-    """Run every numeric check on ``model`` (any one-coordinate Model, or a GearParams), or those
+    """Run every numeric check on ``model`` (any Model, or a GearParams), or those
     named in ``only``: a list of ``(name, passed, detail)``; a check that raises counts as failed
     with its error.
 
@@ -283,7 +313,7 @@ def numeric_checks(model, only=None) -> list[tuple[str, bool, str]]:
     * ``tangent_vs_mpmath``: engine monodromy (with saltation) vs the mpmath tangent, <= 1e-10;
     * ``floquet_vs_scipy_fd``: Floquet multipliers vs a SciPy finite-difference monodromy, <= 1e-6;
     * ``monodromy_determinant``: det M vs the derived invariant, relative <= 1e-10;
-    * ``lyapunov_sum``: lambda1 + lambda2 vs the invariant's mean rate, <= 1e-9.
+    * ``lyapunov_sum``: the sum of all 2n exponents vs the invariant's mean rate, <= 1e-9.
 
     Example (about a minute)::
 
