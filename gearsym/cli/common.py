@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
+from ..fileio import check_writable, check_writable_dir  # noqa: F401 (re-exported for the commands)
 from ..model.spec import Model
 from ..model.toml import model_from_table
 from ..params import PARAM_NAMES, GearParams, load_toml
@@ -386,47 +387,6 @@ def emit(result: dict[str, Any], as_json: bool, text: str | None = None) -> None
         sys.stdout.write(json.dumps(result, indent=2, sort_keys=False, allow_nan=False) + "\n")
     else:
         sys.stdout.write(text.rstrip("\n") + "\n")
-
-
-def check_writable(path: str | os.PathLike[str], what: str = "output") -> Path:
-    """Fail early (InputError) when ``path`` cannot be written; returns it as a Path."""
-    p = Path(path)
-    parent = p.parent if p.parent != Path("") else Path(".")
-    if p.exists() and p.is_dir():
-        raise InputError(f"{what} {str(p)!r} is a directory; give a file name")
-    if not parent.exists():
-        raise InputError(f"{what} folder {str(parent)!r} does not exist; create it first")
-    if not os.access(parent, os.W_OK) or not _can_create(parent):
-        raise InputError(f"{what} folder {str(parent)!r} is not writable; give a file in a writable folder")
-    if "plot" in what and p.is_file():
-        sys.stderr.write(f"gearsym: {what} {str(p)!r} exists and will be replaced (figures are "
-                         "regenerable)\n")
-    return p
-
-
-def _can_create(folder: Path) -> bool:
-    """True when a file can really be created in ``folder`` (os.access is not enough on /proc)."""
-    import tempfile
-
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            return True
-    except OSError:
-        return False
-
-
-def check_writable_dir(path: str | os.PathLike[str], what: str = "output folder") -> Path:
-    """Create ``path`` if needed and fail (InputError) when it cannot be written."""
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise InputError(f"{what} {str(p)!r} exists and is not a folder")
-    try:
-        p.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{what} {str(p)!r} cannot be created: {exc.strerror}") from None
-    if not os.access(p, os.W_OK):
-        raise InputError(f"{what} {str(p)!r} is not writable")
-    return p
 
 
 def add_force_option(p: argparse.ArgumentParser) -> None:

@@ -498,7 +498,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
     """
     from tqdm import tqdm
 
-    from ..cli.common import check_writable_dir
+    from ..fileio import check_writable_dir
     from ..plotting import paper as P
     from . import claims as C
     from . import response_section as RS
