@@ -171,3 +171,84 @@ def test_two_elements_crossing_in_one_step_are_both_found():
         assert abs(a[3] + a[4]) < 1e-12  # u_p = -u_g at the crossing
     ref = _scipy_strobe(m, np.zeros(6), 3)
     assert np.abs(res.poincare[0] - ref).max() < 1e-9
+
+
+DECOUPLED = """
+[model]
+name = "two_pairs"
+coordinates = ["u", "w"]
+omega = 0.61
+mass = [[1, 0], [0, 1]]
+linear_damping = [[0.048, 0], [0, "c_w"]]
+load = [0.1, "load_w"]
+[model.parameters]
+c_w = 0.03
+load_w = 0.0
+[[model.element]]
+name = "mesh"
+direction = [1, 0]
+gap = 1
+stiffness = [1, 0.06]
+[[model.element]]
+name = "second"
+direction = [0, 1]
+gap = [0.7, 0.5]
+stiffness = [1.5]
+[[model.forcing]]
+order = 1
+amplitude = [0.25, "f_w"]
+omega_power = 2
+"""
+
+
+def _decoupled(load_w, f_w):
+    text = DECOUPLED.replace('load_w = 0.0', f'load_w = {load_w}')
+    text = text.replace('c_w = 0.03', f'c_w = 0.03\nf_w = {f_w}')
+    return model_from_table(tomllib.loads(text)["model"])
+
+
+def test_element_resting_on_its_boundary_while_another_crosses():
+    """q2 at rest exactly on its boundary, no force on it: it must stay there (no spurious
+    crossing), while q1 is the paper's gear pair and matches the one-coordinate engine."""
+    from gearsym import GearParams
+
+    m = _decoupled(0.0, 0.0)
+    res = run_batch(m, (1.2, 0.7, 0.0, 0.0), n_transient=0, n_record=30, cross_capacity=400)
+    cr = res.crossings[0, : res.n_cross[0]]
+    assert res.status[0] == 0 and len(cr) > 20
+    assert set(cr[:, 1].astype(int)) <= {0, 1, 2, 3}  # only the mesh crossed
+    assert np.all(res.poincare[0, :, 1] == 0.7) and np.all(res.poincare[0, :, 3] == 0.0)
+    one = run_batch(GearParams(f_av=0.1), (1.2, 0.0), n_transient=0, n_record=30)
+    assert np.abs(res.poincare[0][:, [0, 2]] - one.poincare[0]).max() < 1e-11
+
+
+def test_two_independent_clearances_match_one_coordinate_runs():
+    """Decoupled coordinates, both impacting: each equals its own one-coordinate model."""
+    from gearsym import GearParams
+
+    m = _decoupled(0.05, 0.3)
+    x0 = (1.2, -0.4, 0.0, 0.3)
+    res = run_batch(m, x0, n_transient=0, n_record=30, cross_capacity=1000)
+    codes = res.crossings[0, : res.n_cross[0], 1].astype(int)
+    assert {c // 4 for c in codes} == {0, 1}
+    one = run_batch(GearParams(f_av=0.1), (1.2, 0.0), n_transient=0, n_record=30)
+    second = model_from_table(tomllib.loads("""
+[model]
+coordinates = ["w"]
+omega = 0.61
+mass = [[1]]
+linear_damping = [[0.03]]
+load = [0.05]
+[[model.element]]
+direction = [1]
+gap = [0.7, 0.5]
+stiffness = [1.5]
+[[model.forcing]]
+order = 1
+amplitude = [0.3]
+omega_power = 2
+""")["model"])
+    two = run_batch(second, (-0.4, 0.3), n_transient=0, n_record=30, cross_capacity=1000)
+    assert two.n_cross[0] > 10
+    assert np.abs(res.poincare[0][:, [0, 2]] - one.poincare[0]).max() < 1e-11
+    assert np.abs(res.poincare[0][:, [1, 3]] - two.poincare[0]).max() < 1e-11
