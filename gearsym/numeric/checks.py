@@ -207,18 +207,11 @@ def model_orbit(model, max_period: int = 4):
 def fd_monodromy(model, x, period: int = 1, eps: float = 1e-5, rtol: float = 1e-12,
                  atol: float = 1e-14) -> np.ndarray:
     """Central finite differences of P^period with the SciPy event-driven baseline (no tangent,
-    no saltation): column j = (P(x + eps e_j) - P(x - eps e_j)) / (2 eps)."""
-    from .baseline import baseline_poincare
+    no saltation): column j = (P(x + eps e_j) - P(x - eps e_j)) / (2 eps), any n
+    (:func:`gearsym.numeric.baseline.baseline_monodromy`)."""
+    from .baseline import baseline_monodromy
 
-    x = np.asarray(x, dtype=float)
-    J = np.zeros((2, 2))
-    for j in range(2):
-        d = np.zeros(2)
-        d[j] = eps
-        yp = baseline_poincare(model, x + d, 0, period + 1, rtol=rtol, atol=atol)[-1]
-        ym = baseline_poincare(model, x - d, 0, period + 1, rtol=rtol, atol=atol)[-1]
-        J[:, j] = (yp - ym) / (2 * eps)
-    return J
+    return baseline_monodromy(model, x, period, eps=eps, rtol=rtol, atol=atol)
 
 
 def model_floquet_vs_scipy(model, tol: float = 1e-6) -> tuple[bool, str]:
