@@ -68,7 +68,10 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
     """S of a boundary subset from the general formula (:func:`saltation_formula`) on its boundary.
 
     The fields of the source and target regions are evaluated on the boundary, then the formula
-    is applied and simplified (n = 1).
+    is applied and simplified.  For n > 1 a subset is a change of one element's branch; S depends
+    on that element alone (the other elements' terms cancel in F+ - F-, and grad h . F- =
+    l_e . q'), so the regions with every other element in its gap represent it, and "on the
+    boundary" substitutes q_j = (b - sum_{i != j} l_i q_i) / l_j for the first j with l_j != 0.
 
     >>> from gearsym.model import paper_model
     >>> saltation_matrix(paper_model().structure, "dD21")
@@ -79,9 +82,28 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
     sm = symbolic_model(structure)
     ss = sm.subset(subset)
     bd = sm.boundary(ss.boundary)
-    Fm = sm.region(ss.source).field.subs(sm.x[0], bd.value)
-    Fp = sm.region(ss.target).field.subs(sm.x[0], bd.value)
-    return sp.simplify(saltation_formula(Fm, Fp, bd.h, sm.STATE))
+    if structure.n == 1:
+        Fm = sm.region(ss.source).field.subs(sm.x[0], bd.value)
+        Fp = sm.region(ss.target).field.subs(sm.x[0], bd.value)
+        return sp.simplify(saltation_formula(Fm, Fp, bd.h, sm.STATE))
+    Fm, Fp, h = _fields_on_boundary(structure, subset)
+    return sp.simplify(saltation_formula(Fm, Fp, h, sm.STATE))
+
+
+def _fields_on_boundary(structure: Structure, subset: str) -> tuple[sp.Matrix, sp.Matrix, sp.Expr]:
+    """n > 1: F- and F+ of a subset on its boundary (the saltation_matrix docstring), and h."""
+    sm = symbolic_model(structure)
+    ss = sm.subset(subset)
+    bd = sm.boundary(ss.boundary)
+    fields = []
+    for lab in (ss.source, ss.target):
+        labs = ["0"] * len(structure.elements)
+        labs[bd.element] = lab
+        fields.append(next(r for r in sm.regions if r.branches == tuple(labs)).field)
+    le = structure.elements[bd.element].direction
+    j = next(i for i, v in enumerate(le) if v != 0)
+    on = {sm.x[j]: sp.solve(bd.h, sm.x[j])[0]}
+    return fields[0].subs(on), fields[1].subs(on), bd.h
 
 
 @dataclass(frozen=True)
@@ -96,7 +118,11 @@ class Liouville:
 
 @lru_cache(maxsize=32)
 def liouville(structure: Structure) -> Liouville:
-    """tr A_r per region and det S per subset code, derived and lambdified (args: t, x1, x2, p).
+    """tr A_r per region and det S per subset code, derived and lambdified (args: t, x1 .. x2n, p).
+
+    For n > 1, det S is taken by the matrix determinant lemma, ``det(I + u v^T) = 1 + v^T u``
+    (S - I has rank one): ``det S = 1 + grad h . (F+ - F-) / (grad h . F-)``, exact, and no
+    2n x 2n symbolic determinant.
 
     >>> from gearsym.model import gear_model
     >>> L = liouville(gear_model(damping="contact").structure)
@@ -106,7 +132,14 @@ def liouville(structure: Structure) -> Liouville:
     sm = symbolic_model(structure)
     args = (sm.t, *sm.x, *structure.symbols)
     trace = tuple(sp.simplify(r.jacobian.trace()) for r in sm.regions)
-    det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
+    if structure.n == 1:
+        det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
+    else:
+        det_s = {}
+        for ss in sm.subsets:
+            Fm, Fp, h = _fields_on_boundary(structure, ss.name)
+            grad = sp.Matrix([h]).jacobian(sm.STATE)
+            det_s[ss.code] = sp.simplify(1 + (grad * (Fp - Fm))[0, 0] / (grad * Fm)[0, 0])
     tfn = tuple(sp.lambdify(args, tr, modules="math") for tr in trace)
     dfn = {c: sp.lambdify(args, d, modules="math") for c, d in det_s.items()}
     return Liouville(trace, det_s, tfn, dfn)
@@ -116,7 +149,10 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     """log det Y(t0 + duration) of the tangent flow from t0 along a trajectory with these crossings.
 
     ``crossings`` rows (t, u, u', code) in time order inside the interval (as the engine records
-    them); ``x0`` the state at t0.  tr A_r is integrated exactly when it does not depend on t
+    them; for n > 1 rows (t, x_1 .. x_2n, code), code = 4 e + offset); ``x0`` the state at t0.
+    For n > 1 the region at t0 is found from the element deflections ``l_e . q`` (an element
+    exactly on a face takes the branch its first crossing leaves, else its gap) and each crossing
+    changes its element's branch.  tr A_r is integrated exactly when it does not depend on t
     (the whole model class here), else by 64-point Gauss-Legendre per piece.  When tr A is the
     same constant in every region and every det S = 1 (the paper's model) the result is
     ``tr A * duration`` with no crossing needed.
@@ -127,9 +163,12 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     """
     model = as_model(params)
     L = liouville(model.structure)
+    zeros = (0.0,) * (2 * model.structure.n)
     if len(set(L.trace)) == 1 and not L.trace[0].free_symbols - set(model.structure.symbols) \
             and all(d == 1 for d in L.det_s.values()):
-        return float(L.trace_fn[0](t0, 0.0, 0.0, *model.values)) * duration
+        return float(L.trace_fn[0](t0, *zeros, *model.values)) * duration
+    if model.structure.n > 1:
+        return _expected_log_det_nd(model, L, x0, t0, duration, np.asarray(crossings, dtype=float))
     t1 = t0 + duration
     sm = symbolic_model(model.structure)
     from ..codegen import compiled
@@ -155,11 +194,48 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     return total
 
 
+#: n > 1: the branch an element takes by a crossing of code offset 0 .. 3 (0 '+', 1 '0', 2 '-').
+_NEW_BRANCH = (1, 0, 2, 1)
+_OLD_BRANCH = (0, 1, 1, 2)
+
+
+def _expected_log_det_nd(model, L: Liouville, x0, t0: float, duration: float, crossings) -> float:
+    """expected_log_det for n > 1: regions r = sum_e b_e 3^(E-1-e) tracked through the codes."""
+    from ..codegen import compiled
+
+    sm = symbolic_model(model.structure)
+    n = model.structure.n
+    dirs, gaps = compiled(model).geometry(model)
+    E = len(dirs)
+    delta = dirs @ np.asarray(x0, dtype=float)[:n]
+    branch = []
+    for e in range(E):
+        bp, bm = gaps[e]
+        b = 0 if delta[e] > bp else (2 if delta[e] < -bm else 1)
+        if delta[e] in (bp, -bm):  # on a face: the branch its first crossing leaves
+            first = [int(c[-1]) % 4 for c in crossings if int(c[-1]) // 4 == e]
+            b = _OLD_BRANCH[first[0]] if first else 1
+        branch.append(b)
+    p = model.values
+    total, t = 0.0, t0
+    rows = [(float(c[0]), int(c[-1]), tuple(float(v) for v in c[1:-1])) for c in crossings]
+    for tc, code, xc in rows + [(t0 + duration, -1, ())]:
+        r = sum(b * 3 ** (E - 1 - e) for e, b in enumerate(branch))
+        total += _integral(L.trace[r], L.trace_fn[r], sm, t, tc, p)
+        if code < 0:
+            break
+        total += math.log(abs(L.det_fn[code](tc, *xc, *p)))
+        branch[code // 4] = _NEW_BRANCH[code % 4]
+        t = tc
+    return total
+
+
 def _integral(expr: sp.Expr, fn: Callable, sm, a: float, b: float, p) -> float:
     if b <= a:
         return 0.0
+    zeros = (0.0,) * len(sm.x)
     if not expr.has(sm.t) and not any(expr.has(x) for x in sm.x):
-        return float(fn(a, 0.0, 0.0, *p)) * (b - a)
+        return float(fn(a, *zeros, *p)) * (b - a)
     xg, wg = np.polynomial.legendre.leggauss(64)
     ts = 0.5 * (b - a) * xg + 0.5 * (a + b)
-    return float(0.5 * (b - a) * sum(w * fn(tt, 0.0, 0.0, *p) for tt, w in zip(ts, wg)))
+    return float(0.5 * (b - a) * sum(w * fn(tt, *zeros, *p) for tt, w in zip(ts, wg)))
