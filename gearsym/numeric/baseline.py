@@ -1,23 +1,33 @@
 """SciPy baseline: what a user would write today with ``solve_ivp`` and terminal events.
 
 An independent cross-check of the fast engine and the benchmark it is measured against.  It
-integrates eq. (20)-(22),
+integrates any model of :mod:`gearsym.model.spec` with n coordinates, state
+``x = (q_1 .. q_n, q_1' .. q_n')``; for the paper eq. (20)-(22),
 
     x1' = x2,
     x2' = -2 xi x2 - (1 + k1 cos(omega t)) f(x1) + f_av + f_e omega^2 cos(omega t + phi),
 
 region by region with ``scipy.integrate.solve_ivp(method="DOP853", rtol=1e-10, atol=1e-12)`` and
-the numpy fields of :func:`gearsym.codegen.numeric_system`.  Each region ``D_r`` has one terminal
-event per boundary, ``sigma (x1 - c)`` with ``c = +-1`` and ``sigma`` the sign inside ``D_r``,
-``direction = -1`` (it fires only when the trajectory leaves ``D_r``).  After a crossing the
-integration restarts in the region the trajectory is heading into: the sign of ``u'``, or in the
-degenerate grazing case ``u' = 0`` the sign of ``u''`` (equal in both neighbouring fields, since
-``f(+-1) = 0``).
+the numpy fields of :func:`gearsym.codegen.compiled` (the model's equations; nothing of the
+propagator engine is used).  Regions: for n = 1 the intervals of u between the model's boundary
+values (D1 the top one); for n > 1 the products of the elements' branches,
+``r = sum_e b_e 3^(E-1-e)`` with ``b_e`` = 0 (``+``, delta_e > b+), 1 (gap), 2 (``-``,
+delta_e < -b-), ``delta_e = l_e . q``.  Each region ``D_r`` has one terminal event per face,
+``sigma (delta_e - c)`` with ``c = b+`` or ``-b-`` (n = 1: ``u - c``) and ``sigma`` the sign
+inside ``D_r``, ``direction = -1`` (it fires only when the trajectory leaves ``D_r``).  After a
+crossing the integration restarts in the region the trajectory is heading into: the sign of
+``delta_e'``, or in the degenerate grazing case ``delta_e' = 0`` the sign of ``delta_e''`` (equal
+in both neighbouring fields, since ``g_e`` is continuous and a damping jump is proportional to
+``delta_e'``); the initial region is found the same way from the state.
 
 So that the event does not fire again at the restart point (``solve_ivp`` would return the
 restart time itself as a root of an event that is exactly zero there), the restart state is put
 ``RESTART_OFFSET = 1e-14`` inside the new region, far below the tolerances (an initial state
-lying exactly on a boundary is treated the same way).
+lying exactly on a boundary is treated the same way); for a face whose l_e is a unit vector
+(n = 1: u) the coordinate itself is set, else q moves along ``l_e / |l_e|^2``.  A restart state
+that already lies beyond another face of its new region (n > 1: a second element crossing at
+the same instant, e.g. by symmetry; its event would not fire, the state being past its root)
+is switched through that face at once.
 
 Known limits (deliberately kept: this is the baseline): events are detected from the sign at step
 ends only, so an excursion across a boundary and back inside one DOP853 step is missed
