@@ -252,3 +252,15 @@ omega_power = 2
     assert two.n_cross[0] > 10
     assert np.abs(res.poincare[0][:, [0, 2]] - one.poincare[0]).max() < 1e-11
     assert np.abs(res.poincare[0][:, [1, 3]] - two.poincare[0]).max() < 1e-11
+
+
+@pytest.mark.parametrize("x0", [(0.0,) * 6, (1.5, 0.6, -0.3, 0.0, 0.2, 0.0)])
+def test_poincare_points_match_the_mpmath_reference(x0):
+    """Engine vs the 30-digit Taylor-series reference (shares no code with the engine)."""
+    from gearsym.numeric.precise import precise_poincare
+
+    m = _model("contact")
+    fast = run_batch(m, x0, n_transient=0, n_record=5, cross_capacity=400)
+    assert fast.n_cross[0] > 20
+    ref = np.array([[float(a) for a in x] for x in precise_poincare(m, x0, 5, dps=30)])[1:]
+    assert np.abs(fast.poincare[0] - ref).max() < 1e-12
