@@ -10,6 +10,9 @@ ever parsed as an expression):
   (``"always"`` | ``"contact"``), or ``[model.stiffness]`` with ``form = "rectangular"``,
   ``contact_ratio``, ``stiffness_ratio``, ``harmonics`` (the rectangular wave, SymPy's Fourier
   series) -- see :mod:`gearsym.model.gear`;
+* **a train form** -- ``form = "bearing_clearance"`` or ``form = "idler"`` and that model's
+  parameters as keys (named values only; every one has a default): the multi-clearance models
+  derived in :mod:`gearsym.model.trains`;
 * **the element form** -- ``coordinates``, ``mass``, ``linear_damping``, ``linear_stiffness``,
   ``load``, ``omega``, ``[model.parameters]`` (named values), ``[[model.element]]`` tables
   (``name, direction, gap, stiffness, stiffness_phase, damping, damping_when``) and
@@ -126,6 +129,8 @@ def model_from_table(table: Any, where: str = "[model]") -> Model:
         raise InputError(f"{where} must be a table of keys, got {table!r}")
     if "element" in table or "coordinates" in table or "mass" in table:
         return _element_form(table, where)
+    if "form" in table:
+        return _train_form(table, where)
     keys = set(table)
     if keys <= set(PAPER_KEYS) and all(not isinstance(v, (list, dict)) for v in table.values()):
         vals = {k: _number(where, k, v) for k, v in table.items()}
@@ -170,6 +175,24 @@ def model_from_table(table: Any, where: str = "[model]") -> Model:
         kw["damping"] = d
     try:
         return gear_model(**kw)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
+
+
+def _train_form(table: dict, where: str) -> Model:
+    """``form = "bearing_clearance" | "idler"`` and named parameter values (:mod:`.trains`)."""
+    from .trains import TRAIN_FORMS
+
+    form = table["form"]
+    if form not in TRAIN_FORMS:
+        raise InputError(f"{where}: form = {form!r}{_hint(str(form), tuple(TRAIN_FORMS))}; allowed: "
+                         f"{', '.join(map(repr, TRAIN_FORMS))}")
+    builder, names = TRAIN_FORMS[form]
+    keys = ("form", *names)
+    _unknown(where, table, keys)
+    vals = {k: _number(where, k, v) for k, v in table.items() if k != "form"}
+    try:
+        return builder(**vals)
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
 

@@ -72,6 +72,15 @@ CASES = [
     (GOOD_ELEMENT.replace('omega = 0.61\n', '').format(
         extra_element="", order="1", extra_forcing=""), "omega is missing"),
     ("model = 3\n", "must be a table"),
+    # the train forms (gearsym.model.trains): named values only
+    ("[model]\nform = \"bearing_clearence\"\n", "did you mean 'bearing_clearance'"),
+    ("[model]\nform = \"bearing_clearance\"\nkapa_p = 3.0\n", "did you mean 'kappa_p'"),
+    ("[model]\nform = \"bearing_clearance\"\nmu_p = -0.5\n", "mu_p = -0.5 must be > 0"),
+    ("[model]\nform = \"bearing_clearance\"\nbeta_g = -0.1\n", "beta_g = -0.1 must be >= 0"),
+    ("[model]\nform = \"bearing_clearance\"\nkappa_p = \"1/mu_p\"\n", "is not a number"),
+    ("[model]\nform = \"bearing_clearance\"\nk1 = 1.5\n", "k(t) reaches"),
+    ("[model]\nform = \"idler\"\nmu_i = 1.2\n", "mu_i = 1.2 must lie in (0, 1)"),
+    ("[model]\nform = \"idler\"\nphi2 = 0.3\n", "did you mean 'phi_2'"),
 ]
 
 
