@@ -11,6 +11,12 @@ Model object passed in; modules without the hook contribute nothing for such a m
 symbolic layer (:func:`gearsym.symbolic.checks.model_checks`), the saltation-versus-tangent-jump
 cross-check (:func:`gearsym.tangent_jump.model_checks`) and, when it defines the hook, the numeric
 layer (``gearsym.numeric.checks.model_checks``) plug in this way.
+
+**n-coordinate models.**  A module's ``model_checks`` runs for a model with n > 1 coordinates only
+when the module declares ``ND_READY = True`` (the symbolic layer does).  The numeric checks need
+the n-D engine (``gearsym.numeric.flow.run_batch`` / ``simulate`` on 2n-state models): until their
+modules set ``ND_READY = True`` -- the plug-in point of the numeric n-D checks -- each of their
+checks is reported as *not run* (``passed`` None, with the reason), never skipped silently.
 """
 
 from __future__ import annotations
@@ -32,7 +38,7 @@ class CheckResult:
     """Outcome of one check."""
 
     name: str
-    passed: bool
+    passed: bool | None  # None: not run (see the module docstring)
     detail: str
     seconds: float
 
@@ -57,8 +63,17 @@ def available_checks(model=None) -> list[tuple[str, object]]:
         if model is None:
             out.extend(mod.CHECKS)
         elif hasattr(mod, "model_checks"):
-            out.extend(mod.model_checks(model))
+            checks = mod.model_checks(model)
+            if _n(model) > 1 and not getattr(mod, "ND_READY", False):
+                why = (f"not run: {mod.__name__} needs the n-D engine for a model with "
+                       f"{_n(model)} coordinates")
+                checks = tuple((name, (lambda why=why: (None, why))) for name, _ in checks)
+            out.extend(checks)
     return out
+
+
+def _n(model) -> int:
+    return getattr(getattr(model, "structure", None), "n", 1)
 
 
 def run_checks(only: list[str] | None = None, model=None) -> list[CheckResult]:
@@ -73,5 +88,6 @@ def run_checks(only: list[str] | None = None, model=None) -> list[CheckResult]:
             passed, detail = func()
         except Exception as exc:  # a crashing check is a failed check, reported with its error
             passed, detail = False, f"raised {type(exc).__name__}: {exc}"
-        results.append(CheckResult(name, bool(passed), str(detail), time.perf_counter() - t0))
+        results.append(CheckResult(name, None if passed is None else bool(passed), str(detail),
+                                   time.perf_counter() - t0))
     return results

@@ -2,12 +2,14 @@
 
 Without a model file (or with the paper's shorthand) it is the paper's model, written to
 ``DIR/gear_pair.tex``; a ``[model]`` table beyond the shorthand writes that model's derivation to
-``DIR/<structure name>.tex`` (:func:`gearsym.symbolic.derivation.derivation_name`).
+``DIR/<structure name>.tex`` (:func:`gearsym.symbolic.derivation.derivation_name`); a model without a
+name of its own (``gear``, ``model``) is written to ``DIR/<config file stem>.tex``.
 """
 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -34,13 +36,17 @@ def run(args: argparse.Namespace) -> int:
     model = getattr(args, "model_spec", None)
     out = check_writable_dir(args.out)
     name = derivation_name(model)
+    if model is not None and model.structure.name in ("gear", "model") and getattr(args, "config", None):
+        # an unnamed model of a file: the file's stem keeps the derivations of several files apart
+        stem = re.sub(r"[^A-Za-z0-9_-]", "_", Path(args.config).stem) or "model"
+        name = ("model_" + stem if stem == "gear_pair" else stem) + ".tex"
     tex_p = guard_output(out / name, "derivation", args.force)
     if not args.no_pdf:  # the PDF is gearsym's when the .tex beside it is
         from ..fileio import output_kind
 
         guard_output((out / name).with_suffix(".pdf"), "derivation", args.force,
                      ours=output_kind(tex_p) == "derivation")
-    files = {"tex": str(write_latex(out, model=model))}
+    files = {"tex": str(write_latex(out, name, model=model))}
     result = {"files": files, "pdf": "skipped (--no-pdf)" if args.no_pdf else "written"}
     status = 0
     if not args.no_pdf and latex_engine() is None:

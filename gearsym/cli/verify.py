@@ -34,17 +34,22 @@ def run(args: argparse.Namespace) -> int:
                 raise InputError(f"unknown check {name!r}{did_you_mean(name, known)}; "
                                  f"known checks: {', '.join(sorted(known))}")
     results = run_checks(args.only, model)
-    passed = all(r.passed for r in results) and bool(results)
+    ran = [r for r in results if r.passed is not None]
+    not_run = [r.name for r in results if r.passed is None]
+    passed = all(r.passed for r in ran) and bool(ran)
     if args.json:
         out = {
             "passed": passed,
             "checks": [{"name": r.name, "passed": r.passed, "detail": r.detail} for r in results],
+            "not_run": not_run,
         }
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
     else:
         width = max((len(r.name) for r in results), default=4)
         for r in results:
-            mark = "PASS" if r.passed else "FAIL"
-            sys.stdout.write(f"{mark}  {r.name:<{width}}  {r.detail}\n")
-        sys.stdout.write(f"{sum(r.passed for r in results)}/{len(results)} checks passed\n")
+            mark = "NOT RUN" if r.passed is None else ("PASS" if r.passed else "FAIL")
+            sys.stdout.write(f"{mark:<7}  {r.name:<{width}}  {r.detail}\n" if not_run else
+                             f"{mark}  {r.name:<{width}}  {r.detail}\n")
+        tail = f"; {len(not_run)} not run: {', '.join(not_run)}" if not_run else ""
+        sys.stdout.write(f"{sum(bool(r.passed) for r in ran)}/{len(ran)} checks passed{tail}\n")
     return 0 if passed else 1

@@ -26,6 +26,7 @@ value and what is allowed (with a "did you mean" for misspelt keys).
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 from typing import Any
@@ -174,9 +175,15 @@ def model_from_table(table: Any, where: str = "[model]") -> Model:
             raise InputError(f"{where}: damping = {d!r}; allowed: {', '.join(map(repr, DAMPING_WHEN))}")
         kw["damping"] = d
     try:
-        return gear_model(**kw)
+        model = gear_model(**kw)
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
+    if "name" in table:  # the file's name for its model (the derivation's title and file name)
+        name = table["name"]
+        if not isinstance(name, str) or not name:
+            raise InputError(f"{where}: name = {name!r} must be a non-empty string")
+        model = Model(dataclasses.replace(model.structure, name=name), model.values)
+    return model
 
 
 def _train_form(table: dict, where: str) -> Model:

@@ -297,7 +297,7 @@ def bearing_derivation() -> TrainDerivation:
     work = virtual_work([(F, p), (F_bp, y_p(t)), (F_bg, y_g(t))],
                         [(T_p, th_p(t)), (-T_g, th_g(t))], coords, dq)
     newton = lagrange_equations(kinetic, coords, work, dq)
-    P = sp.Symbol("p")
+    P = sp.Function("p", real=True)(t)
     k_h = k_m + k_a * sp.cos(omega_h * t)
     forces = (sp.Eq(P, p), sp.Eq(F, c_h * P.diff(t) + sp.Function("k_h")(t) * g(P, b)),
               sp.Eq(sp.Function("k_h")(t), k_h),
@@ -308,8 +308,8 @@ def bearing_derivation() -> TrainDerivation:
     acc = sp.solve(newton, [q.diff(t, 2) for q in coords], dict=True)[0]
     xdd = sp.expand((R_p * th_p(t).diff(t, 2) - R_g * th_g(t).diff(t, 2)).subs(acc) - e(t).diff(t, 2))
     closed = not xdd.has(th_p(t)) and not xdd.has(th_g(t))
-    me = -1 / xdd.coeff(F)
-    Fav = sp.simplify(me * (xdd - xdd.coeff(F) * F + e(t).diff(t, 2)))
+    me = sp.factor(sp.cancel(-1 / xdd.coeff(F)))
+    Fav = sp.factor(sp.cancel(me * (xdd - xdd.coeff(F) * F + e(t).diff(t, 2))))
     rel_u = sp.Eq(m_e * x(t).diff(t, 2) + F, F_av - m_e * e(t).diff(t, 2))
     rel_p = sp.Eq(m_p * y_p(t).diff(t, 2) + F_bp + F, 0)
     rel_g = sp.Eq(m_g * y_g(t).diff(t, 2) + F_bg - F, 0)
@@ -419,7 +419,7 @@ def idler_derivation() -> TrainDerivation:
     kinetic = (I1 * th1(t).diff(t) ** 2 + I2 * th2(t).diff(t) ** 2 + I3 * th3(t).diff(t) ** 2) / 2
     work = virtual_work([(Fd1, p1), (Fd2, p2)], [(T1, th1(t)), (-T3, th3(t))], coords, dq)
     newton = lagrange_equations(kinetic, coords, work, dq)
-    P1, P2 = sp.symbols("p_1 p_2")
+    P1, P2 = sp.Function("p_1", real=True)(t), sp.Function("p_2", real=True)(t)
     kh1 = km1 + ka1 * sp.cos(omega_h * t)
     kh2 = km2 + ka2 * sp.cos(omega_h * t + PSI)
     forces = (sp.Eq(P1, p1), sp.Eq(P2, p2),
@@ -510,7 +510,7 @@ def idler_derivation() -> TrainDerivation:
         (dz_ok, "g(b s; b w) = b g(s; w) for b > 0 (the dead zone scales with the gap)"),
         (no_dims and ok_collect, "b_1, m_e, omega_0 and k_m1 cancel; the mesh forces enter as F_1, F_2"),
     )
-    read_off = (sp.Eq(sp.Symbol("W"), Wm), sp.Eq(sp.Symbol("r"), sp.Matrix(r)))
+    read_off = (sp.Eq(sp.Symbol("W"), Wm, evaluate=False), sp.Eq(sp.Symbol("r"), sp.Matrix(r), evaluate=False))
     return TrainDerivation("idler", symbols, (sp.Eq(P1, p1), sp.Eq(P2, p2)), kinetic, work, tuple(newton),
                            forces, rel, read_off, definitions, tuple(dimensionless), mesh, model_form, checks)
 

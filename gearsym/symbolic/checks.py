@@ -232,12 +232,107 @@ def check_model_sliding(model) -> tuple[bool, str]:
     return bool(ok), "; ".join(parts)
 
 
+# ---------------------------------------------------------------------------------------------
+# n-coordinate models (gearsym.symbolic.nd)
+
+
+def check_nd_fields(model) -> tuple[bool, str]:
+    """Every region's field solves M a + C v + K q + sum_e l_e F_e^(b_e) = load + forcing (the
+    equations multiplied back, not inverted), with the velocities as the first n components."""
+    sm = M.resolve(model)
+    st = sm.structure
+    n = st.n
+    q, v = sm.x[:n], sm.x[n:]
+    Mm, C, K = sp.Matrix(st.mass), sp.Matrix(st.damping), sp.Matrix(st.stiffness)
+    rhs = sp.Matrix(st.load)
+    for f in st.forcing:
+        rhs += sp.Matrix(f.amplitude) * sp.cos(f.order * st.omega * sm.t + f.phase)
+    bad = []
+    for r in sm.regions:
+        res = Mm * r.field[n:, 0] + C * sp.Matrix(v) + K * sp.Matrix(q) - rhs
+        for e, lab in zip(st.elements, r.branches):
+            d = sum((e.direction[j] * q[j] for j in range(n)), sp.Integer(0))
+            dd = sum((e.direction[j] * v[j] for j in range(n)), sp.Integer(0))
+            g = {"+": d - e.gap_drive, "0": 0, "-": d + e.gap_back}[lab]
+            damp = e.damping * dd if (e.damping_when == "always" or lab != "0") else 0
+            res += sp.Matrix(e.direction) * (damp + e.stiffness_expr(st.omega, sm.t) * g)
+        if any(sp.simplify(sp.expand(x)) != 0 for x in res) or list(r.field[:n, 0]) != list(v):
+            bad.append(r.name)
+    return not bad, (f"{len(sm.regions)} region fields solve the equations of motion with the region's branches"
+                     if not bad else f"fields differ in {', '.join(bad)}")
+
+
+def check_nd_saltation(model) -> tuple[bool, str]:
+    """Every element crossing: S = I + (f+ - f-) grad h / (grad h . f-) maps f- to f+, is I on the
+    boundary's tangent space, det S = grad h . f+ / grad h . f-; the jump is the same for every
+    branch of the other elements; S = I exactly where the jump vanishes."""
+    from . import nd
+
+    sm = M.resolve(model)
+    dim = 2 * sm.structure.n
+    cs = nd.crossings(sm.structure)
+    ok = all(c.uniform and c.maps and c.tangent and sp.simplify(c.det - c.lemma) == 0
+             and ((c.S == sp.eye(dim)) == (c.jump == sp.zeros(dim, 1))) for c in cs)
+    ident = sum(c.S == sp.eye(dim) for c in cs)
+    return bool(ok), f"{len(cs)} crossings ({ident} with S = I); det S = {sorted({str(c.det) for c in cs})}"
+
+
+def check_nd_grazing(model) -> tuple[bool, str]:
+    """Every element boundary h = delta_e - b: L_F h = delta_e' = l_e . v and L_F^2 h (= delta_e'')
+    the same from the gap and from contact (a continuous field)."""
+    from . import nd
+
+    sm = M.resolve(model)
+    st = sm.structure
+    n = st.n
+    gs = nd.grazing(st)
+    ok = all(sp.expand(g.Lh - sum((st.elements[g.element].direction[j] * sm.x[n + j] for j in range(n)),
+                                  sp.Integer(0))) == 0 for g in gs)
+    cont = all(g.continuous for g in gs)
+    cont_expected = all(e.damping_when == "always" or e.damping == 0 for e in st.elements)
+    return bool(ok and cont == cont_expected), (f"{len(gs)} element boundaries: L_F h = delta_e'; "
+                                                f"L_F^2 h continuous: {cont}")
+
+
+def check_nd_liouville(model) -> tuple[bool, str]:
+    """tr A_r of every region equals -tr(M^-1 (C + sum_e d_e c_e l_e l_e^T)) (the damping that acts there)."""
+    from . import nd
+
+    sm = M.resolve(model)
+    tr, closed = nd.liouville_rates(sm.structure)
+    ok = all(sp.expand(a - b) == 0 for a, b in zip(tr, closed))
+    return bool(ok), f"tr A_r over {len(tr)} regions: {sorted({str(x) for x in tr})}"
+
+
+def check_nd_sliding(model) -> tuple[bool, str]:
+    """On every element's boundary the Filippov denominator is identically 0; on the perturbed
+    boundary delta_e + delta delta_e' = b+ the Filippov field has delta_e'' = -delta_e'/delta."""
+    from . import nd
+
+    sm = M.resolve(model)
+    sl = nd.sliding(sm.structure)
+    return all(s.ok for s in sl), "; ".join(f"l_{s.element + 1}.a0 = {s.normal_acceleration}" for s in sl)
+
+
+#: The symbolic checks of :func:`model_checks` run for every model, n > 1 included.
+ND_READY = True
+
+
 def model_checks(model) -> tuple[tuple[str, object], ...]:
     """The symbolic checks of ``model`` as ``(name, () -> (passed, detail))`` pairs (the verify hook).
 
     :mod:`gearsym.verify` calls ``model_checks(model)`` of every check module that defines it when
-    ``gearsym verify --config FILE`` names a model; ``CHECKS`` stays the paper's list.
+    ``gearsym verify --config FILE`` names a model; ``CHECKS`` stays the paper's list.  A model with
+    several coordinates gets the n-D checks (fields, saltation, grazing, Liouville rate, sliding).
     """
+    if model is not None and getattr(getattr(model, "structure", None), "n", 1) > 1:
+        return tuple((name, (lambda fn=fn: fn(model))) for name, fn in (
+            ("nd_fields", check_nd_fields),
+            ("nd_saltation", check_nd_saltation),
+            ("nd_grazing", check_nd_grazing),
+            ("nd_liouville", check_nd_liouville),
+            ("nd_sliding", check_nd_sliding),
+        ))
     return tuple((name, (lambda fn=fn: fn(model))) for name, fn in (
         ("model_fields", check_model_fields),
         ("model_saltation", check_model_saltation),

@@ -44,7 +44,9 @@ from . import sliding as SL
 # Printing.
 
 #: Functions of time printed without their argument (the state and the angles); k(t), e(t) keep it.
-_DROP_ARG = {"theta_p", "theta_g", "x", "u", "x1", "x2"}
+_DROP_ARG = {"theta_p", "theta_g", "x", "u", "x1", "x2",
+             # the n-coordinate trains (gearsym.model.trains)
+             "u_p", "u_g", "u_1", "u_2", "y_p", "y_g", "theta_1", "theta_2", "theta_3", "x_1", "x_2", "delta_e"}
 _TIMES = (M.t, R.tau)
 
 
@@ -1087,6 +1089,10 @@ def build_derivation(model=None) -> Derivation:
     structure, values_model = _model_key(model)
     if structure == M.PAPER_SYMBOLIC.structure:
         return _paper_derivation()
+    if structure.n > 1:
+        from .derivation_nd import nd_derivation
+
+        return nd_derivation(values_model if values_model is not None else structure)
     return _model_derivation(structure, values_model)
 
 
