@@ -58,6 +58,20 @@ def on_boundary(structure: Structure, e: int, value: sp.Expr, x) -> dict:
     return {x[j]: (value - rest) / el.direction[j]}
 
 
+def _chop(m: sp.Matrix) -> sp.Matrix:
+    """Expanded entries with float coefficients below 1e-12 dropped (a model file's numbers are floats)."""
+    def one(e):
+        e = sp.expand(e)
+        return e.xreplace({f: 0 for f in e.atoms(sp.Float) if abs(f) < 1e-12})
+    return m.applyfunc(one)
+
+
+def _tables(structure: Structure):
+    """(symbolic model, state symbols, n, number of elements, {branch labels: region})."""
+    sm = symbolic_model(structure)
+    return sm, sm.x, structure.n, len(structure.elements), {r.branches: r for r in sm.regions}
+
+
 @dataclass(frozen=True)
 class Crossing:
     """One element crossing (a boundary subset): code 4 e + offset, branches before -> after.
@@ -96,11 +110,7 @@ def crossings(structure: Structure) -> tuple[Crossing, ...]:
     """
     from ..model.invariants import saltation_formula
 
-    sm = symbolic_model(structure)
-    x = sm.x
-    n = structure.n
-    E = len(structure.elements)
-    by = {r.branches: r for r in sm.regions}
+    sm, x, n, E, by = _tables(structure)
     out = []
     for e, el in enumerate(structure.elements):
         d, dd = deflection(structure, e, x)
@@ -112,20 +122,20 @@ def crossings(structure: Structure) -> tuple[Crossing, ...]:
                 labs_b = list(others[:e]) + [before] + list(others[e:])
                 labs_a = list(others[:e]) + [after] + list(others[e:])
                 fm, fp = by[tuple(labs_b)].field, by[tuple(labs_a)].field
-                jumps.append((fp - fm).subs(sub).applyfunc(sp.expand))
+                jumps.append(_chop((fp - fm).subs(sub)))
             rep = tuple("0" if i != e else before for i in range(E)), tuple("0" if i != e else after for i in range(E))
-            fm = by[rep[0]].field.subs(sub)
-            fp = by[rep[1]].field.subs(sub)
+            fm = _chop(by[rep[0]].field.subs(sub))
+            fp = _chop(by[rep[1]].field.subs(sub))
             h = d - value
             grad = sp.Matrix([h]).jacobian(sm.STATE)
             jump = jumps[list(product("+0-", repeat=E - 1)).index(tuple("0" * (E - 1)))]
             if jump == sp.zeros(2 * n, 1):
                 S = sp.eye(2 * n)
             else:
-                S = saltation_formula(fm, fp, h, sm.STATE).applyfunc(sp.simplify)
+                S = _chop(saltation_formula(fm, fp, h, sm.STATE).applyfunc(sp.simplify)).applyfunc(sp.simplify)
             det = sp.simplify(S.det())
             lemma = sp.simplify((grad * fp)[0, 0] / (grad * fm)[0, 0])
-            maps = (S * fm - fp).applyfunc(sp.simplify) == sp.zeros(2 * n, 1)
+            maps = _chop((S * fm - fp).applyfunc(sp.simplify)).applyfunc(sp.simplify) == sp.zeros(2 * n, 1)
             # tangent vectors of h = 0: (w, z) with l . w = 0 -- a basis
             tangent = True
             for k in range(2 * n):
@@ -136,7 +146,7 @@ def crossings(structure: Structure) -> tuple[Crossing, ...]:
                     if k == j0:
                         continue
                     w[j0] = -el.direction[k] / el.direction[j0]
-                tangent &= ((S - sp.eye(2 * n)) * w).applyfunc(sp.simplify) == sp.zeros(2 * n, 1)
+                tangent &= _chop(((S - sp.eye(2 * n)) * w).applyfunc(sp.simplify)) == sp.zeros(2 * n, 1)
             bname = f"B{e + 1}{'p' if '+' in (before, after) else 'm'}"
             lab = {"+": "p", "0": "0", "-": "m"}
             out.append(Crossing(e, 4 * e + off, f"d{bname}{lab[before]}{lab[after]}", before, after, value,
@@ -168,10 +178,7 @@ def grazing(structure: Structure) -> tuple[ElementGrazing, ...]:
     """
     from .grazing import lie_derivative
 
-    sm = symbolic_model(structure)
-    x = sm.x
-    E = len(structure.elements)
-    by = {r.branches: r for r in sm.regions}
+    sm, x, n, E, by = _tables(structure)
     out = []
     for e, el in enumerate(structure.elements):
         d, dd = deflection(structure, e, x)
@@ -236,11 +243,7 @@ def sliding(structure: Structure) -> tuple[ElementSliding, ...]:
     """
     from .sliding import filippov_field
 
-    sm = symbolic_model(structure)
-    x = sm.x
-    n = structure.n
-    E = len(structure.elements)
-    by = {r.branches: r for r in sm.regions}
+    sm, x, n, E, by = _tables(structure)
     out = []
     for e, el in enumerate(structure.elements):
         d, dd = deflection(structure, e, x)

@@ -125,7 +125,7 @@ def test_general_derivation_document(tmp_path, capsys):
     assert derivation_name(GENERAL) == "gear.tex"
     assert main(["derive", "--config", str(EXAMPLE), "--out", str(tmp_path), "--no-pdf"]) == 0
     assert not (tmp_path / "gear_pair.tex").exists()
-    text = (tmp_path / "gear.tex").read_text()
+    text = (tmp_path / "gear_general.tex").read_text()  # an unnamed model: the file's stem
     sal = text[text.index(r"\section{Saltation matrices}"):text.index(r"\section{Grazing}")]
     # the shear on the boundary, printed by SymPy: S_21 = [[1, 0], [-2 xi, 1]]
     assert r"S_{21} = \left[\begin{matrix}1 & 0\\- 2 \xi & 1\end{matrix}\right]" in sal
