@@ -362,6 +362,8 @@ def subset_symbol(name: str) -> sp.Symbol:
     >>> sp.latex(subset_symbol("dD12"))
     '\\\\partial D_{12}'
     """
+    if name.startswith("dB"):  # an element crossing of an n-coordinate model (dB<e><side><from><to>)
+        return sp.Symbol(r"\partial B_{%s}" % name[2:])
     if not name.startswith("dD"):
-        raise ValueError(f"{name!r} is not a boundary subset name (dDij)")
+        raise ValueError(f"{name!r} is not a boundary subset name (dDij or dB...)")
     return sp.Symbol(r"\partial D_{%s}" % name[2:])

@@ -68,7 +68,9 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
     """S of a boundary subset from the general formula (:func:`saltation_formula`) on its boundary.
 
     The fields of the source and target regions are evaluated on the boundary, then the formula
-    is applied and simplified (n = 1).
+    is applied and simplified (n = 1).  For n > 1 it is the element crossing's matrix of
+    :func:`gearsym.symbolic.nd.crossings` (the other elements in their gaps; the jump, hence S,
+    does not depend on their branches).
 
     >>> from gearsym.model import paper_model
     >>> saltation_matrix(paper_model().structure, "dD21")
@@ -76,6 +78,10 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
     [1, 0],
     [0, 1]])
     """
+    if structure.n > 1:
+        from ..symbolic.nd import crossings
+
+        return next(c.S for c in crossings(structure) if c.name == subset)
     sm = symbolic_model(structure)
     ss = sm.subset(subset)
     bd = sm.boundary(ss.boundary)
@@ -105,8 +111,14 @@ def liouville(structure: Structure) -> Liouville:
     """
     sm = symbolic_model(structure)
     args = (sm.t, *sm.x, *structure.symbols)
-    trace = tuple(sp.simplify(r.jacobian.trace()) for r in sm.regions)
-    det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
+    if structure.n > 1:  # the n-D layer's (same definitions, computed per element crossing)
+        from ..symbolic.nd import crossings, liouville_rates
+
+        trace = liouville_rates(structure)[0]
+        det_s = {c.code: c.det for c in crossings(structure)}
+    else:
+        trace = tuple(sp.simplify(r.jacobian.trace()) for r in sm.regions)
+        det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
     tfn = tuple(sp.lambdify(args, tr, modules="math") for tr in trace)
     dfn = {c: sp.lambdify(args, d, modules="math") for c, d in det_s.items()}
     return Liouville(trace, det_s, tfn, dfn)
