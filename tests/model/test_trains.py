@@ -155,3 +155,14 @@ def test_train_forms_from_a_model_table():
     assert i.structure.name == "idler" and i.psi == 0.5 and i.structure.n == 2
     with pytest.raises(InputError, match="did you mean 'zeta_p'"):
         model_from_table({"form": "bearing_clearance", "zeta_pp": 0.1})
+
+
+def test_shipped_example_files_are_the_builders_defaults():
+    import tomllib
+    from pathlib import Path
+
+    ex = Path(__file__).resolve().parents[2] / "gearsym" / "examples"
+    for name, builder in (("bearing_clearance", bearing_model), ("idler", idler_model)):
+        table = tomllib.loads((ex / f"{name}.toml").read_text())["model"]
+        assert model_from_table(table) == builder(), name
+        assert set(table) - {"form"} == set(builder().parameters), name  # every parameter spelt out
