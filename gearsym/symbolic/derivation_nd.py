@@ -271,11 +271,12 @@ def _sliding_section(structure) -> Section:
     sec.add("The denominators are identically zero: both sides have " + m(_eq(_inner("n", "F", 2 * structure.n), _delta_e.diff(_t)))
             + ", so " + m(sp.Symbol("lambda")) + " is undefined and there is no sliding motion on the unperturbed boundaries "
             "(as for one coordinate). On the perturbed boundary " + m(_eq(_delta_e + N.delta * _delta_e.diff(_t), sp.Symbol("b_+")))
-            + " with " + m(_eq(sp.Symbol("n"), sp.Tuple(sp.Symbol("l_e^T"), N.delta * sp.Symbol("l_e^T")))) + " the multiplier is finite; for the first element",
-            _eq(sp.Symbol("lambda"), sl[0].lam))
+            + " with " + m(_eq(sp.Symbol("n"), sp.Tuple(sp.Symbol("l_e^T"), N.delta * sp.Symbol("l_e^T"))))
+            + " the multiplier is finite; for the first element " + m(_eq(sp.Symbol("lambda"), sp.Symbol("N_lambda") / sp.Symbol("D_lambda")))
+            + " with", *(_eq(sp.Symbol(k), v) for k, v in zip(("N_lambda", "D_lambda"), sp.fraction(sl[0].lam))))
     sec.add("and the Filippov field " + m(_eq(sp.Symbol("F^0"), sp.Symbol("F^alpha") + sp.Symbol("lambda") * (sp.Symbol("F^beta") - sp.Symbol("F^alpha"))))
             + " moves the deflection along the element's normal by",
-            *(_eq(sp.Symbol(f"l_{s.element + 1}^T") * sp.Symbol("a^0"), s.normal_acceleration) for s in sl),
+            *(_eq(sp.Symbol(f"l_{s.element + 1}^T", commutative=False) * sp.Symbol("a^0", commutative=False), s.normal_acceleration) for s in sl),
             check=(all(s.ok for s in sl), "for every element " + m(_eq(_delta_e.diff(_t, 2), -_delta_e.diff(_t) / N.delta))
                    + ": the paper's sliding system (30) along the normal, " + m(_eq(sp.Function("delta_e")(_t), sp.Symbol("b_+") + N.delta * sp.Symbol("v_0") * (1 - sp.exp(-_t / N.delta))))
                    + " (" + m(sp.Symbol("v_0")) + " the initial " + m(_delta_e.diff(_t)) + ")"
