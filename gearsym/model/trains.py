@@ -184,12 +184,12 @@ BEARING_DEFAULTS = {"xi": 0.024, "k1": 0.06, "omega": 0.61, "f_e": 0.25, "f_av":
                     "mu_p": 0.5, "zeta_p": 0.05, "kappa_p": 2.0, "beta_p": 0.5,
                     "mu_g": 0.5, "zeta_g": 0.05, "kappa_g": 2.0, "beta_g": 0.5}
 #: Defaults of the idler train: the paper's mesh values for mesh 1 but a smaller transmission
-#: error f_e = 0.1, mesh 2 alike (f_e2 = 0.25) and in phase, pinion, idler and gear of equal
-#: equivalent mass (mu_i = 1/2, mu_g = 1).  Chosen so that the motion from rest settles on a
-#: period-1 orbit on which both meshes lose contact once per period (drive-side impacts in both),
-#: as a SciPy integration of 200 periods showed when the values were chosen.
+#: error f_e = 0.1, mesh 2 alike (f_e2 = 0.25) with its stiffness variation 0.5 rad later, pinion,
+#: idler and gear of equal equivalent mass (mu_i = 1/2, mu_g = 1).  Chosen so that the motion from
+#: rest settles on a period-1 orbit on which both meshes lose contact once per period (drive-side
+#: impacts in both), as a SciPy integration of 500 periods showed when the values were chosen.
 IDLER_DEFAULTS = {"xi": 0.024, "k1": 0.06, "omega": 0.61, "f_e": 0.1, "f_av": 0.1, "phi": 0.0,
-                  "xi_2": 0.024, "k1_2": 0.06, "psi": 0.0, "kappa": 1.0, "beta": 1.0,
+                  "xi_2": 0.024, "k1_2": 0.06, "psi": 0.5, "kappa": 1.0, "beta": 1.0,
                   "f_e2": 0.25, "phi_2": 0.0, "mu_i": 0.5, "mu_g": 1.0}
 
 #: What each parameter means (the derivation's parameter table and the model file's reference).
@@ -724,8 +724,8 @@ def idler_model(**values: float) -> Model:
 
     0 < mu_i < 1 (m_e = m_p m_i / (m_p + m_i) < m_i), mu_g, kappa, beta > 0, xi_2 >= 0.
 
-    >>> idler_model(psi=0.5).psi
-    0.5
+    >>> idler_model(psi=0.0).psi
+    0.0
     >>> idler_model(mu_i=1.0)
     Traceback (most recent call last):
     ...
