@@ -68,10 +68,9 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
     """S of a boundary subset from the general formula (:func:`saltation_formula`) on its boundary.
 
     The fields of the source and target regions are evaluated on the boundary, then the formula
-    is applied and simplified.  For n > 1 a subset is a change of one element's branch; S depends
-    on that element alone (the other elements' terms cancel in F+ - F-, and grad h . F- =
-    l_e . q'), so the regions with every other element in its gap represent it, and "on the
-    boundary" substitutes q_j = (b - sum_{i != j} l_i q_i) / l_j for the first j with l_j != 0.
+    is applied and simplified (n = 1).  For n > 1 it is the element crossing's matrix of
+    :func:`gearsym.symbolic.nd.crossings` (the other elements in their gaps; the jump, hence S,
+    does not depend on their branches).
 
     >>> from gearsym.model import paper_model
     >>> saltation_matrix(paper_model().structure, "dD21")
@@ -79,31 +78,16 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
     [1, 0],
     [0, 1]])
     """
+    if structure.n > 1:
+        from ..symbolic.nd import crossings
+
+        return next(c.S for c in crossings(structure) if c.name == subset)
     sm = symbolic_model(structure)
     ss = sm.subset(subset)
     bd = sm.boundary(ss.boundary)
-    if structure.n == 1:
-        Fm = sm.region(ss.source).field.subs(sm.x[0], bd.value)
-        Fp = sm.region(ss.target).field.subs(sm.x[0], bd.value)
-        return sp.simplify(saltation_formula(Fm, Fp, bd.h, sm.STATE))
-    Fm, Fp, h = _fields_on_boundary(structure, subset)
-    return sp.simplify(saltation_formula(Fm, Fp, h, sm.STATE))
-
-
-def _fields_on_boundary(structure: Structure, subset: str) -> tuple[sp.Matrix, sp.Matrix, sp.Expr]:
-    """n > 1: F- and F+ of a subset on its boundary (the saltation_matrix docstring), and h."""
-    sm = symbolic_model(structure)
-    ss = sm.subset(subset)
-    bd = sm.boundary(ss.boundary)
-    fields = []
-    for lab in (ss.source, ss.target):
-        labs = ["0"] * len(structure.elements)
-        labs[bd.element] = lab
-        fields.append(next(r for r in sm.regions if r.branches == tuple(labs)).field)
-    le = structure.elements[bd.element].direction
-    j = next(i for i, v in enumerate(le) if v != 0)
-    on = {sm.x[j]: sp.solve(bd.h, sm.x[j])[0]}
-    return fields[0].subs(on), fields[1].subs(on), bd.h
+    Fm = sm.region(ss.source).field.subs(sm.x[0], bd.value)
+    Fp = sm.region(ss.target).field.subs(sm.x[0], bd.value)
+    return sp.simplify(saltation_formula(Fm, Fp, bd.h, sm.STATE))
 
 
 @dataclass(frozen=True)
@@ -131,15 +115,14 @@ def liouville(structure: Structure) -> Liouville:
     """
     sm = symbolic_model(structure)
     args = (sm.t, *sm.x, *structure.symbols)
-    trace = tuple(sp.simplify(r.jacobian.trace()) for r in sm.regions)
-    if structure.n == 1:
-        det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
+    if structure.n > 1:  # the n-D layer's (same definitions, computed per element crossing)
+        from ..symbolic.nd import crossings, liouville_rates
+
+        trace = liouville_rates(structure)[0]
+        det_s = {c.code: c.det for c in crossings(structure)}
     else:
-        det_s = {}
-        for ss in sm.subsets:
-            Fm, Fp, h = _fields_on_boundary(structure, ss.name)
-            grad = sp.Matrix([h]).jacobian(sm.STATE)
-            det_s[ss.code] = sp.simplify(1 + (grad * (Fp - Fm))[0, 0] / (grad * Fm)[0, 0])
+        trace = tuple(sp.simplify(r.jacobian.trace()) for r in sm.regions)
+        det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
     tfn = tuple(sp.lambdify(args, tr, modules="math") for tr in trace)
     dfn = {c: sp.lambdify(args, d, modules="math") for c, d in det_s.items()}
     return Liouville(trace, det_s, tfn, dfn)

@@ -10,6 +10,9 @@ ever parsed as an expression):
   (``"always"`` | ``"contact"``), or ``[model.stiffness]`` with ``form = "rectangular"``,
   ``contact_ratio``, ``stiffness_ratio``, ``harmonics`` (the rectangular wave, SymPy's Fourier
   series) -- see :mod:`gearsym.model.gear`;
+* **a train form** -- ``form = "bearing_clearance"`` or ``form = "idler"`` and that model's
+  parameters as keys (named values only; every one has a default): the multi-clearance models
+  derived in :mod:`gearsym.model.trains`;
 * **the element form** -- ``coordinates``, ``mass``, ``linear_damping``, ``linear_stiffness``,
   ``load``, ``omega``, ``[model.parameters]`` (named values), ``[[model.element]]`` tables
   (``name, direction, gap, stiffness, stiffness_phase, damping, damping_when``) and
@@ -23,6 +26,7 @@ value and what is allowed (with a "did you mean" for misspelt keys).
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 from typing import Any
@@ -126,6 +130,8 @@ def model_from_table(table: Any, where: str = "[model]") -> Model:
         raise InputError(f"{where} must be a table of keys, got {table!r}")
     if "element" in table or "coordinates" in table or "mass" in table:
         return _element_form(table, where)
+    if "form" in table:
+        return _train_form(table, where)
     keys = set(table)
     if keys <= set(PAPER_KEYS) and all(not isinstance(v, (list, dict)) for v in table.values()):
         vals = {k: _number(where, k, v) for k, v in table.items()}
@@ -169,7 +175,31 @@ def model_from_table(table: Any, where: str = "[model]") -> Model:
             raise InputError(f"{where}: damping = {d!r}; allowed: {', '.join(map(repr, DAMPING_WHEN))}")
         kw["damping"] = d
     try:
-        return gear_model(**kw)
+        model = gear_model(**kw)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    if "name" in table:  # the file's name for its model (the derivation's title and file name)
+        name = table["name"]
+        if not isinstance(name, str) or not name:
+            raise InputError(f"{where}: name = {name!r} must be a non-empty string")
+        model = Model(dataclasses.replace(model.structure, name=name), model.values)
+    return model
+
+
+def _train_form(table: dict, where: str) -> Model:
+    """``form = "bearing_clearance" | "idler"`` and named parameter values (:mod:`.trains`)."""
+    from .trains import TRAIN_FORMS
+
+    form = table["form"]
+    if form not in TRAIN_FORMS:
+        raise InputError(f"{where}: form = {form!r}{_hint(str(form), tuple(TRAIN_FORMS))}; allowed: "
+                         f"{', '.join(map(repr, TRAIN_FORMS))}")
+    builder, names = TRAIN_FORMS[form]
+    keys = ("form", *names)
+    _unknown(where, table, keys)
+    vals = {k: _number(where, k, v) for k, v in table.items() if k != "form"}
+    try:
+        return builder(**vals)
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
 
