@@ -1,4 +1,10 @@
-"""``gearsym simulate``: one trajectory, its Poincaré points, motion class and mapping structure."""
+"""``gearsym simulate``: one trajectory, its Poincaré points, motion class and mapping structure.
+
+It also prints the impacts period by period over the recorded periods (how many periods have
+single-sided impacts only, double-sided impacts, none, and the switches between single- and
+double-sided: :func:`gearsym.numeric.impacts.impact_alternation`; ``--json`` key ``"impacts"``),
+which ``--json``'s crossing list, cut to the last 1000, cannot give for long runs.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +12,7 @@ import argparse
 
 from .. import defaults as D
 from ..numeric.flow import simulate
+from ..numeric.impacts import impact_alternation
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
                      nonnegative_int, params_from, positive_int, written)
 
@@ -34,6 +41,9 @@ def run(args: argparse.Namespace) -> int:
     tr = simulate(params, (args.u0, args.v0), transient=args.transient, periods=args.periods,
                   theta=args.theta, samples_per_period=200 if args.plot else 0)
     out = tr.to_dict()
+    T = params.period
+    imp = impact_alternation(tr.crossings, args.theta / params.omega + args.transient * T, T, len(tr.poincare))
+    out["impacts"] = imp
     files: dict[str, str] = {}
     if args.plot:
         from ..plotting.analysis_basic import plot_trajectory
@@ -50,6 +60,9 @@ def run(args: argparse.Namespace) -> int:
     out["files"] = files
     text = (f"motion {tr.motion}, mapping {tr.mapping or '(no crossing)'}, "
             f"u in [{tr.u_min:.6g}, {tr.u_max:.6g}], status {tr.status}\n"
+            f"impacts per period over {imp['periods']} periods: {imp['single_periods']} single-sided only, "
+            f"{imp['double_periods']} double-sided, {imp['no_impact_periods']} none; "
+            f"{imp['switches']} switches between single- and double-sided\n"
             f"last Poincaré points (u, u'):\n" +
             "\n".join(f"  {u:.10f} {v:.10f}" for u, v in tr.poincare[-5:]))
     if files:

@@ -447,6 +447,11 @@ def _cmd_floquet(R, json: bool = False):
             f"--step {FLOQUET_STEP:g}" + (" --json" if json else ""))
 
 
+def _cmd_reproduce(R):
+    """The run itself (its REPORT.md row is the number), with the run's settings flag."""
+    return "gearsym reproduce" + (" --quick" if _S(R).name == "quick" else "")
+
+
 def _cmd_alternate(R):
     a = R["fig19"]["alternation"]
     S = _S(R)
@@ -455,11 +460,11 @@ def _cmd_alternate(R):
 
 CLAIMS: tuple[Claim, ...] = (
     Claim("C01", "Sec. 3.2", "the local map near a grazing point has a 3/2-type singularity",
-          "gearsym reproduce", _c_32law),
+          _cmd_reproduce, _c_32law),
     Claim("C02", "Sec. 3.3, (26)-(27)", "on x1 = +-1, lambda -> infinity: no Filippov sliding for delta = 0",
           "gearsym derive", _c_lambda),
     Claim("C03", "Sec. 3.3, (30)-(31), Fig. 5", "sliding solution (31); (+-1, 0) attract for delta->0+, repel for delta->0-: saddle-like",
-          "gearsym reproduce", _c_sliding),
+          _cmd_reproduce, _c_sliding),
     Claim("C04", "Sec. 3.3, (32)", "grazing condition x2 = 0, x2' != 0 on x1 = +-1",
           _cmd_grazing, _c_eq32),
     Claim("C05", "Sec. 3.3, Fig. 7", "f_av=0.075, phi=4.47, x0=(1,0.3) grazes (1,0)",
@@ -479,13 +484,13 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("C12", "Sec. 4.2.1-4.2.2", "raising the load from 0.223 to 0.233 changes single-sided into double-sided motion",
           lambda R: _cmd_attractors(0.223)(R) + " ; " + _cmd_attractors(0.233)(R), _c_dbl_load),
     Claim("C13", "Sec. 4.2, (37)-(38)", "S_21 = S_12 = I (and S_23 = S_32 = I)",
-          "gearsym reproduce", _c_eq37),
+          _cmd_reproduce, _c_eq37),
     Claim("C14", "Sec. 4.2.1, (39), Fig. 12", "single-sided periodic mapping P_T = P5·P1",
           "gearsym orbit --f-av 0.223", _c_eq39),
     Claim("C15", "Sec. 4.2.2, (40)-(41), Fig. 14", "double-sided periodic mapping P_T = P4·P3·P2·P1",
           _cmd_double_orbit, _c_eq41),
     Claim("C16", "Sec. 5, (42)", "DP = DP4·DP3·DP2·DP1 (chain rule over the basic mappings)",
-          "gearsym reproduce", _c_eq42),
+          _cmd_reproduce, _c_eq42),
     Claim("C17", "Sec. 5, (43)", "multipliers from Tr and Det of DP; Det fixed by the damping",
           lambda R: _cmd_floquet(R, json=True) + " ; " + _cmd_lyap_sweep(R) + " --json", _c_det),
     Claim("C18", "Sec. 5, Fig. 15", "the period-1 orbit is stable for f_av >= 0.079",

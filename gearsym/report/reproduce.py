@@ -365,25 +365,11 @@ def compute_fig19(S: Settings) -> dict:
                     "lyap": ex, "motion": tr.motion, "u_min": tr.u_min, "u_max": tr.u_max,
                     "crossings": tr.crossings, "period_mappings": tr.period_mappings}
     # alternation of single- and double-sided impacts period by period at the chaotic load
-    c = out[FIG19_LOADS[-1]]
-    cr = c["crossings"]
-    T = PAPER.period
-    t0 = cr[0, 0] if len(cr) else 0.0
-    n = S.fig19_points
-    tstart = S.fig19_transient * T
-    k = np.floor((cr[:, 0] - tstart) / T).astype(int)
-    dbl = np.zeros(n, dtype=bool)
-    imp = np.zeros(n, dtype=bool)
-    for kk, code in zip(k, cr[:, 3].astype(int)):
-        if 0 <= kk < n:
-            imp[kk] = True
-            if code in (2, 3):
-                dbl[kk] = True
-    kinds = np.where(dbl, 2, np.where(imp, 1, 0))
-    seq = kinds[kinds > 0]
-    switches = int(np.sum(seq[1:] != seq[:-1])) if seq.size > 1 else 0
-    out["alternation"] = {"double_periods": int(dbl.sum()), "single_periods": int((kinds == 1).sum()),
-                          "switches": switches, "periods": n, "t0": float(t0)}
+    # (what `gearsym simulate` prints as "impacts per period")
+    from ..numeric.impacts import impact_alternation
+
+    cr = out[FIG19_LOADS[-1]]["crossings"]
+    out["alternation"] = impact_alternation(cr, S.fig19_transient * PAPER.period, PAPER.period, S.fig19_points)
     return out
 
 
