@@ -77,6 +77,7 @@ plugins:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Using the command line: command-line.md
   - The model: model.md
   - Theory: theory.md
   - CLI reference: cli.md

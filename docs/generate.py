@@ -11,7 +11,10 @@ Nothing here types a formula, an option or a number: each page is produced from 
   sections and SymPy objects as ``derivations/gear_pair.tex``) to Markdown with MathJax maths;
 * :func:`gallery_page` lists ``reports/figures/*.png`` with the command that made each one (the
   command line of ``reports/REPORT.md`` and the commands its claims cite for that figure);
-* :func:`getting_started` and :func:`home_page` take their text from ``README.md``;
+* :func:`home_page` takes its opening from ``README.md``; the hand-written pages
+  (``getting-started.md`` with the tutorial, ``command-line.md``, ``architecture.md``) get their
+  ``<!-- gearsym:NAME -->`` markers filled by :func:`expand_markers` (the README's Quick start and
+  exit statuses, the package layout), so each text lives in one place;
 * :func:`api_pages` writes one mkdocstrings page per package of gearsym.
 
 :func:`pages` returns them all as ``{docs path: Markdown}``; :func:`write_all` writes them to a
@@ -651,7 +654,8 @@ def home_page() -> str:
     return "\n".join([
         "# gearsym", "", intro, "",
         "| page | what it holds |", "| --- | --- |",
-        "| [Getting started](getting-started.md) | install, the two quick-start commands, the tutorial |",
+        "| [Getting started](getting-started.md) | install, the two quick-start commands, the model files, the tutorial |",
+        "| [Using the command line](command-line.md) | the commands at a glance, the contract they follow, exit statuses, long runs |",
         "| [The model](model.md) | the equations, every model-file key, the shipped examples |",
         "| [Theory](theory.md) | the SymPy derivation: regions, saltation, grazing, sliding, Floquet, continuation |",
         "| [CLI reference](cli.md) | every command and option |",
@@ -662,21 +666,17 @@ def home_page() -> str:
     ])
 
 
-def getting_started() -> str:
-    """Install, the README's Quick start and its tutorial (the blocks ``tests/test_readme.py`` runs)."""
-    text = (ROOT / "README.md").read_text()
-    tutorial = readme_section("Tutorial", text)
-    title = next(ln for ln in text.splitlines() if ln.startswith("## Tutorial"))[3:]
-    return "\n".join([
-        "# Getting started", "",
-        "## Install", "",
-        readme_section("Quick start", text),
-        "To build and read this site locally:", "",
-        "```bash", ".venv/bin/pip install -e '.[docs]' && .venv/bin/mkdocs serve", "```", "",
-        f"## {title}", "",
-        "(Included from the README when this site is built.)", "",
-        tutorial,
-    ])
+def markers() -> dict:
+    """The blocks a hand-written page may include as ``<!-- gearsym:NAME -->``: NAME -> function."""
+    return {"package-layout": package_layout,
+            "quick-start": lambda: readme_section("Quick start"),
+            "exit-status": lambda: readme_section("Exit status")}
+
+
+def expand_markers(markdown: str) -> str:
+    """Replace every ``<!-- gearsym:NAME -->`` of a hand-written page by its block (:func:`markers`)."""
+    blocks = markers()
+    return re.sub(r"<!-- gearsym:([a-z-]+) -->", lambda m: blocks[m.group(1)](), markdown)
 
 
 def package_layout() -> str:
@@ -793,7 +793,6 @@ def api_pages() -> dict[str, str]:
 
 GENERATORS = {
     "index.md": home_page,
-    "getting-started.md": getting_started,
     "model.md": model_page,
     "theory.md": theory_page,
     "cli.md": cli_reference,

@@ -63,9 +63,8 @@ def on_files(files, config, **kwargs):
 
 
 def on_page_markdown(markdown, page, config, files, **kwargs):
-    """Expand ``<!-- gearsym:NAME -->`` markers of the hand-written pages."""
-    blocks = {"package-layout": generate.package_layout}
-    return re.sub(r"<!-- gearsym:([a-z-]+) -->", lambda m: blocks[m.group(1)](), markdown)
+    """Expand ``<!-- gearsym:NAME -->`` markers of the hand-written pages (``generate.expand_markers``)."""
+    return generate.expand_markers(markdown)
 
 
 def _text(path: Path) -> str:

@@ -117,15 +117,28 @@ def test_model_page_renders_every_shipped_example(tmp_path):
     assert r"| $- 2 \xi$ |" in general and "| $0$ |" in general
 
 
-def test_getting_started_is_the_readme_tutorial():
+def test_markers_include_the_readme_sections():
+    """Getting started shows the README's Quick start, the command-line page its exit statuses."""
     readme = (ROOT / "README.md").read_text()
-    tutorial = readme[readme.index("## Tutorial"):]
-    tutorial = tutorial[:tutorial.index("\n## ")]  # up to the next section
-    body = tutorial.split("\n", 1)[1].strip()
-    page = generate.getting_started()
-    assert body in page
-    for line in readme[readme.index("## Quick start"):].split("\n## ")[0].splitlines()[1:]:
-        assert line in page
+    for page, title in (("getting-started.md", "## Quick start"), ("command-line.md", "## Exit status")):
+        text = generate.expand_markers((ROOT / "docs" / page).read_text())
+        assert "<!-- gearsym:" not in text
+        body = readme[readme.index(title):].split("\n## ")[0].splitlines()[1:]
+        assert len([ln for ln in body if ln.strip()]) >= 3
+        for line in body:
+            assert line in text, (page, line)
+
+
+def test_model_page_key_table_is_the_schema():
+    """The model page holds the key table: one row per SCHEMA entry, formatted here independently."""
+    from gearsym.model.toml import SCHEMA
+
+    def cell(x):
+        return str(x).replace("|", "\\|")
+
+    lines = ["| key | form | type | default | meaning |", "| --- | --- | --- | --- | --- |"]
+    lines += [f"| `{k}` | {cell(w)} | {cell(ty)} | {cell(d)} | {cell(m)} |" for k, w, ty, d, m in SCHEMA]
+    assert "\n".join(lines) + "\n" in generate.model_page()
 
 
 def test_gallery_shows_every_figure_with_its_commands():

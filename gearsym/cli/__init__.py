@@ -5,7 +5,7 @@ adds a sub-parser whose ``func(args)`` returns an exit status.  The CLI is thin:
 library functions and prints.  Any :class:`~gearsym.errors.InputError` becomes one line on
 stderr and exit status 2, with no traceback and no partial output.
 
-The contract every command follows (README "The command-line contract"; checked by
+The contract every command follows (docs/command-line.md "The command-line contract"; checked by
 ``tests/cli/test_contract.py``) is :data:`CONTRACT`, printed as the epilog of ``gearsym --help``.
 """
 

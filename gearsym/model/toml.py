@@ -43,8 +43,8 @@ ELEMENT_KEYS = ("name", "direction", "gap", "stiffness", "stiffness_phase", "dam
                 "damping_when")
 FORCING_KEYS = ("order", "amplitude", "phase", "omega_power")
 
-#: Meaning, type, default and allowed range of every model-file key (the reference the README and
-#: docs print from).  (key, where, type, default, meaning)
+#: Meaning, type, default and allowed range of every model-file key (the reference the docs' model
+#: page prints).  (key, where, type, default, meaning)
 SCHEMA: tuple[tuple[str, str, str, str, str], ...] = (
     ("xi", "gear", "float >= 0", "0.024", "damping ratio xi = c / (2 sqrt(m_e k0))"),
     ("omega", "gear, element", "float > 0", "0.61", "mesh frequency omega_h / omega_0"),

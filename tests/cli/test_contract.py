@@ -1,7 +1,7 @@
 """The command-line contract, checked on every sub-command's parser, and the newcomer's defects.
 
-The contract (README "The command-line contract", ``gearsym --help``): every command takes
-``--config`` (any option, required ones included) and ``--json``; every file-writing option
+The contract (docs/command-line.md "The command-line contract", ``gearsym --help``): every
+command takes ``--config`` (any option, required ones included) and ``--json``; every file-writing option
 checks its extension before any work (png, pdf and svg for figures); written files are reported
 as ``wrote PATH``; exit statuses 0/1/2/3 are documented.  The numbered tests refer to the defects
 of issue 15.

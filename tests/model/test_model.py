@@ -132,15 +132,6 @@ def test_paper_shorthand_is_the_paper_model():
     assert one.structure == paper_model().structure
 
 
-def test_readme_key_table_is_the_schema():
-    from gearsym.model.toml import SCHEMA
-
-    lines = ["| key | form | type | default | meaning |", "| --- | --- | --- | --- | --- |"]
-    lines += [f"| `{k}` | {w} | {ty} | {d} | {m} |" for k, w, ty, d, m in SCHEMA]
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    assert "\n".join(lines) in readme
-
-
 def test_every_schema_key_is_accepted_by_the_parser():
     """Each key of SCHEMA is a key the model-file parser reads (no documented key is dead)."""
     from gearsym.model import toml as T
