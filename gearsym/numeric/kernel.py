@@ -14,7 +14,8 @@ the symbolically derived jump tables (identically zero for the paper's model, so
 exactly; with damping only in contact the jump is ``-+ c u'`` and S is a shear).
 
 The regions are the intervals of u between the model's boundary values (any number of them,
-from any number of clearance elements on the one coordinate); region r is ``(rlo[r], rhi[r])``.
+from any number of clearance elements on the one coordinate); region r is ``lo < u < hi`` with
+``(lo, hi) = _region_bounds(bnd, r)``, two scalars the kernel holds while the trajectory is in r.
 
 Crossing detection never misses a crossing: a step is taken on the fast
 path only when its end lies in the same region, the velocity u' has the same sign at both ends
@@ -49,7 +50,7 @@ STATUS_CHATTER = 2
 STATUS_CROSS_OVERFLOW = 3
 
 # Regions are the intervals of u between the boundary values ``bnd`` (descending, R-1 of them):
-# region r is (rlo[r], rhi[r]) with rhi[0] = +inf, rlo[R-1] = -inf (for the paper: 0 = D1, u > 1;
+# region r is (bnd[r], bnd[r-1]) with bnd[-1] = +inf, bnd[R-1] = -inf (for the paper: 0 = D1, u > 1;
 # 1 = D2, |u| < 1; 2 = D3, u < -1).  Crossing boundary b downward (region b -> b+1) has code 2b,
 # upward (b+1 -> b) code 2b+1 (as gearsym.model.clearance: 0 dD12, 1 dD21, 2 dD23, 3 dD32).
 
@@ -181,8 +182,16 @@ def _virtual_state(phi_t, ct, r, j, K, s, u, v, P, cv):
 @njit(cache=True)
 def combine_forcing(resp_t, W):
     """ct[r, j, k, :] = sum_q resp_t[r, j, k, q] @ W[r, q]  (Taylor coefficients of c_{r,j})."""
-    R, M, K1, Q = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2], resp_t.shape[3]
+    R, M, K1 = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2]
     ct = np.zeros((R, M, K1, 2))
+    _combine_forcing_into(resp_t, W, ct)
+    return ct
+
+
+@njit(cache=True)
+def _combine_forcing_into(resp_t, W, ct):
+    """:func:`combine_forcing` written into ``ct`` (R, M, K+1, 2) (no allocation per trajectory)."""
+    R, M, K1, Q = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2], resp_t.shape[3]
     for r in range(R):
         for j in range(M):
             for k in range(K1):
@@ -191,17 +200,26 @@ def combine_forcing(resp_t, W):
                     for q in range(Q):
                         acc += resp_t[r, j, k, q, a, 0] * W[r, q, 0] + resp_t[r, j, k, q, a, 1] * W[r, q, 1]
                     ct[r, j, k, a] = acc
-    return ct
 
 
 @njit(cache=True)
 def _end_values(phi_t, ct, h, K):
-    """Values and s-derivatives at s = h of Phi and c: phiH, dphiH (3,M,2,2), cH, dcH (3,M,2)."""
+    """Values and s-derivatives at s = h of Phi and c: phiH, dphiH (R,M,2,2), cH, dcH (R,M,2)."""
     R, M = phi_t.shape[0], phi_t.shape[1]
     phiH = np.zeros((R, M, 2, 2))
     dphiH = np.zeros((R, M, 2, 2))
     cH = np.zeros((R, M, 2))
     dcH = np.zeros((R, M, 2))
+    _phi_end_values_into(phi_t, h, K, phiH, dphiH)
+    _c_end_values_into(ct, h, K, cH, dcH)
+    return phiH, dphiH, cH, dcH
+
+
+@njit(cache=True)
+def _phi_end_values_into(phi_t, h, K, phiH, dphiH):
+    """phiH, dphiH (R, M, 2, 2) = Phi_{r,j}(h), Phi_{r,j}'(h): the tables' part of the end values,
+    the same for every trajectory of a batch."""
+    R, M = phi_t.shape[0], phi_t.shape[1]
     for r in range(R):
         for j in range(M):
             for a in range(2):
@@ -214,6 +232,15 @@ def _end_values(phi_t, ct, h, K):
                             dp = dp * h + k * phi_t[r, j, k, a, b]
                     phiH[r, j, a, b] = p
                     dphiH[r, j, a, b] = dp
+
+
+@njit(cache=True)
+def _c_end_values_into(ct, h, K, cH, dcH):
+    """cH, dcH (R, M, 2) = c_{r,j}(h), c_{r,j}'(h): the forcing's part (one per trajectory)."""
+    R, M = ct.shape[0], ct.shape[1]
+    for r in range(R):
+        for j in range(M):
+            for a in range(2):
                 p = ct[r, j, K, a]
                 dp = K * ct[r, j, K, a]
                 for k in range(K - 1, -1, -1):
@@ -222,7 +249,6 @@ def _end_values(phi_t, ct, h, K):
                         dp = dp * h + k * ct[r, j, k, a]
                 cH[r, j, a] = p
                 dcH[r, j, a] = dp
-    return phiH, dphiH, cH, dcH
 
 
 @njit(cache=True)
@@ -232,29 +258,58 @@ def _jump(JV, J0, bnd, t, omega, v, out):
     The jump tables are over the harmonic basis (1, cos(omega t), sin(omega t), .., sin(H omega t)).
     """
     Q = JV.shape[1]
-    for i in range(2):
-        cv = JV[bnd, 0, i]
-        c0 = J0[bnd, 0, i]
-        for m in range(1, (Q - 1) // 2 + 1):
-            bc = math.cos(m * omega * t)
-            bs = math.sin(m * omega * t)
-            cv += JV[bnd, 2 * m - 1, i] * bc + JV[bnd, 2 * m, i] * bs
-            c0 += J0[bnd, 2 * m - 1, i] * bc + J0[bnd, 2 * m, i] * bs
-        out[i] = cv * v + c0
+    cv0, cv1 = JV[bnd, 0, 0], JV[bnd, 0, 1]
+    c00, c01 = J0[bnd, 0, 0], J0[bnd, 0, 1]
+    for m in range(1, (Q - 1) // 2 + 1):
+        bc = math.cos(m * omega * t)
+        bs = math.sin(m * omega * t)
+        cv0 += JV[bnd, 2 * m - 1, 0] * bc + JV[bnd, 2 * m, 0] * bs
+        cv1 += JV[bnd, 2 * m - 1, 1] * bc + JV[bnd, 2 * m, 1] * bs
+        c00 += J0[bnd, 2 * m - 1, 0] * bc + J0[bnd, 2 * m, 0] * bs
+        c01 += J0[bnd, 2 * m - 1, 1] * bc + J0[bnd, 2 * m, 1] * bs
+    out[0] = cv0 * v + c00
+    out[1] = cv1 * v + c01
 
 
 @njit(cache=True)
-def _piece_crossing(uc, K, r, p, q, rlo, rhi):
-    """Crossing on a piece [p, q] where u is monotone and u(p) is inside region r.
+def _any_nonzero(a):
+    """True when some entry of ``a`` is not 0 (decides once per batch whether S can differ from I)."""
+    for x in a.ravel():
+        if x != 0.0:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _same_numbers(a, b):
+    """True when arrays a and b of one shape hold the same numbers, signs of zeros included."""
+    fa = a.ravel()
+    fb = b.ravel()
+    for i in range(fa.shape[0]):
+        if fa[i] != fb[i] or math.copysign(1.0, fa[i]) != math.copysign(1.0, fb[i]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _region_bounds(bnd, r):
+    """(lo, hi): region r is lo < u < hi between the descending boundary values ``bnd``."""
+    R1 = bnd.shape[0]
+    lo = bnd[r] if r < R1 else -np.inf
+    hi = bnd[r - 1] if r > 0 else np.inf
+    return lo, hi
+
+
+@njit(cache=True)
+def _piece_crossing(uc, K, p, q, lo, hi):
+    """Crossing on a piece [p, q] where u is monotone and u(p) is inside the region (lo, hi).
 
     Returns (s_cross or -1, boundary value, direction +1 up / -1 down, u(q)).
     """
     uq = _horner(uc, K, q)
-    hi = rhi[r]
     if uq > hi:
         up = _horner(uc, K, p)
         return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi), hi, 1, uq
-    lo = rlo[r]
     if uq < lo:
         up = _horner(uc, K, p)
         return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo), lo, -1, uq
@@ -262,8 +317,8 @@ def _piece_crossing(uc, K, r, p, q, rlo, rhi):
 
 
 @njit(cache=True)
-def _find_crossing(uc, vc, K, r, s_start, h, rlo, rhi):
-    """First crossing of a boundary out of region r in (s_start, h].
+def _find_crossing(uc, vc, K, s_start, h, lo, hi):
+    """First crossing of a boundary out of the region (lo, hi) in (s_start, h].
 
     The step is split at the root of u'' (if u'' changes sign) and then at the roots of u' into
     at most three pieces on which u is monotone; each is tested in time order.  Returns
@@ -303,7 +358,7 @@ def _find_crossing(uc, vc, K, r, s_start, h, rlo, rhi):
         else:
             q = h
         if q > p:
-            sc, bval, dirn, uq = _piece_crossing(uc, K, r, p, q, rlo, rhi)
+            sc, bval, dirn, uq = _piece_crossing(uc, K, p, q, lo, hi)
             if sc >= 0.0:
                 if bval < umin:
                     umin = bval
@@ -321,8 +376,8 @@ def _find_crossing(uc, vc, K, r, s_start, h, rlo, rhi):
 
 
 @njit(cache=True)
-def _range_inside(uc, K, r, s_start, h, rlo, rhi):
-    """True when a coefficient bound proves u stays strictly inside region r on [s_start, h].
+def _range_inside(uc, K, s_start, h, lo, hi):
+    """True when a coefficient bound proves u stays strictly inside (lo, hi) on [s_start, h].
 
     With sigma = s - s_start, u = sum_k d_k sigma^k on [0, h - s_start] (the polynomial re-centred
     by Horner-free bound: |u(s) - u(s_start)| <= sum_{k>=1} |c_k| (s^k - s_start^k) for s >= 0).
@@ -335,13 +390,13 @@ def _range_inside(uc, K, r, s_start, h, rlo, rhi):
         dev += abs(uc[k]) * (hk - sk)
         hk *= h
         sk *= s_start
-    return u0 - dev > rlo[r] and u0 + dev < rhi[r]
+    return u0 - dev > lo and u0 + dev < hi
 
 
 @njit(cache=True)
 def integrate_one(
-    phi_t, ct, JV, J0, bnd, tie, rlo, rhi, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
-    qr_every_period,
+    phi_t, ct, phiH, dphiH, cH, dcH, JV, J0, has_jump, bnd, tie, h, omega, t_off, x0, g0, s0,
+    n_steps, rec_from, tangent, qr_every_period,
     stop_code, stop_count, blowup,
     strobe, cross, lyap_hist, dense, out_state, out_tan, out_info,
 ):
@@ -358,10 +413,14 @@ def integrate_one(
     (t, u, v, code), ``out_state = (u, v, t, region)``, ``out_tan (2, 2)`` and ``out_info`` =
     (status, n_strobe, n_cross, umin, umax, visited-bits, lyap1, lyap2, steps done, n_dense);
     ``dense (cap, 3)`` receives (t, u, v) at every recorded step end.
+
+    ``phiH, dphiH, cH, dcH`` are the end values of :func:`_end_values` for these tables and this
+    trajectory's ``ct``; ``has_jump`` False says the jump tables JV, J0 are identically zero (the
+    field is continuous, S = I: the saltation work is skipped).  Region r is the interval
+    ``_region_bounds(bnd, r)``; its bounds are held in two scalars while the trajectory is in it.
     """
     M, K1 = phi_t.shape[1], phi_t.shape[2]
     K = K1 - 1
-    phiH, dphiH, cH, dcH = _end_values(phi_t, ct, h, K)
     uc = np.empty(K1)
     vc = np.empty(K1)
     P = np.empty((2, 2))
@@ -380,6 +439,7 @@ def integrate_one(
     y0, y1, det = _virtual_state(phi_t, ct, rref, j, K, s0, u0, v0, P, cv)
     _coef_state(phi_t, ct, rref, j, y0, y1, K, uc, vc)
     r = region_of(u0, v0, _horner_d(uc, K, s0, 2), bnd, tie)
+    lo, hi = _region_bounds(bnd, r)
     y0, y1, det = _virtual_state(phi_t, ct, r, j, K, s0, u0, v0, P, cv)
     if tangent:
         # Yv = P^{-1} (tangent at the start is the identity)
@@ -439,7 +499,7 @@ def integrate_one(
             if s_start == 0.0:
                 ae = dphiH[r, j, 1, 0] * y0 + dphiH[r, j, 1, 1] * y1 + dcH[r, j, 1]
                 a0 = phi_t[r, j, 1, 1, 0] * y0 + phi_t[r, j, 1, 1, 1] * y1 + ct[r, j, 1, 1]
-                inside = rlo[r] < xe0 < rhi[r]
+                inside = lo < xe0 < hi
                 fast = inside and (y1 * xe1 > 0.0) and (a0 * ae > 0.0)
             if fast:
                 if recording:
@@ -452,7 +512,7 @@ def integrate_one(
             if s_start > 0.0:
                 # just after a crossing: u starts on the boundary moving inward; when u' and u''
                 # keep their signs to the step end, u is monotone and cannot come back
-                if rlo[r] < xe0 < rhi[r]:
+                if lo < xe0 < hi:
                     ae = dphiH[r, j, 1, 0] * y0 + dphiH[r, j, 1, 1] * y1 + dcH[r, j, 1]
                     a_s = _horner_d(uc, K, s_start, 2)
                     v_s = _horner_d(uc, K, s_start, 1)
@@ -461,7 +521,7 @@ def integrate_one(
                             umin = min(umin, xe0)
                             umax = max(umax, xe0)
                         break
-            if _range_inside(uc, K, r, s_start, h, rlo, rhi):
+            if _range_inside(uc, K, s_start, h, lo, hi):
                 # no crossing is possible; only the exact extreme of u is still wanted
                 if recording:
                     vp = _horner_d(uc, K, s_start, 1)
@@ -472,7 +532,7 @@ def integrate_one(
                     umin = min(umin, ue, xe0)
                     umax = max(umax, ue, xe0)
                 break
-            sc, bval, dirn, pmin, pmax = _find_crossing(uc, vc, K, r, s_start, h, rlo, rhi)
+            sc, bval, dirn, pmin, pmax = _find_crossing(uc, vc, K, s_start, h, lo, hi)
             if recording:
                 umin = min(umin, pmin)
                 umax = max(umax, pmax)
@@ -502,14 +562,18 @@ def integrate_one(
             # tangent through the crossing: T = S Phi_r(sc) Yv
             if tangent:
                 _phi_at(phi_t, r, j, K, sc, P)
-                # saltation S = I + (f+ - f-) e1^T / (e1 . f-), f- . e1 = vstar, jump from tables
-                _jump(JV, J0, ib, tc, omega, vstar, jmp)
-                if dirn < 0:  # leaving the plus side: f+ - f- = -(jump)
-                    jmp[0] = -jmp[0]
-                    jmp[1] = -jmp[1]
                 for a in range(2):
                     for b in range(2):
                         T[a, b] = P[a, 0] * Yv[0, b] + P[a, 1] * Yv[1, b]
+                # saltation S = I + (f+ - f-) e1^T / (e1 . f-), f- . e1 = vstar, jump from tables
+                # (with identically zero tables S = I and T stays as it is)
+                jmp[0] = 0.0
+                jmp[1] = 0.0
+                if has_jump:
+                    _jump(JV, J0, ib, tc, omega, vstar, jmp)
+                    if dirn < 0:  # leaving the plus side: f+ - f- = -(jump)
+                        jmp[0] = -jmp[0]
+                        jmp[1] = -jmp[1]
                 if jmp[0] != 0.0 or jmp[1] != 0.0:
                     for b in range(2):
                         t0b = T[0, b]
@@ -517,6 +581,7 @@ def integrate_one(
                         T[1, b] += jmp[1] * t0b / vstar
             # new virtual state in region rn
             r = rn
+            lo, hi = _region_bounds(bnd, r)
             y0, y1, det = _virtual_state(phi_t, ct, r, j, K, sc, bval, vstar, Pn, cv)
             if tangent:
                 for b in range(2):
@@ -612,20 +677,28 @@ def integrate_batch(
     """:func:`integrate_one` over a batch; W (B, R, Q, 2), bnd (B, R-1), x0 (B, 2), g0, s0, rec_from (B,).
 
     ``bnd[b]`` are trajectory b's boundary values from the top (they may depend on its
-    parameters), ``tie`` the regions taken on a boundary when u' = u'' = 0.
+    parameters), ``tie`` the regions taken on a boundary when u' = u'' = 0.  Done once per
+    batch: the tables' end values Phi(h), Phi'(h) and whether the jump tables are zero; per
+    trajectory: its forcing coefficients ``ct`` and their end values, skipped when its W is the
+    previous trajectory's (the same numbers).
     """
     B = x0.shape[0]
-    R = phi_t.shape[0]
-    rlo = np.empty(R)
-    rhi = np.empty(R)
+    R, M, K1 = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2]
+    K = K1 - 1
+    phiH = np.empty((R, M, 2, 2))
+    dphiH = np.empty((R, M, 2, 2))
+    _phi_end_values_into(phi_t, h, K, phiH, dphiH)
+    has_jump = _any_nonzero(JV) or _any_nonzero(J0)
+    ct = np.empty((R, M, K1, 2))
+    cH = np.empty((R, M, 2))
+    dcH = np.empty((R, M, 2))
     for b in range(B):
-        ct = combine_forcing(resp_t, W[b])
-        for r in range(R):
-            rhi[r] = np.inf if r == 0 else bnd[b, r - 1]
-            rlo[r] = -np.inf if r == R - 1 else bnd[b, r]
+        if b == 0 or not _same_numbers(W[b], W[b - 1]):
+            _combine_forcing_into(resp_t, W[b], ct)
+            _c_end_values_into(ct, h, K, cH, dcH)
         integrate_one(
-            phi_t, ct, JV, J0, bnd[b], tie, rlo, rhi, h, omega, t_off, x0[b], g0[b], s0[b], n_steps,
-            rec_from[b], tangent,
+            phi_t, ct, phiH, dphiH, cH, dcH, JV, J0, has_jump, bnd[b], tie, h, omega, t_off, x0[b],
+            g0[b], s0[b], n_steps, rec_from[b], tangent,
             qr_every_period, stop_code, stop_count, blowup,
             strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
         )
