@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..errors import InputError
+from ..params import GearParams
 from .gear import gear_structure
 from .spec import Model
 
@@ -18,11 +19,23 @@ def as_model(params: Any) -> Model:
     """
     if isinstance(params, Model):
         return params
-    from ..params import GearParams
+    return Model(*model_values(params))
 
+
+def model_values(params: Any) -> tuple[Any, tuple[float, ...]]:
+    """``(structure, values)`` of :func:`as_model`'s Model, without building (and validating
+    again) a Model for a GearParams, which validated its values itself; for batches of many
+    parameter sets.
+
+    >>> from gearsym import GearParams
+    >>> model_values(GearParams(f_av=0.1))[1]
+    (0.024, 0.06, 0.61, 0.25, 0.1, 0.0)
+    """
+    if isinstance(params, Model):
+        return params.structure, params.values
     if isinstance(params, GearParams):
-        return Model(gear_structure(), (params.xi, params.k1, params.omega, params.f_e,
-                                        params.f_av, params.phi))
+        return gear_structure(), (params.xi, params.k1, params.omega, params.f_e, params.f_av,
+                                  params.phi)
     raise InputError(f"params must be a GearParams or a Model, got {type(params).__name__}")
 
 
@@ -33,8 +46,6 @@ def check_params(params: Any, what: str = "params") -> Any:
     >>> check_params(GearParams()).f_av
     0.08
     """
-    from ..params import GearParams
-
     if isinstance(params, (GearParams, Model)):
         return params
     raise InputError(f"{what} must be a GearParams or a Model, got {type(params).__name__}")

@@ -15,6 +15,7 @@ Main entry points:
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -23,7 +24,7 @@ import numpy as np
 from ..codegen import compiled
 from .. import defaults as D
 from ..errors import InputError
-from ..model.convert import as_model, check_params
+from ..model.convert import as_model, check_params, model_values
 from ..model.spec import Model
 from ..params import GearParams
 from ..symbolic.model import BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
@@ -130,18 +131,15 @@ def run_batch(
     plist = [params] if isinstance(params, (GearParams, Model)) else list(params)
     if not plist:
         raise InputError("params is empty; give at least one GearParams or Model")
-    plist = [as_model(p) for p in plist]
-    base = plist[0]
+    base = as_model(plist[0])
     cm = compiled(base)
-    key = cm.table_key(base)
-    for p in plist[1:]:
-        if p.structure != base.structure or cm.table_key(p) != key:
-            names = ", ".join(base.parameters[i] for i in cm.table_parameters)
-            raise InputError(f"run_batch needs one model and one ({names}) per batch; split the batch")
+    W, bnd = _forcing_arrays(cm, base, plist)
     x = _check_state(x0)
     B = max(len(plist), x.shape[0] if x.ndim == 2 else 1)
     if len(plist) == 1:
         plist = plist * B
+        W = np.ascontiguousarray(np.broadcast_to(W, (B, *W.shape[1:])))
+        bnd = np.ascontiguousarray(np.broadcast_to(bnd, (B, *bnd.shape[1:])))
     if x.ndim == 1:
         x = np.repeat(x[None, :], B, axis=0)
     if x.shape[0] != B or len(plist) != B:
@@ -149,8 +147,6 @@ def run_batch(
     t_off = float(theta) / base.omega
     tab = tables if tables is not None else build_tables(base, t_off=t_off)
     M = tab.steps
-    W = np.ascontiguousarray(np.stack([cm.tables(p)[1] for p in plist]))
-    bnd = np.ascontiguousarray(np.stack([cm.bounds(p) for p in plist]))
     JV, J0 = cm.jump_tables(base)
     if start_time is None:
         g0 = np.zeros(B, dtype=np.int64)
@@ -190,6 +186,33 @@ def run_batch(
         dense=dense[:, : int(info[:, 9].max()) if B else 0],
         period=tab.period,
     )
+
+
+def _forcing_arrays(cm, base: Model, plist) -> tuple[np.ndarray, np.ndarray]:
+    """W (B, R, Q, 2n) and the boundary values bnd (B, R-1) of a batch, one row per parameter set.
+
+    Every parameter set must be of ``base``'s model with its table parameters (those A reads, and
+    omega), else an InputError.  The generated code runs once per distinct parameter object (a
+    batch that repeats one, as shooting and the no-impact rows do, evaluates it once); the rows
+    are the same numbers as ``cm.tables(p)[1]`` and ``cm.bounds(p)``.
+    """
+    table_values = operator.itemgetter(*cm.table_parameters)
+    key = table_values(base.values)
+    seen: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    Ws, bs = [], []
+    for p in plist:
+        hit = seen.get(id(p))  # the objects live through the call: their ids are theirs
+        if hit is None:
+            s, v = model_values(p)
+            if (s is not base.structure and s != base.structure) or table_values(v) != key:
+                names = ", ".join(base.parameters[i] for i in cm.table_parameters)
+                raise InputError(f"run_batch needs one model and one ({names}) per batch; split the batch")
+            hit = (np.asarray(cm.coefficients(*v)[1], dtype=float),
+                   np.asarray(cm.boundary_values(*v), dtype=float).reshape(-1))
+            seen[id(p)] = hit
+        Ws.append(hit[0])
+        bs.append(hit[1])
+    return np.ascontiguousarray(np.stack(Ws)), np.ascontiguousarray(np.stack(bs))
 
 
 def _tie_regions(cm) -> np.ndarray:

@@ -190,65 +190,76 @@ def combine_forcing(resp_t, W):
 
 @njit(cache=True)
 def _combine_forcing_into(resp_t, W, ct):
-    """:func:`combine_forcing` written into ``ct`` (R, M, K+1, 2) (no allocation per trajectory)."""
+    """:func:`combine_forcing` written into ``ct`` (R, M, K+1, 2) (no allocation per trajectory).
+
+    Each entry is the same sum as in :func:`combine_forcing`, term q after term q from +0.0 (so
+    the same bits); the loop over the entries is innermost, so the sums are independent of one
+    another instead of one dependency chain.
+    """
     R, M, K1, Q = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2], resp_t.shape[3]
     for r in range(R):
         for j in range(M):
             for k in range(K1):
-                for a in range(2):
-                    acc = 0.0
-                    for q in range(Q):
-                        acc += resp_t[r, j, k, q, a, 0] * W[r, q, 0] + resp_t[r, j, k, q, a, 1] * W[r, q, 1]
-                    ct[r, j, k, a] = acc
+                ct[r, j, k, 0] = 0.0
+                ct[r, j, k, 1] = 0.0
+            for q in range(Q):
+                w0 = W[r, q, 0]
+                w1 = W[r, q, 1]
+                for k in range(K1):
+                    ct[r, j, k, 0] += resp_t[r, j, k, q, 0, 0] * w0 + resp_t[r, j, k, q, 0, 1] * w1
+                    ct[r, j, k, 1] += resp_t[r, j, k, q, 1, 0] * w0 + resp_t[r, j, k, q, 1, 1] * w1
+
+
+# What a sub-step reads, packed in one row ``ends[r, j, :]`` per region and sub-step (one cache
+# line and a half, one index computation): the end values at s = h of the state map
+# x(h) = Phi(h) y + c(h) (slots 0-5, row by row: Phi_00, Phi_01, c_0, Phi_10, Phi_11, c_1), of
+# u''(h) = Phi'_10(h) y0 + Phi'_11(h) y1 + c'_1(h) (slots 6-8) and of u''(0) (slots 9-11, the
+# Taylor coefficients of order 1 of the second row).  Slots 0, 1, 3, 4, 6, 7, 9, 10 come from the
+# tables (once per batch), 2, 5, 8, 11 from the trajectory's forcing coefficients ct.
+END_SLOTS = 12
 
 
 @njit(cache=True)
-def _end_values(phi_t, ct, h, K):
-    """Values and s-derivatives at s = h of Phi and c: phiH, dphiH (R,M,2,2), cH, dcH (R,M,2)."""
-    R, M = phi_t.shape[0], phi_t.shape[1]
-    phiH = np.zeros((R, M, 2, 2))
-    dphiH = np.zeros((R, M, 2, 2))
-    cH = np.zeros((R, M, 2))
-    dcH = np.zeros((R, M, 2))
-    _phi_end_values_into(phi_t, h, K, phiH, dphiH)
-    _c_end_values_into(ct, h, K, cH, dcH)
-    return phiH, dphiH, cH, dcH
-
-
-@njit(cache=True)
-def _phi_end_values_into(phi_t, h, K, phiH, dphiH):
-    """phiH, dphiH (R, M, 2, 2) = Phi_{r,j}(h), Phi_{r,j}'(h): the tables' part of the end values,
-    the same for every trajectory of a batch."""
+def _phi_end_values_into(phi_t, h, K, ends):
+    """The tables' slots of ``ends`` (R, M, END_SLOTS): Phi_{r,j}(h), Phi'_{r,j}(h) by Horner and
+    the order-1 coefficients; the same for every trajectory of a batch.  The Horner steps run
+    over all sub-steps j at once (independent chains; each entry's arithmetic is unchanged)."""
     R, M = phi_t.shape[0], phi_t.shape[1]
     for r in range(R):
+        for a in range(2):
+            for b in range(2):
+                for j in range(M):
+                    ends[r, j, 3 * a + b] = phi_t[r, j, K, a, b]
+                    if a == 1:
+                        ends[r, j, 6 + b] = K * phi_t[r, j, K, a, b]
+                for k in range(K - 1, -1, -1):
+                    for j in range(M):
+                        ends[r, j, 3 * a + b] = ends[r, j, 3 * a + b] * h + phi_t[r, j, k, a, b]
+                        if a == 1 and k >= 1:
+                            ends[r, j, 6 + b] = ends[r, j, 6 + b] * h + k * phi_t[r, j, k, a, b]
         for j in range(M):
-            for a in range(2):
-                for b in range(2):
-                    p = phi_t[r, j, K, a, b]
-                    dp = K * phi_t[r, j, K, a, b]
-                    for k in range(K - 1, -1, -1):
-                        p = p * h + phi_t[r, j, k, a, b]
-                        if k >= 1:
-                            dp = dp * h + k * phi_t[r, j, k, a, b]
-                    phiH[r, j, a, b] = p
-                    dphiH[r, j, a, b] = dp
+            ends[r, j, 9] = phi_t[r, j, 1, 1, 0]
+            ends[r, j, 10] = phi_t[r, j, 1, 1, 1]
 
 
 @njit(cache=True)
-def _c_end_values_into(ct, h, K, cH, dcH):
-    """cH, dcH (R, M, 2) = c_{r,j}(h), c_{r,j}'(h): the forcing's part (one per trajectory)."""
+def _c_end_values_into(ct, h, K, ends):
+    """The forcing's slots of ``ends``: c_{r,j}(h), c'_{r,j}(h) and ct[r, j, 1, 1] (per
+    trajectory), by Horner over all sub-steps at once as in :func:`_phi_end_values_into`."""
     R, M = ct.shape[0], ct.shape[1]
     for r in range(R):
+        for a in range(2):
+            for j in range(M):
+                ends[r, j, 3 * a + 2] = ct[r, j, K, a]
+                if a == 1:
+                    ends[r, j, 8] = K * ct[r, j, K, a]
+            for k in range(K - 1, -1, -1):
+                for j in range(M):
+                    ends[r, j, 3 * a + 2] = ends[r, j, 3 * a + 2] * h + ct[r, j, k, a]
+                    if a == 1 and k >= 1:
+                        ends[r, j, 8] = ends[r, j, 8] * h + k * ct[r, j, k, a]
         for j in range(M):
-            for a in range(2):
-                p = ct[r, j, K, a]
-                dp = K * ct[r, j, K, a]
-                for k in range(K - 1, -1, -1):
-                    p = p * h + ct[r, j, k, a]
-                    if k >= 1:
-                        dp = dp * h + k * ct[r, j, k, a]
-                cH[r, j, a] = p
-                dcH[r, j, a] = dp
+            ends[r, j, 11] = ct[r, j, 1, 1]
 
 
 @njit(cache=True)
@@ -395,7 +406,7 @@ def _range_inside(uc, K, s_start, h, lo, hi):
 
 @njit(cache=True)
 def integrate_one(
-    phi_t, ct, phiH, dphiH, cH, dcH, JV, J0, has_jump, bnd, tie, h, omega, t_off, x0, g0, s0,
+    phi_t, ct, ends, JV, J0, has_jump, bnd, tie, h, omega, t_off, x0, g0, s0,
     n_steps, rec_from, tangent, qr_every_period,
     stop_code, stop_count, blowup,
     strobe, cross, lyap_hist, dense, out_state, out_tan, out_info,
@@ -414,8 +425,7 @@ def integrate_one(
     (status, n_strobe, n_cross, umin, umax, visited-bits, lyap1, lyap2, steps done, n_dense);
     ``dense (cap, 3)`` receives (t, u, v) at every recorded step end.
 
-    ``phiH, dphiH, cH, dcH`` are the end values of :func:`_end_values` for these tables and this
-    trajectory's ``ct``; ``has_jump`` False says the jump tables JV, J0 are identically zero (the
+    ``ends`` holds the end values of these tables and this trajectory's ``ct`` (``END_SLOTS``); ``has_jump`` False says the jump tables JV, J0 are identically zero (the
     field is continuous, S = I: the saltation work is skipped).  Region r is the interval
     ``_region_bounds(bnd, r)``; its bounds are held in two scalars while the trajectory is in it.
     """
@@ -493,12 +503,12 @@ def integrate_one(
         nseg = 0
         while True:
             # end of the step in region r
-            xe0 = phiH[r, j, 0, 0] * y0 + phiH[r, j, 0, 1] * y1 + cH[r, j, 0]
-            xe1 = phiH[r, j, 1, 0] * y0 + phiH[r, j, 1, 1] * y1 + cH[r, j, 1]
+            xe0 = ends[r, j, 0] * y0 + ends[r, j, 1] * y1 + ends[r, j, 2]
+            xe1 = ends[r, j, 3] * y0 + ends[r, j, 4] * y1 + ends[r, j, 5]
             fast = False
             if s_start == 0.0:
-                ae = dphiH[r, j, 1, 0] * y0 + dphiH[r, j, 1, 1] * y1 + dcH[r, j, 1]
-                a0 = phi_t[r, j, 1, 1, 0] * y0 + phi_t[r, j, 1, 1, 1] * y1 + ct[r, j, 1, 1]
+                ae = ends[r, j, 6] * y0 + ends[r, j, 7] * y1 + ends[r, j, 8]
+                a0 = ends[r, j, 9] * y0 + ends[r, j, 10] * y1 + ends[r, j, 11]
                 inside = lo < xe0 < hi
                 fast = inside and (y1 * xe1 > 0.0) and (a0 * ae > 0.0)
             if fast:
@@ -513,7 +523,7 @@ def integrate_one(
                 # just after a crossing: u starts on the boundary moving inward; when u' and u''
                 # keep their signs to the step end, u is monotone and cannot come back
                 if lo < xe0 < hi:
-                    ae = dphiH[r, j, 1, 0] * y0 + dphiH[r, j, 1, 1] * y1 + dcH[r, j, 1]
+                    ae = ends[r, j, 6] * y0 + ends[r, j, 7] * y1 + ends[r, j, 8]
                     a_s = _horner_d(uc, K, s_start, 2)
                     v_s = _horner_d(uc, K, s_start, 1)
                     if v_s * xe1 > 0.0 and a_s * ae > 0.0:
@@ -611,7 +621,7 @@ def integrate_one(
         if tangent:
             for a in range(2):
                 for b in range(2):
-                    T[a, b] = phiH[r, j, a, 0] * Yv[0, b] + phiH[r, j, a, 1] * Yv[1, b]
+                    T[a, b] = ends[r, j, 3 * a] * Yv[0, b] + ends[r, j, 3 * a + 1] * Yv[1, b]
             for a in range(2):
                 for b in range(2):
                     Yv[a, b] = T[a, b]
@@ -685,19 +695,16 @@ def integrate_batch(
     B = x0.shape[0]
     R, M, K1 = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2]
     K = K1 - 1
-    phiH = np.empty((R, M, 2, 2))
-    dphiH = np.empty((R, M, 2, 2))
-    _phi_end_values_into(phi_t, h, K, phiH, dphiH)
+    ends = np.empty((R, M, END_SLOTS))
+    _phi_end_values_into(phi_t, h, K, ends)
     has_jump = _any_nonzero(JV) or _any_nonzero(J0)
     ct = np.empty((R, M, K1, 2))
-    cH = np.empty((R, M, 2))
-    dcH = np.empty((R, M, 2))
     for b in range(B):
         if b == 0 or not _same_numbers(W[b], W[b - 1]):
             _combine_forcing_into(resp_t, W[b], ct)
-            _c_end_values_into(ct, h, K, cH, dcH)
+            _c_end_values_into(ct, h, K, ends)
         integrate_one(
-            phi_t, ct, phiH, dphiH, cH, dcH, JV, J0, has_jump, bnd[b], tie, h, omega, t_off, x0[b],
+            phi_t, ct, ends, JV, J0, has_jump, bnd[b], tie, h, omega, t_off, x0[b],
             g0[b], s0[b], n_steps, rec_from[b], tangent,
             qr_every_period, stop_code, stop_count, blowup,
             strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
