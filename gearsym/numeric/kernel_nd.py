@@ -339,8 +339,6 @@ def integrate_one_nd(
     T = np.empty((d, d))
     rhs = np.empty((d, d + 1))
     dc = np.empty(K1)
-    lo = np.empty(1)
-    hi = np.empty(1)
     blab = np.empty(E, dtype=np.int64)
 
     # ---- initial region and virtual state
@@ -456,8 +454,6 @@ def integrate_one_nd(
                                     dext[e, 1] = de
                             continue
                 _delta_poly(Lp, Lc, r, j, K, y, e, dc)
-                lo[0] = elo
-                hi[0] = ehi
                 if inside and s_start > 0.0:
                     # just after a crossing (of this or another element): monotone to the end?
                     v_s = _horner_d(dc, K, s_start, 1)
@@ -471,7 +467,7 @@ def integrate_one_nd(
                             if de > dext[e, 1]:
                                 dext[e, 1] = de
                         continue
-                if _range_inside(dc, K, 0, s_start, h, lo, hi):
+                if _range_inside(dc, K, s_start, h, elo, ehi):
                     if recording:
                         vp = _horner_d(dc, K, s_start, 1)
                         vq = _horner_d(dc, K, h, 1)
@@ -481,7 +477,7 @@ def integrate_one_nd(
                         dext[e, 0] = min(dext[e, 0], ue, de)
                         dext[e, 1] = max(dext[e, 1], ue, de)
                     continue
-                sc, bval, dirn, pmin, pmax = _find_crossing(dc, dc, K, 0, s_start, h, lo, hi)
+                sc, bval, dirn, pmin, pmax = _find_crossing(dc, dc, K, s_start, h, elo, ehi)
                 if recording:
                     dext[e, 0] = min(dext[e, 0], pmin)
                     dext[e, 1] = max(dext[e, 1], pmax)
