@@ -106,10 +106,82 @@ def liouville(structure: Structure) -> Liouville:
     sm = symbolic_model(structure)
     args = (sm.t, *sm.x, *structure.symbols)
     trace = tuple(sp.simplify(r.jacobian.trace()) for r in sm.regions)
-    det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
+    if structure.n > 1:
+        det_s = {ss.code: _det_saltation_nd(sm, ss) for ss in sm.subsets}
+    else:
+        det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
     tfn = tuple(sp.lambdify(args, tr, modules="math") for tr in trace)
     dfn = {c: sp.lambdify(args, d, modules="math") for c, d in det_s.items()}
     return Liouville(trace, det_s, tfn, dfn)
+
+
+def _det_saltation_nd(sm, ss) -> sp.Expr:
+    """det S of the subset ``ss`` of an n-coordinate model, by the matrix determinant lemma.
+
+    S = I + (F+ - F-) grad(h)^T / (grad(h) . F-) is a rank-one update of I, so
+    ``det S = 1 + grad(h) . (F+ - F-) / (grad(h) . F-)``; it is derived for every branch
+    combination of the other elements (F- in the source, F+ in the target region) on the boundary
+    delta_e = b, and must be the same for all of them (then it is one function of the crossing
+    state; for a boundary in the coordinates only, grad h . (F+ - F-) = 0 and det S = 1).
+    """
+    e = int(ss.code) // 4
+    bd = sm.boundary(ss.boundary)
+    grad = bd.gradient
+    by_labels = {r.branches: r for r in sm.regions}
+    # on the boundary: solve delta_e = b for the first coordinate the element moves
+    n = sm.structure.n
+    j = next(i for i in range(n) if sm.structure.elements[e].direction[i] != 0)
+    on = {sm.x[j]: sp.solve(bd.h, sm.x[j])[0]}
+    dets = set()
+    for labs, reg in by_labels.items():
+        if labs[e] != ss.source:
+            continue
+        tgt = by_labels[tuple(ss.target if k == e else b for k, b in enumerate(labs))]
+        num = sp.expand(((grad * (tgt.field - reg.field))[0, 0]).subs(on))
+        den = sp.expand(((grad * reg.field)[0, 0]).subs(on))
+        dets.add(sp.Integer(1) if num == 0 else sp.simplify(1 + num / den))
+    if len(dets) != 1:
+        raise NotImplementedError(f"det S of {ss.name} depends on the other elements' branches")
+    return dets.pop()
+
+
+def _region_index_nd(sm, labels) -> int:
+    """Index in ``sm.regions`` (products of ``+``, ``0``, ``-`` in element order) of a label tuple."""
+    k = 0
+    for lab in labels:
+        k = 3 * k + "+0-".index(lab)
+    return k
+
+
+def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -> float:
+    """:func:`expected_log_det` for n coordinates: crossing rows (t, code, x*), code = 4 e + offset;
+    every crossing changes one element's branch (the region follows), det S at the crossing state."""
+    from ..codegen import compiled
+
+    s = model.structure
+    n = s.n
+    L_dir, gaps = compiled(model).geometry(model)
+    q0 = np.asarray(x0, dtype=float)[:n]
+    labels = []
+    for e in range(len(s.elements)):
+        dl = float(L_dir[e] @ q0)
+        labels.append("+" if dl > gaps[e, 0] else ("-" if dl < -gaps[e, 1] else "0"))
+    if len(crossings):  # a start on a boundary: the first crossing's source tells the branch
+        c0 = int(crossings[0, 1])
+        labels[c0 // 4] = sm.subset_by_code(c0).source
+    p = model.values
+    total, t = 0.0, t0
+    for row in list(crossings) + [None]:
+        tc = t1 if row is None else float(row[0])
+        r = _region_index_nd(sm, labels)
+        total += _integral(L.trace[r], L.trace_fn[r], sm, t, tc, p)
+        if row is None:
+            break
+        code = int(row[1])
+        total += math.log(abs(L.det_fn[code](tc, *row[2:2 + 2 * n], *p)))
+        labels[code // 4] = sm.subset_by_code(code).target
+        t = tc
+    return total
 
 
 def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarray) -> float:
@@ -119,7 +191,8 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     them); ``x0`` the state at t0.  tr A_r is integrated exactly when it does not depend on t
     (the whole model class here), else by 64-point Gauss-Legendre per piece.  When tr A is the
     same constant in every region and every det S = 1 (the paper's model) the result is
-    ``tr A * duration`` with no crossing needed.
+    ``tr A * duration`` with no crossing needed.  For an n-coordinate model the rows are the
+    engine's (t, code, x*) and the region is tracked element by element.
 
     >>> from gearsym import GearParams
     >>> expected_log_det(GearParams(), (0.0, 0.0), 0.0, 2.0, np.zeros((0, 4)))
@@ -129,9 +202,11 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     L = liouville(model.structure)
     if len(set(L.trace)) == 1 and not L.trace[0].free_symbols - set(model.structure.symbols) \
             and all(d == 1 for d in L.det_s.values()):
-        return float(L.trace_fn[0](t0, 0.0, 0.0, *model.values)) * duration
+        return float(L.trace_fn[0](t0, *_zeros(model), *model.values)) * duration
     t1 = t0 + duration
     sm = symbolic_model(model.structure)
+    if model.structure.n > 1:
+        return _log_det_nd(model, L, sm, x0, t0, t1, np.asarray(crossings))
     from ..codegen import compiled
 
     bvals = compiled(model).bounds(model)
@@ -155,11 +230,17 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     return total
 
 
+def _zeros(model) -> tuple[float, ...]:
+    """A zero state (2n values) for the state arguments of a lambdified trace."""
+    return (0.0,) * (2 * model.structure.n)
+
+
 def _integral(expr: sp.Expr, fn: Callable, sm, a: float, b: float, p) -> float:
     if b <= a:
         return 0.0
+    z = (0.0,) * len(sm.x)
     if not expr.has(sm.t) and not any(expr.has(x) for x in sm.x):
-        return float(fn(a, 0.0, 0.0, *p)) * (b - a)
+        return float(fn(a, *z, *p)) * (b - a)
     xg, wg = np.polynomial.legendre.leggauss(64)
     ts = 0.5 * (b - a) * xg + 0.5 * (a + b)
-    return float(0.5 * (b - a) * sum(w * fn(tt, 0.0, 0.0, *p) for tt, w in zip(ts, wg)))
+    return float(0.5 * (b - a) * sum(w * fn(tt, *z, *p) for tt, w in zip(ts, wg)))

@@ -23,15 +23,20 @@ from ..errors import InputError
 from ..codegen import compiled
 from ..model.invariants import expected_log_det
 from ..params import GearParams
+from ..model.convert import as_model
 from .flow import (
     SUBSET_NAMES,
     _check_count,
     _check_state,
+    crossing_sequence,
+    element_motions,
     mapping_structure,
     motion_class,
     run_batch,
     simulate,
+    state_names,
 )
+from .kernel import STATUS_CROSS_OVERFLOW
 from .poincare import DiscreteSystem, StroboscopicMap, section_jacobian
 
 #: A multiplier within this distance of -1, +1 or (as a complex pair) of the unit circle is flagged.
@@ -42,10 +47,11 @@ FLAG_TOL = 2e-2
 class PeriodicOrbit:
     """A period-n orbit of the stroboscopic map (see :func:`find_periodic_orbit`).
 
-    Attributes: period n, fixed_point (u, u'), multipliers (complex, by decreasing modulus),
-    monodromy (2x2), converged, residual |P^n(x) - x|, iterations, stable (all |mu| < 1),
-    flags (subset of "period-doubling", "fold", "neimark-sacker"), mapping (P_i structure),
-    motion class, crossings of one period, status ("ok", "not-converged", "diverged"),
+    Attributes: period n, fixed_point (the state (q_1 .. q_n, q_1' .. q_n'); (u, u') for the
+    paper's model), multipliers (2n, complex, by decreasing modulus), monodromy (2n x 2n), converged, residual |P^n(x) - x|, iterations, stable (all |mu| < 1),
+    flags (subset of "period-doubling", "fold", "neimark-sacker"), mapping (P_i structure; for
+    n > 1 the sequence of boundary subsets crossed), motion class (for n > 1 of every clearance
+    element), crossings of one period, status ("ok", "not-converged", "diverged"),
     minimal_period: the smallest d dividing n with P^d(x*) = x* (:func:`minimal_period`); smaller
     than ``period`` when the shooting found a shorter orbit traversed n/d times.
     """
@@ -115,17 +121,22 @@ def floquet_multipliers(monodromy) -> np.ndarray:
 
 
 def stability_flags(mu, tol: float = FLAG_TOL) -> tuple[str, ...]:
-    """Which bifurcation a pair of multipliers is near: -1 (PD), +1 (fold), |mu| = 1 complex (NS)."""
+    """Which bifurcation the multipliers are near: a real one near -1 (PD) or +1 (fold), a
+    complex pair near the unit circle (NS); any number of multipliers.
+
+    >>> stability_flags([0.99j + 0.1, -0.99j + 0.1, -0.995, 0.2])
+    ('period-doubling', 'neimark-sacker')
+    """
     flags = []
     mu = np.asarray(mu, dtype=complex)
-    if np.any(np.abs(mu.imag) > 1e-12):
-        if abs(abs(mu[0]) - 1) < tol:
-            flags.append("neimark-sacker")
-    else:
-        if np.any(np.abs(mu.real + 1) < tol):
-            flags.append("period-doubling")
-        if np.any(np.abs(mu.real - 1) < tol):
-            flags.append("fold")
+    cplx = np.abs(mu.imag) > 1e-12
+    real = mu[~cplx].real
+    if np.any(np.abs(real + 1) < tol):
+        flags.append("period-doubling")
+    if np.any(np.abs(real - 1) < tol):
+        flags.append("fold")
+    if np.any(np.abs(np.abs(mu[cplx]) - 1) < tol):
+        flags.append("neimark-sacker")
     return tuple(flags)
 
 
@@ -201,7 +212,10 @@ def find_periodic_orbit(
 ) -> PeriodicOrbit:
     """Shoot for a period-``period`` orbit of the stroboscopic map.
 
-    Without ``guess`` the start is the point reached after ``transient`` periods from (0, 0).
+    Without ``guess`` the start is the point reached after ``transient`` periods from rest (the
+    zero state); ``guess`` is a state of 2n numbers (q_1 .. q_n, q_1' .. q_n').  The 2n Floquet
+    multipliers are the eigenvalues of M, and ``expected_determinant`` is the derived Liouville
+    invariant ``det M = exp(int tr A dt) prod det S_i`` along the orbit's crossings.
     Newton on G(x) = P^n(x) - x with DG = M - I and backtracking; converged when |G| <= tol.
 
     A converged period-n orbit whose points repeat after d | n periods has
@@ -212,31 +226,34 @@ def find_periodic_orbit(
     (True, 'no-impact', True)
     """
     period = _check_count(period, "period", 1)
+    model = as_model(params)
+    d = 2 * model.structure.n
+    coords = model.structure.coordinates
     if guess is None:
-        tr = simulate(params, (0.0, 0.0), transient=transient, periods=1, theta=theta)
+        tr = simulate(params, np.zeros(d), transient=transient, periods=1, theta=theta)
         x = tr.poincare[-1].copy()
     else:
-        x = _check_state(guess, "guess").astype(float).copy()
+        x = _check_state(guess, "guess", dim=d, coords=coords).astype(float).copy()
         if x.ndim != 1:
-            raise InputError("guess must be one state (u, u')")
+            raise InputError(f"guess must be one state {state_names(coords)}")
     P = StroboscopicMap(params, theta, period)
     x, M, status, res, it = fixed_point(P, x, tol=tol, max_iter=max_iter)
     converged = status == "ok"
     mu = floquet_multipliers(M)
     # crossings of one period, for the mapping structure and motion class
-    one = run_batch(params, x, n_transient=0, n_record=period, theta=theta, cross_capacity=64 * period)
-    codes = one.crossings[0, : one.n_cross[0], 3].astype(int)
+    one, cr, mapping, motion = orbit_structure(params, x, period, theta)
     msg = ""
     n_min = period
+    what = "U V" if d == 2 else f"({d} numbers {state_names(coords)})"
     if converged and period > 1:
         n_min = minimal_period(one.poincare[0], x, max(1e3 * tol, 1e-9 * (1.0 + float(np.linalg.norm(x)))))
         if n_min < period:
             msg = (f"minimal period {n_min} < {period} asked: this is the period-{n_min} orbit traversed "
-                   f"{period // n_min} times; give --guess U V near a point of a period-{period} orbit "
+                   f"{period // n_min} times; give --guess {what} near a point of a period-{period} orbit "
                    f"(gearsym simulate prints the Poincaré points of an attractor)")
     if not converged:
         msg = (f"shooting did not converge after {it} iterations (residual {res:.3e} > tol {tol:.1e}); "
-               f"try --guess U V near a point of the attractor (gearsym simulate prints some), "
+               f"try --guess {what} near a point of the attractor (gearsym simulate prints some), "
                f"or another --period")
     return PeriodicOrbit(
         params=params,
@@ -249,15 +266,44 @@ def find_periodic_orbit(
         iterations=it,
         stable=bool(np.all(np.abs(mu) < 1)),
         flags=stability_flags(mu),
-        mapping=mapping_structure(codes),
-        motion=motion_class(int(one.visited[0])),
-        crossings=one.crossings[0, : one.n_cross[0]].copy(),
+        mapping=mapping,
+        motion=motion,
+        crossings=cr,
         status=status,
         message=msg,
         expected_determinant=float(np.exp(expected_log_det(
-            params, x, theta / params.omega, period * params.period, one.crossings[0, : one.n_cross[0]]))),
+            params, x, theta / params.omega, period * params.period, cr))),
         minimal_period=n_min,
     )
+
+
+def orbit_structure(params, x, period: int, theta: float = 0.0):
+    """(BatchResult, crossings, mapping, motion) of ``period`` forcing periods from ``x``.
+
+    For the paper's model the mapping is the chain of basic mappings
+    (:func:`~gearsym.numeric.flow.mapping_structure`) and the motion its class; for n > 1 the
+    mapping is the sequence of boundary subsets crossed
+    (:func:`~gearsym.numeric.flow.crossing_sequence`) and the motion the class of every
+    clearance element (``"mesh single-sided, bearing_p no-contact, ..."``).  Every crossing is
+    kept (the record grows until none is lost).
+
+    >>> one, cr, mapping, motion = orbit_structure(GearParams(f_av=0.25), (1.3, 0.0), 1)
+    >>> cr.shape, mapping, motion
+    ((0, 4), '', 'no-impact')
+    """
+    model = as_model(params)
+    cap = 64 * period
+    while True:
+        one = run_batch(params, x, n_transient=0, n_record=period, theta=theta, cross_capacity=cap)
+        if int(one.status[0]) != STATUS_CROSS_OVERFLOW:
+            break
+        cap *= 4
+    cr = one.crossings[0, : one.n_cross[0]].copy()
+    if model.structure.n == 1:
+        return one, cr, mapping_structure(cr[:, 3].astype(int)), motion_class(int(one.visited[0]))
+    names = [e.name for e in model.structure.elements]
+    motion = ", ".join(f"{k} {v}" for k, v in element_motions(one.visited[0], names).items())
+    return one, cr, crossing_sequence(cr[:, 1].astype(int), model.structure), motion
 
 
 @dataclass(frozen=True)

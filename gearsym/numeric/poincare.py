@@ -71,12 +71,13 @@ class StroboscopicMap:
             raise InputError(f"theta={self.theta} is not finite")
 
     def step(self, x, tangent: bool = False):
-        """(P^n(x), DP^n(x) or None, status); x of shape (2,) or (B, 2)."""
-        x = _check_state(x)
+        """(P^n(x), DP^n(x) or None, status); x of shape (d,) or (B, d), d = 2n."""
+        d = self.dimension
+        x = _check_state(x, dim=d, coords=as_model(self.params).structure.coordinates)
         single = x.ndim == 1
         res = run_batch(self.params, x, n_transient=0, n_record=self.n, theta=self.theta,
                         tangent=tangent)
-        out = res.final[:, :2]
+        out = res.final[:, :d]
         jac = res.tangent if tangent else None
         if single:
             return out[0].copy(), (jac[0].copy() if tangent else None), STATUS_NAMES[int(res.status[0])]
