@@ -14,7 +14,7 @@ from ..errors import InputError
 from ..model.convert import check_parameter
 from ..params import PARAM_NAMES
 from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, nonnegative_int,
-                     params_from, positive_int, written)
+                     params_from, positive_int, state_vector, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,8 +26,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B", help="end value")
     p.add_argument("--period", type=positive_int, default=D.CONTINUE_PERIOD,
                    help=f"period n of the first branch (default {D.CONTINUE_PERIOD})")
-    p.add_argument("--guess", type=finite_float, nargs=2, metavar=("U", "V"),
-                   help="state near the orbit at A (default: the attractor from (0, 0))")
+    p.add_argument("--guess", type=finite_float, nargs="+", metavar="X",
+                   help="state near the orbit at A: 2n numbers (q_1 .. q_n, q_1' .. q_n'), U V for one "
+                        "coordinate (default: the attractor from rest)")
     p.add_argument("--step", type=finite_float, default=D.CONTINUE_STEP,
                    help=f"initial arclength step (default {D.CONTINUE_STEP:g})")
     p.add_argument("--cascade", type=nonnegative_int, default=D.CONTINUE_CASCADE, metavar="K",
@@ -45,7 +46,8 @@ def run(args: argparse.Namespace) -> int:
     check_parameter(params_from(args), args.param, "--param")
     plot = check_writable(args.plot, "--plot") if args.plot else None
     base = params_from(args, **{args.param: args.start})
-    res = continue_orbit(base, args.param, args.start, args.stop, period=args.period, guess=args.guess,
+    guess = state_vector(base, args.guess, "--guess") if args.guess is not None else None
+    res = continue_orbit(base, args.param, args.start, args.stop, period=args.period, guess=guess,
                          step=args.step, cascade=args.cascade)
     d = res.to_dict()
     lines = [f"continuation in {args.param} from {args.start} to {args.stop}: {len(res.branch)} points, "
@@ -55,10 +57,14 @@ def run(args: argparse.Namespace) -> int:
         extra = ""
         if e.type == "grazing":
             extra = f" ({e.detail.get('mapping_before') or 'no crossing'} -> {e.detail.get('mapping_after') or 'no crossing'})"
+        if e.type == "grazing" and e.detail.get("elements"):
+            extra += " of " + ", ".join(e.detail["elements"])
+        if e.type == "neimark-sacker":
+            extra += f" (|mu| = {e.detail['modulus']:.12f}, angle {e.detail['angle']:.8f} rad)"
         if e.detail.get("outside-range"):
             extra += "  [outside the range]"
         lines.append(f"  {e.type:<15} period {e.period:<3} {args.param} = {e.value:.10f}  "
-                     f"x* = ({e.fixed_point[0]:.8f}, {e.fixed_point[1]:.8f})  mu = {mu}{extra}")
+                     f"x* = ({', '.join(f'{c:.8f}' for c in e.fixed_point)})  mu = {mu}{extra}")
     if not res.events:
         lines.append("  no events in the interval")
     if res.feigenbaum:

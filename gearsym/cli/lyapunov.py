@@ -1,4 +1,4 @@
-"""``gearsym lyapunov``: both Lyapunov exponents (per unit time) with saltation."""
+"""``gearsym lyapunov``: all 2n Lyapunov exponents (per unit time) with saltation."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import argparse
 
 from .. import defaults as D
 from ..numeric.lyapunov import lyapunov_spectrum
-from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, nonnegative_int,
-                     params_from, positive_int, written)
+from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, initial_state,
+                     nonnegative_int, params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     params = params_from(args)
     if args.plot:
         check_writable(args.plot, "--plot")
-    r = lyapunov_spectrum(params, (args.u0, args.v0), transient=args.transient, periods=args.periods)
+    r = lyapunov_spectrum(params, initial_state(args, params), transient=args.transient, periods=args.periods)
     d = r.to_dict()
     if d["exponents"] is None:
         import sys
@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
                          f"{r.times.size} periods (unbounded growth: with xi = 0 the forcing can be "
                          f"resonant; use xi > 0)\n")
         return 3
-    text = (f"lambda1 = {d['exponents'][0]:+.6e}, lambda2 = {d['exponents'][1]:+.6e} per unit time\n"
+    text = (", ".join(f"lambda{i + 1} = {e:+.6e}" for i, e in enumerate(d["exponents"])) + " per unit time\n"
             f"sum = {d['sum']:+.12e} (derived invariant: mean tr A = {d['expected_sum']:+.12e})\n"
             f"status {r.status} (spread of lambda1 over the last quarter: {r.spread:.2e})")
     if r.status == "not-converged":

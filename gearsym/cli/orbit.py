@@ -6,15 +6,19 @@ import argparse
 
 from .. import defaults as D
 from ..numeric.orbits import find_periodic_orbit
-from .common import add_model_options, add_output_option, check_writable, emit, finite_float, params_from, positive_int, written
+from ..model.convert import as_model
+from ..numeric.flow import state_names
+from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, params_from,
+                     positive_int, state_vector, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("orbit", help="find a period-n orbit and its Floquet multipliers")
     p.add_argument("--period", type=positive_int, default=D.ORBIT_PERIOD,
                    help=f"period n in forcing periods (default {D.ORBIT_PERIOD}); the minimal period is reported")
-    p.add_argument("--guess", type=finite_float, nargs=2, metavar=("U", "V"),
-                   help="initial guess (default: the attractor reached from (0, 0))")
+    p.add_argument("--guess", type=finite_float, nargs="+", metavar="X",
+                   help="initial guess: the state, 2n numbers (q_1 .. q_n, q_1' .. q_n') in the model's "
+                        "coordinate order (U V for one coordinate; default: the attractor reached from rest)")
     p.add_argument("--theta", type=finite_float, default=0.0, help="phase of the Poincaré section (rad)")
     p.add_argument("--tol", type=finite_float, default=D.ORBIT_TOL, help=f"residual tolerance (default {D.ORBIT_TOL:g})")
     add_output_option(p, "--plot", "write the orbit's phase portrait and time history")
@@ -30,14 +34,16 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--tol {args.tol} must be > 0")
     if args.plot:
         check_writable(args.plot, "--plot")
-    orb = find_periodic_orbit(params, args.period, args.guess, theta=args.theta, tol=args.tol)
+    guess = state_vector(params, args.guess, "--guess") if args.guess is not None else None
+    orb = find_periodic_orbit(params, args.period, guess, theta=args.theta, tol=args.tol)
     d = orb.to_dict()
+    coords = as_model(params).structure.coordinates
     mu = ", ".join(f"{m.real:+.8f}{m.imag:+.8f}j (|mu|={abs(m):.8f})" for m in orb.multipliers)
     n_min = d["minimal_period"]
     text = (f"period-{orb.period} orbit" + (f" (minimal period {n_min})" if n_min < orb.period else "")
             + f": converged={orb.converged} (residual {orb.residual:.2e}, "
             f"{orb.iterations} Newton steps)\n"
-            f"fixed point (u, u') = ({orb.fixed_point[0]:.12f}, {orb.fixed_point[1]:.12f})\n"
+            f"fixed point {state_names(coords)} = ({', '.join(f'{c:.12f}' for c in orb.fixed_point)})\n"
             f"Floquet multipliers: {mu}\n"
             f"stable: {orb.stable}; flags: {', '.join(orb.flags) or 'none'}\n"
             f"det M = {d['determinant']:.15e} (derived invariant exp(int tr A) prod det S = {d['expected_determinant']:.15e})\n"
@@ -45,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if orb.message:
         text += "\n" + orb.message
     d["files"] = {}
-    if args.plot and orb.converged:
+    if args.plot and orb.converged and len(coords) == 1:
         from ..numeric.flow import simulate
         from ..plotting.analysis_basic import plot_orbit
 

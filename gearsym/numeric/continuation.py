@@ -51,10 +51,11 @@ from scipy.optimize import brentq
 
 from .. import defaults as D
 from ..errors import InputError
-from ..model.convert import check_parameter, check_params
+from ..codegen import compiled
+from ..model.convert import as_model, check_parameter, check_params
 from ..params import GearParams
-from .flow import _check_count, _check_state, mapping_structure, motion_class, run_batch
-from .orbits import find_periodic_orbit, floquet_multipliers
+from .flow import _check_count, _check_state, run_batch, state_names
+from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
 
 #: Parameters that enter only the forcing weights (one batch evaluates several values at once).
 FORCING_PARAMS = ("f_av", "f_e", "phi")
@@ -62,6 +63,8 @@ FORCING_PARAMS = ("f_av", "f_e", "phi")
 NEWTON_TOL = 1e-11
 #: Arclength tolerance of event location (the parameter error is smaller: |dp/ds| <= 1).
 EVENT_TOL = 1e-9
+#: The same for a Neimark-Sacker point (the pair's modulus is then 1 to ~1e-10).
+NS_TOL = 1e-12
 EVENT_TYPES = ("period-doubling", "fold", "neimark-sacker", "grazing")
 
 
@@ -159,17 +162,20 @@ class ContinuationResult:
 
 
 class _Problem:
-    """G(u, v, p) = P^n(u, v; p) - (u, v) with its 2x3 Jacobian, for one parameter and period."""
+    """G(x, p) = P^n(x; p) - x with its d x (d+1) Jacobian (d = 2n state size; for the paper's
+    model x = (u, v) and J is 2x3), for one parameter and period."""
 
     def __init__(self, base: GearParams, param: str, period: int, theta: float = 0.0):
         self.base, self.param, self.n, self.theta = base, param, period, theta
+        self.d = 2 * as_model(base).structure.n
 
     def params_at(self, p: float) -> GearParams:
         return self.base.with_(**{self.param: float(p)})
 
     def evaluate(self, y):
-        """(G, J (2x3), M, ok) at y = (u, v, p)."""
-        x, p = np.asarray(y[:2], float), float(y[2])
+        """(G, J (d x (d+1)), M, ok) at y = (x, p)."""
+        d = self.d
+        x, p = np.asarray(y[:d], float), float(y[d])
         h = 1e-6 * max(1.0, abs(p))
         try:
             plist = [self.params_at(p), self.params_at(p + h), self.params_at(p - h)]
@@ -178,33 +184,48 @@ class _Problem:
         if self.param in FORCING_PARAMS:
             res = run_batch(plist, np.repeat(x[None], 3, axis=0), n_record=self.n,
                             theta=self.theta, tangent=True)
-            fin, tan, st = res.final[:, :2], res.tangent, res.status
+            fin, tan, st = res.final[:, :d], res.tangent, res.status
         else:
             rs = [run_batch(q, x, n_record=self.n, theta=self.theta, tangent=True) for q in plist]
-            fin = np.array([r.final[0, :2] for r in rs])
+            fin = np.array([r.final[0, :d] for r in rs])
             tan = np.array([r.tangent[0] for r in rs])
             st = np.array([r.status[0] for r in rs])
         if np.any(st != 0) or not np.all(np.isfinite(fin)):
             return None, None, None, False
         M = tan[0]
         G = fin[0] - x
-        J = np.zeros((2, 3))
-        J[:, :2] = M - np.eye(2)
-        J[:, 2] = (fin[1] - fin[2]) / (2 * h)
+        J = np.zeros((d, d + 1))
+        J[:, :d] = M - np.eye(d)
+        J[:, d] = (fin[1] - fin[2]) / (2 * h)
         return G, J, M, True
 
     def structure(self, y) -> tuple[str, str]:
-        """(mapping structure, motion class) of the n-period orbit through y."""
-        q = self.params_at(y[2])
-        one = run_batch(q, np.asarray(y[:2], float), n_record=self.n, theta=self.theta,
-                        cross_capacity=64 * self.n)
-        codes = one.crossings[0, : one.n_cross[0], 3].astype(int)
-        return mapping_structure(codes), motion_class(int(one.visited[0]))
+        """(mapping structure, motion class) of the n-period orbit through y
+        (:func:`~gearsym.numeric.orbits.orbit_structure`)."""
+        q = self.params_at(y[-1])
+        _, _, mapping, motion = orbit_structure(q, np.asarray(y[:-1], float), self.n, self.theta)
+        return mapping, motion
+
+    def key(self, mapping: str):
+        """What a grazing changes: the mapping (n = 1, already rotated to start at dD21), or for
+        n > 1 every element's own cyclic sequence of crossed subsets, up to rotation.  A crossing
+        that moves through the section time only rotates a sequence, and crossings of two
+        different elements that swap their order in time leave every element's sequence as it
+        is: neither is a grazing (the map stays smooth); a grazing of element e adds or removes
+        a pair of e's crossings."""
+        if self.d == 2:
+            return mapping
+        from ..model.clearance import symbolic_model
+
+        sm = symbolic_model(as_model(self.base).structure)
+        names = mapping.split()
+        E = len(sm.structure.elements)
+        return tuple(cyclic_key([nm for nm in names if sm.subset(nm).code // 4 == e]) for e in range(E))
 
     def point(self, y, M) -> BranchPoint:
         mu = floquet_multipliers(M)
         mp, mo = self.structure(y)
-        return BranchPoint(float(y[2]), np.array(y[:2], float), mu, M.copy(),
+        return BranchPoint(float(y[-1]), np.array(y[:-1], float), mu, M.copy(),
                            bool(np.all(np.abs(mu) < 1)), mp, mo, self.n)
 
     def correct(self, y_pred, anchor=None, direction=None, ds=0.0, max_iter=10):
@@ -216,7 +237,7 @@ class _Problem:
                 return None, None
             if direction is None:
                 r = G
-                A = J[:, :2]
+                A = J[:, :-1]
             else:
                 r = np.concatenate([G, [direction @ (y - anchor) - ds]])
                 A = np.vstack([J, direction])
@@ -271,20 +292,46 @@ def _tests(M) -> dict:
         }
     eye = np.eye(M.shape[0])
     pairs = [m for m in mu if m.imag > 1e-12]
-    ns = min((abs(m) ** 2 - 1.0 for m in pairs), key=abs) if pairs else None
+    ns = float(np.prod([abs(m) ** 2 - 1.0 for m in pairs])) if pairs else None
     return {
         "period-doubling": float(np.linalg.det(eye + M)),
         "fold": float(np.linalg.det(eye - M)),
         "neimark-sacker": ns,
+        "complex-pairs": len(pairs),
     }
 
 
-def _grazing_detail(prob: _Problem, y) -> dict:
-    """Which extremum of u touches which boundary at the located grazing point."""
+def cyclic_key(items) -> tuple:
+    """The lexicographically smallest rotation of a cyclic sequence (its rotation-free name).
+
+    >>> cyclic_key(["b", "c", "a"]) == cyclic_key(["a", "b", "c"])
+    True
+    """
+    items = tuple(items)
+    if not items:
+        return items
+    return min(items[i:] + items[:i] for i in range(len(items)))
+
+
+def ns_detail(mu) -> dict:
+    """Modulus and angle (rad, in (0, pi)) of the complex pair closest to the unit circle."""
+    pairs = [m for m in np.asarray(mu, dtype=complex) if m.imag > 1e-12]
+    if not pairs:
+        return {}
+    m = min(pairs, key=lambda z: abs(abs(z) - 1.0))
+    return {"modulus": float(abs(m)), "angle": float(np.angle(m))}
+
+
+def _grazing_detail(prob: _Problem, y, before: str = "", after: str = "", y_after=None) -> dict:
+    """Which extremum of u touches which boundary at the located grazing point (n = 1); for
+    n > 1 which elements' crossings appear or disappear between the two crossing sequences
+    (``elements``) and how close each of their deflections comes to the grazed boundary."""
     from .grazing_orbits import orbit_extrema
 
-    q = prob.params_at(y[2])
-    ext = orbit_extrema(q, y[:2], periods=prob.n, theta=prob.theta)
+    if prob.d > 2:
+        return _grazing_detail_nd(prob, y, before, after, y_after)
+    q = prob.params_at(y[-1])
+    ext = orbit_extrema(q, y[:-1], periods=prob.n, theta=prob.theta)
     if not ext:
         return {}
     from .grazing_orbits import boundary_value
@@ -294,6 +341,33 @@ def _grazing_detail(prob: _Problem, y) -> dict:
     b = 1 if abs(best["u"] - top) <= abs(best["u"] - bottom) else -1
     return {"boundary": b, "grazing_time": best["t"], "grazing_u": best["u"],
             "distance": best["u"] - (top if b == 1 else bottom), "acceleration": best["a"]}
+
+
+def _grazing_detail_nd(prob: _Problem, y, before: str, after: str, y_after=None) -> dict:
+    """The grazed elements and, for each, the smallest |delta_e'| at its crossings on the side
+    of the grazing with more of them (the two crossings that merge there meet with delta_e' -> 0)."""
+    from collections import Counter
+
+    from ..model.clearance import symbolic_model
+
+    model = as_model(prob.base)
+    elements = model.structure.elements
+    sm = symbolic_model(model.structure)
+    cb, ca = Counter(before.split()), Counter(after.split())
+    idx = sorted({sm.subset(name).code // 4 for name in (cb - ca) + (ca - cb)})
+    out = {"elements": [elements[e].name for e in idx]}
+    n = prob.d // 2
+    for e in idx:
+        nb = sum(c for k, c in cb.items() if sm.subset(k).code // 4 == e)
+        na = sum(c for k, c in ca.items() if sm.subset(k).code // 4 == e)
+        yy = y if (nb >= na or y_after is None) else y_after
+        q = prob.params_at(yy[-1])
+        _, cr, _, _ = orbit_structure(q, np.asarray(yy[:-1], float), prob.n, prob.theta)
+        L = compiled(q).geometry(q)[0]
+        rows = cr[cr[:, 1].astype(int) // 4 == e]
+        if len(rows):
+            out[f"grazing_velocity_{elements[e].name}"] = float(np.min(np.abs(rows[:, 2 + n:2 + 2 * n] @ L[e])))
+    return out
 
 
 def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, start: float,
@@ -306,7 +380,7 @@ def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, star
     ds_max, ds_min = 4 * abs(step), 1e-9
     G, J, M, ok = prob.evaluate(y0)
     t = _tangent(J)
-    if t[2] * direction < 0:
+    if t[-1] * direction < 0:
         t = -t
     y, Mk = np.array(y0, float), M
     pk = prob.point(y, Mk)
@@ -326,7 +400,7 @@ def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, star
             ds *= 0.5
         if accepted is None:
             return "lost-branch", (f"corrector failed below ds={ds_min:g} at {prob.param}="
-                                   f"{y[2]:.10g} (period {prob.n})"), y, Mk, pds
+                                   f"{y[-1]:.10g} (period {prob.n})"), y, Mk, pds
         yn, (Jn, Mn), tn = accepted
         pn = prob.point(yn, Mn)
         # events between y and yn
@@ -335,19 +409,19 @@ def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, star
             events.append(ev)
             if ev.type == "period-doubling":
                 pds.append(ev)
-        passed = (yn[2] - stop) * direction >= 0
+        passed = (yn[-1] - stop) * direction >= 0
         if passed:
             # finish exactly at the stop value (natural-parameter Newton from interpolation)
-            w = (stop - y[2]) / (yn[2] - y[2]) if yn[2] != y[2] else 1.0
+            w = (stop - y[-1]) / (yn[-1] - y[-1]) if yn[-1] != y[-1] else 1.0
             ye = y + w * (yn - y)
-            ye[2] = stop
+            ye[-1] = stop
             yf, jm = prob.correct(ye)
             if yf is not None:
                 branch.append(prob.point(yf, jm[1]))
                 return "ok", "", yf, jm[1], pds
             branch.append(pn)
             return "ok", "", yn, Mn, pds
-        if (yn[2] - start) * direction < -abs(step):
+        if (yn[-1] - start) * direction < -abs(step):
             branch.append(pn)
             return "ok", f"the branch turned back past the start value (period {prob.n})", yn, Mn, pds
         branch.append(pn)
@@ -371,6 +445,8 @@ def _locate_events(prob: _Problem, y, t, ds, Ma, Mb, pa: BranchPoint, pb: Branch
         a, b = ta[kind], tb[kind]
         if a is None or b is None or a * b > 0 or a == b:
             continue
+        if kind == "neimark-sacker" and ta.get("complex-pairs") != tb.get("complex-pairs"):
+            continue  # a pair became real in between: the product's factors differ at the ends
 
         def f(sig, kind=kind):
             if sig == 0.0:
@@ -383,16 +459,22 @@ def _locate_events(prob: _Problem, y, t, ds, Ma, Mb, pa: BranchPoint, pb: Branch
             v = _tests(jm[1])[kind]
             return v if v is not None else a
 
+        xtol = NS_TOL if kind == "neimark-sacker" else EVENT_TOL
         try:
-            sig = brentq(f, 0.0, ds, xtol=EVENT_TOL, rtol=1e-15, maxiter=200)
+            sig = brentq(f, 0.0, ds, xtol=xtol, rtol=1e-15, maxiter=200)
         except (FloatingPointError, ValueError):
             continue
         yy, jm = at(sig) if 0 < sig < ds else ((y, (None, Ma)) if sig == 0 else (None, None))
         if yy is None:
             continue
-        out.append(BifurcationEvent(kind, float(yy[2]), prob.n, np.array(yy[:2]),
-                                    floquet_multipliers(jm[1]), {"monodromy_tests": _tests(jm[1])[kind]}))
-    if pa.mapping != pb.mapping:
+        mu = floquet_multipliers(jm[1])
+        detail = {"monodromy_tests": _tests(jm[1])[kind]}
+        if kind == "neimark-sacker":
+            detail.update(ns_detail(mu))
+            if not abs(detail.get("modulus", 0.0) - 1.0) <= 1e-6:
+                continue  # the sign change came from a pair turning real, not from |mu| = 1
+        out.append(BifurcationEvent(kind, float(yy[-1]), prob.n, np.array(yy[:-1]), mu, detail))
+    if prob.key(pa.mapping) != prob.key(pb.mapping):
         lo, hi = 0.0, ds
         m_lo = pa.mapping
         ylo = y
@@ -401,19 +483,19 @@ def _locate_events(prob: _Problem, y, t, ds, Ma, Mb, pa: BranchPoint, pb: Branch
             yy, jm = at(mid)
             if yy is None:
                 break
-            if prob.structure(yy)[0] == m_lo:
+            if prob.key(prob.structure(yy)[0]) == prob.key(m_lo):
                 lo, ylo = mid, yy
             else:
                 hi = mid
         yg = ylo
         jm = at(lo)[1] if lo > 0 else (None, Ma)
-        ev = BifurcationEvent("grazing", float(yg[2]), prob.n, np.array(yg[:2]),
+        ev = BifurcationEvent("grazing", float(yg[-1]), prob.n, np.array(yg[:-1]),
                               floquet_multipliers(jm[1]),
                               {"mapping_before": pa.mapping, "mapping_after": pb.mapping,
                                "motion_before": pa.motion, "motion_after": pb.motion})
-        ev.detail.update(_grazing_detail(prob, yg))
+        ev.detail.update(_grazing_detail(prob, yg, pa.mapping, pb.mapping, at(hi)[0] if hi < ds else None))
         out.append(ev)
-    out.sort(key=lambda e: abs(e.value - y[2]))
+    out.sort(key=lambda e: abs(e.value - y[-1]))
     return out
 
 
@@ -443,7 +525,7 @@ def switch_branch(prob_n: _Problem, event: BifurcationEvent, direction: float, e
                     continue
                 # distinct from the period-n orbit
                 Pn = run_batch(prob2.params_at(p), orb.fixed_point, n_record=prob_n.n,
-                               theta=prob_n.theta).final[0, :2]
+                               theta=prob_n.theta).final[0, :prob_n.d]
                 if np.linalg.norm(Pn - orb.fixed_point) < 1e-6:
                     continue
                 return prob2, np.concatenate([orb.fixed_point, [p]]), orb.monodromy
@@ -515,9 +597,10 @@ def continue_orbit(
     prob = _Problem(base, param, period, theta)
     p0 = prob.params_at(start)
     if guess is not None:
-        g = _check_state(guess, "guess")
+        coords = as_model(base).structure.coordinates
+        g = _check_state(guess, "guess", dim=prob.d, coords=coords)
         if g.ndim != 1:
-            raise InputError("guess must be one state (u, u')")
+            raise InputError(f"guess must be one state {state_names(coords)}")
     orb = find_periodic_orbit(p0, period, guess=guess, theta=theta, transient=transient)
     if not orb.converged:
         raise InputError(f"no period-{period} orbit found at {param}={start}: {orb.message}")
@@ -541,7 +624,7 @@ def continue_orbit(
             span = abs(stop - start)
             extra_events: list = []
             st2, _, _, _, pds2 = _continue_branch(prob, ylast, Mlast, direction, stop + direction * span,
-                                                  float(ylast[2]), step, max_points, [], extra_events)
+                                                  float(ylast[-1]), step, max_points, [], extra_events)
             if pds2:
                 ev = pds2[0]
                 events.append(BifurcationEvent(ev.type, ev.value, ev.period, ev.fixed_point,
@@ -559,7 +642,7 @@ def continue_orbit(
                             f"{param}={pds[0].value:.9g} failed")
             break
         prob, y0, M0 = sw
-        start = float(y0[2])
+        start = float(y0[-1])
     pd_vals = [e.value for e in events if e.type == "period-doubling"]
     # the first PD of each branch, in cascade order
     firsts = []

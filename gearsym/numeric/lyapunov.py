@@ -1,12 +1,12 @@
 """Lyapunov spectrum of the gear-pair flow by QR re-orthonormalisation of the tangent dynamics.
 
-The 2x2 tangent map (with the saltation matrix at every crossing) is re-orthonormalised at the
+The 2n x 2n tangent map (with the saltation matrix at every crossing) is re-orthonormalised at the
 end of every forcing period, ``Y = Q R``; the exponents are, per unit dimensionless time,
 
     lambda_i = (1 / (N T)) sum_{k=1..N} log |R_ii^(k)|,
 
 and by Liouville's formula with saltation (:mod:`gearsym.model.invariants`)
-``lambda_1 + lambda_2 = (1 / (N T)) (int tr A_r(t) dt + sum_i log |det S_i|)`` over the recorded
+``lambda_1 + ... + lambda_2n = (1 / (N T)) (int tr A_r(t) dt + sum_i log |det S_i|)`` over the recorded
 run: for the paper's model tr A_r = -2 xi in every region and S = I, so the sum is ``-2 xi``
 exactly; with damping only in contact tr A = -2 xi in contact and 0 in the gap and det S = 1,
 so the sum is ``-2 xi`` times the fraction of time in contact (taken from the engine's recorded
@@ -27,14 +27,15 @@ from ..model.convert import as_model, check_params
 from ..model.invariants import expected_log_det, liouville
 from ..params import GearParams
 from . import kernel as _k
-from .flow import STATUS_NAMES, _check_count, _check_state, run_batch
+from .flow import STATUS_NAMES, _check_count, _check_state, run_batch, state_names
 
 
 @dataclass(frozen=True)
 class LyapunovResult:
     """Lyapunov exponents (per unit time) with their convergence record.
 
-    exponents (lambda1 >= lambda2); history (N, 2): running estimates after each period;
+    exponents (2n of them, decreasing; lambda1 >= lambda2 for the paper's model); history (N, 2n):
+    running estimates after each period;
     times (N,); status: "ok", "not-converged" (run too short) or the integration's fault
     ("diverged", "chattering"), in which case the exponents are NaN (``None`` in JSON).
     """
@@ -49,7 +50,7 @@ class LyapunovResult:
 
     @property
     def sum(self) -> float:
-        """lambda1 + lambda2 (equals :attr:`expected_sum`; -2 xi for the paper's model)."""
+        """lambda1 + ... + lambda_2n (equals :attr:`expected_sum`; -2 xi for the paper's model)."""
         return float(self.exponents.sum())
 
     def to_dict(self) -> dict:
@@ -82,7 +83,9 @@ def lyapunov_spectrum(
     theta: float = 0.0,
     tol: float = 2e-3,
 ) -> LyapunovResult:
-    """Both Lyapunov exponents of the trajectory from ``x0`` (after ``transient`` periods).
+    """All 2n Lyapunov exponents of the trajectory from ``x0`` (after ``transient`` periods).
+
+    ``x0`` is a state (q_1 .. q_n, q_1' .. q_n'); the default (0, 0) means at rest for any n.
 
     ``expected_sum`` is the derived mean rate of :func:`expected_mean_rate` over the recorded run.
 
@@ -93,7 +96,13 @@ def lyapunov_spectrum(
     check_params(params)
     transient = _check_count(transient, "transient", 0)
     periods = _check_count(periods, "periods", 1)
-    x = _check_state(x0)
+    s = as_model(params).structure
+    d = 2 * s.n
+    if d > 2 and np.size(x0) == 2 and not np.any(x0):
+        x0 = np.zeros(d)  # the default: at rest
+    x = _check_state(x0, dim=d, coords=s.coordinates)
+    if x.ndim != 1:
+        raise InputError(f"x0 must be one state {state_names(s.coordinates)}")
     rate = constant_rate(params)
     cap = 0 if rate is not None else 8 * periods + 64
     while True:
@@ -116,11 +125,11 @@ def lyapunov_spectrum(
     if status not in ("ok", "not-converged"):
         # the integration stopped early (unbounded growth, chattering): no exponents to report
         n_done = int(np.count_nonzero(np.any(hist != 0.0, axis=1)))
-        ex = np.full(2, np.nan)
+        ex = np.full(d, np.nan)
         running, k, spread = running[:n_done], k[:n_done], float("nan")
     if rate is None:
         if status in ("ok", "not-converged"):
-            start = run_batch(params, x, n_transient=transient, n_record=0, theta=theta).final[0, :2]
+            start = run_batch(params, x, n_transient=transient, n_record=0, theta=theta).final[0, :d]
             t_start = theta / params.omega + transient * T
             rate = expected_mean_rate(params, start, t_start, periods * T,
                                       res.crossings[0, : res.n_cross[0]])
@@ -142,7 +151,7 @@ def constant_rate(params) -> float | None:
     L = liouville(model.structure)
     if len(set(L.trace)) == 1 and not L.trace[0].free_symbols - set(model.structure.symbols) \
             and all(d == 1 for d in L.det_s.values()):
-        return float(L.trace_fn[0](0.0, 0.0, 0.0, *model.values))
+        return float(L.trace_fn[0](0.0, *(0.0,) * (2 * model.structure.n), *model.values))
     return None
 
 
