@@ -6,6 +6,7 @@ import argparse
 
 from .. import defaults as D
 from ..numeric.orbits import find_periodic_orbit
+from ..errors import InputError
 from ..model.convert import as_model
 from ..numeric.flow import state_names
 from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, params_from,
@@ -29,15 +30,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     params = params_from(args)
     if not args.tol > 0:
-        from ..errors import InputError
-
         raise InputError(f"--tol {args.tol} must be > 0")
+    coords = as_model(params).structure.coordinates
     if args.plot:
+        if len(coords) > 1:
+            raise InputError(f"--plot draws the (u, u') phase portrait of a one-coordinate model; this model has "
+                             f"{len(coords)} coordinates {tuple(coords)}")
         check_writable(args.plot, "--plot")
     guess = state_vector(params, args.guess, "--guess") if args.guess is not None else None
     orb = find_periodic_orbit(params, args.period, guess, theta=args.theta, tol=args.tol)
     d = orb.to_dict()
-    coords = as_model(params).structure.coordinates
     mu = ", ".join(f"{m.real:+.8f}{m.imag:+.8f}j (|mu|={abs(m):.8f})" for m in orb.multipliers)
     n_min = d["minimal_period"]
     text = (f"period-{orb.period} orbit" + (f" (minimal period {n_min})" if n_min < orb.period else "")
@@ -51,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     if orb.message:
         text += "\n" + orb.message
     d["files"] = {}
-    if args.plot and orb.converged and len(coords) == 1:
+    if args.plot and orb.converged:
         from ..numeric.flow import simulate
         from ..plotting.analysis_basic import plot_orbit
 

@@ -229,3 +229,59 @@ def test_neimark_sacker_of_two_coupled_oscillators_at_the_eigenvalue_prediction(
     assert _match(ev.multipliers, np.exp(lam * T)) < 1e-8
     one = run_batch(m.with_(c=ev.value), ev.fixed_point, n_record=1, cross_capacity=8)
     assert one.n_cross[0] == 0  # the clearance is never reached: the linear closed form holds
+
+
+#: Mesh clearance with LINEAR bearing springs (beta = 0): k = kappa / mu = 2 kappa, the bearing
+#: model's masses and damping.  As kappa -> infinity, u_p, u_g -> 0 and delta -> u: the paper's model.
+RIGID = """
+[model]
+name = "rigid_bearing"
+coordinates = ["u", "u_p", "u_g"]
+omega = 0.61
+mass = [[1, 0, 0], [0, 2, 0], [0, 0, 2]]
+linear_damping = [[0, 0, 0], [0, 0.2, 0], [0, 0, 0.2]]
+linear_stiffness = [[0, 0, 0], [0, "k", 0], [0, 0, "k"]]
+load = ["f_av", 0, 0]
+[model.parameters]
+f_av = 0.085
+k = 20.0
+[[model.element]]
+name = "mesh"
+direction = [1, 1, -1]
+gap = 1
+stiffness = [1, 0.06]
+damping = 0.048
+[[model.forcing]]
+order = 1
+amplitude = [0.25, 0, 0]
+omega_power = 2
+"""
+
+
+def _first_pd(model):
+    r = continue_orbit(model, "f_av", 0.085, 0.075, step=2e-3)
+    pd = [e.value for e in r.events if e.type == "period-doubling"]
+    assert r.status == "ok" and pd
+    return pd[0]
+
+
+def test_rigid_bearing_limit_period_doubling_converges_to_the_paper_model():
+    """The PD of the period-1 orbit of the 3-coordinate model tends to the paper model's PD
+    (0.0784315, REPORT claim C19; here the 1-coordinate engine's located value) as kappa grows.
+
+    Tolerance: the error is bounded by a 1/kappa envelope, C / kappa with C = 0.05 (the bearing
+    compliance 1/kappa in series with the mesh is the leading perturbation; the measured
+    kappa |error| is 0.040 at kappa = 30 and 100 and decreases after), and |error| decreases
+    monotonically with kappa; at kappa = 1000 that is 5e-5.
+    """
+    from gearsym.params import GearParams
+
+    ref = _first_pd(GearParams())
+    assert round(ref, 7) == 0.0784315
+    m = model_from_table(tomllib.loads(RIGID)["model"])
+    errs = []
+    for kappa in (30.0, 100.0, 300.0, 1000.0):
+        errs.append(abs(_first_pd(m.with_(k=2 * kappa)) - ref))
+        assert errs[-1] <= 0.05 / kappa
+    assert all(b < a for a, b in zip(errs, errs[1:]))
+    assert errs[-1] <= 5e-5
