@@ -1,15 +1,16 @@
 """Pseudo-arclength continuation of period-n orbits of the stroboscopic map, with bifurcation events.
 
-Unknowns ``y = (u, v, p)``: a state on the stroboscopic section and the continuation parameter
-``p`` (any :class:`~gearsym.params.GearParams` field, ``f_av`` by default).  A period-n orbit is a
-zero of
+Unknowns ``y = (x, p)``: a state x on the stroboscopic section (d = 2n numbers (q_1 .. q_n,
+q_1' .. q_n'); (u, v) for the paper's model) and the continuation parameter ``p`` (any parameter
+of the model, ``f_av`` by default).  A period-n orbit is a zero of
 
-    G(u, v, p) = P^n(u, v; p) - (u, v),        DG = [M - I | dP^n/dp],
+    G(x, p) = P^n(x; p) - x,        DG = [M - I | dP^n/dp],
 
 with ``M = DP^n`` the monodromy matrix (tangent dynamics with saltation at every crossing) and
-``dP^n/dp`` by a central difference.  The branch is a curve ``y(s)`` in R^3 parametrised by
-arclength: the tangent ``t`` spans the null space of the 2x3 matrix ``DG`` (the cross product of
-its rows), the predictor is ``y_k + ds t_k`` and the corrector is Newton on
+``dP^n/dp`` by a central difference.  The branch is a curve ``y(s)`` in R^(d+1) parametrised by
+arclength: the tangent ``t`` spans the null space of the d x (d+1) matrix ``DG`` (its generalised
+cross product; for d = 2 the cross product of the rows), the predictor is ``y_k + ds t_k`` and the
+corrector is Newton on
 
     G(y) = 0,        t_k . (y - y_k) - ds = 0,
 
@@ -17,18 +18,23 @@ which stays well posed where ``M - I`` is singular, so the branch turns around a
 
 Events between consecutive points, from sign changes of test functions of the multipliers:
 
-* period doubling: ``det(M + I) = (1 + mu1)(1 + mu2)`` -- changes sign only when a real
-  multiplier passes through -1 (for a complex pair it is ``|1 + mu|^2 > 0``);
-* fold (saddle-node): ``det(M - I) = (1 - mu1)(1 - mu2)`` -- a real multiplier through +1; the
+* period doubling: ``det(M + I) = prod (1 + mu_i)`` -- changes sign only when a real
+  multiplier passes through -1 (a complex pair contributes ``|1 + mu|^2 > 0``);
+* fold (saddle-node): ``det(M - I) = prod (1 - mu_i)`` -- a real multiplier through +1; the
   parameter has an extremum along the arclength there;
-* Neimark-Sacker: a complex pair on the unit circle, test function ``det M - 1 = |mu|^2 - 1``.
-  Here ``det M = exp(-2 xi n T)`` for every orbit (``tr A_r = -2 xi`` in every region and S = I),
-  so with ``xi > 0`` the test function is the constant ``exp(-2 xi n T) - 1 < 0``: a complex pair
-  always has ``|mu| = exp(-xi n T) < 1`` and a Neimark-Sacker bifurcation cannot occur.  The test
-  function is evaluated anyway (a model with a non-volume-contracting field would need it);
-* grazing: the mapping structure (the chain of basic mappings P_i of one period) differs between
-  consecutive points; the parameter where it changes -- where the orbit's local extremum of u
-  touches u = +-1 with zero velocity -- is located by bisection on the mapping.
+* Neimark-Sacker: a complex pair through the unit circle, test function
+  ``prod over complex pairs (|mu|^2 - 1)``, compared only between points with the same number
+  of complex pairs and kept only when the located point has a pair with ``||mu| - 1| <= 1e-6``
+  (so a pair turning real is not reported).  For the paper's model ``det M = exp(-2 xi n T)``
+  for every orbit, so a complex pair always has ``|mu| = exp(-xi n T) < 1`` and the bifurcation
+  cannot occur; among the 2n multipliers of an n-coordinate model one pair can cross.  The event
+  carries the pair's ``modulus`` and ``angle`` (rad);
+* grazing: the crossing structure changes between consecutive points -- for the paper's model
+  the chain of basic mappings P_i of one period, located where the orbit's local extremum of u
+  touches u = +-1 with zero velocity; for n > 1 the cyclic sequence of one element's crossings
+  (of ANY element's delta_e), up to rotation, reported with the grazed ``elements`` and the
+  smallest |delta_e'| of their crossings at the located point (it tends to 0 there).  Crossings
+  of two elements that swap their order in time are not a grazing and are not reported.
 
 Each event is located to ``EVENT_TOL`` (1e-9) in the arclength between the two points, i.e.
 better than 1e-7 in the parameter, by Brent's method (sign-change events) or bisection (grazing),
@@ -72,8 +78,8 @@ EVENT_TYPES = ("period-doubling", "fold", "neimark-sacker", "grazing")
 class BranchPoint:
     """One point of a continued branch.
 
-    Attributes: value (the parameter), fixed_point (u, u') on the section, multipliers (complex,
-    decreasing modulus), monodromy (2x2), stable (all |mu| < 1), mapping (P_i structure of one
+    Attributes: value (the parameter), fixed_point (the 2n-state on the section; (u, u') for the
+    paper's model), multipliers (complex, decreasing modulus), monodromy (2n x 2n), stable (all |mu| < 1), mapping (P_i structure of one
     n-period), motion class, period n.
     """
 
@@ -549,8 +555,9 @@ def continue_orbit(
     """Continue a period-``period`` orbit of the stroboscopic map in ``param`` from start to stop.
 
     The branch solves ``P^n(x; p) = x`` (pseudo-arclength, module docstring), with the Floquet
-    multipliers ``mu1 mu2 = det M = exp(-2 xi n T)`` at every point; period-doubling, fold,
-    Neimark-Sacker (none for xi > 0) and grazing events are located between consecutive points.
+    multipliers at every point (for the paper's model ``mu1 mu2 = det M = exp(-2 xi n T)``);
+    period-doubling, fold, Neimark-Sacker (none for the paper's model with xi > 0; possible for
+    n > 1) and grazing (of any element) events are located between consecutive points.
     With ``cascade=K`` the branch is switched at the first period doubling of each branch onto
     the period-2n branch, K times (so up to K+1 doublings are located).
 
@@ -560,9 +567,10 @@ def continue_orbit(
     param : a GearParams field name (default "f_av").
     start, stop : parameter interval (start defaults to base's value; stop is required).
     period : n of the first branch.
-    guess : (u, u') near the orbit at ``start``; default: the attractor from (0, 0) after
+    guess : a state (2n numbers; (u, u') for the paper's model) near the orbit at ``start``;
+        default: the attractor from rest after
         ``transient`` periods.
-    step : initial (and 1/4 of the largest) arclength step in (u, v, p).
+    step : initial (and 1/4 of the largest) arclength step in (x, p).
     cascade : number of branch switches at period doublings.
     theta : phase of the stroboscopic section.
     max_points : most points per branch.

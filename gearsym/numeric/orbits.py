@@ -10,6 +10,10 @@ from poor guesses.  The Floquet multipliers are the eigenvalues of M,
 and ``mu1 mu2 = det M = exp(int tr A dt) prod det S_i`` (Liouville with saltation, derived for each
 model by :mod:`gearsym.model.invariants`); for the paper's model tr A_r = -2 xi in every region and
 S = I, so ``det M = exp(-2 xi n T)``.
+
+For a model with n coordinates the state is ``x = (q_1 .. q_n, q_1' .. q_n')``, M is 2n x 2n and
+its 2n eigenvalues are the multipliers (their product is the same invariant, tr A_r from the
+region tables along the orbit's crossings).
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ import sys
 import numpy as np
 import pytest
 
-from gearsym.cli import main
+from test_contract import run_cli
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "numeric"))
 from test_orbits_nd import BEARING, TRACE, _bearing, _match, _scipy_fd_monodromy  # noqa: E402
@@ -24,15 +24,6 @@ def config(tmp_path):
     p = tmp_path / "bearing.toml"
     p.write_text(BEARING.replace("WHEN", "always"))
     return str(p)
-
-
-def run_cli(argv, capsys):
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
 
 
 #: Near the period-1 orbit of the defaults (what gearsym simulate prints after a transient).
