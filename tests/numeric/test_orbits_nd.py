@@ -285,3 +285,24 @@ def test_rigid_bearing_limit_period_doubling_converges_to_the_paper_model():
         assert errs[-1] <= 0.05 / kappa
     assert all(b < a for a, b in zip(errs, errs[1:]))
     assert errs[-1] <= 5e-5
+
+
+def test_branch_switching_at_the_period_doubling_in_three_coordinates():
+    """cascade=1 on the stiff-bearing model (kappa = 1000) switches onto the period-2 branch born
+    at the PD; its end point at f_av = 0.077 is a genuine period-2 orbit (P(x) != x, P^2(x) = x)
+    whose (u, u') is the paper model's period-2 orbit there: the period-2 amplitude grows like
+    sqrt(f_PD - f_av), so a PD shift of <= 5e-5 (the test above) moves the point by at most
+    5e-5 / (2 sqrt(0.0014)) < 1e-3; the bearings' deflections are O(1 / kappa)."""
+    from gearsym.params import GearParams
+
+    m = model_from_table(tomllib.loads(RIGID)["model"]).with_(k=2000.0)
+    r = continue_orbit(m, "f_av", 0.085, 0.077, step=2e-3, cascade=1)
+    two = [b for b in r.branch if b.period == 2]
+    assert r.status == "ok" and two and two[-1].value == 0.077
+    x = two[-1].fixed_point
+    P = run_batch(m.with_(f_av=0.077), x, n_record=2).poincare[0]
+    assert np.linalg.norm(P[0] - x) > 0.1 and np.linalg.norm(P[1] - x) < 1e-10
+    paper = find_periodic_orbit(GearParams(f_av=0.077), 2, guess=x[[0, 3]])
+    assert paper.converged and paper.minimal_period == 2
+    assert np.abs(paper.fixed_point - x[[0, 3]]).max() < 1e-3
+    assert np.abs(x[[1, 2, 4, 5]]).max() < 1e-3
