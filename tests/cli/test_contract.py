@@ -232,7 +232,9 @@ def test_defect4_config_list_and_flag_values(capsys, tmp_path):
     assert json.loads(out)["converged"]
     cfg.write_text("guess = [0.13]\n")
     code, out, err = run_cli(["orbit", "--config", str(cfg)], capsys)
-    assert code == 2 and "list of 2 values" in err
+    # --guess takes 2n numbers (any model): the count is checked against the model's state
+    assert code == 2 and "--guess takes 2 numbers (u, u')" in err and "got 1" in err
+    assert len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.parametrize("argv", [
