@@ -336,6 +336,9 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
     >>> "·".join(reversed(ch.names)) == orb.mapping
     True
     """
+    if orbit.fixed_point.size != 2:
+        raise InputError("the basic-mapping chain (eq. (42)) is defined for one-coordinate models; this orbit "
+                         f"has {orbit.fixed_point.size} state components")
     cr = orbit.crossings
     m = cr.shape[0]
     if m == 0:
