@@ -128,6 +128,45 @@ def liouville(structure: Structure) -> Liouville:
     return Liouville(trace, det_s, tfn, dfn)
 
 
+def _region_index_nd(sm, labels) -> int:
+    """Index in ``sm.regions`` (products of ``+``, ``0``, ``-`` in element order) of a label tuple."""
+    k = 0
+    for lab in labels:
+        k = 3 * k + "+0-".index(lab)
+    return k
+
+
+def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -> float:
+    """:func:`expected_log_det` for n coordinates: crossing rows (t, code, x*), code = 4 e + offset;
+    every crossing changes one element's branch (the region follows), det S at the crossing state."""
+    from ..codegen import compiled
+
+    s = model.structure
+    n = s.n
+    L_dir, gaps = compiled(model).geometry(model)
+    q0 = np.asarray(x0, dtype=float)[:n]
+    labels = []
+    for e in range(len(s.elements)):
+        dl = float(L_dir[e] @ q0)
+        labels.append("+" if dl > gaps[e, 0] else ("-" if dl < -gaps[e, 1] else "0"))
+    if len(crossings):  # a start on a boundary: the first crossing's source tells the branch
+        c0 = int(crossings[0, 1])
+        labels[c0 // 4] = sm.subset_by_code(c0).source
+    p = model.values
+    total, t = 0.0, t0
+    for row in list(crossings) + [None]:
+        tc = t1 if row is None else float(row[0])
+        r = _region_index_nd(sm, labels)
+        total += _integral(L.trace[r], L.trace_fn[r], sm, t, tc, p)
+        if row is None:
+            break
+        code = int(row[1])
+        total += math.log(abs(L.det_fn[code](tc, *row[2:2 + 2 * n], *p)))
+        labels[code // 4] = sm.subset_by_code(code).target
+        t = tc
+    return total
+
+
 def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarray) -> float:
     """log det Y(t0 + duration) of the tangent flow from t0 along a trajectory with these crossings.
 
@@ -138,7 +177,8 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     changes its element's branch.  tr A_r is integrated exactly when it does not depend on t
     (the whole model class here), else by 64-point Gauss-Legendre per piece.  When tr A is the
     same constant in every region and every det S = 1 (the paper's model) the result is
-    ``tr A * duration`` with no crossing needed.
+    ``tr A * duration`` with no crossing needed.  For an n-coordinate model the rows are the
+    engine's (t, code, x*) and the region is tracked element by element.
 
     >>> from gearsym import GearParams
     >>> expected_log_det(GearParams(), (0.0, 0.0), 0.0, 2.0, np.zeros((0, 4)))
@@ -149,11 +189,11 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     zeros = (0.0,) * (2 * model.structure.n)
     if len(set(L.trace)) == 1 and not L.trace[0].free_symbols - set(model.structure.symbols) \
             and all(d == 1 for d in L.det_s.values()):
-        return float(L.trace_fn[0](t0, *zeros, *model.values)) * duration
-    if model.structure.n > 1:
-        return _expected_log_det_nd(model, L, x0, t0, duration, np.asarray(crossings, dtype=float))
+        return float(L.trace_fn[0](t0, *_zeros(model), *model.values)) * duration
     t1 = t0 + duration
     sm = symbolic_model(model.structure)
+    if model.structure.n > 1:
+        return _log_det_nd(model, L, sm, x0, t0, t1, np.asarray(crossings))
     from ..codegen import compiled
 
     bvals = compiled(model).bounds(model)
@@ -177,48 +217,17 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     return total
 
 
-#: n > 1: the branch an element takes by a crossing of code offset 0 .. 3 (0 '+', 1 '0', 2 '-').
-_NEW_BRANCH = (1, 0, 2, 1)
-_OLD_BRANCH = (0, 1, 1, 2)
-
-
-def _expected_log_det_nd(model, L: Liouville, x0, t0: float, duration: float, crossings) -> float:
-    """expected_log_det for n > 1: regions r = sum_e b_e 3^(E-1-e) tracked through the codes."""
-    from ..codegen import compiled
-
-    sm = symbolic_model(model.structure)
-    n = model.structure.n
-    dirs, gaps = compiled(model).geometry(model)
-    E = len(dirs)
-    delta = dirs @ np.asarray(x0, dtype=float)[:n]
-    branch = []
-    for e in range(E):
-        bp, bm = gaps[e]
-        b = 0 if delta[e] > bp else (2 if delta[e] < -bm else 1)
-        if delta[e] in (bp, -bm):  # on a face: the branch its first crossing leaves
-            first = [int(c[-1]) % 4 for c in crossings if int(c[-1]) // 4 == e]
-            b = _OLD_BRANCH[first[0]] if first else 1
-        branch.append(b)
-    p = model.values
-    total, t = 0.0, t0
-    rows = [(float(c[0]), int(c[-1]), tuple(float(v) for v in c[1:-1])) for c in crossings]
-    for tc, code, xc in rows + [(t0 + duration, -1, ())]:
-        r = sum(b * 3 ** (E - 1 - e) for e, b in enumerate(branch))
-        total += _integral(L.trace[r], L.trace_fn[r], sm, t, tc, p)
-        if code < 0:
-            break
-        total += math.log(abs(L.det_fn[code](tc, *xc, *p)))
-        branch[code // 4] = _NEW_BRANCH[code % 4]
-        t = tc
-    return total
+def _zeros(model) -> tuple[float, ...]:
+    """A zero state (2n values) for the state arguments of a lambdified trace."""
+    return (0.0,) * (2 * model.structure.n)
 
 
 def _integral(expr: sp.Expr, fn: Callable, sm, a: float, b: float, p) -> float:
     if b <= a:
         return 0.0
-    zeros = (0.0,) * len(sm.x)
+    z = (0.0,) * len(sm.x)
     if not expr.has(sm.t) and not any(expr.has(x) for x in sm.x):
-        return float(fn(a, *zeros, *p)) * (b - a)
+        return float(fn(a, *z, *p)) * (b - a)
     xg, wg = np.polynomial.legendre.leggauss(64)
     ts = 0.5 * (b - a) * xg + 0.5 * (a + b)
-    return float(0.5 * (b - a) * sum(w * fn(tt, *zeros, *p) for tt, w in zip(ts, wg)))
+    return float(0.5 * (b - a) * sum(w * fn(tt, *z, *p) for tt, w in zip(ts, wg)))

@@ -201,7 +201,7 @@ def test_contact_damping_monodromy_saltation_and_liouville(monkeypatch):
     Y = np.array(ref.tangent[0].tolist(), dtype=float)
     mesh_codes = {c.code for c in ref.crossings if c.code < 4}
     assert {0, 1} <= mesh_codes  # the mesh leaves and re-enters drive-side contact
-    rows = np.array([[float(c.t), *(float(v) for v in c.x), c.code] for c in ref.crossings])
+    rows = np.array([[float(c.t), c.code, *(float(v) for v in c.x)] for c in ref.crossings])  # engine layout
     log_det = expected_log_det(m, IMPACT_START, 0.0, float(T), rows)
     with mp.workdps(40):
         assert abs(mpmath.log(mpmath.det(ref.tangent[0])) - log_det) < 1e-12
