@@ -281,6 +281,10 @@ def model_lyapunov_sum(model, tol: float = 1e-9) -> tuple[bool, str]:
                         f"|diff| = {err:.2e} (tol {tol:.0e}); lambda1 = {r.exponents[0]:+.5f}")
 
 
+#: The numeric checks run on n-coordinate models too (the n-D engine, references and analyses).
+ND_READY = True
+
+
 def model_checks(model) -> tuple[tuple[str, object], ...]:
     """The numeric checks of ``model`` as ``(name, () -> (passed, detail))`` pairs (like CHECKS).
 
