@@ -90,6 +90,36 @@ SCHEMA: tuple[tuple[str, str, str, str, str], ...] = (
 )
 
 
+def _with_train_rows(schema):
+    """SCHEMA with the derived multi-coordinate forms (:mod:`gearsym.model.trains`): a ``form``
+    row, the forms added to the rows of the keys they share with the gear form (their own
+    defaults in brackets where they differ), and a row for every other named value."""
+    from .trains import BEARING_DEFAULTS, IDLER_DEFAULTS, MEANINGS, TRAIN_FORMS
+
+    defaults = {"bearing_clearance": BEARING_DEFAULTS, "idler": IDLER_DEFAULTS}
+    forms_of = {}
+    for f in TRAIN_FORMS:
+        for k in TRAIN_FORMS[f][1]:
+            forms_of.setdefault(k, []).append(f)
+    rows = []
+    for key, where, ty, dflt, meaning in schema:
+        if key in forms_of:
+            fs = forms_of.pop(key)
+            own = [f"{f}: {defaults[f][key]:g}" for f in fs if f"{defaults[f][key]:g}" != dflt]
+            where = ", ".join([where, *fs])
+            dflt = dflt + (f" ({'; '.join(own)})" if own else "")
+        rows.append((key, where, ty, dflt, meaning))
+    rows.append(("form", ", ".join(TRAIN_FORMS), " | ".join(repr(f) for f in TRAIN_FORMS), "-",
+                 "a multi-coordinate model derived from its dimensional equations"))
+    for k, fs in forms_of.items():
+        dflt = " / ".join(f"{defaults[f][k]:g}" for f in fs)
+        rows.append((k, ", ".join(fs), "float", dflt, MEANINGS[k]))
+    return tuple(rows)
+
+
+SCHEMA = _with_train_rows(SCHEMA)
+
+
 def _hint(key: str, allowed: tuple[str, ...]) -> str:
     near = difflib.get_close_matches(key, allowed, n=1)
     return f" (did you mean {near[0]!r}?)" if near else ""

@@ -139,6 +139,9 @@ def test_every_schema_key_is_accepted_by_the_parser():
     parsed = set(T.GEAR_KEYS) | set(T.ELEMENT_FORM_KEYS)
     parsed |= {f"stiffness.{k}" for k in T.RECT_KEYS} | {f"element.{k}" for k in T.ELEMENT_KEYS}
     parsed |= {f"forcing.{k}" for k in T.FORCING_KEYS}
+    from gearsym.model.trains import TRAIN_FORMS
+
+    parsed |= {"form"} | {k for _, keys in TRAIN_FORMS.values() for k in keys}
     assert {k for k, *_ in T.SCHEMA} <= parsed
 
 
