@@ -27,6 +27,7 @@ from .common import (
     guard_output,
     guard_resume,
     finite_float,
+    initial_state,
     linspace_range,
     nonnegative_int,
     params_from,
@@ -56,6 +57,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="independent: every value from (u0, v0); up/down/both: continue the "
                         "attractor from the previous value (hysteresis)")
     add_state_options(p)
+    add_coordinate_option(p)
     add_output_option(p, "--out", "write the sweep: FILE.npz (arrays), FILE.json (metadata), FILE.csv (table)",
                       (".npz",))
     add_output_option(p, "--plot", "write the bifurcation diagram")
@@ -69,6 +71,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="show a progress bar on stderr even when it is not a terminal")
     add_model_options(p)
     p.set_defaults(func=run)
+
+
+def add_coordinate_option(p: argparse.ArgumentParser) -> None:
+    """--coordinate NAME: the state component shown in the diagram and the table."""
+    p.add_argument("--coordinate", metavar="NAME", default=None,
+                   help="state component plotted and tabulated: a coordinate of the model (e.g. "
+                        "u_p) or its velocity (u_p'); default the first coordinate")
 
 
 def add_executor_options(p: argparse.ArgumentParser) -> None:
@@ -122,9 +131,13 @@ def write_outputs(result, out_p: Path | None, plot_p: Path | None, ckpt: Path | 
     return files
 
 
-def value_table(s) -> dict[str, list]:
+def value_table(s, coordinate: str | None = None) -> dict[str, list]:
     """One entry per computed value (JSON-ready, NaN as null): value, direction, status, period,
-    motion, the mean u of the Poincaré points and, with --lyapunov, both exponents."""
+    motion, the mean u of the Poincaré points and, with --lyapunov, the exponents.
+
+    For an n-coordinate model also ``element_motion`` (per value, the class of every clearance
+    element by name) and ``mean`` of the chosen ``coordinate`` (default the first) under its name.
+    """
     import numpy as np
 
     def clean(a):
@@ -133,6 +146,12 @@ def value_table(s) -> dict[str, list]:
     table = {"value": s.values.tolist(), "direction": [str(d) for d in s.direction],
              "status": [str(x) for x in s.status], "period": s.period.tolist(),
              "motion": [str(m) for m in s.motion], "mean_u": clean(s.points[:, :, 0].mean(axis=1).tolist())}
+    if s.element_motion is not None:
+        names = [str(e) for e in s.elements]
+        table["element_motion"] = [dict(zip(names, (str(c) for c in row))) for row in s.element_motion]
+        comp = coordinate or s.state[0]
+        table["coordinate"] = comp
+        table["mean"] = clean(s.component(comp).mean(axis=1).tolist())
     if s.lyapunov is not None:
         table["lyapunov"] = [clean(row) for row in s.lyapunov.tolist()]
     return table
@@ -169,8 +188,13 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.storage import graceful_stop
     from ..numeric.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
 
+    from ..numeric.sweep import state_index
+
     base = params_from(args)
     param = check_param(args.param, base=base)
+    x0 = initial_state(args, base)
+    if args.coordinate is not None:
+        state_index(base, args.coordinate)  # a bad name fails here, before work
     values = linspace_range(args.start, args.stop, args.num, "--from/--to/--num")
     for v in (args.start, args.stop):
         base.with_(**{param: float(v)})  # an invalid end of the range fails here, before work
@@ -179,17 +203,20 @@ def run(args: argparse.Namespace) -> int:
     with make_executor(args.workers, args.scheduler) as ex, graceful_stop():
         s = bifurcation_sweep(
             base, param, values, transient=args.transient, record=args.record,
-            lyapunov=args.lyapunov, x0=(args.u0, args.v0), sweep=args.sweep, executor=ex,
+            lyapunov=args.lyapunov, x0=x0, sweep=args.sweep, executor=ex,
             chunk_size=args.chunk_size or DEFAULT_CHUNK_SIZE, checkpoint_dir=ckpt,
             resume=args.resume, progress=True if args.progress else None,
             command=command_line(),
         )
     from ..plotting.sweep import plot_bifurcation
 
-    files = write_outputs(s, out_p, plot_p, ckpt, plot_bifurcation, args.force)
+    def plotter(sw, path):
+        return plot_bifurcation(sw, path, coordinate=args.coordinate)
+
+    files = write_outputs(s, out_p, plot_p, ckpt, plotter, args.force)
     summary = s.summary()
     timing = s.meta["timing"]
-    result = {**summary, "sweep": args.sweep, "files": files, "table": value_table(s),
+    result = {**summary, "sweep": args.sweep, "files": files, "table": value_table(s, args.coordinate),
               "seconds": round(timing["seconds"], 4),
               "chunks": {k: timing[k] for k in ("chunks_total", "chunks_computed", "chunks_resumed",
                                                 "chunks_corrupt")}}
@@ -200,6 +227,8 @@ def run(args: argparse.Namespace) -> int:
         f"periods detected (period: count; 0 = not periodic): {per}",
         "motions: " + ", ".join(f"{k}: {v}" for k, v in summary["motions"].items()),
     ]
+    for e, c in summary.get("element_motions", {}).items():
+        lines.append(f"  {e}: " + ", ".join(f"{k}: {v}" for k, v in c.items()))
     if "largest_lyapunov_max" in summary:
         lines.append(f"values with lambda1 > 0: {summary['chaotic_values']}")
     if timing["chunks_resumed"]:

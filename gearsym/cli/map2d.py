@@ -23,7 +23,7 @@ from .bifurcation import (
     write_outputs,
 )
 from .. import defaults as D
-from .common import (add_force_option, add_model_options, add_output_option, add_state_options, emit, finite_float, linspace_range,
+from .common import (add_force_option, add_model_options, add_output_option, add_state_options, emit, finite_float, initial_state, linspace_range,
                      nonnegative_int, params_from, positive_int, written)
 
 
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     ckpt = chunk_dir(out_p) if out_p is not None else None
     with make_executor(args.workers, args.scheduler) as ex, graceful_stop():
         m = map2d(base, p1, v1, p2, v2, periods=args.periods, transient=args.transient,
-                  x0=(args.u0, args.v0), executor=ex, checkpoint_dir=ckpt, resume=args.resume,
+                  x0=initial_state(args, base), executor=ex, checkpoint_dir=ckpt, resume=args.resume,
                   progress=True if args.progress else None, command=command_line())
     from ..plotting.sweep import plot_map2d
 
@@ -98,6 +98,8 @@ def run(args: argparse.Namespace) -> int:
         + ", ".join(f"{k}: {v}" for k, v in summary["periods_detected"].items()),
         f"cells with lambda1 > 0: {summary['chaotic_cells']}",
     ]
+    if "motions" in summary:
+        lines.append("motions (cells): " + "; ".join(f"{k}: {v}" for k, v in summary["motions"].items()))
     if files:
         lines.append(written(files))
     emit(result, args.json, "\n".join(lines))

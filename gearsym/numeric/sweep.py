@@ -53,12 +53,13 @@ import numpy as np
 
 from ..codegen import compiled
 from ..errors import InputError, NumericalFault, Stopped
-from ..model.convert import check_parameter, check_params
+from ..model.convert import as_model, check_parameter, check_params
 from ..model.spec import Model
 from ..params import GearParams
 from .. import defaults as D
 from .executors import SerialExecutor
-from .flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
+from .flow import (STATUS_NAMES, _check_count, _check_state, element_motions, motion_class, run_batch,
+                   state_names)
 from .lyapunov import exponents_from_sums
 from .periods import detect_period, detect_periods
 from .storage import CHUNK_FORMAT, Checkpoint, StoredChunk, chunk_arrays, load_result, save_result, stop_requested
@@ -190,21 +191,34 @@ def _batch_arrays(plist: list[GearParams], x0: np.ndarray, transient: int, recor
     res = run_batch(plist, x0, n_transient=transient, n_record=record, theta=theta,
                     tangent=lyapunov, qr=lyapunov)
     pts = res.poincare.copy()
+    d = pts.shape[2]
     status = res.status.copy()
     ok = np.array([STATUS_NAMES[int(s)] == "ok" for s in status])
     T = res.period
     t_rec = theta / plist[0].omega + transient * T
     for b in np.flatnonzero(~ok):
-        n = int(np.floor((res.final[b, 2] - t_rec) / T + 1e-9))
+        n = int(np.floor((res.final[b, d] - t_rec) / T + 1e-9))
         pts[b, max(0, min(record, n)):] = np.nan
     if lyapunov:
         lyap = exponents_from_sums(res.lyap_sums, record, T)
         lyap[~ok] = np.nan
     else:
         lyap = np.zeros((len(plist), 0))
-    final = res.final[:, :2].copy()
+    final = res.final[:, :d].copy()
     return {"points": pts, "lyapunov": lyap, "status": status, "visited": res.visited.copy(),
             "final": final}
+
+
+def _dim(base: GearParams | Model) -> int:
+    """d = 2n, the state dimension of a model (2 for the paper's)."""
+    return 2 * as_model(base).structure.n
+
+
+def _chunk_out(n: int, record: int, lyapunov: bool, d: int) -> dict[str, np.ndarray]:
+    """The zeroed arrays of a sweep chunk of ``n`` values (state dimension ``d``)."""
+    return {"points": np.zeros((n, record, d)), "lyapunov": np.zeros((n, d if lyapunov else 0)),
+            "status": np.zeros(n, np.int64), "visited": np.zeros(n, np.int64),
+            "final": np.zeros((n, d))}
 
 
 def _groups(plist: list[GearParams]) -> list[np.ndarray]:
@@ -221,10 +235,7 @@ def _chunk_independent(base: dict, param: str, values: np.ndarray, transient: in
     """Every value from x0, one run_batch per distinct (xi, k1, omega) in the chunk."""
     b = _base(base)
     plist = [b.with_(**{param: float(v)}) for v in values]
-    n = len(plist)
-    out = {"points": np.zeros((n, record, 2)), "lyapunov": np.zeros((n, 2 if lyapunov else 0)),
-           "status": np.zeros(n, np.int64), "visited": np.zeros(n, np.int64),
-           "final": np.zeros((n, 2))}
+    out = _chunk_out(len(plist), record, lyapunov, _dim(b))
     x = np.asarray(x0, dtype=float)
     for idx in _groups(plist):
         part = _batch_arrays([plist[i] for i in idx], x, transient, record, lyapunov, theta)
@@ -238,10 +249,7 @@ def _chunk_sequential(base: dict, param: str, values: np.ndarray, transient: int
                       lyapunov: bool, x_start: tuple, x0: tuple, theta: float) -> dict[str, np.ndarray]:
     """Values in the given order, each from the final state of the previous one."""
     b = _base(base)
-    n = len(values)
-    out = {"points": np.zeros((n, record, 2)), "lyapunov": np.zeros((n, 2 if lyapunov else 0)),
-           "status": np.zeros(n, np.int64), "visited": np.zeros(n, np.int64),
-           "final": np.zeros((n, 2))}
+    out = _chunk_out(len(values), record, lyapunov, _dim(b))
     x = np.asarray(x_start, dtype=float)
     for i, v in enumerate(values):
         part = _batch_arrays([b.with_(**{param: float(v)})], x, transient, record, lyapunov, theta)
@@ -259,7 +267,7 @@ def _chunk_cells(base: dict, param: str, param2: str, cells: np.ndarray, transie
     b = _base(base)
     plist = [b.with_(**{param: float(c[0]), param2: float(c[1])}) for c in cells]
     n = len(plist)
-    lyap = np.zeros((n, 2))
+    lyap = np.zeros((n, _dim(b)))
     period = np.zeros(n, np.int64)
     status = np.zeros(n, np.int64)
     visited = np.zeros(n, np.int64)
@@ -417,13 +425,18 @@ class Sweep:
     param : name of the swept parameter (a GearParams field).
     values : (N,) parameter value of each row (for ``sweep="both"``: the up branch, increasing,
         then the down branch, decreasing, so N is twice the number of values).
-    points : (N, record, 2) stroboscopic points (u, u') after the transient (NaN after a failure).
-    lyapunov : (N, 2) Lyapunov exponents per unit time, lambda1 >= lambda2, or None.
+    points : (N, record, d) stroboscopic points after the transient (NaN after a failure): full
+        states (q_1 .. q_n, q_1' .. q_n'), d = 2n; (u, u') for the paper's model.
+    lyapunov : (N, d) Lyapunov exponents per unit time, decreasing, or None.
     direction : (N,) "independent", "up" or "down".
     status : (N,) "ok", "diverged" or "chattering".
     period : (N,) detected period of the recorded points (:func:`detect_period`; 0 = none).
-    motion : (N,) motion class (:func:`gearsym.numeric.flow.motion_class`).
-    meta : parameters, mode, sizes, gearsym version, timing, command.
+    motion : (N,) motion class (:func:`gearsym.numeric.flow.motion_class`); for n > 1 the
+        combined class of the clearance elements, "mesh single-sided, bearing_p no-contact, ...".
+    meta : parameters, mode, sizes, gearsym version, timing, command; for n > 1 also ``state``
+        (the component names) and ``elements``.
+    element_motion : (N, E) motion class of every clearance element (n > 1; None for n = 1).
+    elements : (E,) the elements' names (n > 1; None for n = 1).
 
     Example
     -------
@@ -441,8 +454,27 @@ class Sweep:
     period: np.ndarray
     motion: np.ndarray
     meta: dict = field(default_factory=dict)
+    element_motion: np.ndarray | None = None
+    elements: np.ndarray | None = None
 
     _ARRAYS = ("values", "points", "direction", "status", "period", "motion")
+
+    @property
+    def state(self) -> list[str]:
+        """Names of the state components, in the order of ``points[..., i]``.
+
+        >>> bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=2).state
+        ['u', "u'"]
+        """
+        return list(self.meta.get("state") or ["u", "u'"])
+
+    def component(self, name: str | None = None) -> np.ndarray:
+        """(N, record) Poincaré values of one state component (default the first, q_1).
+
+        >>> bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=2).component("u'").shape
+        (1, 2)
+        """
+        return self.points[:, :, 0 if name is None else state_index(self.meta, name)]
 
     def branch(self, direction: str) -> "Sweep":
         """The rows of one direction ("up", "down" or "independent") as a Sweep.
@@ -458,7 +490,9 @@ class Sweep:
                              f"{sorted(set(self.direction.tolist()))}")
         return Sweep(self.param, self.values[sel], self.points[sel],
                      None if self.lyapunov is None else self.lyapunov[sel], self.direction[sel],
-                     self.status[sel], self.period[sel], self.motion[sel], dict(self.meta))
+                     self.status[sel], self.period[sel], self.motion[sel], dict(self.meta),
+                     None if self.element_motion is None else self.element_motion[sel],
+                     self.elements)
 
     def summary(self) -> dict:
         """A JSON-ready summary (no point cloud): counts of periods, motions and statuses.
@@ -480,6 +514,9 @@ class Sweep:
             "motions": counts(self.motion),
             "status": counts(self.status),
         }
+        if self.element_motion is not None:
+            out["element_motions"] = {str(e): counts(self.element_motion[:, k])
+                                      for k, e in enumerate(self.elements)}
         if self.lyapunov is not None:
             fin = np.isfinite(self.lyapunov[:, 0])
             out["largest_lyapunov_max"] = float(self.lyapunov[fin, 0].max()) if fin.any() else None
@@ -507,12 +544,19 @@ class Sweep:
         arrays["meta_json"] = np.array(_meta_json(self.meta))
         if self.lyapunov is not None:
             arrays["lyapunov"] = self.lyapunov
-        header = [self.param, "direction", "status", "period", "motion", "u_last", "du_last"]
-        cols = [self.values, self.direction, self.status, self.period, self.motion,
-                self.points[:, -1, 0], self.points[:, -1, 1]]
+        header = [self.param, "direction", "status", "period", "motion"]
+        cols = [self.values, self.direction, self.status, self.period, self.motion]
+        if self.element_motion is None:
+            header += ["u_last", "du_last"]
+            cols += [self.points[:, -1, 0], self.points[:, -1, 1]]
+        else:
+            arrays.update(element_motion=self.element_motion, elements=self.elements)
+            header += [f"motion_{e}" for e in self.elements] + [f"{c}_last" for c in self.state]
+            cols += [self.element_motion[:, k] for k in range(len(self.elements))]
+            cols += [self.points[:, -1, i] for i in range(self.points.shape[2])]
         if self.lyapunov is not None:
-            header += ["lambda1", "lambda2"]
-            cols += [self.lyapunov[:, 0], self.lyapunov[:, 1]]
+            header += [f"lambda{i + 1}" for i in range(self.lyapunov.shape[1])]
+            cols += [self.lyapunov[:, i] for i in range(self.lyapunov.shape[1])]
         side = {"param": self.param, "summary": self.summary(), "meta": self.meta}
         return save_result(path, "sweep", arrays, side, (header, cols), force)
 
@@ -533,7 +577,8 @@ class Sweep:
         if data["points"].ndim != 3 or data["points"].shape[0] != n:
             raise InputError(f"sweep file {str(path)!r} is inconsistent (points vs values)")
         return cls(str(data["param"]), data["values"], data["points"], data.get("lyapunov"),
-                   data["direction"], data["status"], data["period"], data["motion"], meta)
+                   data["direction"], data["status"], data["period"], data["motion"], meta,
+                   data.get("element_motion"), data.get("elements"))
 
     def to_dataframe(self):
         """A long pandas DataFrame: one row per Poincaré point (needs pandas).
@@ -551,20 +596,23 @@ class Sweep:
             raise InputError("Sweep.to_dataframe needs pandas; pip install 'gearsym[pandas]'") from None
         N, R, _ = self.points.shape
         rep = lambda a: np.repeat(np.asarray(a), R)  # noqa: E731
+        comps = (["u", "du"] if self.element_motion is None else self.state)
         cols = {
             self.param: rep(self.values),
             "direction": rep(self.direction),
             "index": rep(np.arange(N)),
             "k": np.tile(np.arange(1, R + 1), N),
-            "u": self.points[:, :, 0].ravel(),
-            "du": self.points[:, :, 1].ravel(),
+            **{c: self.points[:, :, i].ravel() for i, c in enumerate(comps)},
             "period": rep(self.period),
             "motion": rep(self.motion),
             "status": rep(self.status),
         }
+        if self.element_motion is not None:
+            cols.update({f"motion_{e}": rep(self.element_motion[:, k])
+                         for k, e in enumerate(self.elements)})
         if self.lyapunov is not None:
-            cols["lambda1"] = rep(self.lyapunov[:, 0])
-            cols["lambda2"] = rep(self.lyapunov[:, 1])
+            cols.update({f"lambda{i + 1}": rep(self.lyapunov[:, i])
+                         for i in range(self.lyapunov.shape[1])})
         return pd.DataFrame(cols)
 
 
@@ -576,10 +624,13 @@ class Map2D:
     ----------
     param, values : first parameter and its (N1,) values (rows).
     param2, values2 : second parameter and its (N2,) values (columns).
-    lyapunov : (N1, N2, 2) exponents per unit time (lambda1 >= lambda2; NaN where failed).
+    lyapunov : (N1, N2, d) exponents per unit time (decreasing; NaN where failed), d = 2n.
     period : (N1, N2) detected period (0 = not periodic with p <= 32).
-    status, motion : (N1, N2) strings as in :class:`Sweep`.
+    status, motion : (N1, N2) strings as in :class:`Sweep` (for n > 1 ``motion`` combines the
+        classes of all clearance elements: one category per combination).
     meta : parameters, sizes, version, timing.
+    element_motion : (N1, N2, E) class of every element (n > 1; None for n = 1).
+    elements : (E,) the elements' names (n > 1; None for n = 1).
 
     Example
     -------
@@ -597,6 +648,8 @@ class Map2D:
     status: np.ndarray
     motion: np.ndarray
     meta: dict = field(default_factory=dict)
+    element_motion: np.ndarray | None = None
+    elements: np.ndarray | None = None
 
     _ARRAYS = ("values", "values2", "lyapunov", "period", "status", "motion")
 
@@ -621,6 +674,8 @@ class Map2D:
             "chaotic_cells": int(np.sum(self.largest[fin] > 0)),
             "largest_lyapunov_range": ([float(self.largest[fin].min()), float(self.largest[fin].max())]
                                        if fin.any() else None),
+            **({} if self.element_motion is None else {"motions": {
+                str(k): int(n) for k, n in zip(*np.unique(self.motion, return_counts=True))}}),
         }
 
     def save(self, path: str | os.PathLike[str], force: bool = False) -> tuple[Path, Path]:
@@ -632,6 +687,10 @@ class Map2D:
         table = ([self.param, self.param2, "lambda1", "period", "status", "motion"],
                  [self.values[I.ravel()], self.values2[J.ravel()], self.lyapunov[..., 0].ravel(),
                   self.period.ravel(), self.status.ravel(), self.motion.ravel()])
+        if self.element_motion is not None:
+            arrays.update(element_motion=self.element_motion, elements=self.elements)
+            table[0].extend(f"motion_{e}" for e in self.elements)
+            table[1].extend(self.element_motion[..., k].ravel() for k in range(len(self.elements)))
         return save_result(path, "map2d", arrays, {"summary": self.summary(), "meta": self.meta},
                            table, force)
 
@@ -641,7 +700,8 @@ class Map2D:
         data, meta = load_result(path, "map2d", (*cls._ARRAYS, "param", "param2"), "map file",
                                  "a gearsym 2-D map")
         return cls(str(data["param"]), data["values"], str(data["param2"]), data["values2"],
-                   data["lyapunov"], data["period"], data["status"], data["motion"], meta)
+                   data["lyapunov"], data["period"], data["status"], data["motion"], meta,
+                   data.get("element_motion"), data.get("elements"))
 
 
 # --------------------------------------------------------------------------- public drivers
@@ -659,6 +719,64 @@ def _status_names(codes: np.ndarray) -> np.ndarray:
 
 def _motion_names(bits: np.ndarray) -> np.ndarray:
     return _str_array([motion_class(int(b)) for b in np.ravel(bits)]).reshape(np.shape(bits))
+
+
+def _motions(base: GearParams | Model, bits: np.ndarray):
+    """(motion, element_motion, elements) of the visited bits of a sweep or map.
+
+    For one coordinate: the paper's motion class of the region bits, no per-element arrays.  For
+    n > 1 (element-branch bits, :func:`gearsym.numeric.flow.element_motions`): ``motion`` the
+    combined class "mesh single-sided, bearing_p no-contact, ..." (one category per combination
+    of the elements' classes), ``element_motion`` (..., E) the class of every element.
+    """
+    s = as_model(base).structure
+    if s.n == 1:
+        return _motion_names(bits), None, None
+    names = [e.name for e in s.elements]
+    flat = np.ravel(bits)
+    per = [element_motions(int(b), names) for b in flat]
+    elem = _str_array([c for m in per for c in m.values()]).reshape(np.shape(bits) + (len(names),))
+    combined = _str_array([", ".join(f"{k} {v}" for k, v in m.items()) for m in per])
+    return combined.reshape(np.shape(bits)), elem, _str_array(names)
+
+
+def _state_meta(base: GearParams | Model) -> dict:
+    """The state's component names and the clearance elements, for the result's metadata."""
+    s = as_model(base).structure
+    if s.n == 1:
+        return {}
+    return {"state": state_names(s.coordinates)[1:-1].split(", "),
+            "elements": [e.name for e in s.elements]}
+
+
+def _start_state(base: GearParams | Model, x0: Any) -> tuple[float, ...]:
+    """The checked initial state (2n numbers) as a tuple; ``(0, 0)`` means rest for any n."""
+    s = as_model(base).structure
+    d = 2 * s.n
+    if d > 2 and np.size(x0) == 2 and not np.any(np.asarray(x0, dtype=float)):
+        x0 = np.zeros(d)
+    x = _check_state(x0, dim=d, coords=s.coordinates)
+    if x.ndim != 1:
+        raise InputError(f"x0 must be one state {state_names(s.coordinates)}")
+    return tuple(float(v) for v in x)
+
+
+def state_index(meta_or_base: Any, name: str) -> int:
+    """Index of the state component ``name`` (a coordinate ``q`` or its velocity ``q'``).
+
+    ``meta_or_base``: a model / GearParams, or a result's ``meta`` (its ``"state"`` list; a
+    one-coordinate result has ``(u, u')``).  InputError naming the allowed names otherwise.
+
+    >>> state_index(GearParams(), "u'")
+    1
+    """
+    if isinstance(meta_or_base, dict):
+        names = list(meta_or_base.get("state") or ["u", "u'"])
+    else:
+        names = state_names(as_model(meta_or_base).structure.coordinates)[1:-1].split(", ")
+    if name not in names:
+        raise InputError(f"state component {name!r} is not one of this model's: {', '.join(names)}")
+    return names.index(name)
 
 
 def _check_chunk_size(chunk_size: Any) -> int:
@@ -721,10 +839,8 @@ def bifurcation_sweep(
     record = _check_count(record, "record", 1)
     if not isinstance(lyapunov, bool):
         raise InputError(f"lyapunov={lyapunov!r} must be True or False")
-    x = _check_state(x0)
-    if x.ndim != 1:
-        raise InputError("x0 must be one state (u, u')")
-    x0t = (float(x[0]), float(x[1]))
+    x0t = _start_state(base, x0)
+    d = len(x0t)
     if sweep not in SWEEP_MODES:
         raise InputError(f"sweep={sweep!r}; allowed: {', '.join(SWEEP_MODES)}")
     theta = float(theta)
@@ -742,11 +858,11 @@ def bifurcation_sweep(
             "engine": ENGINE_FINGERPRINT, "format": CHUNK_FORMAT}
     spec_hash = _hash(spec, [vals])
     ckpt = Checkpoint(checkpoint_dir, spec_hash)
-    nl = 2 if lyapunov else 0
+    nl = d if lyapunov else 0
 
     def expect(n: int) -> dict[str, tuple]:
-        return {"points": (n, record, 2), "lyapunov": (n, nl), "status": (n,), "visited": (n,),
-                "final": (n, 2)}
+        return {"points": (n, record, d), "lyapunov": (n, nl), "status": (n,), "visited": (n,),
+                "final": (n, d)}
 
     def slices(n: int) -> list[tuple[int, int]]:
         return [(s, min(n, s + chunk_size)) for s in range(0, n, chunk_size)]
@@ -796,7 +912,7 @@ def bifurcation_sweep(
     points = parts["points"]
     lyap = parts["lyapunov"] if lyapunov else None
     status = _status_names(parts["status"])
-    motion = _motion_names(parts["visited"])
+    motion, elem_motion, elems = _motions(base, parts["visited"])
     period = np.concatenate([detect_periods(points[a:a + _PERIOD_BLOCK])
                              for a in range(0, points.shape[0], _PERIOD_BLOCK)])
     meta = {
@@ -817,9 +933,10 @@ def bifurcation_sweep(
         "executor": type(executor).__name__ if executor is not None else "SerialExecutor",
         "command": command,
         "poincare_convention": "points[k] = x(theta/omega + (transient + k + 1) T)",
+        **_state_meta(base),
     }
     return Sweep(param, np.concatenate(all_vals), points, lyap, _str_array(direction), status,
-                 period, motion, meta)
+                 period, motion, meta, elem_motion, elems)
 
 
 def map2d(
@@ -878,10 +995,8 @@ def map2d(
     v2 = _values_array(values2, "values2")
     periods = _check_count(periods, "periods", 1)
     transient = _check_count(transient, "transient", 0)
-    x = _check_state(x0)
-    if x.ndim != 1:
-        raise InputError("x0 must be one state (u, u')")
-    x0t = (float(x[0]), float(x[1]))
+    x0t = _start_state(base, x0)
+    d = len(x0t)
     theta = float(theta)
     if not math.isfinite(theta):
         raise InputError(f"theta={theta} is not finite")
@@ -908,7 +1023,7 @@ def map2d(
     ckpt = Checkpoint(checkpoint_dir, spec_hash)
 
     def expect(n: int) -> dict[str, tuple]:
-        return {"lyapunov": (n, 2), "period": (n,), "status": (n,), "visited": (n,)}
+        return {"lyapunov": (n, d), "period": (n,), "status": (n,), "visited": (n,)}
 
     chains = []
     for i, a in enumerate(range(0, order.size, chunk_size)):
@@ -919,7 +1034,7 @@ def map2d(
         chains.append(_Chain("m", [(a, b)], mk, _chunk_cells, offset=i))
     stats = _run_chains(executor, chains, ckpt, expect, resume, progress, f"map {param}x{param2}")
 
-    lyap = np.zeros((N1 * N2, 2))
+    lyap = np.zeros((N1 * N2, d))
     period = np.zeros(N1 * N2, np.int64)
     status = np.zeros(N1 * N2, np.int64)
     visited = np.zeros(N1 * N2, np.int64)
@@ -937,7 +1052,9 @@ def map2d(
         "timing": {"seconds": time.perf_counter() - t_start, **stats},
         "executor": type(executor).__name__ if executor is not None else "SerialExecutor",
         "command": command,
+        **_state_meta(base),
     }
-    return Map2D(param, v1, param2, v2, lyap.reshape(N1, N2, 2), period.reshape(N1, N2),
-                 _status_names(status).reshape(N1, N2), _motion_names(visited).reshape(N1, N2),
-                 meta)
+    motion, elem_motion, elems = _motions(base, visited)
+    return Map2D(param, v1, param2, v2, lyap.reshape(N1, N2, d), period.reshape(N1, N2),
+                 _status_names(status).reshape(N1, N2), motion.reshape(N1, N2), meta,
+                 None if elem_motion is None else elem_motion.reshape(N1, N2, -1), elems)

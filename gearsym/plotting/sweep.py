@@ -13,29 +13,82 @@ from .style import COLORS, LABEL_U, figure, param_text, savefig
 _TEX = {"xi": r"\xi", "k1": "k_1", "omega": r"\omega", "f_e": "f_e", "f_av": r"f_{av}", "phi": r"\varphi"}
 
 
+#: Colours of the motion classes in the per-element strips and the n-D motion maps.
+MOTION_COLORS = {"no-impact": "#1f4e9a", "single-sided": "#2e8b57", "double-sided": "#c0392b",
+                 "no-contact": "#d68910", "back-side": "#8e44ad", "none": "#dddddd"}
+
+
 def _label(name: str) -> str:
+    if name.endswith("'"):
+        return rf"$\dot{{{_TEX.get(name[:-1], name[:-1])}}}$"
     return f"${_TEX.get(name, name)}$"
 
 
 def _fixed(meta: dict, *swept: str) -> str:
     """The parameters held fixed in a sweep, for its title (empty when the metadata lack them)."""
-    from ..params import GearParams
+    from ..params import PARAM_NAMES, GearParams
 
     values = (meta or {}).get("parameters")
-    return param_text(GearParams(**values), skip=swept) if values else ""
+    if not values:
+        return ""
+    if set(values) == set(PARAM_NAMES):
+        return param_text(GearParams(**values), skip=swept)
+    parts = [f"{k}={v:g}" for k, v in values.items() if k not in swept]
+    return "\n".join(", ".join(parts[i:i + 7]) for i in range(0, len(parts), 7))
 
 
-def plot_bifurcation(sweep, path, pdf: bool = False):
+def _edges(v) -> np.ndarray:
+    """Cell edges around sorted centres ``v`` (for pcolormesh)."""
+    v = np.asarray(v, dtype=float)
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5]) if v[0] == 0 else np.array([v[0] * 0.995, v[0] * 1.005])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def _element_strips(ax, sweep, dirs) -> None:
+    """One strip per clearance element (and direction): the element's motion class per value."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+
+    classes = list(MOTION_COLORS)
+    cmap = ListedColormap([MOTION_COLORS[c] for c in classes])
+    norm = BoundaryNorm(np.arange(len(classes) + 1) - 0.5, len(classes))
+    labels, row = [], 0
+    for k, e in enumerate(sweep.elements):
+        for d in dirs:
+            sel = sweep.direction == d
+            vals = sweep.values[sel]
+            o = np.argsort(vals, kind="stable")
+            idx = np.array([classes.index(str(c)) for c in sweep.element_motion[sel, k][o]])
+            ax.pcolormesh(_edges(vals[o]), [row - 0.45, row + 0.45], idx[None, :], cmap=cmap,
+                          norm=norm, rasterized=True)
+            labels.append(str(e) if d == "independent" else f"{e} ({d})")
+            row += 1
+    ax.set_yticks(range(row))
+    ax.set_yticklabels(labels)
+    ax.set_ylim(row - 0.5, -0.5)
+    ax.grid(False)
+    present = sorted({str(c) for c in np.ravel(sweep.element_motion)}, key=classes.index)
+    ax.legend(handles=[Patch(color=MOTION_COLORS[c], label=c) for c in present], loc="upper center",
+              bbox_to_anchor=(0.5, -0.35 if row < 4 else -0.2), ncol=min(3, len(present)),
+              frameon=False)
+
+
+def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = None):
     """Bifurcation diagram of a :class:`~gearsym.numeric.sweep.Sweep`: u of the Poincaré points.
 
     Small dots, one column per parameter value; with ``sweep="both"`` the up branch and the down
     branch in two colours (slightly offset markers so both stay visible).  When the sweep holds
     Lyapunov exponents, a second panel beneath shows lambda1 and lambda2 against the parameter.
+    For an n-coordinate model the dots are the chosen state component and a strip per clearance
+    element beneath shows that element's motion class at every value (colour legend below).
 
     Parameters
     ----------
     sweep : the Sweep.
     path : PNG file to write (atomically); ``pdf`` also writes the .pdf.
+    coordinate : the state component shown (e.g. ``"u_p"`` or ``"u_p'"``; default the first).
 
     Returns
     -------
@@ -50,20 +103,30 @@ def plot_bifurcation(sweep, path, pdf: bool = False):
     >>> plot_bifurcation(s, os.path.join(tempfile.mkdtemp(), "b.png"))[0].suffix
     '.png'
     """
+    from ..numeric.sweep import state_index
+
     lyap = sweep.lyapunov
-    if lyap is not None:
-        fig, axes = figure(2, 1, size=(6.8, 6.0), sharex=True, height_ratios=(2.2, 1.0))
-        ax, axl = axes
+    dirs = [d for d in ("independent", "up", "down") if np.any(sweep.direction == d)]
+    strips = sweep.element_motion is not None
+    comp = coordinate or sweep.state[0]
+    col = state_index(sweep.meta, comp)
+    rows = [2.2] + ([1.0] if lyap is not None else []) + ([0.25 * len(dirs) * len(sweep.elements)]
+                                                           if strips else [])
+    if len(rows) > 1:
+        fig, axes = figure(len(rows), 1, size=(6.8, 4.2 + 1.8 * (len(rows) - 1)), sharex=True,
+                           height_ratios=rows)
+        ax = axes[0]
+        axl = axes[1] if lyap is not None else None
+        axs = axes[-1] if strips else None
     else:
         fig, ax = figure(size=(6.8, 4.2))
-        axl = None
-    dirs = [d for d in ("independent", "up", "down") if np.any(sweep.direction == d)]
+        axl = axs = None
     colours = {"independent": COLORS[0], "up": COLORS[0], "down": COLORS[1]}
     markers = {"independent": ".", "up": ".", "down": "."}
     for d in dirs:
         sel = sweep.direction == d
         vals = sweep.values[sel]
-        u = sweep.points[sel, :, 0]
+        u = sweep.points[sel, :, col]
         x = np.repeat(vals, u.shape[1])
         y = u.ravel()
         ok = np.isfinite(y)
@@ -77,9 +140,12 @@ def plot_bifurcation(sweep, path, pdf: bool = False):
                      label=r"$\lambda_1$" + ("" if label is None else f" ({label.split()[1]})"))
             axl.plot(vals[order], lyap[sel][order, 1], ls, color=COLORS[2] if d != "down" else COLORS[3],
                      lw=0.8, label=r"$\lambda_2$" + ("" if label is None else f" ({label.split()[1]})"))
-    for b in (-1, 1):
-        ax.axhline(b, color="0.5", ls=":", lw=0.7)
-    ax.set_ylabel(LABEL_U + " (Poincaré points)")
+    if not strips:
+        for b in (-1, 1):
+            ax.axhline(b, color="0.5", ls=":", lw=0.7)
+        ax.set_ylabel(LABEL_U + " (Poincaré points)")
+    else:
+        ax.set_ylabel(_label(comp) + " (Poincaré points)")
     meta = sweep.meta or {}
     ax.set_title(f"bifurcation diagram over {_label(sweep.param)}"
                  + (f" ({meta.get('sweep')})" if meta.get("sweep") not in (None, "independent") else "")
@@ -89,18 +155,45 @@ def plot_bifurcation(sweep, path, pdf: bool = False):
     if axl is not None:
         axl.axhline(0.0, color="0.4", lw=0.7)
         axl.set_ylabel("Lyapunov exponents")
-        axl.set_xlabel(_label(sweep.param))
         axl.legend(loc="best", ncol=2)
-    else:
-        ax.set_xlabel(_label(sweep.param))
+    if axs is not None:
+        _element_strips(axs, sweep, dirs)
+        axs.set_ylabel("motion")
+    (axs if axs is not None else axl if axl is not None else ax).set_xlabel(_label(sweep.param))
     return savefig(fig, path, pdf=pdf)
+
+
+def _motion_panel(fig, ax, m, X, Y, o1, o2) -> None:
+    """The combined motion class of an n-D :class:`~gearsym.numeric.sweep.Map2D` as categories."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+
+    em = m.element_motion[np.ix_(o1, o2)]
+    names = [str(e) for e in m.elements]
+    quiet = [k for k in range(len(names)) if np.all(em[..., k] == "no-contact")]
+    keep = [k for k in range(len(names)) if k not in quiet]
+    key = np.array([["; ".join(f"{names[k]} {em[i, j, k]}" for k in keep) or "all no-contact"
+                     for j in range(em.shape[1])] for i in range(em.shape[0])])
+    cats, idx = np.unique(key, return_inverse=True)
+    idx = idx.reshape(key.shape)
+    palette = list(COLORS) + ["#a6cee3", "#fb9a99", "#b2df8a", "#fdbf6f", "#cab2d6", "#ffff99"]
+    cmap = ListedColormap([palette[i % len(palette)] for i in range(len(cats))])
+    ax.pcolormesh(X, Y, idx.T, cmap=cmap, norm=BoundaryNorm(np.arange(len(cats) + 1) - 0.5, len(cats)),
+                  rasterized=True)
+    ax.set_title("motion class of the clearances"
+                 + (f"\n({', '.join(names[k] for k in quiet)}: no-contact everywhere)" if quiet else ""))
+    ax.legend(handles=[Patch(color=cmap(i), label=c) for i, c in enumerate(cats)], fontsize=7,
+              loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, frameon=False)
 
 
 def plot_map2d(m, path, pdf: bool = False):
     """Heat maps of a :class:`~gearsym.numeric.sweep.Map2D`: largest Lyapunov exponent, period.
 
     Left: lambda1 with a diverging colour scale centred at 0 (chaos red).  Right: the detected
-    period (0 = not periodic with p <= 32) on a discrete scale.
+    period (0 = not periodic with p <= 32) on a discrete scale.  For an n-coordinate model a
+    third panel shows the combined motion class of the clearance elements (one colour per
+    combination that occurs, named in the legend; elements in ``no-contact`` everywhere on the
+    map are left out of the names and listed in the title).
 
     Returns
     -------
@@ -117,16 +210,13 @@ def plot_map2d(m, path, pdf: bool = False):
     """
     from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm
 
-    fig, (a1, a2) = figure(1, 2, size=(11.0, 4.4))
+    nd = m.element_motion is not None
+    if nd:
+        fig, (a1, a2, a3) = figure(1, 3, size=(16.5, 4.8))
+    else:
+        fig, (a1, a2) = figure(1, 2, size=(11.0, 4.4))
     v1, v2 = m.values, m.values2
-
-    def edges(v):
-        v = np.asarray(v, dtype=float)
-        if v.size == 1:
-            return np.array([v[0] - 0.5, v[0] + 0.5]) if v[0] == 0 else np.array([v[0] * 0.995, v[0] * 1.005])
-        mid = 0.5 * (v[1:] + v[:-1])
-        return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
-
+    edges = _edges
     o1, o2 = np.argsort(v1, kind="stable"), np.argsort(v2, kind="stable")
     X, Y = edges(v1[o1]), edges(v2[o2])
     lam = m.lyapunov[..., 0][np.ix_(o1, o2)]
@@ -149,7 +239,11 @@ def plot_map2d(m, path, pdf: bool = False):
     cb.ax.set_yticklabels([str(lv) if lv else "none" for lv in levels])
     cb.set_label("detected period")
     a2.set_title("period of the Poincaré set")
-    for a in (a1, a2):
+    panels = (a1, a2)
+    if nd:
+        _motion_panel(fig, a3, m, X, Y, o1, o2)
+        panels = (a1, a2, a3)
+    for a in panels:
         a.set_xlabel(_label(m.param))
         a.set_ylabel(_label(m.param2))
         a.grid(False)
