@@ -1,12 +1,20 @@
-"""``gearsym attractors [--grid N]``: coexisting attractors and basins by multi-start (one batch)."""
+"""``gearsym attractors [--grid N]``: coexisting attractors and basins by multi-start (one batch).
+
+For an n-coordinate model the initial states lie on a 2-D slice of the state: ``--slice A B``
+names the two components varied over ``--u-range`` x ``--v-range`` (default the first
+coordinate and its velocity), ``--x0`` (2n numbers) the state the others are held at (default
+rest)::
+
+    gearsym attractors --config bearing.toml --slice u_p "u_p'" --u-range -1 1 --v-range -1 1
+"""
 
 from __future__ import annotations
 
 import argparse
 
 from .. import defaults as D
-from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, nonnegative_int,
-                     params_from, positive_int, written)
+from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit,
+                     finite_float, initial_state, nonnegative_int, params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -14,9 +22,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--grid", type=positive_int, default=D.ATTRACTORS_GRID,
                    help=f"N for an N x N grid of initial states (default {D.ATTRACTORS_GRID})")
     p.add_argument("--u-range", type=finite_float, nargs=2, default=D.ATTRACTORS_U_RANGE, metavar=("LO", "HI"),
-                   help="u range of the initial states (default {:g} {:g})".format(*D.ATTRACTORS_U_RANGE))
+                   help="range of the first slice component, u for the paper's model "
+                        "(default {:g} {:g})".format(*D.ATTRACTORS_U_RANGE))
     p.add_argument("--v-range", type=finite_float, nargs=2, default=D.ATTRACTORS_V_RANGE, metavar=("LO", "HI"),
-                   help="u' range of the initial states (default {:g} {:g})".format(*D.ATTRACTORS_V_RANGE))
+                   help="range of the second slice component, u' for the paper's model "
+                        "(default {:g} {:g})".format(*D.ATTRACTORS_V_RANGE))
+    p.add_argument("--slice", nargs=2, metavar=("A", "B"), default=None,
+                   help="the two state components varied (e.g. u_p \"u_p'\"); default the first "
+                        "coordinate and its velocity; the others are held at --x0 (default rest)")
+    add_state_options(p)
     p.add_argument("--transient", type=nonnegative_int, default=D.ATTRACTORS_TRANSIENT,
                    help=f"periods discarded (default {D.ATTRACTORS_TRANSIENT})")
     p.add_argument("--record", type=positive_int, default=D.ATTRACTORS_RECORD,
@@ -32,14 +46,19 @@ def run(args: argparse.Namespace) -> int:
 
     plot = check_writable(args.plot, "--plot") if args.plot else None
     params = params_from(args)
+    x0 = initial_state(args, params)
     s = find_attractors(params, grid=args.grid, u_range=tuple(args.u_range), v_range=tuple(args.v_range),
-                        transient=args.transient, record=max(2, args.record), seed=args.seed)
+                        transient=args.transient, record=max(2, args.record), seed=args.seed,
+                        slice=None if args.slice is None else tuple(args.slice), base_state=x0)
     d = s.to_dict()
+    a_, b_ = s.slice
+    others = [f"{c}={v:g}" for c, v in zip(s.state, s.base_state) if c not in s.slice]
     lines = [f"{len(s.attractors)} attractor(s) from {args.grid}x{args.grid} initial states "
-             f"(u in {s.u_range}, u' in {s.v_range}), f_av={params.f_av}:"]
+             f"({a_} in {s.u_range}, {b_} in {s.v_range}"
+             + (f"; {', '.join(others)}" if others else "") + f"), f_av={params.f_av}:"]
     for i, a in enumerate(s.attractors):
         per = f"period {a.period}" if a.period else "non-periodic"
-        fp = "" if a.fixed_point is None else f"  x* = ({a.fixed_point[0]:.8f}, {a.fixed_point[1]:.8f})"
+        fp = "" if a.fixed_point is None else "  x* = (" + ", ".join(f"{v:.8f}" for v in a.fixed_point) + ")"
         lines.append(f"  [{i}] {per:<13} {a.motion:<13} basin {100 * a.basin_fraction:6.2f}%  "
                      f"lambda1 = {a.max_lyapunov:+.5f}  mapping {a.mapping or '-'}{fp}")
     for n in s.notes:

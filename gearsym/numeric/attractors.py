@@ -1,6 +1,9 @@
 """Coexisting attractors and their basins by multi-start (one batch of trajectories).
 
-Every initial state (u, u') of an N x N grid over a box (or of a seeded random set) is integrated
+The initial states lie on a 2-D slice of the state space: two named components (for the paper's
+model u and u'; for an n-coordinate model any two of q_1 .. q_n, q_1' .. q_n', default the first
+coordinate and its velocity) vary over a box, the others are held at the values of a base state
+(default rest).  Every initial state of an N x N grid over the box (or of a seeded random set) is integrated
 in ONE :func:`~gearsym.numeric.flow.run_batch` call: ``transient`` periods discarded, ``record``
 stroboscopic points kept.  Each trajectory's Poincaré set is then classified:
 
@@ -13,7 +16,8 @@ stroboscopic points kept.  Each trajectory's Poincaré set is then classified:
   from its points to the representative's long Poincaré cloud (``lyapunov_periods`` points) is
   below ``CHAOS_TOL`` times the cloud's size.
 
-For each attractor: period, motion class (regions visited over the record), basin fraction
+Periodic sets are compared in the full state (all 2n components).  For each attractor: period,
+motion class (regions visited over the record; for n > 1 the class of every clearance element), basin fraction
 (share of the initial states it attracts), the largest Lyapunov exponent from a tangent+QR run
 (:func:`~gearsym.numeric.lyapunov.exponents_from_sums`) started on it, its Poincaré points and,
 for a periodic one, the fixed point refined by shooting with its Floquet multipliers.
@@ -27,9 +31,9 @@ import numpy as np
 
 from .. import defaults as D
 from ..errors import InputError
-from ..model.convert import check_params
+from ..model.convert import as_model, check_params
 from ..params import GearParams
-from .flow import _check_count, motion_class, run_batch
+from .flow import _check_count, _check_state, element_motions, motion_class, run_batch, state_names
 from .lyapunov import exponents_from_sums
 from .orbits import find_periodic_orbit
 from .periods import detect_periods
@@ -44,8 +48,9 @@ LYAPUNOV_PERIODS = 2000
 class Attractor:
     """One attractor found by :func:`find_attractors`.
 
-    period (None when not periodic), motion class, basin_fraction, max_lyapunov (per unit time),
-    points (its Poincaré points), mapping (P_i structure of one period, periodic only),
+    period (None when not periodic), motion class (for n > 1 the combined class of the
+    clearance elements, ``elements`` the class of each), basin_fraction, max_lyapunov (per unit
+    time), points (its Poincaré points, full states), mapping (P_i structure of one period, periodic only),
     fixed_point and multipliers (shooting refinement, periodic only), count (initial states).
     """
 
@@ -58,10 +63,13 @@ class Attractor:
     fixed_point: np.ndarray | None
     multipliers: np.ndarray | None
     count: int
+    elements: dict | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
+        extra = {} if self.elements is None else {"elements": dict(self.elements)}
         return {
+            **extra,
             "period": self.period,
             "motion": self.motion,
             "basin_fraction": float(self.basin_fraction),
@@ -81,7 +89,10 @@ class AttractorSet:
 
     attractors (sorted by decreasing basin fraction), labels (N x N ints into ``attractors`` for a
     grid, shape (N*N,) for a random set; -1: diverged or unclassified), u, v (the initial states,
-    same shape as labels), params, grid N, ranges, transient, record, seed.
+    same shape as labels), params, grid N, ranges (u_range, v_range: the box of the two slice
+    components), transient, record, seed; slice (the names of the two components), base_state
+    (the full state the slice passes through; its slice components are replaced by the grid),
+    state (all component names).
     """
 
     params: GearParams
@@ -96,6 +107,9 @@ class AttractorSet:
     record: int
     seed: int | None = None
     notes: list = field(default_factory=list)
+    slice: tuple = ("u", "u'")
+    base_state: np.ndarray | None = None
+    state: tuple = ("u", "u'")
 
     def to_dict(self) -> dict:
         """{"attractors": [...], "grid": N, "u_range", "v_range", "transient", "record", "seed",
@@ -111,6 +125,9 @@ class AttractorSet:
             "unclassified_fraction": float(np.mean(self.labels < 0)),
             "notes": list(self.notes),
             "params": self.params.as_dict(),
+            "slice": list(self.slice),
+            "state": list(self.state),
+            "base_state": None if self.base_state is None else self.base_state.tolist(),
         }
 
 
@@ -135,14 +152,20 @@ def find_attractors(
     *,
     theta: float = 0.0,
     lyapunov_periods: int = LYAPUNOV_PERIODS,
+    slice: tuple[str, str] | None = None,
+    base_state=None,
 ) -> AttractorSet:
     """Find the coexisting attractors of the stroboscopic map and their basins.
 
     Parameters
     ----------
-    params : the model parameters.
+    params : the model parameters (GearParams or any Model).
     grid : N; N x N initial states on a grid over u_range x v_range (or N*N random ones).
-    u_range, v_range : the box of initial states (u, u') at t = theta / omega.
+    u_range, v_range : the box of initial states at t = theta / omega: the ranges of the first
+        and the second slice component.
+    slice : the two state components varied (names of :func:`gearsym.numeric.flow.state_names`,
+        e.g. ``("u_p", "u_p'")``); default the first coordinate and its velocity.
+    base_state : the full state (2n numbers) the other components are held at; default rest.
     transient, record : periods discarded, then recorded per trajectory.
     seed : None for the grid; an int for N*N uniformly random initial states (numpy
         default_rng(seed)).
@@ -173,6 +196,18 @@ def find_attractors(
             raise InputError(f"{nm}={r!r} must satisfy low < high, both finite")
     u_range = (float(u_range[0]), float(u_range[1]))
     v_range = (float(v_range[0]), float(v_range[1]))
+    model = as_model(params)
+    st = model.structure
+    names = tuple(state_names(st.coordinates)[1:-1].split(", "))
+    sl = (names[0], names[st.n]) if slice is None else tuple(slice)
+    if len(sl) != 2 or sl[0] == sl[1] or any(c not in names for c in sl):
+        raise InputError(f"slice={slice!r} must name two different state components of "
+                         f"{', '.join(names)}")
+    i_u, i_v = names.index(sl[0]), names.index(sl[1])
+    base_x = (np.zeros(2 * st.n) if base_state is None else
+              _check_state(base_state, "base_state", 2 * st.n, st.coordinates).astype(float))
+    if base_x.ndim != 1:
+        raise InputError(f"base_state must be one state {state_names(st.coordinates)}")
     if seed is None:
         uu, vv = np.meshgrid(np.linspace(*u_range, grid), np.linspace(*v_range, grid), indexing="xy")
     else:
@@ -181,7 +216,8 @@ def find_attractors(
         rng = np.random.default_rng(int(seed))
         uu = rng.uniform(*u_range, grid * grid)
         vv = rng.uniform(*v_range, grid * grid)
-    X = np.stack([uu.ravel(), vv.ravel()], axis=1)
+    X = np.repeat(base_x[None, :], uu.size, axis=0)
+    X[:, i_u], X[:, i_v] = uu.ravel(), vv.ravel()
     res = run_batch(params, X, n_transient=transient, n_record=record, theta=theta)
     pts = res.poincare
     ok = res.status == 0
@@ -231,16 +267,24 @@ def find_attractors(
             mapping = ""
             if p:
                 points = r["cycle"]
-                orb = find_periodic_orbit(params, p, guess=points[-1], theta=theta)
-                if orb.converged:
+                try:
+                    orb = find_periodic_orbit(params, p, guess=points[-1], theta=theta)
+                except InputError as exc:  # shooting not (yet) available for this model
+                    notes.append(f"attractor {k}: no shooting refinement ({exc})")
+                    orb = None
+                if orb is not None and orb.converged:
                     fp, mu, mapping = orb.fixed_point, orb.multipliers, orb.mapping
-                else:
+                elif orb is not None:
                     notes.append(f"attractor {k}: shooting for period {p} did not converge")
             else:
                 points = ly.poincare[k]
-            attractors.append(Attractor(p or None, motion_class(int(ly.visited[k])),
-                                        count / X.shape[0], float(lam[k]), np.array(points),
-                                        mapping, fp, mu, count))
+            if st.n == 1:
+                motion, elems = motion_class(int(ly.visited[k])), None
+            else:
+                elems = element_motions(int(ly.visited[k]), [e.name for e in st.elements])
+                motion = ", ".join(f"{a} {b}" for a, b in elems.items())
+            attractors.append(Attractor(p or None, motion, count / X.shape[0], float(lam[k]),
+                                        np.array(points), mapping, fp, mu, count, elems))
     order = sorted(range(len(attractors)), key=lambda k: -attractors[k].count)
     remap = np.full(len(attractors) + 1, -1)
     for new, old in enumerate(order):
@@ -249,5 +293,6 @@ def find_attractors(
     attractors = [attractors[k] for k in order]
     shape = uu.shape if seed is None else (grid * grid,)
     return AttractorSet(params, attractors, labels.reshape(shape), uu.reshape(shape),
-                        vv.reshape(shape), grid, u_range, v_range, transient, record, seed, notes)
+                        vv.reshape(shape), grid, u_range, v_range, transient, record, seed, notes,
+                        sl, base_x, names)
 

@@ -110,6 +110,9 @@ def plot_continuation(result, path, pdf: bool = False):
 def plot_basins(aset, path, pdf: bool = False):
     """Basins of attraction in the (u, u') plane with the attractors' Poincaré points; saves ``path``.
 
+    For an n-coordinate model the plane is the attractor set's slice (``aset.slice``) and the
+    attractors' points are drawn projected onto it; the other components' values are in the title.
+
     >>> # plot_basins(find_attractors(GearParams(f_av=0.25)), "basins.png")
     """
     from matplotlib.colors import ListedColormap
@@ -124,20 +127,34 @@ def plot_basins(aset, path, pdf: bool = False):
                       shading="nearest")
     else:
         ax.scatter(aset.u, aset.v, c=lab + 1, cmap=cmap, vmin=-0.5, vmax=n + 0.5, s=6, alpha=0.5)
+    names = list(getattr(aset, "state", ("u", "u'")))
+    sl = list(getattr(aset, "slice", ("u", "u'")))
+    iu, iv = names.index(sl[0]), names.index(sl[1])
     for i, a in enumerate(aset.attractors):
         pts = np.asarray(a.points)
         per = f"period {a.period}" if a.period else f"non-periodic, $\\lambda_1$={a.max_lyapunov:.3f}"
-        ax.plot(pts[:, 0], pts[:, 1], "o" if a.period else ".", color=COLORS[i % len(COLORS)],
+        ax.plot(pts[:, iu], pts[:, iv], "o" if a.period else ".", color=COLORS[i % len(COLORS)],
                 mec="k", ms=7 if a.period else 2,
                 label=f"{per}, {a.motion} ({100 * a.basin_fraction:.1f}%)")
-    ax.axvline(1, color="k", lw=0.6)
-    ax.axvline(-1, color="k", lw=0.6)
     ax.set_xlim(*aset.u_range)
     ax.set_ylim(*aset.v_range)
-    ax.set_xlabel(LABEL_U)
-    ax.set_ylabel(LABEL_V)
-    ax.set_title("basins of attraction\n" + param_text(aset.params))
-    ax.legend(loc="upper left", fontsize=7.5)
+    if len(names) == 2:
+        ax.axvline(1, color="k", lw=0.6)
+        ax.axvline(-1, color="k", lw=0.6)
+        ax.set_xlabel(LABEL_U)
+        ax.set_ylabel(LABEL_V)
+        ax.set_title("basins of attraction\n" + param_text(aset.params))
+    else:
+        from .sweep import _label
+
+        ax.set_xlabel(_label(sl[0]))
+        ax.set_ylabel(_label(sl[1]))
+        rest = ", ".join(f"{c}={v:g}" for c, v in zip(names, aset.base_state) if c not in sl)
+        ax.set_title(f"basins of attraction on the slice ({sl[0]}, {sl[1]}); {rest}", fontsize=9)
+    if len(names) == 2:
+        ax.legend(loc="upper left", fontsize=7.5)
+    else:
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=7.5, frameon=False)
     return savefig(fig, path, pdf)
 
 
