@@ -24,6 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(default reports/figures/work_precision.png; the table goes into "
                         "--write-report)")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster run")
+    p.add_argument("--rows", choices=("all", "paper", "bearing"), default="all",
+                   help="which rows: all (default), paper (the paper-model and general-model "
+                        "rows) or bearing (the bearing-clearance model, n = 3)")
     p.add_argument("--progress", action="store_true", help="one line per step on stderr")
     add_config_option(p)
     add_force_option(p)
@@ -41,7 +44,8 @@ def run(args: argparse.Namespace) -> int:
         guard_output(report_path, "benchmarks", args.force, "--write-report")
     fig_path = check_writable(args.work_precision, "--work-precision") if args.work_precision else None
     rep = run_bench(quick=args.quick, progress=args.progress, workers=args.workers,
-                    dask=False if args.no_dask else None, work_precision=fig_path is not None)
+                    dask=False if args.no_dask else None, work_precision=fig_path is not None,
+                    rows=args.rows)
     if fig_path is not None:
         plot_work_precision(rep.work_precision, fig_path)
     if report_path is not None:

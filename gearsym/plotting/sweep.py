@@ -34,7 +34,7 @@ def _fixed(meta: dict, *swept: str) -> str:
     if set(values) == set(PARAM_NAMES):
         return param_text(GearParams(**values), skip=swept)
     parts = [f"{k}={v:g}" for k, v in values.items() if k not in swept]
-    return "\n".join(", ".join(parts[i:i + 7]) for i in range(0, len(parts), 7))
+    return "\n".join(", ".join(parts[i:i + 5]) for i in range(0, len(parts), 5))
 
 
 def _edges(v) -> np.ndarray:
@@ -75,7 +75,35 @@ def _element_strips(ax, sweep, dirs) -> None:
               frameon=False)
 
 
-def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = None):
+def _branch_overlay(ax, branch, col: int) -> None:
+    """A continued branch (:class:`~gearsym.numeric.continuation.ContinuationResult`) over a
+    diagram: the fixed point's component ``col``, solid where stable, dashed where not, and its
+    events as markers."""
+    pts = branch.branch
+    if not pts:
+        return
+    v = np.array([float(b.value) for b in pts])
+    y = np.array([float(b.fixed_point[col]) for b in pts])
+    st = np.array([bool(b.stable) for b in pts])
+    start = 0
+    labelled = set()
+    for i in range(1, len(pts) + 1):
+        if i == len(pts) or st[i] != st[start]:
+            seg = slice(start, min(i + 1, len(pts)))
+            lab = "period-1 branch, stable" if st[start] else "period-1 branch, unstable"
+            ax.plot(v[seg], y[seg], "-" if st[start] else "--", color="k", lw=1.0,
+                    label=None if lab in labelled else lab)
+            labelled.add(lab)
+            start = i
+    marks = {"period-doubling": "s", "fold": "^", "neimark-sacker": "D", "grazing": "o"}
+    for e in branch.events:
+        lab = e.type
+        ax.plot([e.value], [float(e.fixed_point[col])], marks.get(e.type, "x"), ms=6, mfc="none",
+                color=COLORS[1], label=None if lab in labelled else lab)
+        labelled.add(lab)
+
+
+def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = None, branch=None):
     """Bifurcation diagram of a :class:`~gearsym.numeric.sweep.Sweep`: u of the Poincaré points.
 
     Small dots, one column per parameter value; with ``sweep="both"`` the up branch and the down
@@ -89,6 +117,8 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
     sweep : the Sweep.
     path : PNG file to write (atomically); ``pdf`` also writes the .pdf.
     coordinate : the state component shown (e.g. ``"u_p"`` or ``"u_p'"``; default the first).
+    branch : optionally a continued branch drawn over the diagram (solid stable, dashed unstable,
+        its events as markers).
 
     Returns
     -------
@@ -140,6 +170,8 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
                      label=r"$\lambda_1$" + ("" if label is None else f" ({label.split()[1]})"))
             axl.plot(vals[order], lyap[sel][order, 1], ls, color=COLORS[2] if d != "down" else COLORS[3],
                      lw=0.8, label=r"$\lambda_2$" + ("" if label is None else f" ({label.split()[1]})"))
+    if branch is not None:
+        _branch_overlay(ax, branch, col)
     if not strips:
         for b in (-1, 1):
             ax.axhline(b, color="0.5", ls=":", lw=0.7)
@@ -150,8 +182,8 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
     ax.set_title(f"bifurcation diagram over {_label(sweep.param)}"
                  + (f" ({meta.get('sweep')})" if meta.get("sweep") not in (None, "independent") else "")
                  + (f"\n{_fixed(meta, sweep.param)}" if meta.get("parameters") else ""))
-    if len(dirs) > 1 or "up" in dirs or "down" in dirs:
-        ax.legend(loc="best", markerscale=8)
+    if len(dirs) > 1 or "up" in dirs or "down" in dirs or branch is not None:
+        ax.legend(loc="best", markerscale=8 if branch is None else 1, fontsize=7.5)
     if axl is not None:
         axl.axhline(0.0, color="0.4", lw=0.7)
         axl.set_ylabel("Lyapunov exponents")

@@ -501,6 +501,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
     from ..cli.common import check_writable_dir
     from ..plotting import paper as P
     from . import claims as C
+    from . import bearing_section as BS
     from . import response_section as RS
 
     S = QUICK if quick else FULL
@@ -542,6 +543,8 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
         ("checks", lambda: R.__setitem__("checks", compute_checks(S, R["mappings"]))),
         ("response", lambda: (R.__setitem__("response", RS.compute(quick)),
                               save(RS.figures(R["response"], figdir)))),
+        ("bearing", lambda: (R.__setitem__("bearing", BS.compute(quick)),
+                             save(BS.figures(R["bearing"], figdir)))),
         ("report", lambda: None),
     ]
     t_all = time.perf_counter()
@@ -555,6 +558,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
                 R["rows"] = rows
                 text = C.render_report(R, rows, files, timing, time.perf_counter() - t_all)
                 text += RS.section(R["response"])
+                text += BS.section(R["bearing"])
                 atomic_write(outp / "REPORT.md", text)
             else:
                 fn()
