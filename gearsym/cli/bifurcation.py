@@ -54,7 +54,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--lyapunov", action="store_true",
                    help="also compute both Lyapunov exponents over the recorded periods")
     p.add_argument("--sweep", choices=("independent", "up", "down", "both"), default="independent",
-                   help="independent: every value from (u0, v0); up/down/both: continue the "
+                   help="independent: every value from the initial state; up/down/both: continue the "
                         "attractor from the previous value (hysteresis)")
     add_state_options(p)
     add_coordinate_option(p)

@@ -1017,8 +1017,8 @@ def bearing_model():
     """The bearing-clearance model (:data:`BEARING_MODEL_FILE`, else the fallback), or None.
 
     >>> m = bearing_model()
-    >>> m is None or m.structure.n
-    3
+    >>> m is None or m.structure.n == 3
+    True
     """
     import tomllib
 

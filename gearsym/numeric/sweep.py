@@ -92,17 +92,17 @@ _PERIOD_BLOCK = 4096
 
 
 def _compute_fingerprint() -> str:
-    """sha256 of the engine's source as loaded in this process (kernel, tables, flow, codegen).
+    """sha256 of the engine's source as loaded in this process (kernels, tables, flow, codegen).
 
     Chunks carry it and the driver checks it, so a worker running different engine code (a
     stale install on a cluster node, a source edit between a crash and --resume) cannot mix
     results that would differ at roundoff and then, on chaotic attractors, everywhere.
     """
     from .. import codegen
-    from . import flow, kernel, propagator
+    from . import flow, kernel, kernel_nd, propagator
 
     h = hashlib.sha256()
-    for mod in (kernel, propagator, flow, codegen):
+    for mod in (kernel, kernel_nd, propagator, flow, codegen):
         try:
             h.update(Path(mod.__file__).read_bytes())
         except OSError:  # pragma: no cover - no source available
@@ -805,12 +805,14 @@ def bifurcation_sweep(
 
     Parameters
     ----------
-    base : the parameters held fixed.
-    param : the swept parameter (a GearParams field: xi, k1, omega, f_e, f_av, phi).
-    values : (N,) values of ``param`` (finite; each must give valid GearParams).
+    base : the parameters held fixed: GearParams (the paper's model) or any Model (n coordinates).
+    param : the swept parameter (a parameter of the model; for the paper's xi, k1, omega, f_e,
+        f_av, phi).
+    values : (N,) values of ``param`` (finite; each must give a valid model).
     transient, record : periods discarded, then recorded, per value.
-    lyapunov : also compute both exponents over the recorded periods (QR every period).
-    x0 : initial state (u, u') at t = theta / omega.
+    lyapunov : also compute all 2n exponents over the recorded periods (QR every period).
+    x0 : initial state at t = theta / omega: (u, u') for the paper's model, 2n numbers
+        (q_1 .. q_n, q_1' .. q_n') for an n-coordinate model; (0, 0) means rest for any n.
     sweep : "independent", "up", "down" or "both" (module docstring).
     theta : phase of the stroboscopic section.
     executor : a concurrent.futures.Executor (default: in-process, serial).

@@ -32,6 +32,14 @@ def test_bench_quick_json(capsys, tmp_path):
         else:
             assert w["seconds"] > 0 and w["compile_seconds"] > 0
             assert w["max_abs_diff"] <= 1e-4       # Dopri8 at rtol 1e-10 vs mpmath
+    from gearsym.numeric.bench import bearing_model
+
+    if bearing_model() is not None:  # the n-D rows: 6 exponents summing to the Liouville rate
+        assert any(n.startswith("bearing-bifurcation-") for n in names)
+        bl = next(w for n, w in by.items() if n.startswith("bearing-lyapunov-"))
+        assert bl["max_abs_diff"] <= 1e-9
+        for n in ("bearing-accuracy", "bearing-multipliers"):  # measured, or skipped with a note
+            assert n in by or any(x.startswith(f"{n} skipped") for x in out["notes"])
     kp = by["kernel-per-period"]["profile"]
     assert kp["substeps"] == 36 and kp["crossings_per_period"] > 0
     text = (tmp_path / "b.md").read_text()

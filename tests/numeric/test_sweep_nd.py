@@ -175,3 +175,14 @@ def test_attractors_on_a_slice_of_the_state(model):
     assert abs(sum(x.basin_fraction for x in s.attractors) + np.mean(s.labels < 0) - 1) < 1e-12
     with pytest.raises(InputError, match="slice"):
         find_attractors(model, grid=2, slice=("u", "u"))
+
+
+def test_process_pool_gives_the_serial_arrays_bit_for_bit(model, sweep):
+    from gearsym.numeric.executors import process_executor
+
+    with process_executor(2) as ex:
+        par = bifurcation_sweep(model, "f_av", np.linspace(0.02, 0.3, 6), transient=60, record=24,
+                                lyapunov=True, chunk_size=2, executor=ex)
+    np.testing.assert_array_equal(par.points, sweep.points)
+    np.testing.assert_array_equal(par.lyapunov, sweep.lyapunov)
+    np.testing.assert_array_equal(par.element_motion, sweep.element_motion)

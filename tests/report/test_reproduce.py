@@ -290,3 +290,29 @@ def test_frequency_response_section(run):
         assert any(float(lo) - 5e-5 <= f <= float(hi) + 5e-5 for f in folds), (lo, hi, folds)
     width = float(re.search(r"hysteresis band \(between the outermost folds\): ([0-9.]+)", sec).group(1))
     assert abs(width - (max(folds) - min(folds))) < 2e-4
+
+
+def test_bearing_section(run):
+    """The n-D section: its figures, and the rigid-bearing numbers it states equal the paper
+    model's sweep re-run through the CLI on the same values; the exponent sums meet tr A."""
+    from gearsym.numeric.bench import bearing_model
+    from gearsym.report.bearing_section import FAV, QUICK
+
+    out, summary, report = run
+    sec = report[report.index("## Bearing clearances (beyond the paper)"):]
+    if bearing_model() is None:
+        assert "Not computed" in sec
+        return
+    for f in ("bearing_bifurcation", "bearing_map2d"):
+        assert (out / "figures" / f"{f}.png").stat().st_size > 1000
+    d = _command_json(f"gearsym bifurcation --param f_av --from {FAV[0]} --to {FAV[1]} --num {QUICK.num} "
+                      f"--transient {QUICK.transient} --record {QUICK.record} --lyapunov")
+    m = re.search(r"values with lambda1 > 0: (\d+) \(bearings\) vs (\d+) \(rigid bearings\)", sec)
+    assert int(m.group(2)) == d["chaotic_values"]
+    p1 = re.search(r"attractor is period 1: (\d+) vs (\d+)", sec)
+    assert int(p1.group(2)) == d["periods_detected"].get("1", 0)
+    assert float(re.search(r"max deviation ([0-9.e+-]+)\)", sec).group(1)) <= 1e-9
+    for e in [x.name for x in bearing_model().structure.elements]:
+        line = next(ln for ln in sec.splitlines() if ln.startswith(f"- {e}: "))
+        assert sum(int(n) for n in re.findall(r" (\d+)(?:,| \()", line)) == QUICK.num
+    assert "Continued period-1 branch" in sec and "Two-parameter map f_av x omega" in sec
