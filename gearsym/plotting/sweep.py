@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import COLORS, LABEL_U, figure, param_text, savefig
+from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
 
 _TEX = {"xi": r"\xi", "k1": "k_1", "omega": r"\omega", "f_e": "f_e", "f_av": r"f_{av}", "phi": r"\varphi"}
 
@@ -173,9 +173,9 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
     if branch is not None:
         _branch_overlay(ax, branch, col)
     if not strips:
-        for b in (-1, 1):
+        for b in (-1, 1) if col == 0 else ():
             ax.axhline(b, color="0.5", ls=":", lw=0.7)
-        ax.set_ylabel(LABEL_U + " (Poincaré points)")
+        ax.set_ylabel((LABEL_U if col == 0 else LABEL_V) + " (Poincaré points)")
     else:
         ax.set_ylabel(_label(comp) + " (Poincaré points)")
     meta = sweep.meta or {}
