@@ -1008,7 +1008,7 @@ def _bound_notes(row: Workload | None) -> list[str]:
 #: pinion-gear pair with radial bearing clearances (3 coordinates, 3 clearances, 27 regions).
 BEARING_MODEL_FILE = Path(__file__).resolve().parents[1] / "examples" / "bearing_clearance.toml"
 #: Used while the shipped example is absent (set to None once it ships).
-BEARING_MODEL_FALLBACK: Path | None = Path("/work/notes/bearing_draft.toml")
+BEARING_MODEL_FALLBACK: Path | None = None
 #: f_av range of the bearing model's bench diagram.
 BEARING_FAV = (0.05, 0.25)
 
