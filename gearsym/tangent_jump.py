@@ -123,12 +123,105 @@ def tangent_jump(model, subset: str, *, x0=(1.5, 0.0), eps: float = 1e-5, half: 
             "det_fd": float(np.linalg.det(fd)), "det_expected": det_expected}
 
 
+def _region_flow_nd(A, t0: float, t1: float, d: int) -> np.ndarray:
+    """Phi(t1, t0) of Y' = A(t) Y for a d x d Jacobian callable (DOP853 at RTOL/ATOL)."""
+    def rhs(t, y):
+        return (np.asarray(A(t), dtype=float) @ y.reshape(d, d)).ravel()
+
+    sol = solve_ivp(rhs, (t0, t1), np.eye(d).ravel(), method="DOP853", rtol=RTOL, atol=ATOL)
+    return sol.y[:, -1].reshape(d, d)
+
+
+def tangent_jump_nd(model, *, x0=None, periods: float = 3.0, eps: float = 1e-5,
+                    min_speed: float = 1e-2) -> list[dict]:
+    """n coordinates: for the first well-separated crossing of every subset code met in a
+    baseline run from ``x0`` (default: the first element a gap width beyond its drive-side
+    boundary, at rest), finite differences of the baseline's flow map over an interval around it
+    against Phi_after S Phi_before, S the derived matrix of :func:`gearsym.symbolic.nd.crossings`
+    (the regions before and after from the crossing's own branches).  One dict per crossing with
+    ``code``, ``name``, ``error``, ``error_without_S``."""
+    from .codegen import compiled
+    from .numeric.baseline import baseline_trajectory
+    from .symbolic.nd import crossings as nd_crossings
+
+    m = as_model(model)
+    cm = compiled(m)
+    sm = cm.symbolic
+    d = 2 * m.structure.n
+    E = len(m.structure.elements)
+    L, G = cm.geometry(m)
+    if x0 is None:
+        x0 = np.zeros(d)
+        x0[: d // 2] = L[0] / float(L[0] @ L[0]) * (2 * G[0, 0] + G[0, 1])
+    tr = baseline_trajectory(m, x0, 0.0, periods * m.period, rtol=RTOL, atol=ATOL)
+    cr = tr["crossings"]
+    vals = dict(zip(m.structure.symbols, m.values))
+    S_of = {c.code: c.S for c in nd_crossings(m.structure)}
+    out, seen = [], set()
+    for i in range(1, len(cr) - 1):
+        tc, xc, e, code, name = cr[i]
+        if code in seen or abs(float(L[e] @ np.asarray(xc)[d // 2:])) < min_speed:
+            continue
+        h = min(0.5, 0.4 * (tc - cr[i - 1][0]), 0.4 * (cr[i + 1][0] - tc))
+        t0, t1 = tc - h, tc + h
+        start = baseline_trajectory(m, x0, 0.0, t0, rtol=RTOL, atol=ATOL)["x"][-1]
+        run = baseline_trajectory(m, start, t0, t1, rtol=RTOL, atol=ATOL)
+        if [c[3] for c in run["crossings"]] != [code]:
+            continue
+        tc, xc = run["crossings"][0][0], np.asarray(run["crossings"][0][1])
+        fd = np.empty((d, d))
+        for j in range(d):
+            dx = np.zeros(d)
+            dx[j] = eps
+            xp = baseline_trajectory(m, start + dx, t0, t1, rtol=RTOL, atol=ATOL)["x"][-1]
+            xm = baseline_trajectory(m, start - dx, t0, t1, rtol=RTOL, atol=ATOL)["x"][-1]
+            fd[:, j] = (xp - xm) / (2 * eps)
+        # the regions before and after: every element's branch at the crossing state
+        delta = L @ xc[: d // 2]
+        labs = ["+" if de > G[k, 0] else ("-" if de < -G[k, 1] else "0") for k, de in enumerate(delta)]
+        before = {0: "+", 1: "0", 2: "0", 3: "-"}[code % 4]
+        after = {0: "0", 1: "+", 2: "-", 3: "0"}[code % 4]
+        labs_b = tuple(before if k == e else labs[k] for k in range(E))
+        labs_a = tuple(after if k == e else labs[k] for k in range(E))
+        by = {r.branches: r for r in sm.regions}
+        A_b = sp.lambdify(sm.t, by[labs_b].jacobian.subs(vals), modules="numpy")
+        A_a = sp.lambdify(sm.t, by[labs_a].jacobian.subs(vals), modules="numpy")
+        S = np.asarray(sp.lambdify((sm.t, *sm.x), S_of[code].subs(vals), modules="numpy")(tc, *xc),
+                       dtype=float)
+        Pb, Pa = _region_flow_nd(A_b, t0, tc, d), _region_flow_nd(A_a, tc, t1, d)
+        seen.add(code)
+        out.append({"code": code, "name": name, "error": float(np.abs(fd - Pa @ S @ Pb).max()),
+                    "error_without_S": float(np.abs(fd - Pa @ Pb).max())})
+    return out
+
+
 def check_tangent_jump(model) -> tuple[bool, str]:
     """Every subset's derived S against the finite-difference tangent jump of the baseline, to 1e-6,
-    and det of the finite-difference Jacobian against the Liouville invariant, to 1e-6."""
+    and det of the finite-difference Jacobian against the Liouville invariant, to 1e-6 (for n
+    coordinates: every subset crossed from the energetic start, S against the jump, to 1e-6)."""
     from .symbolic.model import resolve
 
     m = as_model(model)
+    if m.structure.n > 1:
+        from .codegen import compiled
+
+        L, G = compiled(m).geometry(m)
+        d = 2 * m.structure.n
+        rs, codes = [], set()
+        for e in range(len(L)):  # one start per element: at rest, a gap width beyond its '+' side
+            x0 = np.zeros(d)
+            x0[: d // 2] = L[e] / float(L[e] @ L[e]) * (2 * G[e, 0] + G[e, 1])
+            for r in tangent_jump_nd(m, x0=x0):
+                if r["code"] not in codes:
+                    codes.add(r["code"])
+                    rs.append(r)
+        ok = bool(rs) and all(r["error"] <= 1e-6 for r in rs)
+        worst = max((r["error"] for r in rs), default=float("nan"))
+        n_codes = 4 * len(m.structure.elements)
+        return ok, (f"{len(rs)}/{n_codes} subsets crossed from one start per element; max |FD - "
+                    f"Phi S Phi| = {worst:.1e} (tol 1e-6): " +
+                    ", ".join(f"{r['name']} {r['error']:.1e} (without S {r['error_without_S']:.1e})"
+                              for r in rs))
     parts, ok = [], True
     crossed = find_crossings(m)
     missing = [ss.name for ss in resolve(m).subsets if ss.name not in crossed]
@@ -146,6 +239,10 @@ def check_tangent_jump(model) -> tuple[bool, str]:
 
 #: Nothing for the paper's ``gearsym verify`` (its S = I is checked symbolically).
 CHECKS: tuple = ()
+
+
+#: The check runs on n-coordinate models too (:func:`tangent_jump_nd`).
+ND_READY = True
 
 
 def model_checks(model) -> tuple[tuple[str, object], ...]:

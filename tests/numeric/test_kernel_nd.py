@@ -264,3 +264,18 @@ def test_poincare_points_match_the_mpmath_reference(x0):
     assert fast.n_cross[0] > 20
     ref = np.array([[float(a) for a in x] for x in precise_poincare(m, x0, 5, dps=30)])[1:]
     assert np.abs(fast.poincare[0] - ref).max() < 1e-12
+
+
+def test_derived_saltation_matches_the_tangent_jump_of_the_scipy_baseline():
+    """Contact-damped mesh: every subset's derived S against finite differences of the event-driven
+    baseline across one crossing; without S the mesh crossings miss by far more."""
+    from gearsym.tangent_jump import check_tangent_jump, tangent_jump_nd
+
+    m = _model("contact")
+    ok, detail = check_tangent_jump(m)
+    assert ok, detail
+    mesh = tangent_jump_nd(m)  # the default start: the mesh a gap width beyond its drive side
+    assert {r["code"] for r in mesh} >= {0, 1}
+    for r in mesh:
+        if r["code"] < 4:
+            assert r["error"] < 1e-8 and r["error_without_S"] > 1e-3
