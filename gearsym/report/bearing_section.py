@@ -86,8 +86,13 @@ def compute(quick: bool) -> dict:
               periods=S.map_periods, transient=S.map_transient)
     default = bifurcation_sweep(model, "f_av", [model.f_av], transient=S.transient,
                                 record=S.record, lyapunov=True)
+    # shooting from the end of that run: a slow spiral onto a stable orbit can look like another
+    # period over the record, so the orbit itself is what the section reports
+    from ..numeric.orbits import find_periodic_orbit
+
+    orbit = find_periodic_orbit(model, 1, default.points[0, -1])
     return {"model": model, "sweep": sweep, "paper": paper, "branch": branch, "why": why, "map": m,
-            "default": default, "rate": liouville_rate(model), "paper_rate": liouville_rate(GearParams()),
+            "default": default, "orbit": orbit, "rate": liouville_rate(model), "paper_rate": liouville_rate(GearParams()),
             "settings": S}
 
 
@@ -156,9 +161,21 @@ def section(R: dict) -> str:
                  f"{R['paper_rate']:.6g} (= -2 xi).")
     d = R["default"]
     per = int(d.period[0])
-    lines.append(f"- at the model's own f_av = {m.f_av:g} the attractor from rest is "
+    lines.append(f"- at the model's own f_av = {m.f_av:g} the Poincaré points from rest look "
                  + (f"period {per}" if per else "not periodic")
-                 + f" with lambda1 = {d.lyapunov[0, 0]:+.5f}; clearances: {d.motion[0]}.")
+                 + f" over the record, with lambda1 = {d.lyapunov[0, 0]:+.5f}; clearances: {d.motion[0]}.")
+    orb = R.get("orbit")
+    if orb is not None and orb.converged:
+        mu = np.abs(orb.multipliers)
+        k = int(np.argmax(mu))
+        ang = abs(float(np.angle(orb.multipliers[k])))
+        lines.append(f"  Newton from the last of those points converges to a period-1 orbit "
+                     f"({'stable' if orb.stable else 'unstable'}; largest |mu| = {mu[k]:.6f}, "
+                     f"log|mu| / T = {np.log(mu[k]) / m.period:+.5f}, angle {ang:.4f} rad = "
+                     f"2 pi / {2 * np.pi / ang:.3f}): "
+                     + ("the trajectory is spiralling onto this orbit, and its slow rotation is "
+                        "what the period detection reads as a longer period." if orb.stable and per != 1
+                        else "the attractor."))
     lines.append("")
     b = R["branch"]
     if b is None:
