@@ -252,6 +252,8 @@ def model_equations(model) -> str:
     from gearsym.model.invariants import liouville, saltation_matrix
 
     st = model.structure
+    if st.n > 1:
+        return _model_equations_nd(model)
     sm = symbolic_model(st)
     lv = liouville(st)
     x = sm.x
@@ -272,6 +274,48 @@ def model_equations(model) -> str:
         out.append(f"| ${_tex(subset_symbol(s.name))}$ | ${_tex(sp.Eq(x[0], s.u, evaluate=False))}$, "
                    f"${_tex(rel)}$: ${_tex(region_symbol(s.source))} \\to {_tex(region_symbol(s.target))}$ | "
                    f"${_cell(_tex(S))}$ | ${_tex(lv.det_s[s.code])}$ |")
+    out.append("")
+    return "\n".join(out)
+
+
+def _model_equations_nd(model) -> str:
+    """An n-coordinate model: M, C, K, load and forcing, the elements, and per element crossing its
+    saltation matrix (from :func:`gearsym.symbolic.nd.crossings`); the 3^E region fields are the
+    products of the elements' branches, printed in the derivation (``gearsym derive --config``)."""
+    import sympy as sp
+
+    from gearsym.model.clearance import symbolic_model
+    from gearsym.model.invariants import liouville
+    from gearsym.symbolic.nd import crossings
+
+    st = model.structure
+    sm = symbolic_model(st)
+    lv = liouville(st)
+    q = sp.Matrix([sp.Symbol(c) for c in st.coordinates])
+    t = sm.t
+    force = sp.Matrix([st.load[i] + sum((f.amplitude[i] * sp.cos(f.order * st.omega * t + f.phase)
+                                         for f in st.forcing), sp.Integer(0)) for i in range(st.n)])
+    out = [f"Coordinates $q = {_tex(q.T)}^T$, state $x = (q, q')$; "
+           r"$M q'' + C q' + K q + \sum_e l_e F_e = f(t)$ with", "",
+           "$$", rf"M = {_tex(sp.Matrix(st.mass))},\quad C = {_tex(sp.Matrix(st.damping))},\quad "
+           rf"K = {_tex(sp.Matrix(st.stiffness))},\quad f(t) = {_tex(force)}", "$$", "",
+           "| element | $l_e$ | gap $[-b^-, b^+]$ | $k_e(t)$ | damping |", "| --- | --- | --- | --- | --- |"]
+    for e in st.elements:
+        out.append(f"| `{e.name}` | ${_tex(sp.Matrix(e.direction).T)}$ | "
+                   f"$[{_tex(-e.gap_back)}, {_tex(e.gap_drive)}]$ | ${_tex(e.stiffness_expr(st.omega, t))}$ | "
+                   f"${_tex(e.damping)}$ ({e.damping_when}) |")
+    traces = {}
+    for tr in lv.trace:
+        traces[tr] = traces.get(tr, 0) + 1
+    out += ["", f"{len(sm.regions)} regions (every combination of the elements' branches "
+            r"$+$, gap, $-$); $\operatorname{tr} A_r$ over them: "
+            + ", ".join(f"${_tex(k)}$ ({v} regions)" for k, v in traces.items()) + ".", "",
+            r"| subset | element | crossing | saltation matrix $S$ | $\det S$ |",
+            "| --- | --- | --- | --- | --- |"]
+    for c in crossings(st):
+        out.append(f"| `{c.name}` | `{st.elements[c.element].name}` | "
+                   rf"`{c.before}` $\to$ `{c.after}` at $\delta = {_tex(c.value)}$ | "
+                   f"${_cell(_tex(c.S))}$ | ${_tex(c.det)}$ |")
     out.append("")
     return "\n".join(out)
 
