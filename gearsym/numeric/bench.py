@@ -1127,8 +1127,7 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
                           "max |engine - scipy| over the first 3 periods of the sample",
                           size=f"{len(sample)} x {n_sample} periods after {n_tr}, f_av "
                                f"{[round(p.f_av, 4) for p in sample]}",
-                          notes=f"{b_per_period * 1e3:.1f} ms per trajectory-period",
-                          check="reference timing"))
+                          notes=f"{b_per_period * 1e3:.1f} ms per trajectory-period (reference timing)"))
 
     # ---- the diagram on `workers` processes
     _say(progress, f"bearing-bifurcation-{nb}: {workers} worker processes")

@@ -82,12 +82,14 @@ def test_derive_nd_examples(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bearing_clearance.tex", "idler.tex"]
 
 
-def test_verify_nd_reports_numeric_checks_not_run(capsys):
-    code = main(["verify", "--config", str(EXAMPLES / "bearing_clearance.toml"), "--json"])
+def test_verify_nd_runs_every_check(capsys):
+    """verify --config on an n-D example: the symbolic n-D checks and every numeric check run
+    (none reported not run) and pass."""
+    code = main(["verify", "--config", str(EXAMPLES / "idler.toml"), "--json"])
     out = json.loads(capsys.readouterr().out)
-    ran = [c for c in out["checks"] if c["passed"] is not None]
-    assert code == 0 and out["passed"]
-    assert [c["name"] for c in ran] == ["nd_fields", "nd_saltation", "nd_grazing", "nd_liouville", "nd_sliding"]
-    assert all(c["passed"] for c in ran)
-    assert "lyapunov_sum" in out["not_run"] and "mpmath_agreement" in out["not_run"]
-    assert all("n-D engine" in c["detail"] for c in out["checks"] if c["passed"] is None)
+    names = [c["name"] for c in out["checks"]]
+    assert code == 0 and out["passed"] and not out.get("not_run")
+    assert names[:5] == ["nd_fields", "nd_saltation", "nd_grazing", "nd_liouville", "nd_sliding"]
+    assert {"mpmath_agreement", "tangent_vs_mpmath", "floquet_vs_scipy_fd", "monodromy_determinant",
+            "lyapunov_sum", "saltation_tangent_jump"} <= set(names)
+    assert all(c["passed"] is True for c in out["checks"])
