@@ -80,3 +80,29 @@ def test_lyapunov_prints_six_exponents_summing_to_the_trace(config, capsys):
     assert code == 0, err
     d = json.loads(out)
     assert len(d["exponents"]) == 6 and abs(d["sum"] - TRACE) < 1e-9
+
+
+EXAMPLE = pathlib.Path(__file__).resolve().parents[2] / "gearsym" / "examples" / "bearing_clearance.toml"
+
+
+def test_shipped_example_simulate_json_and_orbit_match_the_scipy_baseline(capsys):
+    """The issue's two commands on the shipped example, as written: the first Poincaré points from
+    rest against the SciPy event-driven baseline, the 6 multipliers (as [re, im] pairs) against
+    the eigenvalues of the baseline's finite-difference monodromy."""
+    from gearsym.model.toml import model_from_table
+    from gearsym.numeric.baseline import baseline_monodromy, baseline_poincare
+    import tomllib
+
+    code, out, _ = run_cli(["simulate", "--config", str(EXAMPLE), "--transient", "0", "--periods", "4",
+                            "--json"], capsys)
+    d = json.loads(out)
+    assert code == 0 and d["state"] == ["u", "u_p", "u_g", "u'", "u_p'", "u_g'"]
+    m = model_from_table(tomllib.loads(EXAMPLE.read_text())["model"])
+    ref = baseline_poincare(m, np.zeros(6), 0, 5)[1:]
+    assert np.abs(np.array(d["poincare"]) - ref).max() < 1e-8
+    code, out, _ = run_cli(["orbit", "--config", str(EXAMPLE), "--guess", *GUESS, "--json"], capsys)
+    orb = json.loads(out)
+    assert code == 0 and len(orb["multipliers"]) == 6 and all(len(p) == 2 for p in orb["multipliers"])
+    mu = np.array([complex(a, b) for a, b in orb["multipliers"]])
+    mu_fd = np.linalg.eigvals(baseline_monodromy(m, orb["fixed_point"]))
+    assert max(np.min(np.abs(mu_fd - z)) for z in mu) < 1e-6
