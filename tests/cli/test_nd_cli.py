@@ -1,53 +1,21 @@
 """The sweep, map and attractor commands on an n-coordinate model given by --config."""
 
 import json
+import pathlib
+import sys
 
 import numpy as np
 
-from gearsym.cli import main
 from gearsym.numeric.sweep import Sweep
 
-MODEL = """
-[model]
-name = "bearing_cli_test"
-coordinates = ["u", "u_p", "u_g"]
-omega = 0.61
-mass = [[1, 0, 0], [0, 2, 0], [0, 0, 2]]
-linear_damping = [[0, 0, 0], [0, 0.2, 0], [0, 0, 0.2]]
-load = ["f_av", 0, 0]
-[model.parameters]
-f_av = 0.1
-kappa = 4.0
-[[model.element]]
-name = "mesh"
-direction = [1, 1, -1]
-gap = 1
-stiffness = [1, 0.06]
-damping = 0.048
-[[model.element]]
-name = "bearing_p"
-direction = [0, 1, 0]
-gap = 0.5
-stiffness = ["kappa"]
-[[model.element]]
-name = "bearing_g"
-direction = [0, 0, 1]
-gap = 0.5
-stiffness = ["kappa"]
-[[model.forcing]]
-order = 1
-amplitude = [0.25, 0, 0]
-omega_power = 2
-"""
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "numeric"))
+from test_sweep_nd import BEARING as MODEL  # noqa: E402  (the same model as the sweep tests)
+
+from test_contract import run_cli as _run_cli  # noqa: E402
 
 
 def run_cli(capsys, *argv):
-    try:
-        rc = main(list(argv))
-    except SystemExit as exc:
-        rc = exc.code
-    out, err = capsys.readouterr()
-    return rc, out, err
+    return _run_cli(list(argv), capsys)
 
 
 def _config(tmp_path):
