@@ -152,8 +152,10 @@ def run_batch(
     B = max(len(plist), x.shape[0] if x.ndim == 2 else 1)
     if len(plist) == 1:
         plist = plist * B
-        W = np.ascontiguousarray(np.broadcast_to(W, (B, *W.shape[1:])))
-        bnd = np.ascontiguousarray(np.broadcast_to(bnd, (B, *bnd.shape[1:])))
+        # copies, writable like _forcing_arrays' stacks: a read-only view (broadcast_to with
+        # B = 1) would make numba compile or load a second specialisation of the kernel
+        W = np.broadcast_to(W, (B, *W.shape[1:])).copy()
+        bnd = np.broadcast_to(bnd, (B, *bnd.shape[1:])).copy()
     if x.ndim == 1:
         x = np.repeat(x[None, :], B, axis=0)
     if x.shape[0] != B or len(plist) != B:

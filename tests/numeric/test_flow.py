@@ -186,3 +186,27 @@ def test_bad_counts():
         simulate(GearParams(), periods=0)
     with pytest.raises(InputError):
         simulate(GearParams(), transient=-1)
+
+
+def test_one_kernel_specialisation_for_single_runs_and_batches(monkeypatch):
+    """A single run and a batch pass the kernel arguments of the same numba types.
+
+    A read-only table for one parameter set and a writable one for a batch are two
+    specialisations: every worker process would load (or compile) the second on its first
+    sweep chunk, after the warm-up had loaded only the first.
+    """
+    from gearsym.numeric import kernel
+
+    real = kernel.integrate_batch
+    seen = []
+
+    def spy(*args):
+        seen.append(tuple(real.typeof_pyval(a) for a in args))
+        return real(*args)
+
+    monkeypatch.setattr(kernel, "integrate_batch", spy)
+    p = GearParams()
+    run_batch(p, (0.0, 0.0), n_transient=1, n_record=2)
+    run_batch([p.with_(f_av=f) for f in (0.05, 0.07, 0.09)], (0.0, 0.0), n_transient=1, n_record=2)
+    run_batch(p, np.zeros((3, 2)), n_transient=1, n_record=2)
+    assert len(seen) == 3 and seen[0] == seen[1] == seen[2]
