@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 
 from .common import OutputFile, add_config_option, add_force_option, check_writable, guard_output, positive_int, written
 
@@ -27,6 +28,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rows", choices=("all", "paper", "bearing"), default="all",
                    help="which rows: all (default), paper (the paper-model and general-model "
                         "rows) or bearing (the bearing-clearance model, n = 3)")
+    p.add_argument("--no-peers", action="store_true",
+                   help="skip the library peers' rows (diffrax; run only with the peers extra)")
+    p.add_argument("--against", metavar="REV", default=None,
+                   help="also time the paper-model rows of another gearsym -- a git revision "
+                        "(e.g. the commit of a stored reports/benchmarks.md) or a source tree -- "
+                        "and this tree's, in fresh interpreters, alternating, each row's minimum "
+                        "over --rounds rounds, and report the ratios (target 1.15x)")
+    p.add_argument("--rounds", type=positive_int, default=3,
+                   help="rounds of the --against comparison (default 3)")
     p.add_argument("--progress", action="store_true", help="one line per step on stderr")
     add_config_option(p)
     add_force_option(p)
@@ -37,15 +47,28 @@ def run(args: argparse.Namespace) -> int:
     """Run ``gearsym bench`` with the parsed options; returns the exit status."""
     from ..numeric.bench import (format_table, plot_work_precision, run_bench, to_json_text,
                                  write_report)
+    from ..numeric.against import compare_against, comparison_markdown, resolve_reference
+    from ..errors import InputError
     from .bifurcation import command_line
 
+    if args.rounds != 3 and not args.against:
+        raise InputError(f"--rounds {args.rounds}: only meaningful with --against REV")
     report_path = check_writable(args.write_report, "--write-report") if args.write_report else None
     if report_path is not None:
         guard_output(report_path, "benchmarks", args.force, "--write-report")
     fig_path = check_writable(args.work_precision, "--work-precision") if args.work_precision else None
-    rep = run_bench(quick=args.quick, progress=args.progress, workers=args.workers,
-                    dask=False if args.no_dask else None, work_precision=fig_path is not None,
-                    rows=args.rows)
+    with tempfile.TemporaryDirectory(prefix="gearsym-ref-") as work:
+        # a bad --against fails here, before anything runs
+        ref_tree = resolve_reference(args.against, work) if args.against else None
+        rep = run_bench(quick=args.quick, progress=args.progress, workers=args.workers,
+                        dask=False if args.no_dask else None, work_precision=fig_path is not None,
+                        rows=args.rows, peers=not args.no_peers)
+        if ref_tree is not None:
+            cmp_ = compare_against(args.against, rounds=args.rounds, quick=args.quick,
+                                   workers=args.workers,
+                                   dask=not args.no_dask,
+                                   progress=args.progress, tree=ref_tree)
+            rep.comparison = cmp_.as_json()
     if fig_path is not None:
         plot_work_precision(rep.work_precision, fig_path)
     if report_path is not None:
@@ -59,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(format_table(rep) + "\n")
         for n in rep.notes:
             sys.stdout.write(f"note: {n}\n")
+        if rep.comparison is not None:
+            sys.stdout.write("\n".join(comparison_markdown(rep.comparison)))
         if fig_path is not None:
             sys.stdout.write(f"wrote {fig_path}\n")
         if report_path is not None:

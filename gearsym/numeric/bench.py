@@ -105,6 +105,7 @@ class BenchReport:
     total_seconds: float = 0.0
     notes: list[str] = field(default_factory=list)
     work_precision: dict | None = None
+    comparison: dict | None = None
 
     def as_json(self) -> dict:
         """``{"machine": {...}, "workloads": [...]}`` plus run information."""
@@ -117,6 +118,7 @@ class BenchReport:
             "total_seconds": self.total_seconds,
             "notes": self.notes,
             "work_precision": self.work_precision,
+            "comparison": self.comparison,
         }
 
 
@@ -229,7 +231,7 @@ ROW_GROUPS = ("all", "paper", "bearing")
 
 def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
               dask: bool | None = None, work_precision: bool = False,
-              rows: str = "all") -> BenchReport:
+              rows: str = "all", peers: bool = True) -> BenchReport:
     """Run every workload once (see the module docstring) and return the report.
 
     Parameters
@@ -241,6 +243,8 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     work_precision : also run :func:`run_work_precision` (``report.work_precision``).
     rows : "all", "paper" (the paper-model and general-model rows) or "bearing" (only the
         bearing-clearance model's rows, :func:`bearing_rows`).
+    peers : also run the library peers' rows (:func:`peer_rows`; they say "not installed"
+        without the ``peers`` extra).
 
     Returns
     -------
@@ -473,8 +477,9 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
 
     # ---- library peer: diffrax (JAX) on the same diagram, same Poincaré points
     par = next(w for w in W if w.name == f"bifurcation-{nb}")
-    W += peer_rows(base, np.linspace(0.05, 0.1, nb), n_tr, n_rec, loads, starts, refa, par.seconds,
-                   worst, progress, quick, notes)
+    if peers:
+        W += peer_rows(base, np.linspace(0.05, 0.1, nb), n_tr, n_rec, loads, starts, refa,
+                       par.seconds, worst, progress, quick, notes)
     if rows == "all":
         W += bearing_rows(quick, progress=progress, workers=workers, notes=notes)
     wp = None
@@ -599,6 +604,10 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
         if figure is not None:
             rel = os.path.relpath(Path(figure).resolve(), Path(path).resolve().parent)
         lines += work_precision_markdown(report.work_precision, rel)
+    if report.comparison is not None:
+        from .against import comparison_markdown
+
+        lines += comparison_markdown(report.comparison)
     text = "\n".join(lines)
     p = Path(path)
     atomic_write(p, text)
