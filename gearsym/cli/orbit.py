@@ -33,9 +33,6 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--tol {args.tol} must be > 0")
     coords = as_model(params).structure.coordinates
     if args.plot:
-        if len(coords) > 1:
-            raise InputError(f"--plot draws the (u, u') phase portrait of a one-coordinate model; this model has "
-                             f"{len(coords)} coordinates {tuple(coords)}")
         check_writable(args.plot, "--plot")
     guess = state_vector(params, args.guess, "--guess") if args.guess is not None else None
     orb = find_periodic_orbit(params, args.period, guess, theta=args.theta, tol=args.tol)
@@ -55,11 +52,12 @@ def run(args: argparse.Namespace) -> int:
     d["files"] = {}
     if args.plot and orb.converged:
         from ..numeric.flow import simulate
-        from ..plotting.analysis_basic import plot_orbit
+        from ..plotting.analysis_basic import plot_orbit, plot_orbit_elements
 
         tr = simulate(params, orb.fixed_point, transient=0, periods=orb.period, theta=args.theta,
                       samples_per_period=400)
-        d["files"]["plot"] = str(plot_orbit(orb, tr.samples, args.plot)[0])
+        draw = plot_orbit if len(coords) == 1 else plot_orbit_elements  # n > 1: per element
+        d["files"]["plot"] = str(draw(orb, tr.samples, args.plot)[0])
         text += "\n" + written(d["files"])
     emit(d, args.json, text)
     return 0 if orb.converged else 3

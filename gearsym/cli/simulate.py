@@ -12,7 +12,7 @@ import argparse
 
 from .. import defaults as D
 from ..numeric.flow import simulate
-from ..numeric.impacts import impact_alternation
+from ..numeric.impacts import element_impact_alternation, impact_alternation
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
 
@@ -39,16 +39,20 @@ def run(args: argparse.Namespace) -> int:
     if args.spectrum:
         check_writable(args.spectrum, "--spectrum")
     x0 = initial_state(args, params)
-    if len(x0) > 2 and (args.plot or args.spectrum):
+    if len(x0) > 2 and args.spectrum:
         from ..errors import InputError
 
-        raise InputError("--plot and --spectrum draw (u, u') of a one-coordinate model; for n "
-                         "coordinates use --json (full states) or gearsym bifurcation")
+        raise InputError("--spectrum is the amplitude spectrum of u of a one-coordinate model; for n "
+                         "coordinates use --plot (every element's deflection) or --json")
     tr = simulate(params, x0, transient=args.transient, periods=args.periods,
                   theta=args.theta, samples_per_period=200 if args.plot else 0)
     out = tr.to_dict()
     T = params.period
-    imp = impact_alternation(tr.crossings, args.theta / params.omega + args.transient * T, T, len(tr.poincare))
+    t_rec = args.theta / params.omega + args.transient * T
+    if tr.elements is None:
+        imp = impact_alternation(tr.crossings, t_rec, T, len(tr.poincare))
+    else:  # per clearance element
+        imp = element_impact_alternation(tr.crossings, list(tr.elements), t_rec, T, len(tr.poincare))
     out["impacts"] = imp
     files: dict[str, str] = {}
     if args.plot:
@@ -66,7 +70,12 @@ def run(args: argparse.Namespace) -> int:
     out["files"] = files
     if tr.elements is not None:
         ranges = ", ".join(f"{k} in [{a:.6g}, {b:.6g}]" for k, (a, b) in tr.deflection_range.items())
-        text = (f"motion: {tr.motion}\ndeflections: {ranges}\nperiod {tr.period or 'none detected'}, "
+        per = "; ".join(f"{k} {v['single_periods']} drive side only, {v['back_only_periods']} back side "
+                        f"only, {v['double_periods'] - v['back_only_periods']} both sides, "
+                        f"{v['no_impact_periods']} none" for k, v in imp.items())
+        text = (f"motion: {tr.motion}\ndeflections: {ranges}\n"
+                f"impacts per period over {len(tr.poincare)} periods: {per}\n"
+                f"period {tr.period or 'none detected'}, "
                 f"status {tr.status}\nlast Poincaré points {', '.join(out['state'])}:\n" +
                 "\n".join("  " + " ".join(f"{v:.10f}" for v in x) for x in tr.poincare[-5:]))
     else:

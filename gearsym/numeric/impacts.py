@@ -28,16 +28,50 @@ def impact_alternation(crossings, t_start: float, period: float, n: int) -> dict
     (2, 1, 1, 2)
     """
     cr = np.asarray(crossings, dtype=float).reshape(-1, 4)
-    k = np.floor((cr[:, 0] - t_start) / period).astype(int)
-    dbl = np.zeros(n, dtype=bool)
+    return _classify(cr[:, 0], cr[:, 3].astype(int), t_start, period, n)
+
+
+def element_impact_alternation(crossings, names, t_start: float, period: float, n: int) -> dict:
+    """:func:`impact_alternation` for every clearance element of an n-coordinate model.
+
+    ``crossings`` are the n-D engine's rows ``(t, code, x*)`` with code = 4 e + offset (offsets
+    0, 1 at delta_e = b+, 2, 3 at delta_e = -b-: the same numbering as the one-coordinate
+    subsets); element e's periods are classified by its own crossings.  Returns
+    ``{name: {...}}`` in element order.
+
+    >>> cr = [(0.5, 1, 0, 0), (1.2, 2, 0, 0), (1.5, 7, 0, 0)]   # rows (t, code, x*), n = 1 state
+    >>> d = element_impact_alternation(cr, ["mesh", "bearing"], 0.0, 1.0, 2)
+    >>> d["mesh"]["single_periods"], d["mesh"]["double_periods"], d["bearing"]["back_only_periods"]
+    (1, 1, 1)
+    """
+    rows = np.asarray(crossings, dtype=float)
+    rows = rows.reshape(-1, rows.shape[-1]) if rows.size else np.zeros((0, 2))
+    codes = rows[:, 1].astype(int)
+    return {name: _classify(rows[codes // 4 == e, 0], codes[codes // 4 == e] % 4, t_start, period, n)
+            for e, name in enumerate(names)}
+
+
+def _classify(times, codes, t_start: float, period: float, n: int) -> dict:
+    """Period kinds from crossing times and their one-element subset codes (0..3).
+
+    Besides the counts of :func:`impact_alternation`, ``back_only_periods``: periods whose
+    crossings are all at the back-side boundary (an element that touches only its back side,
+    e.g. a bearing pressed to one side of its clearance; counted among ``double_periods``).
+    """
+    t = np.asarray(times, dtype=float).reshape(-1)
+    c = np.asarray(codes, dtype=int).reshape(-1)
+    k = np.floor((t - t_start) / period).astype(int)
+    inside = (k >= 0) & (k < n)
+    back = np.isin(c, BACK_SIDE_CODES)
     imp = np.zeros(n, dtype=bool)
-    for kk, code in zip(k, cr[:, 3].astype(int)):
-        if 0 <= kk < n:
-            imp[kk] = True
-            if code in BACK_SIDE_CODES:
-                dbl[kk] = True
+    dbl = np.zeros(n, dtype=bool)
+    front = np.zeros(n, dtype=bool)
+    imp[k[inside]] = True
+    dbl[k[inside & back]] = True
+    front[k[inside & ~back]] = True
     kinds = np.where(dbl, 2, np.where(imp, 1, 0))
     seq = kinds[kinds > 0]
     switches = int(np.sum(seq[1:] != seq[:-1])) if seq.size > 1 else 0
     return {"periods": int(n), "single_periods": int((kinds == 1).sum()), "double_periods": int(dbl.sum()),
-            "no_impact_periods": int((kinds == 0).sum()), "switches": switches}
+            "no_impact_periods": int((kinds == 0).sum()), "switches": switches,
+            "back_only_periods": int((dbl & ~front).sum())}

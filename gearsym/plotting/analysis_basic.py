@@ -7,7 +7,11 @@ from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
 
 
 def plot_trajectory(tr, path, pdf: bool = False):
-    """Phase diagram (u, u') of a :class:`~gearsym.numeric.flow.Trajectory`, boundaries dashed."""
+    """Phase diagram (u, u') of a :class:`~gearsym.numeric.flow.Trajectory`, boundaries dashed.
+
+    For an n-coordinate model: every element's deflection (:func:`plot_elements`)."""
+    if tr.elements is not None:
+        return plot_elements(tr.params, tr.samples, tr.poincare, path, tr.motion, pdf=pdf)
     fig, ax = figure(size=(5.6, 4.2))
     s = tr.samples
     if s.size:
@@ -62,6 +66,93 @@ def plot_orbit(orbit, samples, path, pdf: bool = False):
     fig.suptitle(f"{per} orbit, {orbit.motion}, {orbit.mapping or 'no crossing'}; {stab}, "
                  f"$|\\mu|$ = {mu}\n{param_text(orbit.params)}", fontsize=10)
     return savefig(fig, path, pdf=pdf)
+
+
+def plot_elements(model, samples, points, path, title: str, n_periods: int | None = None,
+                  pdf: bool = False):
+    """A motion of an n-coordinate model, seen by its clearance elements.
+
+    For every element e the deflection delta_e = l_e . q: its phase portrait (delta_e, delta_e')
+    with the Poincaré points (top row) and delta_e(t) (bottom row), the boundaries
+    delta_e = b+ and delta_e = -b- dashed.  ``samples`` are rows (t, q_1..q_n, q_1'..q_n'),
+    ``points`` Poincaré states (k, 2n); ``n_periods`` dots that many section times from the
+    first sample.
+
+    >>> # plot_elements(model, tr.samples, tr.poincare, "motion.png", tr.motion)
+    """
+    import numpy as np
+
+    from ..codegen import compiled
+    from ..model.convert import as_model
+
+    model = as_model(model)
+    n = model.structure.n
+    names = [e.name for e in model.structure.elements]
+    L, G = compiled(model).geometry(model)
+    E = len(names)
+    fig, axes = figure(2, E, size=(3.4 * E + 0.6, 6.4), squeeze=False)
+    s = np.asarray(samples).reshape(-1, 1 + 2 * n)
+    x = np.asarray(points, dtype=float).reshape(-1, 2 * n)
+    T = model.period
+    t0 = s[0, 0] if s.size else 0.0
+    d, dv = s[:, 1:1 + n] @ L.T, s[:, 1 + n:] @ L.T
+    pd, pv = x[:, :n] @ L.T, x[:, n:] @ L.T
+    for e in range(E):
+        ax, bx = axes[0, e], axes[1, e]
+        ax.plot(d[:, e], dv[:, e], color=COLORS[0], lw=0.9)
+        ax.plot(pd[:, e], pv[:, e], "o", ms=5, color=COLORS[1], mec="k",
+                label="Poincaré points" if e == 0 else None)
+        bx.plot((s[:, 0] - t0) / T, d[:, e], color=COLORS[0], lw=0.9)
+        for b in (G[e, 0], -G[e, 1]):
+            ax.axvline(b, color="0.4", ls="--", lw=0.8)
+            bx.axhline(b, color="0.4", ls="--", lw=0.8)
+        for k in range((n_periods or 0) + 1 if n_periods else 0):
+            bx.axvline(k, color="0.6", ls=":", lw=0.7)
+        ax.set_title(names[e])
+        ax.set_xlabel(f"$\\delta_{{{e + 1}}}$")
+        ax.set_ylabel(f"$\\dot\\delta_{{{e + 1}}}$")
+        bx.set_xlabel(r"$t / T$")
+        bx.set_ylabel(f"$\\delta_{{{e + 1}}}$")
+    axes[0, 0].legend(loc="best")
+    fig.suptitle(f"{title}\n{_wrapped(param_text(model), int(15 * (3.4 * E + 0.6)))}", fontsize=10)
+    return savefig(fig, path, pdf=pdf)
+
+
+def _wrapped(text: str, width: int) -> str:
+    """A ", "-separated parameter line broken into lines of at most ``width`` characters
+    (mathtext source characters, a rough measure of the printed width)."""
+    lines, cur = [], ""
+    for part in text.split(", "):
+        if cur and len(cur) + 2 + len(part) > width:
+            lines.append(cur + ",")
+            cur = part
+        else:
+            cur = f"{cur}, {part}" if cur else part
+    return "\n".join(lines + [cur])
+
+
+def plot_orbit_elements(orbit, samples, path, pdf: bool = False):
+    """A periodic orbit of an n-coordinate model per element (:func:`plot_elements`).
+
+    ``samples`` are rows (t, q, q') of one traversal from the fixed point
+    (``simulate(..., samples_per_period=...)``); its Poincaré points are the fixed point and
+    the samples nearest the later section times.
+
+    >>> # plot_orbit_elements(find_periodic_orbit(bearing_model()), tr.samples, "orbit.png")
+    """
+    import numpy as np
+
+    s = np.asarray(samples)
+    T = orbit.params.period
+    idx = [int(np.argmin(np.abs(s[:, 0] - (s[0, 0] + k * T)))) for k in range(1, orbit.period)]
+    pts = np.vstack([np.asarray(orbit.fixed_point, dtype=float)] + [s[i, 1:] for i in idx])
+    n_min = orbit.minimal_period or orbit.period
+    per = f"period {orbit.period}" + (f" (minimal period {n_min})" if n_min < orbit.period else "")
+    stab = "stable" if orbit.stable else "unstable"
+    mu = ", ".join(f"{abs(m):.4f}" for m in orbit.multipliers)
+    return plot_elements(orbit.params, s, pts, path,
+                         f"{per} orbit, {orbit.motion}; {stab}, $|\\mu|$ = {mu}",
+                         n_periods=orbit.period, pdf=pdf)
 
 
 def plot_lyapunov(result, path, pdf: bool = False):

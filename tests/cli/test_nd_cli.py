@@ -68,3 +68,30 @@ def test_map2d_and_attractors_on_the_model(tmp_path, capsys):
     d = json.loads(stdout)
     assert d["slice"] == ["u_g", "u_g'"] and d["base_state"] == [1.5, 0, 0, 0, 0, 0]
     assert abs(sum(a["basin_fraction"] for a in d["attractors"]) + d["unclassified_fraction"] - 1) < 1e-12
+
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "gearsym" / "examples"
+
+
+def test_simulate_counts_impacts_per_element_consistently_with_its_motion(tmp_path, capsys):
+    """Per element, the periods classified from its crossing codes (4 e + offset) agree with
+    its motion class from the kernel's branch bits: a back-side element's crossings are all at
+    its back boundary, a no-impact (always in contact) or no-contact one has none."""
+    for name in ("bearing_clearance.toml", "idler.toml"):
+        png = tmp_path / f"{name}.png"
+        rc, stdout, err = run_cli(capsys, "simulate", "--config", str(EXAMPLES / name),
+                                  "--transient", "100", "--periods", "30", "--plot", str(png), "--json")
+        assert rc == 0, err
+        d = json.loads(stdout)
+        assert png.read_bytes()[:4] == b"\x89PNG"
+        assert list(d["impacts"]) == list(d["motion"])
+        for el, motion in d["motion"].items():
+            imp = d["impacts"][el]
+            assert imp["periods"] == 30
+            assert imp["single_periods"] + imp["double_periods"] + imp["no_impact_periods"] == 30
+            if motion in ("no-impact", "no-contact"):
+                assert imp["no_impact_periods"] == 30, (name, el)
+            if motion == "back-side":
+                assert imp["back_only_periods"] == imp["double_periods"] and imp["single_periods"] == 0
+            if motion == "single-sided":
+                assert imp["double_periods"] == 0

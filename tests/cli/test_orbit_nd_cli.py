@@ -45,7 +45,6 @@ def test_orbit_prints_six_multipliers_that_match_scipy(config, capsys):
 
 @pytest.mark.parametrize("argv", [
     ["orbit", "--guess", "1", "0"],
-    ["orbit", "--guess", *GUESS, "--plot", "x.png"],
     ["continue", "--from", "0.1", "--to", "0.09", "--guess", "1", "0", "0"],
     ["lyapunov", "--u0", "1"],
 ])
@@ -106,3 +105,12 @@ def test_shipped_example_simulate_json_and_orbit_match_the_scipy_baseline(capsys
     mu = np.array([complex(a, b) for a, b in orb["multipliers"]])
     mu_fd = np.linalg.eigvals(baseline_monodromy(m, orb["fixed_point"]))
     assert max(np.min(np.abs(mu_fd - z)) for z in mu) < 1e-6
+
+
+def test_orbit_plot_draws_every_elements_deflection(config, capsys, tmp_path):
+    png = tmp_path / "orbit.png"
+    code, out, err = run_cli(["orbit", "--config", config, "--guess", *GUESS, "--plot", str(png),
+                              "--json"], capsys)
+    assert code == 0, err
+    assert json.loads(out)["files"]["plot"] == str(png)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
