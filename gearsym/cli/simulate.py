@@ -9,9 +9,10 @@ which ``--json``'s crossing list, cut to the last 1000, cannot give for long run
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 from .. import defaults as D
-from ..numeric.flow import simulate
+from ..numeric.flow import simulate, trajectory_samples
 from ..numeric.impacts import element_impact_alternation, impact_alternation
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
@@ -44,8 +45,9 @@ def run(args: argparse.Namespace) -> int:
 
         raise InputError("--spectrum is the amplitude spectrum of u of a one-coordinate model; for n "
                          "coordinates use --plot (every element's deflection) or --json")
-    tr = simulate(params, x0, transient=args.transient, periods=args.periods,
-                  theta=args.theta, samples_per_period=200 if args.plot else 0)
+    tr = simulate(params, x0, transient=args.transient, periods=args.periods, theta=args.theta)
+    if args.plot:  # the printed trajectory, each period sampled again from its own start
+        tr = dataclasses.replace(tr, samples=trajectory_samples(tr, x0, transient=args.transient))
     out = tr.to_dict()
     T = params.period
     t_rec = args.theta / params.omega + args.transient * T

@@ -564,6 +564,54 @@ def simulate(
 
 
 
+def trajectory_samples(tr: "Trajectory", x0, *, transient: int, samples_per_period: int = 200
+                       ) -> np.ndarray:
+    """Dense samples (t, x) of the recorded part of a :func:`simulate` run made without them.
+
+    Every recorded period k is integrated again with ``samples_per_period`` sub-steps from the
+    trajectory's own state at its start (the state after the transient for k = 0, else the
+    Poincaré point k - 1), with its crossings and start point added, in time order.  The samples
+    therefore follow the printed trajectory even on a chaotic one, where a whole run with finer
+    sub-steps drifts away from it (by rounding differences times the sensitivity: on the
+    bearing model's chaotic transient from rest 1e-13 becomes O(1) within 50 periods).
+
+    ``x0`` and ``transient`` are those of the ``simulate`` call that made ``tr``.
+
+    >>> tr = simulate(GearParams(f_av=0.08), (0.0, 0.0), transient=10, periods=2)
+    >>> s = trajectory_samples(tr, (0.0, 0.0), transient=10, samples_per_period=50)
+    >>> s.shape[1], bool(abs(s[-1, 1] - tr.poincare[-1, 0]) < 1e-12)
+    (3, True)
+    """
+    from .propagator import build_tables, steps_per_period
+
+    params, theta = tr.params, tr.theta
+    model = as_model(params)
+    d = 2 * model.structure.n
+    T = model.period
+    t_start = theta / model.omega + transient * T
+    if transient:
+        x_start = run_batch(params, x0, n_transient=transient, n_record=0, theta=theta).final[0, :d]
+    else:
+        x_start = np.asarray(x0, dtype=float).reshape(d)
+    k = len(tr.poincare)
+    if k == 0:
+        return np.zeros((0, 1 + d))
+    starts = np.vstack([x_start[None, :], tr.poincare[:-1]])
+    times = t_start + T * np.arange(k)
+    steps = max(int(samples_per_period), steps_per_period(params))
+    tab = build_tables(params, t_off=theta / model.omega, steps=steps)
+    res = run_batch(params, starts, n_transient=0, n_record=1, theta=theta, start_time=times,
+                    tables=tab, dense_output=True, cross_capacity=64)
+    cols = [0, 1, 2] if d == 2 else [0, *range(2, 2 + d)]
+    parts = [np.column_stack([times, starts])]
+    for b in range(k):
+        dense = res.dense[b]
+        parts.append(dense[dense[:, 0] > times[b]])
+        parts.append(res.crossings[b, : res.n_cross[b]][:, cols])
+    out = np.concatenate(parts)
+    return out[np.argsort(out[:, 0], kind="stable")]
+
+
 def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples_per_period,
                    tangent) -> Trajectory:
     """The :class:`Trajectory` of an n-coordinate run (crossing rows (t, code, x*))."""

@@ -84,6 +84,9 @@ def test_simulate_counts_impacts_per_element_consistently_with_its_motion(tmp_pa
         assert rc == 0, err
         d = json.loads(stdout)
         assert png.read_bytes()[:4] == b"\x89PNG"
+        rc, plain, _ = run_cli(capsys, "simulate", "--config", str(EXAMPLES / name),
+                               "--transient", "100", "--periods", "30", "--json")
+        assert json.loads(plain)["poincare"] == d["poincare"]   # --plot does not change the run
         assert list(d["impacts"]) == list(d["motion"])
         for el, motion in d["motion"].items():
             imp = d["impacts"][el]

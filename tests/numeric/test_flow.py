@@ -210,3 +210,28 @@ def test_one_kernel_specialisation_for_single_runs_and_batches(monkeypatch):
     run_batch([p.with_(f_av=f) for f in (0.05, 0.07, 0.09)], (0.0, 0.0), n_transient=1, n_record=2)
     run_batch(p, np.zeros((3, 2)), n_transient=1, n_record=2)
     assert len(seen) == 3 and seen[0] == seen[1] == seen[2]
+
+
+def test_trajectory_samples_follow_the_printed_chaotic_trajectory():
+    """The bearing model from rest has a chaotic transient (rounding differences grow ~e^0.9
+    per period), so a run with finer sub-steps ends elsewhere; the samples integrate each
+    recorded period again from its own start with 200 sub-steps per period instead of the
+    engine's 65, and each segment's end meets the next Poincaré point of the printed run."""
+    from gearsym.numeric.bench import bearing_model
+    from gearsym.numeric.flow import trajectory_samples
+
+    m = bearing_model()
+    if m is None:
+        pytest.skip("the bearing example is not shipped")
+    x0 = np.zeros(6)
+    tr = simulate(m, x0, transient=100, periods=12)
+    fine = simulate(m, x0, transient=100, periods=12, samples_per_period=200)
+    assert np.max(np.abs(fine.poincare - tr.poincare)) > 1e-3     # the drift the samples avoid
+    s = trajectory_samples(tr, x0, transient=100, samples_per_period=200)
+    T = m.period
+    t0 = 100 * T
+    assert np.all(np.diff(s[:, 0]) >= 0) and s[0, 0] == t0 and s[-1, 0] == pytest.approx(t0 + 12 * T)
+    for k in range(1, 13):   # the last sample of segment k-1, at t0 + k T
+        seg = s[(s[:, 0] > t0 + (k - 1) * T) & (s[:, 0] <= t0 + k * T + 1e-9)]
+        assert seg[-1, 0] == pytest.approx(t0 + k * T, abs=1e-9)
+        assert np.max(np.abs(seg[-1, 1:] - tr.poincare[k - 1])) < 1e-11
