@@ -156,33 +156,43 @@ def plot_orbit_elements(orbit, samples, path, pdf: bool = False):
 
 
 def plot_lyapunov(result, path, pdf: bool = False):
-    """Convergence of the Lyapunov exponents: running estimates lambda_1, lambda_2 against time.
+    """Convergence of the Lyapunov exponents: running estimates of all 2n against time.
 
-    The upper panel shows both estimates with their final values dotted; the lower one the
-    deviation of their sum from -2 xi (the exact trace of the linearisation), which stays at
-    rounding level.
+    The upper panel shows every estimate with its final value dotted.  The lower one is the
+    running sum minus the derived Liouville rate: where tr A is one constant (the paper's model:
+    -2 xi) it stays at rounding level; otherwise (contact damping: the rate depends on the time
+    spent in contact) the reference is the derived mean rate over the whole run
+    (:attr:`LyapunovResult.expected_sum`), which the running sum reaches at the end.
 
     >>> # plot_lyapunov(lyapunov_spectrum(GearParams(f_av=0.058)), "lyap.png")
     """
     import numpy as np
 
-    fig, (ax, bx) = figure(2, 1, size=(6.4, 5.2), sharex=True, height_ratios=(2.2, 1))
+    from ..numeric.lyapunov import constant_rate
+
+    fig, (ax, bx) = figure(2, 1, size=(6.4, 5.6), sharex=True, height_ratios=(2.2, 1))
     t = np.asarray(result.times) / result.params.period
     h = np.asarray(result.history)
-    for i, lab in enumerate((r"$\lambda_1$", r"$\lambda_2$")):
-        ax.plot(t, h[:, i], color=COLORS[i], lw=0.9, label=f"{lab} = {result.exponents[i]:+.5f}")
-        ax.axhline(result.exponents[i], color=COLORS[i], ls=":", lw=0.7)
+    for i in range(h.shape[1]):
+        c = COLORS[i % len(COLORS)]
+        ax.plot(t, h[:, i], color=c, lw=0.9, label=f"$\\lambda_{{{i + 1}}}$ = {result.exponents[i]:+.5f}")
+        ax.axhline(result.exponents[i], color=c, ls=":", lw=0.7)
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xscale("log")
     ax.set_ylabel("running estimate (per unit time)")
-    ax.legend(loc="best")
-    bx.plot(t, h.sum(axis=1) + 2 * result.params.xi, color=COLORS[2], lw=0.9)
+    ax.legend(loc="best", ncol=1 if h.shape[1] <= 2 else 2, fontsize=8)
+    rate = constant_rate(result.params)
+    ref = rate if rate is not None else result.expected_sum
+    bx.plot(t, h.sum(axis=1) - ref, color=COLORS[2], lw=0.9)
     bx.axhline(0.0, color="k", lw=0.6)
     bx.ticklabel_format(axis="y", style="sci", scilimits=(0, 0), useOffset=False)
-    bx.set_ylabel(r"$\lambda_1 + \lambda_2 + 2\xi$")
+    bx.set_ylabel(f"$\\sum\\lambda_i - ({ref:.6g})$")
+    if rate is None:
+        bx.set_title("against the derived mean rate over the whole run (tr A varies with contact)",
+                     fontsize=8)
     bx.set_xlabel("forcing periods averaged")
     ax.set_title(f"Lyapunov exponents ({result.status}, spread {result.spread:.1e})\n"
-                 f"{param_text(result.params)}")
+                 f"{_wrapped(param_text(result.params), 96)}", fontsize=10)
     return savefig(fig, path, pdf=pdf)
 
 
