@@ -457,7 +457,8 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                               substeps=sub_map, workers=workers,
                               notes="identical to the process pool" if same else "DIFFERS"))
     else:
-        notes.append("dask.distributed not installed: the Dask LocalCluster run was skipped")
+        notes.append("the Dask LocalCluster run was skipped (--no-dask)" if dask is False else
+                     "dask.distributed not installed: the Dask LocalCluster run was skipped")
 
     # ---- accuracy against mpmath
     _say(progress, "accuracy: a few periods vs the mpmath reference (40 digits)")
