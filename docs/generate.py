@@ -571,10 +571,10 @@ def theory_page() -> str:
         "`gearsym.model.invariants.liouville`:", "",
         invariants_markdown(),
         _module_doc("gearsym.model.invariants"),
-        _module_doc("gearsym.numeric.orbits"),
-        _module_doc("gearsym.numeric.lyapunov"),
+        _module_doc("gearsym.numeric.maps.orbits"),
+        _module_doc("gearsym.numeric.maps.lyapunov"),
         "## Continuation and its events", "",
-        _module_doc("gearsym.numeric.continuation"),
+        _module_doc("gearsym.numeric.maps.continuation"),
         "## The discontinuity map, checked numerically", "",
         _module_doc("gearsym.numeric.discontinuity"),
     ])

@@ -8,7 +8,7 @@ state ``xc``, subset ``dD_ij``) the derivative of the flow map ``x(t0) -> x(t1)`
 ``Phi_r`` the fundamental matrices of the region flows ``Y' = A_r(t) Y`` and ``S_ij`` the derived
 saltation matrix (:func:`gearsym.symbolic.saltation.model_saltation`) evaluated at ``(tc, xc)``.
 :func:`tangent_jump` computes ``D phi`` a second way, by central finite differences of the SciPy
-baseline (:func:`gearsym.numeric.baseline.baseline_trajectory`: event-driven ``solve_ivp``, no
+baseline (:func:`gearsym.numeric.reference.baseline.baseline_trajectory`: event-driven ``solve_ivp``, no
 saltation anywhere), and compares.  Without the saltation factor the two differ by
 ``Phi_j (S - I) Phi_i``, which is not small when S is not I (contact damping).
 
@@ -46,7 +46,7 @@ def find_crossings(model, x0=(1.5, 0.0), periods: float = 4.0, min_speed: float 
     >>> sorted(find_crossings(gear_model(damping="contact", backlash_back=0.6)))
     ['dD12', 'dD21', 'dD23', 'dD32']
     """
-    from .numeric.baseline import baseline_trajectory
+    from .numeric.reference.baseline import baseline_trajectory
 
     m = as_model(model)
     tr = baseline_trajectory(m, x0, 0.0, periods * m.period, rtol=RTOL, atol=ATOL)
@@ -76,7 +76,7 @@ def tangent_jump(model, subset: str, *, x0=(1.5, 0.0), eps: float = 1e-5, half: 
     >>> r["error"] < 1e-6 < r["error_without_S"]
     True
     """
-    from .numeric.baseline import baseline_trajectory
+    from .numeric.reference.baseline import baseline_trajectory
     from .symbolic import model as M
     from .symbolic.derivation import liouville_invariant
     from .symbolic.saltation import model_saltation
@@ -141,7 +141,7 @@ def tangent_jump_nd(model, *, x0=None, periods: float = 3.0, eps: float = 1e-5,
     (the regions before and after from the crossing's own branches).  One dict per crossing with
     ``code``, ``name``, ``error``, ``error_without_S``."""
     from .codegen import compiled
-    from .numeric.baseline import baseline_trajectory
+    from .numeric.reference.baseline import baseline_trajectory
     from .symbolic.nd import crossings as nd_crossings
 
     m = as_model(model)

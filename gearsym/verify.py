@@ -14,7 +14,7 @@ layer (``gearsym.numeric.checks.model_checks``) plug in this way.
 
 **n-coordinate models.**  A module's ``model_checks`` runs for a model with n > 1 coordinates only
 when the module declares ``ND_READY = True`` (the symbolic layer does).  The numeric checks need
-the n-D engine (``gearsym.numeric.flow.run_batch`` / ``simulate`` on 2n-state models): until their
+the n-D engine (``gearsym.numeric.engine.flow.run_batch`` / ``simulate`` on 2n-state models): until their
 modules set ``ND_READY = True`` -- the plug-in point of the numeric n-D checks -- each of their
 checks is reported as *not run* (``passed`` None, with the reason), never skipped silently.
 """

@@ -42,7 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..numeric.attractors import find_attractors
+    from ..numeric.maps.attractors import find_attractors
 
     plot = check_writable(args.plot, "--plot") if args.plot else None
     params = params_from(args)

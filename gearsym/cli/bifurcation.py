@@ -184,11 +184,11 @@ def command_line() -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym bifurcation`` with the parsed options; returns the exit status."""
-    from ..numeric.executors import make_executor
-    from ..numeric.storage import graceful_stop
-    from ..numeric.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
+    from ..numeric.sweeps.executors import make_executor
+    from ..numeric.sweeps.storage import graceful_stop
+    from ..numeric.sweeps.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
 
-    from ..numeric.sweep import state_index
+    from ..numeric.sweeps.sweep import state_index
 
     base = params_from(args)
     param = check_param(args.param, base=base)

@@ -128,7 +128,7 @@ def state_vector(params, values, option: str = "--x0"):
     (0.5, 0.0)
     """
     from ..model.convert import as_model
-    from ..numeric.flow import state_names
+    from ..numeric.engine.flow import state_names
 
     s = as_model(params).structure
     d = 2 * s.n
@@ -402,11 +402,11 @@ def guard_output(path: str | os.PathLike[str], kind: str, force: bool, what: str
     """The never-clobber rule for a command's output (InputError naming the file, exit 2).
 
     ``kind`` "sweep"/"map2d": the result .npz and its .json/.csv sidecars
-    (:func:`gearsym.numeric.storage.guard_result`); any other kind ("report", "derivation",
+    (:func:`gearsym.numeric.sweeps.storage.guard_result`); any other kind ("report", "derivation",
     "benchmarks"): the one file (:func:`gearsym.fileio.guard_output`).  ``force`` allows it.
     """
     if kind in ("sweep", "map2d"):
-        from ..numeric.storage import guard_result
+        from ..numeric.sweeps.storage import guard_result
 
         return guard_result(path, kind, force, what)[0]
     from ..fileio import guard_output as guard_file
@@ -423,7 +423,7 @@ def guard_resume(out: Path, chunks: Path, resume: bool, force: bool) -> None:
         return
     if chunks.is_dir() and any(f.name.startswith("chunk-") for f in chunks.iterdir()):
         from ..fileio import remove_stale_temps
-        from ..numeric.storage import result_paths
+        from ..numeric.sweeps.storage import result_paths
 
         for f in result_paths(out):  # temporary files of a final save that was killed
             remove_stale_temps(f)

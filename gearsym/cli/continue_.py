@@ -39,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..numeric.continuation import continue_orbit
+    from ..numeric.maps.continuation import continue_orbit
 
     if args.start == args.stop:
         raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")

@@ -40,7 +40,7 @@ def _fmt(g) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..numeric import grazing_orbits as G
+    from ..numeric.maps import grazing_orbits as G
 
     if not args.tol > 0:
         raise InputError(f"--tol {args.tol} must be > 0")
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         ex = G.orbit_extrema(p, x0, periods=args.periods, t0=0.0)
         gz = [g.to_dict() for g in G.trajectory_grazings(p, x0, args.periods, 0.0, args.tol)]
         closest = min(ex, key=lambda e: min(abs(e["u"] - 1), abs(e["u"] + 1))) if ex else None
-        from ..numeric.flow import simulate
+        from ..numeric.engine.flow import simulate
 
         motion = simulate(p, x0, transient=0, periods=args.periods).motion
         out.append({"case": name, "f_av": fav, "phi": ph, "x0": list(x0), "motion": motion, "grazings": gz,

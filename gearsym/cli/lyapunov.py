@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .. import defaults as D
-from ..numeric.lyapunov import lyapunov_spectrum
+from ..numeric.maps.lyapunov import lyapunov_spectrum
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, initial_state,
                      nonnegative_int, params_from, positive_int, written)
 

@@ -66,9 +66,9 @@ def _axis(spec: list[str], option: str, base=None) -> tuple[str, np.ndarray]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym map2d`` with the parsed options; returns the exit status."""
-    from ..numeric.executors import make_executor
-    from ..numeric.storage import graceful_stop
-    from ..numeric.sweep import map2d
+    from ..numeric.sweeps.executors import make_executor
+    from ..numeric.sweeps.storage import graceful_stop
+    from ..numeric.sweeps.sweep import map2d
 
     p1, v1 = _axis(args.param, "--param", params_from(args))
     p2, v2 = _axis(args.param2, "--param2", params_from(args))

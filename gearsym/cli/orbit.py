@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 
 from .. import defaults as D
-from ..numeric.orbits import find_periodic_orbit
+from ..numeric.maps.orbits import find_periodic_orbit
 from ..errors import InputError
 from ..model.convert import as_model
-from ..numeric.flow import state_names
+from ..numeric.engine.flow import state_names
 from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, params_from,
                      positive_int, state_vector, written)
 
@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
         text += "\n" + orb.message
     d["files"] = {}
     if args.plot and orb.converged:
-        from ..numeric.flow import simulate
+        from ..numeric.engine.flow import simulate
         from ..plotting.analysis_basic import plot_orbit
 
         tr = simulate(params, orb.fixed_point, transient=0, periods=orb.period, theta=args.theta,

@@ -43,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym regimes``."""
     from ..fileio import atomic_write
-    from ..numeric.regimes import regime_chart
+    from ..numeric.sweeps.regimes import regime_chart
 
     base = params_from(args)
     p1, v1 = _axis(args.param, "--param", base=base)

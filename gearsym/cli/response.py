@@ -26,7 +26,7 @@ from .common import add_force_option, add_model_options, add_output_option, chec
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``response`` sub-command."""
-    from ..numeric.response import MEASURES
+    from ..numeric.sweeps.response import MEASURES
 
     p = sub.add_parser("response", help="frequency response: DTE, mesh force, dynamic factor; jumps, folds, grazing")
     p.add_argument("--param", default="omega", metavar="NAME",
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``gearsym response``."""
     from ..fileio import atomic_write
     from ..model.convert import check_parameter
-    from ..numeric.response import frequency_response
+    from ..numeric.sweeps.response import frequency_response
 
     base = params_from(args)
     param = check_parameter(base, args.param, "--param")

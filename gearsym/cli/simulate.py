@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 
 from .. import defaults as D
-from ..numeric.flow import simulate
+from ..numeric.engine.flow import simulate
 from ..numeric.impacts import impact_alternation
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
 
         files["plot"] = str(plot_trajectory(tr, args.plot)[0])
     if args.spectrum and tr.status == "ok":
-        from ..numeric.spectrum import response_spectrum
+        from ..numeric.maps.spectrum import response_spectrum
         from ..plotting.analysis_basic import plot_spectrum
 
         spec = response_spectrum(params, x0, transient=args.transient,
@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     if tr.status != "ok":
         import sys
 
-        from ..numeric.flow import BLOWUP
+        from ..numeric.engine.flow import BLOWUP
 
         why = (f"the response grew without bound (|u| or |u'| > {BLOWUP:g} by t = {tr.final_time:.6g}); "
                "with xi = 0 the forcing can be resonant: use xi > 0" if tr.status == "diverged" else

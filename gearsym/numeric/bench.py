@@ -4,7 +4,7 @@
 
 * ``warm-up`` -- building the numeric system and loading/compiling the numba kernel (excluded
   from every other timing);
-* ``baseline`` -- :func:`gearsym.numeric.baseline.baseline_poincare` (``solve_ivp`` DOP853 with
+* ``baseline`` -- :func:`gearsym.numeric.reference.baseline.baseline_poincare` (``solve_ivp`` DOP853 with
   events, rtol 1e-10) on a few loads with a periodic attractor, scaled to a per-trajectory cost;
 * ``agreement`` -- the engine on exactly the same work, with the largest difference of the
   Poincaré points (periodic attractors only: on a chaotic one two correct integrators diverge
@@ -15,7 +15,7 @@
   same number of trajectory-periods (the baseline carries no tangent, so for Lyapunov workloads
   the speed-up is a lower bound);
 * ``accuracy`` -- a few periods from a point on each periodic attractor against
-  :func:`gearsym.numeric.precise.precise_poincare` at 40 digits.
+  :func:`gearsym.numeric.reference.precise.precise_poincare` at 40 digits.
 
 Memory: ``peak_mib`` is the :mod:`tracemalloc` peak of Python allocations in this process
 (numpy buffers included) during the workload; ``rss_delta_mib`` is the growth of the process'
@@ -170,7 +170,7 @@ def machine_info() -> dict:
 
 
 def _peer_version_info() -> dict:
-    from .peers import peer_versions
+    from .reference.peers import peer_versions
 
     v = peer_versions()
     if v is None:
@@ -252,13 +252,13 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     >>> [w.name for w in r.workloads][:2]    # doctest: +SKIP
     ['baseline', 'agreement']
     """
-    from .baseline import baseline_poincare
-    from .executors import process_executor, warm_up
-    from .flow import run_batch
-    from .lyapunov import lyapunov_spectrum
-    from .precise import precise_poincare
-    from .propagator import steps_per_period
-    from .sweep import bifurcation_sweep, detect_period, map2d
+    from .reference.baseline import baseline_poincare
+    from .sweeps.executors import process_executor, warm_up
+    from .engine.flow import run_batch
+    from .maps.lyapunov import lyapunov_spectrum
+    from .reference.precise import precise_poincare
+    from .engine.propagator import steps_per_period
+    from .sweeps.sweep import bifurcation_sweep, detect_period, map2d
 
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError(f"workers={workers!r} must be an integer >= 1")
@@ -494,7 +494,7 @@ def _sleep_warm(seconds: float) -> float:
 def _dask_map(workers, base, v1, v2, periods, transient):
     from distributed import Client, LocalCluster
 
-    from .sweep import map2d
+    from .sweeps.sweep import map2d
 
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster) as client:
@@ -507,7 +507,7 @@ def _dask_map(workers, base, v1, v2, periods, transient):
 
 
 def _warm_dask_worker() -> float:
-    from .executors import warm_up
+    from .sweeps.executors import warm_up
 
     return warm_up()
 
@@ -607,7 +607,7 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
 
 def _profile_notes(report: BenchReport) -> list[str]:
     """Cost per trajectory sub-step of each workload, from the measured numbers."""
-    from .propagator import ORDER, steps_per_period
+    from .engine.propagator import ORDER, steps_per_period
 
     M = steps_per_period(GearParams())
     M_hi = steps_per_period(GearParams(omega=0.5))
@@ -652,10 +652,10 @@ def reference_points(loads, n_transient: int, n_periods: int, dps: int = 40):
     """Start points after ``n_transient`` periods from (0, 0) and the mpmath reference after them.
 
     Returns ``(starts (B, 2), ref (B, n_periods, 2), seconds of the reference)`` with
-    ``ref[b, k] = P^{k+1}(starts[b])`` from :func:`gearsym.numeric.precise.precise_poincare`.
+    ``ref[b, k] = P^{k+1}(starts[b])`` from :func:`gearsym.numeric.reference.precise.precise_poincare`.
     """
-    from .flow import run_batch
-    from .precise import precise_poincare
+    from .engine.flow import run_batch
+    from .reference.precise import precise_poincare
 
     starts = run_batch(list(loads), (0.0, 0.0), n_transient=n_transient, n_record=1).poincare[:, -1]
     t0 = time.perf_counter()
@@ -681,7 +681,7 @@ def peer_rows(base, vals, n_tr, n_rec, loads, starts, ref, gearsym_seconds, gear
     peer's seconds over gearsym's ``gearsym_seconds`` for the same diagram.  Without diffrax the
     rows say "not installed".
     """
-    from .peers import diffrax_poincare, peer_versions
+    from .reference.peers import diffrax_poincare, peer_versions
 
     n = len(vals)
     out = []
@@ -741,7 +741,7 @@ def run_work_precision(quick: bool = False, progress: bool = False, dps: int = 4
     Workload: the three periodic attractors of the bench (f_av 0.08, 0.09, 0.1, start points
     after 300 periods) and the chaotic load f_av = 0.05 (start after 300 periods), each
     integrated ``WP_PERIODS`` periods; the error of a method is the largest difference of its
-    Poincaré points from :func:`gearsym.numeric.precise.precise_poincare` at ``dps`` digits: all
+    Poincaré points from :func:`gearsym.numeric.reference.precise.precise_poincare` at ``dps`` digits: all
     ``WP_PERIODS`` on the periodic attractors (``error_periodic``), the first
     ``WP_CHAOTIC_PERIODS`` on the chaotic one (``error_chaotic``), ``error`` the larger.  Cost: wall seconds
     per trajectory-period, the batched methods (gearsym, diffrax) timed on ``WP_COPIES`` copies of
@@ -749,10 +749,10 @@ def run_work_precision(quick: bool = False, progress: bool = False, dps: int = 4
 
     Returns ``{"curves": {method: [{"setting", "error", "seconds_per_period"}, ..]}, ...}``.
     """
-    from .baseline import baseline_poincare
-    from .flow import run_batch
-    from .peers import diffrax_poincare, peer_versions
-    from .propagator import build_tables
+    from .reference.baseline import baseline_poincare
+    from .engine.flow import run_batch
+    from .reference.peers import diffrax_poincare, peer_versions
+    from .engine.propagator import build_tables
 
     base = GearParams()
     rtols = WP_RTOLS[::2] if quick else WP_RTOLS
@@ -929,7 +929,7 @@ def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) 
     steps only, best of 3); and the diagram's crossings per period (a run storing crossings, not
     timed).  The cost per located crossing is then (per period - M x no-crossing cost) / crossings.
     """
-    from .flow import run_batch
+    from .engine.flow import run_batch
 
     B, n = len(plist), n_tr + n_rec
     _say(progress, "kernel profile: no-impact batch, crossings per period")
@@ -962,7 +962,7 @@ def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) 
 def _bound_notes(row: Workload | None) -> list[str]:
     """What bounds the kernel's cost per sub-step and per period (an estimate from the code's
     arithmetic, with the row's measured numbers)."""
-    from .propagator import ORDER
+    from .engine.propagator import ORDER
 
     if row is None or not row.profile:
         return []
@@ -1049,7 +1049,7 @@ def liouville_rate(model) -> float | None:
 def _warm_model(model, seconds: float = 0.3) -> float:
     """Worker task: compile a model's tables and kernel in this process, then wait a little (so
     every pool worker receives one)."""
-    from .flow import run_batch
+    from .engine.flow import run_batch
 
     run_batch(model, np.zeros(2 * model.structure.n), n_transient=0, n_record=1)
     time.sleep(seconds)
@@ -1079,18 +1079,18 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
     * ``bearing-lyapunov-1e4``: all 6 Lyapunov exponents over 10^4 periods (target <= 2 s), the
       sum's error against the constant Liouville rate tr A (target 1e-9);
     * ``bearing-accuracy``: Poincaré points vs the mpmath reference (target 1e-11), when
-      :func:`gearsym.numeric.precise.precise_poincare` takes 2n states (else a note);
+      :func:`gearsym.numeric.reference.precise.precise_poincare` takes 2n states (else a note);
     * ``bearing-multipliers``: the 6 Floquet multipliers vs a finite-difference monodromy of the
       SciPy baseline (target 1e-6), when ``baseline.baseline_monodromy`` exists (else a note).
 
     Returns [] (and a note) when the model file is absent.
     """
-    from .baseline import baseline_poincare
-    from .executors import process_executor
-    from .flow import run_batch
-    from .lyapunov import exponents_from_sums
-    from .propagator import steps_per_period
-    from .sweep import bifurcation_sweep
+    from .reference.baseline import baseline_poincare
+    from .sweeps.executors import process_executor
+    from .engine.flow import run_batch
+    from .maps.lyapunov import exponents_from_sums
+    from .engine.propagator import steps_per_period
+    from .sweeps.sweep import bifurcation_sweep
 
     notes = notes if notes is not None else []
     model = bearing_model()
@@ -1171,7 +1171,7 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
 
     # ---- accuracy against mpmath (when the reference takes 2n states)
     _say(progress, "bearing-accuracy: Poincaré points vs mpmath")
-    from .precise import precise_poincare
+    from .reference.precise import precise_poincare
 
     n_acc = 2
     try:
@@ -1192,16 +1192,16 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
 
     # ---- multipliers against a finite-difference monodromy of the SciPy baseline
     _say(progress, "bearing-multipliers: vs finite-difference monodromy of the SciPy baseline")
-    from . import baseline as _bl
+    from .reference import baseline as _bl
 
     bm = getattr(_bl, "baseline_monodromy", None)
     if bm is None:
-        notes.append("bearing-multipliers skipped: gearsym.numeric.baseline has no baseline_monodromy yet")
+        notes.append("bearing-multipliers skipped: gearsym.numeric.reference.baseline has no baseline_monodromy yet")
     else:
         p, x = sample[0], starts[0]
         where = "the state after the transient"
         try:
-            from .orbits import find_periodic_orbit
+            from .maps.orbits import find_periodic_orbit
 
             orb = find_periodic_orbit(p, 1, guess=x)
             if orb.converged:

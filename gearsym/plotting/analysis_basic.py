@@ -7,7 +7,7 @@ from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
 
 
 def plot_trajectory(tr, path, pdf: bool = False):
-    """Phase diagram (u, u') of a :class:`~gearsym.numeric.flow.Trajectory`, boundaries dashed."""
+    """Phase diagram (u, u') of a :class:`~gearsym.numeric.engine.flow.Trajectory`, boundaries dashed."""
     fig, ax = figure(size=(5.6, 4.2))
     s = tr.samples
     if s.size:

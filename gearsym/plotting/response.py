@@ -31,7 +31,7 @@ def _split_runs(values, series, stable):
 
 def plot_response(result, path, measure: str = "u_p2p", xmap=None, ymap=None, xlabel=None,
                   ylabel=None, pdf: bool = False):
-    """Draw the response ``result`` (:class:`~gearsym.numeric.response.ResponseResult`) to ``path``.
+    """Draw the response ``result`` (:class:`~gearsym.numeric.sweeps.response.ResponseResult`) to ``path``.
 
     ``xmap``/``ymap`` map dimensionless values to physical ones (with their labels), e.g. omega to
     pinion rpm and u to DTE in micrometre.
@@ -84,7 +84,7 @@ MOTION_COLORS = {"no-impact": "#cfe3f5", "single-sided": "#f5d9a6", "double-side
 
 
 def plot_regimes(chart, path, pdf: bool = False):
-    """Draw a regime chart (:class:`~gearsym.numeric.regimes.RegimeChart`): cell colours by motion
+    """Draw a regime chart (:class:`~gearsym.numeric.sweeps.regimes.RegimeChart`): cell colours by motion
     class, the continued grazing (solid) and period-doubling (dashed) loci over them.
 
     >>> # plot_regimes(regime_chart(GearParams(), "omega", ..., "f_av", ...), "chart.png")

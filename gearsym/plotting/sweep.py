@@ -1,6 +1,6 @@
 """Figures of sweeps: bifurcation diagrams (with Lyapunov exponents) and 2-D heat maps.
 
-Both take result objects of :mod:`gearsym.numeric.sweep` and save through
+Both take result objects of :mod:`gearsym.numeric.sweeps.sweep` and save through
 :func:`gearsym.plotting.style.savefig` (atomic, deterministic bytes).
 """
 
@@ -76,7 +76,7 @@ def _element_strips(ax, sweep, dirs) -> None:
 
 
 def _branch_overlay(ax, branch, col: int) -> None:
-    """A continued branch (:class:`~gearsym.numeric.continuation.ContinuationResult`) over a
+    """A continued branch (:class:`~gearsym.numeric.maps.continuation.ContinuationResult`) over a
     diagram: the fixed point's component ``col``, solid where stable, dashed where not, and its
     events as markers."""
     pts = branch.branch
@@ -104,7 +104,7 @@ def _branch_overlay(ax, branch, col: int) -> None:
 
 
 def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = None, branch=None):
-    """Bifurcation diagram of a :class:`~gearsym.numeric.sweep.Sweep`: u of the Poincaré points.
+    """Bifurcation diagram of a :class:`~gearsym.numeric.sweeps.sweep.Sweep`: u of the Poincaré points.
 
     Small dots, one column per parameter value; with ``sweep="both"`` the up branch and the down
     branch in two colours (slightly offset markers so both stay visible).  When the sweep holds
@@ -127,13 +127,13 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
     Example
     -------
     >>> from gearsym import GearParams
-    >>> from gearsym.numeric.sweep import bifurcation_sweep
+    >>> from gearsym.numeric.sweeps.sweep import bifurcation_sweep
     >>> s = bifurcation_sweep(GearParams(), "f_av", [0.08, 0.1], transient=10, record=5)
     >>> import tempfile, os
     >>> plot_bifurcation(s, os.path.join(tempfile.mkdtemp(), "b.png"))[0].suffix
     '.png'
     """
-    from ..numeric.sweep import state_index
+    from ..numeric.sweeps.sweep import state_index
 
     lyap = sweep.lyapunov
     dirs = [d for d in ("independent", "up", "down") if np.any(sweep.direction == d)]
@@ -196,7 +196,7 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
 
 
 def _motion_panel(fig, ax, m, X, Y, o1, o2) -> None:
-    """The combined motion class of an n-D :class:`~gearsym.numeric.sweep.Map2D` as categories."""
+    """The combined motion class of an n-D :class:`~gearsym.numeric.sweeps.sweep.Map2D` as categories."""
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
@@ -219,7 +219,7 @@ def _motion_panel(fig, ax, m, X, Y, o1, o2) -> None:
 
 
 def plot_map2d(m, path, pdf: bool = False):
-    """Heat maps of a :class:`~gearsym.numeric.sweep.Map2D`: largest Lyapunov exponent, period.
+    """Heat maps of a :class:`~gearsym.numeric.sweeps.sweep.Map2D`: largest Lyapunov exponent, period.
 
     Left: lambda1 with a diverging colour scale centred at 0 (chaos red).  Right: the detected
     period (0 = not periodic with p <= 32) on a discrete scale.  For an n-coordinate model a
@@ -234,7 +234,7 @@ def plot_map2d(m, path, pdf: bool = False):
     Example
     -------
     >>> from gearsym import GearParams
-    >>> from gearsym.numeric.sweep import map2d
+    >>> from gearsym.numeric.sweeps.sweep import map2d
     >>> m = map2d(GearParams(), "f_av", [0.08, 0.1], "omega", [0.6, 0.62], periods=20, transient=10)
     >>> import tempfile, os
     >>> plot_map2d(m, os.path.join(tempfile.mkdtemp(), "m.png"))[0].suffix

@@ -9,7 +9,7 @@ sentences whose numbers are formatted from them:
   of every clearance per value, and -- on the same values -- the rigid-bearing paper model, so
   the report can say what the bearings change;
 * the continued period-1 branch over the same range with its events
-  (:func:`gearsym.numeric.continuation.continue_orbit`), when continuation takes the model
+  (:func:`gearsym.numeric.maps.continuation.continue_orbit`), when continuation takes the model
   (else the report says why it is missing);
 * a two-parameter map f_av x omega of the largest exponent, the period and the combined motion
   class of the clearances.
@@ -53,7 +53,7 @@ def _continued_branch(model, S: BearingSettings, sweep) -> tuple[object | None, 
     period-1 orbit lies between the points of the period-2 orbit born from it).  A model the
     continuation code does not (yet) take is reported, not raised.
     """
-    from ..numeric.continuation import continue_orbit
+    from ..numeric.maps.continuation import continue_orbit
 
     i = int(np.argmin(np.abs(sweep.values - CONTINUE_FROM)))
     p = int(sweep.period[i]) or 1
@@ -69,7 +69,7 @@ def _continued_branch(model, S: BearingSettings, sweep) -> tuple[object | None, 
 def compute(quick: bool) -> dict:
     """Run the three computations (module docstring); None when the model file is absent."""
     from ..numeric.bench import bearing_model, liouville_rate
-    from ..numeric.sweep import bifurcation_sweep, map2d
+    from ..numeric.sweeps.sweep import bifurcation_sweep, map2d
 
     model = bearing_model()
     if model is None:
@@ -88,7 +88,7 @@ def compute(quick: bool) -> dict:
                                 record=S.record, lyapunov=True)
     # shooting from the end of that run: a slow spiral onto a stable orbit can look like another
     # period over the record, so the orbit itself is what the section reports
-    from ..numeric.orbits import find_periodic_orbit
+    from ..numeric.maps.orbits import find_periodic_orbit
 
     orbit = find_periodic_orbit(model, 1, default.points[0, -1])
     return {"model": model, "sweep": sweep, "paper": paper, "branch": branch, "why": why, "map": m,

@@ -22,9 +22,9 @@ import numpy as np
 
 from ..fileio import atomic_write
 from ..params import PAPER, GearParams
-from ..numeric.flow import motion_class, run_batch, simulate
-from ..numeric.lyapunov import exponents_from_sums, lyapunov_spectrum
-from ..numeric.orbits import find_periodic_orbit, mapping_chain
+from ..numeric.engine.flow import motion_class, run_batch, simulate
+from ..numeric.maps.lyapunov import exponents_from_sums, lyapunov_spectrum
+from ..numeric.maps.orbits import find_periodic_orbit, mapping_chain
 
 
 @dataclass(frozen=True)
@@ -80,7 +80,7 @@ LYAP_TOL = 2e-3
 
 def _period(points, tol: float = 1e-6, max_period: int = 32) -> int:
     try:
-        from ..numeric.sweep import detect_period
+        from ..numeric.sweeps.sweep import detect_period
 
         return int(detect_period(points, tol=tol, max_period=max_period))
     except ImportError:  # pragma: no cover - the sweep module is part of the package
@@ -93,13 +93,13 @@ def _period(points, tol: float = 1e-6, max_period: int = 32) -> int:
 
 def _extrema(p: GearParams, x0, periods: int) -> list[dict]:
     """Local extrema of u on [0, periods T] of the trajectory from x(0) = x0."""
-    from ..numeric.grazing_orbits import orbit_extrema
+    from ..numeric.maps.grazing_orbits import orbit_extrema
 
     return orbit_extrema(p, x0, periods=periods, t0=0.0)
 
 
 def _indep(values, transient, record, lyapunov=False, x0=(0.0, 0.0), sweep="independent"):
-    from ..numeric.sweep import bifurcation_sweep
+    from ..numeric.sweeps.sweep import bifurcation_sweep
 
     return bifurcation_sweep(PAPER, "f_av", np.asarray(values, dtype=float), transient=transient,
                              record=record, lyapunov=lyapunov, x0=x0, sweep=sweep)
@@ -134,7 +134,7 @@ def compute_grazing(S: Settings) -> dict:
 def find_attractors_multistart(p: GearParams, n: int, transient: int, record: int = 64) -> dict:
     """Coexisting attractors from an n x n grid of initial states in BOX_U x BOX_V.
 
-    Uses :func:`gearsym.numeric.attractors.find_attractors` when available, otherwise a
+    Uses :func:`gearsym.numeric.maps.attractors.find_attractors` when available, otherwise a
     multi-start of :func:`run_batch`: the Poincaré points after ``transient`` periods are
     classified by period (cycles matched within 1e-3) or, when not periodic, as one chaotic
     attractor per motion class.  Returns {"attractors": [...], "labels": (n, n), "u", "v"};
@@ -142,7 +142,7 @@ def find_attractors_multistart(p: GearParams, n: int, transient: int, record: in
     start (a state on it at t = 0), max_lyapunov, mapping.
     """
     try:
-        from ..numeric.attractors import find_attractors
+        from ..numeric.maps.attractors import find_attractors
     except ImportError:  # pragma: no cover - the module is part of the package
         find_attractors = None
     if find_attractors is not None:
@@ -168,7 +168,7 @@ def find_attractors_multistart(p: GearParams, n: int, transient: int, record: in
 
 
 def _multistart(p: GearParams, n: int, transient: int, record: int):
-    """Fallback multi-start classification (used when gearsym.numeric.attractors is absent)."""
+    """Fallback multi-start classification (used when gearsym.numeric.maps.attractors is absent)."""
     u = np.linspace(*BOX_U, n)
     v = np.linspace(*BOX_V, n)
     U, V = np.meshgrid(u, v)
@@ -259,7 +259,7 @@ def compute_mappings(S: Settings, phase: dict) -> dict:
 
 def compute_floquet(S: Settings) -> dict:
     """Fig. 15: multipliers of the period-1 orbit over [0.075, 0.086], PD location, diagram."""
-    from ..numeric.continuation import continue_orbit
+    from ..numeric.maps.continuation import continue_orbit
 
     vals = np.linspace(FLOQUET_RANGE[1], FLOQUET_RANGE[0], S.floquet_points)
     rows = []
@@ -375,7 +375,7 @@ def compute_fig19(S: Settings) -> dict:
 
 def compute_branches(S: Settings) -> dict:
     """The continued period-1 branches over [0.05, 0.30] with their events (not in the paper)."""
-    from ..numeric.continuation import continue_orbit
+    from ..numeric.maps.continuation import continue_orbit
 
     lo, hi = GLOBAL_RANGE
     out = {}

@@ -39,8 +39,8 @@ CHART = {"f_e": 0.05, "omega": (0.5, 0.9), "f_av": (0.05, 0.15)}
 
 def compute(quick: bool) -> dict:
     """Run the three computations (module docstring)."""
-    from ..numeric.regimes import regime_chart
-    from ..numeric.response import frequency_response
+    from ..numeric.sweeps.regimes import regime_chart
+    from ..numeric.sweeps.response import frequency_response
 
     S = QUICK if quick else FULL
     prim = frequency_response(GearParams(f_e=PRIMARY["f_e"]), "omega",

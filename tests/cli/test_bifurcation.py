@@ -7,7 +7,7 @@ import pytest
 
 from gearsym import GearParams
 from gearsym.cli import main
-from gearsym.numeric.sweep import Map2D, Sweep, bifurcation_sweep
+from gearsym.numeric.sweeps.sweep import Map2D, Sweep, bifurcation_sweep
 
 
 def run_cli(capsys, *argv):

@@ -101,26 +101,26 @@ def test_contract_epilog_documents_exit_codes(capsys):
 
 # (CLI command, option dest, library function, keyword) sharing one default
 DEFAULT_PAIRS = [
-    ("simulate", "transient", "gearsym.numeric.flow:simulate", "transient"),
-    ("simulate", "periods", "gearsym.numeric.flow:simulate", "periods"),
-    ("orbit", "period", "gearsym.numeric.orbits:find_periodic_orbit", "period"),
-    ("orbit", "tol", "gearsym.numeric.orbits:find_periodic_orbit", "tol"),
-    ("lyapunov", "transient", "gearsym.numeric.lyapunov:lyapunov_spectrum", "transient"),
-    ("lyapunov", "periods", "gearsym.numeric.lyapunov:lyapunov_spectrum", "periods"),
-    ("bifurcation", "transient", "gearsym.numeric.sweep:bifurcation_sweep", "transient"),
-    ("bifurcation", "record", "gearsym.numeric.sweep:bifurcation_sweep", "record"),
-    ("map2d", "periods", "gearsym.numeric.sweep:map2d", "periods"),
-    ("map2d", "transient", "gearsym.numeric.sweep:map2d", "transient"),
-    ("attractors", "grid", "gearsym.numeric.attractors:find_attractors", "grid"),
-    ("attractors", "u_range", "gearsym.numeric.attractors:find_attractors", "u_range"),
-    ("attractors", "v_range", "gearsym.numeric.attractors:find_attractors", "v_range"),
-    ("attractors", "transient", "gearsym.numeric.attractors:find_attractors", "transient"),
-    ("attractors", "record", "gearsym.numeric.attractors:find_attractors", "record"),
-    ("continue", "period", "gearsym.numeric.continuation:continue_orbit", "period"),
-    ("continue", "step", "gearsym.numeric.continuation:continue_orbit", "step"),
-    ("continue", "cascade", "gearsym.numeric.continuation:continue_orbit", "cascade"),
-    ("grazing", "periods", "gearsym.numeric.grazing_orbits:trajectory_grazings", "duration_periods"),
-    ("grazing", "tol", "gearsym.numeric.grazing_orbits:trajectory_grazings", "tol"),
+    ("simulate", "transient", "gearsym.numeric.engine.flow:simulate", "transient"),
+    ("simulate", "periods", "gearsym.numeric.engine.flow:simulate", "periods"),
+    ("orbit", "period", "gearsym.numeric.maps.orbits:find_periodic_orbit", "period"),
+    ("orbit", "tol", "gearsym.numeric.maps.orbits:find_periodic_orbit", "tol"),
+    ("lyapunov", "transient", "gearsym.numeric.maps.lyapunov:lyapunov_spectrum", "transient"),
+    ("lyapunov", "periods", "gearsym.numeric.maps.lyapunov:lyapunov_spectrum", "periods"),
+    ("bifurcation", "transient", "gearsym.numeric.sweeps.sweep:bifurcation_sweep", "transient"),
+    ("bifurcation", "record", "gearsym.numeric.sweeps.sweep:bifurcation_sweep", "record"),
+    ("map2d", "periods", "gearsym.numeric.sweeps.sweep:map2d", "periods"),
+    ("map2d", "transient", "gearsym.numeric.sweeps.sweep:map2d", "transient"),
+    ("attractors", "grid", "gearsym.numeric.maps.attractors:find_attractors", "grid"),
+    ("attractors", "u_range", "gearsym.numeric.maps.attractors:find_attractors", "u_range"),
+    ("attractors", "v_range", "gearsym.numeric.maps.attractors:find_attractors", "v_range"),
+    ("attractors", "transient", "gearsym.numeric.maps.attractors:find_attractors", "transient"),
+    ("attractors", "record", "gearsym.numeric.maps.attractors:find_attractors", "record"),
+    ("continue", "period", "gearsym.numeric.maps.continuation:continue_orbit", "period"),
+    ("continue", "step", "gearsym.numeric.maps.continuation:continue_orbit", "step"),
+    ("continue", "cascade", "gearsym.numeric.maps.continuation:continue_orbit", "cascade"),
+    ("grazing", "periods", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "duration_periods"),
+    ("grazing", "tol", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "tol"),
 ]
 
 
@@ -184,7 +184,7 @@ def test_defect1_out_extension_checked(capsys, tmp_path, monkeypatch):
 
 
 def test_defect3_orbit_reports_minimal_period(capsys):
-    from gearsym.numeric.orbits import find_periodic_orbit
+    from gearsym.numeric.maps.orbits import find_periodic_orbit
 
     code, out, _ = run_cli(["orbit", "--period", "3", "--json"], capsys)
     d = json.loads(out)
@@ -198,7 +198,7 @@ def test_defect3_orbit_reports_minimal_period(capsys):
 
 
 def test_defect3_true_period_two_is_kept(capsys):
-    from gearsym.numeric.flow import simulate
+    from gearsym.numeric.engine.flow import simulate
 
     code, out, _ = run_cli(["orbit", "--f-av", "0.078", "--period", "2", "--json"], capsys)
     d = json.loads(out)
@@ -269,7 +269,7 @@ def test_defect5_num_one_with_two_ends_rejected(capsys, tmp_path, monkeypatch):
 
 
 def test_defect5_cli_and_python_simulate_agree(capsys):
-    from gearsym.numeric.flow import simulate
+    from gearsym.numeric.engine.flow import simulate
 
     code, out, _ = run_cli(["simulate", "--f-av", "0.064", "--json"], capsys)
     tr = simulate(GearParams(f_av=0.064))
@@ -338,7 +338,7 @@ def _capture(monkeypatch, module):
 
 
 def test_defect9_continuation_plot(monkeypatch):
-    from gearsym.numeric.continuation import continue_orbit
+    from gearsym.numeric.maps.continuation import continue_orbit
     from gearsym.plotting import analysis
 
     res = continue_orbit(GearParams(), "f_av", 0.082, 0.074, cascade=1)
@@ -357,7 +357,7 @@ def test_defect9_continuation_plot(monkeypatch):
 
 
 def test_defect9_sweep_titles_give_the_fixed_parameters(monkeypatch):
-    from gearsym.numeric.sweep import bifurcation_sweep, map2d
+    from gearsym.numeric.sweeps.sweep import bifurcation_sweep, map2d
     from gearsym.plotting import sweep as ps
 
     figs = _capture(monkeypatch, ps)
@@ -375,7 +375,7 @@ def test_defect9_sweep_titles_give_the_fixed_parameters(monkeypatch):
 
 def test_defect10_spectrum_of_linear_response_is_the_closed_form():
     """k1 = 0 and no impact: u'' + 2 xi u' + u - 1 = f_av + f_e w^2 cos wt, a linear oscillator."""
-    from gearsym.numeric.spectrum import response_spectrum
+    from gearsym.numeric.maps.spectrum import response_spectrum
 
     p = GearParams(f_av=0.25, k1=0.0)
     s = response_spectrum(p, (1.5, 0.0), transient=800, periods=16)

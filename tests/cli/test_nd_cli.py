@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 
-from gearsym.numeric.sweep import Sweep
+from gearsym.numeric.sweeps.sweep import Sweep
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "numeric"))
 from test_sweep_nd import BEARING as MODEL  # noqa: E402  (the same model as the sweep tests)

@@ -90,7 +90,7 @@ def test_shipped_example_simulate_json_and_orbit_match_the_scipy_baseline(capsys
     rest against the SciPy event-driven baseline, the 6 multipliers (as [re, im] pairs) against
     the eigenvalues of the baseline's finite-difference monodromy."""
     from gearsym.model.toml import model_from_table
-    from gearsym.numeric.baseline import baseline_monodromy, baseline_poincare
+    from gearsym.numeric.reference.baseline import baseline_monodromy, baseline_poincare
     import tomllib
 
     code, out, _ = run_cli(["simulate", "--config", str(EXAMPLE), "--transient", "0", "--periods", "4",

@@ -11,7 +11,7 @@ import pytest
 from gearsym import GearParams, InputError
 from gearsym.cli import main
 from gearsym.fileio import atomic_write
-from gearsym.numeric.sweep import Map2D, Sweep, bifurcation_sweep, map2d
+from gearsym.numeric.sweeps.sweep import Map2D, Sweep, bifurcation_sweep, map2d
 
 SWEEP = ["bifurcation", "--param", "f_av", "--from", "0.06", "--to", "0.1", "--num", "4",
          "--transient", "5", "--record", "3"]

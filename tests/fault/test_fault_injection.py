@@ -33,8 +33,8 @@ import numpy as np
 import pytest
 
 from gearsym import GearParams
-from gearsym.numeric.storage import load_npz
-from gearsym.numeric.sweep import bifurcation_sweep
+from gearsym.numeric.sweeps.storage import load_npz
+from gearsym.numeric.sweeps.sweep import bifurcation_sweep
 
 HAVE_DASK = importlib.util.find_spec("distributed") is not None
 

@@ -199,7 +199,7 @@ def test_multi_coordinate_regions_are_branch_products():
 
 
 def test_multi_coordinate_state_of_wrong_length_is_refused_in_one_line():
-    from gearsym.numeric.flow import run_batch
+    from gearsym.numeric.engine.flow import run_batch
 
     m = model_from_table(tomllib.loads(BEARING)["model"])
     with pytest.raises(InputError, match=r"shape \(6,\) or \(N, 6\): \(u, u_p, u_g, u', u_p', u_g'\)"):

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from gearsym.numeric.attractors import find_attractors
-from gearsym.numeric.periods import detect_periods
-from gearsym.numeric.poincare import StroboscopicMap
+from gearsym.numeric.maps.attractors import find_attractors
+from gearsym.numeric.engine.periods import detect_periods
+from gearsym.numeric.maps.poincare import StroboscopicMap
 from gearsym.params import GearParams
 
 

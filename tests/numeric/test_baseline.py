@@ -1,4 +1,4 @@
-"""Tests of the SciPy baseline (gearsym.numeric.baseline) against the mpmath reference."""
+"""Tests of the SciPy baseline (gearsym.numeric.reference.baseline) against the mpmath reference."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 from mpmath import mp
 
 from gearsym import PAPER, InputError
-from gearsym.numeric.baseline import baseline_poincare, baseline_trajectory
-from gearsym.numeric.precise import precise_flow, precise_poincare
+from gearsym.numeric.reference.baseline import baseline_poincare, baseline_trajectory
+from gearsym.numeric.reference.precise import precise_flow, precise_poincare
 
 
 def _floats(states):

@@ -5,8 +5,8 @@ import pytest
 
 from gearsym.errors import InputError
 from gearsym.numeric.analysis_checks import pd_by_bisection
-from gearsym.numeric.continuation import continue_orbit
-from gearsym.numeric.orbits import find_periodic_orbit
+from gearsym.numeric.maps.continuation import continue_orbit
+from gearsym.numeric.maps.orbits import find_periodic_orbit
 from gearsym.params import GearParams
 
 

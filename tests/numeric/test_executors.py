@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from gearsym import GearParams, InputError
-from gearsym.numeric.executors import SerialExecutor, make_executor, process_executor
-from gearsym.numeric.sweep import bifurcation_sweep, map2d
+from gearsym.numeric.sweeps.executors import SerialExecutor, make_executor, process_executor
+from gearsym.numeric.sweeps.sweep import bifurcation_sweep, map2d
 
 BASE = GearParams()
 VALS = np.linspace(0.05, 0.1, 14)

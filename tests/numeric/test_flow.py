@@ -7,8 +7,8 @@ import pytest
 import scipy.linalg
 
 from gearsym import GearParams, InputError
-from gearsym.numeric.flow import detect_period, mapping_structure, motion_class, run_batch, simulate
-from gearsym.numeric.propagator import build_tables
+from gearsym.numeric.engine.flow import detect_period, mapping_structure, motion_class, run_batch, simulate
+from gearsym.numeric.engine.propagator import build_tables
 
 
 def free_flight(p: GearParams, u0, v0, t):
@@ -44,7 +44,7 @@ def test_propagator_D2_equals_matrix_exponential():
 
 @pytest.mark.parametrize("fav,guess,n", [(0.25, (1.3, 0.0), 1), (0.08, None, 1), (0.1, None, 1), (0.078, (0.13, 0.06), 2)])
 def test_monodromy_determinant(fav, guess, n):
-    from gearsym.numeric.orbits import find_periodic_orbit
+    from gearsym.numeric.maps.orbits import find_periodic_orbit
 
     orb = find_periodic_orbit(GearParams(f_av=fav), n, guess)
     assert orb.converged
@@ -53,7 +53,7 @@ def test_monodromy_determinant(fav, guess, n):
 
 
 def test_engine_matches_mpmath_on_double_sided_trajectory():
-    from gearsym.numeric.precise import precise_poincare
+    from gearsym.numeric.reference.precise import precise_poincare
 
     from gearsym.numeric.checks import double_sided_start
 
@@ -67,7 +67,7 @@ def test_engine_matches_mpmath_on_double_sided_trajectory():
 
 
 def test_crossing_times_match_mpmath():
-    from gearsym.numeric.precise import precise_flow
+    from gearsym.numeric.reference.precise import precise_flow
 
     p = GearParams(f_av=0.08)
     T = p.period
@@ -113,7 +113,7 @@ def test_short_excursion_inside_one_step_is_caught():
 
 
 def test_lyapunov_sum_is_minus_two_xi():
-    from gearsym.numeric.lyapunov import lyapunov_spectrum
+    from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
 
     for fav in (0.058, 0.08, 0.25):
         r = lyapunov_spectrum(GearParams(f_av=fav), transient=200, periods=2000)
@@ -122,8 +122,8 @@ def test_lyapunov_sum_is_minus_two_xi():
 
 def test_lyapunov_matches_floquet_on_periodic_orbit():
     """On a stable period-1 orbit, lambda_i = log|mu_i| / T (a second method)."""
-    from gearsym.numeric.lyapunov import lyapunov_spectrum
-    from gearsym.numeric.orbits import find_periodic_orbit
+    from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
+    from gearsym.numeric.maps.orbits import find_periodic_orbit
 
     p = GearParams(f_av=0.08)
     orb = find_periodic_orbit(p)
@@ -133,7 +133,7 @@ def test_lyapunov_matches_floquet_on_periodic_orbit():
 
 
 def test_shooting_converges_from_poor_guess():
-    from gearsym.numeric.orbits import find_periodic_orbit
+    from gearsym.numeric.maps.orbits import find_periodic_orbit
 
     good = find_periodic_orbit(GearParams(f_av=0.08))
     guess = np.array([-0.5, 0.3])
@@ -144,7 +144,7 @@ def test_shooting_converges_from_poor_guess():
 
 
 def test_chain_rule_eigenvalues_equal_floquet_multipliers():
-    from gearsym.numeric.orbits import find_periodic_orbit, mapping_chain
+    from gearsym.numeric.maps.orbits import find_periodic_orbit, mapping_chain
 
     orb = find_periodic_orbit(GearParams(f_av=0.1))
     ch = mapping_chain(orb)

@@ -1,6 +1,6 @@
 """The engine on models beyond the paper's, against the independent references.
 
-* the mpmath Taylor-series reference (:mod:`gearsym.numeric.precise`, tables derived from the
+* the mpmath Taylor-series reference (:mod:`gearsym.numeric.reference.precise`, tables derived from the
   model's own data, not from codegen): Poincaré points to 1e-12, the monodromy with saltation
   to 1e-10;
 * the SciPy event-driven baseline: Floquet multipliers against a central finite-difference
@@ -20,10 +20,10 @@ from mpmath import mp, mpf
 
 import gearsym
 from gearsym.numeric.checks import fd_monodromy, numeric_checks
-from gearsym.numeric.flow import run_batch
-from gearsym.numeric.lyapunov import lyapunov_spectrum
-from gearsym.numeric.orbits import find_periodic_orbit, floquet_multipliers
-from gearsym.numeric.precise import precise_flow, precise_poincare
+from gearsym.numeric.engine.flow import run_batch
+from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
+from gearsym.numeric.maps.orbits import find_periodic_orbit, floquet_multipliers
+from gearsym.numeric.reference.precise import precise_flow, precise_poincare
 
 from general_models import general_model, three_harmonic_model, two_element_model
 
@@ -119,7 +119,7 @@ def test_floquet_multipliers_vs_scipy_finite_differences(name, f_av, mapping):
 def test_saltation_matters_for_the_multipliers(monkeypatch):
     """With S = I forced at every crossing the mpmath tangent misses the SciPy finite
     differences by far more than the tolerance: the check above can fail."""
-    import gearsym.numeric.precise as P
+    import gearsym.numeric.reference.precise as P
 
     model = three_harmonic_model(0.06)
     orb = find_periodic_orbit(model)

@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from gearsym.numeric.continuation import continue_orbit
-from gearsym.numeric.grazing_orbits import paper_grazing_cases, q_of_t, solve_grazing
+from gearsym.numeric.maps.continuation import continue_orbit
+from gearsym.numeric.maps.grazing_orbits import paper_grazing_cases, q_of_t, solve_grazing
 from gearsym.params import GearParams
 from gearsym.symbolic import model as M
 from gearsym.symbolic.grazing import grazing_conditions, touching_side

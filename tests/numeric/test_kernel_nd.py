@@ -14,7 +14,7 @@ from scipy.integrate import solve_ivp
 
 from gearsym.codegen import compiled
 from gearsym.model.toml import model_from_table
-from gearsym.numeric.flow import run_batch
+from gearsym.numeric.engine.flow import run_batch
 
 BEARING = """
 [model]
@@ -257,7 +257,7 @@ omega_power = 2
 @pytest.mark.parametrize("x0", [(0.0,) * 6, (1.5, 0.6, -0.3, 0.0, 0.2, 0.0)])
 def test_poincare_points_match_the_mpmath_reference(x0):
     """Engine vs the 30-digit Taylor-series reference (shares no code with the engine)."""
-    from gearsym.numeric.precise import precise_poincare
+    from gearsym.numeric.reference.precise import precise_poincare
 
     m = _model("contact")
     fast = run_batch(m, x0, n_transient=0, n_record=5, cross_capacity=400)

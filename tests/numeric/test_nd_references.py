@@ -1,6 +1,6 @@
 """The two references in n-D (n = 3, the bearing-clearance model with 27 regions): the SciPy
-event-driven baseline (gearsym.numeric.baseline) against the mpmath Taylor-series reference
-(gearsym.numeric.precise), which share no code, and both against the Liouville invariant
+event-driven baseline (gearsym.numeric.reference.baseline) against the mpmath Taylor-series reference
+(gearsym.numeric.reference.precise), which share no code, and both against the Liouville invariant
 det M = exp(int tr A dt) prod det S (gearsym.model.invariants, derived with SymPy).
 
 The model is the draft pinion-gear pair with radial bearing clearances, q = (u, u_p, u_g):
@@ -22,8 +22,8 @@ from gearsym import InputError
 from gearsym.codegen import compiled
 from gearsym.model.invariants import expected_log_det, liouville
 from gearsym.model.toml import model_from_table
-from gearsym.numeric.baseline import baseline_monodromy, baseline_poincare, baseline_trajectory
-from gearsym.numeric.precise import precise_field, precise_flow, precise_poincare, precise_tables
+from gearsym.numeric.reference.baseline import baseline_monodromy, baseline_poincare, baseline_trajectory
+from gearsym.numeric.reference.precise import precise_field, precise_flow, precise_poincare, precise_tables
 
 BEARING = {
     "name": "bearing", "coordinates": ["u", "u_p", "u_g"], "omega": 0.61,
@@ -209,7 +209,7 @@ def test_contact_damping_monodromy_saltation_and_liouville(monkeypatch):
     np.testing.assert_allclose(M, Y, rtol=0, atol=1e-6 * max(1.0, np.abs(Y).max()))
     assert np.abs(np.linalg.det(M) - np.exp(log_det)) < 1e-6
     # a real test: without the saltation matrices the mpmath tangent misses the baseline by far
-    import gearsym.numeric.precise as P
+    import gearsym.numeric.reference.precise as P
 
     monkeypatch.setattr(P, "_saltation", lambda model, *args: mpmath.eye(model.d))
     with mp.workdps(40):

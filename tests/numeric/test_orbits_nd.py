@@ -16,10 +16,10 @@ import pytest
 from scipy.optimize import brentq
 
 from gearsym.model.toml import model_from_table
-from gearsym.numeric.continuation import continue_orbit
-from gearsym.numeric.flow import run_batch, simulate
-from gearsym.numeric.lyapunov import lyapunov_spectrum
-from gearsym.numeric.orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
+from gearsym.numeric.maps.continuation import continue_orbit
+from gearsym.numeric.engine.flow import run_batch, simulate
+from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
+from gearsym.numeric.maps.orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
 from test_kernel_nd import _scipy_strobe
 
 #: The issue's bearing-clearance model: mu_p = mu_g = 0.5 (masses 1/mu = 2), zeta = 0.05

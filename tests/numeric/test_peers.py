@@ -1,4 +1,4 @@
-"""The diffrax peer (gearsym.numeric.peers) and the bench's peer rows and work-precision run.
+"""The diffrax peer (gearsym.numeric.reference.peers) and the bench's peer rows and work-precision run.
 
 The peer's field is checked in its numpy form against gearsym's SymPy-generated fields (runs
 everywhere); the JAX solve itself against the mpmath reference (needs the ``peers`` extra); the
@@ -14,8 +14,9 @@ import pytest
 
 from gearsym import PAPER, InputError
 from gearsym.codegen import compiled
-from gearsym.numeric import bench, peers
-from gearsym.numeric.precise import precise_poincare
+from gearsym.numeric import bench
+from gearsym.numeric.reference import peers
+from gearsym.numeric.reference.precise import precise_poincare
 
 
 def _states(rng, n):

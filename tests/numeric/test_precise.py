@@ -1,4 +1,4 @@
-"""Tests of the mpmath Taylor-series reference integrator (gearsym.numeric.precise)."""
+"""Tests of the mpmath Taylor-series reference integrator (gearsym.numeric.reference.precise)."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from mpmath import mp, mpf
 
 from gearsym import PAPER, GearParams, InputError
 from gearsym.codegen import numeric_system
-from gearsym.numeric import precise as P
-from gearsym.numeric.baseline import baseline_trajectory
-from gearsym.numeric.precise import PreciseCrossing, PreciseResult, precise_field, precise_flow, precise_poincare
+from gearsym.numeric.reference import precise as P
+from gearsym.numeric.reference.baseline import baseline_trajectory
+from gearsym.numeric.reference.precise import PreciseCrossing, PreciseResult, precise_field, precise_flow, precise_poincare
 from gearsym.symbolic import model as M
 
 from general_models import general_model, three_harmonic_model, two_element_model

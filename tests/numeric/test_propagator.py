@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gearsym import GearParams
-from gearsym.numeric.propagator import ORDER, build_tables
+from gearsym.numeric.engine.propagator import ORDER, build_tables
 
 
 def _at_h(tab, K):

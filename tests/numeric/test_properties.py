@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from gearsym import GearParams
-from gearsym.numeric.flow import run_batch
+from gearsym.numeric.engine.flow import run_batch
 
 SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -63,7 +63,7 @@ def test_unloaded_map_commutes_with_reflection(xi, k1, omega, x0, n):
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(params_st.filter(lambda p: p.period < 15), state_st)
 def test_engine_agrees_with_reference_and_misses_no_crossing(p, x0):
-    from gearsym.numeric.precise import precise_flow
+    from gearsym.numeric.reference.precise import precise_flow
 
     T = p.period
     fast = run_batch(p, x0, n_transient=0, n_record=2, cross_capacity=200)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from gearsym import GearParams
-from gearsym.numeric.orbits import find_periodic_orbit
-from gearsym.numeric.response import frequency_response, response_measures, sweep_jumps
+from gearsym.numeric.maps.orbits import find_periodic_orbit
+from gearsym.numeric.sweeps.response import frequency_response, response_measures, sweep_jumps
 
 
 def _closed_form(xi, omega, f_e, f_av):

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from gearsym import GearParams, InputError
-from gearsym.numeric.flow import run_batch, simulate
-from gearsym.numeric.sweep import Map2D, Sweep, bifurcation_sweep, detect_period, map2d
+from gearsym.numeric.engine.flow import run_batch, simulate
+from gearsym.numeric.sweeps.sweep import Map2D, Sweep, bifurcation_sweep, detect_period, map2d
 
 BASE = GearParams()
 VALS = np.linspace(0.05, 0.1, 12)
@@ -210,7 +210,7 @@ def test_map2d_sum_and_agreement_with_sweep(tmp_path):
 
 
 def test_worker_with_different_engine_is_refused(monkeypatch):
-    import gearsym.numeric.sweep as sw
+    import gearsym.numeric.sweeps.sweep as sw
     from gearsym import NumericalFault
 
     real = sw._chunk_independent

@@ -16,9 +16,9 @@ import pytest
 
 from gearsym.errors import InputError
 from gearsym.model.toml import model_from_table
-from gearsym.numeric.attractors import find_attractors
-from gearsym.numeric.flow import run_batch
-from gearsym.numeric.sweep import Map2D, Sweep, bifurcation_sweep, map2d
+from gearsym.numeric.maps.attractors import find_attractors
+from gearsym.numeric.engine.flow import run_batch
+from gearsym.numeric.sweeps.sweep import Map2D, Sweep, bifurcation_sweep, map2d
 
 BEARING = """
 [model]
@@ -178,7 +178,7 @@ def test_attractors_on_a_slice_of_the_state(model):
 
 
 def test_process_pool_gives_the_serial_arrays_bit_for_bit(model, sweep):
-    from gearsym.numeric.executors import process_executor
+    from gearsym.numeric.sweeps.executors import process_executor
 
     with process_executor(2) as ex:
         par = bifurcation_sweep(model, "f_av", np.linspace(0.02, 0.3, 6), transient=60, record=24,

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from gearsym.cli import main
-from gearsym.numeric.lyapunov import lyapunov_spectrum
-from gearsym.numeric.orbits import find_periodic_orbit
+from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
+from gearsym.numeric.maps.orbits import find_periodic_orbit
 from gearsym.params import PAPER
 
 FIGS = ("fig07_grazing", "fig08_grazing", "fig09_grazing", "fig10_phase", "fig11_phase",
@@ -288,7 +288,7 @@ def test_claim_commands_reproduce(run):
     P4·P3·P2·P1), and the chain-rule eigenvalues equal the commands' Floquet multipliers."""
     import sys
 
-    from gearsym.numeric.orbits import mapping_chain
+    from gearsym.numeric.maps.orbits import mapping_chain
     from gearsym.params import GearParams
     from gearsym.report import claims as C
     from gearsym.report.reproduce import QUICK
@@ -346,7 +346,7 @@ def test_claim_command_alternation(run):
     """C26: `gearsym simulate` prints the impacts period by period; they are the claim's numbers,
     and a count written here from the trajectory's own per-period mappings (flow.simulate's
     binning, not the impacts module) gives the same."""
-    from gearsym.numeric.flow import simulate
+    from gearsym.numeric.engine.flow import simulate
     from gearsym.report import claims as C
     from gearsym.symbolic.model import MAPPING_BY_ENDS
 

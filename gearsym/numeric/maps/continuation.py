@@ -55,12 +55,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .. import defaults as D
-from ..errors import InputError
-from ..codegen import compiled
-from ..model.convert import as_model, check_parameter, check_params
-from ..params import GearParams
-from .flow import _check_count, _check_state, run_batch, state_names
+from ... import defaults as D
+from ...errors import InputError
+from ...codegen import compiled
+from ...model.convert import as_model, check_parameter, check_params
+from ...params import GearParams
+from ..engine.flow import _check_count, _check_state, run_batch, state_names
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
 
 #: Parameters that enter only the forcing weights (one batch evaluates several values at once).
@@ -207,7 +207,7 @@ class _Problem:
 
     def structure(self, y) -> tuple[str, str]:
         """(mapping structure, motion class) of the n-period orbit through y
-        (:func:`~gearsym.numeric.orbits.orbit_structure`)."""
+        (:func:`~gearsym.numeric.maps.orbits.orbit_structure`)."""
         q = self.params_at(y[-1])
         _, _, mapping, motion = orbit_structure(q, np.asarray(y[:-1], float), self.n, self.theta)
         return mapping, motion
@@ -221,7 +221,7 @@ class _Problem:
         a pair of e's crossings."""
         if self.d == 2:
             return mapping
-        from ..model.clearance import symbolic_model
+        from ...model.clearance import symbolic_model
 
         sm = symbolic_model(as_model(self.base).structure)
         names = mapping.split()
@@ -354,7 +354,7 @@ def _grazing_detail_nd(prob: _Problem, y, before: str, after: str, y_after=None)
     of the grazing with more of them (the two crossings that merge there meet with delta_e' -> 0)."""
     from collections import Counter
 
-    from ..model.clearance import symbolic_model
+    from ...model.clearance import symbolic_model
 
     model = as_model(prob.base)
     elements = model.structure.elements

@@ -21,13 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import defaults as D
-from ..errors import InputError
-from ..model.convert import as_model, check_params
-from ..model.invariants import expected_log_det, liouville
-from ..params import GearParams
-from . import kernel as _k
-from .flow import STATUS_NAMES, _check_count, _check_state, run_batch, state_names
+from ... import defaults as D
+from ...errors import InputError
+from ...model.convert import as_model, check_params
+from ...model.invariants import expected_log_det, liouville
+from ...params import GearParams
+from ..engine import kernel as _k
+from ..engine.flow import STATUS_NAMES, _check_count, _check_state, run_batch, state_names
 
 
 @dataclass(frozen=True)

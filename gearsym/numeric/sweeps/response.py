@@ -41,12 +41,12 @@ from typing import Any, Sequence
 import numpy as np
 import sympy as sp
 
-from ..codegen import compiled
-from ..errors import InputError
-from ..model.clearance import _branch, symbolic_model
-from ..model.convert import as_model, check_parameter
-from .flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
-from .propagator import build_tables, steps_per_period
+from ...codegen import compiled
+from ...errors import InputError
+from ...model.clearance import _branch, symbolic_model
+from ...model.convert import as_model, check_parameter
+from ..engine.flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
+from ..engine.propagator import build_tables, steps_per_period
 
 #: Sub-steps per period of the dense propagation (0: the kernel's own number, whose tables the
 #: sweeps and the continuation have already built).
@@ -201,7 +201,7 @@ def response_measures(params, x0, periods: int = 1, *, theta: float = 0.0, trans
     interpolant between located crossings).  ``transient`` periods are skipped first.
 
     >>> from gearsym import GearParams
-    >>> from gearsym.numeric.orbits import find_periodic_orbit
+    >>> from gearsym.numeric.maps.orbits import find_periodic_orbit
     >>> p = GearParams(k1=0.0, f_av=0.5, f_e=0.1, omega=0.5)
     >>> orb = find_periodic_orbit(p, guess=(1.5, 0.0))
     >>> m = response_measures(p, orb.fixed_point)
@@ -330,10 +330,10 @@ def _extremum(fn, vals, region, a, ja, jb, h, samples, sign) -> float:
 
 
 def orbit_measures(orbit) -> ResponseMeasures:
-    """Measures of a converged :class:`~gearsym.numeric.orbits.PeriodicOrbit` over its period.
+    """Measures of a converged :class:`~gearsym.numeric.maps.orbits.PeriodicOrbit` over its period.
 
     >>> from gearsym import GearParams
-    >>> from gearsym.numeric.orbits import find_periodic_orbit
+    >>> from gearsym.numeric.maps.orbits import find_periodic_orbit
     >>> orbit_measures(find_periodic_orbit(GearParams(f_av=0.25), guess=(1.3, 0.0))).contact_fraction
     1.0
     """
@@ -470,7 +470,7 @@ def continued_branch(base, param, start, stop, *, period: int = 1, step: float =
     >>> br.kind, all(br.stable), ev
     ('continued', True, [])
     """
-    from .continuation import continue_orbit
+    from ..maps.continuation import continue_orbit
 
     res = continue_orbit(base, param, start, stop, period=period, guess=guess, step=step,
                          max_points=max_points)

@@ -4,10 +4,10 @@ The initial states lie on a 2-D slice of the state space: two named components (
 model u and u'; for an n-coordinate model any two of q_1 .. q_n, q_1' .. q_n', default the first
 coordinate and its velocity) vary over a box, the others are held at the values of a base state
 (default rest).  Every initial state of an N x N grid over the box (or of a seeded random set) is integrated
-in ONE :func:`~gearsym.numeric.flow.run_batch` call: ``transient`` periods discarded, ``record``
+in ONE :func:`~gearsym.numeric.engine.flow.run_batch` call: ``transient`` periods discarded, ``record``
 stroboscopic points kept.  Each trajectory's Poincaré set is then classified:
 
-* period p = the smallest p <= record/2 with ``|P^{k+p} - P^k| <= 1e-6`` (:mod:`gearsym.numeric.periods`) for all
+* period p = the smallest p <= record/2 with ``|P^{k+p} - P^k| <= 1e-6`` (:mod:`gearsym.numeric.engine.periods`) for all
   recorded k; ``None`` (non-periodic: chaotic or not yet converged) when there is none;
 * two periodic sets are the same attractor when the periods agree and every point of one is
   within ``MATCH_TOL`` of a point of the other (the sets compared as sets: the phase along the
@@ -19,7 +19,7 @@ stroboscopic points kept.  Each trajectory's Poincaré set is then classified:
 Periodic sets are compared in the full state (all 2n components).  For each attractor: period,
 motion class (regions visited over the record; for n > 1 the class of every clearance element), basin fraction
 (share of the initial states it attracts), the largest Lyapunov exponent from a tangent+QR run
-(:func:`~gearsym.numeric.lyapunov.exponents_from_sums`) started on it, its Poincaré points and,
+(:func:`~gearsym.numeric.maps.lyapunov.exponents_from_sums`) started on it, its Poincaré points and,
 for a periodic one, the fixed point refined by shooting with its Floquet multipliers.
 """
 
@@ -29,14 +29,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import defaults as D
-from ..errors import InputError
-from ..model.convert import as_model, check_params
-from ..params import GearParams
-from .flow import _check_count, _check_state, element_motions, motion_class, run_batch, state_names
+from ... import defaults as D
+from ...errors import InputError
+from ...model.convert import as_model, check_params
+from ...params import GearParams
+from ..engine.flow import _check_count, _check_state, element_motions, motion_class, run_batch, state_names
+from ..engine.periods import detect_periods
 from .lyapunov import exponents_from_sums
 from .orbits import find_periodic_orbit
-from .periods import detect_periods
 
 MATCH_TOL = 1e-4
 CHAOS_TOL = 0.02
@@ -163,7 +163,7 @@ def find_attractors(
     grid : N; N x N initial states on a grid over u_range x v_range (or N*N random ones).
     u_range, v_range : the box of initial states at t = theta / omega: the ranges of the first
         and the second slice component.
-    slice : the two state components varied (names of :func:`gearsym.numeric.flow.state_names`,
+    slice : the two state components varied (names of :func:`gearsym.numeric.engine.flow.state_names`,
         e.g. ``("u_p", "u_p'")``); default the first coordinate and its velocity.
     base_state : the full state (2n numbers) the other components are held at; default rest.
     transient, record : periods discarded, then recorded per trajectory.

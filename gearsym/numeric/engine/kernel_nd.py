@@ -1,8 +1,8 @@
 """The compiled exact-switching kernel for n coordinates (state dimension d = 2n), with tangent.
 
-The one-coordinate kernel (:mod:`gearsym.numeric.kernel`) is the specialised fast path for
+The one-coordinate kernel (:mod:`gearsym.numeric.engine.kernel`) is the specialised fast path for
 n = 1; this one serves every model with n > 1.  Both step with the same propagator tables
-(:mod:`gearsym.numeric.propagator`, d x d blocks) and the same idea: on sub-step ``j`` in region
+(:mod:`gearsym.numeric.engine.propagator`, d x d blocks) and the same idea: on sub-step ``j`` in region
 ``r`` the trajectory is a *virtual initial state* ``y`` at ``t_j`` and
 
     x(s) = Phi_{r,j}(s) y + c_{r,j}(s),     0 <= s <= h,
@@ -21,7 +21,7 @@ model's modes and harmonics, whose rates are bounded by :func:`gearsym.model.spe
 the tables take ``h <= 0.3 / rate``, so ``delta_e''`` cannot change sign twice in a step.
 Otherwise each element whose deflection is not proved inside its branch by a coefficient bound
 is searched for its first crossing on the pieces between the roots of ``delta_e''`` and
-``delta_e'`` (:func:`gearsym.numeric.kernel._find_crossing`), and the earliest crossing over all
+``delta_e'`` (:func:`gearsym.numeric.engine.kernel._find_crossing`), and the earliest crossing over all
 elements is taken.  The step then continues from the crossing in the new region, so two elements
 crossing inside one step are both found, in time order; an element that sits on its boundary
 while another crosses is treated like any other (its branch is the one its flow heads into).

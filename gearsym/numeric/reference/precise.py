@@ -94,10 +94,10 @@ import sympy as sp
 from mpmath import mp, mpf
 from mpmath.libmp import from_man_exp, to_fixed
 
-from ..errors import InputError, NumericalFault
-from ..model.convert import as_model
-from ..model.spec import Model, Structure
-from ..params import GearParams
+from ...errors import InputError, NumericalFault
+from ...model.convert import as_model
+from ...model.spec import Model, Structure
+from ...params import GearParams
 
 __all__ = [
     "PreciseCrossing",

@@ -39,9 +39,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..codegen import compiled
-from ..model.convert import as_model
-from ..model.spec import rate_scale
+from ...codegen import compiled
+from ...model.convert import as_model
+from ...model.spec import rate_scale
 
 #: Largest step in units of the fastest time scale of the model.
 H_SCALED = 0.3

@@ -1,7 +1,7 @@
 """Where sweep chunks run: an in-process executor, a process pool, or a Dask cluster.
 
 Every executor here is a :class:`concurrent.futures.Executor`, so the sweep driver of
-:mod:`gearsym.numeric.sweep` is written once against ``submit`` and futures.  Results never
+:mod:`gearsym.numeric.sweeps.sweep` is written once against ``submit`` and futures.  Results never
 depend on the executor or on the worker count: the driver cuts the work into chunks fixed by
 value index, and each chunk is computed independently and deterministically in whichever
 process gets it.
@@ -28,7 +28,7 @@ import multiprocessing
 import threading
 from typing import Any, Callable, Iterator
 
-from ..errors import InputError
+from ...errors import InputError
 
 __all__ = ["SerialExecutor", "process_executor", "dask_executor", "make_executor", "warm_up"]
 
@@ -83,8 +83,8 @@ def warm_up() -> float:
     import time
 
     t0 = time.perf_counter()
-    from ..params import GearParams
-    from .flow import run_batch
+    from ...params import GearParams
+    from ..engine.flow import run_batch
 
     p = GearParams()
     run_batch(p, (0.0, 0.0), n_transient=1, n_record=1)

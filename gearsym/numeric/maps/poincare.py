@@ -6,7 +6,7 @@
   coordinates (t mod T, u') of the section, with its Jacobian.
 
 Both follow the :class:`DiscreteSystem` protocol (``dimension``, ``step(x, tangent)``,
-``__call__``, ``jacobian``), so shooting (:func:`gearsym.numeric.orbits.fixed_point`) accepts
+``__call__``, ``jacobian``), so shooting (:func:`gearsym.numeric.maps.orbits.fixed_point`) accepts
 either (derived systems compose: a Poincaré map is itself a discrete system).
 """
 
@@ -18,11 +18,11 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ..errors import InputError, NumericalFault
-from ..codegen import compiled
-from ..model.convert import as_model
-from ..params import GearParams
-from .flow import STATUS_NAMES, _check_count, _check_state, run_batch
+from ...errors import InputError, NumericalFault
+from ...codegen import compiled
+from ...model.convert import as_model
+from ...params import GearParams
+from ..engine.flow import STATUS_NAMES, _check_count, _check_state, run_batch
 
 
 @runtime_checkable

@@ -18,7 +18,7 @@ saved with ``SaveAt(ts=...)``.  Two variants:
   two continuous conditions ``u_hi - u`` and ``u - u_lo`` and an ``optimistix.Newton`` root finder
   stops the solve at each crossing, and a ``lax.while_loop`` restarts it in the region the
   trajectory heads into (the sign of u'), the restart state put ``RESTART_OFFSET`` inside it as
-  in :mod:`gearsym.numeric.baseline`.
+  in :mod:`gearsym.numeric.reference.baseline`.
 
 Compilation (``jit(...).lower(...).compile()``) is timed apart from the run.  Only the paper's
 model (GearParams, or a Model with its structure) is written here.  jax, jaxlib and diffrax are
@@ -39,10 +39,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
-from ..model.convert import as_model
-from ..model.spec import Model
-from ..params import PARAM_NAMES, GearParams
+from ...errors import InputError
+from ...model.convert import as_model
+from ...model.spec import Model
+from ...params import PARAM_NAMES, GearParams
 
 __all__ = ["paper_field", "region_field", "peer_versions", "PeerRun", "diffrax_poincare",
            "RESTART_OFFSET"]
@@ -240,7 +240,7 @@ def diffrax_poincare(params, x0=(0.0, 0.0), n_transient: int = 300, n_record: in
 
     ``compile_seconds`` is 0 when a solver of the same shapes was compiled before in this process.
     Row ``k`` of ``points[b]`` is ``x((n_transient + k + 1) T)`` from ``x(0) = x0[b]`` (the same
-    rows as :func:`gearsym.numeric.flow.run_batch` with theta = 0).  ``devices``: host devices
+    rows as :func:`gearsym.numeric.engine.flow.run_batch` with theta = 0).  ``devices``: host devices
     the batch is sharded over (default: the cores available; fixed at jax's first import).
 
     Example

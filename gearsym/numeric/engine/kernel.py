@@ -1,6 +1,6 @@
 """The compiled exact-switching kernel (numba): one trajectory, step by step, with its tangent.
 
-Data it steps with are the tables of :mod:`gearsym.numeric.propagator`.  A trajectory in region
+Data it steps with are the tables of :mod:`gearsym.numeric.engine.propagator`.  A trajectory in region
 ``r`` over sub-step ``j`` is held as a *virtual initial state* ``y``: the state at ``t_j`` from
 which region r's flow passes through the current state.  Then for ``0 <= s <= h``::
 

@@ -1,12 +1,12 @@
 """The design chart: motion class, period and lambda1 on a grid of two parameters, with the region
 boundaries drawn from continued grazing, period-doubling and fold loci.
 
-Cells come from :func:`gearsym.numeric.sweep.map2d` (the attractor from (0, 0): its period, its
+Cells come from :func:`gearsym.numeric.sweeps.sweep.map2d` (the attractor from (0, 0): its period, its
 largest Lyapunov exponent lambda1 and its motion class).  A cell is ``chaotic`` when lambda1 >
 :data:`CHAOS_THRESHOLD`, else its motion class (``no-impact`` / ``single-sided`` /
 ``double-sided``).  The boundaries are not read off the cell colours: on ``loci`` rows of the
 second parameter the period-1 orbit is continued in the first
-(:func:`gearsym.numeric.continuation.continue_orbit`), and its located grazing, period-doubling
+(:func:`gearsym.numeric.maps.continuation.continue_orbit`), and its located grazing, period-doubling
 and fold values are the points of the boundary curves, chained row to row by nearest value.
 """
 
@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
-from ..model.convert import check_parameter
+from ...errors import InputError
+from ...model.convert import check_parameter
 
 #: lambda1 above this (per unit time) marks a cell chaotic.
 CHAOS_THRESHOLD = 1e-3
@@ -77,7 +77,7 @@ class RegimeChart:
 
 
 def _as_dict(base) -> dict:
-    from ..model.convert import as_model
+    from ...model.convert import as_model
 
     return as_model(base).as_dict()
 
@@ -105,7 +105,7 @@ def regime_chart(base, param: str, values1, param2: str, values2, *, periods: in
     >>> c.regime.tolist()
     [['no-impact'], ['no-impact']]
     """
-    from .continuation import continue_orbit
+    from ..maps.continuation import continue_orbit
     from .sweep import map2d
 
     check_parameter(base, param, "--param")

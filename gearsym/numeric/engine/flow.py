@@ -1,7 +1,7 @@
 """Batched exact-switching integration of the gear-pair model; the ``Trajectory`` result.
 
-The flow is computed by the compiled kernel of :mod:`gearsym.numeric.kernel` stepping with the
-precomputed propagator tables of :mod:`gearsym.numeric.propagator`: every crossing of u = +-1 is
+The flow is computed by the compiled kernel of :mod:`gearsym.numeric.engine.kernel` stepping with the
+precomputed propagator tables of :mod:`gearsym.numeric.engine.propagator`: every crossing of u = +-1 is
 located to ~1e-15 in time, none is missed, and the 2x2 tangent (with saltation at each
 crossing) comes along when asked for.
 
@@ -21,13 +21,13 @@ from typing import Sequence
 
 import numpy as np
 
-from ..codegen import compiled
-from .. import defaults as D
-from ..errors import InputError
-from ..model.convert import as_model, check_params, model_values
-from ..model.spec import Model
-from ..params import GearParams
-from ..symbolic.model import BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
+from ...codegen import compiled
+from ... import defaults as D
+from ...errors import InputError
+from ...model.convert import as_model, check_params, model_values
+from ...model.spec import Model
+from ...params import GearParams
+from ...symbolic.model import BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
 from . import kernel as _k
 from .periods import detect_period
 from .propagator import PropagatorTables, build_tables
@@ -207,7 +207,7 @@ def run_batch(
 
 def _run_batch_nd(cm, base, plist, tab, x, W, g0, s0, n_steps, rec_from, n_record, tangent, qr,
                   cross_capacity, stop_code, stop_count, dense_output) -> BatchResult:
-    """run_batch for n > 1 coordinates (:mod:`gearsym.numeric.kernel_nd`).
+    """run_batch for n > 1 coordinates (:mod:`gearsym.numeric.engine.kernel_nd`).
 
     The arrays are those of :class:`BatchResult` with d = 2n: poincare (B, n, d); crossings
     (B, cap, 2 + d) rows (t, code, x*) with codes 4 e + offset; final (B, d + 2) = (x, t,
@@ -337,7 +337,7 @@ def crossing_sequence(codes: Sequence[int], structure) -> str:
     """The boundary subsets crossed by an n-D motion, in time order (names of
     :func:`gearsym.model.clearance.symbolic_model`, e.g. ``dB1p0`` for element 1 leaving its
     ``+`` contact), separated by spaces."""
-    from ..model.clearance import symbolic_model
+    from ...model.clearance import symbolic_model
 
     sm = symbolic_model(structure)
     return " ".join(sm.subset_by_code(int(c)).name for c in codes)

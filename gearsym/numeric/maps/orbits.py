@@ -22,13 +22,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import defaults as D
-from ..errors import InputError
-from ..codegen import compiled
-from ..model.invariants import expected_log_det
-from ..params import GearParams
-from ..model.convert import as_model
-from .flow import (
+from ... import defaults as D
+from ...errors import InputError
+from ...codegen import compiled
+from ...model.invariants import expected_log_det
+from ...params import GearParams
+from ...model.convert import as_model
+from ..engine.flow import (
     SUBSET_NAMES,
     _check_count,
     _check_state,
@@ -40,7 +40,7 @@ from .flow import (
     simulate,
     state_names,
 )
-from .kernel import STATUS_CROSS_OVERFLOW
+from ..engine.kernel import STATUS_CROSS_OVERFLOW
 from .poincare import DiscreteSystem, StroboscopicMap, section_jacobian
 
 #: A multiplier within this distance of -1, +1 or (as a complex pair) of the unit circle is flagged.
@@ -151,7 +151,7 @@ def fixed_point(system: DiscreteSystem, x, *, tol: float = 1e-11, max_iter: int 
     included); the step is halved until |G| decreases.  Returns (x, DP(x), status, |G|,
     iterations) with status "ok" when |G| <= tol, "not-converged", or the system's own fault.
 
-    >>> from gearsym.numeric.poincare import StroboscopicMap
+    >>> from gearsym.numeric.maps.poincare import StroboscopicMap
     >>> x, M, status, res, it = fixed_point(StroboscopicMap(GearParams(f_av=0.25)), (1.3, 0.0))
     >>> status, bool(res <= 1e-11)
     ('ok', True)
@@ -285,9 +285,9 @@ def orbit_structure(params, x, period: int, theta: float = 0.0):
     """(BatchResult, crossings, mapping, motion) of ``period`` forcing periods from ``x``.
 
     For the paper's model the mapping is the chain of basic mappings
-    (:func:`~gearsym.numeric.flow.mapping_structure`) and the motion its class; for n > 1 the
+    (:func:`~gearsym.numeric.engine.flow.mapping_structure`) and the motion its class; for n > 1 the
     mapping is the sequence of boundary subsets crossed
-    (:func:`~gearsym.numeric.flow.crossing_sequence`) and the motion the class of every
+    (:func:`~gearsym.numeric.engine.flow.crossing_sequence`) and the motion the class of every
     clearance element (``"mesh single-sided, bearing_p no-contact, ..."``).  Every crossing is
     kept (the record grows until none is lost).
 
@@ -328,7 +328,7 @@ class MappingChain:
 def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
     """Jacobians of the boundary-to-boundary maps along ``orbit`` and their chain-rule product.
 
-    Each DP_i is :func:`~gearsym.numeric.poincare.section_jacobian` of the flow's tangent between
+    Each DP_i is :func:`~gearsym.numeric.maps.poincare.section_jacobian` of the flow's tangent between
     the departure and the arrival crossing of one basic mapping.
 
     >>> orb = find_periodic_orbit(GearParams(f_av=0.08))
@@ -362,7 +362,7 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
         J = section_jacobian(res.tangent[0], v0, cm.subset_accel(p, int(a[3]), t0, v0, "target"), v1,
                              cm.subset_accel(p, int(b[3]), t1, v1, "source"))
         dep, arr = SUBSET_NAMES[int(a[3])], SUBSET_NAMES[int(b[3])]
-        from ..symbolic.model import MAPPING_BY_ENDS
+        from ...symbolic.model import MAPPING_BY_ENDS
 
         mp = MAPPING_BY_ENDS.get((dep, arr))
         names.append(mp.name if mp else f"?({dep}->{arr})")

@@ -35,8 +35,8 @@ from typing import Any, Iterator, Sequence
 
 import numpy as np
 
-from ..errors import InputError
-from ..fileio import RESULT_FORMAT, atomic_write, guard_output, output_kind, remove_stale_temps
+from ...errors import InputError
+from ...fileio import RESULT_FORMAT, atomic_write, guard_output, output_kind, remove_stale_temps
 
 __all__ = [
     "CorruptFile",
@@ -133,7 +133,7 @@ def load_npz(path: str | os.PathLike[str], what: str, verify: bool = True) -> di
     >>> load_npz(p, "chunk")
     Traceback (most recent call last):
     ...
-    gearsym.numeric.storage.CorruptFile: chunk '...z.npz' is corrupt (empty file)
+    gearsym.numeric.sweeps.storage.CorruptFile: chunk '...z.npz' is corrupt (empty file)
     """
     path = Path(path)
     try:

@@ -13,7 +13,7 @@ the dead zone vanishes, so in both adjacent regions
 Numerically, grazings are local extrema of u within a tolerance of +-1: the extrema are
 bracketed by sign changes of u' in the engine's dense output and refined by Newton on
 ``u'(t) = 0`` (``t <- t - u'/u''``) with the state at each trial time from the mpmath reference
-integrator (:func:`gearsym.numeric.precise.precise_flow`) started at the nearest dense sample.
+integrator (:func:`gearsym.numeric.reference.precise.precise_flow`) started at the nearest dense sample.
 
 :func:`solve_grazing` solves for the phase ``phi`` (or the load ``f_av``, or any parameter) at
 which the period-n orbit's extreme value of u equals +-1: a 1-D root solve (Brent) with the
@@ -28,15 +28,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..codegen import compiled
-from .. import defaults as D
-from ..errors import InputError
-from ..model.convert import check_parameter
-from ..params import GearParams
-from .flow import _check_count, _check_state, run_batch
+from ...codegen import compiled
+from ... import defaults as D
+from ...errors import InputError
+from ...model.convert import check_parameter
+from ...params import GearParams
+from ..engine.flow import _check_count, _check_state, run_batch
+from ..engine.propagator import build_tables, steps_per_period
+from ..reference.precise import precise_flow
 from .orbits import find_periodic_orbit
-from .precise import precise_flow
-from .propagator import build_tables, steps_per_period
 
 #: Dense samples per period used to bracket the extrema of u.
 SAMPLES_PER_PERIOD = 720

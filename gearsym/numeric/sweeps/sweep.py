@@ -2,18 +2,18 @@
 
 A sweep integrates eq. (7)-(8) once per parameter value and keeps the stroboscopic Poincaré
 points ``x(t0 + (transient + k) T)``, ``k = 1..record`` (``t0 = theta / omega``; the convention of
-:func:`gearsym.numeric.flow.run_batch` and :func:`~gearsym.numeric.flow.simulate`), the period
+:func:`gearsym.numeric.engine.flow.run_batch` and :func:`~gearsym.numeric.engine.flow.simulate`), the period
 of the recorded set, the motion class and optionally both Lyapunov exponents.
 
 Why it is fast: the propagator tables depend on (xi, k1, omega) only (see
-:mod:`gearsym.numeric.propagator`), so all values of a load sweep (f_av, f_e or phi) share one
-table and go through the compiled kernel as ONE :func:`~gearsym.numeric.flow.run_batch` call per
+:mod:`gearsym.numeric.engine.propagator`), so all values of a load sweep (f_av, f_e or phi) share one
+table and go through the compiled kernel as ONE :func:`~gearsym.numeric.engine.flow.run_batch` call per
 chunk.  A sweep of xi, k1 or omega groups the values of a chunk by their table.
 
 Why it is reproducible: the values are cut into chunks fixed by value index (``chunk_size``),
 never by worker count, and every trajectory of a batch is integrated independently, so the
 result is bit-for-bit the same on the serial executor, a process pool of any size or a Dask
-cluster (:mod:`gearsym.numeric.executors`).
+cluster (:mod:`gearsym.numeric.sweeps.executors`).
 
 Why no work is lost: with ``checkpoint_dir`` every finished chunk is written there atomically
 (temporary file + ``os.replace``) together with a hash of the sweep's definition; with
@@ -22,7 +22,7 @@ final arrays equal those of an uninterrupted run exactly.  Chunks also carry a f
 engine source they were computed with; a chunk from different engine code (a stale worker, an
 edit before ``--resume``) is refused rather than silently mixed in.  Every chunk and result file
 carries a sha256 checksum of its arrays; a damaged chunk is reported and recomputed, never loaded
-(the file formats live in :mod:`gearsym.numeric.storage`).  With a checkpoint folder finished
+(the file formats live in :mod:`gearsym.numeric.sweeps.storage`).  With a checkpoint folder finished
 chunks are kept on disk, not in memory, so a long sweep's memory is about the size of its result.
 
 Modes (``sweep=``):
@@ -51,17 +51,17 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ..codegen import compiled
-from ..errors import InputError, NumericalFault, Stopped
-from ..model.convert import as_model, check_parameter, check_params
-from ..model.spec import Model
-from ..params import GearParams
-from .. import defaults as D
+from ...codegen import compiled
+from ...errors import InputError, NumericalFault, Stopped
+from ...model.convert import as_model, check_parameter, check_params
+from ...model.spec import Model
+from ...params import GearParams
+from ... import defaults as D
+from ..engine.flow import (STATUS_NAMES, _check_count, _check_state, element_motions, motion_class, run_batch,
+                           state_names)
+from ..engine.periods import detect_period, detect_periods
+from ..maps.lyapunov import exponents_from_sums
 from .executors import SerialExecutor
-from .flow import (STATUS_NAMES, _check_count, _check_state, element_motions, motion_class, run_batch,
-                   state_names)
-from .lyapunov import exponents_from_sums
-from .periods import detect_period, detect_periods
 from .storage import CHUNK_FORMAT, Checkpoint, StoredChunk, chunk_arrays, load_result, save_result, stop_requested
 
 __all__ = [
@@ -98,8 +98,8 @@ def _compute_fingerprint() -> str:
     stale install on a cluster node, a source edit between a crash and --resume) cannot mix
     results that would differ at roundoff and then, on chaotic attractors, everywhere.
     """
-    from .. import codegen
-    from . import flow, kernel, kernel_nd, propagator
+    from ... import codegen
+    from ..engine import flow, kernel, kernel_nd, propagator
 
     h = hashlib.sha256()
     for mod in (kernel, kernel_nd, propagator, flow, codegen):
@@ -305,9 +305,9 @@ def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: Checkp
     """Compute every chunk of every chain (loading valid checkpoints first); count the work.
 
     With a checkpoint folder a finished chunk is written and then kept only as a
-    :class:`~gearsym.numeric.storage.StoredChunk` (memory does not grow with the run).  A chunk
+    :class:`~gearsym.numeric.sweeps.storage.StoredChunk` (memory does not grow with the run).  A chunk
     file that fails its checksum is reported and recomputed (``chunks_corrupt``).  When
-    :func:`~gearsym.numeric.storage.stop_requested` (SIGTERM inside ``graceful_stop``), no new
+    :func:`~gearsym.numeric.sweeps.storage.stop_requested` (SIGTERM inside ``graceful_stop``), no new
     chunk is started; the running ones are finished and written, then :class:`Stopped` is raised.
     """
     ex = executor if executor is not None else SerialExecutor()
@@ -382,7 +382,7 @@ def _run_chains(executor: cf.Executor | None, chains: list[_Chain], ckpt: Checkp
 def _assemble(results: list, keys: Sequence[str]) -> dict[str, np.ndarray]:
     """Concatenate the chunks' arrays ``keys`` in order, one chunk in memory at a time.
 
-    Chunks kept on disk (:class:`~gearsym.numeric.storage.StoredChunk`) are read one after the
+    Chunks kept on disk (:class:`~gearsym.numeric.sweeps.storage.StoredChunk`) are read one after the
     other into preallocated arrays, so assembling costs the result's size, not twice it.
     """
     def rows(r) -> int:
@@ -431,7 +431,7 @@ class Sweep:
     direction : (N,) "independent", "up" or "down".
     status : (N,) "ok", "diverged" or "chattering".
     period : (N,) detected period of the recorded points (:func:`detect_period`; 0 = none).
-    motion : (N,) motion class (:func:`gearsym.numeric.flow.motion_class`); for n > 1 the
+    motion : (N,) motion class (:func:`gearsym.numeric.engine.flow.motion_class`); for n > 1 the
         combined class of the clearance elements, "mesh single-sided, bearing_p no-contact, ...".
     meta : parameters, mode, sizes, gearsym version, timing, command; for n > 1 also ``state``
         (the component names) and ``elements``.
@@ -530,7 +530,7 @@ class Sweep:
         ``path`` may end in ``.npz`` or have no suffix.  The .npz carries a sha256 checksum of
         its arrays (checked by :meth:`load`).  An existing file that is not a gearsym sweep (or,
         for the .csv, not the one this sweep's earlier save wrote) is never replaced: InputError
-        unless ``force`` (:func:`gearsym.numeric.storage.guard_result`).  Returns the .npz and
+        unless ``force`` (:func:`gearsym.numeric.sweeps.storage.guard_result`).  Returns the .npz and
         .json paths.
 
         >>> import tempfile, os
@@ -708,7 +708,7 @@ class Map2D:
 
 
 def _version() -> str:
-    from .. import __version__
+    from ... import __version__
 
     return __version__
 
@@ -725,7 +725,7 @@ def _motions(base: GearParams | Model, bits: np.ndarray):
     """(motion, element_motion, elements) of the visited bits of a sweep or map.
 
     For one coordinate: the paper's motion class of the region bits, no per-element arrays.  For
-    n > 1 (element-branch bits, :func:`gearsym.numeric.flow.element_motions`): ``motion`` the
+    n > 1 (element-branch bits, :func:`gearsym.numeric.engine.flow.element_motions`): ``motion`` the
     combined class "mesh single-sided, bearing_p no-contact, ..." (one category per combination
     of the elements' classes), ``element_motion`` (..., E) the class of every element.
     """
@@ -962,7 +962,7 @@ def map2d(
     """Largest Lyapunov exponent and period of the attractor from ``x0`` on a 2-D grid.
 
     Every cell (values[i], values2[j]) is integrated from ``x0`` for ``transient`` periods, then
-    ``periods`` more with the QR tangent (:func:`gearsym.numeric.lyapunov.exponents_from_sums`);
+    ``periods`` more with the QR tangent (:func:`gearsym.numeric.maps.lyapunov.exponents_from_sums`);
     the period is :func:`detect_period` of the last ``min(periods, 128)`` Poincaré points.
     Cells are ordered by their propagator table (xi, k1, omega), then by flat index, and cut into
     chunks of ``chunk_size``: so a chunk shares one table and runs as one batch, and the result

@@ -43,11 +43,11 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..codegen import compiled
-from ..errors import InputError, NumericalFault
-from ..model.convert import as_model
-from ..model.spec import Model
-from ..params import GearParams
+from ...codegen import compiled
+from ...errors import InputError, NumericalFault
+from ...model.convert import as_model
+from ...model.spec import Model
+from ...params import GearParams
 
 __all__ = ["baseline_poincare", "baseline_trajectory", "baseline_monodromy", "RTOL", "ATOL"]
 

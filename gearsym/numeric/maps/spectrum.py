@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
-from ..params import GearParams
-from .flow import simulate
+from ...errors import InputError
+from ...params import GearParams
+from ..engine.flow import simulate
 
 #: Samples per forcing period of the spectrum (frequencies up to SAMPLES / 2 omega).
 SAMPLES_PER_PERIOD = 256
@@ -87,7 +87,7 @@ def response_spectrum(params: GearParams, x0=(0.0, 0.0), *, transient: int = 300
                       theta: float = 0.0) -> Spectrum:
     """The amplitude spectrum of u(t) over ``periods`` forcing periods after ``transient``.
 
-    The trajectory is the one :func:`gearsym.numeric.flow.simulate` integrates (exact
+    The trajectory is the one :func:`gearsym.numeric.engine.flow.simulate` integrates (exact
     switching); its dense output is interpolated onto ``SAMPLES_PER_PERIOD`` uniform samples per
     period (the dense steps are at least as fine, so the interpolation error is far below the
     lines shown).
