@@ -6,10 +6,19 @@ SymPy derivations (regions, invariants, the dimensional reduction of ``units``),
 ``symbolic`` and ``codegen``; nothing below the CLI may use the CLI, nothing in the engine and
 analyses may use reports or plotting.  Checked on the import statements of every module (ast),
 so a new upward import fails here, not in review.
+
+Inside ``numeric/`` the same rule orders its four parts: ``engine`` (propagator tables, kernels,
+flow) -> ``maps`` (Poincaré maps, orbits, continuation, Lyapunov, attractors) -> ``sweeps``
+(diagrams, responses, executors, storage); ``reference`` (the SciPy baseline, the mpmath
+reference, the peers) is an independent second method and imports none of the other three.  The
+modules at ``numeric/`` top level (checks, analysis_checks, discontinuity, impacts, bench) combine
+all four and may import any of them; none of the four imports them.
 """
 
 import ast
 from pathlib import Path
+
+import pytest
 
 import gearsym
 
@@ -26,29 +35,59 @@ FORBIDDEN = {
 }
 
 
-def _imports(path: Path) -> set[str]:
-    """Absolute gearsym sub-packages imported by a module (relative imports resolved)."""
-    tree = ast.parse(path.read_text())
-    pkg = path.relative_to(ROOT).parts[:-1]
+#: The parts of numeric/ (sub-packages) and the parts each must not import.
+NUMERIC_FORBIDDEN = {
+    "engine": {"maps", "sweeps", "reference"},
+    "maps": {"sweeps"},
+    "sweeps": set(),
+    "reference": {"engine", "maps", "sweeps"},
+}
+
+
+def _targets(source: str, rel: tuple[str, ...]) -> set[tuple[str, ...]]:
+    """Dotted paths under gearsym/ (as tuples) that the module at ``rel`` (its path parts under
+    gearsym/, e.g. ``("numeric", "maps", "orbits.py")``) imports, relative imports resolved.
+
+    ``from P import a, b`` gives ``P + (a,)`` and ``P + (b,)`` (a name may be a submodule)."""
+    pkg = rel[:-1]
     out = set()
-    for node in ast.walk(tree):
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 base = list(pkg[: len(pkg) - node.level + 1])
                 parts = base + (node.module.split(".") if node.module else [])
-            elif node.module and node.module.startswith("gearsym."):
+            elif node.module == "gearsym" or (node.module or "").startswith("gearsym."):
                 parts = node.module.split(".")[1:]
             else:
                 continue
-            if parts:
-                out.add(parts[0])
-            elif node.level and not node.module:
-                out |= {a.name.split(".")[0] for a in node.names}
+            out |= {tuple(parts) + (a.name,) for a in node.names}
         elif isinstance(node, ast.Import):
-            for a in node.names:
-                if a.name.startswith("gearsym."):
-                    out.add(a.name.split(".")[1])
+            out |= {tuple(a.name.split(".")[1:]) for a in node.names if a.name.startswith("gearsym.")}
     return out
+
+
+def _imports(path: Path) -> set[str]:
+    """Absolute gearsym sub-packages imported by a module (relative imports resolved)."""
+    return {t[0] for t in _targets(path.read_text(), path.relative_to(ROOT).parts)}
+
+
+def _numeric_top_level() -> set[str]:
+    """The modules directly in numeric/ (the cross-checks and measurements)."""
+    return {p.stem for p in (ROOT / "numeric").glob("*.py")} - {"__init__"}
+
+
+def _numeric_violations(source: str, rel: tuple[str, ...]) -> list[str]:
+    """The imports of the module at ``rel`` that break the order of numeric/'s parts."""
+    if len(rel) < 3 or rel[0] != "numeric":
+        return []
+    part = rel[1]
+    bad = []
+    for t in sorted(_targets(source, rel)):
+        if len(t) < 2 or t[0] != "numeric":
+            continue
+        if t[1] in NUMERIC_FORBIDDEN[part] | _numeric_top_level():
+            bad.append(f"{'/'.join(rel)} (numeric.{part}) imports gearsym.numeric.{t[1]}")
+    return bad
 
 
 def test_no_module_imports_a_layer_above_it():
@@ -68,3 +107,44 @@ def test_the_checker_sees_an_upward_import(tmp_path):
         assert "cli" in _imports(f)
     finally:
         f.unlink()
+
+
+def test_numeric_parts_are_the_known_ones():
+    """Every sub-package of numeric/ has its place in the order (a new one must be given one)."""
+    parts = {p.name for p in (ROOT / "numeric").iterdir() if (p / "__init__.py").is_file()}
+    assert parts == set(NUMERIC_FORBIDDEN)
+
+
+def test_numeric_parts_import_only_the_parts_before_them():
+    bad = []
+    for part in NUMERIC_FORBIDDEN:
+        for path in (ROOT / "numeric" / part).rglob("*.py"):
+            bad += _numeric_violations(path.read_text(), path.relative_to(ROOT).parts)
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("rel, source, target", [
+    (("numeric", "engine", "flow.py"), "from ..maps.orbits import find_periodic_orbit\n", "maps"),
+    (("numeric", "engine", "kernel.py"), "def f():\n    from ..sweeps import sweep\n", "sweeps"),
+    (("numeric", "engine", "flow.py"), "from .. import reference\n", "reference"),
+    (("numeric", "maps", "orbits.py"), "from gearsym.numeric.sweeps.sweep import map2d\n", "sweeps"),
+    (("numeric", "reference", "baseline.py"), "from ..engine.flow import run_batch\n", "engine"),
+    (("numeric", "reference", "precise.py"), "import gearsym.numeric.maps.orbits as O\n", "maps"),
+    (("numeric", "reference", "peers.py"), "from gearsym.numeric import sweeps\n", "sweeps"),
+    (("numeric", "sweeps", "sweep.py"), "from ..checks import numeric_checks\n", "checks"),
+])
+def test_the_checker_sees_a_numeric_part_reaching_up(rel, source, target):
+    """The checker itself: each forbidden direction, relative or absolute, is reported."""
+    assert _numeric_violations(source, rel) == [
+        f"{'/'.join(rel)} (numeric.{rel[1]}) imports gearsym.numeric.{target}"]
+
+
+@pytest.mark.parametrize("rel, source", [
+    (("numeric", "maps", "orbits.py"), "from ..engine.flow import run_batch\n"),
+    (("numeric", "maps", "grazing_orbits.py"), "from ..reference.precise import precise_flow\n"),
+    (("numeric", "sweeps", "sweep.py"), "from ..maps.lyapunov import exponents_from_sums\n"),
+    (("numeric", "checks.py"), "from .sweeps.sweep import map2d\nfrom .reference import baseline\n"),
+    (("numeric", "engine", "flow.py"), "from ... import defaults as D\nfrom .kernel import ORDER\n"),
+])
+def test_the_checker_allows_the_downward_imports(rel, source):
+    assert _numeric_violations(source, rel) == []

@@ -1,0 +1,125 @@
+"""Every ``gearsym.…`` dotted name the project prints for a reader names a real module or object.
+
+The derivation (``derivations/gear_pair.tex`` and the ``\\texttt{gearsym…}`` citations the
+derivation code writes into the document of any model), the documentation site's generated pages
+(``docs/generate.py``: the ``::: module`` blocks mkdocstrings expands, the package layout, the
+theory page), the hand-written pages and the README cite modules by dotted name.  A name resolves
+when its longest importable prefix is a module and the rest are attributes of it, and no step of
+that walk lands on a module under another name (a re-export left behind at an old path is not a
+resolution).  So moving a cited module without updating the citation fails here.
+"""
+
+import importlib
+import re
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "docs"))
+import generate  # noqa: E402  (docs/generate.py)
+
+#: ``gearsym`` followed by dotted parts, not inside a longer word or a file path (griffe_gearsym.py).
+_NAME = re.compile(r"(?<![\w/.\-])gearsym(?:\.\w+)+")
+
+
+def cited_names(text: str) -> set[str]:
+    """The dotted ``gearsym.…`` names in ``text`` (LaTeX ``\\_`` read as ``_``; a Markdown page
+    name ``gearsym.x.md`` read as the module ``gearsym.x``)."""
+    text = text.replace("\\\\_", "_").replace("\\_", "_")
+    return {n.removesuffix(".md") for n in _NAME.findall(text)}
+
+
+def resolve(name: str) -> object:
+    """The object ``name`` names: import its longest module prefix, getattr the rest.
+
+    Raises LookupError when it does not resolve, or when a step reaches a module whose own name
+    is not the dotted path that reached it (an alias, not the module's home)."""
+    parts = name.split(".")
+    for i in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:i]))
+        except ModuleNotFoundError:
+            continue
+        for j in range(i, len(parts)):
+            if not hasattr(obj, parts[j]):
+                raise LookupError(f"{name}: {'.'.join(parts[:j])} has no attribute {parts[j]!r}")
+            obj = getattr(obj, parts[j])
+            if isinstance(obj, types.ModuleType) and obj.__name__ != ".".join(parts[: j + 1]):
+                raise LookupError(f"{name}: {'.'.join(parts[: j + 1])} is an alias of {obj.__name__}")
+        return obj
+    raise LookupError(f"{name}: no importable prefix")
+
+
+def _unresolved(names: set[str]) -> list[str]:
+    bad = []
+    for n in sorted(names):
+        try:
+            resolve(n)
+        except LookupError as e:
+            bad.append(str(e))
+    return bad
+
+
+def test_the_derivation_cites_real_names():
+    names = cited_names((ROOT / "derivations" / "gear_pair.tex").read_text())
+    assert "gearsym.numeric.discontinuity.verify_discontinuity_map" in names  # the check it cites
+    assert not _unresolved(names)
+
+
+def test_the_derivation_code_cites_real_names():
+    """The citations any model's document can carry (written by the derivation modules)."""
+    names = set()
+    for f in (ROOT / "gearsym" / "symbolic").glob("derivation*.py"):
+        src = f.read_text()
+        for m in re.finditer(r"texttt\{([^}]*)\}", src):
+            names |= cited_names(m.group(1))
+    assert names, "no \\texttt{gearsym...} citation found in the derivation code"
+    assert not _unresolved(names)
+
+
+def test_the_generated_site_pages_cite_real_names():
+    names = set()
+    for text in generate.pages().values():
+        names |= cited_names(text)
+    assert {"gearsym.numeric.maps.orbits", "gearsym.numeric.discontinuity"} <= names  # theory page
+    assert not _unresolved(names)
+
+
+def test_the_hand_written_pages_and_readme_cite_real_names():
+    files = [ROOT / "README.md", ROOT / "mkdocs.yml", *sorted((ROOT / "docs").glob("*.md"))]
+    names = set()
+    for f in files:
+        names |= cited_names(generate.expand_markers(f.read_text()) if f.suffix == ".md" else f.read_text())
+    assert not _unresolved(names)
+
+
+@pytest.mark.parametrize("name", [
+    "gearsym.numeric.flow.run_batch",                  # a module that moved (now numeric.engine)
+    "gearsym.numeric.discontinuity.no_such_function",  # a function that is not there
+    "gearsym.nope",
+])
+def test_a_stale_name_does_not_resolve(name):
+    with pytest.raises(LookupError):
+        resolve(name)
+
+
+def test_an_alias_at_an_old_path_does_not_count(monkeypatch):
+    """A shim ``numeric.flow = numeric.engine.flow`` would make getattr succeed; it must not pass."""
+    import gearsym.numeric
+    import gearsym.numeric.engine.flow as flow
+
+    monkeypatch.setattr(gearsym.numeric, "flow", flow, raising=False)
+    with pytest.raises(LookupError, match="alias"):
+        resolve("gearsym.numeric.flow.run_batch")
+    assert resolve("gearsym.numeric.engine.flow.run_batch") is flow.run_batch
+
+
+def test_names_are_read_from_latex_and_markdown():
+    text = (r"\texttt{gearsym.numeric.discontinuity.verify\_discontinuity\_map} and "
+            "[x](api/gearsym.numeric.md#gearsym.numeric.engine) but not docs/griffe_gearsym.py")
+    assert cited_names(text) == {"gearsym.numeric.discontinuity.verify_discontinuity_map",
+                                 "gearsym.numeric.engine"}
+    assert cited_names("| [gearsym.cli](gearsym.cli.md) |") == {"gearsym.cli"}
