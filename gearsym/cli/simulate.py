@@ -12,7 +12,7 @@ import argparse
 import dataclasses
 
 from .. import defaults as D
-from ..numeric.flow import simulate, trajectory_samples
+from ..numeric.engine.flow import simulate, trajectory_samples
 from ..numeric.impacts import element_impact_alternation, impact_alternation
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
 
         files["plot"] = str(plot_trajectory(tr, args.plot)[0])
     if args.spectrum and tr.status == "ok":
-        from ..numeric.spectrum import response_spectrum
+        from ..numeric.maps.spectrum import response_spectrum
         from ..plotting.analysis_basic import plot_spectrum
 
         spec = response_spectrum(params, x0, transient=args.transient,
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     if tr.status != "ok":
         import sys
 
-        from ..numeric.flow import BLOWUP
+        from ..numeric.engine.flow import BLOWUP
 
         why = (f"the response grew without bound (|u| or |u'| > {BLOWUP:g} by t = {tr.final_time:.6g}); "
                "with xi = 0 the forcing can be resonant: use xi > 0" if tr.status == "diverged" else

@@ -7,7 +7,7 @@ from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
 
 
 def plot_trajectory(tr, path, pdf: bool = False):
-    """Phase diagram (u, u') of a :class:`~gearsym.numeric.flow.Trajectory`, boundaries dashed.
+    """Phase diagram (u, u') of a :class:`~gearsym.numeric.engine.flow.Trajectory`, boundaries dashed.
 
     For an n-coordinate model: every element's deflection (:func:`plot_elements`)."""
     if tr.elements is not None:
@@ -168,7 +168,7 @@ def plot_lyapunov(result, path, pdf: bool = False):
     """
     import numpy as np
 
-    from ..numeric.lyapunov import constant_rate
+    from ..numeric.maps.lyapunov import constant_rate
 
     fig, (ax, bx) = figure(2, 1, size=(6.4, 5.6), sharex=True, height_ratios=(2.2, 1))
     t = np.asarray(result.times) / result.params.period
