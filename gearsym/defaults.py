@@ -45,6 +45,9 @@ CONTINUE_PERIOD = 1
 CONTINUE_STEP = 2e-3
 CONTINUE_CASCADE = 0
 
+#: ``bench --against``: rounds of the interleaved comparison (each row keeps its minimum).
+BENCH_AGAINST_ROUNDS = 3
+
 #: ``grazing``: periods integrated and |u -+ 1| at an extremum that counts as grazing.
 GRAZING_PERIODS = 2
 GRAZING_TOL = 0.05

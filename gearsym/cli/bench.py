@@ -6,6 +6,7 @@ import argparse
 import sys
 import tempfile
 
+from .. import defaults as D
 from .common import OutputFile, add_config_option, add_force_option, check_writable, guard_output, positive_int, written
 
 
@@ -35,8 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(e.g. the commit of a stored reports/benchmarks.md) or a source tree -- "
                         "and this tree's, in fresh interpreters, alternating, each row's minimum "
                         "over --rounds rounds, and report the ratios (target 1.15x)")
-    p.add_argument("--rounds", type=positive_int, default=3,
-                   help="rounds of the --against comparison (default 3)")
+    p.add_argument("--rounds", type=positive_int, default=D.BENCH_AGAINST_ROUNDS,
+                   help=f"rounds of the --against comparison (default {D.BENCH_AGAINST_ROUNDS})")
     p.add_argument("--progress", action="store_true", help="one line per step on stderr")
     add_config_option(p)
     add_force_option(p)
@@ -51,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from .bifurcation import command_line
 
-    if args.rounds != 3 and not args.against:
+    if args.rounds != D.BENCH_AGAINST_ROUNDS and not args.against:
         raise InputError(f"--rounds {args.rounds}: only meaningful with --against REV")
     report_path = check_writable(args.write_report, "--write-report") if args.write_report else None
     if report_path is not None:

@@ -28,6 +28,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import defaults as D
 from ..errors import InputError
 
 #: Default speed target: this tree's minimum over the reference's minimum, per workload.
@@ -214,8 +215,9 @@ def summarise(reference: list[dict[str, float]], current: list[dict[str, float]]
     return rows, only_ref, only_cur
 
 
-def compare_against(ref: str, *, rounds: int = 3, quick: bool = False, workers: int = 2,
-                    dask: bool = True, tolerance: float = TOLERANCE, progress: bool = False,
+def compare_against(ref: str, *, rounds: int = D.BENCH_AGAINST_ROUNDS, quick: bool = False,
+                    workers: int = 2, dask: bool = True, tolerance: float = TOLERANCE,
+                    progress: bool = False,
                     tree: tuple[Path, str] | None = None) -> Comparison:
     """Run the paper-model benchmark of ``ref`` and of this gearsym, interleaved, ``rounds`` times.
 

@@ -59,12 +59,9 @@ def plot_orbit(orbit, samples, path, pdf: bool = False):
     ax.legend(loc="best")
     bx.set_xlabel(r"$t / T$ (forcing periods from the section)")
     bx.set_ylabel(LABEL_U)
-    n_min = orbit.minimal_period or n
-    per = f"period {n}" + (f" (minimal period {n_min})" if n_min < n else "")
-    stab = "stable" if orbit.stable else "unstable"
-    mu = ", ".join(f"{abs(m):.4f}" for m in orbit.multipliers)
-    fig.suptitle(f"{per} orbit, {orbit.motion}, {orbit.mapping or 'no crossing'}; {stab}, "
-                 f"$|\\mu|$ = {mu}\n{param_text(orbit.params)}", fontsize=10)
+    per, stab_mu = _orbit_title(orbit)
+    fig.suptitle(f"{per} orbit, {orbit.motion}, {orbit.mapping or 'no crossing'}; {stab_mu}\n"
+                 f"{param_text(orbit.params)}", fontsize=10)
     return savefig(fig, path, pdf=pdf)
 
 
@@ -146,13 +143,18 @@ def plot_orbit_elements(orbit, samples, path, pdf: bool = False):
     T = orbit.params.period
     idx = [int(np.argmin(np.abs(s[:, 0] - (s[0, 0] + k * T)))) for k in range(1, orbit.period)]
     pts = np.vstack([np.asarray(orbit.fixed_point, dtype=float)] + [s[i, 1:] for i in idx])
-    n_min = orbit.minimal_period or orbit.period
-    per = f"period {orbit.period}" + (f" (minimal period {n_min})" if n_min < orbit.period else "")
-    stab = "stable" if orbit.stable else "unstable"
-    mu = ", ".join(f"{abs(m):.4f}" for m in orbit.multipliers)
-    return plot_elements(orbit.params, s, pts, path,
-                         f"{per} orbit, {orbit.motion}; {stab}, $|\\mu|$ = {mu}",
+    per, stab_mu = _orbit_title(orbit)
+    return plot_elements(orbit.params, s, pts, path, f"{per} orbit, {orbit.motion}; {stab_mu}",
                          n_periods=orbit.period, pdf=pdf)
+
+
+def _orbit_title(orbit) -> tuple[str, str]:
+    """("period n (minimal period m)", "stable, |mu| = ...") of a periodic orbit's figure title."""
+    n = orbit.period
+    n_min = orbit.minimal_period or n
+    per = f"period {n}" + (f" (minimal period {n_min})" if n_min < n else "")
+    mu = ", ".join(f"{abs(m):.4f}" for m in orbit.multipliers)
+    return per, f"{'stable' if orbit.stable else 'unstable'}, $|\\mu|$ = {mu}"
 
 
 def plot_lyapunov(result, path, pdf: bool = False):

@@ -121,6 +121,7 @@ DEFAULT_PAIRS = [
     ("continue", "cascade", "gearsym.numeric.maps.continuation:continue_orbit", "cascade"),
     ("grazing", "periods", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "duration_periods"),
     ("grazing", "tol", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "tol"),
+    ("bench", "rounds", "gearsym.numeric.against:compare_against", "rounds"),
 ]
 
 
