@@ -39,7 +39,7 @@ CONTROL_ROWS = ("baseline",)
 #: Rows faster than this (seconds) are dominated by timer and scheduling noise: shown, no verdict.
 NOISE_FLOOR = 0.01
 
-_DRIVER = ("import sys, gearsym; sys.stderr.write('GEARSYM_FILE=' + gearsym.__file__ + '\\n'); "
+_DRIVER = ("import sys, gearsym; sys.stderr.write('GEARSYM_FILE=' + str(gearsym.__file__) + '\\n'); "
            "from gearsym.cli import main; sys.exit(main(sys.argv[1:]))")
 
 
@@ -144,14 +144,18 @@ def _options(tree: Path | None, *, quick: bool, workers: int, dask: bool) -> lis
 
 def _run(tree: Path | None, argv: list[str], *, tree_check: bool = True,
          allowed: tuple[int, ...] = (0, 1)) -> tuple[str, str]:
-    """Run ``gearsym argv`` in a fresh interpreter on ``tree`` (None: this gearsym).
+    """Run ``gearsym argv`` in a fresh interpreter on ``tree`` (None: the gearsym this process
+    imported, by its source directory: an installed copy or a leftover directory in
+    site-packages, e.g. numba cache files of an earlier non-editable install, must not stand in).
 
     ``allowed``: the exit statuses that are results (``gearsym bench`` exits 1 when one of its
     correctness checks fails, and still prints its JSON).
     """
+    import gearsym
+
     env = dict(os.environ)
-    if tree is not None:
-        env["PYTHONPATH"] = str(tree) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    root = tree if tree is not None else Path(gearsym.__file__).resolve().parents[1]
+    env["PYTHONPATH"] = str(root) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     with tempfile.TemporaryDirectory(prefix="gearsym-against-") as cwd:
         r = subprocess.run([sys.executable, "-c", _DRIVER, *argv], capture_output=True, text=True,
                            env=env, cwd=cwd, check=False)
