@@ -41,7 +41,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from ...cache import configure_numba
+
+configure_numba()  # numba's cache files go to the user's cache directory, never the package
+
+from numba import njit  # noqa: E402
 
 MAX_SEGMENTS = 16
 STATUS_OK = 0

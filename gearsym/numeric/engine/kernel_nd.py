@@ -49,7 +49,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from ...cache import configure_numba
+
+configure_numba()  # numba's cache files go to the user's cache directory, never the package
+
+from numba import njit  # noqa: E402
 
 from .kernel import (MAX_SEGMENTS, STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED,
                      STATUS_OK, _bracket_root, _find_crossing, _horner, _horner_d, _range_inside)

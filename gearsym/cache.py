@@ -1,0 +1,107 @@
+"""gearsym's cache directory: everything gearsym writes at run time that is not a user's output.
+
+Nothing gearsym writes while it runs goes inside the installed package.  numba's ``cache=True``
+would otherwise write its ``*.nbi`` / ``*.nbc`` files beside the installed source
+(``site-packages/gearsym/numeric/engine/__pycache__``); pip's uninstall does not know those files,
+and a later ``pip install -e`` into the same environment leaves them behind as a directory
+``site-packages/gearsym`` that Python then imports as a namespace package (every command fails
+with ``cannot import name '__version__' from 'gearsym' (unknown location)``).
+
+The directory is, in this order:
+
+1. ``$GEARSYM_CACHE_DIR`` when it is set and not empty;
+2. the user's cache directory of the platform (``platformdirs.user_cache_dir("gearsym")``:
+   ``$XDG_CACHE_HOME/gearsym`` or ``~/.cache/gearsym`` on Linux, ``~/Library/Caches/gearsym`` on
+   macOS, ``%LOCALAPPDATA%\\gearsym\\Cache`` on Windows).
+
+It is created user-only (mode 0700).  Its parts:
+
+* ``numba/`` -- numba's compiled kernels (numba's own index and files; an explicit
+  ``$NUMBA_CACHE_DIR`` of the user's wins over it).
+
+Example::
+
+    >>> import os, tempfile
+    >>> from gearsym.cache import cache_dir
+    >>> d = tempfile.mkdtemp()
+    >>> os.environ["GEARSYM_CACHE_DIR"] = d
+    >>> str(cache_dir()) == d
+    True
+    >>> del os.environ["GEARSYM_CACHE_DIR"]
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+ENV_VAR = "GEARSYM_CACHE_DIR"
+NUMBA_SUBDIR = "numba"
+
+
+def cache_dir(create: bool = True) -> Path:
+    """The cache directory (see the module docstring), created user-only when ``create``."""
+    override = os.environ.get(ENV_VAR, "")
+    if override:
+        path = Path(override).expanduser()
+    else:
+        import platformdirs
+
+        path = Path(platformdirs.user_cache_dir("gearsym", appauthor=False))
+    if create:
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+    return path
+
+
+def numba_cache_dir(create: bool = True) -> Path:
+    """Where numba keeps gearsym's compiled kernels: ``$NUMBA_CACHE_DIR`` if the user set one,
+    else ``cache_dir() / "numba"``."""
+    explicit = os.environ.get("NUMBA_CACHE_DIR", "")
+    path = Path(explicit).expanduser() if explicit else cache_dir(create) / NUMBA_SUBDIR
+    if create:
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+    return path
+
+
+def configure_numba() -> None:
+    """Point numba's on-disk cache at :func:`numba_cache_dir` before any kernel is decorated.
+
+    Called by the kernel modules before their first ``@njit(cache=True)``.  numba reads
+    ``NUMBA_CACHE_DIR`` when it is imported and ``numba.core.config.CACHE_DIR`` when a cached
+    function is decorated, so both are set: the environment variable for worker processes that
+    import numba afresh, the config value for a numba this process imported already.
+    """
+    path = str(numba_cache_dir())
+    os.environ["NUMBA_CACHE_DIR"] = path
+    from numba.core import config
+
+    config.CACHE_DIR = path
+
+
+def describe() -> dict[str, object]:
+    """The cache's location and size, for ``gearsym cache info``."""
+    root = cache_dir(create=False)
+    parts = {}
+    for name in (NUMBA_SUBDIR,):
+        sub = root / name
+        files = [p for p in sub.rglob("*") if p.is_file()] if sub.is_dir() else []
+        parts[name] = {"files": len(files), "bytes": sum(p.stat().st_size for p in files)}
+    return {"path": str(root), "exists": root.is_dir(), "parts": parts}
+
+
+def clear() -> int:
+    """Remove every file gearsym keeps in its cache directory; returns how many were removed.
+
+    Only gearsym's own parts are removed (the directory may be one the user chose with
+    ``$GEARSYM_CACHE_DIR``; files there that gearsym did not write stay).
+    """
+    import shutil
+
+    root = cache_dir(create=False)
+    removed = 0
+    for name in (NUMBA_SUBDIR,):
+        sub = root / name
+        if sub.is_dir():
+            removed += sum(1 for p in sub.rglob("*") if p.is_file())
+            shutil.rmtree(sub)
+    return removed
