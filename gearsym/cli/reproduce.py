@@ -24,6 +24,12 @@ def run(args: argparse.Namespace) -> int:
     from ..report.reproduce import reproduce
 
     guard_output(check_writable_dir(args.out) / "REPORT.md", "report", args.force)
+    from . import _ARGV
+    from ..report.pinning import run_pinned
+
+    status = run_pinned(list(_ARGV))  # the CPU-independent environment (report/pinning.py)
+    if status is not None:
+        return status
     summary = reproduce(args.out, quick=args.quick, progress=not args.no_progress)
     counts = ", ".join(f"{k}: {v}" for k, v in summary["verdicts"].items())
     text = (written([f"{args.out}/REPORT.md", f"{args.out}/figures/ ({len(summary['figures'])} figure files)"])

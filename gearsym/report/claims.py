@@ -206,7 +206,7 @@ def _c_mle_pos(R):
 
 def _c_fig19(R):
     F = R["fig19"]
-    from .reproduce import FIG19_LOADS
+    from .settings import FIG19_LOADS
 
     per = [F[f]["period"] for f in FIG19_LOADS]
     l1 = [F[f]["lyap"][0] for f in FIG19_LOADS]
@@ -356,7 +356,7 @@ def _S(R):
 
 def _cmd_attractors(fav):
     def f(R):
-        from .reproduce import BOX_U, BOX_V
+        from .settings import BOX_U, BOX_V
 
         S = _S(R)
         return (f"gearsym attractors --f-av {fav} --grid {S.attractor_grid} --u-range {BOX_U[0]:g} {BOX_U[1]:g} "
@@ -366,7 +366,7 @@ def _cmd_attractors(fav):
 
 
 def _cmd_lyap_sweep(R):
-    from .reproduce import GLOBAL_RANGE
+    from .settings import GLOBAL_RANGE
 
     S = _S(R)
     return (f"gearsym bifurcation --param f_av --from {GLOBAL_RANGE[0]:g} --to {GLOBAL_RANGE[1]:g} "
@@ -385,7 +385,7 @@ def _cmd_lyap_persist(R):
 
 
 def _cmd_local(R):
-    from .reproduce import LOCAL_RANGE
+    from .settings import LOCAL_RANGE
 
     S = _S(R)
     return (f"gearsym bifurcation --param f_av --from {LOCAL_RANGE[1]:g} --to {LOCAL_RANGE[0]:g} "
@@ -394,7 +394,7 @@ def _cmd_local(R):
 
 def _cmd_global(direction, u0):
     def f(R):
-        from .reproduce import GLOBAL_RANGE
+        from .settings import GLOBAL_RANGE
 
         S = _S(R)
         return (f"gearsym bifurcation --param f_av --from {GLOBAL_RANGE[0]:g} --to {GLOBAL_RANGE[1]:g} "
@@ -405,7 +405,7 @@ def _cmd_global(direction, u0):
 
 def _cmd_fold(R):
     """The continuation of the no-impact branch that locates the fold (started on its first orbit)."""
-    from .reproduce import GLOBAL_RANGE
+    from .settings import GLOBAL_RANGE
 
     runs = R.get("branches", {}).get("no-impact", [])
     if not runs or not runs[0].branch:
@@ -428,7 +428,7 @@ def _cmd_double_orbit(R):
 
 
 def _cmd_fig19(R):
-    from .reproduce import FIG19_LOADS
+    from .settings import FIG19_LOADS
 
     S = _S(R)
     return " ; ".join(f"gearsym simulate --f-av {f:g} --transient {S.fig19_transient} --periods {S.fig19_points} "
@@ -441,7 +441,7 @@ def _cmd_grazing(R):
 
 
 def _cmd_floquet(R, json: bool = False):
-    from .reproduce import FLOQUET_RANGE, FLOQUET_STEP
+    from .settings import FLOQUET_RANGE, FLOQUET_STEP
 
     return (f"gearsym continue --param f_av --from {FLOQUET_RANGE[1]:g} --to {FLOQUET_RANGE[0]:g} "
             f"--step {FLOQUET_STEP:g}" + (" --json" if json else ""))
@@ -539,7 +539,7 @@ def evaluate_all(R: dict) -> list[dict]:
 
 def jump_summary(R: dict) -> dict:
     """Jumps of the up/down sweeps between periodic states, the hysteresis interval, the fold."""
-    from .reproduce import find_jumps
+    from .settings import find_jumps
 
     G = R["global"]
     jumps = find_jumps(G["down"]) + find_jumps(G["up"])
@@ -564,7 +564,7 @@ def _cell(x) -> str:
 def render_report(R: dict, rows: list[dict], files: list[str], timing: dict, total: float) -> str:
     """REPORT.md text: claims table, verdict counts, corrections, jump explanation, timing."""
     from ..params import PAPER
-    from .reproduce import PHASE_CASES
+    from .settings import PHASE_CASES
 
     S = R["settings"]
     L = []
@@ -604,7 +604,7 @@ def render_report(R: dict, rows: list[dict], files: list[str], timing: dict, tot
             w(f"| {num} | {fav:g} | {claim} | {a['motion']} | {a['period'] or 'none'} | {_cell(a['mapping'])} | "
               f"[{a['u_min']:.3f}, {a['u_max']:.3f}] | {100 * a['basin_fraction']:.1f}% | {a['max_lyapunov']:.4f} |")
     w("")
-    from .reproduce import BOX_U, BOX_V, PHASE_CASES
+    from .settings import BOX_U, BOX_V, PHASE_CASES
 
     rest = {R["phase"][key]["params"].f_av: R["phase"][key]["from_origin"]["motion"] for key, *_ in PHASE_CASES}
     same = len(set(rest.values())) == 1
@@ -675,12 +675,20 @@ def render_report(R: dict, rows: list[dict], files: list[str], timing: dict, tot
     for f in files:
         w(f"- `{f}`")
     w("")
+    from .pinning import report_lines, versions
+
+    w("## Reproducibility")
+    w("")
+    for line in report_lines():
+        w(line)
+    w("")
     w("## Timing (the only section that differs between runs)")
     w("")
     w("<!-- timing: begin -->")
     for k, v in timing.items():
         w(f"- {k}: {v:.1f} s")
     w(f"- total: {total:.1f} s")
+    w("- versions: " + ", ".join(f"{k} {v}" for k, v in versions().items()))
     w("<!-- timing: end -->")
     w("")
     return "\n".join(L)
