@@ -211,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
     from ..plotting.sweep import plot_bifurcation
 
     def plotter(sw, path):
-        return plot_bifurcation(sw, path, coordinate=args.coordinate)
+        return plot_bifurcation(sw, path, coordinate=args.coordinate, model=base)
 
     files = write_outputs(s, out_p, plot_p, ckpt, plotter, args.force)
     summary = s.summary()

@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     if plot is not None:
         from ..plotting.analysis import plot_grazing
 
-        files["plot"] = str(plot_grazing(figs, plot)[0])
+        files["plot"] = str(plot_grazing(figs, plot, model=params)[0])
         lines.append(written(files))
     emit({"cases": out, "params": params.as_dict(), "files": files}, args.json, "\n".join(lines))
     return 0

@@ -87,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
                   progress=True if args.progress else None, command=command_line())
     from ..plotting.sweep import plot_map2d
 
-    files = write_outputs(m, out_p, plot_p, ckpt, plot_map2d, args.force)
+    files = write_outputs(m, out_p, plot_p, ckpt, lambda r, path: plot_map2d(r, path, model=base),
+                          args.force)
     summary = m.summary()
     timing = m.meta["timing"]
     result = {**summary, "files": files, "seconds": round(timing["seconds"], 4)}

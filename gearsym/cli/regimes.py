@@ -32,7 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--loci", type=nonnegative_int, default=5,
                    help="rows of param2 on which the period-1 orbit is continued for the boundaries (default 5; 0: none)")
     p.add_argument("--step", type=finite_float, default=0.02, help="continuation step (default 0.02)")
-    add_output_option(p, "--plot", "write the chart")
+    add_output_option(p, "--plot", "write the chart: motion class with the continued loci, period, lambda1 (three panels)")
     add_output_option(p, "--out", "write the JSON result to FILE.json", (".json",))
     add_force_option(p)
     p.add_argument("--progress", action="store_true", help="progress bar on stderr even if not a TTY")

@@ -139,9 +139,9 @@ def run(args: argparse.Namespace) -> int:
         kw = {}
         if args.units == "physical":
             xmap, xlabel, ymaps = physical_axes(gear, param)
-            kw = dict(xmap=xmap, xlabel=xlabel, ymap=ymaps.get(measures[0], (None, None))[0],
-                      ylabel=ymaps.get(measures[0], (None, measures[0]))[1])
-        files["plot"] = str(plot_response(res, plot_p, measure=measures[0], **kw)[0])
+            kw = dict(xmap=xmap, xlabel=xlabel if param == "omega" else None, ymaps=ymaps)
+        # exactly the measures asked for, one panel each, in the order given
+        files["plot"] = str(plot_response(res, plot_p, measures=list(dict.fromkeys(measures)), **kw)[0])
     if out_p is not None:
         atomic_write(out_p, json.dumps({"kind": "response", **d}, indent=1, allow_nan=False) + "\n")
         files["json"] = str(out_p)

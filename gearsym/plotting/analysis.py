@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
+from .style import COLORS, LABEL_U, LABEL_V, draw_u_boundaries, figure, fit_title, label, param_text, savefig
 
 _MARK = {"period-doubling": ("o", "PD"), "fold": ("s", "fold"), "neimark-sacker": ("D", "NS"),
          "grazing": ("^", "grazing")}
@@ -62,9 +62,10 @@ def _plain_log_labels(ax) -> None:
 def plot_continuation(result, path, pdf: bool = False):
     """Branch u*(p) (stable solid, unstable dashed) and |mu_i|(p) beneath, events marked; saves ``path``.
 
-    The moduli are on a log scale (their product is exp(-2 xi n T), so one large modulus does
-    not squeeze the others), with |mu| = 1 drawn; a branch born at a period doubling starts at
-    its PD marker.
+    The moduli of all d = 2n multipliers are drawn (on a log scale: for the paper's model their
+    product is exp(-2 xi n T), so one large modulus does not squeeze the others), with |mu| = 1;
+    a branch born at a period doubling starts at its PD marker.  The upper panel shows the
+    fixed point's first state component, labelled with the model's coordinate.
 
     >>> # plot_continuation(continue_orbit(GearParams(), "f_av", 0.1, 0.07), "branch.png")
     """
@@ -87,7 +88,8 @@ def plot_continuation(result, path, pdf: bool = False):
         ax.plot(x, y, ls, color=color[n], label=lab if lab not in seen else None)
         seen.add(lab)
         bx.plot(x, mods[:, 0], ls, color=color[n])
-        bx.plot(x, mods[:, 1], ls, color=color[n], alpha=0.6)
+        for i in range(1, mods.shape[1]):
+            bx.plot(x, mods[:, i], ls, color=color[n], alpha=0.6)
     seen_ev = set()
     for e in result.events:
         m, lab = _MARK.get(e.type, ("x", e.type))
@@ -98,10 +100,16 @@ def plot_continuation(result, path, pdf: bool = False):
     bx.axhline(1.0, color="k", lw=0.7)
     bx.set_yscale("log")
     _plain_log_labels(bx)
-    ax.set_ylabel(r"$u^*$ (fixed point on the section)")
-    bx.set_ylabel(r"$|\mu_{1,2}|$ (log scale)")
-    bx.set_xlabel(result.param.replace("f_av", r"$f_{av}$"))
-    ax.set_title(f"continuation ({result.status})\n" + param_text(result.base, skip=(result.param,)))
+    from ..model.convert import as_model
+
+    coord = as_model(result.base).structure.coordinates[0]
+    d = len(result.branch[0].multipliers) if result.branch else 2
+    ax.set_ylabel(("$u^*$" if coord == "u" else f"{label(coord, result.base)[:-1]}^*$")
+                  + " (fixed point on the section)")
+    bx.set_ylabel(rf"$|\mu_{{1,{'' if d == 2 else '...,'}{d}}}|$ (log scale)")
+    bx.set_xlabel(label(result.param, result.base))
+    fit_title(fig, f"continuation ({result.status})\n" + param_text(result.base, skip=(result.param,)),
+              ax=ax)
     n_entries = len(seen) + len(seen_ev)
     ax.legend(loc="best", ncol=2 if n_entries > 5 else 1, fontsize=7.5 if n_entries > 5 else None)
     return savefig(fig, path, pdf)
@@ -139,18 +147,17 @@ def plot_basins(aset, path, pdf: bool = False):
     ax.set_xlim(*aset.u_range)
     ax.set_ylim(*aset.v_range)
     if len(names) == 2:
-        ax.axvline(1, color="k", lw=0.6)
-        ax.axvline(-1, color="k", lw=0.6)
-        ax.set_xlabel(LABEL_U)
-        ax.set_ylabel(LABEL_V)
-        ax.set_title("basins of attraction\n" + param_text(aset.params))
+        draw_u_boundaries(aset.params, axes_vertical=(ax,), color="k", ls="-", lw=0.6)
+        ax.set_xlabel(label(names[0], aset.params))
+        ax.set_ylabel(label(names[1], aset.params))
+        fit_title(fig, "basins of attraction\n" + param_text(aset.params), ax=ax)
     else:
-        from .sweep import _label
-
-        ax.set_xlabel(_label(sl[0]))
-        ax.set_ylabel(_label(sl[1]))
-        rest = ", ".join(f"{c}={v:g}" for c, v in zip(names, aset.base_state) if c not in sl)
-        ax.set_title(f"basins of attraction on the slice ({sl[0]}, {sl[1]}); {rest}", fontsize=9)
+        ax.set_xlabel(label(sl[0], aset.params))
+        ax.set_ylabel(label(sl[1], aset.params))
+        rest = ", ".join(f"{label(c, aset.params)}={v:g}" for c, v in zip(names, aset.base_state)
+                         if c not in sl)
+        fit_title(fig, f"basins of attraction on the slice ({label(sl[0], aset.params)}, "
+                       f"{label(sl[1], aset.params)}); {rest}", ax=ax, fontsize=9)
     if len(names) == 2:
         ax.legend(loc="upper left", fontsize=7.5)
     else:
@@ -158,19 +165,22 @@ def plot_basins(aset, path, pdf: bool = False):
     return savefig(fig, path, pdf)
 
 
-def plot_grazing(cases, path, pdf: bool = False):
+def plot_grazing(cases, path, pdf: bool = False, model=None):
     """Phase trajectories of grazing cases with their grazing points; ``cases`` is a list of
     (label, samples (m, 3) rows (t, u, u'), grazing points (list of dicts with u, v)); saves ``path``.
+    The contact boundaries are ``model``'s (default the paper's, u = +-1).
     """
+    from ..params import GearParams
+
     fig, ax = figure(size=(6.4, 4.8))
-    for i, (label, samples, pts) in enumerate(cases):
+    for i, (name, samples, pts) in enumerate(cases):
         c = COLORS[i % len(COLORS)]
         s = np.asarray(samples)
-        ax.plot(s[:, 1], s[:, 2], color=c, label=label)
+        ax.plot(s[:, 1], s[:, 2], color=c, label=name)
         for g in pts:
             ax.plot([g["u"]], [g["v"]], "o", color=c, mec="k", ms=6)
-    for b in (1, -1):
-        ax.axvline(b, color="k", lw=0.6)
+    draw_u_boundaries(model if model is not None else GearParams(), axes_vertical=(ax,), color="k",
+                      ls="-", lw=0.6)
     ax.set_xlabel(LABEL_U)
     ax.set_ylabel(LABEL_V)
     ax.set_title("grazing trajectories (Section 3.3)")

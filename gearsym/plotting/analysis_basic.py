@@ -3,7 +3,7 @@ Lyapunov exponents and the amplitude spectrum of the response."""
 
 from __future__ import annotations
 
-from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
+from .style import COLORS, deflection_label, draw_u_boundaries, figure, fit_title, label, param_text, savefig
 
 
 def plot_trajectory(tr, path, pdf: bool = False):
@@ -17,11 +17,11 @@ def plot_trajectory(tr, path, pdf: bool = False):
     if s.size:
         ax.plot(s[:, 1], s[:, 2], color=COLORS[0], lw=0.7, label="trajectory")
     ax.plot(tr.poincare[:, 0], tr.poincare[:, 1], "o", ms=3.5, color=COLORS[1], label="Poincaré points")
-    for b in (-1, 1):
-        ax.axvline(b, color="0.4", ls="--", lw=0.8)
-    ax.set_xlabel(LABEL_U)
-    ax.set_ylabel(LABEL_V)
-    ax.set_title(f"{tr.motion}, {tr.mapping or 'no crossing'}\n{param_text(tr.params)}")
+    draw_u_boundaries(tr.params, axes_vertical=(ax,))
+    u = _coordinate(tr.params)
+    ax.set_xlabel(label(u, tr.params))
+    ax.set_ylabel(label(u + "'", tr.params))
+    fit_title(fig, f"{tr.motion}, {tr.mapping or 'no crossing'}\n{param_text(tr.params)}", ax=ax)
     ax.legend(loc="best")
     return savefig(fig, path, pdf=pdf)
 
@@ -30,7 +30,8 @@ def plot_orbit(orbit, samples, path, pdf: bool = False):
     """A periodic orbit: phase portrait (u, u') with its Poincaré points, and u(t) over n periods.
 
     ``samples`` are rows (t, u, u') of one traversal (``simulate(..., samples_per_period=...)``
-    from the fixed point); the boundaries u = +-1 are dashed and the section times dotted.
+    from the fixed point); the model's contact boundaries (u = +-1 for the paper's) are dashed
+    and the section times dotted.
 
     >>> # plot_orbit(find_periodic_orbit(GearParams(f_av=0.08)), tr.samples, "orbit.png")
     """
@@ -49,19 +50,18 @@ def plot_orbit(orbit, samples, path, pdf: bool = False):
     pts = np.asarray(pts)
     ax.plot(pts[:, 0], pts[:, 1], "o", ms=5, color=COLORS[1], mec="k", label="Poincaré points")
     bx.plot((s[:, 0] - t0) / T, s[:, 1], color=COLORS[0], lw=0.9)
-    for b in (-1, 1):
-        ax.axvline(b, color="0.4", ls="--", lw=0.8)
-        bx.axhline(b, color="0.4", ls="--", lw=0.8)
+    draw_u_boundaries(orbit.params, axes_vertical=(ax,), axes_horizontal=(bx,))
     for k in range(n + 1):
         bx.axvline(k, color="0.6", ls=":", lw=0.7)
-    ax.set_xlabel(LABEL_U)
-    ax.set_ylabel(LABEL_V)
+    u = _coordinate(orbit.params)
+    ax.set_xlabel(label(u, orbit.params))
+    ax.set_ylabel(label(u + "'", orbit.params))
     ax.legend(loc="best")
     bx.set_xlabel(r"$t / T$ (forcing periods from the section)")
-    bx.set_ylabel(LABEL_U)
+    bx.set_ylabel(label(u, orbit.params))
     per, stab_mu = _orbit_title(orbit)
-    fig.suptitle(f"{per} orbit, {orbit.motion}, {orbit.mapping or 'no crossing'}; {stab_mu}\n"
-                 f"{param_text(orbit.params)}", fontsize=10)
+    fit_title(fig, f"{per} orbit, {orbit.motion}, {orbit.mapping or 'no crossing'}; {stab_mu}\n"
+                   f"{param_text(orbit.params)}", fontsize=10)
     return savefig(fig, path, pdf=pdf)
 
 
@@ -100,19 +100,26 @@ def plot_elements(model, samples, points, path, title: str, n_periods: int | Non
         ax.plot(pd[:, e], pv[:, e], "o", ms=5, color=COLORS[1], mec="k",
                 label="Poincaré points" if e == 0 else None)
         bx.plot((s[:, 0] - t0) / T, d[:, e], color=COLORS[0], lw=0.9)
-        for b in (G[e, 0], -G[e, 1]):
-            ax.axvline(b, color="0.4", ls="--", lw=0.8)
-            bx.axhline(b, color="0.4", ls="--", lw=0.8)
+        for b, side in ((G[e, 0], "drive"), (-G[e, 1], "back")):
+            ax.axvline(b, color="0.4", ls="--", lw=0.8, gid=f"boundary: {names[e]} {side} side")
+            bx.axhline(b, color="0.4", ls="--", lw=0.8, gid=f"boundary: {names[e]} {side} side")
         for k in range((n_periods or 0) + 1 if n_periods else 0):
             bx.axvline(k, color="0.6", ls=":", lw=0.7)
         ax.set_title(names[e])
-        ax.set_xlabel(f"$\\delta_{{{e + 1}}}$")
-        ax.set_ylabel(f"$\\dot\\delta_{{{e + 1}}}$")
+        ax.set_xlabel(deflection_label(names[e]))
+        ax.set_ylabel(deflection_label(names[e], dot=True))
         bx.set_xlabel(r"$t / T$")
-        bx.set_ylabel(f"$\\delta_{{{e + 1}}}$")
+        bx.set_ylabel(deflection_label(names[e]))
     axes[0, 0].legend(loc="best")
-    fig.suptitle(f"{title}\n{_wrapped(param_text(model), int(15 * (3.4 * E + 0.6)))}", fontsize=10)
+    fit_title(fig, f"{title}\n{param_text(model)}", fontsize=10)
     return savefig(fig, path, pdf=pdf)
+
+
+def _coordinate(params) -> str:
+    """The name of a one-coordinate model's coordinate (``u`` for the paper's)."""
+    from ..model.convert import as_model
+
+    return as_model(params).structure.coordinates[0]
 
 
 def _wrapped(text: str, width: int) -> str:
@@ -234,9 +241,10 @@ def plot_spectrum(spec, path, pdf: bool = False, max_frequency: float = 4.0):
                         fontsize=8, color=COLORS[1])
     ax.set_xlim(0, max_frequency)
     ax.set_xticks(np.arange(0, max_frequency + 0.01, 0.5))
+    u = label(_coordinate(spec.params), spec.params)
     ax.set_xlabel(r"frequency / $\omega$")
-    ax.set_ylabel(r"amplitude of $u$")
+    ax.set_ylabel(f"amplitude of {u}")
     per = f"period {spec.period}" if spec.period else "no period (aperiodic)"
-    ax.set_title(f"amplitude spectrum of $u$: {per}\n{param_text(spec.params)}")
+    fit_title(fig, f"amplitude spectrum of {u}: {per}\n{param_text(spec.params)}", ax=ax)
     ax.legend(loc="upper right")
     return savefig(fig, path, pdf=pdf)

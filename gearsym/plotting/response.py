@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import COLORS, figure, param_text, savefig
+from .style import COLORS, figure, fit_title, label, param_text, savefig
 
 _EVENT_STYLE = {"fold": ("s", "fold"), "period-doubling": ("o", "PD"), "grazing": ("^", "grazing"),
                 "neimark-sacker": ("D", "NS")}
@@ -29,52 +29,71 @@ def _split_runs(values, series, stable):
     return runs
 
 
-def plot_response(result, path, measure: str = "u_p2p", xmap=None, ymap=None, xlabel=None,
-                  ylabel=None, pdf: bool = False):
+def plot_response(result, path, measures=("u_p2p", "dynamic_factor"), xmap=None, ymaps=None,
+                  xlabel=None, pdf: bool = False):
     """Draw the response ``result`` (:class:`~gearsym.numeric.sweeps.response.ResponseResult`) to ``path``.
 
-    ``xmap``/``ymap`` map dimensionless values to physical ones (with their labels), e.g. omega to
-    pinion rpm and u to DTE in micrometre.
+    One panel per name in ``measures`` (each one of
+    :data:`~gearsym.numeric.sweeps.response.MEASURES`), in that order, sharing the abscissa:
+    sweeps as markers, continued branches as lines (stable solid, unstable dashed), the
+    continued branch's events marked and the sweeps' jumps shaded in every panel.
+    ``xmap`` maps dimensionless abscissae to physical ones (labelled ``xlabel``), ``ymaps`` a
+    measure's name to (map, label) of its physical values, e.g. omega to pinion rpm and u to
+    DTE in micrometre.  Labels otherwise come from :func:`gearsym.plotting.style.label`.
 
     >>> # plot_response(frequency_response(GearParams(), "omega", grid, continued=True), "fr.png")
     """
+    from ..numeric.sweeps.response import MEASURES
+
+    measures = [measures] if isinstance(measures, str) else list(measures)
+    for m in measures:
+        if m not in MEASURES:
+            from ..errors import InputError
+
+            raise InputError(f"measure {m!r} is unknown; allowed: {', '.join(MEASURES)}")
     xmap = xmap or (lambda x: np.asarray(x, float))
-    ymap = ymap or (lambda y: np.asarray(y, float))
-    fig, (ax, bx) = figure(2, 1, size=(7.0, 6.2), sharex=True, height_ratios=(3, 2))
-    for br in result.branches:
-        v = xmap(np.asarray(br.values, float))
-        y = ymap(np.asarray(br.series(measure), float))
-        df = np.asarray(br.series("dynamic_factor"), float)
-        if br.kind == "continued":
-            first = {True: True, False: True}
-            for xs, ys, st in _split_runs(v, y, br.stable):
-                ax.plot(xs, ys, "-" if st else "--", color="k", lw=1.1,
-                        label=("continued, stable" if st else "continued, unstable") if first[st] else None)
-                first[st] = False
-            for xs, ys, st in _split_runs(v, df, br.stable):
-                bx.plot(xs, ys, "-" if st else "--", color="k", lw=1.0)
-        else:
-            c, m, lab = _SWEEP_STYLE[br.kind]
-            ax.plot(v, y, m, color=c, ms=3.0, alpha=0.75, label=lab, mfc="none" if br.kind == "down" else c)
-            bx.plot(v, df, m, color=c, ms=2.5, alpha=0.75, mfc="none" if br.kind == "down" else c)
+    ymaps = ymaps or {}
+    ident = (lambda y: np.asarray(y, float), None)
+    k = len(measures)
+    if k == 1:
+        fig, ax = figure(1, 1, size=(7.0, 4.2))
+        axes = [ax]
+    else:
+        fig, axes = figure(k, 1, size=(7.0, 6.2 + 2.2 * (k - 2)), sharex=True,
+                           height_ratios=(3,) + (2,) * (k - 1))
+        axes = list(axes)
     cont = [b for b in result.branches if b.kind == "continued"]
-    seen = set()
-    for e in result.events:
-        if e["type"] not in _EVENT_STYLE or not cont:
-            continue
-        if e.get(measure) is None:
-            continue
-        mk, lab = _EVENT_STYLE[e["type"]]
-        ax.plot(xmap(np.array([e["value"]])), ymap(np.array([e[measure]])), mk, color=COLORS[2], ms=6,
-                mfc="none", mew=1.4, label=lab if lab not in seen else None)
-        seen.add(lab)
-    for e in result.jumps():
-        ax.axvspan(*xmap(np.asarray(e["bracket"], float)), color=COLORS[4], alpha=0.25, lw=0)
-    ax.set_ylabel(ylabel or measure)
-    bx.set_ylabel("dynamic factor")
-    bx.set_xlabel(xlabel or result.param)
-    ax.legend(loc="best", ncol=2)
-    ax.set_title(f"frequency response: {param_text(result.base, skip=(result.param,))}", fontsize=9)
+    for ax, measure in zip(axes, measures):
+        ymap = ymaps.get(measure, ident)[0] or ident[0]
+        top = ax is axes[0]
+        for br in result.branches:
+            v = xmap(np.asarray(br.values, float))
+            y = ymap(np.asarray(br.series(measure), float))
+            if br.kind == "continued":
+                first = {True: True, False: True}
+                for xs, ys, st in _split_runs(v, y, br.stable):
+                    lab = ("continued, stable" if st else "continued, unstable") if first[st] and top else None
+                    ax.plot(xs, ys, "-" if st else "--", color="k", lw=1.1 if top else 1.0, label=lab)
+                    first[st] = False
+            else:
+                c, m, lab = _SWEEP_STYLE[br.kind]
+                ax.plot(v, y, m, color=c, ms=3.0 if top else 2.5, alpha=0.75, label=lab if top else None,
+                        mfc="none" if br.kind == "down" else c)
+        seen = set()
+        for e in result.events:
+            if e["type"] not in _EVENT_STYLE or not cont or e.get(measure) is None:
+                continue
+            mk, lab = _EVENT_STYLE[e["type"]]
+            ax.plot(xmap(np.array([e["value"]])), ymap(np.array([e[measure]])), mk, color=COLORS[2],
+                    ms=6, mfc="none", mew=1.4, label=lab if lab not in seen and top else None)
+            seen.add(lab)
+        for e in result.jumps():
+            ax.axvspan(*xmap(np.asarray(e["bracket"], float)), color=COLORS[4], alpha=0.25, lw=0)
+        ax.set_ylabel(ymaps.get(measure, ident)[1] or label(measure, result.base))
+    axes[-1].set_xlabel(xlabel or label(result.param, result.base))
+    axes[0].legend(loc="best", ncol=2)
+    fit_title(fig, f"frequency response: {param_text(result.base, skip=(result.param,))}", ax=axes[0],
+              fontsize=9)
     return savefig(fig, path, pdf)
 
 
@@ -84,35 +103,58 @@ MOTION_COLORS = {"no-impact": "#cfe3f5", "single-sided": "#f5d9a6", "double-side
 
 
 def plot_regimes(chart, path, pdf: bool = False):
-    """Draw a regime chart (:class:`~gearsym.numeric.sweeps.regimes.RegimeChart`): cell colours by motion
-    class, the continued grazing (solid) and period-doubling (dashed) loci over them.
+    """Draw a regime chart (:class:`~gearsym.numeric.sweeps.regimes.RegimeChart`) in three panels:
+    the motion class per cell with the continued loci over it, the detected period per cell and
+    lambda1 per cell.
+
+    A locus (grazing solid, period doubling dashed, fold dotted) is drawn as its located points,
+    joined where the chart chains points of consecutive rows into a curve
+    (:meth:`~gearsym.numeric.sweeps.regimes.RegimeChart.curves`); its legend entry shows exactly
+    that (a marker, and a line only when a curve is drawn) and counts both.  The legend sits
+    beneath the axes, where it covers no cell.
 
     >>> # plot_regimes(regime_chart(GearParams(), "omega", ..., "f_av", ...), "chart.png")
     """
     from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
+    from .sweep import _edges, lyapunov_panel, period_panel
+
     names = list(MOTION_COLORS)
-    fig, ax = figure(1, 1, size=(7.0, 5.0))
+    fig, (ax, a2, a3) = figure(1, 3, size=(16.5, 5.4))
+    v1, v2 = np.asarray(chart.values1, float), np.asarray(chart.values2, float)
+    o1, o2 = np.argsort(v1, kind="stable"), np.argsort(v2, kind="stable")
+    X, Y = _edges(v1[o1]), _edges(v2[o2])
     code = np.vectorize(lambda m: names.index(m) if m in names else names.index("other"))(chart.regime)
-    x, y = chart.values1, chart.values2
-    ax.pcolormesh(x, y, code.T, cmap=ListedColormap([MOTION_COLORS[n] for n in names]),
-                  vmin=-0.5, vmax=len(names) - 0.5, shading="nearest")
+    ax.pcolormesh(X, Y, code[np.ix_(o1, o2)].T, cmap=ListedColormap([MOTION_COLORS[n] for n in names]),
+                  vmin=-0.5, vmax=len(names) - 0.5, rasterized=True)
+    from ..numeric.sweeps.regimes import CHAOS_THRESHOLD
+
+    ax.set_title(f"motion class (chaotic: $\\lambda_1 > {CHAOS_THRESHOLD:g}$) and continued loci")
+    handles = [Patch(color=MOTION_COLORS[n], label=n) for n in names if np.any(chart.regime == n)]
     styles = {"grazing": ("-", COLORS[0]), "period-doubling": ("--", COLORS[1]), "fold": (":", "k")}
     for kind, (ls, col) in styles.items():
         pts = [(e["value"], e["value2"]) for e in chart.events if e["type"] == kind]
-        if pts:
-            p = np.array(pts)
-            ax.plot(p[:, 0], p[:, 1], "o", ms=2.5, color=col)
-            for curve in chart.curves(kind):
-                ax.plot(curve[:, 0], curve[:, 1], ls, color=col, lw=1.2)
-    handles = [Patch(color=MOTION_COLORS[n], label=n) for n in names if np.any(chart.regime == n)]
-    from matplotlib.lines import Line2D
-
-    handles += [Line2D([], [], ls=ls, color=col, label=f"{kind} (continued)")
-                for kind, (ls, col) in styles.items() if any(e["type"] == kind for e in chart.events)]
-    ax.legend(handles=handles, loc="upper left", fontsize=7.5, framealpha=0.85)
-    ax.set_xlabel(chart.param)
-    ax.set_ylabel(chart.param2)
-    ax.set_title(f"regimes: {param_text(chart.base, skip=(chart.param, chart.param2))}", fontsize=9)
+        if not pts:
+            continue
+        p = np.array(pts)
+        ax.plot(p[:, 0], p[:, 1], "o", ms=2.5, color=col, gid=f"locus points: {kind}")
+        curves = chart.curves(kind)
+        for curve in curves:
+            ax.plot(curve[:, 0], curve[:, 1], ls, color=col, lw=1.2, gid=f"locus curve: {kind}")
+        what = f"{kind} (continued): {len(pts)} point{'s' if len(pts) != 1 else ''}"
+        if curves:
+            what += f" on {len(curves)} curve{'s' if len(curves) != 1 else ''}"
+        handles.append(Line2D([], [], ls=ls if curves else "none", marker="o", ms=2.5, color=col,
+                              lw=1.2, label=what))
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=7.5,
+              ncol=2, frameon=False)
+    period_panel(fig, a2, X, Y, np.asarray(chart.period)[np.ix_(o1, o2)])
+    lyapunov_panel(fig, a3, X, Y, np.asarray(chart.lyapunov, float)[np.ix_(o1, o2)])
+    for a in (ax, a2, a3):
+        a.set_xlabel(label(chart.param, chart.base))
+        a.set_ylabel(label(chart.param2, chart.base))
+        a.grid(False)
+    fit_title(fig, f"regimes: {param_text(chart.base, skip=(chart.param, chart.param2))}", fontsize=10)
     return savefig(fig, path, pdf)

@@ -8,9 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
-
-_TEX = {"xi": r"\xi", "k1": "k_1", "omega": r"\omega", "f_e": "f_e", "f_av": r"f_{av}", "phi": r"\varphi"}
+from .style import COLORS, LABEL_U, LABEL_V, draw_u_boundaries, figure, fit_title, label, param_text, savefig
 
 
 #: Colours of the motion classes in the per-element strips and the n-D motion maps.
@@ -18,23 +16,46 @@ MOTION_COLORS = {"no-impact": "#1f4e9a", "single-sided": "#2e8b57", "double-side
                  "no-contact": "#d68910", "back-side": "#8e44ad", "none": "#dddddd"}
 
 
-def _label(name: str) -> str:
-    if name.endswith("'"):
-        return rf"$\dot{{{_TEX.get(name[:-1], name[:-1])}}}$"
-    return f"${_TEX.get(name, name)}$"
+def _label(name: str, model=None) -> str:
+    """The axis label of a parameter or state component (:func:`gearsym.plotting.style.label`)."""
+    return label(name, model)
 
 
-def _fixed(meta: dict, *swept: str) -> str:
-    """The parameters held fixed in a sweep, for its title (empty when the metadata lack them)."""
+def _model_of(meta: dict, model=None):
+    """The model a result was computed for: ``model`` when given, else the paper's model when the
+    metadata's parameters are the paper's (None when they are a model's of its own)."""
     from ..params import PARAM_NAMES, GearParams
 
+    if model is not None:
+        return model
+    values = (meta or {}).get("parameters")
+    if values and set(values) == set(PARAM_NAMES):
+        return GearParams(**values)
+    return None
+
+
+def _at(model, meta: dict):
+    """``model`` at the parameter values of a result's metadata (those it has)."""
+    from ..model.convert import as_model
+
+    m = as_model(model)
+    values = {k: v for k, v in ((meta or {}).get("parameters") or {}).items() if k in m.parameters}
+    return m.with_(**values) if values else m
+
+
+def _fixed(meta: dict, *swept: str, model=None) -> str:
+    """The parameters held fixed in a sweep, for its title (empty when the metadata lack them),
+    typeset like every other figure's parameter line."""
     values = (meta or {}).get("parameters")
     if not values:
         return ""
-    if set(values) == set(PARAM_NAMES):
-        return param_text(GearParams(**values), skip=swept)
-    parts = [f"{k}={v:g}" for k, v in values.items() if k not in swept]
-    return "\n".join(", ".join(parts[i:i + 5]) for i in range(0, len(parts), 5))
+    m = _model_of(meta, model)
+    if m is not None:
+        from ..model.convert import as_model
+
+        return param_text(_at(m, meta), skip=swept)
+    parts = [f"${_label(k)[1:-1]}={v:g}$" for k, v in values.items() if k not in swept]
+    return ", ".join(parts)
 
 
 def _edges(v) -> np.ndarray:
@@ -103,7 +124,8 @@ def _branch_overlay(ax, branch, col: int) -> None:
         labelled.add(lab)
 
 
-def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = None, branch=None):
+def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = None, branch=None,
+                     model=None):
     """Bifurcation diagram of a :class:`~gearsym.numeric.sweeps.sweep.Sweep`: u of the Poincaré points.
 
     Small dots, one column per parameter value; with ``sweep="both"`` the up branch and the down
@@ -119,6 +141,9 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
     coordinate : the state component shown (e.g. ``"u_p"`` or ``"u_p'"``; default the first).
     branch : optionally a continued branch drawn over the diagram (solid stable, dashed unstable,
         its events as markers).
+    model : the model swept (any of its parameter values); its contact boundaries are dotted on a
+        coordinate axis and its symbols label the axes.  Default: the paper's model when the
+        sweep's metadata hold the paper's parameters, else none (no boundary is drawn).
 
     Returns
     -------
@@ -172,16 +197,18 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
                      lw=0.8, label=r"$\lambda_2$" + ("" if label is None else f" ({label.split()[1]})"))
     if branch is not None:
         _branch_overlay(ax, branch, col)
-    if not strips:
-        for b in (-1, 1) if col == 0 else ():
-            ax.axhline(b, color="0.5", ls=":", lw=0.7)
-        ax.set_ylabel((LABEL_U if col == 0 else LABEL_V) + " (Poincaré points)")
-    else:
-        ax.set_ylabel(_label(comp) + " (Poincaré points)")
     meta = sweep.meta or {}
-    ax.set_title(f"bifurcation diagram over {_label(sweep.param)}"
-                 + (f" ({meta.get('sweep')})" if meta.get("sweep") not in (None, "independent") else "")
-                 + (f"\n{_fixed(meta, sweep.param)}" if meta.get("parameters") else ""))
+    mod = _model_of(meta, model)
+    if not strips:
+        if mod is not None and col == 0:
+            draw_u_boundaries(_at(mod, meta), axes_horizontal=(ax,), color="0.5", ls=":", lw=0.7)
+        ax.set_ylabel(((LABEL_U if col == 0 else LABEL_V) if mod is None else _label(comp, mod))
+                      + " (Poincaré points)")
+    else:
+        ax.set_ylabel(_label(comp, mod) + " (Poincaré points)")
+    fit_title(fig, f"bifurcation diagram over {_label(sweep.param, mod)}"
+              + (f" ({meta.get('sweep')})" if meta.get("sweep") not in (None, "independent") else "")
+              + (f"\n{_fixed(meta, sweep.param, model=mod)}" if meta.get("parameters") else ""), ax=ax)
     if len(dirs) > 1 or "up" in dirs or "down" in dirs or branch is not None:
         ax.legend(loc="best", markerscale=8 if branch is None else 1, fontsize=7.5)
     if axl is not None:
@@ -191,8 +218,40 @@ def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = No
     if axs is not None:
         _element_strips(axs, sweep, dirs)
         axs.set_ylabel("motion")
-    (axs if axs is not None else axl if axl is not None else ax).set_xlabel(_label(sweep.param))
+    (axs if axs is not None else axl if axl is not None else ax).set_xlabel(_label(sweep.param, mod))
     return savefig(fig, path, pdf=pdf)
+
+
+def lyapunov_panel(fig, ax, X, Y, lam) -> None:
+    """lambda1 on cells with edges ``X``, ``Y`` (rows along X): a diverging scale centred at 0
+    (chaos red), NaN blank, with its colour bar."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    fin = np.isfinite(lam)
+    lo = float(np.min(lam[fin])) if fin.any() else -1.0
+    hi = float(np.max(lam[fin])) if fin.any() else 1.0
+    lo, hi = min(lo, -1e-6), max(hi, 1e-6)
+    im = ax.pcolormesh(X, Y, np.ma.masked_invalid(lam).T, cmap="RdBu_r",
+                       norm=TwoSlopeNorm(vcenter=0.0, vmin=lo, vmax=hi), rasterized=True)
+    fig.colorbar(im, ax=ax, label=r"largest Lyapunov exponent $\lambda_1$")
+    ax.set_title(r"$\lambda_1$ (per unit time)")
+
+
+def period_panel(fig, ax, X, Y, per) -> None:
+    """The detected period on cells with edges ``X``, ``Y``: one colour per period that occurs
+    (0 = none, grey), with its colour bar."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    levels = sorted(set(int(p) for p in np.unique(per)))
+    cmap = ListedColormap([COLORS[i % len(COLORS)] if lv else "#dddddd" for i, lv in enumerate(levels)])
+    # a discrete index map keeps every detected period its own colour
+    idx = np.searchsorted(np.array(levels), per)
+    im2 = ax.pcolormesh(X, Y, idx.T, cmap=cmap, norm=BoundaryNorm(np.arange(len(levels) + 1) - 0.5, len(levels)),
+                        rasterized=True)
+    cb = fig.colorbar(im2, ax=ax, ticks=np.arange(len(levels)))
+    cb.ax.set_yticklabels([str(lv) if lv else "none" for lv in levels])
+    cb.set_label("detected period")
+    ax.set_title("period of the Poincaré set")
 
 
 def _motion_panel(fig, ax, m, X, Y, o1, o2) -> None:
@@ -218,14 +277,15 @@ def _motion_panel(fig, ax, m, X, Y, o1, o2) -> None:
               loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, frameon=False)
 
 
-def plot_map2d(m, path, pdf: bool = False):
+def plot_map2d(m, path, pdf: bool = False, model=None):
     """Heat maps of a :class:`~gearsym.numeric.sweeps.sweep.Map2D`: largest Lyapunov exponent, period.
 
     Left: lambda1 with a diverging colour scale centred at 0 (chaos red).  Right: the detected
     period (0 = not periodic with p <= 32) on a discrete scale.  For an n-coordinate model a
     third panel shows the combined motion class of the clearance elements (one colour per
     combination that occurs, named in the legend; elements in ``no-contact`` everywhere on the
-    map are left out of the names and listed in the title).
+    map are left out of the names and listed in the title).  ``model``: as in
+    :func:`plot_bifurcation` (the symbols of the axes and the title).
 
     Returns
     -------
@@ -240,8 +300,6 @@ def plot_map2d(m, path, pdf: bool = False):
     >>> plot_map2d(m, os.path.join(tempfile.mkdtemp(), "m.png"))[0].suffix
     '.png'
     """
-    from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm
-
     nd = m.element_motion is not None
     if nd:
         fig, (a1, a2, a3) = figure(1, 3, size=(16.5, 4.8))
@@ -251,35 +309,18 @@ def plot_map2d(m, path, pdf: bool = False):
     edges = _edges
     o1, o2 = np.argsort(v1, kind="stable"), np.argsort(v2, kind="stable")
     X, Y = edges(v1[o1]), edges(v2[o2])
-    lam = m.lyapunov[..., 0][np.ix_(o1, o2)]
-    fin = np.isfinite(lam)
-    lo = float(np.min(lam[fin])) if fin.any() else -1.0
-    hi = float(np.max(lam[fin])) if fin.any() else 1.0
-    lo, hi = min(lo, -1e-6), max(hi, 1e-6)
-    im = a1.pcolormesh(X, Y, np.ma.masked_invalid(lam).T, cmap="RdBu_r",
-                       norm=TwoSlopeNorm(vcenter=0.0, vmin=lo, vmax=hi), rasterized=True)
-    fig.colorbar(im, ax=a1, label=r"largest Lyapunov exponent $\lambda_1$")
-    a1.set_title(r"$\lambda_1$ (per unit time)")
-    per = m.period[np.ix_(o1, o2)]
-    levels = sorted(set(int(p) for p in np.unique(per)))
-    cmap = ListedColormap([COLORS[i % len(COLORS)] if lv else "#dddddd" for i, lv in enumerate(levels)])
-    # a discrete index map keeps every detected period its own colour
-    idx = np.searchsorted(np.array(levels), per)
-    im2 = a2.pcolormesh(X, Y, idx.T, cmap=cmap, norm=BoundaryNorm(np.arange(len(levels) + 1) - 0.5, len(levels)),
-                        rasterized=True)
-    cb = fig.colorbar(im2, ax=a2, ticks=np.arange(len(levels)))
-    cb.ax.set_yticklabels([str(lv) if lv else "none" for lv in levels])
-    cb.set_label("detected period")
-    a2.set_title("period of the Poincaré set")
+    lyapunov_panel(fig, a1, X, Y, m.lyapunov[..., 0][np.ix_(o1, o2)])
+    period_panel(fig, a2, X, Y, m.period[np.ix_(o1, o2)])
     panels = (a1, a2)
     if nd:
         _motion_panel(fig, a3, m, X, Y, o1, o2)
         panels = (a1, a2, a3)
+    mod = _model_of(m.meta, model)
     for a in panels:
-        a.set_xlabel(_label(m.param))
-        a.set_ylabel(_label(m.param2))
+        a.set_xlabel(_label(m.param, mod))
+        a.set_ylabel(_label(m.param2, mod))
         a.grid(False)
-    fixed = _fixed(m.meta, m.param, m.param2)
+    fixed = _fixed(m.meta, m.param, m.param2, model=mod)
     if fixed:
-        fig.suptitle(fixed, fontsize=10)
+        fit_title(fig, fixed, fontsize=10)
     return savefig(fig, path, pdf=pdf)

@@ -104,8 +104,8 @@ def figures(R: dict, figdir) -> list:
         return []
     out = []
     out += plot_bifurcation(R["sweep"], figdir / "bearing_bifurcation.png", pdf=True,
-                            branch=R["branch"])
-    out += plot_map2d(R["map"], figdir / "bearing_map2d.png", pdf=True)
+                            branch=R["branch"], model=R["model"])
+    out += plot_map2d(R["map"], figdir / "bearing_map2d.png", pdf=True, model=R["model"])
     return out
 
 
