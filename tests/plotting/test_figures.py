@@ -355,3 +355,47 @@ def test_every_measure_has_a_label():
     from gearsym.plotting.style import MEASURE_LABELS
 
     assert set(MEASURE_LABELS) == set(MEASURES)
+
+
+def test_other_figures_of_a_general_model(general_orbit, saved, tmp_path):
+    """Spectrum, Lyapunov convergence, 2-D map and regime chart of the general model: titles
+    inside the figure, typeset (no raw 'k2=' or 'backlash_back'), axes labelled by the model."""
+    from types import SimpleNamespace
+
+    from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
+    from gearsym.numeric.maps.spectrum import response_spectrum
+    from gearsym.numeric.sweeps.sweep import map2d
+    from gearsym.plotting.analysis_basic import plot_lyapunov, plot_orbit_elements, plot_spectrum
+    from gearsym.plotting.response import plot_regimes
+    from gearsym.plotting.sweep import plot_map2d
+
+    p = general_model().with_(f_av=0.25)
+    plot_spectrum(response_spectrum(p, (0.0, 0.0), transient=50, periods=16), tmp_path / "s.png")
+    plot_lyapunov(lyapunov_spectrum(p, transient=20, periods=40), tmp_path / "l.png")
+    plot_map2d(map2d(p, "f_av", [0.2, 0.25], "backlash_back", [0.5, 0.6], periods=5, transient=5),
+               tmp_path / "m.png", model=p)
+    chart = _chart([])
+    chart.base, chart.param2 = p, "backlash_back"
+    plot_regimes(chart, tmp_path / "r.png")
+    spec, lyap, mp, reg = saved
+    for fig in saved:
+        _titles_fit(fig)
+        text = _all_text(fig)
+        assert "k2=" not in text and "backlash_back" not in text, text
+    assert mp.axes[0].get_ylabel() == "$b_{b}$" and reg.axes[0].get_ylabel() == "$b_{b}$"
+    assert "$k_{2}=0.03$" in mp._suptitle.get_text()
+    # an n-coordinate orbit figure: the bearing model's elements, each with its own gaps
+    from gearsym.model.toml import model_from_table
+
+    table = _toml("bearing_clearance.toml")
+    m = model_from_table(table)
+    t = np.linspace(0, m.period, 30)
+    samples = np.column_stack([t, 0.2 * np.cos(t[:, None] * np.arange(1, 7))])
+    orbit = SimpleNamespace(params=m, period=1, minimal_period=1, fixed_point=samples[0, 1:],
+                            multipliers=np.full(6, 0.5), stable=True, motion="x")
+    plot_orbit_elements(orbit, samples, tmp_path / "oe.png")
+    fig = saved[-1]
+    bearing = [a for a in fig.axes if a.get_title() == "bearing_p"][0]
+    assert _vertical(bearing) == pytest.approx([-table["beta_p"], table["beta_p"]])
+    assert bearing.get_xlabel() == r"$\delta_{\mathrm{bearing\_p}}$"
+    _titles_fit(fig)
