@@ -4,9 +4,14 @@ What can make two machines' runs differ, each checked on the development machine
 x86-64 without AVX-512) by ``tests/report/test_pinning.py`` on the bearing map and a chaotic
 paper-model sweep, bit for bit:
 
-* **numba's target.**  The kernels are compiled for the host CPU; numba compiles without
-  fast-math, so LLVM keeps IEEE order and contracts no multiply-add into an FMA: the host target
-  and ``NUMBA_CPU_NAME=generic`` give the same bits (checked), and nothing is pinned.
+* **numba's target.**  The kernels are compiled for the host CPU, and the host's instruction set
+  changes bits: on the development machine (AMD EPYC, AVX2 + FMA) the host target and
+  ``NUMBA_CPU_NAME=generic`` (baseline x86-64, no FMA) give the same trajectories, periods and
+  Lyapunov exponents, but the bearing map's element classes differ in one cell of 384 (295 vs 294
+  cells of its most frequent combination) and the continued branches of ``extra_branches.png``
+  move at rounding level.  So reproduce compiles for the generic target (its own entries in
+  numba's cache; measured no slower: CPU time host / generic 1.03, median of 3, on a
+  200-value bifurcation with Lyapunov exponents).
 * **BLAS.**  OpenBLAS picks its kernels by CPU; the engine's matrices are small (2n x 2n) and the
   Haswell and generic (``OPENBLAS_CORETYPE=Prescott``) kernels give the same bits (checked);
   nothing is pinned.
@@ -15,8 +20,9 @@ paper-model sweep, bit for bit:
   same bits (checked), while on AVX-512 machines numpy dispatches float64 transcendental loops to
   another implementation (accurate to about 1 ulp, not bit-equal to the others), which this
   machine cannot check.  So reproduce disables numpy's AVX-512 targets
-  (``NPY_DISABLE_CPU_FEATURES``), which must be set before numpy is imported: the command sets it
-  for itself, or re-runs itself in a child process with it when numpy is already imported.
+  (``NPY_DISABLE_CPU_FEATURES``).  Both variables must be set before numpy and numba are imported:
+  the command sets them for itself, or re-runs itself in a child process with them when either is
+  imported already.
 * **the worker count.**  Every parallel map and sweep splits its values into chunks that do not
   depend on the number of workers, each chunk one batch (checked: 1 and 2 workers, same bits).
 * **library versions** (numpy, SciPy, numba / llvmlite, the C library's ``libm``): not pinned;
@@ -32,6 +38,7 @@ import sys
 #: Set (to "1") in the environment of a pinned run.
 PIN_MARK = "GEARSYM_REPRODUCE_PINNED"
 NPY_VAR = "NPY_DISABLE_CPU_FEATURES"
+NUMBA_VAR = "NUMBA_CPU_NAME"
 
 _PROBE = ("import numpy\n"
           "try:\n"
@@ -52,11 +59,13 @@ def avx512_targets() -> list[str]:
 
 
 def pinned_environment(base: dict[str, str] | None = None) -> dict[str, str]:
-    """``base`` (default: this process's environment) with numpy's AVX-512 targets disabled
-    (added to any the user disabled) and :data:`PIN_MARK` set."""
+    """``base`` (default: this process's environment) with numba's generic target, numpy's
+    AVX-512 targets disabled (added to any the user disabled) and :data:`PIN_MARK` set."""
     env = dict(os.environ if base is None else base)
     have = env.get(NPY_VAR, "").split()
     env[NPY_VAR] = " ".join(dict.fromkeys(have + avx512_targets()))
+    env[NUMBA_VAR] = "generic"
+    env.pop("NUMBA_CPU_FEATURES", None)  # generic means numba's baseline feature set
     env[PIN_MARK] = "1"
     return env
 
@@ -69,16 +78,17 @@ def is_pinned(env: dict[str, str] | None = None) -> bool:
 def run_pinned(argv: list[str]) -> int | None:
     """Make the running ``gearsym`` command (``argv`` without the program name) run pinned.
 
-    Already pinned: None (go on).  numpy not imported yet: the variables are set in this process
-    and None is returned (go on).  Else the command runs again in a child process with the pinned
+    Already pinned: None (go on).  Neither numpy nor numba imported yet: the variables are set in
+    this process and None is returned (go on).  Else the command runs again in a child process with the pinned
     environment; its standard output is copied to ``sys.stdout`` (standard error is shared) and its
     exit status returned.
     """
     if is_pinned():
         return None
     env = pinned_environment()
-    if "numpy" not in sys.modules:
-        os.environ.update({NPY_VAR: env[NPY_VAR], PIN_MARK: "1"})
+    if "numpy" not in sys.modules and "numba" not in sys.modules:
+        os.environ.pop("NUMBA_CPU_FEATURES", None)
+        os.environ.update({NPY_VAR: env[NPY_VAR], NUMBA_VAR: "generic", PIN_MARK: "1"})
         return None
     sys.stdout.flush()
     sys.stderr.flush()
@@ -92,17 +102,19 @@ def report_lines() -> list[str]:
     """The REPORT's paragraph on the environment of this run (from this process's variables)."""
     if is_pinned():
         disabled = os.environ.get(NPY_VAR, "").strip() or "none"
-        state = (f"this run was pinned: numpy's AVX-512 loops disabled "
-                 f"(`{NPY_VAR}={disabled}`)")
+        state = (f"this run was pinned: `{NUMBA_VAR}={os.environ.get(NUMBA_VAR)}`, "
+                 f"`{NPY_VAR}={disabled}`")
     else:
         state = ("this run was **not** pinned (the Python function `reproduce` was called in a "
                  "process that had imported numpy); `gearsym reproduce` pins itself")
     return [
         "What can make two machines' runs of `gearsym reproduce` differ, and what is done about "
-        "it (the Timing section aside): numba compiles without fast-math, so no multiply-add is "
-        "contracted into an FMA (host and generic CPU target give the same bits on the "
-        "development machine, AVX2 without AVX-512: `tests/report/test_pinning.py`); OpenBLAS's "
-        "kernels (the generic and the Haswell kernels give the same bits there); the worker "
+        "it (the Timing section aside; `gearsym/report/pinning.py`, `tests/report/test_pinning.py`): "
+        "numba's target CPU (compiled for an AVX2 + FMA host instead of the baseline x86-64, the "
+        "bearing map below puts one cell of 384 in another class combination and the continued "
+        "branches of `extra_branches.png` move at rounding level; the command compiles for the "
+        "generic target); OpenBLAS's kernels (the generic and the Haswell kernels give the same bits on the "
+        "development machine, AVX2 without AVX-512); the worker "
         "count (every parallel sweep is chunked independently of it: 1 and 2 workers give the "
         "same bits); numpy's loops for float64 transcendental functions, chosen by CPU (the "
         "baseline and AVX2 loops give the same bits; the AVX-512 loops are another "

@@ -1,6 +1,7 @@
-"""reproduce's numbers do not depend on the CPU target, numpy's dispatch, BLAS's kernels or the
-worker count (gearsym/report/pinning.py): each source switched in a child interpreter, the bits of
-a bearing map and of a chaotic paper-model sweep with its Lyapunov exponents compared."""
+"""reproduce's numbers do not depend on numpy's dispatch, BLAS's kernels or the worker count, and its
+environment pins numba's target (gearsym/report/pinning.py): each source switched in a child
+interpreter, the bits and classes of a bearing map and of a chaotic paper-model sweep with its
+Lyapunov exponents compared."""
 
 from __future__ import annotations
 
@@ -38,8 +39,9 @@ if len(sys.argv) > 1:
     executor = cf.ProcessPoolExecutor(int(sys.argv[1]))
 s = bifurcation_sweep(GearParams(), "f_av", np.linspace(0.2, 0.3, 8), transient=100, record=30,
                       lyapunov=True, executor=executor, chunk_size=3)
-print(json.dumps({"map": digest(m.period, m.largest, m.lyapunov), "sweep": digest(s.points, s.lyapunov),
-                  "period": m.period.tolist()}))
+classes = [str(c) for c in np.ravel(m.motion)] + [str(c) for c in np.ravel(m.element_motion)]
+print(json.dumps({"map": digest(m.period, m.largest, m.lyapunov, m.status.astype(str)), "classes": classes,
+                  "sweep": digest(s.points, s.lyapunov), "sweep_classes": [str(c) for c in s.motion]}))
 """
 
 
@@ -65,10 +67,6 @@ def reference():
     return _run({})
 
 
-def test_numba_generic_target_gives_the_same_bits(reference):
-    assert _run({"NUMBA_CPU_NAME": "generic"}) == reference
-
-
 def test_numpy_baseline_loops_give_the_same_bits(reference):
     targets = _dispatch_targets()
     if not targets:
@@ -82,14 +80,15 @@ def test_generic_blas_kernels_give_the_same_bits(reference):
 
 def test_one_and_two_workers_give_the_same_bits(reference):
     one, two = _run({}, "1"), _run({}, "2")
-    assert one == two
-    assert one["map"] == reference["map"] and one["sweep"] == reference["sweep"]
+    assert one == two and one == reference
 
 
 def test_the_pinned_environment_disables_exactly_the_avx512_targets():
-    env = pinning.pinned_environment({"NPY_DISABLE_CPU_FEATURES": ""})
+    env = pinning.pinned_environment({"NPY_DISABLE_CPU_FEATURES": "", "NUMBA_CPU_FEATURES": "+avx2"})
     want = [t for t in _dispatch_targets() if "AVX512" in t or t == "X86_V4"]
     assert env["NPY_DISABLE_CPU_FEATURES"].split() == want and pinning.is_pinned(env)
+    # numba compiles for the baseline x86-64 (the host's FMA changes a bearing-map cell's class)
+    assert env["NUMBA_CPU_NAME"] == "generic" and "NUMBA_CPU_FEATURES" not in env
     # numpy accepts the variable: not one warning on import with it
     r = subprocess.run([sys.executable, "-W", "error", "-c", "import numpy"], env=env,
                        capture_output=True, text=True)
