@@ -13,7 +13,7 @@ saltation anywhere), and compares.  Without the saltation factor the two differ 
 ``Phi_j (S - I) Phi_i``, which is not small when S is not I (contact damping).
 
 This module sits above both the symbolic layer and the numeric baseline (it imports both), which
-is why it is not part of either; :mod:`gearsym.verify` runs it through :func:`model_checks`.
+is why it is not part of either; :mod:`gearsym.verification` runs it through :func:`model_checks`.
 """
 
 from __future__ import annotations

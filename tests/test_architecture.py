@@ -32,7 +32,13 @@ FORBIDDEN = {
     "numeric": {"report", "plotting", "cli"},
     "plotting": {"report", "cli"},
     "report": {"cli"},
+    "face": {"report", "plotting", "cli"},
 }
+
+#: The upward references allowed by name: (module, function, package).  The face's results draw
+#: themselves (``result.plot()``): their ``plot`` methods import the plotting layer inside the
+#: method, so importing the face never loads matplotlib.
+ALLOWED_UPWARD = {("face.py", "plot", "plotting")}
 
 
 #: The parts of numeric/ (sub-packages) and the parts each must not import.
@@ -67,8 +73,32 @@ def _targets(source: str, rel: tuple[str, ...]) -> set[tuple[str, ...]]:
 
 
 def _imports(path: Path) -> set[str]:
-    """Absolute gearsym sub-packages imported by a module (relative imports resolved)."""
-    return {t[0] for t in _targets(path.read_text(), path.relative_to(ROOT).parts)}
+    """Absolute gearsym sub-packages imported by a module (relative imports resolved), without
+    the imports :data:`ALLOWED_UPWARD` allows inside its functions of the allowed name."""
+    rel = path.relative_to(ROOT).parts
+    source = path.read_text()
+    found = {t[0] for t in _targets(source, rel)}
+    allowed = {pkg for mod, _, pkg in ALLOWED_UPWARD if mod == "/".join(rel)}
+    for pkg in allowed & found:
+        if not _imported_outside(source, rel, pkg, {f for m, f, p in ALLOWED_UPWARD
+                                                    if m == "/".join(rel) and p == pkg}):
+            found.discard(pkg)
+    return found
+
+
+def _imported_outside(source: str, rel: tuple[str, ...], pkg: str, functions: set[str]) -> bool:
+    """Whether the module at ``rel`` imports gearsym.``pkg`` anywhere but inside a function whose
+    name is in ``functions``."""
+    tree = ast.parse(source)
+    inside = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.name in functions:
+            inside |= {id(n) for n in ast.walk(node)}
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)) and id(node) not in inside:
+            if any(t[0] == pkg for t in _targets(ast.unparse(node), rel)):
+                return True
+    return False
 
 
 def _numeric_top_level() -> set[str]:
@@ -107,6 +137,19 @@ def test_the_checker_sees_an_upward_import(tmp_path):
         assert "cli" in _imports(f)
     finally:
         f.unlink()
+
+
+def test_the_allowance_is_by_name(tmp_path):
+    """The face may import plotting inside a ``plot`` method, nowhere else (module level, another
+    function); nothing else gets that allowance."""
+    rel = ("face.py",)
+    inside = "class R:\n    def plot(self):\n        from .plotting.sweep import plot_map2d\n"
+    assert not _imported_outside(inside, rel, "plotting", {"plot"})
+    for source in ("from .plotting.sweep import plot_map2d\n",
+                   "def draw():\n    from .plotting import style\n",
+                   inside + "import gearsym.plotting.style\n"):
+        assert _imported_outside(source, rel, "plotting", {"plot"}), source
+    assert ALLOWED_UPWARD == {("face.py", "plot", "plotting")}
 
 
 def test_numeric_parts_are_the_known_ones():

@@ -131,32 +131,6 @@ def write_outputs(result, out_p: Path | None, plot_p: Path | None, ckpt: Path | 
     return files
 
 
-def value_table(s, coordinate: str | None = None) -> dict[str, list]:
-    """One entry per computed value (JSON-ready, NaN as null): value, direction, status, period,
-    motion, the mean u of the Poincaré points and, with --lyapunov, the exponents.
-
-    For an n-coordinate model also ``element_motion`` (per value, the class of every clearance
-    element by name) and ``mean`` of the chosen ``coordinate`` (default the first) under its name.
-    """
-    import numpy as np
-
-    def clean(a):
-        return [None if isinstance(x, float) and not np.isfinite(x) else x for x in a]
-
-    table = {"value": s.values.tolist(), "direction": [str(d) for d in s.direction],
-             "status": [str(x) for x in s.status], "period": s.period.tolist(),
-             "motion": [str(m) for m in s.motion], "mean_u": clean(s.points[:, :, 0].mean(axis=1).tolist())}
-    if s.element_motion is not None:
-        names = [str(e) for e in s.elements]
-        table["element_motion"] = [dict(zip(names, (str(c) for c in row))) for row in s.element_motion]
-        comp = coordinate or s.state[0]
-        table["coordinate"] = comp
-        table["mean"] = clean(s.component(comp).mean(axis=1).tolist())
-    if s.lyapunov is not None:
-        table["lyapunov"] = [clean(row) for row in s.lyapunov.tolist()]
-    return table
-
-
 def chunk_dir(out: Path) -> Path:
     """The checkpoint folder of an --out file: ``<out>.chunks/``."""
     return out.with_name(out.name + ".chunks")
@@ -189,6 +163,7 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.sweeps.sweep import DEFAULT_CHUNK_SIZE, bifurcation_sweep
 
     from ..numeric.sweeps.sweep import state_index
+    from ..numeric.sweeps.tables import sweep_result
 
     base = params_from(args)
     param = check_param(args.param, base=base)
@@ -216,10 +191,7 @@ def run(args: argparse.Namespace) -> int:
     files = write_outputs(s, out_p, plot_p, ckpt, plotter, args.force)
     summary = s.summary()
     timing = s.meta["timing"]
-    result = {**summary, "sweep": args.sweep, "files": files, "table": value_table(s, args.coordinate),
-              "seconds": round(timing["seconds"], 4),
-              "chunks": {k: timing[k] for k in ("chunks_total", "chunks_computed", "chunks_resumed",
-                                                "chunks_corrupt")}}
+    result = sweep_result(s, args.coordinate, files)
     per = ", ".join(f"{k}: {v}" for k, v in summary["periods_detected"].items())
     lines = [
         f"{summary['values']} values of {param} in [{summary['range'][0]:g}, {summary['range'][1]:g}]"

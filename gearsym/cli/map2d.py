@@ -69,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.sweeps.executors import make_executor
     from ..numeric.sweeps.storage import graceful_stop
     from ..numeric.sweeps.sweep import map2d
+    from ..numeric.sweeps.tables import map_result
 
     p1, v1 = _axis(args.param, "--param", params_from(args))
     p2, v2 = _axis(args.param2, "--param2", params_from(args))
@@ -91,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
                           args.force)
     summary = m.summary()
     timing = m.meta["timing"]
-    result = {**summary, "files": files, "seconds": round(timing["seconds"], 4)}
+    result = map_result(m, files)
     lines = [
         f"{summary['grid'][0]} x {summary['grid'][1]} grid of {p1} x {p2}, {args.periods} periods "
         f"per cell, {timing['seconds']:.2f} s",

@@ -13,7 +13,7 @@ import dataclasses
 
 from .. import defaults as D
 from ..numeric.engine.flow import simulate, trajectory_samples
-from ..numeric.impacts import element_impact_alternation, impact_alternation
+from ..numeric.impacts import trajectory_impacts
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
 
@@ -49,13 +49,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:  # the printed trajectory, each period sampled again from its own start
         tr = dataclasses.replace(tr, samples=trajectory_samples(tr, x0, transient=args.transient))
     out = tr.to_dict()
-    T = params.period
-    t_rec = args.theta / params.omega + args.transient * T
-    if tr.elements is None:
-        imp = impact_alternation(tr.crossings, t_rec, T, len(tr.poincare))
-    else:  # per clearance element
-        imp = element_impact_alternation(tr.crossings, list(tr.elements), t_rec, T, len(tr.poincare))
-    out["impacts"] = imp
+    out["impacts"] = imp = trajectory_impacts(tr, args.transient)
     files: dict[str, str] = {}
     if args.plot:
         from ..plotting.analysis_basic import plot_trajectory

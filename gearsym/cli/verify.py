@@ -1,7 +1,7 @@
 """``gearsym verify [--json] [--only NAME ...] [--config FILE]``: run every check and print a table.
 
 Without a model file: the paper's checks.  A ``[model]`` table beyond the paper's shorthand runs
-that model's checks (:func:`gearsym.verify.available_checks` with the model).
+that model's checks (:func:`gearsym.verification.available_checks` with the model).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import json
 import sys
 
 from ..errors import InputError
-from ..verify import available_checks, run_checks
+from ..verification import available_checks, run_checks, verification_dict
 from .common import add_config_option, did_you_mean
 
 
@@ -34,15 +34,10 @@ def run(args: argparse.Namespace) -> int:
                 raise InputError(f"unknown check {name!r}{did_you_mean(name, known)}; "
                                  f"known checks: {', '.join(sorted(known))}")
     results = run_checks(args.only, model)
+    out = verification_dict(results)
     ran = [r for r in results if r.passed is not None]
-    not_run = [r.name for r in results if r.passed is None]
-    passed = all(r.passed for r in ran) and bool(ran)
+    not_run, passed = out["not_run"], out["passed"]
     if args.json:
-        out = {
-            "passed": passed,
-            "checks": [{"name": r.name, "passed": r.passed, "detail": r.detail} for r in results],
-            "not_run": not_run,
-        }
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
     else:
         width = max((len(r.name) for r in results), default=4)

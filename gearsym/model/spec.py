@@ -222,6 +222,10 @@ class Model:
 
     structure: Structure
     values: tuple[float, ...]
+    #: The physical scaling of a model read from a ``[gear]`` table
+    #: (:class:`gearsym.model.units.PhysicalGear`: omega_0, b, k0 and the unit conversions), or
+    #: None; not part of the model's identity (equality, hash), kept by :meth:`with_`.
+    physical: Any = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         s = self.structure
@@ -236,7 +240,7 @@ class Model:
 
     # -- parameter access -------------------------------------------------------------------
     def __getattr__(self, name: str) -> float:
-        if name.startswith("_") or name in ("structure", "values"):
+        if name.startswith("_") or name in ("structure", "values", "physical"):
             raise AttributeError(name)
         s = object.__getattribute__(self, "structure")
         try:
@@ -285,7 +289,7 @@ class Model:
             if k not in names:
                 raise InputError(_unknown_parameter(k, names))
             vals[names.index(k)] = v
-        return Model(self.structure, tuple(vals))
+        return Model(self.structure, tuple(vals), self.physical)
 
     def as_dict(self) -> dict[str, float]:
         """The parameter values as a plain dict (for JSON metadata)."""

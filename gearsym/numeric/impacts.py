@@ -51,6 +51,20 @@ def element_impact_alternation(crossings, names, t_start: float, period: float, 
             for e, name in enumerate(names)}
 
 
+def trajectory_impacts(tr, transient: int) -> dict:
+    """The impacts of a :class:`~gearsym.numeric.engine.flow.Trajectory` period by period over its
+    recorded periods (``gearsym simulate --json`` key ``"impacts"``).
+
+    The recorded part starts at ``t = theta / omega + transient T``; a one-coordinate model gives
+    :func:`impact_alternation`, an n-coordinate model :func:`element_impact_alternation`.
+    """
+    T = tr.params.period
+    t_rec = tr.theta / tr.params.omega + transient * T
+    if tr.elements is None:
+        return impact_alternation(tr.crossings, t_rec, T, len(tr.poincare))
+    return element_impact_alternation(tr.crossings, list(tr.elements), t_rec, T, len(tr.poincare))
+
+
 def _classify(times, codes, t_start: float, period: float, n: int) -> dict:
     """Period kinds from crossing times and their one-element subset codes (0..3).
 

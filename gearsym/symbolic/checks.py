@@ -1,6 +1,6 @@
 """Symbolic checks run by ``gearsym verify`` (each ``() -> (passed, detail)``).
 
-``CHECKS`` is picked up by :mod:`gearsym.verify`; every check recomputes its objects with SymPy
+``CHECKS`` is picked up by :mod:`gearsym.verification`; every check recomputes its objects with SymPy
 and simplifies a difference to zero (nothing is compared as text).  ``CHECKS`` are the paper's
 model's; :func:`model_checks` gives the same kinds of check for any model (the hook that
 ``gearsym verify --config FILE`` calls).
@@ -321,7 +321,7 @@ ND_READY = True
 def model_checks(model) -> tuple[tuple[str, object], ...]:
     """The symbolic checks of ``model`` as ``(name, () -> (passed, detail))`` pairs (the verify hook).
 
-    :mod:`gearsym.verify` calls ``model_checks(model)`` of every check module that defines it when
+    :mod:`gearsym.verification` calls ``model_checks(model)`` of every check module that defines it when
     ``gearsym verify --config FILE`` names a model; ``CHECKS`` stays the paper's list.  A model with
     several coordinates gets the n-D checks (fields, saltation, grazing, Liouville rate, sliding).
     """

@@ -308,7 +308,7 @@ def test_defect7_param_name_suggestion(capsys):
 
 
 def test_defect8_help_texts(capsys):
-    from gearsym.verify import available_checks
+    from gearsym.verification import available_checks
 
     code, out, _ = run_cli(["verify", "--help"], capsys)
     for name, _ in available_checks():

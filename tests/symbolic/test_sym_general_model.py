@@ -143,7 +143,7 @@ def test_verify_with_config_runs_model_checks(capsys):
 
 
 def test_verify_without_config_keeps_paper_checks():
-    from gearsym.verify import available_checks
+    from gearsym.verification import available_checks
 
     names = [n for n, _ in available_checks()]
     assert "model_saltation" not in names and "saltation_tangent_jump" not in names

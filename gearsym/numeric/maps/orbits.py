@@ -79,6 +79,11 @@ class PeriodicOrbit:
     minimal_period: int = field(default=0)
 
     @property
+    def moduli(self) -> np.ndarray:
+        """|mu| of every Floquet multiplier, decreasing (the orbit is stable when all are < 1)."""
+        return np.abs(self.multipliers)
+
+    @property
     def determinant(self) -> float:
         """det M; equals :attr:`expected_determinant` (the derived Liouville invariant)."""
         return float(np.linalg.det(self.monodromy))

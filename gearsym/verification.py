@@ -1,4 +1,4 @@
-"""``gearsym verify``: every check the toolkit has, run and tabulated.
+"""Every check the toolkit has, run and tabulated (``gearsym verify``; from Python :func:`gearsym.verify`).
 
 A check is a function ``() -> (passed: bool, detail: str)`` listed in the ``CHECKS`` tuple of one
 of the modules named in :data:`CHECK_MODULES` as ``(name, function)``.  Modules that do not exist
@@ -91,3 +91,14 @@ def run_checks(only: list[str] | None = None, model=None) -> list[CheckResult]:
         results.append(CheckResult(name, None if passed is None else bool(passed), str(detail),
                                    time.perf_counter() - t0))
     return results
+
+
+def verification_dict(results: list[CheckResult]) -> dict:
+    """The ``gearsym verify --json`` dict of :func:`run_checks`' results: ``passed`` (every check
+    that ran passed, and one did), each check's name, outcome and detail, the names not run."""
+    ran = [r for r in results if r.passed is not None]
+    return {
+        "passed": all(r.passed for r in ran) and bool(ran),
+        "checks": [{"name": r.name, "passed": r.passed, "detail": r.detail} for r in results],
+        "not_run": [r.name for r in results if r.passed is None],
+    }
