@@ -33,7 +33,8 @@ _LAZY = {
         "EXAMPLES", "Model", "load_model", "paper_model", "gear_model",
         "simulate", "periodic_orbit", "continue_orbit", "lyapunov_spectrum", "bifurcation_sweep",
         "map2d", "frequency_response", "find_attractors", "verify", "derive", "reduction",
-        "saltation_matrices")},
+        "saltation_matrices", "Simulation", "Orbit", "Continuation", "Lyapunov", "Bifurcation",
+        "Map", "Response", "Attractors", "Verification")},
 }
 
 __all__ = ["__version__", *_LAZY]

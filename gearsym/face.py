@@ -127,6 +127,13 @@ class Orbit(PeriodicOrbit):
         draw = plot_orbit if self.params.structure.n == 1 else plot_orbit_elements
         return draw(self, tr.samples, _path(path, "orbit"), pdf=pdf)[0]
 
+    def mapping_chain(self):
+        """The orbit's chain of Poincaré-map pieces DP_i of eq. (42)
+        (:func:`gearsym.numeric.maps.orbits.mapping_chain`)."""
+        from .numeric.maps.orbits import mapping_chain
+
+        return mapping_chain(self)
+
 
 class Lyapunov(LyapunovResult):
     """A Lyapunov spectrum (:class:`~gearsym.numeric.maps.lyapunov.LyapunovResult`)."""

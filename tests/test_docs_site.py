@@ -117,10 +117,23 @@ def test_model_page_renders_every_shipped_example(tmp_path):
     assert r"| $- 2 \xi$ |" in general and "| $0$ |" in general
 
 
-def test_markers_include_the_readme_sections():
-    """Getting started shows the README's Quick start, the command-line page its exit statuses."""
+def test_getting_started_installs_as_the_readme_says():
+    """Getting started's Install section holds the README's Quick start commands as plain text
+    (a repository host shows the page unexpanded), and links no page that only the build makes."""
     readme = (ROOT / "README.md").read_text()
-    for page, title in (("getting-started.md", "## Quick start"), ("command-line.md", "## Exit status")):
+    page = (ROOT / "docs" / "getting-started.md").read_text()
+    install = page[page.index("## Install"):].split("\n## ")[0]
+    quick = readme[readme.index("## Quick start"):].split("\n## ")[0]
+    commands = re.findall(r"```bash\n(.*?)```", quick, flags=re.S)[0]
+    assert "<!-- gearsym:" not in install and f"```bash\n{commands}```" in install
+    for target in re.findall(r"\]\(([^)#]+)", page):
+        assert (ROOT / "docs" / target).is_file(), target
+
+
+def test_markers_include_the_readme_sections():
+    """The command-line page shows the README's exit statuses."""
+    readme = (ROOT / "README.md").read_text()
+    for page, title in (("command-line.md", "## Exit status"),):
         text = generate.expand_markers((ROOT / "docs" / page).read_text())
         assert "<!-- gearsym:" not in text
         body = readme[readme.index(title):].split("\n## ")[0].splitlines()[1:]

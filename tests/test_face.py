@@ -207,3 +207,34 @@ def test_face_docstrings_run():
     for mod in (face, files, gs):
         result = doctest.testmod(mod, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
         assert result.failed == 0 and result.attempted > 0, mod.__name__
+
+
+def test_readme_python_uses_the_face_and_runs(tmp_path, monkeypatch, capsys):
+    """The README's Python blocks import only the face and run as written."""
+    import re
+
+    readme = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
+    assert blocks
+    (tmp_path / "gearsym" / "examples").mkdir(parents=True)
+    for f in EXAMPLES:
+        (tmp_path / "gearsym" / "examples" / f.name).write_text(f.read_text())
+    monkeypatch.chdir(tmp_path)
+    for body in blocks:
+        imports = re.findall(r"^\s*(?:import|from) (\S+)", body, flags=re.M)
+        assert set(imports) <= {"gearsym", "numpy"}, imports
+        exec(compile(body, "README.md", "exec"), {})  # the README's own code, not user input
+    assert (tmp_path / "orbit.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_tutorial_python_uses_only_the_face():
+    """docs/getting-started.md's Python imports gearsym as the face only (no module paths);
+    tests/test_readme.py runs it."""
+    import re
+
+    page = (ROOT / "docs" / "getting-started.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", page, flags=re.S)
+    assert len(blocks) >= 8
+    imports = re.findall(r"^\s*(?:import|from) (\S+)", "\n".join(blocks), flags=re.M)
+    assert set(imports) == {"gearsym", "numpy"}, imports
+    assert "gearsym." not in "\n".join(blocks).replace("gearsym/", "")
