@@ -45,6 +45,12 @@ CONTINUE_PERIOD = 1
 CONTINUE_STEP = 2e-3
 CONTINUE_CASCADE = 0
 
+#: ``response`` (and ``gearsym.frequency_response``): sweep periods discarded and recorded per
+#: value, the continued branch's arclength step.
+RESPONSE_TRANSIENT = 300
+RESPONSE_RECORD = 64
+RESPONSE_STEP = 0.02
+
 #: ``bench --against``: rounds of the interleaved comparison (each row keeps its minimum).
 BENCH_AGAINST_ROUNDS = 3
 

@@ -191,11 +191,35 @@ class Map(Map2D):
 class Response(ResponseResult):
     """A frequency response (:class:`~gearsym.numeric.sweeps.response.ResponseResult`)."""
 
-    def plot(self, path=None, *, measure: str = "u_p2p", pdf: bool = False) -> Path:
-        """The response curve of ``measure`` (``gearsym response --plot``); returns the file."""
+    def to_dict(self) -> dict:
+        """The ``gearsym response --json`` dict; for a model with physical scaling (a ``[gear]``
+        table) with its ``"physical"`` block (:func:`gearsym.numeric.sweeps.physical.physical_block`)."""
+        from .numeric.sweeps.physical import physical_block
+
+        out = super().to_dict()
+        if self.base.physical is not None:
+            out["physical"] = physical_block(self, self.base.physical)
+        return out
+
+    def plot(self, path=None, *, measures=("u_p2p",), units: str = "dimensionless",
+             pdf: bool = False) -> Path:
+        """The response curves, one panel per name in ``measures`` (``gearsym response --plot``
+        with ``--measure``); ``units="physical"`` draws pinion rpm, DTE in micrometre and force in
+        newton (a model with a ``[gear]`` table, as ``--units physical``); returns the file."""
         from .plotting.response import plot_response
 
-        return plot_response(self, _path(path, "response"), measure=measure, pdf=pdf)[0]
+        kw = {}
+        if units == "physical":
+            from .numeric.sweeps.physical import physical_plot_options
+
+            if self.base.physical is None:
+                raise InputError("units='physical' needs a model with physical scaling (a model file "
+                                 "with a [gear] table)")
+            kw = physical_plot_options(self.base.physical, self.param)
+        elif units != "dimensionless":
+            raise InputError(f"units={units!r}; allowed: 'dimensionless', 'physical'")
+        measures = [measures] if isinstance(measures, str) else list(dict.fromkeys(measures))
+        return plot_response(self, _path(path, "response"), measures=measures, pdf=pdf, **kw)[0]
 
 
 class Attractors(AttractorSet):
@@ -333,7 +357,8 @@ def map2d(model, param: str, values, param2: str, values2, *, periods: int = D.M
 
 
 def frequency_response(model, param: str, values, *, sweep: str = "both", continued: bool = False,
-                       transient: int = 300, record: int = 64, **options) -> Response:
+                       transient: int = D.RESPONSE_TRANSIENT, record: int = D.RESPONSE_RECORD,
+                       step: float = D.RESPONSE_STEP, **options) -> Response:
     """Amplitude measures of the response along ``param`` (up/down sweeps, with ``continued``
     the continued period-1 branch): ``gearsym response``.  ``options`` go to
     :func:`gearsym.numeric.sweeps.response.frequency_response`.
@@ -345,7 +370,7 @@ def frequency_response(model, param: str, values, *, sweep: str = "both", contin
     ['up']
     """
     r = _frequency_response(_model(model), param, values, sweep=sweep, continued=continued,
-                            transient=transient, record=record, **options)
+                            transient=transient, record=record, step=step, **options)
     return _face(Response, r)
 
 

@@ -238,3 +238,17 @@ def test_tutorial_python_uses_only_the_face():
     imports = re.findall(r"^\s*(?:import|from) (\S+)", "\n".join(blocks), flags=re.M)
     assert set(imports) == {"gearsym", "numpy"}, imports
     assert "gearsym." not in "\n".join(blocks).replace("gearsym/", "")
+
+
+def test_response_of_a_physical_model_is_the_cli_json(tmp_path, capsys):
+    """A [gear] model's response carries the physical block the command prints, and draws in
+    physical units."""
+    spur = ROOT / "gearsym" / "examples" / "spur_gear.toml"
+    r = gs.frequency_response(spur, "omega", np.linspace(0.5, 0.7, 3), sweep="up", transient=20, record=8)
+    got = cli_json(["response", "--config", str(spur), "--from", "0.5", "--to", "0.7", "--num", "3",
+                    "--sweep", "up", "--transient", "20", "--record", "8"], capsys)
+    assert "physical" in got and got == {**plain(r.to_dict()), "files": {}}
+    assert r.plot(tmp_path / "spur.png", units="physical").read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(InputError, match="physical scaling"):
+        gs.frequency_response(gs.paper_model(), "omega", [0.5, 0.6], sweep="up", transient=5,
+                              record=4).plot(tmp_path / "x.png", units="physical")

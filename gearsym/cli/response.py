@@ -19,6 +19,7 @@ import sys
 
 import numpy as np
 
+from .. import defaults as D
 from ..errors import InputError
 from ..params import PARAM_NAMES
 from .common import add_force_option, add_model_options, add_output_option, check_writable, guard_output, emit, finite_float, nonnegative_int, params_from, positive_int
@@ -41,9 +42,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "independent: every value from (0, 0); none: only --continue (default both)")
     p.add_argument("--continue", dest="continued", action="store_true",
                    help="also continue the period-1 orbit from A to B (stable/unstable, folds, grazing)")
-    p.add_argument("--step", type=finite_float, default=0.02, help="continuation arclength step (default 0.02)")
-    p.add_argument("--transient", type=nonnegative_int, default=300, help="sweep periods discarded per value (default 300)")
-    p.add_argument("--record", type=positive_int, default=64, help="sweep periods recorded per value (default 64)")
+    p.add_argument("--step", type=finite_float, default=D.RESPONSE_STEP, help=f"continuation arclength step (default {D.RESPONSE_STEP:g})")
+    p.add_argument("--transient", type=nonnegative_int, default=D.RESPONSE_TRANSIENT,
+                   help=f"sweep periods discarded per value (default {D.RESPONSE_TRANSIENT})")
+    p.add_argument("--record", type=positive_int, default=D.RESPONSE_RECORD,
+                   help=f"sweep periods recorded per value (default {D.RESPONSE_RECORD})")
     p.add_argument("--units", choices=("dimensionless", "physical"), default="dimensionless",
                    help="axes of the figure and extra JSON block: physical needs a [gear] section in --config")
     add_output_option(p, "--plot", "write the response figure")
@@ -74,38 +77,11 @@ def check_json_out(path: str | None):
     return p
 
 
-def physical_axes(gear, param: str):
-    """(xmap, xlabel, ymap per measure, ylabel per measure) of a PhysicalGear."""
-    if param == "omega":
-        xmap, xlabel = gear.pinion_rpm, "pinion speed (rpm)"
-    else:
-        xmap, xlabel = (lambda x: np.asarray(x, float)), param
-    ymaps = {"u_p2p": (gear.dte_um, "DTE peak-to-peak (µm)"), "u_rms": (gear.dte_um, "DTE RMS (µm)"),
-             "u_rms_ac": (gear.dte_um, "DTE RMS about the mean (µm)"), "u_mean": (gear.dte_um, "mean DTE (µm)"),
-             "u_min": (gear.dte_um, "DTE min (µm)"), "u_max": (gear.dte_um, "DTE max (µm)"),
-             "force_max": (gear.force_n, "max mesh force (N)"), "force_min": (gear.force_n, "min mesh force (N)"),
-             "force_rms": (gear.force_n, "RMS mesh force (N)"), "force_mean": (gear.force_n, "mean mesh force (N)")}
-    return xmap, xlabel, ymaps
-
-
-def physical_block(result, gear) -> dict:
-    """The JSON block in physical units: abscissa, DTE in µm, forces in N per branch."""
-    xmap, xlabel, ymaps = physical_axes(gear, result.param)
-    out = {"abscissa": xlabel, "branches": []}
-    for br in result.branches:
-        d = {"kind": br.kind, "values": [float(v) for v in xmap(np.asarray(br.values, float))]}
-        for name, (fn, label) in ymaps.items():
-            d[label] = [float(v) for v in fn(np.asarray(br.series(name), float))]
-        out["branches"].append(d)
-    out["scales"] = {"half_backlash_m": gear.b, "mean_stiffness_N_per_m": gear.k0,
-                     "natural_frequency_rad_per_s": gear.omega_0, "effective_mass_kg": gear.m_e}
-    return out
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym response``."""
     from ..fileio import atomic_write
     from ..model.convert import check_parameter
+    from ..numeric.sweeps.physical import physical_block, physical_plot_options
     from ..numeric.sweeps.response import frequency_response
 
     base = params_from(args)
@@ -136,10 +112,7 @@ def run(args: argparse.Namespace) -> int:
     if plot_p is not None:
         from ..plotting.response import plot_response
 
-        kw = {}
-        if args.units == "physical":
-            xmap, xlabel, ymaps = physical_axes(gear, param)
-            kw = dict(xmap=xmap, xlabel=xlabel if param == "omega" else None, ymaps=ymaps)
+        kw = physical_plot_options(gear, param) if args.units == "physical" else {}
         # exactly the measures asked for, one panel each, in the order given
         files["plot"] = str(plot_response(res, plot_p, measures=list(dict.fromkeys(measures)), **kw)[0])
     if out_p is not None:

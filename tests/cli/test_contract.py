@@ -122,6 +122,17 @@ DEFAULT_PAIRS = [
     ("grazing", "periods", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "duration_periods"),
     ("grazing", "tol", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "tol"),
     ("bench", "rounds", "gearsym.numeric.against:compare_against", "rounds"),
+    # the public face (gearsym.face) runs the commands
+    *[(cmd, dest, f"gearsym.face:{func}", dest) for cmd, func, dests in (
+        ("simulate", "simulate", ("transient", "periods")),
+        ("orbit", "periodic_orbit", ("period", "tol")),
+        ("lyapunov", "lyapunov_spectrum", ("transient", "periods")),
+        ("bifurcation", "bifurcation_sweep", ("transient", "record", "sweep")),
+        ("map2d", "map2d", ("periods", "transient")),
+        ("attractors", "find_attractors", ("grid",)),
+        ("continue", "continue_orbit", ("param", "period", "step", "cascade")),
+        ("response", "frequency_response", ("sweep", "transient", "record", "step")),
+    ) for dest in dests],
 ]
 
 
