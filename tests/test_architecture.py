@@ -7,6 +7,10 @@ SymPy derivations (regions, invariants, the dimensional reduction of ``units``),
 analyses may use reports or plotting.  Checked on the import statements of every module (ast),
 so a new upward import fails here, not in review.
 
+The public face (``gearsym/face.py``, ``import gearsym as gs``) sits above the analyses and below
+plotting; its results' ``plot`` methods import plotting inside the method, the one upward
+reference, allowed by name (:data:`ALLOWED_UPWARD`).
+
 Inside ``numeric/`` the same rule orders its four parts: ``engine`` (propagator tables, kernels,
 flow) -> ``maps`` (Poincaré maps, orbits, continuation, Lyapunov, attractors) -> ``sweeps``
 (diagrams, responses, executors, storage); ``reference`` (the SciPy baseline, the mpmath
