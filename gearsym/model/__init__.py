@@ -1,8 +1,8 @@
 """The model as data: :class:`Model` (structure + values), the gear form, model files.
 
 ``paper_model()`` is the paper's eq. (7)-(8); ``gear_model(...)`` the 1-DOF gear form with
-harmonics, asymmetric backlash and contact damping; ``model_from_config`` reads a model file's
-``[model]`` table; ``as_model`` turns a :class:`~gearsym.params.GearParams` (the paper-parameter
+harmonics, asymmetric backlash and contact damping; ``load_model`` reads a model file (its
+``[model]`` and ``[gear]`` tables) or a ``[model]`` table; ``as_model`` turns a :class:`~gearsym.params.GearParams` (the paper-parameter
 shorthand) or a Model into a Model.
 """
 
@@ -18,3 +18,4 @@ from .spec import Harmonic as Harmonic
 from .spec import Model as Model
 from .spec import Structure as Structure
 from .convert import as_model as as_model
+from .files import load_model as load_model
