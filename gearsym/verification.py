@@ -1,4 +1,5 @@
-"""Every check the toolkit has, run and tabulated (``gearsym verify``; from Python :func:`gearsym.verify`).
+"""Every check the toolkit has, run and tabulated: ``gearsym verify``, from Python
+:func:`gearsym.face.verify` (``gs.verify``).
 
 A check is a function ``() -> (passed: bool, detail: str)`` listed in the ``CHECKS`` tuple of one
 of the modules named in :data:`CHECK_MODULES` as ``(name, function)``.  Modules that do not exist
