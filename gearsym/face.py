@@ -86,6 +86,13 @@ def _face(cls, result, **context):
     return out
 
 
+def _run_model(result):
+    """The model a sweep result was computed with (its boundaries and symbols go on the figure),
+    or None for a result read back from a file (the plotting default: the paper's model when the
+    file's parameters are the paper's)."""
+    return getattr(result, "_context", {}).get("model")
+
+
 # ------------------------------------------------------------------------------------ results
 
 
@@ -169,7 +176,8 @@ class Bifurcation(Sweep):
         """The bifurcation diagram (``gearsym bifurcation --plot``); returns the file."""
         from .plotting.sweep import plot_bifurcation
 
-        return plot_bifurcation(self, _path(path, "bifurcation"), pdf=pdf, coordinate=coordinate)[0]
+        return plot_bifurcation(self, _path(path, "bifurcation"), pdf=pdf, coordinate=coordinate,
+                                model=_run_model(self))[0]
 
 
 class Map(Map2D):
@@ -185,7 +193,7 @@ class Map(Map2D):
         """The heat maps of period and largest exponent (``gearsym map2d --plot``)."""
         from .plotting.sweep import plot_map2d
 
-        return plot_map2d(self, _path(path, "map2d"), pdf=pdf)[0]
+        return plot_map2d(self, _path(path, "map2d"), pdf=pdf, model=_run_model(self))[0]
 
 
 class Response(ResponseResult):
@@ -337,7 +345,7 @@ def bifurcation_sweep(model, param: str, values, *, transient: int = D.SWEEP_TRA
     m = _model(model)
     s = _bifurcation_sweep(m, param, values, transient=transient, record=record, lyapunov=lyapunov,
                            x0=_rest(m, x0), sweep=sweep, **options)
-    return _face(Bifurcation, s)
+    return _face(Bifurcation, s, model=m)
 
 
 def map2d(model, param: str, values, param2: str, values2, *, periods: int = D.MAP2D_PERIODS,
@@ -353,7 +361,7 @@ def map2d(model, param: str, values, param2: str, values2, *, periods: int = D.M
     m = _model(model)
     r = _map2d(m, param, values, param2, values2, periods=periods, transient=transient,
                x0=_rest(m, x0), **options)
-    return _face(Map, r)
+    return _face(Map, r, model=m)
 
 
 def frequency_response(model, param: str, values, *, sweep: str = "both", continued: bool = False,

@@ -252,3 +252,17 @@ def test_response_of_a_physical_model_is_the_cli_json(tmp_path, capsys):
     with pytest.raises(InputError, match="physical scaling"):
         gs.frequency_response(gs.paper_model(), "omega", [0.5, 0.6], sweep="up", transient=5,
                               record=4).plot(tmp_path / "x.png", units="physical")
+
+
+def test_plot_is_the_commands_figure(tmp_path, capsys):
+    """``result.plot`` draws the figure the command's ``--plot`` writes, byte for byte (the figures
+    are written without dates), the model's own boundaries and labels included."""
+    general = ROOT / "gearsym" / "examples" / "gear_general.toml"
+    m = gs.load_model(general)
+    s = gs.bifurcation_sweep(m, "k2", np.linspace(0.0, 0.1, 4), transient=20, record=4)
+    cli_json(["bifurcation", "--config", str(general), "--param", "k2", "--from", "0", "--to", "0.1",
+              "--num", "4", "--transient", "20", "--record", "4", "--plot", str(tmp_path / "cli.png")], capsys)
+    assert s.plot(tmp_path / "face.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
+    o = gs.periodic_orbit(m)
+    cli_json(["orbit", "--config", str(general), "--plot", str(tmp_path / "cli_orbit.png")], capsys)
+    assert o.plot(tmp_path / "orbit.png").read_bytes() == (tmp_path / "cli_orbit.png").read_bytes()
