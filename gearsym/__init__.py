@@ -16,11 +16,12 @@ use (PEP 562), so importing gearsym loads neither NumPy, SciPy, numba nor SymPy.
 """
 
 from importlib import import_module as _import_module
-from importlib.metadata import PackageNotFoundError, version as _version
+from importlib.metadata import PackageNotFoundError as _PackageNotFoundError
+from importlib.metadata import version as _version
 
 try:
     __version__ = _version("gearsym")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
+except _PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
 #: Every public name -> the module that defines it (imported on first use).
