@@ -54,8 +54,8 @@ GEAR_KEYS = {
     "error_amplitudes": ("[length]", "e_m, transmission-error harmonic amplitudes (list)"),
     "error_phases": ("", "phi_m, transmission-error phases (list, angle units)"),
     "input_torque": ("[mass] * [length] ** 2 / [time] ** 2", "T_p, pinion torque"),
-    "pinion_speed": ("1 / [time]", "n_p, pinion speed as an angular speed (rpm, rev/s or rad/s; not Hz)"),
-    "mesh_frequency": ("1 / [time]", "f_h = n_p z_p, mesh frequency (Hz), instead of pinion_speed"),
+    "pinion_speed": ("1 / [time]", "n_p, pinion speed (rpm, rev/s, rad/s; Hz counts revolutions per second)"),
+    "mesh_frequency": ("1 / [time]", "f_h = n_p z_p, mesh frequency (Hz: cycles per second, or rad/s), instead of pinion_speed"),
     "pinion_teeth": (None, "z_p, number of pinion teeth (an integer)"),
     "gear_teeth": (None, "z_g, number of gear teeth (an integer)"),
 }
@@ -106,6 +106,24 @@ def quantity(where: str, key: str, text: Any, dimension: str):
 
 def _si(q) -> float:
     return float(q.to_base_units().magnitude)
+
+
+def angular_rate(q) -> float:
+    """The angular rate (rad/s) of a quantity of dimension 1/[time]; hertz counts cycles.
+
+    pint defines Hz as 1/s and a radian as dimensionless, so ``"50 Hz"`` alone converts to
+    50 rad/s; a frequency in Hz is cycles per second, each cycle 2 pi rad, so a value whose unit
+    contains hertz (Hz, kHz, ...) is 2 pi times its SI value.  rpm and rev/s are revolutions
+    (2 pi rad in pint), rad/s and 1/s radians.
+
+    >>> ureg = registry()
+    >>> [round(angular_rate(ureg.Quantity(t)) / math.pi, 12) for t in ("50 Hz", "3000 rpm", "100 rad/s")]
+    [100.0, 100.0, 31.830988618379]
+    """
+    ureg = registry()
+    hertz = any(unit == "hertz" for name, _ in q.unit_items()
+                for _, unit, _ in ureg.parse_unit_name(name))
+    return (2 * math.pi if hertz else 1.0) * _si(q)
 
 
 @dataclass(frozen=True)
@@ -249,13 +267,14 @@ def gear_from_table(table: Any, where: str = "[gear]") -> PhysicalGear:
                       ("R_g", "gear_base_radius"), ("k0", "mesh_stiffness"), ("b", "backlash")):
         if not si[key] > 0:
             raise InputError(f"{where} {name} = {table[name]!r} must be > 0")
-    # pint's rpm is revolution/minute with revolution = 2 pi radian, so its SI value is the
-    # angular speed in rad/s; the mesh's angular frequency is z_p times it.  A mesh frequency
-    # in Hz is cycles per second: omega_h = 2 pi f_h.
+    # The mesh's angular frequency is z_p times the pinion's angular speed; a speed or a mesh
+    # frequency in Hz counts cycles (angular_rate: "50 Hz" is 2 pi 50 rad/s, not 50 rad/s).
     if "pinion_speed" in table:
-        si["omega_h"] = z_p * q("pinion_speed")
+        si["omega_h"] = z_p * angular_rate(quantity(where, "pinion_speed", table["pinion_speed"],
+                                                    GEAR_KEYS["pinion_speed"][0]))
     else:
-        si["omega_h"] = 2 * math.pi * q("mesh_frequency")
+        si["omega_h"] = angular_rate(quantity(where, "mesh_frequency", table["mesh_frequency"],
+                                              GEAR_KEYS["mesh_frequency"][0]))
     from ..symbolic.reduction import relative_reduction
 
     m_e = float(relative_reduction().m_e.subs(_inertia_subs(si)))
