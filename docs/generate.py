@@ -714,7 +714,24 @@ def markers() -> dict:
     """The blocks a hand-written page may include as ``<!-- gearsym:NAME -->``: NAME -> function."""
     return {"package-layout": package_layout,
             "quick-start": lambda: readme_section("Quick start"),
-            "exit-status": lambda: readme_section("Exit status")}
+            "exit-status": lambda: readme_section("Exit status"),
+            "physical-inputs": physical_inputs}
+
+
+def physical_inputs() -> str:
+    """The physical inputs of a ``[gear]`` model (``gearsym.model.physical.INPUTS``) and the
+    dimensionless parameter each one is, with the dimension pint checks."""
+    from gearsym.model.physical import ALIASES, INPUTS
+    from gearsym.model.units import GEAR_KEYS
+
+    out = ["| `--param` | is the parameter | dimension checked | printed in | meaning |",
+           "| --- | --- | --- | --- | --- |"]
+    for name, (param, key, unit) in INPUTS.items():
+        also = [a for a, n in ALIASES.items() if n == name]
+        names = ", ".join(_code(n) for n in (name, *also))
+        out.append(f"| {names} | {_code(param)} | {_cell(_code(GEAR_KEYS[key][0]))} | {_code(unit)} | "
+                   f"{_cell(GEAR_KEYS[key][1])} |")
+    return "\n".join(out) + "\n"
 
 
 def expand_markers(markdown: str) -> str:

@@ -129,6 +129,20 @@ def test_markers_include_the_readme_sections():
             assert line in text, (page, line)
 
 
+def test_command_line_page_lists_every_physical_input():
+    """The units section's table is gearsym.model.physical.INPUTS: each input (and alias), the
+    parameter it is and its printed unit, in one row."""
+    from gearsym.model.physical import ALIASES, INPUTS
+
+    text = generate.expand_markers((ROOT / "docs" / "command-line.md").read_text())
+    rows = [ln for ln in text.splitlines() if ln.startswith("| `") and "`--param`" not in ln]
+    for name, (param, _, unit) in INPUTS.items():
+        row = next(r for r in rows if r.startswith(f"| `{name}`"))
+        assert f"`{param}`" in row and f"`{unit}`" in row
+        for alias in (a for a, n in ALIASES.items() if n == name):
+            assert f"`{alias}`" in row
+
+
 def test_model_page_key_table_is_the_schema():
     """The model page holds the key table: one row per SCHEMA entry, formatted here independently."""
     from gearsym.model.toml import SCHEMA

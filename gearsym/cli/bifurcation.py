@@ -16,17 +16,17 @@ from pathlib import Path
 
 from .. import defaults as D
 from ..errors import InputError
-from ..params import PARAM_NAMES, GearParams
+from ..params import GearParams
 from .common import (
     add_force_option,
     add_state_options,
-    add_model_options,
+    add_model_options, add_range_options,
+    add_units_option,
     add_output_option,
     check_writable,
     emit,
     guard_output,
     guard_resume,
-    finite_float,
     initial_state,
     linspace_range,
     nonnegative_int,
@@ -39,12 +39,7 @@ from .common import (
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``bifurcation`` sub-command to the ``gearsym`` parser."""
     p = sub.add_parser("bifurcation", help="bifurcation diagram: batched sweep of one parameter")
-    p.add_argument("--param", required=True, metavar="NAME",
-                   help=f"parameter to sweep ({', '.join(PARAM_NAMES)})")
-    p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A",
-                   help="first value")
-    p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B",
-                   help="last value")
+    add_range_options(p, "parameter to sweep")
     p.add_argument("--num", type=positive_int, required=True, metavar="N",
                    help="number of values (evenly spaced, both ends included)")
     p.add_argument("--transient", type=nonnegative_int, default=D.SWEEP_TRANSIENT,
@@ -65,6 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from the chunks in <out>.chunks/")
     add_force_option(p)
+    add_units_option(p)
     p.add_argument("--chunk-size", type=positive_int, default=None, metavar="N",
                    help="values per chunk (scheduling/checkpoint unit; default 50)")
     p.add_argument("--progress", action="store_true",
@@ -190,13 +186,18 @@ def run(args: argparse.Namespace) -> int:
 
     from ..numeric.sweeps.sweep import state_index
 
+    from ..model.physical import parameter_range, physical_units, scaling_of
+
     base = params_from(args)
-    param = check_param(args.param, base=base)
+    scaling = scaling_of(args)
+    physical = physical_units(args, scaling)
+    rng = parameter_range(scaling, args.param, args.start, args.stop, lambda n: check_param(n, base=base))
+    param = rng.param
     x0 = initial_state(args, base)
     if args.coordinate is not None:
         state_index(base, args.coordinate)  # a bad name fails here, before work
-    values = linspace_range(args.start, args.stop, args.num, "--from/--to/--num")
-    for v in (args.start, args.stop):
+    values = linspace_range(rng.start, rng.stop, args.num, "--from/--to/--num")
+    for v in (rng.start, rng.stop):
         base.with_(**{param: float(v)})  # an invalid end of the range fails here, before work
     out_p, plot_p = check_outputs(args.out, args.plot, args.resume, args.force)
     ckpt = chunk_dir(out_p) if out_p is not None else None
@@ -227,6 +228,13 @@ def run(args: argparse.Namespace) -> int:
         f"periods detected (period: count; 0 = not periodic): {per}",
         "motions: " + ", ".join(f"{k}: {v}" for k, v in summary["motions"].items()),
     ]
+    if scaling is not None:
+        result["physical"] = scaling.block(base, values=scaling.values_block(param, values, rng.input),
+                                           mean_deflection={"value": [None if v is None else float(scaling.deflection_um(v))
+                                                                      for v in result["table"]["mean_u"]], "unit": "um"})
+        if physical:
+            lines.insert(1, f"  = {scaling.range_text(param, values[0], values[-1], rng.input)}\n"
+                            + scaling.inputs_line(base))
     for e, c in summary.get("element_motions", {}).items():
         lines.append(f"  {e}: " + ", ".join(f"{k}: {v}" for k, v in c.items()))
     if "largest_lyapunov_max" in summary:

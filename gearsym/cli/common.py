@@ -39,6 +39,48 @@ def finite_float(text: str) -> float:
     return value
 
 
+def value_text(text: str) -> float | str:
+    """argparse type: a finite number, or a value with its unit ("100 N*m", "6000 rpm").
+
+    A number is returned as a float, a value with a unit as its text, converted once the model
+    is known (:func:`gearsym.model.physical.parameter_range`).
+
+    >>> value_text("0.5"), value_text("100 N*m")
+    (0.5, '100 N*m')
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        if not any(c.isalpha() for c in text):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number or a value with a unit") from None
+        return text
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not finite; give a finite number")
+    return value
+
+
+def add_range_options(p: argparse.ArgumentParser, what: str, default: str | None = None,
+                      ends: tuple[str, str] = ("first value", "last value")) -> None:
+    """--param NAME --from A --to B: a parameter of the model and its range, or with a ``[gear]``
+    section a physical input with values with their units (:mod:`gearsym.model.physical`)."""
+    p.add_argument("--param", required=default is None, default=default, metavar="NAME",
+                   help=f"{what}: any parameter of the model (paper: {', '.join(PARAM_NAMES)}"
+                        + (f"; default {default}" if default else "") + "), or with a [gear] section a "
+                        "physical input: input_torque (f_av), speed or mesh_frequency (omega)")
+    p.add_argument("--from", dest="start", type=value_text, required=True, metavar="A",
+                   help=f"{ends[0]} (of a physical input with its unit: \"100 N*m\", \"6000 rpm\", \"2.5 kHz\")")
+    p.add_argument("--to", dest="stop", type=value_text, required=True, metavar="B", help=ends[1])
+
+
+def add_units_option(p: argparse.ArgumentParser) -> None:
+    """--units auto|physical|dimensionless: the units of the text and figures."""
+    p.add_argument("--units", choices=("auto", "physical", "dimensionless"), default="auto",
+                   help="units of the text and figures: physical needs a [gear] section in --config "
+                        "(speed in rpm, mesh frequency in Hz, torque in N*m, deflection in µm, force "
+                        "in N); auto (default): physical with a [gear] section. With one, --json "
+                        "always adds a \"physical\" block beside the dimensionless keys")
+
+
 def positive_int(text: str) -> int:
     """argparse type: an integer >= 1."""
     try:

@@ -12,18 +12,13 @@ import argparse
 from .. import defaults as D
 from ..errors import InputError
 from ..model.convert import check_parameter
-from ..params import PARAM_NAMES
-from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, nonnegative_int,
+from .common import (add_model_options, add_range_options, add_output_option, add_units_option, check_writable, emit, finite_float, nonnegative_int,
                      params_from, positive_int, state_vector, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("continue", help="continue a periodic orbit in a parameter; locate PD, fold, grazing")
-    p.add_argument("--param", default="f_av",
-                   help=f"continuation parameter: any parameter of the model (paper: {', '.join(PARAM_NAMES)}; "
-                   "default f_av)")
-    p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A", help="start value")
-    p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B", help="end value")
+    add_range_options(p, "continuation parameter", "f_av", ("start value", "end value"))
     p.add_argument("--period", type=positive_int, default=D.CONTINUE_PERIOD,
                    help=f"period n of the first branch (default {D.CONTINUE_PERIOD})")
     p.add_argument("--guess", type=finite_float, nargs="+", metavar="X",
@@ -34,24 +29,36 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cascade", type=nonnegative_int, default=D.CONTINUE_CASCADE, metavar="K",
                    help=f"switch branches at K successive period doublings (default {D.CONTINUE_CASCADE})")
     add_output_option(p, "--plot", "write the branch / multiplier figure")
+    add_units_option(p)
     add_model_options(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..model.physical import parameter_range, physical_units, scaling_of
     from ..numeric.maps.continuation import continue_orbit
 
-    if args.start == args.stop:
+    scaling = scaling_of(args)
+    physical = physical_units(args, scaling)
+    rng = parameter_range(scaling, args.param, args.start, args.stop,
+                          lambda n: check_parameter(params_from(args), n, "--param"))
+    param, start, stop = rng.param, rng.start, rng.stop
+    if start == stop:
         raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")
-    check_parameter(params_from(args), args.param, "--param")
     plot = check_writable(args.plot, "--plot") if args.plot else None
-    base = params_from(args, **{args.param: args.start})
+    base = params_from(args, **{param: start})
     guess = state_vector(base, args.guess, "--guess") if args.guess is not None else None
-    res = continue_orbit(base, args.param, args.start, args.stop, period=args.period, guess=guess,
+    res = continue_orbit(base, param, start, stop, period=args.period, guess=guess,
                          step=args.step, cascade=args.cascade)
     d = res.to_dict()
-    lines = [f"continuation in {args.param} from {args.start} to {args.stop}: {len(res.branch)} points, "
+    lines = [f"continuation in {param} from {start} to {stop}: {len(res.branch)} points, "
              f"status {res.status}"]
+    if scaling is not None:
+        d["physical"] = scaling.block(
+            base, branch=scaling.values_block(param, [b.value for b in res.branch], rng.input),
+            events=scaling.values_block(param, [e.value for e in res.events], rng.input))
+        if physical:
+            lines.append(f"  = {scaling.range_text(param, start, stop, rng.input)}\n{scaling.inputs_line(base)}")
     for e in res.events:
         mu = ", ".join(f"{m.real:+.6f}{m.imag:+.6f}j" for m in e.multipliers)
         extra = ""
@@ -63,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
             extra += f" (|mu| = {e.detail['modulus']:.12f}, angle {e.detail['angle']:.8f} rad)"
         if e.detail.get("outside-range"):
             extra += "  [outside the range]"
-        lines.append(f"  {e.type:<15} period {e.period:<3} {args.param} = {e.value:.10f}  "
+        if physical and scaling.value_text(param, e.value, rng.input):
+            extra += f"  [{scaling.value_text(param, e.value, rng.input)}]"
+        lines.append(f"  {e.type:<15} period {e.period:<3} {param} = {e.value:.10f}  "
                      f"x* = ({', '.join(f'{c:.8f}' for c in e.fixed_point)})  mu = {mu}{extra}")
     if not res.events:
         lines.append("  no events in the interval")

@@ -23,15 +23,17 @@ from .bifurcation import (
     write_outputs,
 )
 from .. import defaults as D
-from .common import (add_force_option, add_model_options, add_output_option, add_state_options, emit, finite_float, initial_state, linspace_range,
-                     nonnegative_int, params_from, positive_int, written)
+from .common import (add_force_option, add_model_options, add_units_option, add_output_option, add_state_options, emit, initial_state, linspace_range,
+                     nonnegative_int, params_from, positive_int, value_text, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``map2d`` sub-command to the ``gearsym`` parser."""
     p = sub.add_parser("map2d", help="2-D map of the largest Lyapunov exponent and the period")
     p.add_argument("--param", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
-                   help=f"first parameter, range and count ({', '.join(PARAM_NAMES)})")
+                   help=f"first parameter, range and count ({', '.join(PARAM_NAMES)}; with a [gear] "
+                        "section also input_torque, speed, mesh_frequency with units: input_torque "
+                        "\"100 N*m\" \"300 N*m\" 20)")
     p.add_argument("--param2", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
                    help="second parameter, range and count")
     p.add_argument("--periods", type=positive_int, default=D.MAP2D_PERIODS,
@@ -47,21 +49,31 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="continue an interrupted run from the chunks in <out>.chunks/")
     add_force_option(p)
     p.add_argument("--progress", action="store_true", help="progress bar on stderr even if not a TTY")
+    add_units_option(p)
     add_model_options(p)
     p.set_defaults(func=run)
 
 
-def _axis(spec: list[str], option: str, base=None) -> tuple[str, np.ndarray]:
-    name = check_param(spec[0], option, base=base)
+def _axis(spec: list[str], option: str, base=None, scaling=None, inputs: dict | None = None) -> tuple[str, np.ndarray]:
+    """(parameter, values) of ``--param NAME A B N``: NAME a parameter of the model with numbers
+    A, B, or with a ``[gear]`` section (``scaling``) a physical input with values with their
+    units (:func:`gearsym.model.physical.parameter_range`); ``inputs[parameter]`` records it."""
+    from ..model.physical import input_name, parameter_range
+
     try:
-        a, b = finite_float(spec[1]), finite_float(spec[2])
+        a, b = value_text(spec[1]), value_text(spec[2])
     except argparse.ArgumentTypeError as exc:
-        raise InputError(f"{option} {name}: {exc}") from None
+        raise InputError(f"{option} {spec[0]}: {exc}") from None
+    rng = parameter_range(scaling, spec[0], a, b, lambda n: check_param(n, option, base=base), option,
+                          (f"{option} {spec[0]}",) * 2)
+    name = rng.param
+    if inputs is not None:
+        inputs[name] = rng.input
     try:
         n = positive_int(spec[3])
     except argparse.ArgumentTypeError as exc:
         raise InputError(f"{option} {name}: count {exc}") from None
-    return name, linspace_range(a, b, n, f"{option} {name}")
+    return name, linspace_range(rng.start, rng.stop, n, f"{option} {name}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -70,8 +82,13 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.sweeps.storage import graceful_stop
     from ..numeric.sweeps.sweep import map2d
 
-    p1, v1 = _axis(args.param, "--param", params_from(args))
-    p2, v2 = _axis(args.param2, "--param2", params_from(args))
+    from ..model.physical import physical_units, scaling_of
+
+    scaling = scaling_of(args)
+    physical = physical_units(args, scaling)
+    inputs: dict = {}
+    p1, v1 = _axis(args.param, "--param", params_from(args), scaling, inputs)
+    p2, v2 = _axis(args.param2, "--param2", params_from(args), scaling, inputs)
     if p1 == p2:
         raise InputError(f"--param and --param2 are both {p1!r}; give two different parameters")
     base = params_from(args)
@@ -99,6 +116,13 @@ def run(args: argparse.Namespace) -> int:
         + ", ".join(f"{k}: {v}" for k, v in summary["periods_detected"].items()),
         f"cells with lambda1 > 0: {summary['chaotic_cells']}",
     ]
+    if scaling is not None:
+        result["physical"] = scaling.block(base, axes={p: scaling.values_block(p, v, inputs[p])
+                                                       for p, v in ((p1, v1), (p2, v2))})
+        if physical:
+            lines.insert(1, "  = " + " x ".join(scaling.range_text(p, v[0], v[-1], inputs[p])
+                                               for p, v in ((p1, v1), (p2, v2)))
+                         + "\n" + scaling.inputs_line(base))
     if "motions" in summary:
         lines.append("motions (cells): " + "; ".join(f"{k}: {v}" for k, v in summary["motions"].items()))
     if files:

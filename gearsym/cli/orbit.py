@@ -9,7 +9,7 @@ from ..numeric.maps.orbits import find_periodic_orbit
 from ..errors import InputError
 from ..model.convert import as_model
 from ..numeric.engine.flow import state_names
-from .common import (add_model_options, add_output_option, check_writable, emit, finite_float, params_from,
+from .common import (add_model_options, add_output_option, add_units_option, check_writable, emit, finite_float, params_from,
                      positive_int, state_vector, written)
 
 
@@ -23,12 +23,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--theta", type=finite_float, default=0.0, help="phase of the Poincaré section (rad)")
     p.add_argument("--tol", type=finite_float, default=D.ORBIT_TOL, help=f"residual tolerance (default {D.ORBIT_TOL:g})")
     add_output_option(p, "--plot", "write the orbit's phase portrait and time history")
+    add_units_option(p)
     add_model_options(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..model.physical import physical_units, scaling_of
+
     params = params_from(args)
+    scaling = scaling_of(args)
+    physical = physical_units(args, scaling)
     if not args.tol > 0:
         raise InputError(f"--tol {args.tol} must be > 0")
     coords = as_model(params).structure.coordinates
@@ -49,6 +54,10 @@ def run(args: argparse.Namespace) -> int:
             f"motion {orb.motion}; mapping {orb.mapping or '(no crossing)'}")
     if orb.message:
         text += "\n" + orb.message
+    if scaling is not None:
+        d["physical"] = scaling.orbit_block(params, orb)
+        if physical:
+            text += "\n" + scaling.inputs_line(params) + "\n" + scaling.orbit_line(d["physical"])
     d["files"] = {}
     if args.plot and orb.converged:
         from ..numeric.engine.flow import simulate

@@ -15,7 +15,7 @@ import json
 import numpy as np
 
 from ..errors import InputError
-from .common import add_force_option, add_model_options, add_output_option, emit, guard_output, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_force_option, add_model_options, add_units_option, add_output_option, emit, guard_output, finite_float, nonnegative_int, params_from, positive_int
 from .map2d import _axis
 from .response import check_json_out, check_plot
 
@@ -24,7 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``regimes`` sub-command."""
     p = sub.add_parser("regimes", help="design chart: motion class, period, lambda1; continued boundaries")
     p.add_argument("--param", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
-                   help="first parameter (abscissa), range and count")
+                   help="first parameter (abscissa), range and count; with a [gear] section also "
+                        "input_torque, speed, mesh_frequency with units (speed \"6000 rpm\" \"9000 rpm\" 20)")
     p.add_argument("--param2", nargs=4, required=True, metavar=("NAME", "A", "B", "N"),
                    help="second parameter (ordinate), range and count")
     p.add_argument("--periods", type=positive_int, default=200, help="periods for lambda1 and the period (default 200)")
@@ -36,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_output_option(p, "--out", "write the JSON result to FILE.json", (".json",))
     add_force_option(p)
     p.add_argument("--progress", action="store_true", help="progress bar on stderr even if not a TTY")
+    add_units_option(p)
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -45,9 +47,14 @@ def run(args: argparse.Namespace) -> int:
     from ..fileio import atomic_write
     from ..numeric.sweeps.regimes import regime_chart
 
+    from ..model.physical import physical_units, scaling_of
+
     base = params_from(args)
-    p1, v1 = _axis(args.param, "--param", base=base)
-    p2, v2 = _axis(args.param2, "--param2", base=base)
+    scaling = scaling_of(args)
+    physical = physical_units(args, scaling)
+    inputs: dict = {}
+    p1, v1 = _axis(args.param, "--param", base, scaling, inputs)
+    p2, v2 = _axis(args.param2, "--param2", base, scaling, inputs)
     if p1 == p2:
         raise InputError(f"--param and --param2 are both {p1!r}; give two different parameters")
     for name, vals in ((p1, v1), (p2, v2)):
@@ -70,6 +77,13 @@ def run(args: argparse.Namespace) -> int:
     d["files"] = files
     lines = [f"regime chart {p1} x {p2}: {v1.size} x {v2.size} cells: "
              + ", ".join(f"{k} {n}" for k, n in d["regime_counts"].items())]
+    if scaling is not None:
+        d["physical"] = scaling.block(base, axes={p: scaling.values_block(p, v, inputs[p])
+                                                  for p, v in ((p1, v1), (p2, v2))})
+        if physical:
+            lines.append("  = " + " x ".join(scaling.range_text(p, v[0], v[-1], inputs[p])
+                                             for p, v in ((p1, v1), (p2, v2)))
+                         + "\n" + scaling.inputs_line(base))
     kinds = sorted({e["type"] for e in chart.events})
     for k in kinds:
         lines.append(f"  {k}: {sum(e['type'] == k for e in chart.events)} located points on "

@@ -6,9 +6,12 @@ Example::
     gearsym response --param omega --from 0.3 --to 2.2 --num 400 --sweep both --continue \\
         --plot fr.png --json
 
-With a ``[gear]`` section in ``--config`` (physical data), ``--units physical`` draws the figure
-in pinion rpm (for omega), DTE in micrometre and mesh force in newton, and the JSON gains a
-``"physical"`` block with the same series in those units.
+With a ``[gear]`` section in ``--config`` (physical data) the sweep may run in a physical input,
+``--param speed --from "6000 rpm" --to "9000 rpm"`` (or ``mesh_frequency`` in Hz, ``input_torque``
+in N*m: :mod:`gearsym.model.physical`); the text and figure are in pinion rpm (for omega), torque
+(for f_av), DTE in micrometre and mesh force in newton (``--units``, default physical with a
+``[gear]`` section), and the JSON gains a ``"physical"`` block with the scaling and the same
+series in those units beside the dimensionless keys.
 """
 
 from __future__ import annotations
@@ -20,8 +23,7 @@ import sys
 import numpy as np
 
 from ..errors import InputError
-from ..params import PARAM_NAMES
-from .common import add_force_option, add_model_options, add_output_option, check_writable, guard_output, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_force_option, add_model_options, add_range_options, add_output_option, add_units_option, check_writable, guard_output, emit, finite_float, nonnegative_int, params_from, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,10 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     from ..numeric.sweeps.response import MEASURES
 
     p = sub.add_parser("response", help="frequency response: DTE, mesh force, dynamic factor; jumps, folds, grazing")
-    p.add_argument("--param", default="omega", metavar="NAME",
-                   help=f"abscissa: any parameter of the model (paper: {', '.join(PARAM_NAMES)}; default omega)")
-    p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A", help="first value")
-    p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B", help="last value")
+    add_range_options(p, "abscissa", "omega")
     p.add_argument("--num", type=positive_int, default=200, metavar="N", help="sweep values (default 200)")
     p.add_argument("--measure", action="append", choices=MEASURES, metavar="NAME",
                    help=f"measure(s) to print and plot (repeatable; default u_p2p): {', '.join(MEASURES)}")
@@ -44,8 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--step", type=finite_float, default=0.02, help="continuation arclength step (default 0.02)")
     p.add_argument("--transient", type=nonnegative_int, default=300, help="sweep periods discarded per value (default 300)")
     p.add_argument("--record", type=positive_int, default=64, help="sweep periods recorded per value (default 64)")
-    p.add_argument("--units", choices=("dimensionless", "physical"), default="dimensionless",
-                   help="axes of the figure and extra JSON block: physical needs a [gear] section in --config")
+    add_units_option(p)
     add_output_option(p, "--plot", "write the response figure")
     add_output_option(p, "--out", "write the JSON result to FILE.json", (".json",))
     add_force_option(p)
@@ -74,92 +72,74 @@ def check_json_out(path: str | None):
     return p
 
 
-def physical_axes(gear, param: str):
-    """(xmap, xlabel, ymap per measure, ylabel per measure) of a PhysicalGear."""
-    if param == "omega":
-        xmap, xlabel = gear.pinion_rpm, "pinion speed (rpm)"
-    else:
-        xmap, xlabel = (lambda x: np.asarray(x, float)), param
-    ymaps = {"u_p2p": (gear.dte_um, "DTE peak-to-peak (µm)"), "u_rms": (gear.dte_um, "DTE RMS (µm)"),
-             "u_rms_ac": (gear.dte_um, "DTE RMS about the mean (µm)"), "u_mean": (gear.dte_um, "mean DTE (µm)"),
-             "u_min": (gear.dte_um, "DTE min (µm)"), "u_max": (gear.dte_um, "DTE max (µm)"),
-             "force_max": (gear.force_n, "max mesh force (N)"), "force_min": (gear.force_n, "min mesh force (N)"),
-             "force_rms": (gear.force_n, "RMS mesh force (N)"), "force_mean": (gear.force_n, "mean mesh force (N)")}
-    return xmap, xlabel, ymaps
-
-
-def physical_block(result, gear) -> dict:
-    """The JSON block in physical units: abscissa, DTE in µm, forces in N per branch."""
-    xmap, xlabel, ymaps = physical_axes(gear, result.param)
-    out = {"abscissa": xlabel, "branches": []}
-    for br in result.branches:
-        d = {"kind": br.kind, "values": [float(v) for v in xmap(np.asarray(br.values, float))]}
-        for name, (fn, label) in ymaps.items():
-            d[label] = [float(v) for v in fn(np.asarray(br.series(name), float))]
-        out["branches"].append(d)
-    out["scales"] = {"half_backlash_m": gear.b, "mean_stiffness_N_per_m": gear.k0,
-                     "natural_frequency_rad_per_s": gear.omega_0, "effective_mass_kg": gear.m_e}
-    return out
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym response``."""
     from ..fileio import atomic_write
     from ..model.convert import check_parameter
+    from ..model.physical import measure_axes, measure_text, parameter_range, physical_units, response_block, scaling_of
     from ..numeric.sweeps.response import frequency_response
 
     base = params_from(args)
-    param = check_parameter(base, args.param, "--param")
-    if args.start == args.stop:
+    scaling = scaling_of(args)
+    physical = physical_units(args, scaling)
+    rng = parameter_range(scaling, args.param, args.start, args.stop,
+                          lambda n: check_parameter(base, n, "--param"))
+    param, start, stop = rng.param, rng.start, rng.stop
+    if start == stop:
         raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")
-    for v in (args.start, args.stop):
+    for v in (start, stop):
         base.with_(**{param: float(v)})
     plot_p, out_p = check_plot(args.plot), check_json_out(args.out)
     if out_p is not None:
         out_p = guard_output(out_p, "response", args.force)
-    gear = getattr(args, "gear_spec", None)
-    if args.units == "physical" and gear is None:
-        raise InputError("--units physical needs a [gear] section (physical data) in --config")
     measures = args.measure or ["u_p2p"]
-    values = np.linspace(args.start, args.stop, args.num)
+    values = np.linspace(start, stop, args.num)
     progress = True if args.progress else None
     if args.continued:
         sys.stderr.write(f"gearsym response: sweeps ({args.sweep}) of {args.num} values, then the "
-                         f"continued period-1 branch {param} = {args.start:g} -> {args.stop:g}\n")
+                         f"continued period-1 branch {param} = {start:g} -> {stop:g}\n")
     res = frequency_response(base, param, values, sweep=args.sweep, continued=args.continued,
                              transient=args.transient, record=args.record, step=args.step,
                              progress=progress)
     d = res.to_dict()
-    if gear is not None:
-        d["physical"] = physical_block(res, gear)
+    if scaling is not None:
+        d["physical"] = response_block(scaling, res, base, rng.input)
     files = {}
     if plot_p is not None:
         from ..plotting.response import plot_response
 
         kw = {}
-        if args.units == "physical":
-            xmap, xlabel, ymaps = physical_axes(gear, param)
-            kw = dict(xmap=xmap, xlabel=xlabel if param == "omega" else None, ymaps=ymaps)
+        if physical:
+            xmap, _, xlabel = scaling.axis(param, rng.input)
+            kw = dict(xmap=xmap, xlabel=xlabel if xmap is not None else None, ymaps=measure_axes(scaling))
         # exactly the measures asked for, one panel each, in the order given
         files["plot"] = str(plot_response(res, plot_p, measures=list(dict.fromkeys(measures)), **kw)[0])
     if out_p is not None:
         atomic_write(out_p, json.dumps({"kind": "response", **d}, indent=1, allow_nan=False) + "\n")
         files["json"] = str(out_p)
     d["files"] = files
-    lines = [f"frequency response in {param} over [{args.start:g}, {args.stop:g}]: "
+    lines = [f"frequency response in {param} over [{start:g}, {stop:g}]: "
              + ", ".join(f"{b.kind} ({len(b.values)} points)" for b in res.branches)]
+    if physical:
+        lines.append(f"  = {scaling.range_text(param, start, stop, rng.input)}\n{scaling.inputs_line(base)}")
     for b in res.branches:
         for m in measures:
             s = np.asarray(b.series(m), float)
             if np.any(np.isfinite(s)):
                 i = int(np.nanargmax(s))
-                lines.append(f"  {b.kind:<10} max {m} = {s[i]:.6g} at {param} = {b.values[i]:.6g}")
+                line = f"  {b.kind:<10} max {m} = {s[i]:.6g} at {param} = {b.values[i]:.6g}"
+                if physical and measure_text(scaling, m, s[i]):
+                    where = scaling.value_text(param, b.values[i], rng.input)
+                    line += f"  [{measure_text(scaling, m, s[i])}" + (f" at {where}]" if where else "]")
+                lines.append(line)
     for e in res.events:
         extra = ""
         if e["type"] == "jump":
             extra = f" ({e['sweep']} sweep, between {e['bracket'][0]:.6g} and {e['bracket'][1]:.6g})"
         elif e["type"] == "grazing":
             extra = f" ({e.get('mapping_before') or 'no crossing'} -> {e.get('mapping_after') or 'no crossing'})"
+        if physical and scaling.value_text(param, e["value"], rng.input):
+            extra += f"  [{scaling.value_text(param, e['value'], rng.input)}]"
         lines.append(f"  {e['type']:<15} {param} = {e['value']:.10g}{extra}")
     for msg in res.messages:
         lines.append("  note: " + msg)

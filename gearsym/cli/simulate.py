@@ -14,7 +14,7 @@ import dataclasses
 from .. import defaults as D
 from ..numeric.engine.flow import simulate, trajectory_samples
 from ..numeric.impacts import element_impact_alternation, impact_alternation
-from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, finite_float,
+from .common import (add_model_options, add_output_option, add_state_options, add_units_option, check_writable, emit, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
 
 
@@ -29,12 +29,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_output_option(p, "--plot", "write the phase diagram with the Poincaré points")
     add_output_option(p, "--spectrum", "write the amplitude spectrum of u over the recorded periods "
                       "(frequencies in units of omega, sub-harmonics marked)")
+    add_units_option(p)
     add_model_options(p)
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..model.physical import physical_units, scaling_of
+
     params = params_from(args)
+    scaling = scaling_of(args)
+    physical = physical_units(args, scaling)
     if args.plot:
         check_writable(args.plot, "--plot")
     if args.spectrum:
@@ -89,6 +94,10 @@ def run(args: argparse.Namespace) -> int:
             f"{imp['switches']} switches between single- and double-sided\n"
             f"last Poincaré points (u, u'):\n" +
             "\n".join(f"  {u:.10f} {v:.10f}" for u, v in tr.poincare[-5:]))
+    if scaling is not None:
+        out["physical"] = scaling.trajectory_block(params, tr)
+        if physical:
+            text += "\n" + scaling.inputs_line(params) + "\n" + scaling.trajectory_line(out["physical"])
     if files:
         text += "\n" + written(files)
     emit(out, args.json, text)
