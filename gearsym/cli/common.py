@@ -73,12 +73,19 @@ def add_range_options(p: argparse.ArgumentParser, what: str, default: str | None
 
 
 def add_units_option(p: argparse.ArgumentParser) -> None:
-    """--units auto|physical|dimensionless: the units of the text and figures."""
-    p.add_argument("--units", choices=("auto", "physical", "dimensionless"), default="auto",
+    """--units auto|physical|dimensionless (the units of the text and figures) and the physical
+    inputs of a ``[gear]`` model, --input-torque, --speed, --mesh-frequency."""
+    g = p.add_argument_group("physical units (a [gear] section in --config)")
+    g.add_argument("--units", choices=("auto", "physical", "dimensionless"), default="auto",
                    help="units of the text and figures: physical needs a [gear] section in --config "
                         "(speed in rpm, mesh frequency in Hz, torque in N*m, deflection in µm, force "
                         "in N); auto (default): physical with a [gear] section. With one, --json "
                         "always adds a \"physical\" block beside the dimensionless keys")
+    for name, what in (("input_torque", "pinion torque, e.g. \"150 N*m\" (sets f_av)"),
+                       ("speed", "pinion speed, e.g. \"6000 rpm\" (sets omega)"),
+                       ("mesh_frequency", "mesh frequency, e.g. \"2.5 kHz\" (sets omega; Hz counts cycles)")):
+        g.add_argument(f"--{name.replace('_', '-')}", dest=name, type=value_text, default=None,
+                       metavar="VALUE", help=f"{what}; default the [gear] section's")
 
 
 def positive_int(text: str) -> int:
@@ -246,6 +253,12 @@ def params_from(args: argparse.Namespace, **override: float) -> GearParams | Mod
     """
     values = {n: getattr(args, n) for n in PARAM_NAMES if hasattr(args, n)}
     model = getattr(args, "model_spec", None)
+    given = {k: getattr(args, k) for k in ("input_torque", "speed", "mesh_frequency")
+             if getattr(args, k, None) is not None}
+    if given:  # physical inputs of a [gear] model: their dimensionless values, under ``override``
+        from ..model.physical import input_values, scaling_of
+
+        override = {**input_values(scaling_of(args), given, values, model), **override}
     if model is None:
         return GearParams(**{**values, **override})
     changes = {}

@@ -313,6 +313,29 @@ def parameter_range(scaling: Scaling | None, param: str, start, stop, check, opt
     return Range(target, scaling.parameter(name, start, ends[0]), scaling.parameter(name, stop, ends[1]), name)
 
 
+def input_values(scaling: Scaling | None, given: dict, options: dict, model) -> dict:
+    """The parameter values of the physical inputs ``given`` (``{"input_torque": "150 N*m"}``,
+    from --input-torque, --speed, --mesh-frequency) of a ``[gear]`` model.
+
+    An InputError without a ``[gear]`` section, for two inputs of one parameter (--speed and
+    --mesh-frequency), and for an input given with its parameter's own option set to another
+    value than the model's (``options``: the parsed model options, ``model``: the config's model).
+    """
+    out: dict[str, float] = {}
+    for name, text in given.items():
+        flag = f"--{name.replace('_', '-')}"
+        if scaling is None:
+            raise InputError(f"{flag} {text!r} needs a [gear] section (physical data) in --config")
+        param = INPUTS[name][0]
+        if param in out:
+            other = next(n for n in given if n != name and INPUTS[n][0] == param)
+            raise InputError(f"{flag} and --{other.replace('_', '-')} both set {param}; give one")
+        if param in options and model is not None and options[param] != model.value(param):
+            raise InputError(f"{flag} and --{param.replace('_', '-')} both set {param}; give one")
+        out[param] = scaling.parameter(name, text, flag)
+    return out
+
+
 def scaling_of(args) -> Scaling | None:
     """The :class:`Scaling` of the ``[gear]`` section of the parsed options, or None."""
     gear = getattr(args, "gear_spec", None)

@@ -167,3 +167,18 @@ def test_physical_input_needs_gear(capsys):
     assert rc == 2 and "[gear]" in err and err.count("\n") == 1
     rc, _, err = _run(capsys, ["orbit", "--units", "physical"])
     assert rc == 2 and "[gear]" in err and err.count("\n") == 1
+
+
+def test_physical_model_options(capsys, hand):
+    """--input-torque and --speed set f_av and omega; "50 Hz" as a speed is 50 rev/s."""
+    rc, out, _ = _run(capsys, ["simulate", "--config", CFG, "--input-torque", "150 N*m", "--speed", "50 Hz",
+                               "--transient", "5", "--periods", "3", "--json"])
+    assert rc == 0
+    p = json.loads(out)["params"]
+    assert p["f_av"] == pytest.approx(150 / hand["R_p"] / (hand["b"] * hand["k0"]), rel=1e-12)
+    assert p["omega"] == pytest.approx(hand["z_p"] * 2 * math.pi * 50 / hand["w0"], rel=1e-12)
+    for argv, fragment in ((["--speed", "5000 rpm", "--omega", "0.5"], "both set omega"),
+                           (["--speed", "5000 rpm", "--mesh-frequency", "1 kHz"], "both set omega"),
+                           (["--input-torque", "150 m"], "--input-torque")):
+        rc, _, err = _run(capsys, ["simulate", "--config", CFG, *argv])
+        assert rc == 2 and fragment in err and err.count("\n") == 1
