@@ -201,12 +201,12 @@ class Response(ResponseResult):
 
     def to_dict(self) -> dict:
         """The ``gearsym response --json`` dict; for a model with physical scaling (a ``[gear]``
-        table) with its ``"physical"`` block (:func:`gearsym.numeric.sweeps.physical.physical_block`)."""
-        from .numeric.sweeps.physical import physical_block
+        table) with its ``"physical"`` block (:func:`gearsym.model.physical.response_block`)."""
+        from .model.physical import Scaling, response_block
 
         out = super().to_dict()
         if self.base.physical is not None:
-            out["physical"] = physical_block(self, self.base.physical)
+            out["physical"] = response_block(Scaling.of(self.base.physical), self, self.base)
         return out
 
     def plot(self, path=None, *, measures=("u_p2p",), units: str = "dimensionless",
@@ -218,12 +218,12 @@ class Response(ResponseResult):
 
         kw = {}
         if units == "physical":
-            from .numeric.sweeps.physical import physical_plot_options
+            from .model.physical import Scaling, response_plot_options
 
             if self.base.physical is None:
                 raise InputError("units='physical' needs a model with physical scaling (a model file "
                                  "with a [gear] table)")
-            kw = physical_plot_options(self.base.physical, self.param)
+            kw = response_plot_options(Scaling.of(self.base.physical), self.param)
         elif units != "dimensionless":
             raise InputError(f"units={units!r}; allowed: 'dimensionless', 'physical'")
         measures = [measures] if isinstance(measures, str) else list(dict.fromkeys(measures))

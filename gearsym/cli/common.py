@@ -39,6 +39,55 @@ def finite_float(text: str) -> float:
     return value
 
 
+def value_text(text: str) -> float | str:
+    """argparse type: a finite number, or a value with its unit ("100 N*m", "6000 rpm").
+
+    A number is returned as a float, a value with a unit as its text, converted once the model
+    is known (:func:`gearsym.model.physical.parameter_range`).
+
+    >>> value_text("0.5"), value_text("100 N*m")
+    (0.5, '100 N*m')
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        if not any(c.isalpha() for c in text):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number or a value with a unit") from None
+        return text
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not finite; give a finite number")
+    return value
+
+
+def add_range_options(p: argparse.ArgumentParser, what: str, default: str | None = None,
+                      ends: tuple[str, str] = ("first value", "last value")) -> None:
+    """--param NAME --from A --to B: a parameter of the model and its range, or with a ``[gear]``
+    section a physical input with values with their units (:mod:`gearsym.model.physical`)."""
+    p.add_argument("--param", required=default is None, default=default, metavar="NAME",
+                   help=f"{what}: any parameter of the model (paper: {', '.join(PARAM_NAMES)}"
+                        + (f"; default {default}" if default else "") + "), or with a [gear] section a "
+                        "physical input: input_torque (f_av), speed or mesh_frequency (omega)")
+    p.add_argument("--from", dest="start", type=value_text, required=True, metavar="A",
+                   help=f"{ends[0]} (of a physical input with its unit: \"100 N*m\", \"6000 rpm\", \"2.5 kHz\")")
+    p.add_argument("--to", dest="stop", type=value_text, required=True, metavar="B", help=ends[1])
+
+
+def add_units_option(p: argparse.ArgumentParser) -> None:
+    """--units auto|physical|dimensionless (the units of the text and figures) and the physical
+    inputs of a ``[gear]`` model, --input-torque, --speed, --mesh-frequency."""
+    g = p.add_argument_group("physical units (a [gear] section in --config)")
+    g.add_argument("--units", choices=("auto", "physical", "dimensionless"), default="auto",
+                   help="units of the text and figures: physical needs a [gear] section in --config "
+                        "(speed in rpm, mesh frequency in Hz, torque in N*m, deflection in µm, force "
+                        "in N); auto (default): physical with a [gear] section. With one, --json "
+                        "always adds a \"physical\" block beside the dimensionless keys")
+    for name, what in (("input_torque", "pinion torque, e.g. \"150 N*m\" (sets f_av)"),
+                       ("speed", "pinion speed, e.g. \"6000 rpm\" (sets omega)"),
+                       ("mesh_frequency", "mesh frequency, e.g. \"2.5 kHz\" (sets omega; Hz counts cycles)")):
+        g.add_argument(f"--{name.replace('_', '-')}", dest=name, type=value_text, default=None,
+                       metavar="VALUE", help=f"{what}; default the [gear] section's")
+
+
 def positive_int(text: str) -> int:
     """argparse type: an integer >= 1."""
     try:
@@ -204,6 +253,12 @@ def params_from(args: argparse.Namespace, **override: float) -> GearParams | Mod
     """
     values = {n: getattr(args, n) for n in PARAM_NAMES if hasattr(args, n)}
     model = getattr(args, "model_spec", None)
+    given = {k: getattr(args, k) for k in ("input_torque", "speed", "mesh_frequency")
+             if getattr(args, k, None) is not None}
+    if given:  # physical inputs of a [gear] model: their dimensionless values, under ``override``
+        from ..model.physical import input_values, scaling_of
+
+        override = {**input_values(scaling_of(args), given, values, model), **override}
     if model is None:
         return GearParams(**{**values, **override})
     changes = {}
