@@ -22,6 +22,7 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
+from .labels import BRANCH_LABELS, OFFSET_TRANSITION, code_offset
 from .model.convert import as_model
 
 #: Tolerances of the finite-difference runs and the region flows.
@@ -179,8 +180,7 @@ def tangent_jump_nd(model, *, x0=None, periods: float = 3.0, eps: float = 1e-5,
         # the regions before and after: every element's branch at the crossing state
         delta = L @ xc[: d // 2]
         labs = ["+" if de > G[k, 0] else ("-" if de < -G[k, 1] else "0") for k, de in enumerate(delta)]
-        before = {0: "+", 1: "0", 2: "0", 3: "-"}[code % 4]
-        after = {0: "0", 1: "+", 2: "-", 3: "0"}[code % 4]
+        before, after = (BRANCH_LABELS[b] for b in OFFSET_TRANSITION[code_offset(code)])
         labs_b = tuple(before if k == e else labs[k] for k in range(E))
         labs_a = tuple(after if k == e else labs[k] for k in range(E))
         by = {r.branches: r for r in sm.regions}

@@ -41,6 +41,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def _values(params) -> str:
+    """The parameter the paper's basins are printed with (f_av), or a model's own values."""
+    names = getattr(params, "parameters", ("f_av",))
+    if "f_av" in names:
+        return f"f_av={params.f_av}"
+    return ", ".join(f"{k}={v:g}" for k, v in params.as_dict().items())
+
+
 def run(args: argparse.Namespace) -> int:
     from ..numeric.maps.attractors import find_attractors
 
@@ -55,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     others = [f"{c}={v:g}" for c, v in zip(s.state, s.base_state) if c not in s.slice]
     lines = [f"{len(s.attractors)} attractor(s) from {args.grid}x{args.grid} initial states "
              f"({a_} in {s.u_range}, {b_} in {s.v_range}"
-             + (f"; {', '.join(others)}" if others else "") + f"), f_av={params.f_av}:"]
+             + (f"; {', '.join(others)}" if others else "") + f"), {_values(params)}:"]
     for i, a in enumerate(s.attractors):
         per = f"period {a.period}" if a.period else "non-periodic"
         fp = "" if a.fixed_point is None else "  x* = (" + ", ".join(f"{v:.8f}" for v in a.fixed_point) + ")"

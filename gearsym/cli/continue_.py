@@ -12,6 +12,7 @@ import argparse
 from .. import defaults as D
 from ..errors import InputError
 from ..model.convert import check_parameter
+from ..status import OK
 from .common import (add_model_options, add_range_options, add_output_option, add_units_option, check_writable, emit, finite_float, nonnegative_int,
                      params_from, positive_int, state_vector, written)
 
@@ -66,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
             extra = f" ({e.detail.get('mapping_before') or 'no crossing'} -> {e.detail.get('mapping_after') or 'no crossing'})"
         if e.type == "grazing" and e.detail.get("elements"):
             extra += " of " + ", ".join(e.detail["elements"])
+        elif e.type == "grazing" and isinstance(e.detail.get("boundary"), str):  # element and side
+            extra += f" at {e.detail['boundary']}"
         if e.type == "neimark-sacker":
             extra += f" (|mu| = {e.detail['modulus']:.12f}, angle {e.detail['angle']:.8f} rad)"
         if e.detail.get("outside-range"):
@@ -88,4 +91,4 @@ def run(args: argparse.Namespace) -> int:
         d["files"]["plot"] = str(plot_continuation(res, plot)[0])
         lines.append(written(d["files"]))
     emit(d, args.json, "\n".join(lines))
-    return 0 if res.status == "ok" else 3
+    return 0 if res.status == OK else 3

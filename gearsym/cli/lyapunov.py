@@ -6,6 +6,7 @@ import argparse
 
 from .. import defaults as D
 from ..numeric.maps.lyapunov import lyapunov_spectrum
+from ..status import NOT_CONVERGED, OK, Status
 from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, initial_state,
                      nonnegative_int, params_from, positive_int, written)
 
@@ -32,14 +33,16 @@ def run(args: argparse.Namespace) -> int:
         import sys
 
         emit(d, args.json, f"status {r.status}: no exponents")
+        st = Status.from_label(r.status)
+        why = ("unbounded growth: with xi = 0 the forcing can be resonant; use xi > 0"
+               if st is Status.DIVERGED else st.message)
         sys.stderr.write(f"gearsym lyapunov: numerical fault ({r.status}): the integration stopped after "
-                         f"{r.times.size} periods (unbounded growth: with xi = 0 the forcing can be "
-                         f"resonant; use xi > 0)\n")
+                         f"{r.times.size} periods ({why})\n")
         return 3
     text = (", ".join(f"lambda{i + 1} = {e:+.6e}" for i, e in enumerate(d["exponents"])) + " per unit time\n"
             f"sum = {d['sum']:+.12e} (derived invariant: mean tr A = {d['expected_sum']:+.12e})\n"
             f"status {r.status} (spread of lambda1 over the last quarter: {r.spread:.2e})")
-    if r.status == "not-converged":
+    if r.status == NOT_CONVERGED:
         text += "\nthe run is too short to converge: increase --periods"
     d["files"] = {}
     if args.plot:
@@ -48,4 +51,4 @@ def run(args: argparse.Namespace) -> int:
         d["files"]["plot"] = str(plot_lyapunov(r, args.plot)[0])
         text += "\n" + written(d["files"])
     emit(d, args.json, text)
-    return 0 if r.status in ("ok", "not-converged") else 3
+    return 0 if r.status in (OK, NOT_CONVERGED) else 3

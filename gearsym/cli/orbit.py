@@ -8,7 +8,7 @@ from .. import defaults as D
 from ..numeric.maps.orbits import find_periodic_orbit
 from ..errors import InputError
 from ..model.convert import as_model
-from ..numeric.engine.flow import state_names
+from ..numeric.engine.flow import crossing_counts, state_names
 from .common import (add_model_options, add_output_option, add_units_option, check_writable, emit, finite_float, params_from,
                      positive_int, state_vector, written)
 
@@ -52,6 +52,8 @@ def run(args: argparse.Namespace) -> int:
             f"stable: {orb.stable}; flags: {', '.join(orb.flags) or 'none'}\n"
             f"det M = {d['determinant']:.15e} (derived invariant exp(int tr A) prod det S = {d['expected_determinant']:.15e})\n"
             f"motion {orb.motion}; mapping {orb.mapping or '(no crossing)'}")
+    if "crossings" in d:  # a model of several elements: which boundaries, in and out of contact
+        text += f"\ncrossings per period: {crossing_counts(d['crossings'])}"
     if orb.message:
         text += "\n" + orb.message
     if scaling is not None:

@@ -12,7 +12,8 @@ import argparse
 import dataclasses
 
 from .. import defaults as D
-from ..numeric.engine.flow import simulate, trajectory_samples
+from ..status import Status
+from ..numeric.engine.flow import crossing_counts, simulate, trajectory_samples
 from ..numeric.impacts import trajectory_impacts
 from .common import (add_model_options, add_output_option, add_state_options, add_units_option, check_writable, emit, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
@@ -55,12 +56,13 @@ def run(args: argparse.Namespace) -> int:
         tr = dataclasses.replace(tr, samples=trajectory_samples(tr, x0, transient=args.transient))
     out = tr.to_dict()
     out["impacts"] = imp = trajectory_impacts(tr, args.transient)
+    by_element = len(tr.element_classes) > 1 or tr.elements is not None
     files: dict[str, str] = {}
     if args.plot:
         from ..plotting.analysis_basic import plot_trajectory
 
         files["plot"] = str(plot_trajectory(tr, args.plot)[0])
-    if args.spectrum and tr.status == "ok":
+    if args.spectrum and tr.status == Status.OK.label:
         from ..numeric.maps.spectrum import response_spectrum
         from ..plotting.analysis_basic import plot_spectrum
 
@@ -69,16 +71,23 @@ def run(args: argparse.Namespace) -> int:
         files["spectrum"] = str(plot_spectrum(spec, args.spectrum)[0])
         out["spectrum"] = spec.to_dict()
     out["files"] = files
+    per = "; ".join(f"{k} {v['single_periods']} drive side only, {v['back_only_periods']} back side "
+                    f"only, {v['double_periods'] - v['back_only_periods']} both sides, "
+                    f"{v['no_impact_periods']} none" for k, v in imp.items()) if by_element else ""
     if tr.elements is not None:
         ranges = ", ".join(f"{k} in [{a:.6g}, {b:.6g}]" for k, (a, b) in tr.deflection_range.items())
-        per = "; ".join(f"{k} {v['single_periods']} drive side only, {v['back_only_periods']} back side "
-                        f"only, {v['double_periods'] - v['back_only_periods']} both sides, "
-                        f"{v['no_impact_periods']} none" for k, v in imp.items())
         text = (f"motion: {tr.motion}\ndeflections: {ranges}\n"
                 f"impacts per period over {len(tr.poincare)} periods: {per}\n"
                 f"period {tr.period or 'none detected'}, "
                 f"status {tr.status}\nlast Poincaré points {', '.join(out['state'])}:\n" +
                 "\n".join("  " + " ".join(f"{v:.10f}" for v in x) for x in tr.poincare[-5:]))
+    elif by_element:
+        text = (f"motion: {tr.motion}\nmapping {tr.mapping or '(no crossing)'}, "
+                f"u in [{tr.u_min:.6g}, {tr.u_max:.6g}], status {tr.status}\n"
+                f"impacts per period over {len(tr.poincare)} periods: {per}\n"
+                f"crossings: {crossing_counts(tr.crossing_labels)}\n"
+                f"last Poincaré points (u, u'):\n" +
+                "\n".join(f"  {u:.10f} {v:.10f}" for u, v in tr.poincare[-5:]))
     else:
         text = None
     text = text or (f"motion {tr.motion}, mapping {tr.mapping or '(no crossing)'}, "
@@ -95,13 +104,13 @@ def run(args: argparse.Namespace) -> int:
     if files:
         text += "\n" + written(files)
     emit(out, args.json, text)
-    if tr.status != "ok":
+    st = Status.from_label(tr.status)
+    if not st.is_ok:
         import sys
 
         from ..numeric.engine.flow import BLOWUP
 
-        why = (f"the response grew without bound (|u| or |u'| > {BLOWUP:g} by t = {tr.final_time:.6g}); "
-               "with xi = 0 the forcing can be resonant: use xi > 0" if tr.status == "diverged" else
-               "more crossings inside one step than the engine resolves (chattering)")
+        why = (f"{st.message} (|u| or |u'| > {BLOWUP:g} by t = {tr.final_time:.6g}); "
+               "with xi = 0 the forcing can be resonant: use xi > 0" if st is Status.DIVERGED else st.message)
         sys.stderr.write(f"gearsym simulate: numerical fault ({tr.status}): {why}\n")
-    return 0 if tr.status == "ok" else 3
+    return 0 if st.is_ok else 3

@@ -27,6 +27,8 @@ from itertools import product
 
 import sympy as sp
 
+from ..labels import (BRANCH_LABELS, BRANCH_LETTERS, CODES_PER_ELEMENT, OFFSET_DIRECTION, OFFSET_SIDE,
+                      OFFSET_TRANSITION, SIDE_DRIVE, code_direction, code_side, element_code)
 from .spec import Structure
 
 #: Time, and the state symbols of a one-coordinate model.
@@ -96,6 +98,10 @@ class BoundarySubset:
     """The points of a boundary crossed from ``source`` to ``target`` (eq. (11)).
 
     ``sign_v`` is the sign of u' on it; ``code`` is the integer the numeric engine records.
+    ``element`` is the index of the element whose branch changes on it, ``side`` its boundary
+    (``drive``: delta_e = b+, ``back``: delta_e = -b-), ``direction`` ``into contact`` or
+    ``out of contact``, and ``element_code`` the crossing's element code ``4 e + offset``
+    (:mod:`gearsym.labels`; for an n-coordinate model the same as ``code``).
     """
 
     name: str
@@ -105,6 +111,10 @@ class BoundarySubset:
     source: str
     target: str
     code: int
+    element: int = 0
+    side: str = SIDE_DRIVE
+    direction: str = ""
+    element_code: int = -1
 
 
 @dataclass(frozen=True)
@@ -270,8 +280,14 @@ def symbolic_model(s: Structure) -> SymbolicModel:
         bname = f"D{b + 1}{b + 2}"
         boundaries.append(Boundary(bname, x[0] - val, up, lo, val, ei, STATE))
         uval = int(val) if val.is_Integer else val
-        subsets.append(BoundarySubset(f"dD{b + 1}{b + 2}", bname, uval, -1, up, lo, 2 * b))
-        subsets.append(BoundarySubset(f"dD{b + 2}{b + 1}", bname, uval, +1, lo, up, 2 * b + 1))
+        above = BRANCH_LABELS.index(regions[b].branches[ei])
+        below = BRANCH_LABELS.index(regions[b + 1].branches[ei])
+        for name, sign, src, dst, code, (old, new) in (
+                (f"dD{b + 1}{b + 2}", -1, up, lo, 2 * b, (above, below)),
+                (f"dD{b + 2}{b + 1}", +1, lo, up, 2 * b + 1, (below, above))):
+            ec = element_code(ei, old, new)
+            subsets.append(BoundarySubset(name, bname, uval, sign, src, dst, code, ei,
+                                          code_side(ec), code_direction(ec), ec))
     subsets.sort(key=lambda ss: ss.code)
     if len(regions) == 3 and len(s.elements) == 1:
         mappings = PAPER_MAPPINGS
@@ -286,9 +302,9 @@ def symbolic_model(s: Structure) -> SymbolicModel:
 
 
 #: Element branch transitions and their code offsets: code = 4 e + offset (for one element the
-#: paper's codes 0 dD12, 1 dD21, 2 dD23, 3 dD32).
-_TRANSITIONS = (("+", "0", 0), ("0", "+", 1), ("0", "-", 2), ("-", "0", 3))
-_LABEL = {"+": "p", "0": "0", "-": "m"}
+#: paper's codes 0 dD12, 1 dD21, 2 dD23, 3 dD32; gearsym.labels).
+_TRANSITIONS = tuple((BRANCH_LABELS[o], BRANCH_LABELS[n], off) for off, (o, n) in enumerate(OFFSET_TRANSITION))
+_LABEL = dict(zip(BRANCH_LABELS, BRANCH_LETTERS))
 
 
 def _product_model(s: Structure) -> SymbolicModel:
@@ -328,8 +344,10 @@ def _product_model(s: Structure) -> SymbolicModel:
             bname = f"B{ei + 1}{'p' if '+' in (src, dst) else 'm'}"
             bval = e.gap_drive if "+" in (src, dst) else -e.gap_back
             sign_v = -1 if (src, dst) in (("+", "0"), ("0", "-")) else +1
+            code = CODES_PER_ELEMENT * ei + off
             subsets.append(BoundarySubset(f"d{bname}{_LABEL[src]}{_LABEL[dst]}", bname, bval,
-                                          sign_v, src, dst, 4 * ei + off))
+                                          sign_v, src, dst, code, ei, OFFSET_SIDE[off],
+                                          OFFSET_DIRECTION[off], code))
     e0 = s.elements[0]
     omega = s.omega
     return SymbolicModel(s, t, x, STATE, s.symbols, e0.stiffness_expr(omega, t), sp.Integer(0),

@@ -23,6 +23,7 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
+from ..labels import code_element
 from .clearance import symbolic_model
 from .convert import as_model
 from .spec import Structure
@@ -151,7 +152,7 @@ def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -
         labels.append("+" if dl > gaps[e, 0] else ("-" if dl < -gaps[e, 1] else "0"))
     if len(crossings):  # a start on a boundary: the first crossing's source tells the branch
         c0 = int(crossings[0, 1])
-        labels[c0 // 4] = sm.subset_by_code(c0).source
+        labels[code_element(c0)] = sm.subset_by_code(c0).source
     p = model.values
     total, t = 0.0, t0
     for row in list(crossings) + [None]:
@@ -162,7 +163,7 @@ def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -
             break
         code = int(row[1])
         total += math.log(abs(L.det_fn[code](tc, *row[2:2 + 2 * n], *p)))
-        labels[code // 4] = sm.subset_by_code(code).target
+        labels[code_element(code)] = sm.subset_by_code(code).target
         t = tc
     return total
 

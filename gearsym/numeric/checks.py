@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from ..labels import code_element
 from ..params import GearParams
 
 
@@ -191,7 +192,7 @@ def model_mpmath_agreement(model, periods: int = 5, tol: float = 1e-12) -> tuple
         # only ever touch one side from these starts)
         E = len(model.structure.elements)
         n_codes = 4 * E
-        every = all(any(c // 4 == e for c in codes) for e in range(E))
+        every = all(any(code_element(c) == e for c in codes) for e in range(E))
     else:
         n_codes = 2 * compiled(model).bounds(model).size
         every = codes == set(range(n_codes))

@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Subset codes of the crossings of u = -1 (dD23, dD32).
-BACK_SIDE_CODES = (2, 3)
+from ..labels import BACK_OFFSETS, CODES_PER_ELEMENT
+
+#: Code offsets of the crossings of an element's back side (for the paper u = -1: dD23, dD32).
+BACK_SIDE_CODES = BACK_OFFSETS
 
 
 def impact_alternation(crossings, t_start: float, period: float, n: int) -> dict:
@@ -47,7 +49,8 @@ def element_impact_alternation(crossings, names, t_start: float, period: float, 
     rows = np.asarray(crossings, dtype=float)
     rows = rows.reshape(-1, rows.shape[-1]) if rows.size else np.zeros((0, 2))
     codes = rows[:, 1].astype(int)
-    return {name: _classify(rows[codes // 4 == e, 0], codes[codes // 4 == e] % 4, t_start, period, n)
+    elem, off = codes // CODES_PER_ELEMENT, codes % CODES_PER_ELEMENT
+    return {name: _classify(rows[elem == e, 0], off[elem == e], t_start, period, n)
             for e, name in enumerate(names)}
 
 
@@ -55,14 +58,22 @@ def trajectory_impacts(tr, transient: int) -> dict:
     """The impacts of a :class:`~gearsym.numeric.engine.flow.Trajectory` period by period over its
     recorded periods (``gearsym simulate --json`` key ``"impacts"``).
 
-    The recorded part starts at ``t = theta / omega + transient T``; a one-coordinate model gives
-    :func:`impact_alternation`, an n-coordinate model :func:`element_impact_alternation`.
+    The recorded part starts at ``t = theta / omega + transient T``; the crossings are classified
+    by their element codes 4 e + offset (:mod:`gearsym.labels`, the sides of the model's own
+    elements): a one-coordinate model of one element (the paper's form) gives
+    :func:`impact_alternation`, a model of several elements or coordinates
+    :func:`element_impact_alternation` (per element).
     """
     T = tr.params.period
     t_rec = tr.theta / tr.params.omega + transient * T
-    if tr.elements is None:
-        return impact_alternation(tr.crossings, t_rec, T, len(tr.poincare))
-    return element_impact_alternation(tr.crossings, list(tr.elements), t_rec, T, len(tr.poincare))
+    names = list(tr.element_classes or tr.elements or {})
+    times = tr.crossings[:, 0]
+    codes = tr.element_codes
+    if len(names) > 1 or tr.elements is not None:
+        rows = np.column_stack([times, codes]) if len(times) else np.zeros((0, 2))
+        return element_impact_alternation(rows, names, t_rec, T, len(tr.poincare))
+    rows = np.column_stack([times, times, times, codes]) if len(times) else np.zeros((0, 4))
+    return impact_alternation(rows, t_rec, T, len(tr.poincare))
 
 
 def _classify(times, codes, t_start: float, period: float, n: int) -> dict:

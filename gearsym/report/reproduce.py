@@ -21,7 +21,7 @@ import numpy as np
 
 from ..fileio import atomic_write
 from ..params import PAPER, GearParams
-from ..numeric.engine.flow import motion_class, run_batch, simulate
+from ..numeric.engine.flow import motion_of, run_batch, simulate
 from ..numeric.maps.lyapunov import exponents_from_sums, lyapunov_spectrum
 from ..numeric.maps.orbits import find_periodic_orbit, mapping_chain
 from .settings import (BOX_U, BOX_V, FIG19_LOADS, FLOQUET_RANGE, FLOQUET_STEP, FULL, GLOBAL_RANGE,  # noqa: F401
@@ -134,7 +134,7 @@ def _multistart(p: GearParams, n: int, transient: int, record: int):
         if not np.all(np.isfinite(pts)) or res.status[i] != 0:
             continue
         per = _period(pts, tol=1e-6)
-        motion = motion_class(int(res.visited[i]))
+        motion = motion_of(p, int(res.visited[i]))[0]
         found = -1
         for j, r in enumerate(reps):
             if r["period"] == per and (per == 0 and r["motion"] == motion or per > 0 and

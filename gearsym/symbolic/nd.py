@@ -29,6 +29,7 @@ from itertools import product
 
 import sympy as sp
 
+from ..labels import BRANCH_LABELS, BRANCH_LETTERS, CODES_PER_ELEMENT
 from ..model.clearance import _TRANSITIONS, symbolic_model
 from ..model.spec import Structure
 
@@ -148,8 +149,8 @@ def crossings(structure: Structure) -> tuple[Crossing, ...]:
                     w[j0] = -el.direction[k] / el.direction[j0]
                 tangent &= _chop(((S - sp.eye(2 * n)) * w).applyfunc(sp.simplify)) == sp.zeros(2 * n, 1)
             bname = f"B{e + 1}{'p' if '+' in (before, after) else 'm'}"
-            lab = {"+": "p", "0": "0", "-": "m"}
-            out.append(Crossing(e, 4 * e + off, f"d{bname}{lab[before]}{lab[after]}", before, after, value,
+            lab = dict(zip(BRANCH_LABELS, BRANCH_LETTERS))
+            out.append(Crossing(e, CODES_PER_ELEMENT * e + off, f"d{bname}{lab[before]}{lab[after]}", before, after, value,
                                 h, grad, jump, all(j == jump for j in jumps), S, det, lemma, maps, tangent))
     return tuple(out)
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import operator
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Sequence
 
 import numpy as np
@@ -24,22 +25,22 @@ import numpy as np
 from ...codegen import compiled
 from ... import defaults as D
 from ...errors import InputError
+from ...labels import BRANCH_BITS, BRANCH_LABELS, branch_bit, code_direction, code_element, code_side
 from ...model.convert import as_model, check_params, model_values
 from ...model.spec import Model
 from ...params import GearParams
+from ...status import Status
 from ...symbolic.model import BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
-from . import kernel as _k
 from .periods import detect_period
 from .propagator import PropagatorTables, build_tables
+from . import kernel as _k
 
+#: The paper's subset and region names (the defaults of :func:`mapping_structure`); a model's
+#: own are in :func:`model_labels`.
 SUBSET_NAMES = tuple(s.name for s in sorted(BOUNDARY_SUBSETS, key=lambda s: s.code))
 REGION_NAMES = tuple(r.name for r in REGIONS)
-STATUS_NAMES = {
-    _k.STATUS_OK: "ok",
-    _k.STATUS_DIVERGED: "diverged",
-    _k.STATUS_CHATTER: "chattering",
-    _k.STATUS_CROSS_OVERFLOW: "ok",  # only the crossing record was truncated
-}
+#: Kernel status code -> printed name (:class:`gearsym.status.Status`).
+STATUS_NAMES = {int(s): s.label for s in Status if s.value <= _k.STATUS_CROSS_OVERFLOW}
 #: |u| or |u'| beyond this is reported as unbounded growth (status "diverged").
 BLOWUP = 1.0e6
 
@@ -297,11 +298,14 @@ def _tie_regions(cm) -> np.ndarray:
 
 
 def motion_class(visited: int) -> str:
-    """Motion class from the bit mask of visited regions (bit 0 D1, bit 1 D2, bit 2 D3).
+    """Motion class of one element from the bit mask of its visited branches (bit 0 ``+``
+    drive-side contact, bit 1 gap, bit 2 ``-`` back side; for the paper's gear pair the regions
+    D1, D2, D3).
 
-    ``no-impact`` (only D1: u >= 1 always, teeth always in mesh), ``single-sided`` (D1 and D2),
-    ``double-sided`` (D1 and D3: reaches u <= -1), ``no-contact`` (only D2), ``back-side``
-    (D3 without D1).
+    ``no-impact`` (only ``+``: for the paper u >= 1 always, teeth always in mesh),
+    ``single-sided`` (``+`` and gap), ``double-sided`` (``+`` and ``-``: for the paper reaches
+    u <= -1), ``no-contact`` (only the gap), ``back-side`` (``-`` without ``+``).  A model's
+    motion is :func:`motion_of`.
 
     >>> motion_class(0b011)
     'single-sided'
@@ -332,26 +336,157 @@ def element_motions(bits: int, names: Sequence[str]) -> dict[str, str]:
     >>> element_motions(0b010_011, ["mesh", "bearing"])
     {'mesh': 'single-sided', 'bearing': 'no-contact'}
     """
-    return {name: motion_class((int(bits) >> (3 * e)) & 7) for e, name in enumerate(names)}
+    return {name: motion_class((int(bits) >> (BRANCH_BITS * e)) & 7) for e, name in enumerate(names)}
 
 
-def crossing_sequence(codes: Sequence[int], structure) -> str:
-    """The boundary subsets crossed by an n-D motion, in time order (names of
-    :func:`gearsym.model.clearance.symbolic_model`, e.g. ``dB1p0`` for element 1 leaving its
-    ``+`` contact), separated by spaces."""
+@dataclass(frozen=True)
+class ModelLabels:
+    """How the outputs name the crossings and motions of one model (from its own tables).
+
+    ``elements`` the element names; ``subsets`` the boundary subset name of every engine code
+    (one coordinate: the region-interval names ``dD_ij`` of the 2 b / 2 b + 1 codes; n > 1 the
+    element names ``dB<e><side><from><to>`` of the 4 e + offset codes); ``element_codes`` the
+    element code 4 e + offset of every engine code (:mod:`gearsym.labels`); ``region_bits`` (one
+    coordinate) the element-branch bits of every region; ``mappings`` (departure, arrival) ->
+    basic mapping name.
+    """
+
+    elements: tuple[str, ...]
+    subsets: tuple[str, ...]
+    element_codes: tuple[int, ...]
+    region_bits: tuple[int, ...]
+    mappings: dict
+    one_coordinate: bool
+
+    def element_bits(self, visited: int) -> int:
+        """Element-branch bits (bit 3 e + b) of the visited bits the kernel reports: for one
+        coordinate region bits (bit r: region D_{r+1} visited), for n > 1 already element bits."""
+        visited = int(visited)
+        if not self.one_coordinate:
+            return visited
+        out = 0
+        for r, bits in enumerate(self.region_bits):
+            if visited >> r & 1:
+                out |= bits
+        return out
+
+    @property
+    def boundaries(self) -> tuple[tuple[str, str], ...]:
+        """(element, side) of every boundary of a one-coordinate model, from the top (boundary
+        b between D_{b+1} and D_{b+2}; for the paper (mesh, drive) at u = 1, (mesh, back) at
+        u = -1)."""
+        return tuple((self.elements[code_element(self.element_codes[2 * b])], code_side(self.element_codes[2 * b]))
+                     for b in range(len(self.subsets) // 2)) if self.one_coordinate else ()
+
+    def boundary_index(self, which) -> int:
+        """The boundary b named by ``which``: ``"mesh:drive"`` / ``"mesh drive"`` (element and
+        side), or the paper's ``+1`` (top) / ``-1`` (bottom); an InputError naming the allowed
+        ones otherwise."""
+        names = [f"{e}:{s}" for e, s in self.boundaries]
+        if isinstance(which, (int, np.integer)) and not isinstance(which, bool) and which in (1, -1):
+            return 0 if which == 1 else len(names) - 1
+        key = str(which).strip().replace(" ", ":")
+        if key in ("1", "+1", "-1"):
+            return 0 if key != "-1" else len(names) - 1
+        if key in names:
+            return names.index(key)
+        raise InputError(f"boundary {which!r} is not one of the model's: {', '.join(names)} "
+                         "(element:side), or +1 / -1 (the top / bottom one)")
+
+    @property
+    def code_column(self) -> int:
+        """The column of the code in the engine's crossing rows ((t, u, v, code) for one
+        coordinate, (t, code, x*) for n > 1)."""
+        return 3 if self.one_coordinate else 1
+
+    def crossings(self, rows) -> list[dict]:
+        """:meth:`crossing` of every engine crossing row, with its time ``t``."""
+        rows = np.asarray(rows, dtype=float).reshape(-1, np.shape(rows)[-1] if np.size(rows) else 4)
+        return [{"t": float(r[0]), **self.crossing(int(r[self.code_column]))} for r in rows]
+
+    def crossing(self, code: int) -> dict:
+        """``{"element", "side", "direction", "subset"}`` of one engine crossing code."""
+        ec = self.element_codes[int(code)]
+        return {"element": self.elements[code_element(ec)], "side": code_side(ec),
+                "direction": code_direction(ec), "subset": self.subsets[int(code)]}
+
+
+@lru_cache(maxsize=64)
+def model_labels(structure) -> ModelLabels:
+    """The :class:`ModelLabels` of a model structure (cached; derived by
+    :func:`gearsym.model.clearance.symbolic_model`).
+
+    >>> from gearsym.model import paper_model
+    >>> lab = model_labels(paper_model().structure)
+    >>> lab.subsets, lab.crossing(2)["side"], lab.crossing(2)["direction"]
+    (('dD12', 'dD21', 'dD23', 'dD32'), 'back', 'into contact')
+    """
     from ...model.clearance import symbolic_model
 
     sm = symbolic_model(structure)
-    return " ".join(sm.subset_by_code(int(c)).name for c in codes)
+    subs = sorted(sm.subsets, key=lambda ss: ss.code)
+    names = tuple(e.name for e in structure.elements)
+    one = structure.n == 1
+    region_bits = ()
+    if one:
+        region_bits = tuple(sum(branch_bit(e, BRANCH_LABELS.index(lab)) for e, lab in enumerate(r.branches))
+                            for r in sm.regions)
+    return ModelLabels(names, tuple(ss.name for ss in subs), tuple(ss.element_code for ss in subs),
+                       region_bits, {(m.departure, m.arrival): m.name for m in sm.mappings}, one)
 
 
-def mapping_structure(codes: Sequence[int]) -> str:
-    """Name a closed sequence of crossings with the paper's basic mappings.
+def motion_of(model, visited: int) -> tuple[str, dict[str, str]]:
+    """The motion class of a run from the kernel's visited bits: (printed, per element).
+
+    Every element is classified by the branches it was in (:func:`element_motions`).  The
+    printed class of a one-coordinate model with one element is that element's class alone (for
+    the paper's gear pair ``no-impact``, ``single-sided``, ``double-sided``, ...: eq. (9)'s
+    regions are the mesh's branches); otherwise ``"mesh single-sided, stop no-contact"``.
+
+    >>> from gearsym.model import paper_model
+    >>> motion_of(paper_model(), 0b011)
+    ('single-sided', {'mesh': 'single-sided'})
+    """
+    s = as_model(model).structure
+    lab = model_labels(s)
+    per = element_motions(lab.element_bits(visited), lab.elements)
+    if s.n == 1 and len(per) == 1:
+        return next(iter(per.values())), per
+    return ", ".join(f"{k} {v}" for k, v in per.items()), per
+
+
+def crossing_counts(records: Sequence[dict]) -> str:
+    """How often each boundary was crossed, by element, side and direction, in the order of
+    first crossing (``records`` from :meth:`ModelLabels.crossings`).
+
+    >>> crossing_counts([{"element": "mesh", "side": "drive", "direction": "into contact",
+    ...                   "subset": "dD32"}] * 2)
+    'mesh drive into contact (dD32): 2'
+    """
+    seen: dict[tuple, int] = {}
+    for c in records:
+        key = (c["element"], c["side"], c["direction"], c["subset"])
+        seen[key] = seen.get(key, 0) + 1
+    return ", ".join(f"{e} {s} {d} ({n}): {k}" for (e, s, d, n), k in seen.items()) or "none"
+
+
+def crossing_sequence(codes: Sequence[int], structure) -> str:
+    """The boundary subsets crossed by a motion, in time order (names of
+    :func:`gearsym.model.clearance.symbolic_model`, e.g. ``dB1p0`` for element 1 leaving its
+    ``+`` contact in an n-D model, ``dD23`` in a one-coordinate one), separated by spaces."""
+    names = model_labels(structure).subsets
+    return " ".join(names[int(c)] for c in codes)
+
+
+def mapping_structure(codes: Sequence[int], structure=None) -> str:
+    """Name a closed sequence of crossings with the basic mappings of a one-coordinate model.
 
     ``codes`` are the subset codes crossed during one period of a periodic motion, in time
     order.  Consecutive crossings (cyclically) are joined by the basic mapping P_i whose
-    departure and arrival subsets they are; the cycle is rotated to start at dD21 (the paper's
-    choice of initial state, Section 4.2) and written right to left, as a composition.
+    departure and arrival subsets they are; the cycle is rotated to start at the first
+    crossing of the lowest upward code (dD21 when the motion crosses it: the paper's choice of
+    initial state, Section 4.2) and written right to left, as a composition.  ``structure``: the
+    model's (default the paper's tables, eq. (12)).
 
     >>> mapping_structure([1, 0])          # dD21 -> dD12 -> dD21
     'P5·P1'
@@ -361,15 +496,21 @@ def mapping_structure(codes: Sequence[int]) -> str:
     codes = [int(c) for c in codes]
     if not codes:
         return ""
-    if 1 in codes:
-        i = codes.index(1)
+    if structure is None:
+        subsets, by_ends = SUBSET_NAMES, {k: m.name for k, m in MAPPING_BY_ENDS.items()}
+    else:
+        lab = model_labels(structure)
+        subsets, by_ends = lab.subsets, lab.mappings
+    up = [c for c in codes if c % 2 == 1]
+    if up:
+        i = codes.index(min(up))
         codes = codes[i:] + codes[:i]
     names = []
     n = len(codes)
     for i in range(n):
-        dep, arr = SUBSET_NAMES[codes[i]], SUBSET_NAMES[codes[(i + 1) % n]]
-        m = MAPPING_BY_ENDS.get((dep, arr))
-        names.append(m.name if m else f"?({dep}->{arr})")
+        dep, arr = subsets[codes[i]], subsets[codes[(i + 1) % n]]
+        m = by_ends.get((dep, arr))
+        names.append(m if m else f"?({dep}->{arr})")
     return "·".join(reversed(names))
 
 
@@ -384,13 +525,15 @@ class Trajectory:
     crossings : (m, 4) rows (t, u, u', code) of the recorded crossings; ``subsets`` names them.
     samples : (s, 3) rows (t, u, u') of dense output over the recorded part, crossings included.
     u_min, u_max : extremes of u over the recorded part (exact, from the in-step polynomials).
-    motion : motion class (:func:`motion_class`).
+    motion : motion class (:func:`motion_of`): for the paper's gear pair ``single-sided`` etc.,
+        for a model of several elements ``"mesh single-sided, stop no-contact"``.
     mapping : mapping structure of one period of the motion (:func:`mapping_structure`) over the
         detected period; "aperiodic" when the Poincaré points do not repeat.
     period : detected period of the Poincaré points (:func:`detect_period`), 0 if none.
     period_mappings : the mapping structure of every recorded period, in order.
-    status : "ok", "diverged" or "chattering".
+    status : "ok", "diverged" or "chattering" (:class:`gearsym.status.Status` labels).
     final_state, final_time : where the integration ended.
+    element_classes : the motion class of every clearance element.
     """
 
     params: GearParams | Model
@@ -410,6 +553,7 @@ class Trajectory:
     monodromy: np.ndarray | None = field(default=None)
     elements: dict[str, str] | None = field(default=None)
     deflection_range: dict[str, tuple[float, float]] | None = field(default=None)
+    element_classes: dict[str, str] | None = field(default=None)
 
     @property
     def dimension(self) -> int:
@@ -419,9 +563,27 @@ class Trajectory:
     @property
     def subsets(self) -> list[str]:
         """Names of the recorded crossings (for the paper's model dD12, dD21, dD23, dD32)."""
-        if self.elements is not None:
-            return crossing_sequence(self.crossings[:, 1], as_model(self.params).structure).split()
-        return [SUBSET_NAMES[int(c)] for c in self.crossings[:, 3]]
+        return crossing_sequence(self.codes, as_model(self.params).structure).split()
+
+    @property
+    def codes(self) -> np.ndarray:
+        """The engine codes of the recorded crossings (one coordinate: interval codes 2 b,
+        2 b + 1; n > 1: element codes 4 e + offset)."""
+        col = 1 if self.elements is not None else 3
+        return self.crossings[:, col].astype(np.int64)
+
+    @property
+    def crossing_labels(self) -> list[dict]:
+        """Every recorded crossing's element, side (``drive``/``back``), direction (``into
+        contact``/``out of contact``) and subset name."""
+        lab = model_labels(as_model(self.params).structure)
+        return [lab.crossing(c) for c in self.codes]
+
+    @property
+    def element_codes(self) -> np.ndarray:
+        """The element codes 4 e + offset (:mod:`gearsym.labels`) of the recorded crossings."""
+        lab = model_labels(as_model(self.params).structure)
+        return np.asarray([lab.element_codes[c] for c in self.codes], dtype=np.int64)
 
     def to_dict(self, max_points: int = 1000) -> dict:
         """A JSON-ready dict (the ``gearsym simulate --json`` schema).
@@ -444,27 +606,38 @@ class Trajectory:
                 "period": self.period,
                 "n_crossings": int(self.crossings.shape[0]),
                 "crossings": [
-                    {"t": float(c[0]), "element": names[int(c[1]) // 4], "subset": sub[i],
-                     "x": [float(v) for v in c[2:]]}
+                    {"t": float(c[0]), "element": names[code_element(c[1])], "side": code_side(c[1]),
+                     "direction": code_direction(c[1]), "subset": sub[i], "x": [float(v) for v in c[2:]]}
                     for i, c in enumerate(self.crossings) if i >= self.crossings.shape[0] - max_points
                 ],
                 "status": self.status,
                 "params": dict(zip(m.parameters, m.values)),
             }
-        return {
+        m = as_model(self.params)
+        lab = model_labels(m.structure)
+        several = len(lab.elements) > 1
+        crossings = []
+        for c in self.crossings[-max_points:]:
+            row = {"t": float(c[0]), "u": float(c[1]), "v": float(c[2])}
+            info = lab.crossing(int(c[3]))
+            if several:  # the paper's form (one element) keeps its schema
+                row.update(element=info["element"], side=info["side"], direction=info["direction"])
+            row["subset"] = info["subset"]
+            crossings.append(row)
+        out = {
             "poincare": self.poincare[-max_points:].tolist(),
             "u_min": float(self.u_min),
             "u_max": float(self.u_max),
             "motion": self.motion,
             "mapping": self.mapping,
             "period": self.period,
-            "crossings": [
-                {"t": float(c[0]), "u": float(c[1]), "v": float(c[2]), "subset": SUBSET_NAMES[int(c[3])]}
-                for c in self.crossings[-max_points:]
-            ],
+            "crossings": crossings,
             "status": self.status,
             "params": self.params.as_dict(),
         }
+        if several:
+            out["element_motion"] = dict(self.element_classes or {})
+        return out
 
 
 def _period_codes(crossings: np.ndarray, t_start: float, period: float, n: int) -> list[list[int]]:
@@ -515,27 +688,34 @@ def simulate(
 
         steps = max(int(samples_per_period), steps_per_period(params))
         tab = build_tables(params, t_off=theta / params.omega, steps=steps)
-    res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta,
-                    tangent=tangent, cross_capacity=cap, tables=tab,
-                    dense_output=bool(samples_per_period))
+    while True:
+        res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta,
+                        tangent=tangent, cross_capacity=cap, tables=tab,
+                        dense_output=bool(samples_per_period))
+        if int(res.status[0]) != Status.CROSS_OVERFLOW:
+            break
+        cap *= 4  # more crossings than room for them: the mapping needs every one
     T = res.period
     t_start = theta / params.omega + transient * T
     cr = res.crossings[0, : res.n_cross[0]].copy()
     if n > 1:
         return _trajectory_nd(params, model, x, theta, transient, res, cr, t_start,
                               samples_per_period, tangent)
-    status = STATUS_NAMES[int(res.status[0])]
+    st = Status.from_code(res.status[0])
+    status = st.label
     poincare = res.poincare[0]
     n_ok = periods
-    if status != "ok":
+    if not st.is_ok:
         n_ok = max(0, int(np.floor((res.final[0, 2] - t_start) / T)))
         poincare = poincare[:n_ok]
     per = _period_codes(cr, t_start, T, n_ok)
     p_det = detect_period(poincare)
+    s = model.structure
     if p_det:
-        mapping = mapping_structure([c for codes in per[-p_det:] for c in codes])
+        mapping = mapping_structure([c for codes in per[-p_det:] for c in codes], s)
     else:
-        mapping = "aperiodic" if n_ok and status == "ok" else ""
+        mapping = "aperiodic" if n_ok and st.is_ok else ""
+    motion, per_element = motion_of(model, int(res.visited[0]))
     samples = np.zeros((0, 3))
     if samples_per_period:
         samples = res.dense[0]
@@ -552,14 +732,15 @@ def simulate(
         samples=samples,
         u_min=float(res.u_min[0]),
         u_max=float(res.u_max[0]),
-        motion=motion_class(int(res.visited[0])),
+        motion=motion,
         mapping=mapping,
         period=p_det,
-        period_mappings=tuple(mapping_structure(c) for c in per),
+        period_mappings=tuple(mapping_structure(c, s) for c in per),
         status=status,
         final_state=res.final[0, :2].copy(),
         final_time=float(res.final[0, 2]),
         monodromy=res.tangent[0].copy() if tangent else None,
+        element_classes=per_element,
     )
 
 
@@ -617,11 +798,12 @@ def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples
     """The :class:`Trajectory` of an n-coordinate run (crossing rows (t, code, x*))."""
     T = res.period
     d = x.shape[0]
-    status = STATUS_NAMES[int(res.status[0])]
+    st = Status.from_code(res.status[0])
+    status = st.label
     poincare = res.poincare[0]
     periods = poincare.shape[0]
     n_ok = periods
-    if status != "ok":
+    if not st.is_ok:
         n_ok = max(0, int(np.floor((res.final[0, d] - t_start) / T)))
         poincare = poincare[:n_ok]
     if cr.size:
@@ -633,7 +815,7 @@ def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples
     if p_det:
         mapping = crossing_sequence([c for codes in per[-p_det:] for c in codes], s)
     else:
-        mapping = "aperiodic" if n_ok and status == "ok" else ""
+        mapping = "aperiodic" if n_ok and st.is_ok else ""
     samples = np.zeros((0, 1 + d))
     if samples_per_period:
         samples = res.dense[0]
@@ -660,6 +842,7 @@ def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples
         final_time=float(res.final[0, d]),
         monodromy=res.tangent[0].copy() if tangent else None,
         elements=element_motions(res.visited[0], names),
+        element_classes=element_motions(res.visited[0], names),
         deflection_range={k: (float(res.u_min[0, e]), float(res.u_max[0, e]))
                           for e, k in enumerate(names)},
     )

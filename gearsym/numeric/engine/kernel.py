@@ -47,11 +47,9 @@ configure_numba()  # numba's cache files go to the user's cache directory, never
 
 from numba import njit  # noqa: E402
 
+from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, STATUS_OK  # noqa: E402,F401
+
 MAX_SEGMENTS = 16
-STATUS_OK = 0
-STATUS_DIVERGED = 1
-STATUS_CHATTER = 2
-STATUS_CROSS_OVERFLOW = 3
 
 # Regions are the intervals of u between the boundary values ``bnd`` (descending, R-1 of them):
 # region r is (bnd[r], bnd[r-1]) with bnd[-1] = +inf, bnd[R-1] = -inf (for the paper: 0 = D1, u > 1;

@@ -55,12 +55,15 @@ configure_numba()  # numba's cache files go to the user's cache directory, never
 
 from numba import njit  # noqa: E402
 
-from .kernel import (MAX_SEGMENTS, STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED,
-                     STATUS_OK, _bracket_root, _find_crossing, _horner, _horner_d, _range_inside)
+from ...labels import BRANCH_BITS, CODES_PER_ELEMENT, TRANSITION_OFFSET  # noqa: E402
+from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, STATUS_OK  # noqa: E402
+from .kernel import MAX_SEGMENTS, _bracket_root, _find_crossing, _horner, _horner_d, _range_inside  # noqa: E402
 
-#: Crossing-code offset of each branch change of one element (code = 4 e + offset):
-#: '+' -> gap 0, gap -> '+' 1, gap -> '-' 2, '-' -> gap 3 (gearsym.model.clearance._TRANSITIONS).
-_OFFSET = np.array([[-1, 0, -1], [1, -1, 2], [-1, 3, -1]], dtype=np.int64)
+#: Crossing-code offset of each branch change (old, new) of one element (code = 4 e + offset),
+#: -1 where no crossing changes the branch so (gearsym.labels.TRANSITION_OFFSET).
+_OFFSET = np.full((3, 3), -1, dtype=np.int64)
+for (_old, _new), _off in TRANSITION_OFFSET.items():
+    _OFFSET[_old, _new] = _off
 
 
 @njit(cache=True)
@@ -300,7 +303,7 @@ def _start_record(x, L, n, r, pow3, dext, R):
             dl += L[e, i] * x[i]
         dext[e, 0] = dl
         dext[e, 1] = dl
-        eb |= 1 << (3 * e + (r // pow3[e]) % 3)
+        eb |= 1 << (BRANCH_BITS * e + (r // pow3[e]) % 3)
     return eb, (1 << r) if R <= 52 else 0
 
 
@@ -512,7 +515,7 @@ def integrate_one_nd(
             for i in range(n):
                 xs[i] += corr * L[e, i]
             rn = r + (b_best - blab[e]) * pow3[e]
-            code = 4 * e + _OFFSET[blab[e], b_best]
+            code = CODES_PER_ELEMENT * e + _OFFSET[blab[e], b_best]
             tc = t_off + g * h + sc
             if recording:
                 if n_cross < cap:
@@ -523,7 +526,7 @@ def integrate_one_nd(
                     n_cross += 1
                 elif status == STATUS_OK and cap > 0:
                     status = STATUS_CROSS_OVERFLOW
-                ebits |= 1 << (3 * e + b_best)
+                ebits |= 1 << (BRANCH_BITS * e + b_best)
                 if R <= 52:
                     rbits |= 1 << rn
             if tangent:

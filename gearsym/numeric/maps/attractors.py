@@ -33,7 +33,7 @@ from ... import defaults as D
 from ...errors import InputError
 from ...model.convert import as_model, check_params
 from ...params import GearParams
-from ..engine.flow import _check_count, _check_state, element_motions, motion_class, run_batch, state_names
+from ..engine.flow import _check_count, _check_state, motion_of, run_batch, state_names
 from ..engine.periods import detect_periods
 from .lyapunov import exponents_from_sums
 from .orbits import find_periodic_orbit
@@ -278,11 +278,9 @@ def find_attractors(
                     notes.append(f"attractor {k}: shooting for period {p} did not converge")
             else:
                 points = ly.poincare[k]
-            if st.n == 1:
-                motion, elems = motion_class(int(ly.visited[k])), None
-            else:
-                elems = element_motions(int(ly.visited[k]), [e.name for e in st.elements])
-                motion = ", ".join(f"{a} {b}" for a, b in elems.items())
+            motion, elems = motion_of(params, int(ly.visited[k]))
+            if st.n == 1 and len(elems) == 1:
+                elems = None  # the paper's form: the motion is the element's class
             attractors.append(Attractor(p or None, motion, count / X.shape[0], float(lam[k]),
                                         np.array(points), mapping, fp, mu, count, elems))
     order = sorted(range(len(attractors)), key=lambda k: -attractors[k].count)

@@ -60,8 +60,10 @@ from ...errors import InputError
 from ...codegen import compiled
 from ...model.convert import as_model, check_parameter, check_params
 from ...params import GearParams
-from ..engine.flow import _check_count, _check_state, run_batch, state_names
+from ..engine.flow import _check_count, _check_state, model_labels, run_batch, state_names
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
+from ...labels import CODES_PER_ELEMENT, boundary_label, code_element
+from ...status import LOST_BRANCH, OK
 
 #: Parameters that enter only the forcing weights (one batch evaluates several values at once).
 FORCING_PARAMS = ("f_av", "f_e", "phi")
@@ -226,7 +228,7 @@ class _Problem:
         sm = symbolic_model(as_model(self.base).structure)
         names = mapping.split()
         E = len(sm.structure.elements)
-        return tuple(cyclic_key([nm for nm in names if sm.subset(nm).code // 4 == e]) for e in range(E))
+        return tuple(cyclic_key([nm for nm in names if code_element(sm.subset(nm).code) == e]) for e in range(E))
 
     def point(self, y, M) -> BranchPoint:
         mu = floquet_multipliers(M)
@@ -342,11 +344,20 @@ def _grazing_detail(prob: _Problem, y, before: str = "", after: str = "", y_afte
         return {}
     from .grazing_orbits import boundary_value
 
-    top, bottom = boundary_value(q, 1), boundary_value(q, -1)
-    best = min(ext, key=lambda e: min(abs(e["u"] - top), abs(e["u"] - bottom)))
-    b = 1 if abs(best["u"] - top) <= abs(best["u"] - bottom) else -1
-    return {"boundary": b, "grazing_time": best["t"], "grazing_u": best["u"],
-            "distance": best["u"] - (top if b == 1 else bottom), "acceleration": best["a"]}
+    lab = model_labels(as_model(q).structure)
+    if len(lab.elements) == 1:  # the paper's form: the top (+1) or the bottom (-1) boundary
+        top, bottom = boundary_value(q, 1), boundary_value(q, -1)
+        best = min(ext, key=lambda e: min(abs(e["u"] - top), abs(e["u"] - bottom)))
+        b = 1 if abs(best["u"] - top) <= abs(best["u"] - bottom) else -1
+        return {"boundary": b, "grazing_time": best["t"], "grazing_u": best["u"],
+                "distance": best["u"] - (top if b == 1 else bottom), "acceleration": best["a"]}
+    # several elements: every boundary by element and side
+    named = [(f"{e}:{sd}", boundary_value(q, f"{e}:{sd}")) for e, sd in lab.boundaries]
+    best, (name, ub) = min(((e, nb) for e in ext for nb in named), key=lambda p: abs(p[0]["u"] - p[1][1]))
+    element, side = name.split(":")
+    return {"boundary": boundary_label(element, side), "element": element, "side": side,
+            "grazing_time": best["t"], "grazing_u": best["u"], "distance": best["u"] - ub,
+            "acceleration": best["a"]}
 
 
 def _grazing_detail_nd(prob: _Problem, y, before: str, after: str, y_after=None) -> dict:
@@ -360,17 +371,17 @@ def _grazing_detail_nd(prob: _Problem, y, before: str, after: str, y_after=None)
     elements = model.structure.elements
     sm = symbolic_model(model.structure)
     cb, ca = Counter(before.split()), Counter(after.split())
-    idx = sorted({sm.subset(name).code // 4 for name in (cb - ca) + (ca - cb)})
+    idx = sorted({code_element(sm.subset(name).code) for name in (cb - ca) + (ca - cb)})
     out = {"elements": [elements[e].name for e in idx]}
     n = prob.d // 2
     for e in idx:
-        nb = sum(c for k, c in cb.items() if sm.subset(k).code // 4 == e)
-        na = sum(c for k, c in ca.items() if sm.subset(k).code // 4 == e)
+        nb = sum(c for k, c in cb.items() if code_element(sm.subset(k).code) == e)
+        na = sum(c for k, c in ca.items() if code_element(sm.subset(k).code) == e)
         yy = y if (nb >= na or y_after is None) else y_after
         q = prob.params_at(yy[-1])
         _, cr, _, _ = orbit_structure(q, np.asarray(yy[:-1], float), prob.n, prob.theta)
         L = compiled(q).geometry(q)[0]
-        rows = cr[cr[:, 1].astype(int) // 4 == e]
+        rows = cr[cr[:, 1].astype(int) // CODES_PER_ELEMENT == e]
         if len(rows):
             out[f"grazing_velocity_{elements[e].name}"] = float(np.min(np.abs(rows[:, 2 + n:2 + 2 * n] @ L[e])))
     return out
@@ -405,7 +416,7 @@ def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, star
                     break
             ds *= 0.5
         if accepted is None:
-            return "lost-branch", (f"corrector failed below ds={ds_min:g} at {prob.param}="
+            return LOST_BRANCH, (f"corrector failed below ds={ds_min:g} at {prob.param}="
                                    f"{y[-1]:.10g} (period {prob.n})"), y, Mk, pds
         yn, (Jn, Mn), tn = accepted
         pn = prob.point(yn, Mn)
@@ -424,16 +435,16 @@ def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, star
             yf, jm = prob.correct(ye)
             if yf is not None:
                 branch.append(prob.point(yf, jm[1]))
-                return "ok", "", yf, jm[1], pds
+                return OK, "", yf, jm[1], pds
             branch.append(pn)
-            return "ok", "", yn, Mn, pds
+            return OK, "", yn, Mn, pds
         if (yn[-1] - start) * direction < -abs(step):
             branch.append(pn)
-            return "ok", f"the branch turned back past the start value (period {prob.n})", yn, Mn, pds
+            return OK, f"the branch turned back past the start value (period {prob.n})", yn, Mn, pds
         branch.append(pn)
         y, t, Mk, pk = yn, tn, Mn, pn
         ds = min(ds * 1.5, ds_max)
-    return "ok", f"stopped after max_points={max_points} points (period {prob.n})", y, Mk, pds
+    return OK, f"stopped after max_points={max_points} points (period {prob.n})", y, Mk, pds
 
 
 def _locate_events(prob: _Problem, y, t, ds, Ma, Mb, pa: BranchPoint, pb: BranchPoint) -> list:
@@ -614,14 +625,14 @@ def continue_orbit(
         raise InputError(f"no period-{period} orbit found at {param}={start}: {orb.message}")
     branch, events = [], []
     y0, M0 = np.concatenate([orb.fixed_point, [start]]), orb.monodromy
-    status, last = "ok", None
+    status, last = OK, None
     messages = []
     for level in range(cascade + 1):
         st, msg, ylast, Mlast, pds = _continue_branch(prob, y0, M0, direction, stop, start, step,
                                                      max_points, branch, events)
         if msg:
             messages.append(msg)
-        if st != "ok":
+        if st != OK:
             status, last = st, branch[-1] if branch else None
             break
         if level == cascade:

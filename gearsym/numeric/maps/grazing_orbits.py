@@ -31,9 +31,10 @@ from scipy.optimize import brentq
 from ...codegen import compiled
 from ... import defaults as D
 from ...errors import InputError
-from ...model.convert import check_parameter
+from ...labels import boundary_label
+from ...model.convert import as_model, check_parameter
 from ...params import GearParams
-from ..engine.flow import _check_count, _check_state, run_batch
+from ..engine.flow import _check_count, _check_state, model_labels, run_batch
 from ..engine.propagator import build_tables, steps_per_period
 from ..reference.precise import precise_flow
 from .orbits import find_periodic_orbit
@@ -127,26 +128,42 @@ class GrazingPoint:
     v: float
     a: float
     q: float
-    boundary: int
+    boundary: int | str
     distance: float
     side: str
     consistent: bool
+    element: str | None = None
+    contact_side: str | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready dict."""
-        return {k: (float(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()}
+        """JSON-ready dict (``element`` and ``contact_side`` only for a model of several elements:
+        the paper's form keeps its schema)."""
+        return {k: (float(v) if isinstance(v, float) else v) for k, v in self.__dict__.items()
+                if not (k in ("element", "contact_side") and v is None)}
 
 
-def boundary_value(params, which: int) -> float:
-    """u of the top (``which = +1``) or the bottom (``-1``) boundary; for the paper +-1."""
+def _labels(params):
+    return model_labels(as_model(params).structure)
+
+
+def boundary_value(params, which) -> float:
+    """u of a boundary: ``which`` an element and side (``"mesh:drive"``), or +1 (the top
+    boundary) / -1 (the bottom one); for the paper u = +1 and -1."""
     b = compiled(params).bounds(params)
-    return float(b[0] if which == 1 else b[-1])
+    return float(b[_labels(params).boundary_index(which)])
 
 
-def _side(b: int, kind: str) -> str:
-    if b == 1:
-        return "D1" if kind == "min" else "D2"
-    return "D2" if kind == "min" else "D3"
+def _side(params, b: int, kind: str) -> str:
+    """The region a grazing at boundary index b touches from: above it for a minimum of u."""
+    return f"D{b + 1}" if kind == "min" else f"D{b + 2}"
+
+
+def _which(params, b: int):
+    """How a grazing names boundary b: the paper's +1 / -1 for one element, else ``mesh drive``."""
+    lab = _labels(params)
+    if len(lab.elements) == 1:
+        return 1 if b == 0 else -1
+    return boundary_label(*lab.boundaries[b])
 
 
 def trajectory_grazings(params: GearParams, x0, duration_periods: int = D.GRAZING_PERIODS, t0: float = 0.0,
@@ -161,15 +178,20 @@ def trajectory_grazings(params: GearParams, x0, duration_periods: int = D.GRAZIN
     True
     """
     ex = orbit_extrema(params, x0, periods=duration_periods, t0=t0)
+    lab = _labels(params)
+    bounds = compiled(params).bounds(params)
+    # the paper's form: its two boundaries, top first; a model of several elements: every one
+    order = [0, len(bounds) - 1] if len(lab.elements) == 1 else range(len(bounds))
     out = []
     for e in ex:
-        for b in (1, -1):
-            ub = boundary_value(params, b)
+        for b in order:
+            ub = float(bounds[b])
             if abs(e["u"] - ub) <= tol:
-                side = _side(b, e["kind"])
+                side = _side(params, b, e["kind"])
                 cons = (e["q"] > 0) == (e["kind"] == "min")
-                out.append(GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], b, e["u"] - ub,
-                                        side, cons))
+                extra = () if len(lab.elements) == 1 else lab.boundaries[b]
+                out.append(GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], _which(params, b), e["u"] - ub,
+                                        side, cons, *extra))
     return out
 
 
@@ -222,7 +244,7 @@ class GrazingOrbit:
     params: GearParams
     period: int
     fixed_point: np.ndarray
-    boundary: int
+    boundary: int | str
     extremum: str
     point: GrazingPoint
     residual: float
@@ -250,7 +272,9 @@ def _extreme(params, x, n, theta, kind):
 def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period: int = 1,
                   which: int = 1, extremum: str | None = None, guess=None, theta: float = 0.0,
                   n_scan: int = 16, xtol: float = 1e-12) -> GrazingOrbit:
-    """Solve for the value of ``param`` at which the period-n orbit grazes u = ``which`` (+-1).
+    """Solve for the value of ``param`` at which the period-n orbit grazes the boundary ``which``
+    (an element and side, ``"mesh:drive"``, or +1 / -1: the top / bottom boundary, u = +-1 for
+    the paper).
 
     g(p) = u_ext(p) - which, with u_ext the largest local maximum (``extremum="max"``) or the
     smallest local minimum (``"min"``) of u over the orbit found by shooting at p (guess
@@ -267,8 +291,7 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
     True
     """
     check_parameter(params, param)
-    if which not in (1, -1):
-        raise InputError(f"which={which!r} must be +1 or -1")
+    bidx = _labels(params).boundary_index(which)  # an InputError for a boundary the model lacks
     if extremum not in (None, "max", "min"):
         raise InputError(f"extremum={extremum!r} must be 'max', 'min' or None")
     period = _check_count(period, "period", 1)
@@ -324,10 +347,13 @@ def solve_grazing(params: GearParams, param: str = "f_av", bracket=None, period:
             f"the sign change of u_{extremum} - ({which}) in {param} near {root:.10g} is a jump of the "
             f"orbit (shooting moved to another coexisting orbit), not a grazing; give --guess and a "
             f"narrower bracket")
-    pt = GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], which, e["u"] - ub,
-                      _side(which, extremum), (e["q"] > 0) == (extremum == "min"))
-    return GrazingOrbit(param, float(root), q, period, o.fixed_point, which, extremum, pt,
-                        e["u"] - which, o.mapping, o.multipliers)
+    lab = _labels(params)
+    extra = () if len(lab.elements) == 1 else lab.boundaries[bidx]
+    name = _which(params, bidx)
+    pt = GrazingPoint(e["t"], e["u"], e["v"], e["a"], e["q"], name, e["u"] - ub,
+                      _side(params, bidx, extremum), (e["q"] > 0) == (extremum == "min"), *extra)
+    return GrazingOrbit(param, float(root), q, period, o.fixed_point, name, extremum, pt,
+                        e["u"] - ub, o.mapping, o.multipliers)
 
 
 def solve_grazing_phase(params: GearParams, period: int = 1, which: int = 1, **kw) -> GrazingOrbit:

@@ -26,8 +26,8 @@ from ...errors import InputError
 from ...model.convert import as_model, check_params
 from ...model.invariants import expected_log_det, liouville
 from ...params import GearParams
-from ..engine import kernel as _k
-from ..engine.flow import STATUS_NAMES, _check_count, _check_state, run_batch, state_names
+from ..engine.flow import _check_count, _check_state, run_batch, state_names
+from ...status import NOT_CONVERGED, OK, STATUS_CROSS_OVERFLOW, status_label
 
 
 @dataclass(frozen=True)
@@ -108,27 +108,27 @@ def lyapunov_spectrum(
     while True:
         res = run_batch(params, x, n_transient=transient, n_record=periods, theta=theta,
                         tangent=True, qr=True, cross_capacity=cap)
-        if rate is not None or int(res.status[0]) != _k.STATUS_CROSS_OVERFLOW:
+        if rate is not None or int(res.status[0]) != STATUS_CROSS_OVERFLOW:
             break
         cap *= 4  # more crossings than room for them: the mean rate needs every one
     T = res.period
     hist = res.lyap_hist[0]
-    status = STATUS_NAMES[int(res.status[0])]
+    status = status_label(res.status[0])
     k = np.arange(1, periods + 1)
     running = hist / (k[:, None] * T)
     running = -np.sort(-running, axis=1)
     ex = running[-1].copy()
     tail = running[int(0.75 * periods):, 0]
     spread = float(tail.max() - tail.min()) if tail.size else float("inf")
-    if status == "ok" and (periods < 100 or spread > tol):
-        status = "not-converged"
-    if status not in ("ok", "not-converged"):
+    if status == OK and (periods < 100 or spread > tol):
+        status = NOT_CONVERGED
+    if status not in (OK, NOT_CONVERGED):
         # the integration stopped early (unbounded growth, chattering): no exponents to report
         n_done = int(np.count_nonzero(np.any(hist != 0.0, axis=1)))
         ex = np.full(d, np.nan)
         running, k, spread = running[:n_done], k[:n_done], float("nan")
     if rate is None:
-        if status in ("ok", "not-converged"):
+        if status in (OK, NOT_CONVERGED):
             start = run_batch(params, x, n_transient=transient, n_record=0, theta=theta).final[0, :d]
             t_start = theta / params.omega + transient * T
             rate = expected_mean_rate(params, start, t_start, periods * T,

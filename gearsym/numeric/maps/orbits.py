@@ -28,19 +28,18 @@ from ...codegen import compiled
 from ...model.invariants import expected_log_det
 from ...params import GearParams
 from ...model.convert import as_model
+from ...status import NOT_CONVERGED, OK, STATUS_CROSS_OVERFLOW
 from ..engine.flow import (
-    SUBSET_NAMES,
     _check_count,
     _check_state,
     crossing_sequence,
-    element_motions,
     mapping_structure,
-    motion_class,
+    model_labels,
+    motion_of,
     run_batch,
     simulate,
     state_names,
 )
-from ..engine.kernel import STATUS_CROSS_OVERFLOW
 from .poincare import DiscreteSystem, StroboscopicMap, section_jacobian
 
 #: A multiplier within this distance of -1, +1 or (as a complex pair) of the unit circle is flagged.
@@ -108,7 +107,17 @@ class PeriodicOrbit:
             "motion": self.motion,
             "message": self.message,
             "params": self.params.as_dict(),
+            **self._element_crossings(),
         }
+
+    def _element_crossings(self) -> dict:
+        """``{"crossings": [...]}`` of one period, each with its element, side and direction,
+        for a model of several elements or coordinates (the paper's form keeps its schema)."""
+        model = as_model(self.params)
+        lab = model_labels(model.structure)
+        if len(lab.elements) == 1 and lab.one_coordinate:
+            return {}
+        return {"crossings": lab.crossings(self.crossings)}
 
 
 def floquet_multipliers(monodromy) -> np.ndarray:
@@ -163,17 +172,17 @@ def fixed_point(system: DiscreteSystem, x, *, tol: float = 1e-11, max_iter: int 
     """
     x = np.asarray(x, dtype=float).copy()
     it = 0
-    status = "not-converged"
+    status = NOT_CONVERGED
     y, M, st = system.step(x, tangent=True)
     G = y - x
     res = float(np.linalg.norm(G))
     eye = np.eye(x.size)
     while it < max_iter:
-        if st != "ok":
+        if st != OK:
             status = st
             break
         if res <= tol:
-            status = "ok"
+            status = OK
             break
         it += 1
         try:
@@ -186,7 +195,7 @@ def fixed_point(system: DiscreteSystem, x, *, tol: float = 1e-11, max_iter: int 
             yn, Mn, stn = system.step(xn, tangent=True)
             Gn = yn - xn
             rn = float(np.linalg.norm(Gn))
-            if stn == "ok" and (rn < res * (1 - 1e-4 * lam) or lam < 1e-4):
+            if stn == OK and (rn < res * (1 - 1e-4 * lam) or lam < 1e-4):
                 break
             lam *= 0.5
         x, y, M, st, G, res = xn, yn, Mn, stn, Gn, rn
@@ -247,7 +256,7 @@ def find_periodic_orbit(
             raise InputError(f"guess must be one state {state_names(coords)}")
     P = StroboscopicMap(params, theta, period)
     x, M, status, res, it = fixed_point(P, x, tol=tol, max_iter=max_iter)
-    converged = status == "ok"
+    converged = status == OK
     mu = floquet_multipliers(M)
     # crossings of one period, for the mapping structure and motion class
     one, cr, mapping, motion = orbit_structure(params, x, period, theta)
@@ -308,10 +317,9 @@ def orbit_structure(params, x, period: int, theta: float = 0.0):
             break
         cap *= 4
     cr = one.crossings[0, : one.n_cross[0]].copy()
+    motion = motion_of(model, int(one.visited[0]))[0]
     if model.structure.n == 1:
-        return one, cr, mapping_structure(cr[:, 3].astype(int)), motion_class(int(one.visited[0]))
-    names = [e.name for e in model.structure.elements]
-    motion = ", ".join(f"{k} {v}" for k, v in element_motions(one.visited[0], names).items())
+        return one, cr, mapping_structure(cr[:, 3].astype(int), model.structure), motion
     return one, cr, crossing_sequence(cr[:, 1].astype(int), model.structure), motion
 
 
@@ -349,9 +357,11 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
     if m == 0:
         raise InputError("the orbit has no crossings: there is no basic-mapping chain (no-impact motion)")
     p = orbit.params
-    # rotate to start at a dD21 crossing, as the paper does
+    # rotate to start where mapping_structure does (a dD21 crossing, as the paper does)
     codes = cr[:, 3].astype(int).tolist()
-    start = codes.index(1) if 1 in codes else 0
+    up = [c for c in codes if c % 2 == 1]
+    start = codes.index(min(up)) if up else 0
+    lab = model_labels(as_model(p).structure)
     order = [(start + i) % m for i in range(m)]
     names, jacs = [], []
     prod = np.eye(2)
@@ -366,11 +376,9 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
         cm = compiled(p)
         J = section_jacobian(res.tangent[0], v0, cm.subset_accel(p, int(a[3]), t0, v0, "target"), v1,
                              cm.subset_accel(p, int(b[3]), t1, v1, "source"))
-        dep, arr = SUBSET_NAMES[int(a[3])], SUBSET_NAMES[int(b[3])]
-        from ...symbolic.model import MAPPING_BY_ENDS
-
-        mp = MAPPING_BY_ENDS.get((dep, arr))
-        names.append(mp.name if mp else f"?({dep}->{arr})")
+        dep, arr = lab.subsets[int(a[3])], lab.subsets[int(b[3])]
+        mp = lab.mappings.get((dep, arr))
+        names.append(mp if mp else f"?({dep}->{arr})")
         jacs.append(J)
         prod = J @ prod
     ev = np.linalg.eigvals(prod)

@@ -22,7 +22,8 @@ from ...errors import InputError, NumericalFault
 from ...codegen import compiled
 from ...model.convert import as_model
 from ...params import GearParams
-from ..engine.flow import STATUS_NAMES, _check_count, _check_state, run_batch
+from ..engine.flow import _check_count, _check_state, run_batch
+from ...status import OK, status_label
 
 
 @runtime_checkable
@@ -80,8 +81,8 @@ class StroboscopicMap:
         out = res.final[:, :d]
         jac = res.tangent if tangent else None
         if single:
-            return out[0].copy(), (jac[0].copy() if tangent else None), STATUS_NAMES[int(res.status[0])]
-        return out.copy(), (jac.copy() if tangent else None), [STATUS_NAMES[int(s)] for s in res.status]
+            return out[0].copy(), (jac[0].copy() if tangent else None), status_label(res.status[0])
+        return out.copy(), (jac.copy() if tangent else None), [status_label(s) for s in res.status]
 
     def __call__(self, x) -> np.ndarray:
         """P^n(x)."""
@@ -122,9 +123,9 @@ class BoundaryMap:
         ub = float(cm.bounds(p)[0])
         res = run_batch(p, (ub, v), n_transient=0, n_record=self.max_periods, tangent=tangent,
                         stop_code=1, stop_count=self.n, start_time=np.array([tau]))
-        status = STATUS_NAMES[int(res.status[0])]
+        status = status_label(res.status[0])
         t1 = float(res.final[0, 2])
-        if status != "ok" or not (res.final[0, 0] == ub):
+        if status != OK or not (res.final[0, 0] == ub):
             raise NumericalFault(
                 f"no return to dD21 within {self.max_periods} periods from (tau={tau}, v={v})"
             )

@@ -19,6 +19,7 @@ import numpy as np
 from ...errors import InputError
 from ...params import GearParams
 from ..engine.flow import simulate
+from ...status import OK
 
 #: Samples per forcing period of the spectrum (frequencies up to SAMPLES / 2 omega).
 SAMPLES_PER_PERIOD = 256
@@ -98,7 +99,7 @@ def response_spectrum(params: GearParams, x0=(0.0, 0.0), *, transient: int = 300
     """
     tr = simulate(params, x0, transient=transient, periods=periods, theta=theta,
                   samples_per_period=SAMPLES_PER_PERIOD)
-    if tr.status != "ok":
+    if tr.status != OK:
         raise InputError(f"the trajectory did not finish ({tr.status}); no spectrum")
     T = params.period
     t0 = theta / params.omega + transient * T

@@ -45,6 +45,7 @@ from scipy.integrate import solve_ivp
 
 from ...codegen import compiled
 from ...errors import InputError, NumericalFault
+from ...labels import CODES_PER_ELEMENT, TRANSITION_OFFSET
 from ...model.convert import as_model
 from ...model.spec import Model
 from ...params import GearParams
@@ -90,8 +91,8 @@ def _make_event(delta: Callable, c: float, sigma: float) -> Callable:
 
 
 #: Branch of an element: 0 '+' (delta > b+), 1 '0' (gap), 2 '-' (delta < -b-); a change of
-#: branch (old, new) has the subset code 4 e + _OFFSET[(old, new)].
-_OFFSET = {(0, 1): 0, (1, 0): 1, (1, 2): 2, (2, 1): 3}
+#: branch (old, new) has the subset code 4 e + _OFFSET[(old, new)] (the shared vocabulary).
+_OFFSET = TRANSITION_OFFSET
 
 
 class _Boundary:
@@ -225,7 +226,7 @@ class _System:
                 crossings.append((te, float(ye[0]), float(ye[1]), self.subset[(r, new)]))
             else:
                 w = self.place[face.element]
-                code = 4 * face.element + _OFFSET[((r // w) % 3, (new // w) % 3)]
+                code = CODES_PER_ELEMENT * face.element + _OFFSET[((r // w) % 3, (new // w) % 3)]
                 crossings.append((te, ye.copy(), face.element, code, self.subset[code]))
         self.put(ye, face, face.c + (face.sigma if new == r else -face.sigma) * RESTART_OFFSET)
         return new

@@ -95,6 +95,7 @@ from mpmath import mp, mpf
 from mpmath.libmp import from_man_exp, to_fixed
 
 from ...errors import InputError, NumericalFault
+from ...labels import BRANCH_LETTERS, CODES_PER_ELEMENT, TRANSITION_OFFSET
 from ...model.convert import as_model
 from ...model.spec import Model, Structure
 from ...params import GearParams
@@ -253,7 +254,7 @@ def _harmonic_coefficients(mean: mpf, terms: Iterable[tuple[int, mpf, mpf]], H: 
     return c
 
 
-_LABEL = "p0m"
+_LABEL = "".join(BRANCH_LETTERS)  # p (drive contact), 0 (gap), m (back side)
 
 
 def precise_tables(params: Any) -> PreciseTables:
@@ -524,8 +525,9 @@ class _Face:
         return mpmath.fdot([(a, v) for a, v in zip(self.a, vec) if a != 0])
 
 
-#: Branch changes of an element (old, new) -> the code offset (code = 4 e + offset, n > 1).
-_OFFSET = {(0, 1): 0, (1, 0): 1, (1, 2): 2, (2, 1): 3}
+#: Branch changes of an element (old, new) -> the code offset (code = 4 e + offset, n > 1;
+#: the shared vocabulary).
+_OFFSET = TRANSITION_OFFSET
 
 
 class _Model:
@@ -576,7 +578,7 @@ class _Model:
                             continue
                         side = "p" if 0 in (b, nb) else "m"
                         c = bp if side == "p" else -bm
-                        code = 4 * e + _OFFSET[(b, nb)]
+                        code = CODES_PER_ELEMENT * e + _OFFSET[(b, nb)]
                         name = f"dB{e + 1}{side}{_LABEL[b]}{_LABEL[nb]}"
                         bl.append(_Face(le, c, sigma, r + (nb - b) * w, code, name, e, e))
                 self.region_bounds.append(tuple(bl))

@@ -87,9 +87,13 @@ def classify(motion: str, lambda1: float) -> str:
 
     >>> classify("single-sided", 0.02), classify("single-sided", -0.02)
     ('chaotic', 'single-sided')
+    >>> classify("mesh single-sided, stop no-contact", -0.02)
+    'mesh single-sided, stop no-contact'
     """
     if np.isfinite(lambda1) and lambda1 > CHAOS_THRESHOLD:
         return "chaotic"
+    if " " in motion:  # a model of several elements: its classes by element, "mesh single-sided, ..."
+        return motion
     return motion if motion in ("no-impact", "single-sided", "double-sided") else "other"
 
 

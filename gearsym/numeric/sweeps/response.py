@@ -45,7 +45,9 @@ from ...codegen import compiled
 from ...errors import InputError
 from ...model.clearance import _branch, symbolic_model
 from ...model.convert import as_model, check_parameter
-from ..engine.flow import STATUS_NAMES, _check_count, _check_state, motion_class, run_batch
+from ...labels import INTO
+from ...status import Status
+from ..engine.flow import _check_count, _check_state, motion_of, run_batch
 from ..engine.propagator import build_tables, steps_per_period
 
 #: Sub-steps per period of the dense propagation (0: the kernel's own number, whose tables the
@@ -84,7 +86,7 @@ class ResponseMeasures:
     impacts: dict
     periods: int
     motion: str
-    status: str = "ok"
+    status: str = Status.OK.label
 
     @property
     def u_p2p(self) -> float:
@@ -147,11 +149,12 @@ def _functions(structure) -> _Functions:
     static = sp.lambdify(sm.PARAMS, structure.load[0], "numpy")
     idx = {r.name: i for i, r in enumerate(sm.regions)}
     impact, sreg = {}, {}
+    several = len(structure.elements) > 1
     for s in sm.subsets:
         a, b = idx[s.source], idx[s.target]
         sreg[s.code] = (a, b)
-        if contact[b] and not contact[a]:
-            impact[s.code] = s.name
+        if s.direction == INTO:  # an element comes into contact (for the paper: from D2)
+            impact[s.code] = f"{structure.elements[s.element].name} {s.side} ({s.name})" if several else s.name
     return _Functions(tuple(acc), tuple(frc), np.array(contact), static, impact, sreg)
 
 
@@ -224,13 +227,13 @@ def response_measures(params, x0, periods: int = 1, *, theta: float = 0.0, trans
     cap = 64 * (periods + transient) + 64
     res = run_batch(model, x, n_transient=transient, n_record=periods, theta=theta, tables=tab,
                     dense_output=True, cross_capacity=cap)
-    status = STATUS_NAMES[int(res.status[0])]
+    st = Status.from_code(res.status[0])
     T = model.period
     t0 = theta / model.omega + transient * T
     nan = float("nan")
-    if status != "ok" or res.n_cross[0] > res.crossings.shape[1]:
+    if not st.is_ok or res.n_cross[0] > res.crossings.shape[1]:
         return ResponseMeasures(nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, {}, periods,
-                                motion_class(int(res.visited[0])), status if status != "ok" else "overflow")
+                                motion_of(model, int(res.visited[0]))[0], st.label)
     dense = res.dense[0]
     if transient:
         start = dense[dense[:, 0] < t0 + 1e-9 * T][-1:] if transient else None
@@ -299,7 +302,7 @@ def response_measures(params, x0, periods: int = 1, *, theta: float = 0.0, trans
         u_rms_ac=math.sqrt(max(u_sq - u_mean * u_mean, 0.0)), force_max=fmax, force_min=fmin,
         force_mean=f_mean, force_rms=math.sqrt(f_sq), static_force=static,
         dynamic_factor=fmax / static if static != 0 else float("nan"), contact_fraction=contact,
-        impacts=impacts, periods=periods, motion=motion_class(int(res.visited[0])))
+        impacts=impacts, periods=periods, motion=motion_of(model, int(res.visited[0]))[0])
 
 
 def _extremum(fn, vals, region, a, ja, jb, h, samples, sign) -> float:
@@ -442,7 +445,7 @@ def _sweep_branches(base, param, values, sweep, transient, record, executor, pro
             x = s.points[i, -1]
             per = int(s.period[i])
             model = base.with_(**{param: float(s.values[i])})
-            if not np.all(np.isfinite(x)) or s.status[i] != "ok":
+            if not np.all(np.isfinite(x)) or s.status[i] != Status.OK.label:
                 ms.append(_failed(str(s.status[i])))
                 continue
             ms.append(response_measures(model, x, per if per else APERIODIC_PERIODS))
@@ -494,7 +497,7 @@ def continued_branch(base, param, start, stop, *, period: int = 1, step: float =
         em = response_measures(base.with_(**{param: float(e.value)}), e.fixed_point, e.period)
         d.update({k: _num(em.value(k)) for k in ("u_p2p", "u_rms", "dynamic_factor")})
         events.append(d)
-    msg = res.message if res.status == "ok" else f"{res.status}: {res.message}"
+    msg = res.message if res.status == Status.OK.label else f"{res.status}: {res.message}"
     return ResponseBranch("continued", vals, ms, stab, per, mot), events, msg
 
 

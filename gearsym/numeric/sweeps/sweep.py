@@ -57,8 +57,8 @@ from ...model.convert import as_model, check_parameter, check_params
 from ...model.spec import Model
 from ...params import GearParams
 from ... import defaults as D
-from ..engine.flow import (STATUS_NAMES, _check_count, _check_state, element_motions, motion_class, run_batch,
-                           state_names)
+from ...status import Status, status_label
+from ..engine.flow import _check_count, _check_state, motion_of, run_batch, state_names
 from ..engine.periods import detect_period, detect_periods
 from ..maps.lyapunov import exponents_from_sums
 from .executors import SerialExecutor
@@ -193,7 +193,7 @@ def _batch_arrays(plist: list[GearParams], x0: np.ndarray, transient: int, recor
     pts = res.poincare.copy()
     d = pts.shape[2]
     status = res.status.copy()
-    ok = np.array([STATUS_NAMES[int(s)] == "ok" for s in status])
+    ok = np.array([Status.from_code(s).state_valid for s in status])
     T = res.period
     t_rec = theta / plist[0].omega + transient * T
     for b in np.flatnonzero(~ok):
@@ -255,7 +255,7 @@ def _chunk_sequential(base: dict, param: str, values: np.ndarray, transient: int
         part = _batch_arrays([b.with_(**{param: float(v)})], x, transient, record, lyapunov, theta)
         for k, a in part.items():
             out[k][i] = a[0]
-        ok = STATUS_NAMES[int(part["status"][0])] == "ok"
+        ok = Status.from_code(part["status"][0]).state_valid
         x = part["final"][0] if ok else np.asarray(x0, dtype=float)
     out["engine"] = np.array(ENGINE_FINGERPRINT)
     return out
@@ -431,7 +431,7 @@ class Sweep:
     direction : (N,) "independent", "up" or "down".
     status : (N,) "ok", "diverged" or "chattering".
     period : (N,) detected period of the recorded points (:func:`detect_period`; 0 = none).
-    motion : (N,) motion class (:func:`gearsym.numeric.engine.flow.motion_class`); for n > 1 the
+    motion : (N,) motion class (:func:`gearsym.numeric.engine.flow.motion_of`); for n > 1 the
         combined class of the clearance elements, "mesh single-sided, bearing_p no-contact, ...".
     meta : parameters, mode, sizes, gearsym version, timing, command; for n > 1 also ``state``
         (the component names) and ``elements``.
@@ -714,11 +714,14 @@ def _version() -> str:
 
 
 def _status_names(codes: np.ndarray) -> np.ndarray:
-    return _str_array([STATUS_NAMES[int(c)] for c in np.ravel(codes)]).reshape(np.shape(codes))
+    return _str_array([status_label(c) for c in np.ravel(codes)]).reshape(np.shape(codes))
 
 
-def _motion_names(bits: np.ndarray) -> np.ndarray:
-    return _str_array([motion_class(int(b)) for b in np.ravel(bits)]).reshape(np.shape(bits))
+def _motion_names(base, bits: np.ndarray) -> np.ndarray:
+    flat = np.ravel(np.asarray(bits, dtype=np.int64))
+    kinds, inv = np.unique(flat, return_inverse=True)  # a map has few distinct bit sets
+    names = [motion_of(base, int(b))[0] for b in kinds]
+    return _str_array([names[i] for i in inv]).reshape(np.shape(bits))
 
 
 def _motions(base: GearParams | Model, bits: np.ndarray):
@@ -730,11 +733,13 @@ def _motions(base: GearParams | Model, bits: np.ndarray):
     of the elements' classes), ``element_motion`` (..., E) the class of every element.
     """
     s = as_model(base).structure
-    if s.n == 1:
-        return _motion_names(bits), None, None
+    if s.n == 1 and len(s.elements) == 1:
+        return _motion_names(base, bits), None, None
     names = [e.name for e in s.elements]
     flat = np.ravel(bits)
-    per = [element_motions(int(b), names) for b in flat]
+    kinds, inv = np.unique(flat.astype(np.int64), return_inverse=True)
+    seen = [motion_of(base, int(b))[1] for b in kinds]
+    per = [seen[i] for i in inv]
     elem = _str_array([c for m in per for c in m.values()]).reshape(np.shape(bits) + (len(names),))
     combined = _str_array([", ".join(f"{k} {v}" for k, v in m.items()) for m in per])
     return combined.reshape(np.shape(bits)), elem, _str_array(names)
@@ -891,7 +896,7 @@ def bifurcation_sweep(
                 if pos == 0:
                     start = x0t
                 else:
-                    last_ok = STATUS_NAMES[int(prev["status"][-1])] == "ok"
+                    last_ok = Status.from_code(prev["status"][-1]).state_valid
                     start = tuple(float(v) for v in prev["final"][-1]) if last_ok else x0t
                 a, b = sl[pos]
                 return (bd, param, order[a:b], transient, record, lyapunov, start, x0t, theta)
