@@ -26,6 +26,8 @@ class Status(enum.IntEnum):
     CROSS_OVERFLOW = 3
     NOT_CONVERGED = 10
     LOST_BRANCH = 11
+    TURNED_BACK = 12
+    NOT_SETTLED = 13
 
     @property
     def label(self) -> str:
@@ -45,8 +47,9 @@ class Status(enum.IntEnum):
     @property
     def state_valid(self) -> bool:
         """The trajectory's states (Poincaré points, final state, tangent) are right: OK, or a
-        crossing record that ran out of room (the integration itself went on)."""
-        return self in (Status.OK, Status.CROSS_OVERFLOW)
+        crossing record that ran out of room (the integration itself went on), or points that
+        have not settled onto their orbit (no period is claimed)."""
+        return self in (Status.OK, Status.CROSS_OVERFLOW, Status.NOT_SETTLED)
 
     @property
     def is_fault(self) -> bool:
@@ -77,7 +80,11 @@ _INFO = {
     Status.CROSS_OVERFLOW: ("crossings-truncated", "more crossings than the crossing record holds: the states "
                             "are right, the list of crossings is cut"),
     Status.NOT_CONVERGED: ("not-converged", "the iteration or the running average did not converge"),
-    Status.LOST_BRANCH: ("lost-branch", "the corrector did not converge: the branch was lost"),
+    Status.LOST_BRANCH: ("lost", "the corrector did not converge: the branch was lost"),
+    Status.TURNED_BACK: ("turned-back", "the branch turned back at a fold before the end value: a "
+                         "legitimate end, covering part of the range"),
+    Status.NOT_SETTLED: ("not-settled", "the Poincaré points repeat but are still converging onto their "
+                         "orbit: no period is reported"),
 }
 
 #: The kernels' integer codes (plain ints, for numba).
@@ -92,6 +99,8 @@ DIVERGED = Status.DIVERGED.label
 CHATTERING = Status.CHATTER.label
 NOT_CONVERGED = Status.NOT_CONVERGED.label
 LOST_BRANCH = Status.LOST_BRANCH.label
+TURNED_BACK = Status.TURNED_BACK.label
+NOT_SETTLED = Status.NOT_SETTLED.label
 
 
 def status_label(code) -> str:

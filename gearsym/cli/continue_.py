@@ -12,7 +12,7 @@ import argparse
 from .. import defaults as D
 from ..errors import InputError
 from ..model.convert import check_parameter
-from ..status import OK
+from ..status import OK, TURNED_BACK
 from .common import (add_model_options, add_range_options, add_output_option, add_units_option, check_writable, emit, finite_float, nonnegative_int,
                      params_from, positive_int, state_vector, written)
 
@@ -91,4 +91,5 @@ def run(args: argparse.Namespace) -> int:
         d["files"]["plot"] = str(plot_continuation(res, plot)[0])
         lines.append(written(d["files"]))
     emit(d, args.json, "\n".join(lines))
-    return 0 if res.status == OK else 3
+    # a branch that turns at a fold is a legitimate end (its status and note say so); a lost one is not
+    return 0 if res.status in (OK, TURNED_BACK) else 3

@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         from ..plotting.analysis_basic import plot_trajectory
 
         files["plot"] = str(plot_trajectory(tr, args.plot)[0])
-    if args.spectrum and tr.status == Status.OK.label:
+    if args.spectrum and Status.from_label(tr.status).state_valid:
         from ..numeric.maps.spectrum import response_spectrum
         from ..plotting.analysis_basic import plot_spectrum
 
@@ -101,11 +101,13 @@ def run(args: argparse.Namespace) -> int:
         out["physical"] = scaling.trajectory_block(params, tr)
         if physical:
             text += "\n" + scaling.inputs_line(params) + "\n" + scaling.trajectory_line(out["physical"])
+    if tr.message:  # not settled: no period claimed, and what to do
+        text += "\nnote: " + tr.message
     if files:
         text += "\n" + written(files)
     emit(out, args.json, text)
     st = Status.from_label(tr.status)
-    if not st.is_ok:
+    if st.is_fault:
         import sys
 
         from ..numeric.engine.flow import BLOWUP
@@ -113,4 +115,4 @@ def run(args: argparse.Namespace) -> int:
         why = (f"{st.message} (|u| or |u'| > {BLOWUP:g} by t = {tr.final_time:.6g}); "
                "with xi = 0 the forcing can be resonant: use xi > 0" if st is Status.DIVERGED else st.message)
         sys.stderr.write(f"gearsym simulate: numerical fault ({tr.status}): {why}\n")
-    return 0 if st.is_ok else 3
+    return 0 if st.state_valid else 3

@@ -31,7 +31,7 @@ from ...model.spec import Model
 from ...params import GearParams
 from ...status import Status
 from ...symbolic.model import BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
-from .periods import detect_period
+from .periods import detect_period, settling
 from .propagator import PropagatorTables, build_tables
 from . import kernel as _k
 
@@ -529,11 +529,14 @@ class Trajectory:
         for a model of several elements ``"mesh single-sided, stop no-contact"``.
     mapping : mapping structure of one period of the motion (:func:`mapping_structure`) over the
         detected period; "aperiodic" when the Poincaré points do not repeat.
-    period : detected period of the Poincaré points (:func:`detect_period`), 0 if none.
+    period : detected period of the Poincaré points (:func:`detect_period`), 0 if none or if the
+        points have not settled there (status ``not-settled``, see ``message``).
     period_mappings : the mapping structure of every recorded period, in order.
     status : "ok", "diverged" or "chattering" (:class:`gearsym.status.Status` labels).
     final_state, final_time : where the integration ended.
     element_classes : the motion class of every clearance element.
+    message : why the status is not "ok" when that is not a fault (``not-settled``: the points
+        repeat but are still converging, :func:`gearsym.numeric.engine.periods.settling`).
     """
 
     params: GearParams | Model
@@ -554,6 +557,7 @@ class Trajectory:
     elements: dict[str, str] | None = field(default=None)
     deflection_range: dict[str, tuple[float, float]] | None = field(default=None)
     element_classes: dict[str, str] | None = field(default=None)
+    message: str = ""
 
     @property
     def dimension(self) -> int:
@@ -611,6 +615,7 @@ class Trajectory:
                     for i, c in enumerate(self.crossings) if i >= self.crossings.shape[0] - max_points
                 ],
                 "status": self.status,
+                **({"message": self.message} if self.message else {}),
                 "params": dict(zip(m.parameters, m.values)),
             }
         m = as_model(self.params)
@@ -633,11 +638,28 @@ class Trajectory:
             "period": self.period,
             "crossings": crossings,
             "status": self.status,
+            **({"message": self.message} if self.message else {}),
             "params": self.params.as_dict(),
         }
         if several:
             out["element_motion"] = dict(self.element_classes or {})
         return out
+
+
+def _settled_period(poincare: np.ndarray, p_det: int, st: Status) -> tuple[int, str, str]:
+    """(period, status, note) of a run's Poincaré points: the detected period only when the points
+    also stay there (:func:`gearsym.numeric.engine.periods.settling`), else 0 with status
+    ``not-settled`` and a hint.  The sweeps keep the bare detector."""
+    if not p_det or not st.is_ok:
+        return p_det, st.label, ""
+    s = settling(poincare, p_det)
+    if s["settled"]:
+        return p_det, st.label, ""
+    note = (f"the Poincaré points repeat every {p_det} period(s) to {s['distance']:.1e} but still "
+            f"contract by {s['rho']:.3f} per period (about {s['remaining']:.1e} still to travel), so "
+            "they have not settled and no period is reported (the mapping shown is over those "
+            f"{p_det}); give a longer --transient, or find the orbit with 'gearsym orbit'")
+    return 0, Status.NOT_SETTLED.label, note
 
 
 def _period_codes(crossings: np.ndarray, t_start: float, period: float, n: int) -> list[list[int]]:
@@ -715,6 +737,7 @@ def simulate(
         mapping = mapping_structure([c for codes in per[-p_det:] for c in codes], s)
     else:
         mapping = "aperiodic" if n_ok and st.is_ok else ""
+    p_det, status, note = _settled_period(poincare, p_det, st)
     motion, per_element = motion_of(model, int(res.visited[0]))
     samples = np.zeros((0, 3))
     if samples_per_period:
@@ -741,6 +764,7 @@ def simulate(
         final_time=float(res.final[0, 2]),
         monodromy=res.tangent[0].copy() if tangent else None,
         element_classes=per_element,
+        message=note,
     )
 
 
@@ -816,6 +840,7 @@ def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples
         mapping = crossing_sequence([c for codes in per[-p_det:] for c in codes], s)
     else:
         mapping = "aperiodic" if n_ok and st.is_ok else ""
+    p_det, status, note = _settled_period(poincare, p_det, st)
     samples = np.zeros((0, 1 + d))
     if samples_per_period:
         samples = res.dense[0]
@@ -845,4 +870,5 @@ def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples
         element_classes=element_motions(res.visited[0], names),
         deflection_range={k: (float(res.u_min[0, e]), float(res.u_max[0, e]))
                           for e, k in enumerate(names)},
+        message=note,
     )

@@ -64,3 +64,52 @@ def detect_period(points: np.ndarray, tol: float = PERIOD_TOL, max_period: int =
     if pts.ndim != 2 or pts.shape[0] < 2:
         return 0
     return int(detect_periods(pts[None], tol, max_period)[0])
+
+
+#: A repeat distance at or below this is rounding (the points stay put).
+SETTLED_FLOOR = 5e-5 * PERIOD_TOL
+#: The largest distance the points may still travel, as a fraction of the repeat tolerance.
+SETTLED_FRACTION = 0.05
+
+
+def settling(points: np.ndarray, period: int, tol: float = PERIOD_TOL) -> dict:
+    """Whether points that repeat with ``period`` (:func:`detect_period`) stay there.
+
+    The repeat distances ``d_k = |x_{k+p} - x_k|`` of a motion still converging onto its orbit
+    shrink like ``rho^k`` (rho per forcing period: the modulus of the orbit's leading
+    multiplier); the points then still travel about ``d_last rho / (1 - rho)`` (a geometric tail,
+    an upper bound for a focus, whose distances shrink at the same rate).  They are *settled*
+    when ``d_last`` is rounding (<= :data:`SETTLED_FLOOR`) or that remaining travel is at most
+    :data:`SETTLED_FRACTION` times ``tol``, which is below the distance at which the smallest
+    period would already repeat: a stable focus reached only part way, whose spiral makes the
+    points repeat every ~p periods, is not reported with that spurious period.  ``rho`` is fitted
+    to the logarithms of the last half of the distances.
+
+    Returns ``{"settled", "distance" (d_last), "rho", "remaining"}``.
+
+    >>> mu = 0.949 * np.exp(2j * np.pi / 3.1)          # a stable focus, rotating 1/3.1 per period
+    >>> z = 3e-6 * mu ** np.arange(60)                 # converging onto the fixed point 0
+    >>> pts = np.c_[z.real, z.imag]
+    >>> p = detect_period(pts)
+    >>> p, settling(pts, p)["settled"], round(settling(pts, p)["rho"], 2)
+    (3, False, 0.95)
+    >>> settling(np.array([[0.5, 0.1], [0.7, -0.2]] * 10), 2)["settled"]
+    True
+    """
+    pts = np.asarray(points, dtype=float)
+    p = int(period)
+    if not 0 < p < len(pts):
+        raise InputError(f"period={period!r} must be in 1 .. {len(pts) - 1} (the points repeat)")
+    d = np.max(np.abs(pts[p:] - pts[:-p]), axis=1)
+    last = float(d[-1])
+    if last <= SETTLED_FLOOR:
+        return {"settled": True, "distance": last, "rho": 0.0, "remaining": 0.0}
+    tail = d[len(d) // 2:]
+    pos = tail > 0
+    if pos.sum() < 2:
+        return {"settled": False, "distance": last, "rho": float("nan"), "remaining": float("inf")}
+    k = np.arange(tail.size)[pos]
+    rho = float(np.exp(np.polyfit(k, np.log(tail[pos]), 1)[0]))
+    remaining = last * rho / (1.0 - rho) if rho < 1.0 else float("inf")
+    return {"settled": remaining <= SETTLED_FRACTION * tol, "distance": last, "rho": rho,
+            "remaining": remaining}

@@ -63,7 +63,7 @@ from ...params import GearParams
 from ..engine.flow import _check_count, _check_state, model_labels, run_batch, state_names
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
 from ...labels import CODES_PER_ELEMENT, boundary_label, code_element
-from ...status import LOST_BRANCH, OK
+from ...status import LOST_BRANCH, OK, TURNED_BACK
 
 #: Parameters that enter only the forcing weights (one batch evaluates several values at once).
 FORCING_PARAMS = ("f_av", "f_e", "phi")
@@ -118,7 +118,9 @@ class ContinuationResult:
     base : the GearParams the other parameters are taken from.
     branch : list of BranchPoint (all branches of a cascade, in the order computed).
     events : list of BifurcationEvent, in the order found.
-    status : "ok" or "lost-branch" (then ``last_good`` is the last converged point).
+    status : "ok", "turned-back" (the branch turned at a fold before ``stop``; ``message`` gives
+        the covered range and how to follow the other side) or "lost" (the corrector failed;
+        ``last_good`` is the last converged point).
     message : what happened, in words.
     feigenbaum : ratios of successive period-doubling intervals (cascade).
     """
@@ -330,6 +332,20 @@ def ns_detail(mu) -> dict:
     return {"modulus": float(abs(m)), "angle": float(np.angle(m))}
 
 
+def _turned_back(prob: _Problem, points: list, events: list, start: float, stop: float) -> str:
+    """What a branch that turned back covered, where it turned, and how to go on beyond."""
+    vals = [float(p.value) for p in points]
+    folds = [e.value for e in events if e.type == "fold"]
+    far = max(vals) if stop > start else min(vals)
+    turn = folds[-1] if folds else far
+    name = prob.param
+    return (f"the period-{prob.n} branch turned back at a fold near {name}={turn:.6g} before reaching "
+            f"{stop:g}: it covers {name} in [{min(vals):.6g}, {max(vals):.6g}] of the requested "
+            f"[{min(start, stop):g}, {max(start, stop):g}]; beyond the fold the orbit is another one: "
+            f"follow it from the other end (--from {stop:g} --to {turn:.6g}), or find it with "
+            f"'gearsym orbit' or 'simulate' at {name}={stop:g}")
+
+
 def _grazing_detail(prob: _Problem, y, before: str = "", after: str = "", y_after=None) -> dict:
     """Which extremum of u touches which boundary at the located grazing point (n = 1); for
     n > 1 which elements' crossings appear or disappear between the two crossing sequences
@@ -401,6 +417,7 @@ def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, star
         t = -t
     y, Mk = np.array(y0, float), M
     pk = prob.point(y, Mk)
+    first, first_event = len(branch), len(events)
     branch.append(pk)
     pds = []
     for _ in range(max_points):
@@ -440,7 +457,7 @@ def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, star
             return OK, "", yn, Mn, pds
         if (yn[-1] - start) * direction < -abs(step):
             branch.append(pn)
-            return OK, f"the branch turned back past the start value (period {prob.n})", yn, Mn, pds
+            return TURNED_BACK, _turned_back(prob, branch[first:], events[first_event:], start, stop), yn, Mn, pds
         branch.append(pn)
         y, t, Mk, pk = yn, tn, Mn, pn
         ds = min(ds * 1.5, ds_max)
@@ -588,7 +605,8 @@ def continue_orbit(
 
     Returns
     -------
-    ContinuationResult (status "lost-branch" with ``last_good`` when the corrector fails).
+    ContinuationResult (status "lost" with ``last_good`` when the corrector fails, "turned-back"
+    when the branch turns at a fold before ``stop``).
 
     Example
     -------

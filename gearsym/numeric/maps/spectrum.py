@@ -19,7 +19,7 @@ import numpy as np
 from ...errors import InputError
 from ...params import GearParams
 from ..engine.flow import simulate
-from ...status import OK
+from ...status import Status
 
 #: Samples per forcing period of the spectrum (frequencies up to SAMPLES / 2 omega).
 SAMPLES_PER_PERIOD = 256
@@ -99,7 +99,7 @@ def response_spectrum(params: GearParams, x0=(0.0, 0.0), *, transient: int = 300
     """
     tr = simulate(params, x0, transient=transient, periods=periods, theta=theta,
                   samples_per_period=SAMPLES_PER_PERIOD)
-    if tr.status != OK:
+    if not Status.from_label(tr.status).state_valid:
         raise InputError(f"the trajectory did not finish ({tr.status}); no spectrum")
     T = params.period
     t0 = theta / params.omega + transient * T
