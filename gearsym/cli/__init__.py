@@ -51,6 +51,8 @@ exit status:
   2  bad input: one line on stderr naming the value and what is allowed; nothing written
   3  numerical fault: no trustworthy result (unbounded growth, shooting did not converge,
      continuation stopped); the partial result is printed
+  130  interrupted (Ctrl-C): the files finished before it are kept and named (a sweep's
+       chunks: --resume finishes it), none is left half-written
   143  stopped by SIGTERM after writing the chunk being computed (--resume finishes it)
 
 Run 'gearsym COMMAND --help' for a command's options."""
@@ -169,7 +171,9 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.write(f"gearsym: {exc}\n")
         return EXIT_STOPPED
     except KeyboardInterrupt:
-        sys.stderr.write("gearsym: interrupted; finished work is kept on disk\n")
+        from .common import interrupted_message
+
+        sys.stderr.write(f"gearsym: {interrupted_message()}\n")
         return 130
 
 

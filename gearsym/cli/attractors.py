@@ -13,8 +13,8 @@ from __future__ import annotations
 import argparse
 
 from .. import defaults as D
-from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit,
-                     finite_float, initial_state, nonnegative_int, params_from, positive_int, written)
+from .common import (add_model_options, add_force_option, add_output_option, add_state_options, emit,
+                     finite_float, guard_new_file, initial_state, nonnegative_int, params_from, positive_int, written)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -37,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"Poincaré points recorded (default {D.ATTRACTORS_RECORD})")
     p.add_argument("--seed", type=int, default=None, help="random initial states with this seed instead of a grid")
     add_output_option(p, "--plot", "write the basin-of-attraction figure")
+    add_force_option(p, results=False)
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -52,7 +53,7 @@ def _values(params) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..numeric.maps.attractors import find_attractors
 
-    plot = check_writable(args.plot, "--plot") if args.plot else None
+    plot = guard_new_file(args.plot, "--plot", args.force) if args.plot else None
     params = params_from(args)
     x0 = initial_state(args, params)
     s = find_attractors(params, grid=args.grid, u_range=tuple(args.u_range), v_range=tuple(args.v_range),

@@ -7,7 +7,7 @@ import sys
 import tempfile
 
 from .. import defaults as D
-from .common import OutputFile, add_config_option, add_force_option, check_writable, guard_output, positive_int, written
+from .common import OutputFile, add_config_option, add_force_option, check_writable, guard_new_file, guard_output, positive_int, written
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -57,7 +57,8 @@ def run(args: argparse.Namespace) -> int:
     report_path = check_writable(args.write_report, "--write-report") if args.write_report else None
     if report_path is not None:
         guard_output(report_path, "benchmarks", args.force, "--write-report")
-    fig_path = check_writable(args.work_precision, "--work-precision") if args.work_precision else None
+    fig_path = (guard_new_file(args.work_precision, "--work-precision", args.force)
+                if args.work_precision else None)
     with tempfile.TemporaryDirectory(prefix="gearsym-ref-") as work:
         # a bad --against fails here, before anything runs
         ref_tree = resolve_reference(args.against, work) if args.against else None

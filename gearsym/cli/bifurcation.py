@@ -25,6 +25,7 @@ from .common import (
     add_output_option,
     check_writable,
     emit,
+    guard_new_file,
     guard_output,
     guard_resume,
     initial_state,
@@ -59,7 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_executor_options(p)
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from the chunks in <out>.chunks/")
-    add_force_option(p)
+    add_force_option(p, resume=True)
     add_units_option(p)
     p.add_argument("--chunk-size", type=positive_int, default=None, metavar="N",
                    help="values per chunk (scheduling/checkpoint unit; default 50)")
@@ -93,14 +94,15 @@ def check_param(name: str, option: str = "--param", base=None) -> str:
 
 def check_outputs(out: str | None, plot: str | None, resume: bool, force: bool = False,
                   kind: str = "sweep") -> tuple[Path | None, Path | None]:
-    """Validate --out (a .npz in a writable folder, never another file), --plot and --resume."""
+    """Validate --out (a .npz in a writable folder, never another file), --plot (never an
+    existing file without ``force``) and --resume."""
     out_p = plot_p = None
     if out is not None:
         out_p = check_writable(out, "--out")
         if out_p.suffix != ".npz":
             raise InputError(f"--out {out!r} must end in .npz (the metadata goes to the .json beside it)")
     if plot is not None:
-        plot_p = check_writable(plot, "--plot")
+        plot_p = guard_new_file(plot, "--plot", force)
         if plot_p.suffix.lower() not in (".png", ".pdf", ".svg"):
             raise InputError(f"--plot {plot!r} must end in .png, .pdf or .svg")
     if resume and out_p is None:

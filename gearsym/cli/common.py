@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from ..fileio import check_writable, check_writable_dir  # noqa: F401 (re-exported for the commands)
+from ..fileio import check_writable, check_writable_dir, guard_new_file  # noqa: F401 (re-exported for the commands)
 from ..model.spec import Model
 from ..model.toml import model_from_table
 from ..params import PARAM_NAMES, GearParams, load_toml
@@ -391,6 +391,9 @@ def apply_config(
 
     Then check the required options (which may come from either).
     """
+    from ..fileio import forget_written
+
+    forget_written()  # the command starts here: what it writes is what a Ctrl-C says it kept
     sub = _subparser(parser, args.command)
     path = getattr(args, "config", None)
     if path:
@@ -444,12 +447,48 @@ def emit(result: dict[str, Any], as_json: bool, text: str | None = None) -> None
         sys.stdout.write(text.rstrip("\n") + "\n")
 
 
-def add_force_option(p: argparse.ArgumentParser) -> None:
-    """--force: the one way to replace an output gearsym did not write (see :func:`guard_output`)."""
-    p.add_argument("--force", action="store_true",
-                   help="replace existing output files that gearsym did not write (its own "
-                        "results of the same kind are replaced without it); with --resume, start "
-                        "afresh when there is nothing to resume")
+def interrupted_message() -> str:
+    """What a Ctrl-C (exit 130) says: the finished files this command wrote, or that it wrote none.
+
+    Chunks of a sweep (in an ``<out>.chunks/`` folder) come with the way to finish the run.
+
+    >>> from ..fileio import forget_written
+    >>> forget_written(); interrupted_message()
+    'interrupted; nothing was written'
+    """
+    from ..fileio import written_files
+
+    files = written_files()
+    if not files:
+        return "interrupted; nothing was written"
+    folders = sorted({str(f.parent) for f in files})
+    text = (f"interrupted; finished work is kept on disk: {len(files)} file"
+            f"{'s' if len(files) > 1 else ''} written, the last {str(files[-1])!r}")
+    chunks = [d for d in folders if d.endswith(".chunks")]
+    if chunks:
+        text += f" (sweep chunks in {chunks[-1]!r}; rerun the command with --resume to finish it)"
+    return text
+
+
+def add_force_option(p: argparse.ArgumentParser, results: bool = True, figures: bool = True,
+                     resume: bool = False) -> None:
+    """--force: the one way to replace an output gearsym did not write (see :func:`guard_output`)
+    or an existing figure (:func:`gearsym.fileio.guard_new_file`).
+
+    The help names what the command writes: ``results`` (files gearsym recognises as its own),
+    ``figures`` (which it cannot recognise, so an existing one always needs --force) and, for a
+    command with ``--resume``, what --force does there.
+    """
+    what = []
+    if results:
+        what.append("output files that gearsym did not write (its own results of the same kind "
+                    "are replaced without it)")
+    if figures:
+        what.append("existing figure files (gearsym cannot tell its own figures from yours)")
+    text = "replace " + " and ".join(what)
+    if resume:
+        text += "; with --resume, start afresh when there is nothing to resume"
+    p.add_argument("--force", action="store_true", help=text)
 
 
 def guard_output(path: str | os.PathLike[str], kind: str, force: bool, what: str = "--out",

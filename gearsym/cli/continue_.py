@@ -13,7 +13,7 @@ from .. import defaults as D
 from ..errors import InputError
 from ..model.convert import check_parameter
 from ..status import OK, TURNED_BACK
-from .common import (add_model_options, add_range_options, add_output_option, add_units_option, check_writable, emit, finite_float, nonnegative_int,
+from .common import (add_model_options, add_range_options, add_force_option, add_output_option, add_units_option, emit, guard_new_file, finite_float, nonnegative_int,
                      params_from, positive_int, state_vector, written)
 
 
@@ -31,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"switch branches at K successive period doublings (default {D.CONTINUE_CASCADE})")
     add_output_option(p, "--plot", "write the branch / multiplier figure")
     add_units_option(p)
+    add_force_option(p, results=False)
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     param, start, stop = rng.param, rng.start, rng.stop
     if start == stop:
         raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")
-    plot = check_writable(args.plot, "--plot") if args.plot else None
+    plot = guard_new_file(args.plot, "--plot", args.force) if args.plot else None
     base = params_from(args, **{param: start})
     guess = state_vector(base, args.guess, "--guess") if args.guess is not None else None
     res = continue_orbit(base, param, start, stop, period=args.period, guess=guess,

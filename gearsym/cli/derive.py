@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="derivations", metavar="DIR", help="output folder (default: derivations)")
     p.add_argument("--no-pdf", action="store_true", help="write the .tex only, do not run LaTeX")
     add_io_options(p)
-    add_force_option(p)
+    add_force_option(p, figures=False)
     p.set_defaults(func=run)
 
 

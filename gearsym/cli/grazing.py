@@ -13,7 +13,7 @@ import argparse
 from .. import defaults as D
 from ..errors import InputError
 from ..model.convert import as_model
-from .common import add_model_options, add_output_option, check_writable, emit, finite_float, params_from, positive_int, written
+from .common import add_model_options, add_force_option, add_output_option, emit, guard_new_file, finite_float, params_from, positive_int, written
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--extremum", choices=("max", "min"), help="which extremum of u touches (default: the closer)")
     p.add_argument("--guess", type=finite_float, nargs=2, metavar=("U", "V"), help="orbit guess for the solver")
     add_output_option(p, "--plot", "write the phase diagram of the trajectories")
+    add_force_option(p, results=False)
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.tol > 0:
         raise InputError(f"--tol {args.tol} must be > 0")
-    plot = check_writable(args.plot, "--plot") if args.plot else None
+    plot = guard_new_file(args.plot, "--plot", args.force) if args.plot else None
     params = params_from(args)
     lines = []
     which = _which(params, args.which)

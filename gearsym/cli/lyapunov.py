@@ -7,7 +7,7 @@ import argparse
 from .. import defaults as D
 from ..numeric.maps.lyapunov import lyapunov_spectrum
 from ..status import NOT_CONVERGED, OK, Status
-from .common import (add_model_options, add_output_option, add_state_options, check_writable, emit, initial_state,
+from .common import (add_model_options, add_force_option, add_output_option, add_state_options, emit, guard_new_file, initial_state,
                      nonnegative_int, params_from, positive_int, written)
 
 
@@ -19,6 +19,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--periods", type=positive_int, default=D.LYAPUNOV_PERIODS,
                    help=f"periods averaged (default {D.LYAPUNOV_PERIODS})")
     add_output_option(p, "--plot", "write the convergence of the exponents")
+    add_force_option(p, results=False)
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -26,7 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     params = params_from(args)
     if args.plot:
-        check_writable(args.plot, "--plot")
+        guard_new_file(args.plot, "--plot", args.force)
     r = lyapunov_spectrum(params, initial_state(args, params), transient=args.transient, periods=args.periods)
     d = r.to_dict()
     if d["exponents"] is None:

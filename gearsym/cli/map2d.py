@@ -47,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_executor_options(p)
     p.add_argument("--resume", action="store_true",
                    help="continue an interrupted run from the chunks in <out>.chunks/")
-    add_force_option(p)
+    add_force_option(p, resume=True)
     p.add_argument("--progress", action="store_true", help="progress bar on stderr even if not a TTY")
     add_units_option(p)
     add_model_options(p)

@@ -9,7 +9,7 @@ from ..numeric.maps.orbits import find_periodic_orbit
 from ..errors import InputError
 from ..model.convert import as_model
 from ..numeric.engine.flow import crossing_counts, state_names
-from .common import (add_model_options, add_output_option, add_units_option, check_writable, emit, finite_float, params_from,
+from .common import (add_model_options, add_force_option, add_output_option, add_units_option, emit, guard_new_file, finite_float, params_from,
                      positive_int, state_vector, written)
 
 
@@ -24,6 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--tol", type=finite_float, default=D.ORBIT_TOL, help=f"residual tolerance (default {D.ORBIT_TOL:g})")
     add_output_option(p, "--plot", "write the orbit's phase portrait and time history")
     add_units_option(p)
+    add_force_option(p, results=False)
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -38,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--tol {args.tol} must be > 0")
     coords = as_model(params).structure.coordinates
     if args.plot:
-        check_writable(args.plot, "--plot")
+        guard_new_file(args.plot, "--plot", args.force)
     guess = state_vector(params, args.guess, "--guess") if args.guess is not None else None
     orb = find_periodic_orbit(params, args.period, guess, theta=args.theta, tol=args.tol)
     d = orb.to_dict()

@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     for name, vals in ((p1, v1), (p2, v2)):
         for v in (vals[0], vals[-1]):
             base.with_(**{name: float(v)})
-    plot_p, out_p = check_plot(args.plot), check_json_out(args.out)
+    plot_p, out_p = check_plot(args.plot, args.force), check_json_out(args.out)
     if out_p is not None:
         out_p = guard_output(out_p, "regimes", args.force)
     chart = regime_chart(base, p1, v1, p2, v2, periods=args.periods, transient=args.transient,

@@ -15,7 +15,7 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true", help="coarser sweeps, same figures (<= 60 s)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     add_io_options(p)
-    add_force_option(p)
+    add_force_option(p, figures=False)
     p.set_defaults(func=run)
 
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from .. import defaults as D
 from ..errors import InputError
-from .common import add_force_option, add_model_options, add_range_options, add_output_option, add_units_option, check_writable, guard_output, emit, finite_float, nonnegative_int, params_from, positive_int
+from .common import add_force_option, add_model_options, add_range_options, add_output_option, add_units_option, check_writable, guard_new_file, guard_output, emit, finite_float, nonnegative_int, params_from, positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -55,11 +55,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def check_plot(path: str | None):
-    """--plot must be a writable .png/.pdf/.svg path."""
+def check_plot(path: str | None, force: bool = False):
+    """--plot must be a writable .png/.pdf/.svg path, not an existing file unless ``force``."""
     if path is None:
         return None
-    p = check_writable(path, "--plot")
+    p = guard_new_file(path, "--plot", force)
     if p.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise InputError(f"--plot {path!r} must end in .png, .pdf or .svg")
     return p
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--from {args.start} equals --to {args.stop}; give an interval")
     for v in (start, stop):
         base.with_(**{param: float(v)})
-    plot_p, out_p = check_plot(args.plot), check_json_out(args.out)
+    plot_p, out_p = check_plot(args.plot, args.force), check_json_out(args.out)
     if out_p is not None:
         out_p = guard_output(out_p, "response", args.force)
     measures = args.measure or ["u_p2p"]

@@ -15,7 +15,7 @@ from .. import defaults as D
 from ..status import Status
 from ..numeric.engine.flow import crossing_counts, simulate, trajectory_samples
 from ..numeric.impacts import trajectory_impacts
-from .common import (add_model_options, add_output_option, add_state_options, add_units_option, check_writable, emit, finite_float,
+from .common import (add_model_options, add_force_option, add_output_option, add_state_options, add_units_option, emit, guard_new_file, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
 
 
@@ -31,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_output_option(p, "--spectrum", "write the amplitude spectrum of u over the recorded periods "
                       "(frequencies in units of omega, sub-harmonics marked)")
     add_units_option(p)
+    add_force_option(p, results=False)
     add_model_options(p)
     p.set_defaults(func=run)
 
@@ -42,9 +43,9 @@ def run(args: argparse.Namespace) -> int:
     scaling = scaling_of(args)
     physical = physical_units(args, scaling)
     if args.plot:
-        check_writable(args.plot, "--plot")
+        guard_new_file(args.plot, "--plot", args.force)
     if args.spectrum:
-        check_writable(args.spectrum, "--spectrum")
+        guard_new_file(args.spectrum, "--spectrum", args.force)
     x0 = initial_state(args, params)
     if len(x0) > 2 and args.spectrum:
         from ..errors import InputError

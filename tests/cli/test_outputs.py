@@ -84,11 +84,15 @@ def test_resume_with_nothing_to_resume(tmp_path, capsys):
     assert rc == 0 and "starting afresh" in err
 
 
-def test_existing_plot_is_replaced_and_said(tmp_path, capsys):
+def test_existing_plot_is_refused_and_replaced_with_force(tmp_path, capsys):
+    """A figure carries no gearsym mark: an existing one is the user's until --force says not."""
     plot = tmp_path / "p.png"
     plot.write_bytes(b"old")
-    rc, _, err = run_cli(capsys, *SWEEP, "--plot", str(plot))
-    assert rc == 0 and "p.png" in _one_line(err) and "replaced" in err
+    rc, stdout, err = run_cli(capsys, *SWEEP, "--plot", str(plot))
+    assert rc == 2 and stdout == "" and "p.png" in _one_line(err) and "--force" in err
+    assert plot.read_bytes() == b"old"
+    rc, _, err = run_cli(capsys, *SWEEP, "--plot", str(plot), "--force")
+    assert rc == 0 and err == ""
     assert plot.read_bytes()[:4] == b"\x89PNG"
 
 
