@@ -382,22 +382,50 @@ def _validate_structural(s: Structure, values: tuple[float, ...]) -> None:
                          f"(eigenvalues {ev.tolist()}); every coordinate needs a positive mass")
     for e, (dirf, bp, bm, s0, harm, cf) in zip(s.elements, chk.elements):
         b_drive, b_back = float(bp(*values)), float(bm(*values))
-        if b_drive < 0 or b_back < 0:
-            raise InputError(f"element {e.name!r}: gap [{-b_back}, {b_drive}] has a negative side; "
-                             "gaps must be >= 0")
+        for side, expr, b in (("drive", e.gap_drive, b_drive), ("back", e.gap_back, b_back)):
+            if b < 0:
+                raise InputError(_named(s, values, expr, b, "must be >= 0", e.name, f"{side}-side gap"))
         if b_drive + b_back <= 0:
             raise InputError(f"element {e.name!r}: the gap has zero width; give a positive gap")
         c = float(cf(*values))
         if c < 0:
-            raise InputError(f"element {e.name!r}: damping {c} must be >= 0")
+            raise InputError(_named(s, values, e.damping, c, "must be >= 0", e.name, "damping"))
         hv = [(m, float(a(*values)), float(p(*values))) for m, a, p in harm]
         kmin = stiffness_minimum(float(s0(*values)), hv)
         if not kmin > 0:
+            read = _reads(s, values, e.stiffness_mean, *(x for h in e.stiffness for x in (h.amplitude, h.phase)))
             raise InputError(f"element {e.name!r}: the mesh stiffness k(t) reaches {kmin:.6g} <= 0 "
-                             "within the period; the stiffness must stay positive")
+                             f"within the period{f' with {read}' if read else ''}; the stiffness "
+                             "must stay positive")
         d = np.asarray(dirf(*values), dtype=float)
         if not np.any(d != 0):
             raise InputError(f"element {e.name!r}: direction {d.tolist()} is zero")
+
+
+def _reads(s: Structure, values: tuple[float, ...], *exprs: sp.Expr) -> str:
+    """``name = value, ...`` of the parameters the expressions read, in the structure's order."""
+    used = set().union(*(sp.sympify(x).free_symbols for x in exprs)) if exprs else set()
+    return ", ".join(f"{n} = {v:g}" for n, sym, v in zip(s.parameters, s.symbols, values) if sym in used)
+
+
+def _named(s: Structure, values: tuple[float, ...], expr: sp.Expr, value: float, rule: str,
+           element: str, quantity: str) -> str:
+    """The message of a bad value of an element, naming what the user wrote: the parameter when
+    ``expr`` is one (``backlash_back = -0.4: must be >= 0 (...)``), else the number, or the
+    expression with the parameters it reads.
+
+    >>> from gearsym.model import gear_model
+    >>> m = gear_model(backlash_back=0.5)
+    >>> _named(m.structure, m.values[:-1] + (-0.4,), m.structure.elements[0].gap_back, -0.4,
+    ...        "must be >= 0", "mesh", "back-side gap")
+    "backlash_back = -0.4: must be >= 0 (the back-side gap of element 'mesh')"
+    """
+    if expr in s.symbols:
+        return (f"{s.parameters[s.symbols.index(expr)]} = {value:g}: {rule} "
+                f"(the {quantity} of element {element!r})")
+    shown = f"{value:g}" if sp.sympify(expr).is_number else f"{expr} = {value:g}"
+    read = _reads(s, values, expr)
+    return f"element {element!r}: the {quantity} {shown} {rule}" + (f" ({read})" if read else "")
 
 
 def rate_scale(model: Model) -> float:

@@ -349,6 +349,10 @@ def _element_form(table: dict, where: str) -> Model:
         if len(gp) != 2:
             raise InputError(f"{w}: gap = {gap!r} must be a number or [drive, back]")
         bp, bm = Ew.entry("gap[0]", gp[0]), Ew.entry("gap[1]", gp[1])
+        for side, v in (("drive", gp[0]), ("back", gp[1])):
+            if not isinstance(v, str) and v < 0:  # a named parameter is checked at its value
+                raise InputError(f"{w}: gap = {gap!r}: the {side} side {v!r} must be >= 0 "
+                                 "(gap = [drive, back], both >= 0, or one number for both)")
         st = el.get("stiffness")
         if not isinstance(st, list) or not st:
             raise InputError(f"{w}: stiffness must be a list [s_0, s_1, ...] (s_0 the mean)")

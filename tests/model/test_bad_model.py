@@ -28,7 +28,12 @@ CASES = [
     ("[model]\nk = [0.1, 1.1]\n", "k(t) reaches"),     # k(t) = 1 - 1.1 < 0 at omega t = pi/2
     ("[model]\nk = [0.99, 0.2]\nk_phase = [0.0, 3.14159]\n", "k(t) reaches"),
     ("[model]\nk1 = 1.2\nk = [0.1]\n", "not both"),
-    ("[model]\nbacklash_back = -0.5\nf_av = 0.1\n", "negative side"),
+    # a bad value is named as the user wrote it: the key and its value (issue 23 item 6)
+    ("[model]\nbacklash_back = -0.4\nf_av = 0.1\n", "backlash_back = -0.4: must be >= 0"),
+    ("[model]\nk = [0.1, 1.1]\n", "with k1 = 0.1, k2 = 1.1"),
+    ("[model]\nk = [0.06]\nbacklash_back = \"-0.4\"\n", "backlash_back = '-0.4' is not a number"),
+    ("[model]\n[model.stiffness]\nform = \"rectangular\"\ncontact_ratio = 1.6\nstiffness_ratio = -1.5\nharmonics = 4\n",
+     "stiffness_ratio = -1.5 must be a positive number"),
     ("[model]\nbacklash_bakc = 0.5\nf_av = 0.1\n", "did you mean 'backlash_back'"),
     ("[model]\nf_avg = 0.1\nk = [0.1]\n", "did you mean 'f_av'"),
     ("[model]\nf_e = [0.25, 0.04]\nphi = [0.0]\n", "phi has 1 values but f_e has 2"),
@@ -64,7 +69,12 @@ CASES = [
     (GOOD_ELEMENT.replace('direction = [1.0]', 'direction = [1.0, 2.0]').format(
         extra_element="", order="1", extra_forcing=""), "direction has 2 values"),
     (GOOD_ELEMENT.replace('gap = [1.0, 0.6]', 'gap = [1.0, -0.6]').format(
-        extra_element="", order="1", extra_forcing=""), "negative side"),
+        extra_element="", order="1", extra_forcing=""), "gap = [1.0, -0.6]: the back side -0.6 must be >= 0"),
+    (GOOD_ELEMENT.replace('gap = [1.0, 0.6]', 'gap = ["b", 0.6]').replace(
+        "omega = 0.61", "omega = 0.61\nparameters = {{ b = -0.3 }}").format(
+        extra_element="", order="1", extra_forcing=""), "b = -0.3: must be >= 0 (the drive-side gap of element 'mesh')"),
+    (GOOD_ELEMENT.replace('damping = 0.048', 'damping = -0.048').format(
+        extra_element="", order="1", extra_forcing=""), "element 'mesh': the damping -0.048 must be >= 0"),
     (GOOD_ELEMENT.replace('stiffness = [1.0, 0.06]', 'stiffness = [0.05, 0.06]').format(
         extra_element="", order="1", extra_forcing=""), "k(t) reaches"),
     (GOOD_ELEMENT.replace('coordinates = ["u"]', 'coordinates = ["u", "u"]').format(
