@@ -39,9 +39,9 @@ def _region_flow(A, t0: float, t1: float) -> np.ndarray:
 
 
 def find_crossings(model, x0=(1.5, 0.0), periods: float = 4.0, min_speed: float = 1e-2) -> dict:
-    """{subset: (tc, u, v)}: the first crossing of each subset with |u'| >= min_speed, and the
-    time since the previous crossing and until the next one (``gap_before``, ``gap_after``),
-    from a baseline run of ``periods`` forcing periods from ``x0`` at t = 0.
+    """{subset: (tc, u, v, before, after)}: the first crossing of each subset with |u'| >=
+    min_speed, the time since the previous crossing (``before``) and until the next one
+    (``after``, inf for the last), from a baseline run of ``periods`` forcing periods from ``x0`` at t = 0.
 
     >>> from gearsym.model import gear_model
     >>> sorted(find_crossings(gear_model(damping="contact", backlash_back=0.6)))

@@ -128,3 +128,72 @@ def test_names_are_read_from_latex_and_markdown():
     assert cited_names(text) == {"gearsym.numeric.discontinuity.verify_discontinuity_map",
                                  "gearsym.numeric.engine"}
     assert cited_names("| [gearsym.cli](gearsym.cli.md) |") == {"gearsym.cli"}
+
+
+# ------------------------------------------------------------------ names the docstrings cite
+
+#: A snake_case name of two or more lowercase words (``model_from_config``): a function, option or
+#: key, not a maths symbol such as ``u_b``, ``dD_ij`` or ``F_static``.
+_CODEISH = re.compile(r"[a-z]{2,}(?:_[a-z0-9]{2,})+$")
+_LITERAL = re.compile(r"``([A-Za-z_]\w*)(?:\([^`]*\))?``")
+_ROLE = re.compile(r":(func|class|meth|mod|data|attr|exc):`~?([\w.]+)`")
+
+
+def _docstrings_and_code_names() -> tuple[list[tuple[str, str, str]], set[str]]:
+    """Every docstring of gearsym (file, owner, text) and every name its code uses: identifiers,
+    attributes, arguments, imports and the words of its string literals (not of docstrings)."""
+    import ast
+
+    docs, names = [], set()
+    for f in sorted((ROOT / "gearsym").rglob("*.py")):
+        tree = ast.parse(f.read_text())
+        doc_nodes = set()
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.Module, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                text = ast.get_docstring(node, clean=False)
+                if text:
+                    doc_nodes.add(id(node.body[0].value))
+                    docs.append((str(f.relative_to(ROOT)), getattr(node, "name", "module"), text))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Name):
+                names.add(node.id)
+            elif isinstance(node, ast.Attribute):
+                names.add(node.attr)
+            elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                names.add(node.name)
+            elif isinstance(node, ast.arg):
+                names.add(node.arg)
+            elif isinstance(node, ast.keyword) and node.arg:
+                names.add(node.arg)
+            elif isinstance(node, ast.alias):
+                names.update((node.asname or node.name).split("."))
+            elif isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in doc_nodes:
+                names.update(re.findall(r"[A-Za-z_]\w*", node.value))
+    return docs, names
+
+
+def test_docstrings_name_only_what_exists():
+    """A function, module or key a docstring names (``model_from_config``, :func:`x`, :mod:`y`)
+    exists: a name the code uses, or an importable module."""
+    docs, names = _docstrings_and_code_names()
+    bad = []
+    for f, owner, text in docs:
+        for m in _LITERAL.finditer(text):
+            if _CODEISH.match(m.group(1)) and m.group(1) not in names:
+                bad.append(f"{f} {owner}: {m.group(0)}")
+        for role, target in _ROLE.findall(text):
+            if role == "mod":
+                package = ".".join(Path(f).with_suffix("").parts[:-1])  # for a relative ``.trains``
+                try:
+                    importlib.import_module(target, package)
+                except ModuleNotFoundError:
+                    bad.append(f"{f} {owner}: :mod:`{target}`")
+            elif target.split(".")[-1] not in names:
+                bad.append(f"{f} {owner}: :{role}:`{target}`")
+    assert not bad, bad
+
+
+def test_a_docstring_naming_a_missing_function_is_found():
+    docs, names = _docstrings_and_code_names()
+    assert "model_from_table" in names and "model_from_config" not in names
+    assert _CODEISH.match("model_from_config") and not _CODEISH.match("u_b") and not _CODEISH.match("dD_ij")

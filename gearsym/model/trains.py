@@ -26,7 +26,7 @@ give (SymPy's simplification; ``delta = u + u_p - u_g``)::
 
 ``beta = 0`` (no clearance) makes that bearing a linear spring ``(kappa/mu) u``; as ``kappa ->
 infinity`` (rigid bearing) ``u_p, u_g = O(1/kappa)`` and the ``u`` equation becomes the paper's
-eq. (7)-(8) (:func:`rigid_bearing_limit`).
+eq. (7)-(8) (checked in ``tests/model/test_trains.py``).
 
 **idler** -- pinion, idler, gear (inertias ``I_1, I_2, I_3``, base radii ``R_1, R_2, R_3``), two
 meshes with backlash at the same mesh frequency: ``p_1 = R_1 theta_1 - R_2 theta_2 - e_1(t)``,
