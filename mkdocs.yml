@@ -1,6 +1,9 @@
 # The documentation site: `pip install -e '.[docs]'`, then `mkdocs serve` (read locally) or
 # `mkdocs build --strict` (what .ci/run does).  Most pages are generated from the code at build
-# time by docs/hooks.py (see docs/generate.py); the build needs no network.
+# time by docs/hooks.py (see docs/generate.py); the build needs no network, and neither do the
+# pages: the maths renderer is MathJax 3.2.2's single-file SVG build (npm package mathjax,
+# es5/tex-svg.js, Apache-2.0, its LICENSE beside it) in docs/javascripts/mathjax/, and the theme
+# loads no web fonts (font: false; tests/test_docs_site.py checks that nothing is fetched).
 site_name: gearsym
 site_description: Symbolic-numeric toolkit for the nonsmooth vibration of a gear pair with backlash
 docs_dir: docs
@@ -18,6 +21,7 @@ theme:
     - content.code.copy
   palette:
     primary: indigo
+  font: false
 
 hooks:
   - docs/hooks.py
@@ -49,7 +53,7 @@ extra_css:
 
 extra_javascript:
   - javascripts/mathjax.js
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+  - javascripts/mathjax/tex-svg.js
 
 plugins:
   - search

@@ -246,3 +246,54 @@ def test_theory_page_has_every_formula_of_the_derivation():
 ])
 def test_griffe_extension_markdown(text, expected):
     assert generate.markdown_docstring(text) == expected
+
+
+# ------------------------------------------------------------------ the site works offline
+
+
+def _external(url: str) -> bool:
+    return bool(re.match(r"^(https?:)?//", url.strip()))
+
+
+def test_the_site_fetches_nothing_from_the_network():
+    """Scripts, stylesheets and fonts of mkdocs.yml are files of docs/ (MathJax vendored, the
+    theme's web fonts off), so the pages opened from disk render their formulas offline."""
+    import yaml
+
+    cfg = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+    assert cfg["theme"].get("font") is False  # Material would load Roboto from Google Fonts
+    assets = [*cfg.get("extra_javascript", []), *cfg.get("extra_css", [])]
+    assets = [a if isinstance(a, str) else a["path"] for a in assets]
+    assert assets and not [a for a in assets if _external(a)], assets
+    for a in assets:
+        assert (ROOT / "docs" / a).is_file(), a
+    renderer = [a for a in assets if a.endswith("tex-svg.js")]
+    assert renderer, "no maths renderer among the site's scripts"
+    assert (ROOT / "docs" / renderer[0]).stat().st_size > 1_000_000  # the build itself, not a loader
+    assert "Apache License" in (ROOT / "docs" / renderer[0]).with_name("LICENSE").read_text()
+    # nor do the site's own scripts and stylesheets pull anything in (url(), @import, loaders)
+    for a in assets:
+        if "mathjax/" in a:
+            continue
+        text = (ROOT / "docs" / a).read_text()
+        assert not re.findall(r"(?:url\(|@import|src\s*=)\s*['\"]?(?:https?:)?//", text), a
+
+
+def test_built_pages_reference_no_external_script_style_or_font():
+    """The built HTML has no <script src> or <link href> off the machine.  The suite does not
+    build the site (mkdocs is the docs extra): give a build's folder in GEARSYM_BUILT_SITE, e.g.
+    after ``mkdocs build --strict -d /tmp/site``; skipped otherwise."""
+    import os
+
+    site = Path(os.environ.get("GEARSYM_BUILT_SITE", "")) if os.environ.get("GEARSYM_BUILT_SITE") else None
+    pages = sorted(site.rglob("*.html")) if site is not None and site.is_dir() else []
+    if not pages:
+        pytest.skip("no built site given (GEARSYM_BUILT_SITE=folder of a mkdocs build)")
+    bad = []
+    for page in pages:
+        html = page.read_text(errors="replace")
+        for tag in re.findall(r"<(?:script|link)\b[^>]*>", html):
+            for url in re.findall(r"\b(?:src|href)=[\"']?([^\"' >]+)", tag):
+                if _external(url) and ("<script" in tag or re.search(r"stylesheet|preload|font", tag)):
+                    bad.append((page.name, url))
+    assert not bad, bad[:5]
