@@ -156,6 +156,23 @@ def _broken(expr: sp.Expr, width: int) -> list[str]:
     return lines
 
 
+def _column(vec: sp.MatrixBase, width: int, settings: dict) -> str:
+    """A column vector as SymPy prints it, each entry wider than ``width`` a sum broken over
+    lines (an ``aligned`` block in its row), so a field of many harmonics stays in the margins.
+
+    >>> _column(sp.Matrix([M.x2, 1]), 72, {})
+    '\\\\left[\\\\begin{matrix}x_{2}\\\\\\\\1\\\\end{matrix}\\\\right]'
+    """
+    rows = []
+    for entry in vec:
+        text = tex(entry, **settings)
+        if isinstance(entry, sp.Add) and _width(text) > width:
+            parts = _broken(entry, width - 3)
+            text = "\\begin{aligned}[t] & " + " \\\\ &\\quad ".join(parts) + " \\end{aligned}"
+        rows.append(text)
+    return "\\left[\\begin{matrix}" + "\\\\".join(rows) + "\\end{matrix}\\right]"
+
+
 def display(obj, **settings) -> str:
     """A display-math block for a SymPy object; long sums of an equation are broken over lines.
 
@@ -166,6 +183,8 @@ def display(obj, **settings) -> str:
         lhs, rhs = tex(obj.lhs, **settings), tex(obj.rhs, **settings)
         if _width(lhs) + _width(rhs) <= _LINE:
             return "\\begin{equation*}\n  " + f"{lhs} = {rhs}" + "\n\\end{equation*}"
+        if _width(lhs) <= 30 and isinstance(obj.rhs, sp.MatrixBase) and obj.rhs.cols == 1:
+            return "\\begin{equation*}\n  " + f"{lhs} = {_column(obj.rhs, _LINE - _width(lhs) - 3, settings)}" + "\n\\end{equation*}"
         if _width(lhs) <= 30 and isinstance(obj.rhs, sp.Add):
             parts = _broken(obj.rhs, _LINE - _width(lhs))
             lines = [f"{lhs} &= {parts[0]}"] + [f"&\\quad {p}" for p in parts[1:]]
