@@ -8,8 +8,11 @@ site_name: gearsym
 site_description: Symbolic-numeric toolkit for the nonsmooth vibration of a gear pair with backlash
 docs_dir: docs
 site_dir: site
-# no site_url: the built pages work opened from disk (file://) as well as served
-use_directory_urls: true
+# no site_url and page.html links instead of page/ (a folder opened from disk is a file
+# listing): the built pages work opened from disk (file://) as well as served.  The search box
+# needs them served (a browser does not let file:// pages read the index; Material's offline
+# plugin would fetch a shim from unpkg.com)
+use_directory_urls: false
 strict: true
 
 theme:

@@ -76,7 +76,8 @@ def on_post_build(config, **kwargs):
     from gearsym.model.toml import SCHEMA
 
     site = Path(config["site_dir"])
-    cli, model = _text(site / "cli" / "index.html"), _text(site / "model" / "index.html")
+    page = "{}/index.html" if config["use_directory_urls"] else "{}.html"
+    cli, model = _text(site / page.format("cli")), _text(site / page.format("model"))
     missing = []
     stack = [build_parser()]
     while stack:

@@ -262,6 +262,7 @@ def test_the_site_fetches_nothing_from_the_network():
 
     cfg = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
     assert cfg["theme"].get("font") is False  # Material would load Roboto from Google Fonts
+    assert cfg.get("use_directory_urls") is False  # a link to page/ opened from disk lists a folder
     assets = [*cfg.get("extra_javascript", []), *cfg.get("extra_css", [])]
     assets = [a if isinstance(a, str) else a["path"] for a in assets]
     assert assets and not [a for a in assets if _external(a)], assets
