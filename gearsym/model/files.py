@@ -28,14 +28,14 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 def load_model(source: Any) -> Model:
     """The :class:`~gearsym.model.spec.Model` of a model file, of a ``[model]`` table, or of a model.
 
+    Bad input (a missing file, invalid TOML, a file with neither table, a bad key or value) is an
+    :class:`~gearsym.errors.InputError` of one line naming it.
+
     Parameters
     ----------
     source : a path (str or path-like) of a TOML file with a ``[model]`` and/or a ``[gear]``
         table; or a dict, read as the ``[model]`` table itself; or a Model (returned as it is) or a
         GearParams (the paper's model at those values).
-
-    Bad input (a missing file, invalid TOML, a file with neither table, a bad key or value) is an
-    :class:`~gearsym.errors.InputError` of one line naming it.
 
     >>> load_model({"f_av": 0.1}).as_dict()
     {'xi': 0.024, 'k1': 0.06, 'omega': 0.61, 'f_e': 0.25, 'f_av': 0.1, 'phi': 0.0}
