@@ -1,12 +1,18 @@
 # The documentation site: `pip install -e '.[docs]'`, then `mkdocs serve` (read locally) or
 # `mkdocs build --strict` (what .ci/run does).  Most pages are generated from the code at build
-# time by docs/hooks.py (see docs/generate.py); the build needs no network.
+# time by docs/hooks.py (see docs/generate.py); the build needs no network, and neither do the
+# pages: the maths renderer is MathJax 3.2.2's single-file SVG build (npm package mathjax,
+# es5/tex-svg.js, Apache-2.0, its LICENSE beside it) in docs/javascripts/mathjax/, and the theme
+# loads no web fonts (font: false; tests/test_docs_site.py checks that nothing is fetched).
 site_name: gearsym
 site_description: Symbolic-numeric toolkit for the nonsmooth vibration of a gear pair with backlash
 docs_dir: docs
 site_dir: site
-# no site_url: the built pages work opened from disk (file://) as well as served
-use_directory_urls: true
+# no site_url and page.html links instead of page/ (a folder opened from disk is a file
+# listing): the built pages work opened from disk (file://) as well as served.  The search box
+# needs them served (a browser does not let file:// pages read the index; Material's offline
+# plugin would fetch a shim from unpkg.com)
+use_directory_urls: false
 strict: true
 
 theme:
@@ -18,6 +24,7 @@ theme:
     - content.code.copy
   palette:
     primary: indigo
+  font: false
 
 hooks:
   - docs/hooks.py
@@ -49,7 +56,7 @@ extra_css:
 
 extra_javascript:
   - javascripts/mathjax.js
-  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+  - javascripts/mathjax/tex-svg.js
 
 plugins:
   - search
