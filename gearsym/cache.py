@@ -17,7 +17,10 @@ The directory is, in this order:
 It is created user-only (mode 0700).  Its parts:
 
 * ``numba/`` -- numba's compiled kernels (numba's own index and files; an explicit
-  ``$NUMBA_CACHE_DIR`` of the user's wins over it).
+  ``$NUMBA_CACHE_DIR`` of the user's wins over it);
+* ``models/`` -- compiled models (:mod:`gearsym.model.stored`: generated source, tables and the
+  structure-level results of a model, JSON with a checksum, user-only files), so that a command
+  on a model derived before needs no SymPy.
 
 Example::
 
@@ -33,10 +36,14 @@ Example::
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 ENV_VAR = "GEARSYM_CACHE_DIR"
 NUMBA_SUBDIR = "numba"
+MODELS_SUBDIR = "models"
+#: gearsym's parts of the cache directory (``gearsym cache clear`` removes these and nothing else).
+PARTS = (MODELS_SUBDIR, NUMBA_SUBDIR)
 
 
 def cache_dir(create: bool = True) -> Path:
@@ -63,6 +70,14 @@ def numba_cache_dir(create: bool = True) -> Path:
     return path
 
 
+def models_dir(create: bool = True) -> Path:
+    """Where the compiled models are stored: ``cache_dir() / "models"``, user-only (0700)."""
+    path = cache_dir(create) / MODELS_SUBDIR
+    if create:
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+    return path
+
+
 def configure_numba() -> None:
     """Point numba's on-disk cache at :func:`numba_cache_dir` before any kernel is decorated.
 
@@ -78,11 +93,54 @@ def configure_numba() -> None:
     config.CACHE_DIR = path
 
 
+def numba_cache_filled(source: str | os.PathLike[str]) -> bool:
+    """Whether numba's cache holds compiled kernels of the module ``source`` newer than it.
+
+    numba names its index files ``<module>.<function>-<line>.pyXY.nbi``; an index older than the
+    source is stale (numba compiles again).  A heuristic for the first-run message only: numba
+    itself decides what it loads.
+    """
+    src = Path(source)
+    root = numba_cache_dir(create=False)
+    if not root.is_dir():
+        return False
+    mtime = src.stat().st_mtime
+    return any(p.stat().st_mtime >= mtime for p in root.rglob(f"{src.stem}.*.nbi"))
+
+
+_ANNOUNCED: set[str] = set()
+
+
+def announce(line: str) -> None:
+    """Say on stderr, once per process, what a first run is doing -- when stderr is a terminal.
+
+    A first run's derivation and compilation take tens of seconds; a user waiting at a terminal
+    is told why.  Never on stdout (``--json`` output stays clean) and never into a pipe or a
+    file, where the one-line error of bad input must stay the only line.
+    """
+    if line in _ANNOUNCED:
+        return
+    _ANNOUNCED.add(line)
+    try:
+        tty = sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        tty = False
+    if tty:
+        sys.stderr.write(line + "\n")
+        sys.stderr.flush()
+
+
+def announce_numba(source: str | os.PathLike[str]) -> None:
+    """:func:`announce` numba's first compilation when its cache holds nothing of ``source``."""
+    if not numba_cache_filled(source):
+        announce("compiling the numba kernels (first run, ~30 s)...")
+
+
 def describe() -> dict[str, object]:
     """The cache's location and size, for ``gearsym cache info``."""
     root = cache_dir(create=False)
     parts = {}
-    for name in (NUMBA_SUBDIR,):
+    for name in PARTS:
         sub = root / name
         files = [p for p in sub.rglob("*") if p.is_file()] if sub.is_dir() else []
         parts[name] = {"files": len(files), "bytes": sum(p.stat().st_size for p in files)}
@@ -99,7 +157,7 @@ def clear() -> int:
 
     root = cache_dir(create=False)
     removed = 0
-    for name in (NUMBA_SUBDIR,):
+    for name in PARTS:
         sub = root / name
         if sub.is_dir():
             removed += sum(1 for p in sub.rglob("*") if p.is_file())

@@ -24,24 +24,33 @@ it, is ``F^(b) - F^(b+1) = sum_q beta_q(t) (JV[b, q] x2 + J0[b, q])`` (n = 1); i
 continuous field (the paper's) and gives the saltation matrices otherwise.  Generation uses
 ``cse=True`` (common subexpressions once).  ``table_parameters`` are the indices of the
 parameters A depends on (with omega): the propagator tables depend on those alone.
+
+A structure restored from the on-disk store (:mod:`gearsym.model.stored`) is compiled from the
+generated source the store holds (:func:`compiled_payload` writes it, the same text
+:func:`sympy.lambdify` generated, run in the same namespace), with no SymPy; what only SymPy can
+give (the symbolic tables, the mpmath fields) is derived on first access.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
-import sympy as sp
 
-from .model.clearance import SymbolicModel, symbolic_model
 from .model.convert import as_model
-from .model.gear import gear_structure
 from .model.spec import Structure
+
+if TYPE_CHECKING:
+    import sympy as sp
+
+    from .model.clearance import SymbolicModel
 
 
 def basis(omega: sp.Expr, t: sp.Symbol, H: int) -> tuple[sp.Expr, ...]:
     """(1, cos(omega t), sin(omega t), .., cos(H omega t), sin(H omega t))."""
+    import sympy as sp
+
     out: list[sp.Expr] = [sp.Integer(1)]
     for m in range(1, H + 1):
         out += [sp.cos(m * omega * t), sp.sin(m * omega * t)]
@@ -63,6 +72,8 @@ def harmonic_split(expr: sp.Expr, omega: sp.Expr | None = None, t: sp.Symbol | N
     >>> harmonic_split(M.forcing)
     (f_av, f_e*omega**2*cos(phi), -f_e*omega**2*sin(phi))
     """
+    import sympy as sp
+
     if omega is None or t is None:
         from .symbolic import model as M
 
@@ -133,6 +144,8 @@ def _tables(sm: SymbolicModel, H: int) -> tuple[list, list]:
 
 def _jumps(sm: SymbolicModel, H: int) -> tuple[list, list]:
     """Symbolic JV, J0 (R-1, Q, 2) of the field jump on each boundary (n = 1)."""
+    import sympy as sp
+
     om, t = sm.structure.omega, sm.t
     x1, x2 = sm.x[0], sm.x[1]
     Q = 2 * H + 1
@@ -216,7 +229,7 @@ class CompiledModel:
         :func:`gearsym.model.clearance.symbolic_model`'s product regions.
         """
         L, G = self.geometry_values(*self.values(params))
-        return (np.asarray(L, dtype=float).reshape(len(self.structure.elements), -1),
+        return (np.asarray(L, dtype=float).reshape(len(self.structure.element_names), -1),
                 np.asarray(G, dtype=float).reshape(-1, 2))
 
     @property
@@ -293,6 +306,21 @@ def compile_model(structure: Structure) -> CompiledModel:
     hit = _CACHE.get(structure.fingerprint)
     if hit is not None:
         return hit
+    stored = structure.__dict__.get("_stored")
+    if stored is not None:
+        cm = _from_payload(structure, stored["compiled"])
+    else:
+        cm = _derive(structure)
+    _CACHE[structure.fingerprint] = cm
+    return cm
+
+
+def _derive(structure: Structure) -> CompiledModel:
+    """Generate the :class:`CompiledModel` of a structure with SymPy (module docstring)."""
+    import sympy as sp
+
+    from .model.clearance import symbolic_model
+
     sm = symbolic_model(structure)
     H = structure.harmonics
     P = structure.symbols
@@ -337,10 +365,86 @@ def compile_model(structure: Structure) -> CompiledModel:
                     free |= sp.sympify(e).free_symbols
     free.add(structure.omega)
     tp = tuple(i for i, s in enumerate(P) if s in free)
-    cm = CompiledModel(structure, sm, H, fields, jacs, mps, coeff, jump,
-                       bvals, tp, order, A, W, geom)
-    _CACHE[structure.fingerprint] = cm
-    return cm
+    return CompiledModel(structure, sm, H, fields, jacs, mps, coeff, jump,
+                         bvals, tp, order, A, W, geom)
+
+
+#: Most regions whose fields and Jacobians an entry of the store holds (3^E regions grow fast;
+#: beyond this the fields are derived on first use, as they are without a store).
+STORED_REGIONS = 27
+
+
+def compiled_payload(cm: CompiledModel, values: tuple[float, ...]) -> dict | None:
+    """The part of a store entry (:mod:`gearsym.model.stored`) that restores ``cm`` without SymPy:
+    the generated source of each numeric function, the argument order and table parameters.
+
+    Each function is checked: restored from its source it gives the same bits as ``cm``'s at
+    ``values`` (and the fields at a sample state); None when one does not (nothing is stored).
+    """
+    from .model.stored import generated_source, same_function
+
+    out = {"harmonics": cm.harmonics, "arg_order": cm.arg_order,
+           "table_parameters": list(cm.table_parameters)}
+    for name in ("coefficients", "jump_coefficients", "boundary_values", "geometry_values"):
+        fn = getattr(cm, name)
+        rec = generated_source(fn)
+        if not same_function(fn, rec, values):
+            return None
+        out[name] = rec
+    state = tuple(0.1 * (k + 1) for k in range(cm.dimension))
+    for kind in ("fields", "jacobians"):
+        recs = []
+        if cm.regions <= STORED_REGIONS:
+            for fn in getattr(cm, kind):
+                rec = generated_source(fn)
+                if not same_function(fn, rec, (0.3, *state, *values)):
+                    return None
+                recs.append(rec)
+        out[kind] = recs
+    return out
+
+
+def _restored(records: list, derived: Callable[[], tuple], label: str, count: int) -> _Generated:
+    """Per-region functions of a restored compiled model: from the entry's source when it holds
+    them, else (or for the mpmath fields) from the SymPy derivation, on first access."""
+    from .model.stored import function_from_source
+
+    def gen(label: str, i: int) -> Callable:
+        if i < len(records):
+            return function_from_source(records[i], f"{label}[{i}]")
+        return derived()[i]
+
+    return _Generated(gen, label, range(count))
+
+
+def _derived(structure: Structure) -> CompiledModel:
+    """The compiled model of ``structure`` derived with SymPy (what a restored one falls back on)."""
+    hit = _DERIVED.get(structure.fingerprint)
+    if hit is None:
+        hit = _DERIVED[structure.fingerprint] = _derive(structure)
+    return hit
+
+
+_DERIVED: dict[str, CompiledModel] = {}
+
+
+def _from_payload(structure: Structure, data: dict) -> CompiledModel:
+    """A :class:`CompiledModel` from a store entry (no SymPy until a symbolic part is read)."""
+    from .model.stored import Deferred, SymbolicView, function_from_source
+
+    name = structure.name
+    fn = lambda k: function_from_source(data[k], f"{name}.{k}")  # noqa: E731
+    view = SymbolicView(structure.__dict__["_stored"]["symbolic"], structure)
+    R = len(view.regions)
+    real = Deferred(lambda: _derived(structure))
+    fields = _restored(data["fields"], lambda: real.fields, f"{name}.fields", R)
+    jacs = _restored(data["jacobians"], lambda: real.jacobians, f"{name}.jacobians", R)
+    mps = _restored([], lambda: real.mp_fields, f"{name}.mp_fields", R)
+    return CompiledModel(structure, view, int(data["harmonics"]), fields, jacs, mps,
+                         fn("coefficients"), fn("jump_coefficients"), fn("boundary_values"),
+                         tuple(data["table_parameters"]), data["arg_order"],
+                         Deferred(lambda: real.A_symbolic), Deferred(lambda: real.W_symbolic),
+                         fn("geometry_values"))
 
 
 def compiled(params) -> CompiledModel:
@@ -356,4 +460,6 @@ def numeric_system() -> CompiledModel:
     >>> ns.field(1, 0.0, (0.0, 0.0), GearParams(f_av=0.1, f_e=0.0)).tolist()
     [0.0, 0.1]
     """
+    from .model.gear import gear_structure
+
     return compile_model(gear_structure())

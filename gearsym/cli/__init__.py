@@ -18,24 +18,32 @@ import sys
 
 from ..errors import EXIT_STOPPED, InputError, NumericalFault, OutputError, Stopped
 
-#: Command modules, in the order ``gearsym --help`` lists them.
-COMMAND_MODULES = (
-    "derive",
-    "verify",
-    "simulate",
-    "orbit",
-    "lyapunov",
-    "bifurcation",
-    "map2d",
-    "continue_",
-    "attractors",
-    "grazing",
-    "response",
-    "regimes",
-    "reproduce",
-    "bench",
+#: The commands, in the order ``gearsym --help`` lists them: (name, module of this package, the
+#: one-line summary the top-level help shows).  The top-level parser is built from this table
+#: alone, so ``gearsym --help`` imports no command module (none of numpy, SciPy, numba, SymPy);
+#: a command's module is imported, and its parser built, only when that command runs.
+#: ``tests/cli/test_lazy.py`` checks each summary against the ``help=`` its module registers.
+COMMANDS = (
+    ("derive", "derive", "write the symbolic derivation to DIR/gear_pair.tex (another model: "
+                         "DIR/NAME.tex) and compile the PDF"),
+    ("verify", "verify", "run every symbolic and numeric check; exit 1 if any fails"),
+    ("simulate", "simulate", "integrate one trajectory (exact switching)"),
+    ("orbit", "orbit", "find a period-n orbit and its Floquet multipliers"),
+    ("lyapunov", "lyapunov", "Lyapunov spectrum by QR of the tangent dynamics"),
+    ("bifurcation", "bifurcation", "bifurcation diagram: batched sweep of one parameter"),
+    ("map2d", "map2d", "2-D map of the largest Lyapunov exponent and the period"),
+    ("continue", "continue_", "continue a periodic orbit in a parameter; locate PD, fold, grazing"),
+    ("attractors", "attractors", "find coexisting attractors and their basins (multi-start)"),
+    ("grazing", "grazing", "grazing trajectories of Section 3.3 and grazing periodic orbits"),
+    ("response", "response", "frequency response: DTE, mesh force, dynamic factor; jumps, folds, grazing"),
+    ("regimes", "regimes", "design chart: motion class, period, lambda1; continued boundaries"),
+    ("reproduce", "reproduce", "regenerate the paper's figures and REPORT.md"),
+    ("bench", "bench", "benchmarks: SciPy baseline, sweeps, Lyapunov, 2-D map, accuracy"),
+    ("cache", "cache", "show or clear gearsym's cache directory (compiled models, numba kernels)"),
 )
 
+#: Command modules, in the order ``gearsym --help`` lists them.
+COMMAND_MODULES = tuple(module for _, module, _ in COMMANDS)
 
 #: The command-line contract and the exit statuses (the epilog of ``gearsym --help``).
 CONTRACT = """\
@@ -96,8 +104,13 @@ def _description(doc: str | None) -> str | None:
     return line[:1].upper() + line[1:]
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every available command registered."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The top-level parser with every command registered (docs, tests, the CLI reference).
+
+    With ``command`` (the name of the command being run) only that command's module is imported
+    and its parser built; every other command is a placeholder carrying its summary from
+    :data:`COMMANDS`, which is all ``gearsym --help`` and a "did you mean" need.
+    """
     from .. import __version__
 
     parser = _Parser(
@@ -109,13 +122,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"gearsym {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name in COMMAND_MODULES:
-        try:
-            mod = importlib.import_module(f".{name}", __name__)
-        except ModuleNotFoundError as exc:  # a command not yet written is simply absent
-            if exc.name == f"{__name__}.{name}":
-                continue
-            raise
+    for name, module, summary in COMMANDS:
+        if command is not None and name != command:
+            sub.add_parser(name, help=summary, add_help=False)
+            continue
+        mod = importlib.import_module(f".{module}", __name__)
         before = set(sub.choices)
         mod.register(sub)
         from .common import mark_required
@@ -126,6 +137,17 @@ def build_parser() -> argparse.ArgumentParser:
                 cp.description = _description(mod.__doc__)
             mark_required(cp)
     return parser
+
+
+def _command_of(argv: list[str]) -> str | None:
+    """The command named on a command line (its first word not an option), if it is one."""
+    names = {name for name, _, _ in COMMANDS}
+    for word in argv:
+        if word == "--":
+            return None
+        if not word.startswith("-"):
+            return word if word in names else None
+    return None
 
 
 _ARGV: list[str] = []
@@ -140,8 +162,8 @@ def current_argv() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``gearsym`` console script; returns the exit status."""
-    parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(_command_of(argv) or "")
     _ARGV[:] = argv
     _ignore_sigxfsz()
     command = None

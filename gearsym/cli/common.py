@@ -17,13 +17,14 @@ import math
 import os
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..fileio import check_writable, check_writable_dir, guard_new_file  # noqa: F401 (re-exported for the commands)
-from ..model.spec import Model
-from ..model.toml import model_from_table
 from ..params import PARAM_NAMES, GearParams, load_toml
+
+if TYPE_CHECKING:  # the model layer imports SymPy: only a command that reads a model loads it
+    from ..model.spec import Model
 
 _DEFAULTS = GearParams()
 
@@ -284,6 +285,8 @@ def _model_table(path: str, data: dict[str, Any]) -> Model | None:
         raise InputError(f"config {path!r}: model = {table!r} must be a table ([model] with its keys)")
     if set(table) <= set(PARAM_NAMES) and not any(isinstance(v, (list, dict)) for v in table.values()):
         return None
+    from ..model.stored import model_from_table  # the store's: no SymPy for a model seen before
+
     return model_from_table(table, where=f"config {path!r} [model]")
 
 

@@ -25,6 +25,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..numeric.maps.lyapunov import lyapunov_spectrum
+
     params = params_from(args)
     if args.plot:
         guard_new_file(args.plot, "--plot", args.force)

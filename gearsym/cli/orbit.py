@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 
 from .. import defaults as D
-from ..numeric.maps.orbits import find_periodic_orbit
 from ..errors import InputError
 from ..model.convert import as_model
 from ..numeric.engine.flow import crossing_counts, state_names
@@ -31,6 +30,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..model.physical import physical_units, scaling_of
+    from ..numeric.maps.orbits import find_periodic_orbit
+    from ..model.convert import as_model
+    from ..numeric.engine.flow import state_names
 
     params = params_from(args)
     scaling = scaling_of(args)

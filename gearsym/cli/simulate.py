@@ -38,6 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..model.physical import physical_units, scaling_of
+    from ..numeric.engine.flow import simulate, trajectory_samples
+    from ..numeric.impacts import trajectory_impacts
 
     params = params_from(args)
     scaling = scaling_of(args)

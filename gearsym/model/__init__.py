@@ -4,18 +4,43 @@
 harmonics, asymmetric backlash and contact damping; ``load_model`` reads a model file (its
 ``[model]`` and ``[gear]`` tables) or a ``[model]`` table; ``as_model`` turns a :class:`~gearsym.params.GearParams` (the paper-parameter
 shorthand) or a Model into a Model.
+
+The names are loaded on first use (PEP 562): the model forms and their derivations import SymPy,
+which a model restored from the store of compiled models (:mod:`gearsym.model.stored`) never needs.
 """
 
-from .clearance import SymbolicModel as SymbolicModel
-from .clearance import symbolic_model as symbolic_model
-from .gear import gear_model as gear_model
-from .gear import gear_structure as gear_structure
-from .gear import paper_model as paper_model
-from .gear import rectangular_wave as rectangular_wave
-from .spec import Element as Element
-from .spec import Forcing as Forcing
-from .spec import Harmonic as Harmonic
-from .spec import Model as Model
-from .spec import Structure as Structure
-from .convert import as_model as as_model
-from .files import load_model as load_model
+from __future__ import annotations
+
+import importlib
+
+#: public name -> the module of this package that defines it
+_NAMES = {
+    "SymbolicModel": "clearance",
+    "symbolic_model": "clearance",
+    "gear_model": "gear",
+    "gear_structure": "gear",
+    "paper_model": "gear",
+    "rectangular_wave": "gear",
+    "Element": "spec",
+    "Forcing": "spec",
+    "Harmonic": "spec",
+    "Model": "spec",
+    "Structure": "spec",
+    "as_model": "convert",
+    "load_model": "files",
+}
+
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name: str):
+    module = _NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_NAMES))

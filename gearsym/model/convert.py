@@ -6,7 +6,6 @@ from typing import Any
 
 from ..errors import InputError
 from ..params import GearParams
-from .gear import gear_structure
 from .spec import Model
 
 
@@ -34,7 +33,9 @@ def model_values(params: Any) -> tuple[Any, tuple[float, ...]]:
     if isinstance(params, Model):
         return params.structure, params.values
     if isinstance(params, GearParams):
-        return gear_structure(), (params.xi, params.k1, params.omega, params.f_e, params.f_av,
+        from .stored import paper_structure  # the store's: no SymPy once it was derived
+
+        return paper_structure(), (params.xi, params.k1, params.omega, params.f_e, params.f_av,
                                   params.phi)
     raise InputError(f"params must be a GearParams or a Model, got {type(params).__name__}")
 

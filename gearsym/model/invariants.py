@@ -18,15 +18,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
-import sympy as sp
 
 from ..labels import code_element
-from .clearance import symbolic_model
 from .convert import as_model
 from .spec import Structure
+
+if TYPE_CHECKING:
+    import sympy as sp
+
+
+def symbolic_model(structure):
+    """:func:`gearsym.model.clearance.symbolic_model` (imported on use: it needs SymPy)."""
+    from .clearance import symbolic_model as derive
+
+    return derive(structure)
 
 
 def saltation_formula(
@@ -43,6 +51,7 @@ def saltation_formula(
     denominator, for a moving boundary.  Not simplified.  A ValueError when ``grad h . f-`` is
     identically zero (no transversal crossing).
 
+    >>> import sympy as sp
     >>> a, b1, b2 = sp.symbols("a b1 b2")
     >>> X = sp.Matrix(sp.symbols("y1 y2"))
     >>> sp.simplify(saltation_formula(sp.Matrix([a, 0]), sp.Matrix([b1, b2]), X[0], X))
@@ -50,6 +59,8 @@ def saltation_formula(
     [b1/a, 0],
     [b2/a, 1]])
     """
+    import sympy as sp
+
     X = sp.Matrix(state)
     fm, fp = sp.Matrix(f_minus), sp.Matrix(f_plus)
     n = X.shape[0]
@@ -83,6 +94,8 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
         from ..symbolic.nd import crossings
 
         return next(c.S for c in crossings(structure) if c.name == subset)
+    import sympy as sp
+
     sm = symbolic_model(structure)
     ss = sm.subset(subset)
     bd = sm.boundary(ss.boundary)
@@ -93,12 +106,59 @@ def saltation_matrix(structure: Structure, subset: str) -> sp.Matrix:
 
 @dataclass(frozen=True)
 class Liouville:
-    """Derived pieces of the invariant: ``trace[r]`` = tr A_r (SymPy), ``det_s[code]`` = det S."""
+    """Derived pieces of the invariant: ``trace[r]`` = tr A_r (SymPy), ``det_s[code]`` = det S.
+
+    ``uniform``: tr A is one constant (of the parameters) in every region and every det S = 1,
+    so log det = tr A * duration; ``constant[r]``: tr A_r depends on neither t nor the state.
+    """
 
     trace: tuple[sp.Expr, ...]
     det_s: dict[int, sp.Expr]
     trace_fn: tuple[Callable, ...]
     det_fn: dict[int, Callable]
+    uniform: bool = False
+    constant: tuple[bool, ...] = ()
+
+
+class _StoredLiouville(Liouville):
+    """A :class:`Liouville` from a store entry: functions and flags as data; ``trace`` and
+    ``det_s`` (SymPy expressions) derived on first access."""
+
+    def __getattr__(self, name: str):
+        d = object.__getattribute__(self, "__dict__")
+        if name in ("trace", "det_s") and "_structure" in d:
+            real = _derive_liouville(d["_structure"])
+            object.__setattr__(self, "trace", real.trace)
+            object.__setattr__(self, "det_s", real.det_s)
+            return d[name]
+        raise AttributeError(name)
+
+
+def liouville_payload(L: Liouville, structure: Structure, values: tuple[float, ...]) -> dict | None:
+    """The part of a store entry (:mod:`gearsym.model.stored`) that restores ``L`` without SymPy;
+    None when a restored function would not give the same bits at ``values``."""
+    from .stored import generated_source, same_function
+
+    args = (0.3, *(0.1 * (k + 1) for k in range(2 * structure.n)), *values)
+    trace = [generated_source(f) for f in L.trace_fn]
+    det = {str(c): generated_source(f) for c, f in L.det_fn.items()}
+    if not all(same_function(f, r, args) for f, r in zip(L.trace_fn, trace)):
+        return None
+    if not all(same_function(L.det_fn[int(c)], r, args) for c, r in det.items()):
+        return None
+    return {"trace_fn": trace, "det_fn": det, "uniform": L.uniform, "constant": list(L.constant)}
+
+
+def _restore_liouville(structure: Structure, data: dict) -> Liouville:
+    from .stored import function_from_source
+
+    L = object.__new__(_StoredLiouville)
+    object.__setattr__(L, "trace_fn", tuple(function_from_source(r, "trace") for r in data["trace_fn"]))
+    object.__setattr__(L, "det_fn", {int(c): function_from_source(r, "det S") for c, r in data["det_fn"].items()})
+    object.__setattr__(L, "uniform", bool(data["uniform"]))
+    object.__setattr__(L, "constant", tuple(bool(c) for c in data["constant"]))
+    L.__dict__["_structure"] = structure
+    return L
 
 
 @lru_cache(maxsize=32)
@@ -114,6 +174,15 @@ def liouville(structure: Structure) -> Liouville:
     >>> L.trace, sorted(set(L.det_s.values()))
     ((-2*xi, 0, -2*xi), [1])
     """
+    stored = structure.__dict__.get("_stored")
+    if stored is not None:
+        return _restore_liouville(structure, stored["liouville"])
+    return _derive_liouville(structure)
+
+
+def _derive_liouville(structure: Structure) -> Liouville:
+    import sympy as sp
+
     sm = symbolic_model(structure)
     args = (sm.t, *sm.x, *structure.symbols)
     if structure.n > 1:  # the n-D layer's (same definitions, computed per element crossing)
@@ -126,7 +195,10 @@ def liouville(structure: Structure) -> Liouville:
         det_s = {ss.code: sp.simplify(saltation_matrix(structure, ss.name).det()) for ss in sm.subsets}
     tfn = tuple(sp.lambdify(args, tr, modules="math") for tr in trace)
     dfn = {c: sp.lambdify(args, d, modules="math") for c, d in det_s.items()}
-    return Liouville(trace, det_s, tfn, dfn)
+    uniform = (len(set(trace)) == 1 and not trace[0].free_symbols - set(structure.symbols)
+               and all(d == 1 for d in det_s.values()))
+    constant = tuple(not tr.has(sm.t) and not any(tr.has(x) for x in sm.x) for tr in trace)
+    return Liouville(trace, det_s, tfn, dfn, uniform, constant)
 
 
 def _region_index_nd(sm, labels) -> int:
@@ -147,7 +219,7 @@ def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -
     L_dir, gaps = compiled(model).geometry(model)
     q0 = np.asarray(x0, dtype=float)[:n]
     labels = []
-    for e in range(len(s.elements)):
+    for e in range(len(s.element_names)):
         dl = float(L_dir[e] @ q0)
         labels.append("+" if dl > gaps[e, 0] else ("-" if dl < -gaps[e, 1] else "0"))
     if len(crossings):  # a start on a boundary: the first crossing's source tells the branch
@@ -158,7 +230,7 @@ def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -
     for row in list(crossings) + [None]:
         tc = t1 if row is None else float(row[0])
         r = _region_index_nd(sm, labels)
-        total += _integral(L.trace[r], L.trace_fn[r], sm, t, tc, p)
+        total += _integral(L.constant[r], L.trace_fn[r], 2 * model.structure.n, t, tc, p)
         if row is None:
             break
         code = int(row[1])
@@ -187,16 +259,14 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     """
     model = as_model(params)
     L = liouville(model.structure)
-    zeros = (0.0,) * (2 * model.structure.n)
-    if len(set(L.trace)) == 1 and not L.trace[0].free_symbols - set(model.structure.symbols) \
-            and all(d == 1 for d in L.det_s.values()):
+    if L.uniform:
         return float(L.trace_fn[0](t0, *_zeros(model), *model.values)) * duration
     t1 = t0 + duration
-    sm = symbolic_model(model.structure)
-    if model.structure.n > 1:
-        return _log_det_nd(model, L, sm, x0, t0, t1, np.asarray(crossings))
     from ..codegen import compiled
 
+    sm = compiled(model).symbolic  # the tables of names (from the store: no SymPy)
+    if model.structure.n > 1:
+        return _log_det_nd(model, L, sm, x0, t0, t1, np.asarray(crossings))
     bvals = compiled(model).bounds(model)
     u0 = float(x0[0])
     r = int(np.searchsorted(-bvals, -u0, side="right"))
@@ -209,7 +279,7 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     pieces = [(float(c[0]), int(c[3]), float(c[1]), float(c[2])) for c in crossings] + [(t1, -1, 0.0, 0.0)]
     names = [reg.name for reg in sm.regions]
     for tc, code, uc, vc in pieces:
-        total += _integral(L.trace[r], L.trace_fn[r], sm, t, tc, p)
+        total += _integral(L.constant[r], L.trace_fn[r], 2 * model.structure.n, t, tc, p)
         if code < 0:
             break
         total += math.log(abs(L.det_fn[code](tc, uc, vc, *p)))
@@ -223,11 +293,13 @@ def _zeros(model) -> tuple[float, ...]:
     return (0.0,) * (2 * model.structure.n)
 
 
-def _integral(expr: sp.Expr, fn: Callable, sm, a: float, b: float, p) -> float:
+def _integral(constant: bool, fn: Callable, d: int, a: float, b: float, p) -> float:
+    """int_a^b tr A_r dt (``fn`` of t, the 2n = ``d`` state values and p): exact when the trace is
+    ``constant`` (free of t and the state), else 64-point Gauss-Legendre."""
     if b <= a:
         return 0.0
-    z = (0.0,) * len(sm.x)
-    if not expr.has(sm.t) and not any(expr.has(x) for x in sm.x):
+    z = (0.0,) * d
+    if constant:
         return float(fn(a, *z, *p)) * (b - a)
     xg, wg = np.polynomial.legendre.leggauss(64)
     ts = 0.5 * (b - a) * xg + 0.5 * (a + b)

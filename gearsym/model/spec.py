@@ -16,6 +16,10 @@ the structure's fixed order.  The structure is immutable and hashable and is sha
 parameter value of a sweep; changing a value (:meth:`Model.with_`) costs a tuple copy and the
 numeric validation, no SymPy work.  The structure's :attr:`Structure.fingerprint` (sha256 of a
 canonical text form) keys the code-generation cache, the propagator tables and sweep checkpoints.
+
+SymPy is imported only where a structure is built or its expressions are read: a structure
+restored from the on-disk store of compiled models (:mod:`gearsym.model.stored`) carries its
+names, fingerprint and numeric checks as data and derives its SymPy parts on first access.
 """
 
 from __future__ import annotations
@@ -24,12 +28,14 @@ import hashlib
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Iterable
+from typing import TYPE_CHECKING, Any, Iterable
 
 import numpy as np
-import sympy as sp
 
 from ..errors import InputError
+
+if TYPE_CHECKING:
+    import sympy as sp
 
 #: How an element's damping acts: always, or only while the clearance is closed.
 DAMPING_WHEN = ("always", "contact")
@@ -41,7 +47,13 @@ class Harmonic:
 
     order: int
     amplitude: sp.Expr
-    phase: sp.Expr = sp.Integer(0)
+    phase: sp.Expr = None  # SymPy's 0 (set in __post_init__: SymPy is imported only here)
+
+    def __post_init__(self) -> None:
+        if self.phase is None:
+            import sympy as sp
+
+            object.__setattr__(self, "phase", sp.Integer(0))
 
 
 @dataclass(frozen=True)
@@ -63,6 +75,8 @@ class Element:
 
     def stiffness_expr(self, omega: sp.Expr, t: sp.Symbol) -> sp.Expr:
         """k_e(t) = s_0 + sum_m s_m cos(m omega t + psi_m)."""
+        import sympy as sp
+
         return self.stiffness_mean + sum(
             (h.amplitude * sp.cos(h.order * omega * t + h.phase) for h in self.stiffness),
             sp.Integer(0),
@@ -75,11 +89,15 @@ class Forcing:
 
     order: int
     amplitude: tuple[sp.Expr, ...]
-    phase: sp.Expr = sp.Integer(0)
+    phase: sp.Expr = None  # SymPy's 0, as Harmonic's
+
+    __post_init__ = Harmonic.__post_init__
 
 
 def _canon(obj: Any) -> str:
     """A canonical text of a structure part: srepr for SymPy objects, recursively for tuples."""
+    import sympy as sp
+
     if isinstance(obj, sp.Basic):
         return sp.srepr(obj)
     if isinstance(obj, tuple):
@@ -130,10 +148,30 @@ class Structure:
 
     def __getstate__(self) -> dict:
         # the lambdified checks (a cached property) are rebuilt where the structure is unpickled
-        return {k: v for k, v in self.__dict__.items() if k not in ("_numeric", "harmonics")}
+        return {k: v for k, v in self.__dict__.items()
+                if k not in ("_numeric", "harmonics", "element_names")}
 
     def __hash__(self) -> int:
         return hash(self.fingerprint)
+
+    def __getattr__(self, name: str) -> Any:
+        # only for a structure restored from the store (gearsym.model.stored): its SymPy parts
+        # are derived again, by the builder that made it, on first access
+        d = object.__getattribute__(self, "__dict__")
+        if name in SYMPY_PARTS and "_rebuild" in d:
+            real = d["_rebuild"]()
+            for part in SYMPY_PARTS:
+                object.__setattr__(self, part, getattr(real, part))
+            return d[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    @cached_property
+    def element_names(self) -> tuple[str, ...]:
+        """The names of the clearance elements, in order (no SymPy for a stored structure)."""
+        stored = self.__dict__.get("_stored")
+        if stored is not None:
+            return tuple(stored["structure"]["elements"])
+        return tuple(e.name for e in self.elements)
 
     @property
     def n(self) -> int:
@@ -159,10 +197,22 @@ class Structure:
 
     @cached_property
     def _numeric(self) -> "_NumericChecks":
+        stored = self.__dict__.get("_stored")
+        if stored is not None:  # restored from the store: the checks' generated code, no SymPy
+            from .stored import numeric_checks
+
+            return numeric_checks(stored)
         return _NumericChecks(self)
 
 
+#: The fields of a :class:`Structure` that hold SymPy objects (derived again, on first access,
+#: for a structure restored from the store).
+SYMPY_PARTS = ("mass", "damping", "stiffness", "load", "forcing", "elements", "symbols")
+
+
 def _leaves(obj: Any) -> list:
+    import sympy as sp
+
     if isinstance(obj, sp.Basic):
         return [obj]
     if isinstance(obj, (tuple, list)):
@@ -180,6 +230,8 @@ class _NumericChecks:
     """
 
     def __init__(self, s: Structure) -> None:
+        import sympy as sp
+
         args = s.symbols
         lam = lambda e: sp.lambdify(args, e, modules="math")  # noqa: E731
         self.mass = lam([list(r) for r in s.mass])
@@ -380,30 +432,36 @@ def _validate_structural(s: Structure, values: tuple[float, ...]) -> None:
     if ev.min() <= 1e-12 * max(1.0, abs(ev).max()):
         raise InputError(f"mass matrix {Mm.tolist()} is singular or not positive definite "
                          f"(eigenvalues {ev.tolist()}); every coordinate needs a positive mass")
-    for e, (dirf, bp, bm, s0, harm, cf) in zip(s.elements, chk.elements):
+    for k, (name, (dirf, bp, bm, s0, harm, cf)) in enumerate(zip(s.element_names, chk.elements)):
+        # the element's expressions (SymPy) only to name a bad value: a stored structure derives them then
+        elem = lambda: s.elements[k]  # noqa: E731
         b_drive, b_back = float(bp(*values)), float(bm(*values))
-        for side, expr, b in (("drive", e.gap_drive, b_drive), ("back", e.gap_back, b_back)):
+        for side, b in (("drive", b_drive), ("back", b_back)):
             if b < 0:
-                raise InputError(_named(s, values, expr, b, "must be >= 0", e.name, f"{side}-side gap"))
+                raise InputError(_named(s, values, getattr(elem(), f"gap_{side}"), b, "must be >= 0", name,
+                                        f"{side}-side gap"))
         if b_drive + b_back <= 0:
-            raise InputError(f"element {e.name!r}: the gap has zero width; give a positive gap")
+            raise InputError(f"element {name!r}: the gap has zero width; give a positive gap")
         c = float(cf(*values))
         if c < 0:
-            raise InputError(_named(s, values, e.damping, c, "must be >= 0", e.name, "damping"))
+            raise InputError(_named(s, values, elem().damping, c, "must be >= 0", name, "damping"))
         hv = [(m, float(a(*values)), float(p(*values))) for m, a, p in harm]
         kmin = stiffness_minimum(float(s0(*values)), hv)
         if not kmin > 0:
+            e = elem()
             read = _reads(s, values, e.stiffness_mean, *(x for h in e.stiffness for x in (h.amplitude, h.phase)))
             raise InputError(f"element {e.name!r}: the mesh stiffness k(t) reaches {kmin:.6g} <= 0 "
                              f"within the period{f' with {read}' if read else ''}; the stiffness "
                              "must stay positive")
         d = np.asarray(dirf(*values), dtype=float)
         if not np.any(d != 0):
-            raise InputError(f"element {e.name!r}: direction {d.tolist()} is zero")
+            raise InputError(f"element {name!r}: direction {d.tolist()} is zero")
 
 
 def _reads(s: Structure, values: tuple[float, ...], *exprs: sp.Expr) -> str:
     """``name = value, ...`` of the parameters the expressions read, in the structure's order."""
+    import sympy as sp
+
     used = set().union(*(sp.sympify(x).free_symbols for x in exprs)) if exprs else set()
     return ", ".join(f"{n} = {v:g}" for n, sym, v in zip(s.parameters, s.symbols, values) if sym in used)
 
@@ -423,6 +481,8 @@ def _named(s: Structure, values: tuple[float, ...], expr: sp.Expr, value: float,
     if expr in s.symbols:
         return (f"{s.parameters[s.symbols.index(expr)]} = {value:g}: {rule} "
                 f"(the {quantity} of element {element!r})")
+    import sympy as sp
+
     shown = f"{value:g}" if sp.sympify(expr).is_number else f"{expr} = {value:g}"
     read = _reads(s, values, expr)
     return f"element {element!r}: the {quantity} {shown} {rule}" + (f" ({read})" if read else "")

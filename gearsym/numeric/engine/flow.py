@@ -22,7 +22,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ...codegen import compiled
+from ...codegen import compile_model, compiled
 from ... import defaults as D
 from ...errors import InputError
 from ...labels import BRANCH_BITS, BRANCH_LABELS, branch_bit, code_direction, code_element, code_side
@@ -30,15 +30,25 @@ from ...model.convert import as_model, check_params, model_values
 from ...model.spec import Model
 from ...params import GearParams
 from ...status import Status
-from ...symbolic.model import BOUNDARY_SUBSETS, MAPPING_BY_ENDS, REGIONS
+from ...cache import announce_numba
 from .periods import detect_period, settling
 from .propagator import PropagatorTables, build_tables
 from . import kernel as _k
 
-#: The paper's subset and region names (the defaults of :func:`mapping_structure`); a model's
-#: own are in :func:`model_labels`.
-SUBSET_NAMES = tuple(s.name for s in sorted(BOUNDARY_SUBSETS, key=lambda s: s.code))
-REGION_NAMES = tuple(r.name for r in REGIONS)
+
+def _paper_tables():
+    """The paper's names (regions, subsets by code, mappings by their ends) from its symbolic
+    model -- through the store of compiled models, so that reading them needs no SymPy."""
+    from ...model.stored import paper_structure
+
+    sm = compile_model(paper_structure()).symbolic
+    return (tuple(s.name for s in sorted(sm.subsets, key=lambda s: s.code)),
+            tuple(r.name for r in sm.regions),
+            {(m.departure, m.arrival): m for m in sm.mappings})
+
+
+SUBSET_NAMES, REGION_NAMES, MAPPING_BY_ENDS = _paper_tables()
+announce_numba(_k.__file__)  # numba compiles the kernels on their first call
 #: Kernel status code -> printed name (:class:`gearsym.status.Status`).
 STATUS_NAMES = {int(s): s.label for s in Status if s.value <= _k.STATUS_CROSS_OVERFLOW}
 #: |u| or |u'| beyond this is reported as unbounded growth (status "diverged").
@@ -220,9 +230,11 @@ def _run_batch_nd(cm, base, plist, tab, x, W, g0, s0, n_steps, rec_from, n_recor
     """
     from . import kernel_nd as _kn
 
+    announce_numba(_kn.__file__)
+
     B = x.shape[0]
     d = x.shape[1]
-    E = len(base.structure.elements)
+    E = len(base.structure.element_names)
     A, _ = cm.tables(base)
     geo = [cm.geometry(p) for p in plist]
     L = np.ascontiguousarray(np.stack([g[0] for g in geo]))
@@ -421,11 +433,9 @@ def model_labels(structure) -> ModelLabels:
     >>> lab.subsets, lab.crossing(2)["side"], lab.crossing(2)["direction"]
     (('dD12', 'dD21', 'dD23', 'dD32'), 'back', 'into contact')
     """
-    from ...model.clearance import symbolic_model
-
-    sm = symbolic_model(structure)
+    sm = compile_model(structure).symbolic  # its tables of names (from the store: no SymPy)
     subs = sorted(sm.subsets, key=lambda ss: ss.code)
-    names = tuple(e.name for e in structure.elements)
+    names = tuple(structure.element_names)
     one = structure.n == 1
     region_bits = ()
     if one:
@@ -599,7 +609,7 @@ class Trajectory:
         """
         if self.elements is not None:
             m = as_model(self.params)
-            names = [e.name for e in m.structure.elements]
+            names = list(m.structure.element_names)
             sub = self.subsets
             return {
                 "state": state_names(m.structure.coordinates)[1:-1].split(", "),
@@ -849,7 +859,7 @@ def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples
         if cr.size:
             samples = np.concatenate([samples, cr[:, [0, *range(2, 2 + d)]]])
             samples = samples[np.argsort(samples[:, 0], kind="stable")]
-    names = [e.name for e in s.elements]
+    names = list(s.element_names)
     return Trajectory(
         params=params,
         theta=float(theta),

@@ -149,8 +149,7 @@ def constant_rate(params) -> float | None:
     """
     model = as_model(params)
     L = liouville(model.structure)
-    if len(set(L.trace)) == 1 and not L.trace[0].free_symbols - set(model.structure.symbols) \
-            and all(d == 1 for d in L.det_s.values()):
+    if L.uniform:
         return float(L.trace_fn[0](0.0, *(0.0,) * (2 * model.structure.n), *model.values))
     return None
 
