@@ -26,9 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(default reports/figures/work_precision.png; the table goes into "
                         "--write-report)")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster run")
-    p.add_argument("--rows", choices=("all", "paper", "bearing"), default="all",
+    p.add_argument("--rows", choices=("all", "paper", "bearing", "latency"), default="all",
                    help="which rows: all (default), paper (the paper-model and general-model "
-                        "rows) or bearing (the bearing-clearance model, n = 3)")
+                        "rows), bearing (the bearing-clearance model, n = 3) or latency (the "
+                        "CLI's start-up, warm / cold / first run, against the numeric-stack "
+                        "import; all includes it without --quick)")
     p.add_argument("--no-peers", action="store_true",
                    help="skip the library peers' rows (diffrax; run only with the peers extra)")
     p.add_argument("--against", metavar="REV", default=None,
@@ -86,6 +88,10 @@ def run(args: argparse.Namespace) -> int:
             sys.stdout.write(f"note: {n}\n")
         if rep.comparison is not None:
             sys.stdout.write("\n".join(comparison_markdown(rep.comparison)))
+        if rep.latency is not None:
+            from ..numeric.latency import latency_markdown
+
+            sys.stdout.write("\n".join(latency_markdown(rep.latency)) + "\n")
         if fig_path is not None:
             sys.stdout.write(f"wrote {fig_path}\n")
         if report_path is not None:

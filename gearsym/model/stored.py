@@ -30,7 +30,7 @@ Example (a temporary cache directory)::
 
     >>> import os, tempfile
     >>> os.environ["GEARSYM_CACHE_DIR"] = tempfile.mkdtemp()
-    >>> s = paper_structure()                    # first run: derived with SymPy, stored
+    >>> _MEMO.clear(); s = paper_structure()     # first run: derived with SymPy, stored
     >>> _MEMO.clear(); t = paper_structure()     # as a new process would: read from the store
     >>> t == s, "_stored" in t.__dict__, t.parameters
     (True, True, ('xi', 'k1', 'omega', 'f_e', 'f_av', 'phi'))
@@ -222,15 +222,19 @@ class SymbolicView:
         return getattr(self._sm._get(), name)
 
     def region(self, name: str):
+        """The region named ``name``."""
         return next(r for r in self.regions if r.name == name)
 
     def boundary(self, name: str):
+        """The boundary named ``name``."""
         return next(b for b in self.boundaries if b.name == name)
 
     def subset(self, name: str):
+        """The boundary subset named ``name``."""
         return next(s for s in self.subsets if s.name == name)
 
     def subset_by_code(self, code: int):
+        """The boundary subset of integer code ``code``."""
         return next(s for s in self.subsets if s.code == code)
 
 

@@ -106,6 +106,7 @@ class BenchReport:
     notes: list[str] = field(default_factory=list)
     work_precision: dict | None = None
     comparison: dict | None = None
+    latency: dict | None = None
 
     def as_json(self) -> dict:
         """``{"machine": {...}, "workloads": [...]}`` plus run information."""
@@ -119,6 +120,7 @@ class BenchReport:
             "notes": self.notes,
             "work_precision": self.work_precision,
             "comparison": self.comparison,
+            "latency": self.latency,
         }
 
 
@@ -226,7 +228,7 @@ def general_model():
 
 
 #: Row groups of :func:`run_bench` (``gearsym bench --rows``).
-ROW_GROUPS = ("all", "paper", "bearing")
+ROW_GROUPS = ("all", "paper", "bearing", "latency")
 
 
 def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
@@ -241,8 +243,10 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     workers : process-pool size of the map2d workload (default 2).
     dask : also run the map on a Dask LocalCluster (None: when dask.distributed is installed).
     work_precision : also run :func:`run_work_precision` (``report.work_precision``).
-    rows : "all", "paper" (the paper-model and general-model rows) or "bearing" (only the
-        bearing-clearance model's rows, :func:`bearing_rows`).
+    rows : "all", "paper" (the paper-model and general-model rows), "bearing" (only the
+        bearing-clearance model's rows, :func:`bearing_rows`) or "latency" (only the start-up
+        latency of the CLI, :func:`gearsym.numeric.latency.run_latency`; "all" includes it
+        unless ``quick``).
     peers : also run the library peers' rows (:func:`peer_rows`; they say "not installed"
         without the ``peers`` extra).
 
@@ -271,6 +275,14 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     t_all = time.perf_counter()
     started = datetime.now(timezone.utc).isoformat(timespec="seconds")
     machine = machine_info()
+    if rows == "latency":
+        from .latency import run_latency
+
+        rep_l = BenchReport(machine, [], quick, 0.0, started, 0.0, [],
+                            latency=run_latency(progress=progress))
+        rep_l.total_seconds = time.perf_counter() - t_all
+        rep_l.machine["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
+        return rep_l
     if rows == "bearing":
         _say(progress, "warm-up (numeric system, numba kernel)")
         t_w = time.perf_counter()
@@ -486,7 +498,13 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     wp = None
     if work_precision:
         wp = run_work_precision(quick=quick, progress=progress)
-    rep = BenchReport(machine, W, quick, warm, started, time.perf_counter() - t_all, notes, wp)
+    lat = None
+    if rows == "all" and not quick:
+        from .latency import run_latency
+
+        lat = run_latency(progress=progress)
+    rep = BenchReport(machine, W, quick, warm, started, time.perf_counter() - t_all, notes, wp,
+                      latency=lat)
     rep.machine["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
     return rep
 
@@ -609,6 +627,10 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
         from .against import comparison_markdown
 
         lines += comparison_markdown(report.comparison)
+    if report.latency is not None:
+        from .latency import latency_markdown
+
+        lines += latency_markdown(report.latency)
     text = "\n".join(lines)
     p = Path(path)
     atomic_write(p, text)
