@@ -186,6 +186,9 @@ class Structure:
     @cached_property
     def harmonics(self) -> int:
         """H, the highest multiple of omega in the equations (1 at least)."""
+        stored = self.__dict__.get("_stored")
+        if stored is not None:  # restored from the store (also in a worker it was sent to)
+            return int(stored["structure"]["harmonics"])
         orders = [f.order for f in self.forcing]
         for e in self.elements:
             orders += [h.order for h in e.stiffness]

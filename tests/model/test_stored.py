@@ -222,3 +222,36 @@ def test_first_run_says_what_it_does_on_a_terminal_only(tmp_path):
     assert "deriving" not in err2 and "compiling" not in err2 and out2 == out
     piped = _cli(["orbit", "--json"], tmp_path / "other")
     assert "deriving" not in piped.stderr
+
+
+def test_a_restored_model_sent_to_another_process_needs_no_sympy(tmp_path, monkeypatch):
+    """A process pool's worker receives the model pickled: it restores its checks and compiled
+    code from the entry it carries, with SymPy blocked there, and gives the same numbers."""
+    import pickle
+
+    monkeypatch.setenv("GEARSYM_CACHE_DIR", str(tmp_path))
+    stored._MEMO.clear()
+    stored.paper_structure()
+    stored._MEMO.clear()
+    from gearsym.model.spec import Model
+
+    m = Model(stored.paper_structure(), (0.024, 0.06, 0.61, 0.25, 0.1, 0.0))
+    assert "_stored" in m.structure.__dict__
+    (tmp_path / "m.pkl").write_bytes(pickle.dumps(m))  # this test's own file
+    code = ("import sys, pickle\n"
+            "class Block:\n"
+            "    def find_spec(self, name, path=None, target=None):\n"
+            "        if name == 'sympy': raise ImportError('sympy blocked')\n"
+            "sys.meta_path.insert(0, Block())\n"
+            "from gearsym.numeric.engine.flow import simulate\n"
+            f"m = pickle.loads(open({str(tmp_path / 'm.pkl')!r}, 'rb').read())\n"
+            "tr = simulate(m, (0.0, 0.0), transient=10, periods=10)\n"
+            "print(tr.poincare.tobytes().hex())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=900,
+                         env={**os.environ, "GEARSYM_CACHE_DIR": str(tmp_path)})
+    assert out.returncode == 0, out.stderr
+    from gearsym.model.gear import gear_structure
+    from gearsym.numeric.engine.flow import simulate
+
+    ref = simulate(Model(gear_structure(), m.values), (0.0, 0.0), transient=10, periods=10)
+    assert out.stdout.strip() == ref.poincare.tobytes().hex()
