@@ -36,8 +36,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
 
-import sympy as sp
-
 from ..errors import InputError
 
 #: key -> (pint dimensionality, description); list-valued keys hold one entry per harmonic.
@@ -206,6 +204,8 @@ def dimensionless_values(si: dict, n_harmonics: int) -> dict:
 
 def _c_from_ratio(xi: float, m_e: float, k0: float) -> float:
     """c from the damping ratio: the derived definition of xi solved for c."""
+    import sympy as sp
+
     from ..symbolic import model as SM
     from ..symbolic import reduction as R
 
@@ -305,6 +305,8 @@ def physical_gear(values: dict, *, I_p: float, I_g: float, R_p: float, R_g: floa
     >>> round(gear_from_table(t).model.omega, 12)
     0.61
     """
+    import sympy as sp
+
     from ..symbolic import model as SM
     from ..symbolic import reduction as R
 
