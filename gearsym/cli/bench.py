@@ -83,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
         m = rep.machine
         sys.stdout.write(f"{m['cpu_model']}, {m['cores_available']} cores, Python {m['python']}, "
                          f"numpy {m['numpy']}; warm-up {rep.warmup_seconds:.2f} s (excluded)\n")
-        sys.stdout.write(format_table(rep) + "\n")
+        if rep.workloads:  # none with --rows latency
+            sys.stdout.write(format_table(rep) + "\n")
         for n in rep.notes:
             sys.stdout.write(f"note: {n}\n")
         if rep.comparison is not None:
