@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 
 from .. import defaults as D
-from ..numeric.maps.lyapunov import lyapunov_spectrum
 from ..status import NOT_CONVERGED, OK, Status
 from .common import (add_model_options, add_force_option, add_output_option, add_state_options, emit, guard_new_file, initial_state,
                      nonnegative_int, params_from, positive_int, written)

@@ -6,8 +6,6 @@ import argparse
 
 from .. import defaults as D
 from ..errors import InputError
-from ..model.convert import as_model
-from ..numeric.engine.flow import crossing_counts, state_names
 from .common import (add_model_options, add_force_option, add_output_option, add_units_option, emit, guard_new_file, finite_float, params_from,
                      positive_int, state_vector, written)
 
@@ -32,7 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from ..model.physical import physical_units, scaling_of
     from ..numeric.maps.orbits import find_periodic_orbit
     from ..model.convert import as_model
-    from ..numeric.engine.flow import state_names
+    from ..numeric.engine.flow import crossing_counts, state_names
 
     params = params_from(args)
     scaling = scaling_of(args)

@@ -13,8 +13,6 @@ import dataclasses
 
 from .. import defaults as D
 from ..status import Status
-from ..numeric.engine.flow import crossing_counts, simulate, trajectory_samples
-from ..numeric.impacts import trajectory_impacts
 from .common import (add_model_options, add_force_option, add_output_option, add_state_options, add_units_option, emit, guard_new_file, finite_float,
                      initial_state, nonnegative_int, params_from, positive_int, written)
 
@@ -38,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..model.physical import physical_units, scaling_of
-    from ..numeric.engine.flow import simulate, trajectory_samples
+    from ..numeric.engine.flow import crossing_counts, simulate, trajectory_samples
     from ..numeric.impacts import trajectory_impacts
 
     params = params_from(args)
