@@ -26,9 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(default reports/figures/work_precision.png; the table goes into "
                         "--write-report)")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster run")
-    p.add_argument("--rows", choices=("all", "paper", "bearing"), default="all",
+    p.add_argument("--rows", choices=("all", "paper", "bearing", "latency"), default="all",
                    help="which rows: all (default), paper (the paper-model and general-model "
-                        "rows) or bearing (the bearing-clearance model, n = 3)")
+                        "rows), bearing (the bearing-clearance model, n = 3) or latency (the "
+                        "CLI's start-up, warm / cold / first run, against the numeric-stack "
+                        "import; all includes it without --quick)")
     p.add_argument("--no-peers", action="store_true",
                    help="skip the library peers' rows (diffrax; run only with the peers extra)")
     p.add_argument("--against", metavar="REV", default=None,
@@ -81,11 +83,16 @@ def run(args: argparse.Namespace) -> int:
         m = rep.machine
         sys.stdout.write(f"{m['cpu_model']}, {m['cores_available']} cores, Python {m['python']}, "
                          f"numpy {m['numpy']}; warm-up {rep.warmup_seconds:.2f} s (excluded)\n")
-        sys.stdout.write(format_table(rep) + "\n")
+        if rep.workloads:  # none with --rows latency
+            sys.stdout.write(format_table(rep) + "\n")
         for n in rep.notes:
             sys.stdout.write(f"note: {n}\n")
         if rep.comparison is not None:
             sys.stdout.write("\n".join(comparison_markdown(rep.comparison)))
+        if rep.latency is not None:
+            from ..numeric.latency import latency_markdown
+
+            sys.stdout.write("\n".join(latency_markdown(rep.latency)) + "\n")
         if fig_path is not None:
             sys.stdout.write(f"wrote {fig_path}\n")
         if report_path is not None:
