@@ -114,12 +114,12 @@ def test_130_is_documented_in_help_and_readme():
 
 
 def test_ctrl_c_before_anything_was_written_says_so(capsys, tmp_path, monkeypatch):
-    import gearsym.cli.orbit as orbit_cli
+    import gearsym.numeric.maps.orbits as orbits  # the orbit command imports it when it runs
 
     def interrupt(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(orbit_cli, "find_periodic_orbit", interrupt, raising=True)
+    monkeypatch.setattr(orbits, "find_periodic_orbit", interrupt, raising=True)
     code, out, err = run_cli(["orbit", "--plot", str(tmp_path / "o.png")], capsys)
     assert code == 130 and out == ""
     assert err.strip().splitlines() == ["gearsym: interrupted; nothing was written"]
@@ -157,13 +157,13 @@ def test_ctrl_c_in_a_chunked_sweep_names_the_finished_chunks(capsys, tmp_path, m
 
 def test_ctrl_c_after_a_command_that_wrote_files_does_not_count_them(capsys, tmp_path, monkeypatch):
     """The record starts with each command: an earlier command's files are not 'kept' by this one."""
-    import gearsym.cli.orbit as orbit_cli
+    import gearsym.numeric.maps.orbits as orbits  # the orbit command imports it when it runs
 
     assert run_cli(["orbit", "--plot", str(tmp_path / "first.png")], capsys)[0] == 0
 
     def interrupt(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(orbit_cli, "find_periodic_orbit", interrupt)
+    monkeypatch.setattr(orbits, "find_periodic_orbit", interrupt, raising=True)
     code, _, err = run_cli(["orbit"], capsys)
     assert code == 130 and "nothing was written" in err
