@@ -37,7 +37,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--measure", action="append", choices=MEASURES, metavar="NAME",
                    help=f"measure(s) to print and plot (repeatable; default u_p2p): {', '.join(MEASURES)}")
     p.add_argument("--sweep", choices=("both", "up", "down", "independent", "none"), default="both",
-                   help="both/up/down: follow the attractor from value to value (jumps show); "
+                   help="both/up/down: follow the attractor from value to value (both: up from rest, "
+                        "then down from where the up sweep ended; a jump is marked where the up and "
+                        "down sweeps differ or a fold of --continue lies); "
                         "independent: every value from (0, 0); none: only --continue (default both)")
     p.add_argument("--continue", dest="continued", action="store_true",
                    help="also continue the period-1 orbit from A to B (stable/unstable, folds, grazing)")

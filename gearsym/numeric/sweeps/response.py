@@ -431,11 +431,32 @@ def sweep_jumps(values, p2p, kind: str, threshold: float = 0.15) -> list:
     return out
 
 
-def _sweep_branches(base, param, values, sweep, transient, record, executor, progress):
+def _sweeps(base, param, values, sweep, transient, record, executor, progress) -> list:
+    """The sweeps of ``sweep``; for "both" the up sweep from rest and then the down sweep from
+    where the up sweep ended (its last Poincaré point at the largest value), so that the down
+    sweep continues the attractor the up sweep reached instead of starting from rest again."""
     from .sweep import bifurcation_sweep
 
-    s = bifurcation_sweep(base, param, values, transient=transient, record=record, sweep=sweep,
-                          executor=executor, progress=progress)
+    def run(kind, x0=(0.0, 0.0)):
+        return bifurcation_sweep(base, param, values, transient=transient, record=record,
+                                 sweep=kind, x0=x0, executor=executor, progress=progress)
+
+    if sweep != "both":
+        return [run(sweep)]
+    up = run("up")
+    end = up.points[-1, -1]  # the up branch is in increasing order: its last row is the top value
+    ok = Status.from_label(str(up.status[-1])).state_valid and bool(np.all(np.isfinite(end)))
+    return [up, run("down", tuple(float(v) for v in end) if ok else (0.0, 0.0))]
+
+
+def _sweep_branches(base, param, values, sweep, transient, record, executor, progress):
+    out = []
+    for s in _sweeps(base, param, values, sweep, transient, record, executor, progress):
+        out.extend(_branches_of(base, param, s))
+    return out
+
+
+def _branches_of(base, param, s) -> list:
     out = []
     kinds = [k for k in ("up", "down", "independent") if np.any(s.direction == k)]
     for kind in kinds:
@@ -507,10 +528,13 @@ def frequency_response(base, param: str, values, *, sweep: str = "both", continu
     """Response measures along sweeps of ``param`` over ``values`` and, with ``continued``, along
     the continued period-1 branch from the first to the last value.
 
-    ``sweep``: "up", "down", "both" (the attractor followed from value to value: jumps show) or
-    "independent" (every value from (0, 0)).  Jumps of u_p2p between consecutive sweep values are
-    events of type "jump" with their bracket; folds, period doublings and grazings of the
-    continued branch are events with their located values.
+    ``sweep``: "up", "down", "both" (the attractor followed from value to value; "both" runs the
+    up sweep from rest, then the down sweep from where the up sweep ended) or "independent"
+    (every value from (0, 0)).  A step of u_p2p between consecutive sweep values is an event of
+    type "jump" (with its bracket) only where the response is not single-valued: a fold of the
+    continued branch lies in the bracket, or the up and down sweeps differ at its ends
+    (:func:`_is_jump`); folds, period doublings and grazings of the continued branch are events
+    with their located values.
 
     >>> from gearsym import GearParams
     >>> r = frequency_response(GearParams(f_av=0.25), "omega", [0.3, 0.32], sweep="up",
@@ -526,16 +550,41 @@ def frequency_response(base, param: str, values, *, sweep: str = "both", continu
     if sweep not in ("up", "down", "both", "independent", "none"):
         raise InputError(f"sweep={sweep!r}; allowed: up, down, both, independent, none")
     branches, events, messages = [], [], []
+    if continued and (vals.size < 2 or vals[0] == vals[-1]):
+        raise InputError("continuation needs two different end values")
     if sweep != "none":
         branches = _sweep_branches(model, param, vals, sweep, transient, record, executor, progress)
-        for br in branches:
-            events.extend(sweep_jumps(br.values, br.series("u_p2p"), br.kind))
+    cont_events = []
     if continued:
-        if vals.size < 2 or vals[0] == vals[-1]:
-            raise InputError("continuation needs two different end values")
-        br, ev, msg = continued_branch(model, param, float(vals[0]), float(vals[-1]), step=step)
-        branches.append(br)
-        events.extend(ev)
+        cont, cont_events, msg = continued_branch(model, param, float(vals[0]), float(vals[-1]), step=step)
         if msg:
             messages.append(msg)
+    folds = [e["value"] for e in cont_events if e["type"] == "fold"]
+    for br in branches:
+        others = [o for o in branches if o is not br and o.kind in ("up", "down")]
+        events.extend(j for j in sweep_jumps(br.values, br.series("u_p2p"), br.kind)
+                      if _is_jump(j, folds, others))
+    if continued:
+        branches.append(cont)
+        events.extend(cont_events)
     return ResponseResult(param, model, branches, events, messages)
+
+
+def _is_jump(candidate: dict, folds, others, threshold: float = 0.15) -> bool:
+    """A step of a sweep is a jump only where the response is not single-valued: a fold of the
+    continued branch lies in its bracket, or the other direction's sweep differs from this one
+    at a bracket end (two attractors coexist there).  A steep but single-valued stretch (a sharp
+    resonance on a coarse grid) is no jump."""
+    lo, hi = sorted(candidate["bracket"])
+    if any(lo <= f <= hi for f in folds):
+        return True
+    step = abs(candidate["to"] - candidate["from"])
+    for o in others:
+        v = np.asarray(o.values, float)
+        y = np.asarray(o.series("u_p2p"), float)
+        for end, mine in ((candidate["bracket"][0], candidate["from"]),
+                          (candidate["bracket"][1], candidate["to"])):
+            k = np.flatnonzero(v == end)
+            if k.size and np.isfinite(y[k[0]]) and abs(y[k[0]] - mine) > threshold * step:
+                return True
+    return False
