@@ -74,6 +74,9 @@ def generated_source(fn: Callable) -> dict | None:
     """
     import inspect
 
+    rec = getattr(fn, "__gearsym_source__", None)
+    if rec is not None:  # restored from an entry: its record is the source (no file to read)
+        return rec
     try:
         src = inspect.getsource(fn)
     except (OSError, TypeError):
@@ -116,7 +119,9 @@ def function_from_source(entry: dict, label: str) -> Callable:
         else:
             raise ValueError(f"stored code reads {mod}.{attr}")
     exec(compile(entry["source"], f"<gearsym stored {label}>", "exec"), ns)  # noqa: S102 - our own generated code, checksummed, user-only file
-    return ns["_lambdifygenerated"]
+    fn = ns["_lambdifygenerated"]
+    fn.__gearsym_source__ = entry  # so a restored model can be stored again (another cache dir)
+    return fn
 
 
 def same_function(fn: Callable, rec: dict | None, args: tuple) -> bool:

@@ -255,3 +255,23 @@ def test_a_restored_model_sent_to_another_process_needs_no_sympy(tmp_path, monke
 
     ref = simulate(Model(gear_structure(), m.values), (0.0, 0.0), transient=10, periods=10)
     assert out.stdout.strip() == ref.poincare.tobytes().hex()
+
+
+def test_a_model_restored_from_one_cache_is_stored_in_another(tmp_path, monkeypatch, capsys):
+    """A process that restored the paper's compiled model from one cache directory (here by a warm
+    orbit) and then uses another still writes the entry there: a restored function carries its
+    record (it has no source file to read)."""
+    from gearsym import codegen
+    from gearsym.cli import main
+
+    monkeypatch.setenv("GEARSYM_CACHE_DIR", str(tmp_path / "a"))
+    for _ in range(2):  # the first fills cache a, the second restores everything from it
+        stored._MEMO.clear()
+        codegen._CACHE.clear()
+        assert main(["orbit", "--f-av", "0.08"]) == 0
+    assert "_stored" in stored.paper_structure().__dict__
+    monkeypatch.setenv("GEARSYM_CACHE_DIR", str(tmp_path / "b"))
+    stored._MEMO.clear()
+    stored.paper_structure()
+    assert stored.read_entry(PAPER) is not None
+    capsys.readouterr()
