@@ -160,6 +160,9 @@ class Structure:
         d = object.__getattribute__(self, "__dict__")
         if name in SYMPY_PARTS and "_rebuild" in d:
             real = d["_rebuild"]()
+            if real.fingerprint != d["fingerprint"]:  # never mix an entry with another model
+                raise RuntimeError(f"the stored structure {d['fingerprint']} was rebuilt as "
+                                   f"{real.fingerprint}; clear the cache (gearsym cache clear)")
             for part in SYMPY_PARTS:
                 object.__setattr__(self, part, getattr(real, part))
             return d[name]

@@ -377,11 +377,19 @@ def _canonical(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
 
 
+def _spec_text(spec: dict) -> str:
+    """The text of a spec *in its own order*: a model file's order is part of the model (its
+    parameters' order is the order of every generated function's arguments and of the values),
+    so two tables that differ only in order are two entries."""
+    return json.dumps(spec, separators=(",", ":"), allow_nan=True)
+
+
 def entry_path(spec: dict) -> Path:
     """The file of the entry of ``spec`` (the directory is created user-only)."""
     from ..cache import models_dir
 
-    key = hashlib.sha256(_canonical({"spec": spec, **_versions()}).encode()).hexdigest()[:32]
+    text = _spec_text(spec) + _canonical(_versions())
+    key = hashlib.sha256(text.encode()).hexdigest()[:32]
     return models_dir() / f"{key}.json"
 
 
@@ -405,7 +413,7 @@ def read_entry(spec: dict) -> dict | None:
     try:
         doc = json.loads(raw)
         payload = doc["payload"]
-        ok = (doc["versions"] == _versions() and doc["spec"] == spec
+        ok = (doc["versions"] == _versions() and _spec_text(doc["spec"]) == _spec_text(spec)
               and doc["checksum"] == hashlib.sha256(_canonical(payload).encode()).hexdigest())
     except (ValueError, KeyError, TypeError):
         return None
@@ -418,10 +426,11 @@ def write_entry(spec: dict, payload: dict) -> Path | None:
         path = entry_path(spec)
         doc = {"versions": _versions(), "spec": spec, "payload": payload,
                "checksum": hashlib.sha256(_canonical(payload).encode()).hexdigest()}
+        text = _spec_text(doc)  # the spec keeps its order on disk
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".json")  # mode 0600
         try:
             with os.fdopen(fd, "w") as fh:
-                fh.write(_canonical(doc))
+                fh.write(text)
             os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
@@ -433,7 +442,7 @@ def write_entry(spec: dict, payload: dict) -> Path | None:
 
 def _load(spec: dict, build: Callable[[], tuple[Any, Any]], name: str):
     """(structure, values) of ``spec``: from memory, from a valid entry, or built and stored."""
-    text = _canonical(spec)
+    text = _spec_text(spec)
     hit = _MEMO.get(text)
     if hit is not None:
         return hit
@@ -485,7 +494,7 @@ def model_from_table(table: dict, where: str = "[model]"):
     from .spec import Model
 
     try:
-        spec = {"builder": "table", "table": json.loads(_canonical(table))}
+        spec = {"builder": "table", "table": json.loads(_spec_text(table))}
     except (TypeError, ValueError):  # not JSON data (a bad value): the parser names it
         from .toml import model_from_table as parse
 

@@ -275,3 +275,73 @@ def test_a_model_restored_from_one_cache_is_stored_in_another(tmp_path, monkeypa
     stored.paper_structure()
     assert stored.read_entry(PAPER) is not None
     capsys.readouterr()
+
+
+_UNSORTED = """\
+name = "order"
+coordinates = ["u"]
+mass = [[2]]
+omega = 0.7
+parameters = {c = 0.05, a1 = 0.2}
+
+[[element]]
+name = "mesh"
+direction = [1]
+gap = [1.0, 0.625]
+stiffness = [1.0, 0.0625]
+damping = "c"
+damping_when = "contact"
+
+[[forcing]]
+order = 1
+amplitude = "a1"
+"""
+
+_RESTORE = """\
+import json, sys, tomllib
+import numpy as np
+from mpmath import mp
+from gearsym.codegen import compile_model
+from gearsym.model.stored import model_from_table
+from gearsym.numeric.reference import precise as P
+m = model_from_table(tomllib.loads(sys.argv[1]))
+s = m.structure
+A, _ = compile_model(s).tables(m)
+with mp.workdps(30):
+    ref = np.array(P.precise_tables(m).A, dtype=float)
+print(json.dumps({"stored": "_stored" in s.__dict__, "parameters": list(s.parameters),
+                  "symbols": [str(x) for x in s.symbols], "values": list(m.values),
+                  "err": float(np.max(np.abs(A - ref)))}))
+"""
+
+
+def test_a_restored_table_model_keeps_its_parameter_order(tmp_path):
+    """A model file whose parameters are not in alphabetical order, restored from the store in a
+    fresh process: its SymPy parts (rebuilt from the entry's table) name the parameters in the
+    file's order, so the compiled tables equal the SymPy tables (before: the entry's table was
+    stored with sorted keys, the rebuilt structure had (omega, a1, c), the restored one
+    (omega, c, a1), and c and a1 were swapped: an error of 0.075 in the damping)."""
+    env = {**os.environ, "GEARSYM_CACHE_DIR": str(tmp_path)}
+    runs = [subprocess.run([sys.executable, "-c", _RESTORE, _UNSORTED], capture_output=True,
+                           text=True, env=env, timeout=900) for _ in range(2)]
+    assert all(r.returncode == 0 for r in runs), [r.stderr for r in runs]
+    cold, warm = (json.loads(r.stdout) for r in runs)
+    assert not cold["stored"] and warm["stored"]  # the second process restored the entry
+    for out in (cold, warm):
+        assert out["parameters"] == out["symbols"] == ["omega", "c", "a1"]
+        assert out["values"] == [0.7, 0.05, 0.2]
+        assert out["err"] <= 1e-15
+
+
+def test_tables_that_differ_in_parameter_order_have_their_own_entries(tmp_path, monkeypatch):
+    import tomllib
+
+    monkeypatch.setenv("GEARSYM_CACHE_DIR", str(tmp_path))
+    stored._MEMO.clear()
+    a = stored.model_from_table(tomllib.loads(_UNSORTED))
+    b = stored.model_from_table(tomllib.loads(_UNSORTED.replace("{c = 0.05, a1 = 0.2}",
+                                                                "{a1 = 0.2, c = 0.05}")))
+    assert a.structure.parameters == ("omega", "c", "a1")
+    assert b.structure.parameters == ("omega", "a1", "c")
+    assert a.values == (0.7, 0.05, 0.2) and b.values == (0.7, 0.2, 0.05)
+    assert len(list((tmp_path / "models").glob("*.json"))) == 2
