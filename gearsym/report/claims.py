@@ -688,6 +688,9 @@ def render_report(R: dict, rows: list[dict], files: list[str], timing: dict, tot
     for k, v in timing.items():
         w(f"- {k}: {v:.1f} s")
     w(f"- total: {total:.1f} s")
+    if R.get("workers", 1) > 1:
+        w(f"- processes: {R['workers']} (the sections response, bearing computed in the second, "
+          "the same bits as serial)")
     w("- versions: " + ", ".join(f"{k} {v}" for k, v in versions().items()))
     w("<!-- timing: end -->")
     w("")

@@ -408,8 +408,30 @@ def _three_halves() -> dict:
 # ------------------------------------------------------------------------------ driver
 
 
+#: The sections computed beside the paper's figures when reproduce has a second process: the two
+#: longest (together about half of a serial run) and independent of everything else.
+SIDE_SECTIONS = ("response", "bearing")
+
+
+def _side_section(name: str, quick: bool) -> tuple[dict, float]:
+    """(result, seconds) of one of :data:`SIDE_SECTIONS`, computed in a worker process.  The
+    worker inherits the pinned environment (report/pinning.py) and computes what the serial run
+    computes, so the result is the same bits; its figures are drawn by the parent."""
+    from . import bearing_section as BS
+    from . import response_section as RS
+
+    t0 = time.perf_counter()
+    out = {"response": RS.compute, "bearing": BS.compute}[name](quick)
+    return out, time.perf_counter() - t0
+
+
+def default_workers() -> int:
+    """2 where the machine has two CPUs or more (the side sections beside the figures), else 1."""
+    return 2 if (os.cpu_count() or 1) >= 2 else 1
+
+
 def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
-              progress: bool | None = True) -> dict:
+              progress: bool | None = True, workers: int | None = None) -> dict:
     """Regenerate every paper figure into ``out/figures`` and write ``out/REPORT.md``.
 
     Parameters
@@ -417,6 +439,9 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
     out : output folder (created; InputError when it cannot be written).
     quick : coarser sweeps, same figures (:data:`QUICK`), else :data:`FULL`.
     progress : tqdm bar on stderr, one step per figure (None: only on a TTY).
+    workers : processes; with 2 (the default on a machine with two CPUs or more) the
+        :data:`SIDE_SECTIONS` are computed in a second process while this one computes the
+        paper's figures -- the same files, bit for bit, as with 1 (serial).
 
     Returns
     -------
@@ -432,9 +457,14 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
     from . import response_section as RS
 
     S = QUICK if quick else FULL
+    workers = default_workers() if workers is None else int(workers)
+    if workers < 1:
+        from ..errors import InputError
+
+        raise InputError(f"workers={workers} must be >= 1 (1 = serial)")
     outp = check_writable_dir(out)
     figdir = check_writable_dir(outp / "figures", "figures folder")
-    R: dict = {"settings": S}
+    R: dict = {"settings": S, "workers": workers}
     timing: dict[str, float] = {}
     files: list[str] = []
 
@@ -468,13 +498,34 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
         ("basins", lambda: (R.__setitem__("basins", compute_basins(S)),
                             save(P.fig_basins(R["basins"], figdir)))),
         ("checks", lambda: R.__setitem__("checks", compute_checks(S, R["mappings"]))),
-        ("response", lambda: (R.__setitem__("response", RS.compute(quick)),
+        ("response", lambda: (R.__setitem__("response", side_result("response")),
                               save(RS.figures(R["response"], figdir)))),
-        ("bearing", lambda: (R.__setitem__("bearing", BS.compute(quick)),
+        ("bearing", lambda: (R.__setitem__("bearing", side_result("bearing")),
                              save(BS.figures(R["bearing"], figdir)))),
         ("report", lambda: None),
     ]
+    pending: dict = {}
+    side_seconds: dict[str, float] = {}
+
+    def side_result(name: str) -> dict:
+        fut = pending.pop(name, None)
+        if fut is None:  # serial: computed here, inside the step's own time
+            return _side_section(name, quick)[0]
+        t0 = time.perf_counter()
+        res, seconds = fut.result()
+        side_seconds[name] = seconds - (time.perf_counter() - t0)  # its computing, less the wait
+        return res
+
     t_all = time.perf_counter()
+    pool = None
+    if workers > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        # one worker does the side sections in turn; spawn, so that it starts from a clean
+        # interpreter with the pinned environment this process was started with
+        pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+        pending.update({name: pool.submit(_side_section, name, quick) for name in SIDE_SECTIONS})
     bar = tqdm(total=len(steps), desc="gearsym reproduce", unit="step", disable=None if progress is None else not progress, leave=True)
     try:
         for name, fn in steps:
@@ -490,9 +541,13 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
             else:
                 fn()
             timing[name] = time.perf_counter() - t0
+            if name in side_seconds:  # computed in the second process: its time there + drawing
+                timing[name] += side_seconds[name]
             bar.update(1)
     finally:
         bar.close()
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
     counts: dict[str, int] = {}
     for r in R["rows"]:
         counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1

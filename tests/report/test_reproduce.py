@@ -26,7 +26,8 @@ def run(tmp_path_factory):
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        rc = main(["reproduce", "--quick", "--out", str(out), "--json", "--no-progress"])
+        rc = main(["reproduce", "--quick", "--out", str(out), "--json", "--no-progress",
+                   "--workers", "2"])
     assert rc == 0
     return out, json.loads(buf.getvalue()), (out / "REPORT.md").read_text()
 
@@ -74,6 +75,46 @@ def test_report_deterministic_outside_timing(run, tmp_path):
     assert "<!-- timing: begin -->" in report
     body = report.split("<!-- timing: begin -->")[0]
     assert re.search(r"\d+\.\d s", body) is None
+
+
+_SERIAL_SIDE = """\
+import sys
+from pathlib import Path
+from gearsym.report import bearing_section as BS, response_section as RS
+out = Path(sys.argv[1])
+for name in sys.argv[2:]:
+    mod = {"response": RS, "bearing": BS}[name]
+    mod.figures(mod.compute(True), out)
+"""
+
+
+def test_second_process_gives_the_serial_files(run, tmp_path):
+    """The sections computed in reproduce's second process (--workers 2) draw the same bytes as
+    the same sections computed serially in one pinned interpreter."""
+    import subprocess
+    import sys
+
+    from gearsym.report.pinning import pinned_environment
+    from gearsym.report.reproduce import SIDE_SECTIONS
+
+    out, summary, report = run
+    assert "- processes: 2 (the sections response, bearing" in report
+    child = subprocess.run([sys.executable, "-c", _SERIAL_SIDE, str(tmp_path), *SIDE_SECTIONS],
+                           env=pinned_environment(), capture_output=True, text=True, timeout=900)
+    assert child.returncode == 0, child.stderr
+    drawn = sorted(p.name for p in tmp_path.iterdir())
+    assert len(drawn) >= 6  # response_primary, response_subharmonic, regimes, bearing_*: png + pdf
+    for name in drawn:
+        assert (out / "figures" / name).read_bytes() == (tmp_path / name).read_bytes(), name
+
+
+def test_workers_below_one_is_exit_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:  # argparse's own one-line error
+        main(["reproduce", "--quick", "--out", str(tmp_path), "--workers", "0"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "0" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "REPORT.md").exists()
 
 
 def test_unwritable_out_is_exit_2(tmp_path, capsys):
