@@ -45,6 +45,11 @@ CONTINUE_PERIOD = 1
 CONTINUE_STEP = 2e-3
 CONTINUE_CASCADE = 0
 
+#: ``curve``: period k of the orbits, initial arclength step (1/4 of the largest), most points.
+CURVE_PERIOD = 1
+CURVE_STEP = 0.01
+CURVE_MAX_POINTS = 500
+
 #: ``response`` (and ``gearsym.frequency_response``): sweep periods discarded and recorded per
 #: value, the continued branch's arclength step.
 RESPONSE_TRANSIENT = 300

@@ -28,6 +28,8 @@ class Status(enum.IntEnum):
     LOST_BRANCH = 11
     TURNED_BACK = 12
     NOT_SETTLED = 13
+    NO_EVENT = 14
+    MAX_POINTS = 15
 
     @property
     def label(self) -> str:
@@ -85,6 +87,9 @@ _INFO = {
                          "legitimate end, covering part of the range"),
     Status.NOT_SETTLED: ("not-settled", "the Poincaré points repeat but are still converging onto their "
                          "orbit: no period is reported"),
+    Status.NO_EVENT: ("no-event", "the searched branch has no event of the asked kind: no curve to start from"),
+    Status.MAX_POINTS: ("max-points", "the most points allowed were used before the end value: the curve "
+                        "covers part of the range"),
 }
 
 #: The kernels' integer codes (plain ints, for numba).
@@ -101,6 +106,8 @@ NOT_CONVERGED = Status.NOT_CONVERGED.label
 LOST_BRANCH = Status.LOST_BRANCH.label
 TURNED_BACK = Status.TURNED_BACK.label
 NOT_SETTLED = Status.NOT_SETTLED.label
+NO_EVENT = Status.NO_EVENT.label
+MAX_POINTS = Status.MAX_POINTS.label
 
 
 def status_label(code) -> str:

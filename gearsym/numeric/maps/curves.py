@@ -1,0 +1,538 @@
+"""Two-parameter continuation of codimension-one points of periodic orbits: PD, fold, grazing curves.
+
+Two model parameters ``P`` and ``Q`` (any of the model's) are free; a curve is a 1-D solution set
+of a defining system ``F(y) = 0`` with one equation fewer than unknowns, followed by the same
+pseudo-arclength predictor-corrector as the one-parameter branches
+(:mod:`gearsym.numeric.maps.continuation`): tangent ``t`` = the null vector of ``DF``, predictor
+``y_k + ds t_k``, corrector Newton on ``[F(y); t_k . (y - y_k) - ds] = 0``.
+
+Defining systems (``x`` the 2n-state on the stroboscopic section, ``M = DP^k`` the monodromy of the
+period-k orbit with saltation at every crossing, exactly as the branches compute it):
+
+* period doubling (``kind="pd"``), unknowns ``y = (x, P, Q)``:
+  ``P^k(x) - x = 0`` and ``g(M + I) = 0``;
+* fold (``kind="fold"``), the same with ``g(M - I) = 0``;
+* grazing (``kind="grazing"``), unknowns ``y = (x_theta, theta, P, Q)`` with ``x_theta`` the
+  orbit's state on the section ``omega t = theta`` (so ``t* = theta / omega`` is the grazing time,
+  an unknown): ``P^k_theta(x_theta) - x_theta = 0``, ``u(t*) - u_b = 0``, ``u'(t*) = 0`` -- the
+  orbit touches the boundary ``u_b`` of the chosen element and side with zero velocity (one
+  coordinate models: the deflection of every element is ``u``).
+
+``g(A)`` is the minimally augmented (bordered) test function: the last component of the solution
+of ``[[A, b], [c^T, 0]] (v, g) = (0, 1)``, with ``b``, ``c`` the left and right singular vectors of
+the smallest singular value of ``A`` at the last accepted point (fixed during a corrector).  It
+vanishes exactly where ``A`` is singular (a multiplier at -1 for PD, +1 for fold) and, unlike
+``det A``, has a regular zero whatever the other multipliers are.
+
+Jacobians: the ``x`` block of ``P^k(x) - x`` is the exact ``M - I``; every other entry (the
+derivatives in ``P``, ``Q`` and ``theta``, and the whole row of the test function, whose
+derivative needs the derivative of M) is a central difference with step ``FD_REL max(1, |y_j|)``.
+The differences only steer Newton: the residual, and so every converged point, is exact.
+
+The curve from ``P = A`` to ``P = B`` ends with a corrector solve at ``P`` fixed to ``float(B)``
+(so the last point's ``P`` is exactly B); if ``P`` turns back (the tangent's P component changes
+sign) the curve ends with status ``turned-back``, if the corrector fails with ``lost``, if it runs
+out of points with ``max-points``, each with the covered range in the message.
+
+Codimension-two events (PD and fold curves): where the orbit's crossing structure changes
+between two points (the key of :meth:`continuation._Problem.key`: the chain of basic mappings for
+one coordinate, every element's cyclic crossing sequence for n > 1) the curve crosses a grazing
+curve: the point is located by bisection in arclength (each trial a corrector solve) and reported
+as ``grazing-pd`` / ``grazing-fold``; the curve is continued on the far side with the new crossing
+structure (both pieces are in ``points``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ... import defaults as D
+from ...errors import InputError
+from ...model.convert import as_model, check_parameter, check_params
+from ...params import GearParams
+from ...status import LOST_BRANCH, MAX_POINTS, NO_EVENT, OK, TURNED_BACK
+from ..engine.flow import _check_count, model_labels, run_batch
+from .continuation import FORCING_PARAMS, _Problem, _tangent, _tests, continue_orbit
+from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
+
+#: Curve kinds and the one-parameter event each starts from.
+KINDS = ("pd", "fold", "grazing")
+EVENT_OF_KIND = {"pd": "period-doubling", "fold": "fold", "grazing": "grazing"}
+#: Relative step of the central differences.
+FD_REL = 1e-6
+#: Corrector tolerance on |F| and on the Newton step.
+NEWTON_TOL = 1e-11
+#: Arclength tolerance of codimension-two location.
+CODIM2_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class CurvePoint:
+    """One point of a curve: the two parameters, the cycle's point on the t = 0 section, its
+    multipliers, stability (on a PD / fold curve: every multiplier but the critical one inside the
+    unit circle), mapping structure, the test-function values; for grazing the
+    grazing time ``t_star`` (in [0, kT)) and the grazed element and side."""
+
+    params: dict
+    fixed_point: np.ndarray
+    multipliers: np.ndarray
+    stable: bool
+    mapping: str
+    tests: dict
+    t_star: float | None = None
+    element: str | None = None
+    side: str | None = None
+
+    def to_dict(self) -> dict:
+        out = {"params": {k: float(v) for k, v in self.params.items()},
+               "fixed_point": [float(c) for c in self.fixed_point],
+               "multipliers": [[float(z.real), float(z.imag)] for z in self.multipliers],
+               "stable": bool(self.stable), "mapping": self.mapping,
+               "tests": {k: float(v) for k, v in self.tests.items()}}
+        if self.t_star is not None:
+            out.update(t_star=float(self.t_star), element=self.element, side=self.side)
+        return out
+
+
+@dataclass(frozen=True)
+class CurveResult:
+    """Result of :func:`continue_curve`: kind, the two parameter names, period, status (a label
+    of :class:`~gearsym.status.Status`), message, points (CurvePoint, in arclength order),
+    codim2 (dicts with "type", "params", ...) and the base parameters."""
+
+    kind: str
+    param: str
+    param2: str
+    period: int
+    status: str
+    message: str
+    points: list
+    codim2: list = field(default_factory=list)
+    base: GearParams | None = None
+
+    def to_dict(self) -> dict:
+        """The ``gearsym curve --json`` dict."""
+        return {"kind": self.kind, "param": self.param, "param2": self.param2,
+                "period": int(self.period), "status": self.status, "message": self.message,
+                "points": [p.to_dict() for p in self.points],
+                "codim2": [dict(c) for c in self.codim2]}
+
+    def values(self, name: str) -> np.ndarray:
+        """The values of parameter ``name`` along the curve."""
+        return np.array([p.params[name] for p in self.points])
+
+
+def _bordered(A, b, c) -> float:
+    """g of the minimally augmented system [[A, b], [c^T, 0]] (v, g) = (0, 1)."""
+    d = A.shape[0]
+    K = np.zeros((d + 1, d + 1))
+    K[:d, :d], K[:d, d], K[d, :d] = A, b, c
+    rhs = np.zeros(d + 1)
+    rhs[d] = 1.0
+    return float(np.linalg.solve(K, rhs)[d])
+
+
+class _CurveSystem:
+    """F(y) and DF(y) of one defining system (module docstring)."""
+
+    def __init__(self, base, kind: str, P: str, Q: str, period: int, which=None):
+        self.base, self.kind, self.P, self.Q, self.k = base, kind, P, Q, period
+        model = as_model(base)
+        self.d = 2 * model.structure.n
+        self.graze = kind == "grazing"
+        self.N = self.d + 2 + (1 if self.graze else 0)
+        self.iP, self.iQ = self.N - 2, self.N - 1
+        self.which = which
+        self.sign = 1.0 if kind == "pd" else -1.0  # A = M + sign I
+        self.border = None
+        self.key_of = _Problem(base, P, period).key
+
+    def params_at(self, y) -> GearParams:
+        return self.base.with_(**{self.P: float(y[self.iP]), self.Q: float(y[self.iQ])})
+
+    def theta(self, y) -> float:
+        return float(y[self.d]) if self.graze else 0.0
+
+    def set_border(self, M) -> None:
+        U, s, Vt = np.linalg.svd(M + self.sign * np.eye(self.d))
+        self.border = (U[:, -1].copy(), Vt[-1].copy())
+
+    def _runs(self, ys):
+        """(final state, monodromy) of P^k for every unknown vector in ``ys`` (None where the
+        run failed), batched over points that share the non-forcing parameters and the section."""
+        groups: dict = {}
+        for i, y in enumerate(ys):
+            key = (None if self.P in FORCING_PARAMS else float(y[self.iP]),
+                   None if self.Q in FORCING_PARAMS else float(y[self.iQ]), self.theta(y))
+            groups.setdefault(key, []).append(i)
+        out = [None] * len(ys)
+        for key, idx in groups.items():
+            try:
+                plist = [self.params_at(ys[i]) for i in idx]
+            except InputError:
+                continue
+            X = np.array([ys[i][:self.d] for i in idx], float)
+            res = run_batch(plist, X, n_record=self.k, theta=key[2], tangent=True)
+            for j, i in enumerate(idx):
+                fin = res.final[j, :self.d]
+                if res.status[j] == 0 and np.all(np.isfinite(fin)):
+                    out[i] = (fin.copy(), res.tangent[j].copy())
+        return out
+
+    def _residual(self, y, run) -> np.ndarray:
+        fin, M = run
+        x = np.asarray(y[:self.d], float)
+        G = fin - x
+        if self.graze:
+            from .grazing_orbits import boundary_value
+
+            ub = boundary_value(self.params_at(y), self.which)
+            return np.concatenate([G, [x[0] - ub, x[1]]])
+        b, c = self.border
+        return np.concatenate([G, [_bordered(M + self.sign * np.eye(self.d), b, c)]])
+
+    def evaluate(self, y, jacobian: bool = True):
+        """(F, DF, M) at y, or (None, None, None) where a run fails."""
+        y = np.asarray(y, float)
+        if self.border is None and not self.graze:
+            r0 = self._runs([y])[0]
+            if r0 is None:
+                return None, None, None
+            self.set_border(r0[1])
+        ys = [y]
+        steps = []
+        if jacobian:
+            for j in range(self.N):
+                h = FD_REL * max(1.0, abs(y[j]))
+                e = np.zeros(self.N)
+                e[j] = h
+                ys += [y + e, y - e]
+                steps.append(h)
+        runs = self._runs(ys)
+        if any(r is None for r in runs):
+            return None, None, None
+        F = self._residual(y, runs[0])
+        M = runs[0][1]
+        if not jacobian:
+            return F, None, M
+        J = np.zeros((self.N - 1, self.N))
+        for j, h in enumerate(steps):
+            J[:, j] = (self._residual(ys[1 + 2 * j], runs[1 + 2 * j])
+                       - self._residual(ys[2 + 2 * j], runs[2 + 2 * j])) / (2 * h)
+        J[:self.d, :self.d] = M - np.eye(self.d)
+        return F, J, M
+
+    def correct(self, y_pred, anchor=None, direction=None, ds=0.0, fixed=None, max_iter=12):
+        """Newton on [F; direction.(y - anchor) - ds] = 0, or on F with component ``fixed`` held.
+
+        Returns (y, J, M) or (None, None, None)."""
+        y = np.array(y_pred, float)
+        free = [j for j in range(self.N) if j != fixed]
+        for _ in range(max_iter):
+            F, J, M = self.evaluate(y)
+            if F is None:
+                return None, None, None
+            if direction is None:
+                r, A = F, J[:, free]
+            else:
+                r = np.concatenate([F, [direction @ (y - anchor) - ds]])
+                A = np.vstack([J, direction])
+            try:
+                dy = np.linalg.solve(A, -r)
+            except np.linalg.LinAlgError:
+                return None, None, None
+            if not np.all(np.isfinite(dy)):
+                return None, None, None
+            step = np.zeros(self.N)
+            step[free if direction is None else slice(None)] = dy
+            y = y + step
+            if np.linalg.norm(step) <= NEWTON_TOL * max(1.0, np.linalg.norm(y)) * 10 or np.linalg.norm(F) <= 1e-13:
+                F, J, M = self.evaluate(y)
+                if F is not None and np.linalg.norm(F) <= 1e-10:
+                    return y, J, M
+                return None, None, None
+        return None, None, None
+
+    # -------------------------------------------------------------------------- points
+
+    def section_point(self, y, guess):
+        """The cycle's point on the t = 0 section and its monodromy (grazing: from the state at
+        theta, by shooting at t = 0 from ``guess``)."""
+        if not self.graze:
+            return np.array(y[:self.d], float), None
+        q = self.params_at(y)
+        orb = find_periodic_orbit(q, self.k, guess=guess, tol=1e-11)
+        if not orb.converged:
+            return None, None
+        return orb.fixed_point, orb.monodromy
+
+    def point(self, y, M, x0=None, M0=None) -> CurvePoint:
+        q = self.params_at(y)
+        x0 = np.array(y[:self.d], float) if x0 is None else x0
+        M0 = M if M0 is None else M0
+        mu = floquet_multipliers(M0)
+        mapping = orbit_structure(q, x0, self.k, 0.0)[2]
+        t = _tests(M0)
+        tests = {"det(M+I)": t["period-doubling"], "det(M-I)": t["fold"]}
+        if self.kind == "pd":
+            tests["critical"] = float(np.min(np.abs(mu + 1.0)))
+        elif self.kind == "fold":
+            tests["critical"] = float(np.min(np.abs(mu - 1.0)))
+        params = {self.P: float(y[self.iP]), self.Q: float(y[self.iQ])}
+        if not self.graze:
+            # the critical multiplier is on the unit circle by definition: stable means the others inside
+            others = np.delete(mu, int(np.argmin(np.abs(mu + self.sign))))
+            return CurvePoint(params, x0, mu, bool(np.all(np.abs(others) < 1)), mapping, tests)
+        from .grazing_orbits import boundary_value
+
+        tests["distance"] = float(y[0] - boundary_value(q, self.which))
+        tests["velocity"] = float(y[1])
+        lab = model_labels(as_model(q).structure)
+        element, side = lab.boundaries[lab.boundary_index(self.which)]
+        T = self.k * 2 * math.pi / q.omega
+        return CurvePoint(params, x0, mu, bool(np.all(np.abs(mu) < 1)), mapping, tests,
+                          float((self.theta(y) / q.omega) % T), element, side)
+
+
+def _covered(points, P) -> str:
+    vals = [p.params[P] for p in points]
+    return f"[{min(vals):.10g}, {max(vals):.10g}]"
+
+
+def _start_from_search(base, kind, P, A, Q, Q0, Q1, period, which, step, guess):
+    """The first event of this kind on the period-k branch at P = A continued in Q from Q0 to Q1
+    (the orbit as ``orbit`` finds it at Q0), or (None, message)."""
+    b = base.with_(**{P: float(A), Q: float(Q0)})
+    orb = find_periodic_orbit(b, period, guess=guess)
+    if not orb.converged:
+        raise InputError(f"no period-{period} orbit found at {P}={A}, {Q}={Q0}: {orb.message}")
+    res = continue_orbit(b, Q, float(Q0), float(Q1), period=period, guess=orb.fixed_point,
+                         step=step, cascade=0)
+    want = EVENT_OF_KIND[kind]
+    for e in res.events:
+        if e.type != want or e.period != period or e.detail.get("outside-range"):
+            continue
+        if kind == "grazing":
+            w = _event_boundary(b, e)
+            if w is None or (which is not None and _same_boundary(b, w, which) is False):
+                continue
+            return (e, w), ""
+        return (e, None), ""
+    found = ", ".join(sorted({e.type for e in res.events})) or "none"
+    return None, (f"no {want} of the period-{period} orbit at {P}={A} between {Q}={Q0} and {Q1} "
+                  f"(branch status {res.status}; events found: {found})")
+
+
+def _event_boundary(q, e):
+    """The boundary a one-parameter grazing event touches, as boundary_value names it."""
+    bnd = e.detail.get("boundary")
+    if isinstance(bnd, (int, np.integer)):
+        return int(bnd)
+    if e.detail.get("element") and e.detail.get("side"):
+        return f"{e.detail['element']}:{e.detail['side']}"
+    return None
+
+
+def _same_boundary(q, a, b) -> bool:
+    lab = model_labels(as_model(q).structure)
+    return lab.boundary_index(a) == lab.boundary_index(b)
+
+
+def continue_curve(
+    base,
+    kind: str = "pd",
+    param: str = "omega",
+    start: float | None = None,
+    stop: float | None = None,
+    param2: str = "f_av",
+    search=None,
+    *,
+    period: int = D.CURVE_PERIOD,
+    element: str | None = None,
+    side: str | None = None,
+    step: float = D.CURVE_STEP,
+    max_points: int = D.CURVE_MAX_POINTS,
+    guess=None,
+) -> CurveResult:
+    """Continue a ``kind`` curve (``"pd"``, ``"fold"``, ``"grazing"``) of period-``period``
+    orbits in (``param``, ``param2``) from ``param = start`` until it first reaches ``stop``.
+
+    The first point: at ``param = start`` the period-k orbit at ``param2 = search[0]`` (from rest
+    after the transient, or ``guess``) is continued in ``param2`` toward ``search[1]`` and the
+    first event of this kind on it (for grazing: of ``element``/``side`` when given) is refined by
+    a corrector solve with ``param`` held at ``start``.  No such event: status ``no-event``.
+    The search is ``continue_orbit`` with arclength step ``min(step, 0.01)``.
+
+    >>> r = continue_curve(GearParams(), "pd", "omega", 0.61, 0.612, "f_av", (0.1, 0.07))
+    >>> r.status, r.points[-1].params["omega"] == 0.612
+    ('ok', True)
+    """
+    if kind not in KINDS:
+        raise InputError(f"kind={kind!r} is not one of {', '.join(KINDS)}")
+    check_params(base, "base")
+    check_parameter(base, param, "param")
+    check_parameter(base, param2, "param2")
+    if param == param2:
+        raise InputError(f"param and param2 are both {param!r}: give two different parameters")
+    period = _check_count(period, "period", 1)
+    max_points = _check_count(max_points, "max_points", 1)
+    if start is None:
+        start = getattr(base, param)
+    if search is None or len(search) != 2:
+        raise InputError("search must be two values Q0 Q1 of param2")
+    for nm, v in (("start", start), ("stop", stop), ("step", step), ("search", search[0]), ("search", search[1])):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(f"{nm}={v!r} must be a finite number")
+    if start == stop:
+        raise InputError(f"start == stop == {start}: give an interval")
+    if search[0] == search[1]:
+        raise InputError(f"search {search[0]} {search[1]}: give two different values")
+    if not (0 < abs(step) <= 0.5):
+        raise InputError(f"step={step} must satisfy 0 < |step| <= 0.5")
+    model = as_model(base)
+    which = None
+    if kind == "grazing":
+        if model.structure.n != 1:
+            raise InputError("grazing curves are implemented for one-coordinate models only "
+                             f"(this model has {model.structure.n} coordinates)")
+        if side is not None and side not in ("drive", "back"):
+            raise InputError(f"side={side!r} must be drive or back")
+        if element is not None or side is not None:
+            lab = model_labels(model.structure)
+            el = element if element is not None else lab.elements[0]
+            which = f"{el}:{side or 'drive'}"
+            lab.boundary_index(which)  # an InputError naming the model's boundaries
+    elif element is not None or side is not None:
+        raise InputError("element and side are for kind grazing only")
+
+    found, msg = _start_from_search(base, kind, param, start, param2, search[0], search[1],
+                                    period, which, min(abs(step), D.CONTINUE_STEP * 5), guess)
+    if found is None:
+        return CurveResult(kind, param, param2, period, NO_EVENT, msg, [], [], base)
+    ev, which = found
+    sysm = _CurveSystem(base, kind, param, param2, period, which)
+    q0 = base.with_(**{param: float(start), param2: float(ev.value)})
+    if kind == "grazing":
+        tg = float(ev.detail["grazing_time"])
+        th = q0.omega * tg
+        # the orbit's state at t*: from the event's section point, tg into the period
+        x_th = _state_at(q0, ev.fixed_point, tg)
+        y0 = np.concatenate([x_th, [th, float(start), float(ev.value)]])
+    else:
+        y0 = np.concatenate([ev.fixed_point, [float(start), float(ev.value)]])
+    y, J, M = sysm.correct(y0, fixed=sysm.iP)
+    if y is None:
+        return CurveResult(kind, param, param2, period, LOST_BRANCH,
+                           f"the corrector did not converge at the start {param}={start}, "
+                           f"{param2}={ev.value:.10g}", [], [], base)
+    y[sysm.iP] = float(start)
+    return _follow(sysm, y, J, M, float(start), float(stop), abs(step), max_points, ev.fixed_point)
+
+
+def _state_at(q, x0, t):
+    """The orbit's state at time t (0 <= t < T) of the period-1 section point x0: the dense
+    output's step end nearest t refined by shooting on the section omega t' = omega t."""
+    th = q.omega * t
+    # shoot for the orbit's point on the section omega t = th from a trajectory sample
+    res = run_batch(q, np.asarray(x0, float), n_record=1, dense_output=True)
+    dense = res.dense[0]
+    i = int(np.argmin(np.abs(dense[:, 0] - t)))
+    guess = dense[i, 1:3]
+    orb = find_periodic_orbit(q, 1, guess=guess, theta=th, tol=1e-11)
+    return orb.fixed_point if orb.converged else guess
+
+
+def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_points: int,
+            x_section) -> CurveResult:
+    P, Q = sysm.P, sysm.Q
+    direction = 1.0 if B > A else -1.0
+    iP = sysm.iP
+    x0, M0 = sysm.section_point(y, x_section)
+    if sysm.graze and x0 is None:
+        return CurveResult(sysm.kind, P, Q, sysm.k, LOST_BRANCH, "no t = 0 section point at the start",
+                           [], [], sysm.base)
+    points = [sysm.point(y, M, x0, M0)]
+    codim2: list = []
+    t = _tangent(J)
+    if t[iP] * direction < 0:
+        t = -t
+    ds, ds_max, ds_min = step, 4 * step, 1e-9
+    for _ in range(max_points):
+        if not sysm.graze:
+            sysm.set_border(M)
+        accepted = None
+        while ds >= ds_min:
+            yn, Jn, Mn = sysm.correct(y + ds * t, anchor=y, direction=t, ds=ds)
+            if yn is not None:
+                tn = _tangent(Jn, t)
+                if tn @ t > 0.9 or ds < 1e-6:
+                    accepted = (yn, Jn, Mn, tn)
+                    break
+            ds *= 0.5
+        if accepted is None:
+            return CurveResult(sysm.kind, P, Q, sysm.k, LOST_BRANCH,
+                               f"the corrector failed below ds={ds_min:g} at {P}={y[iP]:.10g}, "
+                               f"{Q}={y[-1]:.10g}: the curve covers {P} in {_covered(points, P)} of "
+                               f"[{min(A, B):g}, {max(A, B):g}]", points, codim2, sysm.base)
+        yn, Jn, Mn, tn = accepted
+        passed = (yn[iP] - B) * direction >= 0
+        if passed:
+            w = (B - y[iP]) / (yn[iP] - y[iP]) if yn[iP] != y[iP] else 1.0
+            ye = y + w * (yn - y)
+            ye[iP] = B
+            yf, Jf, Mf = sysm.correct(ye, fixed=iP)
+            if yf is not None:
+                yf[iP] = B
+                xs, Ms = sysm.section_point(yf, points[-1].fixed_point)
+                pf = sysm.point(yf, Mf, xs, Ms)
+                _codim2(sysm, y, t, ds, points[-1], pf, codim2)
+                points.append(pf)
+                return CurveResult(sysm.kind, P, Q, sysm.k, OK, "", points, codim2, sysm.base)
+            return CurveResult(sysm.kind, P, Q, sysm.k, LOST_BRANCH,
+                               f"the corrector at {P}={B:g} fixed did not converge: the curve covers "
+                               f"{P} in {_covered(points, P)}", points, codim2, sysm.base)
+        xs, Ms = sysm.section_point(yn, points[-1].fixed_point)
+        if sysm.graze and xs is None:
+            return CurveResult(sysm.kind, P, Q, sysm.k, LOST_BRANCH,
+                               f"no t = 0 section point at {P}={yn[iP]:.10g}: the curve covers {P} in "
+                               f"{_covered(points, P)}", points, codim2, sysm.base)
+        pn = sysm.point(yn, Mn, xs, Ms)
+        _codim2(sysm, y, t, ds, points[-1], pn, codim2)
+        points.append(pn)
+        if tn[iP] * direction < 0:
+            return CurveResult(sysm.kind, P, Q, sysm.k, TURNED_BACK,
+                               f"the curve turned back in {P} near {P}={yn[iP]:.10g} ({Q}={yn[-1]:.10g}) "
+                               f"before reaching {B:g}: it covers {P} in {_covered(points, P)}",
+                               points, codim2, sysm.base)
+        y, t, M = yn, tn, Mn
+        ds = min(ds * 1.5, ds_max)
+    return CurveResult(sysm.kind, P, Q, sysm.k, MAX_POINTS,
+                       f"max_points={max_points} used before {P}={B:g}: the curve covers {P} in "
+                       f"{_covered(points, P)}", points, codim2, sysm.base)
+
+
+def _codim2(sysm: _CurveSystem, y, t, ds, pa: CurvePoint, pb: CurvePoint, out: list) -> None:
+    """A grazing-pd / grazing-fold point between two PD / fold points whose crossing structures
+    differ, by bisection in arclength (the curve is continued on the far side)."""
+    if sysm.graze or sysm.key_of(pa.mapping) == sysm.key_of(pb.mapping):
+        return
+    lo, hi, ylo = 0.0, ds, np.array(y, float)
+    klo = sysm.key_of(pa.mapping)
+    while hi - lo > CODIM2_TOL:
+        mid = 0.5 * (lo + hi)
+        ym, _, _ = sysm.correct(y + mid * t, anchor=y, direction=t, ds=mid)
+        if ym is None:
+            break
+        mp = orbit_structure(sysm.params_at(ym), ym[:sysm.d], sysm.k, 0.0)[2]
+        if sysm.key_of(mp) == klo:
+            lo, ylo = mid, ym
+        else:
+            hi = mid
+    out.append({"type": f"grazing-{sysm.kind}",
+                "params": {sysm.P: float(ylo[sysm.iP]), sysm.Q: float(ylo[sysm.iQ])},
+                "fixed_point": [float(c) for c in ylo[:sysm.d]],
+                "mapping_before": pa.mapping, "mapping_after": pb.mapping,
+                "continued": True})

@@ -1,0 +1,116 @@
+"""Two-parameter curves (issue 22 item 5): every check against a truth the curve solver does not
+compute -- a closed form, the Liouville invariant det M = exp(-2 xi T), the paper's one-parameter
+period doubling, or a one-parameter ``continue_orbit`` run (Brent on det(M + I) along a branch,
+not the bordered Newton system of the curve)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from gearsym.errors import InputError
+from gearsym.numeric.maps.continuation import continue_orbit
+from gearsym.numeric.maps.curves import continue_curve
+from gearsym.numeric.maps.orbits import find_periodic_orbit
+from gearsym.params import GearParams
+
+XI, FE = 0.024, 0.25
+
+
+@pytest.fixture(scope="module")
+def pd_curve():
+    return continue_curve(GearParams(), "pd", "omega", 0.61, 0.64, "f_av", (0.1, 0.07), step=0.005)
+
+
+@pytest.fixture(scope="module")
+def fold_curve():
+    # the single-sided orbit at omega = 0.61 folds near f_av = 0.316 (test_continuation)
+    return continue_curve(GearParams(), "fold", "omega", 0.61, 0.62, "f_av", (0.25, 0.4), step=0.005)
+
+
+def test_k1_zero_grazing_curve_is_the_closed_form():
+    """With k1 = 0 the permanent-contact orbit is u = 1 + f_av + A cos(w t - delta), A = f_e w^2 /
+    sqrt((1 - w^2)^2 + (2 xi w)^2), tan delta = 2 xi w / (1 - w^2): it grazes u = 1 where f_av = A,
+    at its minimum w t* = delta + pi."""
+    r = continue_curve(GearParams(k1=0.0), "grazing", "omega", 0.61, 0.7, "f_av", (0.3, 0.1),
+                       guess=(1.3, 0.0))
+    assert r.status == "ok" and len(r.points) >= 5
+    assert r.points[0].params["omega"] == 0.61 and r.points[-1].params["omega"] == 0.7
+    for p in r.points:
+        w = p.params["omega"]
+        amp = FE * w * w / math.sqrt((1 - w * w) ** 2 + (2 * XI * w) ** 2)
+        assert abs(p.params["f_av"] - amp) < 1e-8, p.params
+        delta = math.atan2(2 * XI * w, 1 - w * w)
+        assert abs(p.t_star - (delta + math.pi) / w) < 1e-7
+        assert (p.element, p.side) == ("mesh", "drive")
+
+
+def test_pd_curve_passes_through_the_one_parameter_pd(pd_curve):
+    r = pd_curve
+    assert r.status == "ok" and len(r.points) >= 3
+    first, last = r.points[0], r.points[-1]
+    assert first.params["omega"] == 0.61 and abs(first.params["f_av"] - 0.0784315101) < 1e-8
+    assert last.params["omega"] == 0.64  # the end is a corrector solve at omega fixed
+
+
+@pytest.mark.parametrize("which,mu", [("pd", -1.0), ("fold", 1.0)])
+def test_critical_multiplier_along_the_curve(which, mu, pd_curve, fold_curve):
+    """Along a PD curve a multiplier is -1 to 1e-9 (fold: +1), and the other is mu exp(-2 xi T)
+    (Liouville: det M = exp(-2 xi T) for the paper's model, whose saltation matrices are I); the
+    multipliers from a fresh shooting run at each point's parameters."""
+    r = pd_curve if which == "pd" else fold_curve
+    assert r.status == "ok" and len(r.points) >= 3
+    for p in r.points:
+        q = GearParams(**p.params)
+        o = find_periodic_orbit(q, 1, guess=p.fixed_point, tol=1e-12)
+        assert o.converged and np.linalg.norm(o.fixed_point - p.fixed_point) < 1e-9
+        m = np.sort_complex(o.multipliers)
+        crit = m[np.argmin(np.abs(m - mu))]
+        other = m[np.argmax(np.abs(m - mu))]
+        assert abs(crit - mu) < 1e-9, (p.params, m)
+        assert abs(other - mu * math.exp(-2 * XI * 2 * math.pi / q.omega)) < 1e-8
+
+
+def test_curve_points_restart_as_one_parameter_continuation(pd_curve, fold_curve):
+    """Each curve point, continued in Q at its fixed P, is the same event to 1e-7 in Q."""
+    for p in pd_curve.points[1:]:
+        q = GearParams(**p.params)
+        f = p.params["f_av"]
+        o = find_periodic_orbit(q.with_(f_av=f + 2e-3), 1, guess=p.fixed_point)
+        res = continue_orbit(q, "f_av", f + 2e-3, f - 2e-3, guess=o.fixed_point, step=1e-3)
+        pds = [e.value for e in res.events if e.type == "period-doubling"]
+        assert len(pds) == 1 and abs(pds[0] - f) < 1e-7, (p.params, pds)
+    for p in fold_curve.points[1:]:
+        q = GearParams(**p.params)
+        f = p.params["f_av"]
+        o = find_periodic_orbit(q.with_(f_av=f - 5e-3), 1, guess=p.fixed_point)
+        res = continue_orbit(q, "f_av", f - 5e-3, f + 5e-3, guess=o.fixed_point, step=1e-3)
+        folds = [e.value for e in res.events if e.type == "fold"]
+        assert len(folds) == 1 and abs(folds[0] - f) < 1e-7, (p.params, folds)
+
+
+def test_turned_back_and_no_event():
+    """The k1 = 0 grazing curve in (f_av, omega) turns back at the resonance peak of A(w) (max
+    f_e / (2 xi sqrt(1 - xi^2)) at w = 1 / sqrt(1 - 2 xi^2)); no PD between f_av = 0.2 and 0.19."""
+    r = continue_curve(GearParams(k1=0.0), "grazing", "f_av", 0.15, 10.0, "omega", (0.61, 0.62),
+                       guess=(1.3, 0.0), step=0.05)
+    peak = FE / (2 * XI * math.sqrt(1 - XI**2))
+    assert r.status == "turned-back" and "covers f_av in [0.15, " in r.message
+    assert abs(max(r.values("f_av")) - peak) < 0.02 * peak
+    n = continue_curve(GearParams(), "pd", "omega", 0.61, 0.62, "f_av", (0.2, 0.19))
+    assert n.status == "no-event" and n.points == [] and "period-doubling" in n.message
+
+
+@pytest.mark.parametrize("kw,what", [
+    (dict(kind="ns"), "kind"), (dict(param2="omega"), "both"), (dict(stop=0.61), "interval"),
+    (dict(search=(0.1, 0.1)), "two different"), (dict(side="drive"), "grazing only"),
+    (dict(kind="grazing", element="mesh", side="left"), "drive or back"),
+    (dict(kind="grazing", element="nope", side="drive"), "nope"),
+])
+def test_bad_input_names_the_value(kw, what):
+    args = dict(kind="pd", param="omega", start=0.61, stop=0.62, param2="f_av", search=(0.1, 0.07))
+    args.update(kw)
+    with pytest.raises(InputError, match=what):
+        continue_curve(GearParams(), **args)
