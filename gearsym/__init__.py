@@ -32,9 +32,9 @@ _LAZY = {
     "GearParams": "gearsym.params",
     **{name: "gearsym.face" for name in (
         "EXAMPLES", "Model", "load_model", "paper_model", "gear_model",
-        "simulate", "periodic_orbit", "continue_orbit", "lyapunov_spectrum", "bifurcation_sweep",
-        "map2d", "frequency_response", "find_attractors", "verify", "derive", "reduction",
-        "saltation_matrices", "Simulation", "Orbit", "Continuation", "Lyapunov", "Bifurcation",
+        "simulate", "periodic_orbit", "continue_orbit", "continue_curve", "lyapunov_spectrum",
+        "bifurcation_sweep", "map2d", "frequency_response", "find_attractors", "verify", "derive",
+        "reduction", "saltation_matrices", "Simulation", "Orbit", "Continuation", "Curve", "Lyapunov", "Bifurcation",
         "Map", "Response", "Attractors", "Verification")},
 }
 

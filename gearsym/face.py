@@ -7,7 +7,7 @@ file's path, a ``[model]`` table (dict) or a :class:`~gearsym.params.GearParams`
 (:func:`load_model` turns them into the Model).
 
 The analyses wrap the engine and its maps without computing anything of their own:
-:func:`simulate`, :func:`periodic_orbit`, :func:`continue_orbit`, :func:`lyapunov_spectrum`,
+:func:`simulate`, :func:`periodic_orbit`, :func:`continue_orbit`, :func:`continue_curve`, :func:`lyapunov_spectrum`,
 :func:`bifurcation_sweep`, :func:`map2d`, :func:`frequency_response`, :func:`find_attractors`; the
 symbolic side: :func:`derive`, :func:`reduction`, :func:`saltation_matrices`, :func:`verify`.
 Their results are the engine's result objects with two methods added: ``to_dict()``, the dict the
@@ -38,6 +38,8 @@ from .numeric.maps.attractors import AttractorSet
 from .numeric.maps.attractors import find_attractors as _find_attractors
 from .numeric.maps.continuation import ContinuationResult
 from .numeric.maps.continuation import continue_orbit as _continue_orbit
+from .numeric.maps.curves import CurveResult
+from .numeric.maps.curves import continue_curve as _continue_curve
 from .numeric.maps.lyapunov import LyapunovResult
 from .numeric.maps.lyapunov import lyapunov_spectrum as _lyapunov_spectrum
 from .numeric.maps.orbits import PeriodicOrbit, find_periodic_orbit
@@ -51,10 +53,10 @@ from .numeric.engine.flow import simulate as _simulate
 
 __all__ = [
     "EXAMPLES", "Model", "load_model", "paper_model", "gear_model",
-    "simulate", "periodic_orbit", "continue_orbit", "lyapunov_spectrum", "bifurcation_sweep",
+    "simulate", "periodic_orbit", "continue_orbit", "continue_curve", "lyapunov_spectrum", "bifurcation_sweep",
     "map2d", "frequency_response", "find_attractors", "verify", "derive", "reduction",
     "saltation_matrices",
-    "Simulation", "Orbit", "Continuation", "Lyapunov", "Bifurcation", "Map", "Response",
+    "Simulation", "Orbit", "Continuation", "Curve", "Lyapunov", "Bifurcation", "Map", "Response",
     "Attractors", "Verification",
 ]
 
@@ -160,6 +162,16 @@ class Continuation(ContinuationResult):
         from .plotting.analysis import plot_continuation
 
         return plot_continuation(self, _path(path, "continuation"), pdf=pdf)[0]
+
+
+class Curve(CurveResult):
+    """A two-parameter curve (:class:`~gearsym.numeric.maps.curves.CurveResult`)."""
+
+    def plot(self, path=None, *, pdf: bool = False) -> Path:
+        """The curve in the (P, Q) plane (``gearsym curve --plot``); returns the file."""
+        from .plotting.curves import plot_curve
+
+        return plot_curve(self, _path(path, "curve"), pdf=pdf)[0]
 
 
 class Bifurcation(Sweep):
@@ -312,6 +324,26 @@ def continue_orbit(model, param: str = "f_av", start: float | None = None, stop:
     res = _continue_orbit(m, param, start, stop, period=period, guess=guess, step=step,
                           cascade=cascade)
     return _face(Continuation, res)
+
+
+def continue_curve(model, kind: str = "pd", param: str = "omega", start: float | None = None,
+                   stop: float | None = None, param2: str = "f_av", search=None, *,
+                   period: int = D.CURVE_PERIOD, element: str | None = None, side: str | None = None,
+                   step: float = D.CURVE_STEP, max_points: int = D.CURVE_MAX_POINTS, guess=None) -> Curve:
+    """A curve of period-doubling, fold or grazing points in (``param``, ``param2``) from
+    ``param = start`` to ``stop``, started at the first such event on the branch at ``start``
+    continued in ``param2`` over ``search = (Q0, Q1)``: ``gearsym curve``.
+
+    Wraps :func:`gearsym.numeric.maps.curves.continue_curve`.
+
+    >>> import gearsym as gs
+    >>> r = gs.continue_curve(gs.paper_model(), "pd", "omega", 0.61, 0.612, "f_av", (0.1, 0.07))
+    >>> r.status, r.points[-1].params["omega"], round(r.points[0].params["f_av"], 8)
+    ('ok', 0.612, 0.07843151)
+    """
+    res = _continue_curve(_model(model), kind, param, start, stop, param2, search, period=period,
+                          element=element, side=side, step=step, max_points=max_points, guess=guess)
+    return _face(Curve, res)
 
 
 def lyapunov_spectrum(model, x0=None, *, transient: int = D.LYAPUNOV_TRANSIENT,

@@ -200,7 +200,7 @@ def test_face_docstrings_run():
     import gearsym.model.files as files
 
     for name in ("load_model", "paper_model", "gear_model", "simulate", "periodic_orbit",
-                 "continue_orbit", "lyapunov_spectrum", "bifurcation_sweep", "map2d",
+                 "continue_orbit", "continue_curve", "lyapunov_spectrum", "bifurcation_sweep", "map2d",
                  "frequency_response", "find_attractors", "verify", "derive", "reduction",
                  "saltation_matrices"):
         assert ">>> " in getattr(face, name).__doc__, name

@@ -49,6 +49,7 @@ MINIMAL = {
     "map2d": ["--param", "f_av", "0.08", "0.09", "2", "--param2", "omega", "0.6", "0.62", "2",
               "--periods", "10", "--transient", "5"],
     "continue": ["--from", "0.1", "--to", "0.097"],
+    "curve": ["--param", "omega", "--from", "0.61", "--to", "0.612", "--param2", "f_av", "--search", "0.1", "0.07"],
     "simulate": ["--transient", "10", "--periods", "5"],
     "lyapunov": ["--transient", "10", "--periods", "50"],
     "attractors": ["--grid", "3", "--transient", "20", "--record", "8"],
@@ -119,6 +120,8 @@ DEFAULT_PAIRS = [
     ("continue", "period", "gearsym.numeric.maps.continuation:continue_orbit", "period"),
     ("continue", "step", "gearsym.numeric.maps.continuation:continue_orbit", "step"),
     ("continue", "cascade", "gearsym.numeric.maps.continuation:continue_orbit", "cascade"),
+    *[("curve", dest, "gearsym.numeric.maps.curves:continue_curve", kw) for dest, kw in (
+        ("kind", "kind"), ("period", "period"), ("step", "step"), ("max_points", "max_points"))],
     ("grazing", "periods", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "duration_periods"),
     ("grazing", "tol", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "tol"),
     ("bench", "rounds", "gearsym.numeric.against:compare_against", "rounds"),
@@ -131,6 +134,7 @@ DEFAULT_PAIRS = [
         ("map2d", "map2d", ("periods", "transient")),
         ("attractors", "find_attractors", ("grid",)),
         ("continue", "continue_orbit", ("param", "period", "step", "cascade")),
+        ("curve", "continue_curve", ("kind", "period", "step", "max_points")),
         ("response", "frequency_response", ("sweep", "transient", "record", "step")),
     ) for dest in dests],
 ]
@@ -157,7 +161,7 @@ def test_model_defaults_are_the_papers():
 
 FIGURE_RUNS = [
     ("simulate", "--plot"), ("simulate", "--spectrum"), ("orbit", "--plot"), ("lyapunov", "--plot"),
-    ("bifurcation", "--plot"), ("map2d", "--plot"), ("continue", "--plot"), ("attractors", "--plot"),
+    ("bifurcation", "--plot"), ("map2d", "--plot"), ("continue", "--plot"), ("curve", "--plot"), ("attractors", "--plot"),
     ("grazing", "--plot"),
 ]
 

@@ -26,6 +26,7 @@ MINIMAL = {
     "map2d": ["--param", "f_av", "0.08", "0.09", "2", "--param2", "omega", "0.6", "0.62", "2",
               "--periods", "10", "--transient", "5"],
     "continue": ["--from", "0.1", "--to", "0.097"],
+    "curve": ["--param", "omega", "--from", "0.61", "--to", "0.612", "--param2", "f_av", "--search", "0.1", "0.07"],
     "attractors": ["--grid", "3", "--transient", "20", "--record", "8"],
     "grazing": [],
     "response": ["--param", "omega", "--from", "0.6", "--to", "0.62", "--num", "2", "--transient", "5",
