@@ -87,6 +87,7 @@ nav:
   - Using the command line: command-line.md
   - The model: model.md
   - Theory: theory.md
+  - Curves in two parameters: curves.md
   - CLI reference: cli.md
   - API reference: api/index.md
   - Gallery:

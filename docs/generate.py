@@ -581,6 +581,53 @@ def theory_page() -> str:
     ])
 
 
+def curves_page() -> str:
+    """Curves of codimension-one points in two parameters: the defining systems and the k1 = 0
+    grazing curve printed from :mod:`gearsym.symbolic.curves`, the solver's own description, and
+    what each codimension-two point means for a gear pair."""
+    from gearsym.symbolic.curves import defining_systems, linear_grazing_curve
+
+    systems = defining_systems()
+    names = {"pd": "Period doubling (`--kind pd`)", "fold": "Fold, the saddle-node of periodic orbits "
+             "(`--kind fold`)", "grazing": "Grazing (`--kind grazing`)"}
+    out = ["# Curves in two parameters", "",
+           "`gearsym curve` (Python: `gs.continue_curve`) follows a curve of period-doubling, fold or grazing "
+           "points of period-k orbits in two model parameters P and Q, by pseudo-arclength continuation "
+           "of a defining system: one equation fewer than unknowns, so its solutions form a curve. Each "
+           "system below is printed from the SymPy objects of `gearsym.symbolic.curves.defining_systems()`.", ""]
+    for kind, (eqs, unknowns) in systems.items():
+        out += [f"## {names[kind]}", "", f"Unknowns ${_tex(unknowns)}$:", ""]
+        out += [f"$$\n{_tex(e)}\n$$" for e in eqs]
+        out.append("")
+    out += ["Here M is the monodromy matrix of the period-k orbit (with the saltation matrix at every "
+            "crossing), b and c the singular vectors of the smallest singular value of A at the last "
+            "accepted point; g, the test function, is zero exactly where A is singular: a multiplier at "
+            "-1 (period doubling) or +1 (fold). For grazing, the state is taken on the section "
+            "omega t = theta, so the grazing time t* is an unknown of the system and the orbit touches the "
+            "boundary there with zero velocity.", "",
+            "## A check with a closed form", "",
+            "With k1 = 0 the permanent-contact orbit of the paper's form is linear; its minimum reaches the "
+            "boundary where f_av equals (derived by `gearsym.symbolic.curves.linear_grazing_curve()` from "
+            "the field of the contact region)", "",
+            f"$$\nf_{{av}} = {_tex(linear_grazing_curve())}\n$$", "",
+            "and the continued grazing curve matches it to 1e-8 (`tests/numeric/test_curves.py`).", "",
+            "## Codimension-two points", "",
+            "| type | where | what it means for a gear pair |", "| --- | --- | --- |",
+            "| `grazing-pd` | a PD curve meets a grazing curve | the tooth contact starts or stops touching "
+            "a flank exactly as the orbit doubles its period: on one side the period doubling is smooth, "
+            "on the other the doubled orbit impacts (the map has its 3/2-power term) |",
+            "| `grazing-fold` | a fold curve meets a grazing curve | the jump of the frequency response "
+            "(the fold) coincides with contact loss or impact onset: the hysteresis band's edge changes "
+            "its mechanism there |", "",
+            "On PD and fold curves the solver locates these where the orbit's crossing structure changes "
+            "between two points (bisection in arclength), reports them in `codim2` and continues the curve "
+            "on the far side. The smooth codimension-two points (generalized flip, cusp, resonances, "
+            "Neimark-Sacker curves) are not computed yet.", "",
+            "## The solver", "",
+            _module_doc("gearsym.numeric.maps.curves")]
+    return "\n".join(out)
+
+
 # ------------------------------------------------------------------------------------ gallery
 
 
@@ -866,6 +913,7 @@ GENERATORS = {
     "model.md": model_page,
     "theory.md": theory_page,
     "cli.md": cli_reference,
+    "curves.md": curves_page,
     "gallery.md": gallery_page,
     "reproduction.md": lambda: included("REPORT.md"),
     "benchmarks.md": lambda: included("benchmarks.md"),

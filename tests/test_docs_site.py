@@ -298,3 +298,18 @@ def test_built_pages_reference_no_external_script_style_or_font():
                 if _external(url) and ("<script" in tag or re.search(r"stylesheet|preload|font", tag)):
                     bad.append((page.name, url))
     assert not bad, bad[:5]
+
+
+def test_curves_page_prints_the_defining_systems_from_sympy():
+    import sympy as sp
+
+    from gearsym.symbolic.curves import defining_systems, linear_grazing_curve
+
+    page = generate.curves_page()
+    for eqs, unknowns in defining_systems().values():
+        assert sp.latex(unknowns) in page
+        for e in eqs:
+            assert f"$$\n{sp.latex(e)}\n$$" in page
+    assert sp.latex(linear_grazing_curve()) in page
+    assert "grazing-pd" in page and "grazing-fold" in page
+    assert "::: gearsym.numeric.maps.curves\n" in page
