@@ -621,7 +621,8 @@ def curves_page() -> str:
             "its mechanism there |", "",
             "On PD and fold curves the solver locates these where the orbit's crossing structure changes "
             "between two points (bisection in arclength), reports them in `codim2` and continues the curve "
-            "on the far side. The smooth codimension-two points (generalized flip, cusp, resonances, "
+            "on the far side; where the corrector cannot pass the grazing (the curve has a corner there) it "
+            "solves for the point directly, reports it with `\"continued\": false` and ends the curve. The smooth codimension-two points (generalized flip, cusp, resonances, "
             "Neimark-Sacker curves) are not computed yet.", "",
             "## The solver", "",
             _module_doc("gearsym.numeric.maps.curves")]

@@ -101,8 +101,9 @@ def run(args: argparse.Namespace) -> int:
         lines.append(f"  {P} = {pt.params[P]:.10g}  {Q} = {pt.params[Q]:.10g}  mapping {pt.mapping or 'none'}")
     for c in res.codim2:
         lines.append(f"  {c['type']} at {P} = {c['params'][P]:.10g}, {Q} = {c['params'][Q]:.10g} "
-                     f"({c['mapping_before'] or 'no crossing'} -> {c['mapping_after'] or 'no crossing'}; "
-                     "continued on the far side)")
+                     + (f"({c['mapping_before'] or 'no crossing'} -> {c['mapping_after'] or 'no crossing'}; "
+                        "continued on the far side)" if c["continued"] else
+                        f"(grazes {c['element']} {c['side']}; the curve ends there)"))
     if res.message:
         lines.append("  note: " + res.message)
     for v in files.values():

@@ -114,3 +114,28 @@ def test_bad_input_names_the_value(kw, what):
     args.update(kw)
     with pytest.raises(InputError, match=what):
         continue_curve(GearParams(), **args)
+
+
+def test_pd_curve_stops_at_its_grazing_pd_point():
+    """The paper's PD curve in (f_e, f_av) reaches a grazing of the back flank (u = -1) near
+    f_e = 0.5724, where the map has its square-root term and the curve a corner: the solver
+    reports the grazing-pd point and stops there (status lost).  Checked by a fresh shooting run at
+    the reported parameters and the orbit's extrema refined with the mpmath reference flow."""
+    from gearsym.numeric.maps.grazing_orbits import orbit_extrema
+
+    r = continue_curve(GearParams(), "pd", "f_e", 0.25, 0.6, "f_av", (0.1, 0.07))
+    assert r.status == "lost" and "grazing-pd" in r.message
+    (c,) = r.codim2
+    assert c["type"] == "grazing-pd" and (c["element"], c["side"]) == ("mesh", "back")
+    assert c["continued"] is False
+    q = GearParams(**c["params"])
+    o = find_periodic_orbit(q, 1, guess=c["fixed_point"], tol=1e-12)
+    assert o.converged
+    assert np.min(np.abs(o.multipliers + 1)) < 1e-5  # the square-root term limits the test function
+    ext = orbit_extrema(q, o.fixed_point)
+    low = min(e["u"] for e in ext)
+    assert abs(low + 1) < 1e-8
+    tmin = min(ext, key=lambda e: e["u"])["t"]
+    assert abs(tmin - c["t_star"]) < 1e-6
+    # the last point of the curve lies just before the grazing, the orbit not yet touching
+    assert r.points[-1].params["f_e"] < c["params"]["f_e"]

@@ -38,8 +38,14 @@ Codimension-two events (PD and fold curves): where the orbit's crossing structur
 between two points (the key of :meth:`continuation._Problem.key`: the chain of basic mappings for
 one coordinate, every element's cyclic crossing sequence for n > 1) the curve crosses a grazing
 curve: the point is located by bisection in arclength (each trial a corrector solve) and reported
-as ``grazing-pd`` / ``grazing-fold``; the curve is continued on the far side with the new crossing
-structure (both pieces are in ``points``).
+as ``grazing-pd`` / ``grazing-fold`` (``"continued": true``); the curve is continued on the far
+side with the new crossing structure (both pieces are in ``points``).  Where the corrector cannot
+pass the grazing (the map's square-root term gives the curve a corner: the step shrinks below
+1e-9), the grazing-pd / grazing-fold point is solved for directly -- the square system of the
+test function and the grazing conditions, unknowns ``(x_theta, theta, P, Q)``, Newton stopped
+on a step below 1e-9 (the square-root term makes it converge linearly; ``test_residual`` is the
+test function left there) -- reported with ``"continued": false``, and the curve ends there with
+status ``lost`` (one-coordinate models; the far side is not searched for).
 """
 
 from __future__ import annotations
@@ -138,7 +144,9 @@ def _bordered(A, b, c) -> float:
 class _CurveSystem:
     """F(y) and DF(y) of one defining system (module docstring)."""
 
-    def __init__(self, base, kind: str, P: str, Q: str, period: int, which=None):
+    def __init__(self, base, kind: str, P: str, Q: str, period: int, which=None, test=None):
+        """``test`` ("pd" / "fold") with kind "grazing": the square system of a grazing-pd /
+        grazing-fold point (the grazing conditions and the test function together)."""
         self.base, self.kind, self.P, self.Q, self.k = base, kind, P, Q, period
         model = as_model(base)
         self.d = 2 * model.structure.n
@@ -146,7 +154,8 @@ class _CurveSystem:
         self.N = self.d + 2 + (1 if self.graze else 0)
         self.iP, self.iQ = self.N - 2, self.N - 1
         self.which = which
-        self.sign = 1.0 if kind == "pd" else -1.0  # A = M + sign I
+        self.test = kind if kind in ("pd", "fold") else test
+        self.sign = 1.0 if self.test == "pd" else -1.0  # A = M + sign I
         self.border = None
         self.key_of = _Problem(base, P, period).key
 
@@ -190,14 +199,16 @@ class _CurveSystem:
             from .grazing_orbits import boundary_value
 
             ub = boundary_value(self.params_at(y), self.which)
-            return np.concatenate([G, [x[0] - ub, x[1]]])
+            G = np.concatenate([G, [x[0] - ub, x[1]]])
+            if self.test is None:
+                return G
         b, c = self.border
         return np.concatenate([G, [_bordered(M + self.sign * np.eye(self.d), b, c)]])
 
     def evaluate(self, y, jacobian: bool = True):
         """(F, DF, M) at y, or (None, None, None) where a run fails."""
         y = np.asarray(y, float)
-        if self.border is None and not self.graze:
+        if self.border is None and self.test is not None:
             r0 = self._runs([y])[0]
             if r0 is None:
                 return None, None, None
@@ -218,7 +229,7 @@ class _CurveSystem:
         M = runs[0][1]
         if not jacobian:
             return F, None, M
-        J = np.zeros((self.N - 1, self.N))
+        J = np.zeros((len(F), self.N))
         for j, h in enumerate(steps):
             J[:, j] = (self._residual(ys[1 + 2 * j], runs[1 + 2 * j])
                        - self._residual(ys[2 + 2 * j], runs[2 + 2 * j])) / (2 * h)
@@ -461,7 +472,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
         t = -t
     ds, ds_max, ds_min = step, 4 * step, 1e-9
     for _ in range(max_points):
-        if not sysm.graze:
+        if sysm.test is not None:
             sysm.set_border(M)
         accepted = None
         while ds >= ds_min:
@@ -473,9 +484,16 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                     break
             ds *= 0.5
         if accepted is None:
+            graze = _grazing_point(sysm, y)
+            where = ""
+            if graze is not None:
+                codim2.append(graze)
+                where = (f" at a {graze['type']} point ({P}={graze['params'][P]:.10g}, "
+                         f"{Q}={graze['params'][Q]:.10g}: the orbit grazes {graze['element']} "
+                         f"{graze['side']} there and the curve has a corner; not continued beyond)")
             return CurveResult(sysm.kind, P, Q, sysm.k, LOST_BRANCH,
                                f"the corrector failed below ds={ds_min:g} at {P}={y[iP]:.10g}, "
-                               f"{Q}={y[-1]:.10g}: the curve covers {P} in {_covered(points, P)} of "
+                               f"{Q}={y[-1]:.10g}{where}: the curve covers {P} in {_covered(points, P)} of "
                                f"[{min(A, B):g}, {max(A, B):g}]", points, codim2, sysm.base)
         yn, Jn, Mn, tn = accepted
         passed = (yn[iP] - B) * direction >= 0
@@ -536,3 +554,62 @@ def _codim2(sysm: _CurveSystem, y, t, ds, pa: CurvePoint, pb: CurvePoint, out: l
                 "fixed_point": [float(c) for c in ylo[:sysm.d]],
                 "mapping_before": pa.mapping, "mapping_after": pb.mapping,
                 "continued": True})
+
+
+#: How close (in u) the orbit of the last point of a lost PD / fold curve must come to a boundary
+#: for the grazing-pd / grazing-fold point to be solved for.
+NEAR_GRAZING = 1e-2
+
+
+def _grazing_point(sysm: _CurveSystem, y) -> dict | None:
+    """The grazing-pd / grazing-fold point near the last point ``y`` of a lost PD / fold curve of
+    a one-coordinate model, if its orbit comes within NEAR_GRAZING of a boundary: the square
+    system of the test function and the grazing conditions (unknowns x_theta, theta, P, Q) solved
+    by Newton from the orbit's sample nearest the boundary.  None otherwise."""
+    if sysm.graze or sysm.d != 2:
+        return None
+    from .grazing_orbits import boundary_value
+
+    q = sysm.params_at(y)
+    lab = model_labels(as_model(q).structure)
+    names = [f"{e}:{sd}" for e, sd in lab.boundaries]
+    res = run_batch(q, np.asarray(y[:2], float), n_record=sysm.k, dense_output=True)
+    dense = res.dense[0]
+    if not len(dense):
+        return None
+    dist, i, name = min((float(np.min(np.abs(dense[:, 1] - boundary_value(q, nm)))),
+                         int(np.argmin(np.abs(dense[:, 1] - boundary_value(q, nm)))), nm) for nm in names)
+    if dist > NEAR_GRAZING:
+        return None
+    th = q.omega * float(dense[i, 0])
+    orb = find_periodic_orbit(q, sysm.k, guess=dense[i, 1:3], theta=th, tol=1e-11)
+    if not orb.converged:
+        return None
+    cs = _CurveSystem(sysm.base, "grazing", sysm.P, sysm.Q, sysm.k, which=name, test=sysm.kind)
+    yg = np.concatenate([orb.fixed_point, [th, y[sysm.iP], y[sysm.iQ]]])
+    # Newton on the square system; at the grazing the test function has its square-root term
+    # (the differences straddle the boundary), so convergence is linear: stop on the step
+    for _ in range(40):
+        F, J, _ = cs.evaluate(yg)
+        if F is None:
+            return None
+        try:
+            dy = np.linalg.solve(J, -F)
+        except np.linalg.LinAlgError:
+            return None
+        yg = yg + dy
+        if np.linalg.norm(dy) <= 1e-9:
+            break
+    F, _, _ = cs.evaluate(yg, jacobian=False)
+    if F is None or np.linalg.norm(F[:-1]) > 1e-10 or abs(F[-1]) > 1e-5 or np.linalg.norm(dy) > 1e-8:
+        return None
+    qg = cs.params_at(yg)
+    x0 = find_periodic_orbit(qg, sysm.k, guess=y[:2], tol=1e-11)
+    element, side = name.split(":")
+    T = sysm.k * 2 * math.pi / qg.omega
+    return {"type": f"grazing-{sysm.kind}", "params": {sysm.P: float(yg[cs.iP]), sysm.Q: float(yg[cs.iQ])},
+            "fixed_point": [float(c) for c in (x0.fixed_point if x0.converged else y[:2])],
+            "multipliers": [[float(z.real), float(z.imag)] for z in floquet_multipliers(x0.monodromy)]
+            if x0.converged else [],
+            "t_star": float(yg[2] / qg.omega % T), "element": element, "side": side,
+            "test_residual": float(abs(F[-1])), "continued": False}
