@@ -14,6 +14,9 @@
   wall time and memory, their speed-up over the baseline's per-trajectory cost scaled to the
   same number of trajectory-periods (the baseline carries no tangent, so for Lyapunov workloads
   the speed-up is a lower bound);
+* ``pd-curve-N`` -- :func:`gearsym.numeric.maps.curves.continue_curve`: the period-1 PD curve
+  of the paper's model over omega in [0.5, 0.8] (the map2d plane), N points, its check the
+  critical multiplier's distance from -1;
 * ``accuracy`` -- a few periods from a point on each periodic attractor against
   :func:`gearsym.numeric.reference.precise.precise_poincare` at 40 digits.
 
@@ -440,6 +443,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
         list(ex.map(_sleep_warm, [0.2] * workers))
         m, dt, peak, rss = _measure(lambda: map2d(base, "f_av", v1, "omega", v2, periods=mp_,
                                                   transient=mt, executor=ex))
+    dt_map = dt
     err = float(np.nanmax(np.abs(m.lyapunov.sum(axis=-1) + 2 * xi)))
     W.append(Workload(f"map2d-{g1}x{g2}", dt, peak, rss, bs, bs / dt, err,
                       "max |lambda1 + lambda2 + 2 xi| over the grid", 60.0 if not quick else None,
@@ -447,6 +451,23 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       size=f"f_av [0.05, 0.1] x omega [0.5, 0.8], {mt}+{mp_} periods, {workers} workers",
                       substeps=sub_map, workers=workers,
                       notes=f"{int(np.sum(m.largest > 0))} chaotic cells"))
+    # ---- pd-curve: the period-doubling curve across the same plane (issue 22: >= 100 points in
+    # <= 20 s); timed without tracemalloc: the corrector is Python-heavy (as the baseline)
+    from .maps.curves import continue_curve
+
+    c_step = 0.001 if not quick else 0.005
+    _say(progress, f"pd-curve: omega [0.5, 0.8], step {c_step:g}")
+    c, dt, peak, rss = _measure(lambda: continue_curve(base.with_(omega=0.5), "pd", "omega", 0.5, 0.8, "f_av",
+                                                       (0.1, 0.03), step=c_step), trace=False)
+    crit = float(max(np.min(np.abs(p.multipliers + 1.0)) for p in c.points)) if c.points else math.inf
+    full = not quick
+    ok_c = c.status == "ok" and crit <= 1e-9 and c.points[-1].params["omega"] == 0.8
+    W.append(Workload(f"pd-curve-{len(c.points)}", dt, peak, rss, None, None, crit,
+                      "max over the points of min |mu + 1|", 20.0 if full else None, None, 1e-9,
+                      met=(dt <= 20.0 and len(c.points) >= 100 and ok_c) if full else ok_c,
+                      size=f"omega [0.5, 0.8] from the PD at f_av in [0.03, 0.1], step {c_step:g}, 1 process",
+                      notes=f"{len(c.points)} points (target >= 100), status {c.status}; "
+                            f"map2d-{g1}x{g2} of the same plane: {dt_map:.1f} s"))
     use_dask = dask
     if use_dask is None:
         import importlib.util
