@@ -139,3 +139,27 @@ def test_pd_curve_stops_at_its_grazing_pd_point():
     assert abs(tmin - c["t_star"]) < 1e-6
     # the last point of the curve lies just before the grazing, the orbit not yet touching
     assert r.points[-1].params["f_e"] < c["params"]["f_e"]
+
+
+def test_pd_curve_of_a_three_coordinate_model():
+    """n = 3 (the rigid-bearing model of test_orbits_nd, 6 states): the curve's points have a
+    multiplier at -1 to 1e-9 by a fresh shooting run, its end is at omega exactly, and its last
+    point restarted as a one-parameter continuation in f_av finds the PD there to 1e-7."""
+    import tomllib
+
+    from test_orbits_nd import RIGID
+    from gearsym.model.toml import model_from_table
+
+    m = model_from_table(tomllib.loads(RIGID)["model"]).with_(k=200.0)
+    r = continue_curve(m, "pd", "omega", 0.61, 0.612, "f_av", (0.085, 0.075), step=0.005)
+    assert r.status == "ok" and r.points[-1].params["omega"] == 0.612 and len(r.points) >= 2
+    for p in r.points:
+        o = find_periodic_orbit(m.with_(**p.params), 1, guess=p.fixed_point, tol=1e-12)
+        assert o.converged and np.min(np.abs(o.multipliers + 1)) < 1e-9
+    p = r.points[-1]
+    f = p.params["f_av"]
+    q = m.with_(**p.params)
+    o = find_periodic_orbit(q.with_(f_av=f + 2e-3), 1, guess=p.fixed_point)
+    res = continue_orbit(q, "f_av", f + 2e-3, f - 2e-3, guess=o.fixed_point, step=1e-3)
+    pds = [e.value for e in res.events if e.type == "period-doubling"]
+    assert len(pds) == 1 and abs(pds[0] - f) < 1e-7
