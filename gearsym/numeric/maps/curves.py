@@ -225,14 +225,17 @@ class _CurveSystem:
         runs = self._runs(ys)
         if any(r is None for r in runs):
             return None, None, None
-        F = self._residual(y, runs[0])
-        M = runs[0][1]
-        if not jacobian:
-            return F, None, M
-        J = np.zeros((len(F), self.N))
-        for j, h in enumerate(steps):
-            J[:, j] = (self._residual(ys[1 + 2 * j], runs[1 + 2 * j])
-                       - self._residual(ys[2 + 2 * j], runs[2 + 2 * j])) / (2 * h)
+        try:  # a singular bordered matrix (the border degenerate there) fails the evaluation
+            F = self._residual(y, runs[0])
+            M = runs[0][1]
+            if not jacobian:
+                return F, None, M
+            J = np.zeros((len(F), self.N))
+            for j, h in enumerate(steps):
+                J[:, j] = (self._residual(ys[1 + 2 * j], runs[1 + 2 * j])
+                           - self._residual(ys[2 + 2 * j], runs[2 + 2 * j])) / (2 * h)
+        except np.linalg.LinAlgError:
+            return None, None, None
         J[:self.d, :self.d] = M - np.eye(self.d)
         return F, J, M
 
@@ -467,7 +470,12 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                            [], [], sysm.base)
     points = [sysm.point(y, M, x0, M0)]
     codim2: list = []
-    t = _tangent(J)
+    try:
+        t = _tangent(J)
+    except FloatingPointError:
+        return CurveResult(sysm.kind, P, Q, sysm.k, LOST_BRANCH,
+                           f"the extended system is singular at the start {P}={y[iP]:.10g}, "
+                           f"{Q}={y[-1]:.10g}: no unique curve through it", points, [], sysm.base)
     if t[iP] * direction < 0:
         t = -t
     ds, ds_max, ds_min = step, 4 * step, 1e-9
@@ -478,7 +486,11 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
         while ds >= ds_min:
             yn, Jn, Mn = sysm.correct(y + ds * t, anchor=y, direction=t, ds=ds)
             if yn is not None:
-                tn = _tangent(Jn, t)
+                try:
+                    tn = _tangent(Jn, t)
+                except FloatingPointError:  # a singular extended system: a smaller step
+                    ds *= 0.5
+                    continue
                 if tn @ t > 0.9 or ds < 1e-6:
                     accepted = (yn, Jn, Mn, tn)
                     break
