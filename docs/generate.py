@@ -589,9 +589,10 @@ def curves_page() -> str:
 
     systems = defining_systems()
     names = {"pd": "Period doubling (`--kind pd`)", "fold": "Fold, the saddle-node of periodic orbits "
-             "(`--kind fold`)", "grazing": "Grazing (`--kind grazing`)"}
+             "(`--kind fold`)", "ns": "Neimark-Sacker (`--kind ns`, two or more coordinates)",
+             "grazing": "Grazing (`--kind grazing`)"}
     out = ["# Curves in two parameters", "",
-           "`gearsym curve` (Python: `gs.continue_curve`) follows a curve of period-doubling, fold or grazing "
+           "`gearsym curve` (Python: `gs.continue_curve`) follows a curve of period-doubling, fold, Neimark-Sacker or grazing "
            "points of period-k orbits in two model parameters P and Q, by pseudo-arclength continuation "
            "of a defining system: one equation fewer than unknowns, so its solutions form a curve. Each "
            "system below is printed from the SymPy objects of `gearsym.symbolic.curves.defining_systems()`.", ""]
@@ -602,7 +603,9 @@ def curves_page() -> str:
     out += ["Here M is the monodromy matrix of the period-k orbit (with the saltation matrix at every "
             "crossing), b and c the singular vectors of the smallest singular value of A at the last "
             "accepted point; g, the test function, is zero exactly where A is singular: a multiplier at "
-            "-1 (period doubling) or +1 (fold). For grazing, the state is taken on the section "
+            "-1 (period doubling) or +1 (fold), or for Neimark-Sacker a product of two multipliers equal "
+            "to 1 (M^[2] is the second compound matrix of M, whose eigenvalues are those products): a "
+            "complex pair on the unit circle, whose angle theta each point reports. For grazing, the state is taken on the section "
             "omega t = theta, so the grazing time t* is an unknown of the system and the orbit touches the "
             "boundary there with zero velocity.", "",
             "## A check with a closed form", "",
@@ -618,12 +621,15 @@ def curves_page() -> str:
             "on the other the doubled orbit impacts (the map has its 3/2-power term) |",
             "| `grazing-fold` | a fold curve meets a grazing curve | the jump of the frequency response "
             "(the fold) coincides with contact loss or impact onset: the hysteresis band's edge changes "
-            "its mechanism there |", "",
-            "On PD and fold curves the solver locates these where the orbit's crossing structure changes "
+            "its mechanism there |",
+            "| `grazing-ns` | an NS curve meets a grazing curve | the quasi-periodic (torus) motion born at "
+            "the Neimark-Sacker point starts or stops hitting a clearance (n >= 2: e.g. a bearing gap) |", "",
+            "On PD, fold and NS curves the solver locates these where the orbit's crossing structure changes "
             "between two points (bisection in arclength), reports them in `codim2` and continues the curve "
             "on the far side; where the corrector cannot pass the grazing (the curve has a corner there) it "
-            "solves for the point directly, reports it with `\"continued\": false` and ends the curve. The smooth codimension-two points (generalized flip, cusp, resonances, "
-            "Neimark-Sacker curves) are not computed yet.", "",
+            "solves for the point directly, reports it with `\"continued\": false` and ends the curve. The smooth codimension-two points (generalized flip, cusp, the strong resonances "
+            "on Neimark-Sacker curves) are not computed yet, nor is a grazing point where an NS curve's corrector "
+            "cannot pass it (the direct solve is for one-coordinate models).", "",
             "## The solver", "",
             _module_doc("gearsym.numeric.maps.curves")]
     return "\n".join(out)

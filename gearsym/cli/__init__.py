@@ -33,7 +33,7 @@ COMMANDS = (
     ("bifurcation", "bifurcation", "bifurcation diagram: batched sweep of one parameter"),
     ("map2d", "map2d", "2-D map of the largest Lyapunov exponent and the period"),
     ("continue", "continue_", "continue a periodic orbit in a parameter; locate PD, fold, grazing"),
-    ("curve", "curve", "two-parameter curve of period-doubling, fold or grazing points"),
+    ("curve", "curve", "two-parameter curve of period-doubling, fold, Neimark-Sacker or grazing points"),
     ("attractors", "attractors", "find coexisting attractors and their basins (multi-start)"),
     ("grazing", "grazing", "grazing trajectories of Section 3.3 and grazing periodic orbits"),
     ("response", "response", "frequency response: DTE, mesh force, dynamic factor; jumps, folds, grazing"),

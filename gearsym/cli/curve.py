@@ -1,4 +1,4 @@
-"""``gearsym curve --kind pd --param P --from A --to B --param2 Q --search Q0 Q1``: a curve of period-doubling, fold or grazing points in two parameters.
+"""``gearsym curve --kind pd --param P --from A --to B --param2 Q --search Q0 Q1``: a curve of period-doubling, fold, Neimark-Sacker or grazing points in two parameters.
 
 The curve starts at the first event of its kind on the period-k branch at P = A continued in Q
 from Q0 toward Q1, and is followed by pseudo-arclength continuation of its defining system
@@ -20,14 +20,15 @@ from .common import (add_force_option, add_model_options, add_output_option, emi
                      guard_output, params_from, positive_int, state_vector)
 
 #: Curve kinds the command takes (the solver's KINDS; kept here so --help imports no numerics).
-KINDS = ("pd", "fold", "grazing")
+KINDS = ("pd", "fold", "ns", "grazing")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("curve", help="two-parameter curve of period-doubling, fold or grazing points")
+    p = sub.add_parser("curve", help="two-parameter curve of period-doubling, fold, Neimark-Sacker or grazing points")
     p.add_argument("--kind", choices=KINDS, default="pd",
-                   help="pd (a multiplier at -1), fold (+1) or grazing (zero-velocity contact with a "
-                        "boundary); default pd")
+                   help="pd (a multiplier at -1), fold (+1), ns (a complex pair on the unit circle; "
+                        "n >= 2 coordinates) or grazing (zero-velocity contact with a boundary; one "
+                        "coordinate); default pd")
     p.add_argument("--param", required=True, metavar="P", help="first parameter: any of the model's")
     p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A",
                    help="value of P where the curve starts")

@@ -5,7 +5,7 @@ The documentation page on curves prints these objects (``sympy.latex``); the num
 not use them (it evaluates the same conditions on the engine's maps and monodromy matrices).
 
 >>> sorted(defining_systems())
-['fold', 'grazing', 'pd']
+['fold', 'grazing', 'ns', 'pd']
 >>> linear_grazing_curve()
 f_e*omega**2/sqrt(4*omega**2*xi**2 + (omega**2 - 1)**2)
 """
@@ -24,8 +24,9 @@ d = sp.Symbol("d", positive=True, integer=True)
 
 
 def defining_systems(model=None) -> dict:
-    """``{kind: (equations, unknowns)}`` for ``pd``, ``fold`` and ``grazing``: ``P^k(x) = x``
-    with ``g(M + I) = 0`` / ``g(M - I) = 0`` (g from the bordered system
+    """``{kind: (equations, unknowns)}`` for ``pd``, ``fold``, ``ns`` and ``grazing``: ``P^k(x) = x``
+    with ``g(M + I) = 0`` / ``g(M - I) = 0`` / ``g(M^[2] - I) = 0`` (M^[2] the second compound
+    matrix; g from the bordered system
     ``[[A, b], [c^T, 0]] (v, g) = (0, 1)``), or the orbit on the section ``omega t = theta``
     touching the boundary ``u = u_b`` (the model's top boundary) with zero velocity."""
     sm = M.resolve(model)
@@ -42,6 +43,9 @@ def defining_systems(model=None) -> dict:
     out = {
         "pd": ([orbit, sp.Eq(sp.Symbol("A"), Mm + Id, evaluate=False), bordered, sp.Eq(g, 0)], (x, P, Q)),
         "fold": ([orbit, sp.Eq(sp.Symbol("A"), Mm - Id, evaluate=False), bordered, sp.Eq(g, 0)], (x, P, Q)),
+        "ns": ([orbit, sp.Eq(sp.Symbol("A"), sp.MatrixSymbol("M^{[2]}", d * (d - 1) / 2, d * (d - 1) / 2)
+                             - sp.Identity(d * (d - 1) / 2), evaluate=False),
+                bordered, sp.Eq(g, 0)], (x, P, Q)),
         "grazing": ([sp.Eq(Pk_theta(x, P, Q), x), sp.Eq(x1, u_b), sp.Eq(x2, 0),
                      sp.Eq(ts, theta / sp.Symbol("omega"))], (x, theta, P, Q)),
     }

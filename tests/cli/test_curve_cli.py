@@ -37,7 +37,8 @@ def test_the_issue_command(capsys, tmp_path):
 
 @pytest.mark.parametrize("extra,what", [
     (["--param", "bogus"], "bogus"), (["--to", "0.61"], "0.61"), (["--search", "0.1", "0.1"], "0.1"),
-    (["--side", "drive"], "--kind grazing"), (["--kind", "ns"], "ns"), (["--out", "c.txt"], "c.txt"),
+    (["--side", "drive"], "--kind grazing"), (["--kind", "ns"], "two or more coordinates"),
+    (["--kind", "hopf"], "hopf"), (["--out", "c.txt"], "c.txt"),
     (["--param2", "omega"], "omega"), (["--step", "0"], "--step"),
     (["--kind", "grazing", "--element", "gear", "--side", "back"], "gear"),
 ])

@@ -104,7 +104,7 @@ def test_turned_back_and_no_event():
 
 
 @pytest.mark.parametrize("kw,what", [
-    (dict(kind="ns"), "kind"), (dict(param2="omega"), "both"), (dict(stop=0.61), "interval"),
+    (dict(kind="hopf"), "kind"), (dict(kind="ns"), "two or more"), (dict(param2="omega"), "both"), (dict(stop=0.61), "interval"),
     (dict(search=(0.1, 0.1)), "two different"), (dict(side="drive"), "grazing only"),
     (dict(kind="grazing", element="mesh", side="left"), "drive or back"),
     (dict(kind="grazing", element="nope", side="drive"), "nope"),
@@ -163,3 +163,31 @@ def test_pd_curve_of_a_three_coordinate_model():
     res = continue_orbit(q, "f_av", f + 2e-3, f - 2e-3, guess=o.fixed_point, step=1e-3)
     pds = [e.value for e in res.events if e.type == "period-doubling"]
     assert len(pds) == 1 and abs(pds[0] - f) < 1e-7
+
+
+def test_ns_curve_of_two_coupled_linear_oscillators_is_the_eigenvalue_prediction():
+    """The two forced oscillators of test_orbits_nd never reach the stop, so M = exp(A T): a pair
+    is on the unit circle where max Re eig(A(c)) = 0 (brentq on numpy's eigenvalues), for every
+    omega -- the NS curve in (omega, c) is the line c = c*, its angle |Im lambda| T (mod 2 pi)."""
+    import tomllib
+
+    from scipy.optimize import brentq
+    from test_orbits_nd import NS_MODEL, _linear_A
+    from gearsym.model.toml import model_from_table
+
+    m = model_from_table(tomllib.loads(NS_MODEL)["model"])
+    c_star = brentq(lambda c: np.linalg.eigvals(_linear_A(c)).real.max(), -0.05, 0.05, xtol=1e-15)
+    lam = np.linalg.eigvals(_linear_A(c_star))
+    crit = lam[np.argmax(lam.real)]
+    r = continue_curve(m, "ns", "omega", 0.61, 0.7, "c", (0.05, -0.02), step=0.02)
+    assert r.status == "ok" and len(r.points) >= 4 and r.points[-1].params["omega"] == 0.7
+    for p in r.points:
+        assert abs(p.params["c"] - c_star) < 1e-9
+        ang = abs(crit.imag) * 2 * math.pi / p.params["omega"] % (2 * math.pi)
+        assert abs(p.theta - min(ang, 2 * math.pi - ang)) < 1e-8
+        assert p.to_dict()["theta"] == p.theta
+
+
+def test_ns_needs_two_coordinates():
+    with pytest.raises(InputError, match="two or more coordinates"):
+        continue_curve(GearParams(), "ns", "omega", 0.61, 0.62, "f_av", (0.1, 0.07))

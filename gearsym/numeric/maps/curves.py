@@ -12,6 +12,10 @@ period-k orbit with saltation at every crossing, exactly as the branches compute
 * period doubling (``kind="pd"``), unknowns ``y = (x, P, Q)``:
   ``P^k(x) - x = 0`` and ``g(M + I) = 0``;
 * fold (``kind="fold"``), the same with ``g(M - I) = 0``;
+* Neimark-Sacker (``kind="ns"``, n >= 2), the same with ``g(M^[2] - I) = 0``, ``M^[2]`` the
+  second compound matrix (:func:`compound2`, eigenvalues mu_i mu_j): singular where a complex
+  pair has |mu| = 1; the pair's angle theta in (0, pi) is reported per point (its zero set also
+  holds neutral saddles, two real multipliers with product 1: their points have no theta);
 * grazing (``kind="grazing"``), unknowns ``y = (x_theta, theta, P, Q)`` with ``x_theta`` the
   orbit's state on the section ``omega t = theta`` (so ``t* = theta / omega`` is the grazing time,
   an unknown): ``P^k_theta(x_theta) - x_theta = 0``, ``u(t*) - u_b = 0``, ``u'(t*) = 0`` -- the
@@ -61,12 +65,12 @@ from ...model.convert import as_model, check_parameter, check_params
 from ...params import GearParams
 from ...status import LOST_BRANCH, MAX_POINTS, NO_EVENT, OK, TURNED_BACK
 from ..engine.flow import _check_count, model_labels, run_batch
-from .continuation import FORCING_PARAMS, _Problem, _tangent, _tests, continue_orbit
+from .continuation import FORCING_PARAMS, _Problem, _tangent, _tests, continue_orbit, ns_detail
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
 
 #: Curve kinds and the one-parameter event each starts from.
-KINDS = ("pd", "fold", "grazing")
-EVENT_OF_KIND = {"pd": "period-doubling", "fold": "fold", "grazing": "grazing"}
+KINDS = ("pd", "fold", "ns", "grazing")
+EVENT_OF_KIND = {"pd": "period-doubling", "fold": "fold", "ns": "neimark-sacker", "grazing": "grazing"}
 #: Relative step of the central differences.
 FD_REL = 1e-6
 #: Corrector tolerance on |F| and on the Newton step.
@@ -91,6 +95,7 @@ class CurvePoint:
     t_star: float | None = None
     element: str | None = None
     side: str | None = None
+    theta: float | None = None
 
     def to_dict(self) -> dict:
         out = {"params": {k: float(v) for k, v in self.params.items()},
@@ -100,6 +105,8 @@ class CurvePoint:
                "tests": {k: float(v) for k, v in self.tests.items()}}
         if self.t_star is not None:
             out.update(t_star=float(self.t_star), element=self.element, side=self.side)
+        if self.theta is not None:
+            out["theta"] = float(self.theta)
         return out
 
 
@@ -131,6 +138,19 @@ class CurveResult:
         return np.array([p.params[name] for p in self.points])
 
 
+def compound2(M) -> np.ndarray:
+    """The second compound matrix of M: the 2 x 2 minors ``det M[(p, q), (r, s)]``, p < q, r < s;
+    its eigenvalues are the products mu_i mu_j (i < j) of M's, so it is singular minus I where a
+    complex pair has |mu| = 1 (or two real multipliers have product 1, a neutral saddle).
+
+    >>> bool(np.allclose(sorted(np.linalg.eigvals(compound2(np.diag([2.0, 3.0, 5.0])))), [6, 10, 15]))
+    True
+    """
+    M = np.asarray(M, float)
+    idx = [(p, q) for p in range(M.shape[0]) for q in range(p + 1, M.shape[0])]
+    return np.array([[M[p, r] * M[q, s] - M[p, s] * M[q, r] for (r, s) in idx] for (p, q) in idx])
+
+
 def _bordered(A, b, c) -> float:
     """g of the minimally augmented system [[A, b], [c^T, 0]] (v, g) = (0, 1)."""
     d = A.shape[0]
@@ -154,8 +174,8 @@ class _CurveSystem:
         self.N = self.d + 2 + (1 if self.graze else 0)
         self.iP, self.iQ = self.N - 2, self.N - 1
         self.which = which
-        self.test = kind if kind in ("pd", "fold") else test
-        self.sign = 1.0 if self.test == "pd" else -1.0  # A = M + sign I
+        self.test = kind if kind in ("pd", "fold", "ns") else test
+        self.sign = 1.0 if self.test == "pd" else -1.0  # A = M + sign I (NS: M^[2] - I)
         self.border = None
         self.key_of = _Problem(base, P, period).key
 
@@ -166,7 +186,7 @@ class _CurveSystem:
         return float(y[self.d]) if self.graze else 0.0
 
     def set_border(self, M) -> None:
-        U, s, Vt = np.linalg.svd(M + self.sign * np.eye(self.d))
+        U, s, Vt = np.linalg.svd(self.matrix(M))
         self.border = (U[:, -1].copy(), Vt[-1].copy())
 
     def _runs(self, ys):
@@ -203,7 +223,15 @@ class _CurveSystem:
             if self.test is None:
                 return G
         b, c = self.border
-        return np.concatenate([G, [_bordered(M + self.sign * np.eye(self.d), b, c)]])
+        return np.concatenate([G, [_bordered(self.matrix(M), b, c)]])
+
+    def matrix(self, M) -> np.ndarray:
+        """The matrix the test function borders: M + I (PD), M - I (fold), or M^[2] - I (NS,
+        the second compound matrix, whose eigenvalues are the products mu_i mu_j, i < j)."""
+        if self.test == "ns":
+            C = compound2(M)
+            return C - np.eye(C.shape[0])
+        return M + self.sign * np.eye(self.d)
 
     def evaluate(self, y, jacobian: bool = True):
         """(F, DF, M) at y, or (None, None, None) where a run fails."""
@@ -296,6 +324,14 @@ class _CurveSystem:
         elif self.kind == "fold":
             tests["critical"] = float(np.min(np.abs(mu - 1.0)))
         params = {self.P: float(y[self.iP]), self.Q: float(y[self.iQ])}
+        if self.kind == "ns":
+            pair = ns_detail(mu)
+            i = int(np.argmin(np.abs(np.abs(mu) - 1.0) + (np.abs(mu.imag) <= 1e-12)))
+            tests["critical"] = float(abs(abs(mu[i]) - 1.0))
+            j = int(np.argmin(np.abs(mu - np.conj(mu[i])) + (np.arange(len(mu)) == i)))
+            others = np.delete(mu, [i, j])
+            return CurvePoint(params, x0, mu, bool(np.all(np.abs(others) < 1)), mapping, tests,
+                              theta=pair.get("angle"))
         if not self.graze:
             # the critical multiplier is on the unit circle by definition: stable means the others inside
             others = np.delete(mu, int(np.argmin(np.abs(mu + self.sign))))
@@ -371,7 +407,7 @@ def continue_curve(
     max_points: int = D.CURVE_MAX_POINTS,
     guess=None,
 ) -> CurveResult:
-    """Continue a ``kind`` curve (``"pd"``, ``"fold"``, ``"grazing"``) of period-``period``
+    """Continue a ``kind`` curve (``"pd"``, ``"fold"``, ``"ns"``, ``"grazing"``) of period-``period``
     orbits in (``param``, ``param2``) from ``param = start`` until it first reaches ``stop``.
 
     The first point: at ``param = start`` the period-k orbit at ``param2 = search[0]`` (from rest
@@ -421,6 +457,9 @@ def continue_curve(
             lab.boundary_index(which)  # an InputError naming the model's boundaries
     elif element is not None or side is not None:
         raise InputError("element and side are for kind grazing only")
+    if kind == "ns" and model.structure.n < 2:
+        raise InputError("kind ns needs a model with two or more coordinates (a one-coordinate map "
+                         "with damping has det M < 1: no complex pair on the unit circle)")
 
     found, msg = _start_from_search(base, kind, param, start, param2, search[0], search[1],
                                     period, which, min(abs(step), D.CONTINUE_STEP * 5), guess)
