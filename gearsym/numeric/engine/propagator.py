@@ -18,7 +18,9 @@ We store their Taylor coefficients in s (order K), obtained from the exact recur
 
     (k + 1) Z_{k+1} = sum_{m<=k} A_m Z_{k-m} + F_k,
 
-with ``A_m``, ``F_k`` the Taylor coefficients of ``A_r(t_j + s)`` and of the forcing basis.  The
+with ``A_m``, ``F_k`` the Taylor coefficients of ``A_r(t_j + s)`` and of the forcing basis (run by
+the compiled kernel of :mod:`gearsym.numeric.engine.taylor`, which gives the bytes of the einsum
+recursion it replaced; the bench's ``table-build`` row times it per new omega).  The
 polynomials give the dense output inside a step, in which crossings of u = +-1 are located; the
 values at ``s = h`` are the step maps.  Why Taylor tables rather than one matrix exponential per
 sub-step: the coefficients are exact for this linear, trigonometric model,
@@ -146,22 +148,11 @@ def _build(model, key: tuple) -> PropagatorTables:
     h = T / M
     t_grid = t_off + h * np.arange(M)
     B = _basis_taylor(omega, t_grid, order, H)  # (M, Q, K+1)
-    # A_m[r, j] = sum_q B[j, q, m] A[r, q]
-    Am = np.einsum("jqm,rqab->rjmab", B, A)  # (R, M, K+1, d, d)
-    # Z = [Phi | R_0 | .. | R_{Q-1}]: (R, M, K+1, d, d (Q + 1))
-    Z = np.zeros((R, M, order + 1, d, d * (Q + 1)))
-    for i in range(d):
-        Z[:, :, 0, i, i] = 1.0
-    eye = np.eye(d)
-    for k in range(order):
-        acc = np.einsum("rjmab,rjmbc->rjac", Am[:, :, : k + 1], Z[:, :, k::-1])
-        for q in range(Q):
-            acc[:, :, :, d + d * q : 2 * d + d * q] += B[None, :, q, k, None, None] * eye
-        Z[:, :, k + 1] = acc / (k + 1)
-    phi_t = np.ascontiguousarray(Z[..., 0:d])
-    resp_t = np.ascontiguousarray(
-        np.stack([Z[..., d + d * q : 2 * d + d * q] for q in range(Q)], axis=3)
-    )
+    from .taylor import taylor_tables
+
+    phi_t = np.empty((R, M, order + 1, d, d))
+    resp_t = np.empty((R, M, order + 1, Q, d, d))
+    taylor_tables(B, np.ascontiguousarray(A), phi_t, resp_t)
     return PropagatorTables(phi_t, resp_t, A, h, T, t_off, key)
 
 

@@ -99,10 +99,10 @@ def _compute_fingerprint() -> str:
     results that would differ at roundoff and then, on chaotic attractors, everywhere.
     """
     from ... import codegen
-    from ..engine import flow, kernel, kernel_nd, propagator
+    from ..engine import flow, kernel, kernel_nd, propagator, taylor
 
     h = hashlib.sha256()
-    for mod in (kernel, kernel_nd, propagator, flow, codegen):
+    for mod in (kernel, kernel_nd, propagator, taylor, flow, codegen):
         try:
             h.update(Path(mod.__file__).read_bytes())
         except OSError:  # pragma: no cover - no source available
