@@ -537,15 +537,17 @@ def _spectral_rate(model: Model, samples: int = 48) -> float:
     from ..codegen import compiled
 
     A, _ = compiled(model).tables(model)
-    Q = A.shape[1]
+    R, Q, d = A.shape[0], A.shape[1], A.shape[2]
     H = (Q - 1) // 2
     w = model.omega
     ts = np.linspace(0.0, 2.0 * math.pi / w, samples, endpoint=False)
-    rho = 0.0
-    for t in ts:
-        beta = [1.0]
+    beta = np.ones((samples, Q))
+    for i, t in enumerate(ts):
         for m in range(1, H + 1):
-            beta += [math.cos(m * w * t), math.sin(m * w * t)]
-        At = np.einsum("q,rqab->rab", np.asarray(beta), A)
-        rho = max(rho, float(np.abs(np.linalg.eigvals(At)).max()))
-    return rho
+            beta[i, 2 * m - 1] = math.cos(m * w * t)
+            beta[i, 2 * m] = math.sin(m * w * t)
+    At = np.ascontiguousarray(np.einsum("tq,rqab->trab", beta, A).reshape(samples * R, d, d))
+    # One eigenvalue problem per distinct matrix (by its bytes): a region whose coefficients do
+    # not vary in time (the mesh out of contact) gives the same matrix at every sample.
+    _, first = np.unique(At.reshape(samples * R, -1).view(np.dtype((np.void, 8 * d * d))), return_index=True)
+    return float(np.abs(np.linalg.eigvals(At[np.sort(first)])).max())

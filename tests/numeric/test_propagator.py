@@ -142,3 +142,32 @@ def test_step_maps_match_a_dop853_solve_of_each_regions_field(name):
                 got = (starts @ phi.T) + c  # row i: Phi e_i + c
                 worst = max(worst, float(np.max(np.abs(got - sol.y[:, i].reshape(d + 1, d)))))
     assert worst < 3e-14  # measured 5e-15 (paper), 6e-15 (bearing); order-10 tables give 4e-13, 8e-14
+
+
+def _spectral_rate_per_sample(model, samples=48):
+    """The spectral rate as it was computed before (one einsum and one eigvals per sample time)."""
+    from gearsym.codegen import compiled
+
+    A, _ = compiled(model).tables(model)
+    H = (A.shape[1] - 1) // 2
+    w = model.omega
+    rho = 0.0
+    for t in np.linspace(0.0, 2.0 * math.pi / w, samples, endpoint=False):
+        beta = [1.0]
+        for m in range(1, H + 1):
+            beta += [math.cos(m * w * t), math.sin(m * w * t)]
+        At = np.einsum("q,rqab->rab", np.asarray(beta), A)
+        rho = max(rho, float(np.abs(np.linalg.eigvals(At)).max()))
+    return rho
+
+
+@pytest.mark.parametrize("example", ["bearing_clearance.toml", "idler.toml"])
+def test_spectral_rate_is_the_per_sample_loops_number(example):
+    """All samples in one eigvals call, each distinct matrix once: the same float (so the same M)."""
+    from gearsym.model.files import EXAMPLES, load_model
+    from gearsym.model.spec import _spectral_rate
+
+    model = load_model(EXAMPLES / example)
+    for w in (model.omega, 0.23, 1.37, 2.9):
+        m = model.with_(omega=w)
+        assert _spectral_rate(m) == _spectral_rate_per_sample(m)
