@@ -171,3 +171,21 @@ def test_spectral_rate_is_the_per_sample_loops_number(example):
     for w in (model.omega, 0.23, 1.37, 2.9):
         m = model.with_(omega=w)
         assert _spectral_rate(m) == _spectral_rate_per_sample(m)
+
+
+def test_table_cache_is_bounded_in_bytes_and_entries():
+    """Ten bearing-example omegas (30 MB each) stay under the byte bound, seventy paper omegas
+    under the entry bound; the newest entry is kept and a repeat is the same object."""
+    from gearsym.model.convert import as_model
+    from gearsym.numeric.engine import propagator as P
+
+    bearing = _bearing()
+    for i in range(10):
+        tab = build_tables(bearing.with_(omega=0.6 + 0.01 * i))
+    assert 0 < P._cached_bytes() <= P.CACHE_BYTES
+    assert build_tables(bearing.with_(omega=0.69)) is tab
+    paper = as_model(GearParams())
+    for i in range(70):
+        tab = build_tables(paper.with_(omega=0.5 + 0.001 * i))
+    assert len(P._TABLES) <= P.CACHE_ENTRIES
+    assert build_tables(paper.with_(omega=0.569)) is tab

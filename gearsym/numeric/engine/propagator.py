@@ -127,13 +127,24 @@ def build_tables(params, t_off: float = 0.0, steps: int | None = None,
     hit = _TABLES.get(key)
     if hit is None:
         hit = _build(model, key)
-        if len(_TABLES) >= 64:
-            _TABLES.pop(next(iter(_TABLES)))
         _TABLES[key] = hit
+        while len(_TABLES) > 1 and (len(_TABLES) > CACHE_ENTRIES or _cached_bytes() > CACHE_BYTES):
+            _TABLES.pop(next(iter(_TABLES)))  # the oldest first
     return hit
 
 
+#: The tables of this process by (fingerprint, table key, t_off, steps, order), oldest first.
 _TABLES: dict[tuple, PropagatorTables] = {}
+#: Bounds of ``_TABLES``: entries, and bytes of phi_t and resp_t.  A bearing-example entry holds
+#: 30 MB (27 regions x 65 sub-steps), so 64 of them held 1.9 GB; under the byte bound an omega
+#: sweep's new tables reuse the memory of evicted ones instead of faulting in fresh pages, which
+#: cost more than the recursion itself (measured: 25-50 ms of a bearing build on this machine).
+CACHE_ENTRIES = 64
+CACHE_BYTES = 256 * 2**20
+
+
+def _cached_bytes() -> int:
+    return sum(t.phi_t.nbytes + t.resp_t.nbytes for t in _TABLES.values())
 
 
 def _build(model, key: tuple) -> PropagatorTables:
