@@ -26,11 +26,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(default reports/figures/work_precision.png; the table goes into "
                         "--write-report)")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask LocalCluster run")
-    p.add_argument("--rows", choices=("all", "paper", "bearing", "latency"), default="all",
+    p.add_argument("--rows", choices=("all", "paper", "bearing", "latency", "table-build"), default="all",
                    help="which rows: all (default), paper (the paper-model and general-model "
-                        "rows), bearing (the bearing-clearance model, n = 3) or latency (the "
+                        "rows), bearing (the bearing-clearance model, n = 3), latency (the "
                         "CLI's start-up, warm / cold / first run, against the numeric-stack "
-                        "import; all includes it without --quick)")
+                        "import; all includes it without --quick) or table-build (the "
+                        "propagator tables for a new omega, paper and bearing models)")
     p.add_argument("--no-peers", action="store_true",
                    help="skip the library peers' rows (diffrax; run only with the peers extra)")
     p.add_argument("--against", metavar="REV", default=None,

@@ -228,7 +228,7 @@ def general_model():
 
 
 #: Row groups of :func:`run_bench` (``gearsym bench --rows``).
-ROW_GROUPS = ("all", "paper", "bearing", "latency")
+ROW_GROUPS = ("all", "paper", "bearing", "latency", "table-build")
 
 
 def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
@@ -283,6 +283,11 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
         rep_l.total_seconds = time.perf_counter() - t_all
         rep_l.machine["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
         return rep_l
+    if rows == "table-build":
+        rep_t = BenchReport(machine, table_build_rows(progress=progress), quick, 0.0, started)
+        rep_t.total_seconds = time.perf_counter() - t_all
+        rep_t.machine["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
+        return rep_t
     if rows == "bearing":
         _say(progress, "warm-up (numeric system, numba kernel)")
         t_w = time.perf_counter()
@@ -495,6 +500,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                        par.seconds, worst, progress, quick, notes)
     if rows == "all":
         W += bearing_rows(quick, progress=progress, workers=workers, notes=notes)
+        W += table_build_rows(progress=progress)
     wp = None
     if work_precision:
         wp = run_work_precision(quick=quick, progress=progress)
@@ -507,6 +513,48 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       latency=lat)
     rep.machine["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
     return rep
+
+
+#: Fresh omegas per model of the table-build rows, and their targets (issue 24 item 3), seconds.
+TABLE_BUILDS = 12
+TABLE_BUILD_TARGETS = {"table-build": 0.002, "bearing-table-build": 0.030}
+
+
+def table_build_rows(progress: bool = False, builds: int = TABLE_BUILDS) -> list[Workload]:
+    """``table-build`` (paper model) and ``bearing-table-build``: wall seconds of
+    :func:`~gearsym.numeric.engine.propagator.build_tables` for a new omega, best of ``builds``
+    omegas never built before in this process (as in an omega sweep: the in-process cache keeps
+    its bounds, so a new table may reuse an evicted one's memory), after one warm build (numba
+    loaded).  Check: Liouville's formula det Phi_{r,j}(h) = exp(h tr A) over every region and
+    sub-step of the last table, where tr A is one constant (:func:`liouville_rate`)."""
+    from .engine.propagator import build_tables
+
+    out = []
+    for name, model in (("table-build", GearParams()), ("bearing-table-build", bearing_model())):
+        if model is None:
+            continue
+        _say(progress, f"{name}: {builds} new omegas")
+        build_tables(model)
+        wall, cpu = [], []
+        for i in range(builds):
+            fresh = model.with_(omega=model.omega * (1.0 + 1e-3 * (i + 1) + 1e-6 * math.pi))  # odd values
+            t0, c0 = time.perf_counter(), time.process_time()
+            tab = build_tables(fresh)
+            wall.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+        tr = liouville_rate(fresh)
+        diff = None
+        if tr is not None:
+            phi = np.einsum("k,rjkab->rjab", tab.h ** np.arange(tab.order + 1), tab.phi_t)
+            diff = float(np.max(np.abs(np.linalg.det(phi) / math.exp(tr * tab.h) - 1.0)))
+        target = TABLE_BUILD_TARGETS[name]
+        R, M, K1, d = tab.phi_t.shape[:4]
+        out.append(Workload(name, min(wall), float("nan"), target_seconds=target, met=min(wall) <= target,
+                            max_abs_diff=diff, check="det Phi(h) e^(-h tr A) - 1" if tr is not None else "",
+                            size=f"R={R} regions x M={M} sub-steps, K={K1 - 1}, d={d}; best of {builds} new omega",
+                            notes=f"wall median {np.median(wall) * 1e3:.2f} ms; CPU best {min(cpu) * 1e3:.2f} ms, "
+                                  f"median {np.median(cpu) * 1e3:.2f} ms"))
+    return out
 
 
 def _sleep_warm(seconds: float) -> float:

@@ -44,3 +44,16 @@ def test_bench_quick_json(capsys, tmp_path):
     assert kp["substeps"] == 36 and kp["crossings_per_period"] > 0
     text = (tmp_path / "b.md").read_text()
     assert "| workload |" in text and out["machine"]["cpu_model"] in text
+
+
+def test_bench_rows_table_build(capsys):
+    """``--rows table-build``: the paper's and the bearing model's rows, each checked by
+    Liouville's formula on its last table (no timing is asserted)."""
+    from gearsym.cli import main
+
+    assert main(["bench", "--rows", "table-build", "--json"]) == 0
+    rows = {w["name"]: w for w in json.loads(capsys.readouterr().out)["workloads"]}
+    assert sorted(rows) == ["bearing-table-build", "table-build"]
+    for w in rows.values():
+        assert w["seconds"] > 0 and w["max_abs_diff"] < 1e-13
+        assert w["target_seconds"] == {"table-build": 0.002, "bearing-table-build": 0.030}[w["name"]]
