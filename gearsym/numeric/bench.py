@@ -535,13 +535,17 @@ def table_build_rows(progress: bool = False, builds: int = TABLE_BUILDS) -> list
             continue
         _say(progress, f"{name}: {builds} new omegas")
         build_tables(model)
-        wall, cpu = [], []
+        wall, cpu, faults = [], [], []
         for i in range(builds):
             fresh = model.with_(omega=model.omega * (1.0 + 1e-3 * (i + 1) + 1e-6 * math.pi))  # odd values
+            f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
             t0, c0 = time.perf_counter(), time.process_time()
             tab = build_tables(fresh)
             wall.append(time.perf_counter() - t0)
             cpu.append(time.process_time() - c0)
+            faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0)
+        pages = (tab.phi_t.nbytes + tab.resp_t.nbytes) / resource.getpagesize()
+        paged = [w for w, f in zip(wall, faults) if f > pages / 8]  # the table's memory was new, not reused
         tr = liouville_rate(fresh)
         diff = None
         if tr is not None:
@@ -553,7 +557,9 @@ def table_build_rows(progress: bool = False, builds: int = TABLE_BUILDS) -> list
                             max_abs_diff=diff, check="det Phi(h) e^(-h tr A) - 1" if tr is not None else "",
                             size=f"R={R} regions x M={M} sub-steps, K={K1 - 1}, d={d}; best of {builds} new omega",
                             notes=f"wall median {np.median(wall) * 1e3:.2f} ms; CPU best {min(cpu) * 1e3:.2f} ms, "
-                                  f"median {np.median(cpu) * 1e3:.2f} ms"))
+                                  f"median {np.median(cpu) * 1e3:.2f} ms; {len(paged)} of {builds} builds "
+                                  f"faulted in fresh pages for their table (no evicted table's memory to reuse)"
+                                  + (f", their median {np.median(paged) * 1e3:.2f} ms" if paged else "")))
     return out
 
 
