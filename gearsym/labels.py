@@ -105,3 +105,41 @@ def boundary_label(element: str, side: str) -> str:
     if side not in SIDES:
         raise ValueError(f"side {side!r} is not one of {', '.join(SIDES)}")
     return f"{element} {side}"
+
+
+# --- The engine contract: the columns of a crossing row -------------------------------------
+# Every crossing the engine reports, for every number of coordinates n, is one row
+#   (t, element, side, direction, code, x_1 .. x_2n)
+# with ``side`` 0 drive / 1 back (index into SIDES), ``direction`` 1 into contact / 0 out of
+# contact, ``code`` the model's boundary-subset code (the index of the subset's name in the
+# model's labels: for a one-coordinate model the interval code 2 b / 2 b + 1, for n > 1 the
+# element code 4 e + offset) and x the state on the boundary.
+
+#: Column indices of a crossing row.
+COL_T, COL_ELEMENT, COL_SIDE, COL_DIRECTION, COL_CODE, COL_X = 0, 1, 2, 3, 4, 5
+#: The names of the leading columns (the state follows).
+CROSSING_COLUMNS = ("t", "element", "side", "direction", "code")
+#: The ``direction`` column's values.
+DIR_OUT, DIR_INTO = 0, 1
+#: offset -> the ``side`` column's value (index into SIDES) and the ``direction`` column's value.
+OFFSET_SIDE_INDEX = tuple(SIDES.index(s) for s in OFFSET_SIDE)
+OFFSET_DIRECTION_INDEX = tuple(DIR_INTO if d == INTO else DIR_OUT for d in OFFSET_DIRECTION)
+
+
+def crossing_width(d: int) -> int:
+    """The number of columns of a crossing row of a state of dimension d = 2n.
+
+    >>> crossing_width(2), crossing_width(6)
+    (7, 11)
+    """
+    return COL_X + int(d)
+
+
+def row_side(row) -> str:
+    """``drive`` or ``back``: the side of one crossing row."""
+    return SIDES[int(row[COL_SIDE])]
+
+
+def row_direction(row) -> str:
+    """``into contact`` or ``out of contact``: the direction of one crossing row."""
+    return INTO if int(row[COL_DIRECTION]) == DIR_INTO else OUT

@@ -20,6 +20,7 @@ all four and may import any of them; none of the four imports them.
 """
 
 import ast
+import sys
 from pathlib import Path
 
 import pytest
@@ -195,3 +196,205 @@ def test_the_checker_sees_a_numeric_part_reaching_up(rel, source, target):
 ])
 def test_the_checker_allows_the_downward_imports(rel, source):
     assert _numeric_violations(source, rel) == []
+
+
+# =============================================================================================
+# Dimension branches (issue 21 item 2, the engine contract; the "contract" helper's block).
+#
+# ``run_batch`` answers in one layout for every number of coordinates n (crossing rows with the
+# named columns of ``gearsym.labels``, per-element extremes, element-branch bits, Status values),
+# so the analyses need not ask which engine ran.  A branch on the dimension outside the engine
+# is allowed only where it is listed here by (module, function), with why it stays.  Scanned:
+# every module above the engine (maps, sweeps, the numeric top level, reports, plotting, CLI,
+# face ...); not scanned: the engine itself, the derivation layers under it (``model/``,
+# ``symbolic/``, ``codegen.py``: the SymPy model is built per n) and the independent references
+# (``numeric/reference/``: a second method with its own state handling).
+
+#: Path prefixes (under gearsym/) the dimension-branch check does not scan, and why above.
+DIMENSION_UNSCANNED = ("numeric/engine/", "model/", "symbolic/", "numeric/reference/", "codegen.py")
+
+#: (module, function) -> why the dimension branch stays.
+DIMENSION_ALLOWED = {
+    ("cli/common.py", "initial_state"): "--u0/--v0 exist for one-coordinate models only",
+    ("cli/common.py", "state_vector"): "the count of --x0 numbers is checked against 2n",
+    ("cli/orbit.py", "run"): "one coordinate draws the phase portrait, n > 1 one panel per element",
+    ("face.py", "Orbit.plot"): "the same choice of figure as cli/orbit.py",
+    ("numeric/checks.py", "_energetic_starts"): "starts beyond the boundary values of u vs along l_1",
+    ("numeric/checks.py", "attractor_point"): "the gap centre of u vs rest",
+    ("numeric/checks.py", "model_mpmath_agreement"): "every subset crossed (n = 1) vs every element (n > 1)",
+    ("numeric/maps/attractors.py", "find_attractors"): "the paper's form (one element, one coordinate) "
+                                                      "keeps its schema",
+    ("numeric/maps/continuation.py", "_Problem.key"): "a one-coordinate grazing changes the basic-mapping "
+                                                      "chain, n > 1 one element's crossing sequence",
+    ("numeric/maps/continuation.py", "_grazing_detail"): "the extremum of u at a boundary value vs per element",
+    ("numeric/maps/orbits.py", "PeriodicOrbit._element_crossings"): "the paper's form keeps its schema",
+    ("numeric/maps/orbits.py", "find_periodic_orbit"): "the hint names --guess U V for one coordinate",
+    ("numeric/maps/orbits.py", "mapping_chain"): "eq. (42)'s chain is defined for one coordinate",
+    ("numeric/sweeps/response.py", "_functions"): "the response measures of u are one-coordinate",
+    ("numeric/sweeps/sweep.py", "_motions"): "the paper's form keeps its schema (no per-element arrays)",
+    ("numeric/sweeps/sweep.py", "_state_meta"): "n > 1 results name their state components",
+    ("tangent_jump.py", "check_tangent_jump"): "the finite-difference check of the baseline, per n",
+}
+
+_DIM_ATTRS = {"dimension", "one_coordinate", "paper_form"}
+_STRUCT_NAMES = {"s", "st", "structure", "struct"}
+_ROW_NAMES = {"cr", "crossings", "rows"}
+
+
+def _is_dim_source(node) -> bool:
+    """``<structure>.n``, ``.dimension``, ``.one_coordinate``, ``.paper_form``, ``self.d`` /
+    ``prob.d`` (the state size kept on an object), ``len(<...>.coordinates)``."""
+    if isinstance(node, ast.Attribute):
+        if node.attr in _DIM_ATTRS:
+            return True
+        if node.attr == "n":
+            v = node.value
+            return (isinstance(v, ast.Attribute) and v.attr == "structure") or (
+                isinstance(v, ast.Name) and v.id in _STRUCT_NAMES)
+        if node.attr == "d" and isinstance(node.value, ast.Name):
+            return True
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "len" and node.args:
+        a = node.args[0]
+        return (isinstance(a, ast.Attribute) and a.attr == "coordinates") or (
+            isinstance(a, ast.Name) and a.id == "coords")
+    return False
+
+
+def _dim_expr(node, names) -> bool:
+    """An expression that is the dimension: a source, a name holding it, or arithmetic of them
+    with constants (``d = 2 * s.n``, ``n = d // 2``)."""
+    if _is_dim_source(node) or (isinstance(node, ast.Name) and node.id in names):
+        return True
+    if isinstance(node, ast.BinOp):
+        sides = (node.left, node.right)
+        return any(_dim_expr(x, names) for x in sides) and all(
+            _dim_expr(x, names) or isinstance(x, ast.Constant) for x in sides)
+    if isinstance(node, ast.UnaryOp):
+        return _dim_expr(node.operand, names)
+    return False
+
+
+def _shape_test(node) -> bool:
+    """``x.size == 2``, ``x.shape[k] == 4``: a dimension read off an array's shape."""
+    if not isinstance(node, ast.Compare) or not all(isinstance(op, (ast.Eq, ast.NotEq)) for op in node.ops):
+        return False
+    sides = [node.left, *node.comparators]
+    const = any(isinstance(s, ast.Constant) and s.value in (2, 4) for s in sides)
+    shaped = any((isinstance(s, ast.Attribute) and s.attr == "size") or
+                 (isinstance(s, ast.Subscript) and isinstance(s.value, ast.Attribute) and s.value.attr == "shape")
+                 for s in sides)
+    return const and shaped
+
+
+def _column_literal(node) -> bool:
+    """``cr[:, 3]``, ``res.crossings[0, :, 1]``: a crossing column by position."""
+    if not isinstance(node, ast.Subscript):
+        return False
+    v = node.value
+    named = (isinstance(v, ast.Name) and v.id in _ROW_NAMES) or (isinstance(v, ast.Attribute) and v.attr == "crossings")
+    sl = node.slice
+    return named and isinstance(sl, ast.Tuple) and isinstance(sl.elts[-1], ast.Constant) and isinstance(sl.elts[-1].value, int)
+
+
+def dimension_branches(source: str) -> list[tuple[str, int]]:
+    """(qualified function name, line) of every dimension branch in a module's source: a
+    comparison involving the model's dimension (directly or through a local name assigned
+    from it), a shape test against 2 or 4, a read of ``one_coordinate`` / ``paper_form``,
+    or a crossing column indexed by position."""
+    tree = ast.parse(source)
+    out = []
+
+    def visit(node, qual):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                visit(child, f"{qual}.{child.name}" if qual else child.name)
+        if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Module)) and qual:
+            if isinstance(node, ast.ClassDef):
+                return
+        names: set[str] = set()
+        body = [n for n in _own_nodes(node)]
+        for _ in range(2):
+            for n in body:
+                if isinstance(n, (ast.Assign, ast.AnnAssign)) and n.value is not None and _dim_expr(n.value, names):
+                    for t in (n.targets if isinstance(n, ast.Assign) else [n.target]):
+                        for m in ast.walk(t):
+                            if isinstance(m, ast.Name):
+                                names.add(m.id)
+        for n in body:
+            hit = ((isinstance(n, ast.Compare) and any(_dim_expr(x, names) for x in (n.left, *n.comparators)))
+                   or _shape_test(n) or _column_literal(n)
+                   or (isinstance(n, ast.Attribute) and n.attr in ("one_coordinate", "paper_form")))
+            if hit:
+                out.append((qual or "<module>", n.lineno))
+
+    visit(tree, "")
+    return sorted(set(out))
+
+
+def _own_nodes(node):
+    """The nodes of ``node``'s body, not descending into nested functions or classes."""
+    stack = list(ast.iter_child_nodes(node))
+    while stack:
+        n = stack.pop()
+        if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)):
+            continue
+        yield n
+        stack.extend(ast.iter_child_nodes(n))
+
+
+def _dimension_hits() -> dict[tuple[str, str], list[int]]:
+    hits: dict[tuple[str, str], list[int]] = {}
+    for path in sorted(ROOT.rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        if rel.startswith(DIMENSION_UNSCANNED):
+            continue
+        for qual, line in dimension_branches(path.read_text(encoding="utf-8")):
+            hits.setdefault((rel, qual), []).append(line)
+    return hits
+
+
+def test_dimension_branches_only_where_allowed():
+    hits = _dimension_hits()
+    extra = {k: v for k, v in hits.items() if k not in DIMENSION_ALLOWED}
+    assert not extra, ("dimension branches outside the engine that DIMENSION_ALLOWED does not list "
+                       f"(module, function): lines {extra}; read the engine contract instead, or "
+                       "list it with why it stays")
+
+
+def test_every_allowed_dimension_branch_still_exists():
+    """A stale allowance would let a new branch in under an old name."""
+    stale = set(DIMENSION_ALLOWED) - set(_dimension_hits())
+    assert not stale, f"DIMENSION_ALLOWED lists functions without a dimension branch: {sorted(stale)}"
+
+
+@pytest.mark.parametrize("source, expected", [
+    ("def f(m):\n    if m.structure.n == 1:\n        return 0\n", [("f", 2)]),
+    ("def f(m):\n    d = 2 * m.structure.n\n    return 1 if d > 2 else 0\n", [("f", 3)]),
+    ("class A:\n    def g(self, s):\n        n = s.n\n        if n != 1:\n            pass\n",
+     [("A.g", 4)]),
+    ("def f(res):\n    return res.crossings[0, :, 3]\n", [("f", 2)]),
+    ("def f(cr):\n    return cr[:, 1]\n", [("f", 2)]),
+    ("def f(x):\n    return x.shape[1] == 4\n", [("f", 2)]),
+    ("def f(lab):\n    return {} if lab.one_coordinate else {1: 2}\n", [("f", 2)]),
+    ("def f(coords):\n    return len(coords) == 1\n", [("f", 2)]),
+    # not dimension branches: a worker count, an index by the dimension, a named column
+    ("def f(workers):\n    n = workers\n    return n == 1\n", []),
+    ("def f(m, x):\n    d = 2 * m.structure.n\n    return abs(x[d // 2]) < 1\n", []),
+    ("def f(cr, COL_CODE):\n    return cr[:, COL_CODE]\n", []),
+])
+def test_the_dimension_detector(source, expected):
+    assert dimension_branches(source) == expected
+
+
+def test_the_dimension_check_catches_a_planted_branch(monkeypatch, tmp_path):
+    """A module above the engine that branches on n fails the check."""
+    pkg = tmp_path / "gearsym"
+    (pkg / "numeric" / "maps").mkdir(parents=True)
+    (pkg / "numeric" / "maps" / "planted.py").write_text(
+        "def analyse(model, res):\n    if model.structure.n > 1:\n        return res.crossings[0, :, 1]\n"
+        "    return res.crossings[0, :, 3]\n")
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", pkg)
+    hits = _dimension_hits()
+    assert hits == {("numeric/maps/planted.py", "analyse"): [2, 3, 4]}
+    with pytest.raises(AssertionError, match="planted.py"):
+        test_dimension_branches_only_where_allowed()

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from ..labels import code_element
+from ..labels import COL_CODE, COL_T, COL_X, code_element
 from .convert import as_model
 from .spec import Structure
 
@@ -210,7 +210,7 @@ def _region_index_nd(sm, labels) -> int:
 
 
 def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -> float:
-    """:func:`expected_log_det` for n coordinates: crossing rows (t, code, x*), code = 4 e + offset;
+    """:func:`expected_log_det` for n coordinates: the engine's crossing rows (code = 4 e + offset);
     every crossing changes one element's branch (the region follows), det S at the crossing state."""
     from ..codegen import compiled
 
@@ -223,18 +223,18 @@ def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -
         dl = float(L_dir[e] @ q0)
         labels.append("+" if dl > gaps[e, 0] else ("-" if dl < -gaps[e, 1] else "0"))
     if len(crossings):  # a start on a boundary: the first crossing's source tells the branch
-        c0 = int(crossings[0, 1])
+        c0 = int(crossings[0, COL_CODE])
         labels[code_element(c0)] = sm.subset_by_code(c0).source
     p = model.values
     total, t = 0.0, t0
     for row in list(crossings) + [None]:
-        tc = t1 if row is None else float(row[0])
+        tc = t1 if row is None else float(row[COL_T])
         r = _region_index_nd(sm, labels)
         total += _integral(L.constant[r], L.trace_fn[r], 2 * model.structure.n, t, tc, p)
         if row is None:
             break
-        code = int(row[1])
-        total += math.log(abs(L.det_fn[code](tc, *row[2:2 + 2 * n], *p)))
+        code = int(row[COL_CODE])
+        total += math.log(abs(L.det_fn[code](tc, *row[COL_X:COL_X + 2 * n], *p)))
         labels[code_element(code)] = sm.subset_by_code(code).target
         t = tc
     return total
@@ -243,15 +243,15 @@ def _log_det_nd(model, L, sm, x0, t0: float, t1: float, crossings: np.ndarray) -
 def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarray) -> float:
     """log det Y(t0 + duration) of the tangent flow from t0 along a trajectory with these crossings.
 
-    ``crossings`` rows (t, u, u', code) in time order inside the interval (as the engine records
-    them; for n > 1 rows (t, x_1 .. x_2n, code), code = 4 e + offset); ``x0`` the state at t0.
+    ``crossings`` the engine's crossing rows (t, element, side, direction, code, x) in time order
+    inside the interval (:mod:`gearsym.labels` columns); ``x0`` the state at t0.
     For n > 1 the region at t0 is found from the element deflections ``l_e . q`` (an element
     exactly on a face takes the branch its first crossing leaves, else its gap) and each crossing
     changes its element's branch.  tr A_r is integrated exactly when it does not depend on t
     (the whole model class here), else by 64-point Gauss-Legendre per piece.  When tr A is the
     same constant in every region and every det S = 1 (the paper's model) the result is
-    ``tr A * duration`` with no crossing needed.  For an n-coordinate model the rows are the
-    engine's (t, code, x*) and the region is tracked element by element.
+    ``tr A * duration`` with no crossing needed.  For an n-coordinate model the region is
+    tracked element by element.
 
     >>> from gearsym import GearParams
     >>> expected_log_det(GearParams(), (0.0, 0.0), 0.0, 2.0, np.zeros((0, 4)))
@@ -272,11 +272,12 @@ def expected_log_det(params, x0, t0: float, duration: float, crossings: np.ndarr
     r = int(np.searchsorted(-bvals, -u0, side="right"))
     if any(u0 == b for b in bvals):  # on a boundary: the first crossing's source tells the region
         if len(crossings):
-            r = [reg.name for reg in sm.regions].index(sm.subset_by_code(int(crossings[0, 3])).source)
+            r = [reg.name for reg in sm.regions].index(sm.subset_by_code(int(crossings[0, COL_CODE])).source)
     p = model.values
     total = 0.0
     t = t0
-    pieces = [(float(c[0]), int(c[3]), float(c[1]), float(c[2])) for c in crossings] + [(t1, -1, 0.0, 0.0)]
+    pieces = [(float(c[COL_T]), int(c[COL_CODE]), float(c[COL_X]), float(c[COL_X + 1])) for c in crossings]
+    pieces.append((t1, -1, 0.0, 0.0))
     names = [reg.name for reg in sm.regions]
     for tc, code, uc, vc in pieces:
         total += _integral(L.constant[r], L.trace_fn[r], 2 * model.structure.n, t, tc, p)

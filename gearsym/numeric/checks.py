@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from ..labels import code_element
+from ..labels import COL_CODE, COL_T, code_element
 from ..params import GearParams
 
 
@@ -64,8 +64,8 @@ def double_sided_start(p, n):
     m = 200
     rec = _rb(p, (0.0, 0.0), n_transient=200, n_record=m, cross_capacity=40 * m)
     T = rec.period
-    cr = rec.crossings[0, : rec.n_cross[0]]
-    down = cr[cr[:, 3] == 2, 0]
+    cr = rec.rows(0)
+    down = cr[cr[:, COL_CODE] == 2, COL_T]
     if not down.size:
         raise RuntimeError(f"no excursion into D3 within {m} periods at f_av={p.f_av}")
     k = int(np.floor((down[0] - 200 * T) / T)) - n // 2
@@ -84,7 +84,7 @@ def check_mpmath_agreement() -> tuple[bool, str]:
     fast = run_batch(p, start, n_transient=0, n_record=n, cross_capacity=200)
     ref = np.array([[float(a), float(b)] for a, b in precise_poincare(p, tuple(start), n, dps=40)])[1:]
     diff = float(np.max(np.abs(fast.poincare[0] - ref)))
-    codes = set(fast.crossings[0, : fast.n_cross[0], 3].astype(int).tolist())
+    codes = set(fast.rows(0)[:, COL_CODE].astype(int).tolist())
     double = 2 in codes and 3 in codes
     return diff <= 1e-9 and double, (f"max |engine - mpmath(40 digits)| = {diff:.2e} over {n} periods "
                                      f"at f_av=0.058 (tol 1e-9); reaches D3: {double}")
@@ -165,9 +165,8 @@ def attractor_point(model, transient: int = 200) -> np.ndarray:
 
 
 def _codes(res) -> set[int]:
-    """Subset codes among a one-trajectory BatchResult's crossings (column 3 for n = 1, 1 else)."""
-    col = 3 if res.crossings.shape[2] == 4 else 1
-    return set(res.crossings[0, : res.n_cross[0], col].astype(int).tolist())
+    """Subset codes among a one-trajectory BatchResult's crossings."""
+    return set(res.rows(0)[:, COL_CODE].astype(int).tolist())
 
 
 def model_mpmath_agreement(model, periods: int = 5, tol: float = 1e-12) -> tuple[bool, str]:

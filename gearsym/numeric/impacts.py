@@ -13,44 +13,45 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..labels import BACK_OFFSETS, CODES_PER_ELEMENT
+from ..labels import COL_ELEMENT, COL_SIDE, COL_T, COL_X, SIDES, SIDE_BACK
 
-#: Code offsets of the crossings of an element's back side (for the paper u = -1: dD23, dD32).
-BACK_SIDE_CODES = BACK_OFFSETS
+#: The ``side`` column's value of an element's back side (for the paper u = -1: dD23, dD32).
+BACK_SIDE = SIDES.index(SIDE_BACK)
+
+
+def _rows(crossings) -> np.ndarray:
+    rows = np.asarray(crossings, dtype=float)
+    return rows.reshape(-1, rows.shape[-1]) if rows.size else np.zeros((0, COL_X))
 
 
 def impact_alternation(crossings, t_start: float, period: float, n: int) -> dict:
-    """Classify ``n`` periods from ``t_start`` by the crossings ``(t, u, u', code)`` that fall in them.
+    """Classify ``n`` periods from ``t_start`` by the crossing rows (the engine contract's
+    ``(t, element, side, direction, code, x)``, :mod:`gearsym.labels`) that fall in them.
 
     Returns ``{"periods": n, "single_periods", "double_periods", "no_impact_periods", "switches"}``.
 
-    >>> cr = [(0.5, 1, -1, 1), (0.7, 1, 1, 0), (1.2, -1, -1, 2), (2.5, 1, -1, 1)]
+    >>> cr = [(0.5, 0, 0, 1, 1), (0.7, 0, 0, 0, 0), (1.2, 0, 1, 1, 2), (2.5, 0, 0, 1, 1)]
     >>> d = impact_alternation(cr, 0.0, 1.0, 4)
     >>> d["single_periods"], d["double_periods"], d["no_impact_periods"], d["switches"]
     (2, 1, 1, 2)
     """
-    cr = np.asarray(crossings, dtype=float).reshape(-1, 4)
-    return _classify(cr[:, 0], cr[:, 3].astype(int), t_start, period, n)
+    rows = _rows(crossings)
+    return _classify(rows[:, COL_T], rows[:, COL_SIDE] == BACK_SIDE, t_start, period, n)
 
 
 def element_impact_alternation(crossings, names, t_start: float, period: float, n: int) -> dict:
-    """:func:`impact_alternation` for every clearance element of an n-coordinate model.
+    """:func:`impact_alternation` for every clearance element: element e's periods are
+    classified by its own crossings (the ``element`` column).  Returns ``{name: {...}}`` in
+    element order.
 
-    ``crossings`` are the n-D engine's rows ``(t, code, x*)`` with code = 4 e + offset (offsets
-    0, 1 at delta_e = b+, 2, 3 at delta_e = -b-: the same numbering as the one-coordinate
-    subsets); element e's periods are classified by its own crossings.  Returns
-    ``{name: {...}}`` in element order.
-
-    >>> cr = [(0.5, 1, 0, 0), (1.2, 2, 0, 0), (1.5, 7, 0, 0)]   # rows (t, code, x*), n = 1 state
+    >>> cr = [(0.5, 0, 0, 1, 1), (1.2, 0, 1, 1, 2), (1.5, 1, 1, 0, 7)]
     >>> d = element_impact_alternation(cr, ["mesh", "bearing"], 0.0, 1.0, 2)
     >>> d["mesh"]["single_periods"], d["mesh"]["double_periods"], d["bearing"]["back_only_periods"]
     (1, 1, 1)
     """
-    rows = np.asarray(crossings, dtype=float)
-    rows = rows.reshape(-1, rows.shape[-1]) if rows.size else np.zeros((0, 2))
-    codes = rows[:, 1].astype(int)
-    elem, off = codes // CODES_PER_ELEMENT, codes % CODES_PER_ELEMENT
-    return {name: _classify(rows[elem == e, 0], off[elem == e], t_start, period, n)
+    rows = _rows(crossings)
+    elem, back = rows[:, COL_ELEMENT].astype(int), rows[:, COL_SIDE] == BACK_SIDE
+    return {name: _classify(rows[elem == e, COL_T], back[elem == e], t_start, period, n)
             for e, name in enumerate(names)}
 
 
@@ -59,35 +60,30 @@ def trajectory_impacts(tr, transient: int) -> dict:
     recorded periods (``gearsym simulate --json`` key ``"impacts"``).
 
     The recorded part starts at ``t = theta / omega + transient T``; the crossings are classified
-    by their element codes 4 e + offset (:mod:`gearsym.labels`, the sides of the model's own
-    elements): a one-coordinate model of one element (the paper's form) gives
-    :func:`impact_alternation`, a model of several elements or coordinates
-    :func:`element_impact_alternation` (per element).
+    by the sides of the model's own elements: a model of one element (the paper's form) gives
+    :func:`impact_alternation`, a model of several elements :func:`element_impact_alternation`
+    (per element; also for one element of an n-coordinate model, whose ``--json`` schema is per
+    element).
     """
     T = tr.params.period
     t_rec = tr.theta / tr.params.omega + transient * T
     names = list(tr.element_classes or tr.elements or {})
-    times = tr.crossings[:, 0]
-    codes = tr.element_codes
     if len(names) > 1 or tr.elements is not None:
-        rows = np.column_stack([times, codes]) if len(times) else np.zeros((0, 2))
-        return element_impact_alternation(rows, names, t_rec, T, len(tr.poincare))
-    rows = np.column_stack([times, times, times, codes]) if len(times) else np.zeros((0, 4))
-    return impact_alternation(rows, t_rec, T, len(tr.poincare))
+        return element_impact_alternation(tr.crossings, names, t_rec, T, len(tr.poincare))
+    return impact_alternation(tr.crossings, t_rec, T, len(tr.poincare))
 
 
-def _classify(times, codes, t_start: float, period: float, n: int) -> dict:
-    """Period kinds from crossing times and their one-element subset codes (0..3).
+def _classify(times, back, t_start: float, period: float, n: int) -> dict:
+    """Period kinds from crossing times and whether each is at the element's back side.
 
     Besides the counts of :func:`impact_alternation`, ``back_only_periods``: periods whose
     crossings are all at the back-side boundary (an element that touches only its back side,
     e.g. a bearing pressed to one side of its clearance; counted among ``double_periods``).
     """
     t = np.asarray(times, dtype=float).reshape(-1)
-    c = np.asarray(codes, dtype=int).reshape(-1)
+    back = np.asarray(back, dtype=bool).reshape(-1)
     k = np.floor((t - t_start) / period).astype(int)
     inside = (k >= 0) & (k < n)
-    back = np.isin(c, BACK_SIDE_CODES)
     imp = np.zeros(n, dtype=bool)
     dbl = np.zeros(n, dtype=bool)
     front = np.zeros(n, dtype=bool)

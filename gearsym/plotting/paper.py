@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..labels import COL_CODE, COL_T, COL_X
 from ..params import PAPER
 from .style import COLORS, LABEL_U, LABEL_V, figure, param_text, savefig
 
@@ -133,15 +134,15 @@ def fig_mapping(M: dict | None, number: int, figdir) -> list[Path]:
     orb, ch, s = M["orbit"], M["chain"], M["samples"]
     s = s[np.isfinite(s[:, 1])]
     cr = orb.crossings
-    codes = cr[:, 3].astype(int).tolist()
+    codes = cr[:, COL_CODE].astype(int).tolist()
     start = codes.index(1) if 1 in codes else 0
     order = [(start + i) % len(codes) for i in range(len(codes))]
     T = orb.params.period
     names = {0: r"$\partial D_{12}$", 1: r"$\partial D_{21}$", 2: r"$\partial D_{23}$", 3: r"$\partial D_{32}$"}
     t_all = s[:, 0]
     for i, j in enumerate(order):
-        ta = cr[j, 0]
-        tb = cr[order[(i + 1) % len(order)], 0]
+        ta = cr[j, COL_T]
+        tb = cr[order[(i + 1) % len(order)], COL_T]
         if tb <= ta:
             tb += T
         # the arc, in the orbit's own time (samples cover one period from the fixed point)
@@ -158,7 +159,7 @@ def fig_mapping(M: dict | None, number: int, figdir) -> list[Path]:
         ax.annotate(f"$P_{{{ch.names[i][1:]}}}$", (mid[1], mid[2]), textcoords="offset points",
                     xytext=(8, 6), color=col, fontsize=13, fontweight="bold")
     for j in order:
-        t, u, v, code = cr[j]
+        u, v, code = cr[j, COL_X], cr[j, COL_X + 1], cr[j, COL_CODE]
         ax.plot([u], [v], "o", color="k", ms=6, zorder=5)
         ax.annotate(names[int(code)], (u, v), textcoords="offset points",
                     xytext=(-38 if u > 0 else 8, 8 if v > 0 else -16), fontsize=10)

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..fileio import atomic_write
+from ..labels import COL_CODE, COL_T, COL_X
 from ..params import PAPER, GearParams
 from ..numeric.engine.flow import motion_of, run_batch, simulate
 from ..numeric.maps.lyapunov import exponents_from_sums, lyapunov_spectrum
@@ -134,7 +135,7 @@ def _multistart(p: GearParams, n: int, transient: int, record: int):
         if not np.all(np.isfinite(pts)) or res.status[i] != 0:
             continue
         per = _period(pts, tol=1e-6)
-        motion = motion_of(p, int(res.visited[i]))[0]
+        motion = motion_of(p, int(res.branches[i]))[0]
         found = -1
         for j, r in enumerate(reps):
             if r["period"] == per and (per == 0 and r["motion"] == motion or per > 0 and
@@ -349,8 +350,8 @@ def compute_checks(S: Settings, mappings: dict) -> dict:
         if not m:
             continue
         p = m["orbit"].params
-        for t, u, v, code in m["orbit"].crossings:
-            code = int(code)
+        for row in m["orbit"].crossings:
+            t, v, code = row[COL_T], row[COL_X + 1], int(row[COL_CODE])
             b = 1.0 if code in (0, 1) else -1.0
             inside = 0 if b > 0 else 2
             before, after = (1, inside) if code in (1, 2) else (inside, 1)

@@ -7,6 +7,7 @@ import pytest
 import scipy.linalg
 
 from gearsym import GearParams, InputError
+from gearsym.labels import COL_CODE
 from gearsym.numeric.engine.flow import detect_period, mapping_structure, motion_class, run_batch, simulate
 from gearsym.numeric.engine.propagator import build_tables
 
@@ -26,7 +27,8 @@ def free_flight(p: GearParams, u0, v0, t):
 def test_free_flight_matches_closed_form():
     p = GearParams(f_av=0.002, phi=0.7)
     res = run_batch(p, (0.0, 0.01), n_transient=0, n_record=1, dense_output=True)
-    assert res.visited[0] == 0b010  # stayed in D2
+    assert res.regions[0] == 0b010  # stayed in D2
+    assert res.branches[0] == 0b010  # the mesh stayed in its gap
     t, u, v = res.dense[0].T
     ue, ve = free_flight(p, 0.0, 0.01, t)
     assert np.max(np.abs(u - ue)) < 1e-13
@@ -60,7 +62,7 @@ def test_engine_matches_mpmath_on_double_sided_trajectory():
     p = GearParams(f_av=0.058)
     start = double_sided_start(p, 10)
     fast = run_batch(p, start, n_transient=0, n_record=10, cross_capacity=200)
-    codes = fast.crossings[0, : fast.n_cross[0], 3].astype(int)
+    codes = fast.rows(0)[:, COL_CODE].astype(int)
     assert {2, 3} <= set(codes.tolist())  # double-sided: crosses u = -1
     ref = np.array([[float(a), float(b)] for a, b in precise_poincare(p, tuple(start), 10)])[1:]
     assert np.max(np.abs(fast.poincare[0] - ref)) <= 1e-9
@@ -73,8 +75,8 @@ def test_crossing_times_match_mpmath():
     T = p.period
     fast = run_batch(p, (1.2, 0.0), n_transient=0, n_record=3, cross_capacity=50)
     ref = precise_flow(p, (1.2, 0.0), 0.0, [3 * T])
-    cr = fast.crossings[0, : fast.n_cross[0]]
-    assert [c.subset for c in ref.crossings] == [("dD12", "dD21", "dD23", "dD32")[int(k)] for k in cr[:, 3]]
+    cr = fast.rows(0)
+    assert [c.subset for c in ref.crossings] == [("dD12", "dD21", "dD23", "dD32")[int(k)] for k in cr[:, COL_CODE]]
     assert np.max(np.abs(cr[:, 0] - np.array([float(c.t) for c in ref.crossings]))) < 1e-12
 
 
@@ -102,8 +104,8 @@ def test_short_excursion_inside_one_step_is_caught():
     assert u_j < 1 and u_end < 1  # a per-step sign check sees nothing
     res = run_batch(p, (u_j, v_j), n_transient=0, n_record=1, cross_capacity=10,
                     start_time=np.array([j * h]))
-    cr = res.crossings[0, : res.n_cross[0]]
-    assert cr[:2, 3].tolist() == [1.0, 0.0]  # dD21 then dD12
+    cr = res.rows(0)
+    assert cr[:2, COL_CODE].tolist() == [1.0, 0.0]  # dD21 then dD12
     # first crossing time: root of the closed-form D2 solution u(t) = 1 before t_g
     from scipy.optimize import brentq
 

@@ -19,6 +19,7 @@ import pytest
 from mpmath import mp, mpf
 
 import gearsym
+from gearsym.labels import COL_CODE, COL_X
 from gearsym.numeric.checks import fd_monodromy, numeric_checks
 from gearsym.numeric.engine.flow import run_batch
 from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
@@ -59,7 +60,7 @@ def test_poincare_points_agree_with_mpmath_to_1e12(name):
     for x0 in STARTS[name]:
         fast = run_batch(model, x0, n_transient=0, n_record=n, cross_capacity=200)
         ref = _floats(precise_poincare(model, x0, n, dps=30))[1:]
-        codes = set(fast.crossings[0, : fast.n_cross[0], 3].astype(int).tolist())
+        codes = set(fast.rows(0)[:, COL_CODE].astype(int).tolist())
         assert codes == set(range(2 * len(BOUNDS[name])))  # every boundary, both ways
         assert np.max(np.abs(fast.poincare[0] - ref)) <= 1e-12
 
@@ -72,11 +73,11 @@ def test_crossings_agree_with_mpmath(name):
         T = 2 * mp.pi / mpf(model.omega)
         ref = precise_flow(model, x0, 0, [2 * T], dps=30)
     fast = run_batch(model, x0, n_transient=0, n_record=2, cross_capacity=100)
-    cr = fast.crossings[0, : fast.n_cross[0]]
-    assert [c.code for c in ref.crossings] == cr[:, 3].astype(int).tolist()
+    cr = fast.rows(0)
+    assert [c.code for c in ref.crossings] == cr[:, COL_CODE].astype(int).tolist()
     assert {float(c.x[0]) for c in ref.crossings} == set(BOUNDS[name])
     np.testing.assert_allclose([float(c.t) for c in ref.crossings], cr[:, 0], rtol=0, atol=1e-12)
-    np.testing.assert_allclose([float(c.x[1]) for c in ref.crossings], cr[:, 2], rtol=0, atol=1e-12)
+    np.testing.assert_allclose([float(c.x[1]) for c in ref.crossings], cr[:, COL_X + 1], rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", sorted(MODELS))
@@ -112,7 +113,7 @@ def test_floquet_multipliers_vs_scipy_finite_differences(name, f_av, mapping):
     # the invariant is exp(-2 xi t_contact): time in contact from the orbit's own crossings
     cr = orb.crossings
     t = np.concatenate([cr[:, 0], [cr[0, 0] + model.period]])
-    gap = sum(t[i + 1] - t[i] for i in range(len(cr)) if int(cr[i, 3]) in (0, 3))  # entered D2
+    gap = sum(t[i + 1] - t[i] for i in range(len(cr)) if int(cr[i, COL_CODE]) in (0, 3))  # entered D2
     assert abs(orb.expected_determinant - np.exp(-2 * model.xi * (model.period - gap))) <= 1e-12
 
 
@@ -146,10 +147,10 @@ def test_lyapunov_sum_is_contact_fraction_times_minus_2xi():
     r = lyapunov_spectrum(model, x0, transient=trans, periods=n)
     # fraction of time in contact from the engine's crossings, computed here from the codes
     rec = run_batch(model, x0, n_transient=trans, n_record=n, cross_capacity=64 * n)
-    cr = rec.crossings[0, : rec.n_cross[0]]
+    cr = rec.rows(0)
     t0 = trans * model.period
     t = np.concatenate([[t0], cr[:, 0], [t0 + n * model.period]])
-    in_gap = [int(cr[0, 3]) in (1, 2)] + [int(c) in (0, 3) for c in cr[:, 3]]  # before each piece
+    in_gap = [int(cr[0, COL_CODE]) in (1, 2)] + [int(c) in (0, 3) for c in cr[:, COL_CODE]]  # before each piece
     gap = sum(t[i + 1] - t[i] for i in range(len(t) - 1) if in_gap[i])
     expected = -2 * model.xi * (1 - gap / (n * model.period))
     assert abs(r.expected_sum - expected) <= 1e-12

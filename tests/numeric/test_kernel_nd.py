@@ -13,6 +13,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from gearsym.codegen import compiled
+from gearsym.labels import COL_CODE, COL_ELEMENT, COL_T, COL_X
 from gearsym.model.toml import model_from_table
 from gearsym.numeric.engine.flow import run_batch
 
@@ -103,7 +104,7 @@ def test_poincare_points_from_rest_match_event_driven_scipy():
     m = _model()
     res = run_batch(m, np.zeros(6), n_transient=0, n_record=4, cross_capacity=100)
     assert res.status[0] == 0 and res.n_cross[0] >= 10  # bearing impacts and tooth impacts
-    codes = set(res.crossings[0, : res.n_cross[0], 1].astype(int))
+    codes = set(res.rows(0)[:, COL_CODE].astype(int))
     assert codes & {4, 5, 6, 7} and codes & {8, 9, 10, 11}  # both bearings' clearances crossed
     ref = _scipy_strobe(m, np.zeros(6), 4)
     assert np.abs(res.poincare[0] - ref).max() < 1e-9
@@ -129,13 +130,13 @@ def test_monodromy_obeys_liouville_with_saltation_and_matches_differences(when):
     A, _ = compiled(m).tables(m)
     tr = np.trace(A[:, 0], axis1=1, axis2=2)  # constant per region (no time-varying damping)
     # time spent with the mesh open (trace differs there for contact damping) from the crossings
-    cr = res.crossings[0, : res.n_cross[0]]
+    cr = res.rows(0)
     T = res.period
-    mesh = cr[cr[:, 1] < 4]
+    mesh = cr[cr[:, COL_ELEMENT] == 0]
     d0 = x0[0] + x0[1] - x0[2]
     open_now = -1.0 <= d0 <= 1.0
     t_prev, t_open = 0.0, 0.0
-    for t, code in mesh[:, :2]:
+    for t, code in mesh[:, [COL_T, COL_CODE]]:
         if open_now:
             t_open += t - t_prev
         open_now = int(code) in (0, 3)  # '+' -> gap or '-' -> gap
@@ -163,12 +164,12 @@ def test_two_elements_crossing_in_one_step_are_both_found():
     m = model_from_table(tomllib.loads(BEARING.replace("WHEN", "always")
                                        .replace("gap = [0.5, 0.4]", "gap = 0.5"))["model"])
     res = run_batch(m, np.zeros(6), n_transient=0, n_record=3, cross_capacity=100)
-    cr = res.crossings[0, : res.n_cross[0]]
-    pairs = [(a, b) for a, b in zip(cr[:-1], cr[1:]) if a[0] == b[0]]
+    cr = res.rows(0)
+    pairs = [(a, b) for a, b in zip(cr[:-1], cr[1:]) if a[COL_T] == b[COL_T]]
     assert pairs, "expected simultaneous crossings of the two bearings"
     for a, b in pairs:
-        assert {int(a[1]) // 4, int(b[1]) // 4} == {1, 2}
-        assert abs(a[3] + a[4]) < 1e-12  # u_p = -u_g at the crossing
+        assert {int(a[COL_ELEMENT]), int(b[COL_ELEMENT])} == {1, 2}
+        assert abs(a[COL_X + 1] + a[COL_X + 2]) < 1e-12  # u_p = -u_g at the crossing
     ref = _scipy_strobe(m, np.zeros(6), 3)
     assert np.abs(res.poincare[0] - ref).max() < 1e-9
 
@@ -214,9 +215,10 @@ def test_element_resting_on_its_boundary_while_another_crosses():
 
     m = _decoupled(0.0, 0.0)
     res = run_batch(m, (1.2, 0.7, 0.0, 0.0), n_transient=0, n_record=30, cross_capacity=400)
-    cr = res.crossings[0, : res.n_cross[0]]
+    cr = res.rows(0)
     assert res.status[0] == 0 and len(cr) > 20
-    assert set(cr[:, 1].astype(int)) <= {0, 1, 2, 3}  # only the mesh crossed
+    assert set(cr[:, COL_CODE].astype(int)) <= {0, 1, 2, 3}  # only the mesh crossed
+    assert set(cr[:, COL_ELEMENT].astype(int)) == {0}
     assert np.all(res.poincare[0, :, 1] == 0.7) and np.all(res.poincare[0, :, 3] == 0.0)
     one = run_batch(GearParams(f_av=0.1), (1.2, 0.0), n_transient=0, n_record=30)
     assert np.abs(res.poincare[0][:, [0, 2]] - one.poincare[0]).max() < 1e-11
@@ -229,7 +231,7 @@ def test_two_independent_clearances_match_one_coordinate_runs():
     m = _decoupled(0.05, 0.3)
     x0 = (1.2, -0.4, 0.0, 0.3)
     res = run_batch(m, x0, n_transient=0, n_record=30, cross_capacity=1000)
-    codes = res.crossings[0, : res.n_cross[0], 1].astype(int)
+    codes = res.rows(0)[:, COL_CODE].astype(int)
     assert {c // 4 for c in codes} == {0, 1}
     one = run_batch(GearParams(f_av=0.1), (1.2, 0.0), n_transient=0, n_record=30)
     second = model_from_table(tomllib.loads("""

@@ -16,6 +16,7 @@ import pytest
 from scipy.optimize import brentq
 
 from gearsym.model.toml import model_from_table
+from gearsym.labels import COL_CODE, COL_ELEMENT, COL_T
 from gearsym.numeric.maps.continuation import continue_orbit
 from gearsym.numeric.engine.flow import run_batch, simulate
 from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
@@ -143,11 +144,11 @@ def test_lyapunov_sum_with_contact_damping_is_the_time_weighted_trace():
     N = 2000
     r = lyapunov_spectrum(m, x0, transient=0, periods=N)
     res = run_batch(m, x0, n_record=N, cross_capacity=40 * N)
-    cr = res.crossings[0, : res.n_cross[0]]
+    cr = res.rows(0)
     T = res.period
     open_now = -1.0 <= x0[0] + x0[1] - x0[2] <= 1.0
     t_prev, t_open = 0.0, 0.0
-    for t, code in cr[cr[:, 1] < 4][:, :2]:
+    for t, code in cr[cr[:, COL_ELEMENT] == 0][:, [COL_T, COL_CODE]]:
         if open_now:
             t_open += t - t_prev
         open_now = int(code) in (0, 3)
@@ -173,7 +174,7 @@ def test_continuation_locates_the_grazing_of_a_bearing():
     counts = []
     for dp in (-1e-4, 1e-4):
         orb = find_periodic_orbit(m.with_(f_av=g[0].value + dp), 1, guess=g[0].fixed_point)
-        counts.append(int(np.sum(orb.crossings[:, 1].astype(int) // 4 == 2)))
+        counts.append(int(np.sum(orb.crossings[:, COL_ELEMENT] == 2)))
     assert abs(counts[0] - counts[1]) == 2
 
 

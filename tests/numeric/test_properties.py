@@ -10,6 +10,7 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from gearsym.labels import COL_CODE
 from gearsym import GearParams
 from gearsym.numeric.engine.flow import run_batch
 
@@ -70,8 +71,8 @@ def test_engine_agrees_with_reference_and_misses_no_crossing(p, x0):
     ref = precise_flow(p, x0, 0.0, [T, 2 * T], dps=30)
     got = np.array([[float(a), float(b)] for a, b in ref.states])
     assert np.max(np.abs(fast.poincare[0] - got)) <= 1e-9 * max(1.0, float(np.max(np.abs(got))))
-    cr = fast.crossings[0, : fast.n_cross[0]]
+    cr = fast.rows(0)
     names = ("dD12", "dD21", "dD23", "dD32")
-    assert [names[int(c)] for c in cr[:, 3]] == [c.subset for c in ref.crossings]
+    assert [names[int(c)] for c in cr[:, COL_CODE]] == [c.subset for c in ref.crossings]
     if ref.crossings:
         assert np.max(np.abs(cr[:, 0] - np.array([float(c.t) for c in ref.crossings]))) <= 1e-9

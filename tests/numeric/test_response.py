@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from gearsym import GearParams
+from gearsym.labels import COL_CODE
 from gearsym.numeric.maps.orbits import find_periodic_orbit
 from gearsym.numeric.sweeps.response import frequency_response, response_measures, sweep_jumps
 
@@ -98,7 +99,7 @@ def test_impacting_orbit_invariants():
     assert m.impacts == {"dD21": 1.0, "dD23": 0.0}
     # contact time from the crossing times directly
     t_out, t_in = sorted(orb.crossings[:, 0])
-    codes = orb.crossings[np.argsort(orb.crossings[:, 0]), 3]
+    codes = orb.crossings[np.argsort(orb.crossings[:, 0]), COL_CODE]
     gap = (t_in - t_out) if codes[0] == 0 else p.period - (t_in - t_out)
     assert abs(m.contact_fraction - (1 - gap / p.period)) < 1e-12
 

@@ -25,7 +25,9 @@ import numpy as np
 from ...codegen import compile_model, compiled
 from ... import defaults as D
 from ...errors import InputError
-from ...labels import BRANCH_BITS, BRANCH_LABELS, branch_bit, code_direction, code_element, code_side
+from ...labels import (BRANCH_BITS, BRANCH_LABELS, CODES_PER_ELEMENT, COL_CODE, COL_DIRECTION, COL_ELEMENT,
+                       COL_SIDE, COL_T, COL_X, code_direction, code_element, code_side,
+                       OFFSET_DIRECTION_INDEX, OFFSET_SIDE_INDEX, SIDES, branch_bit, row_direction, row_side)
 from ...model.convert import as_model, check_params, model_values
 from ...model.spec import Model
 from ...params import GearParams
@@ -64,6 +66,20 @@ def state_names(coords: Sequence[str] = ("u",)) -> str:
     return "(" + ", ".join([*coords, *(f"{c}'" for c in coords)]) + ")"
 
 
+def rest_default(x0, structure):
+    """``x0``, with the one-coordinate default (0, 0) read as rest for every n (2n zeros).
+
+    >>> from gearsym.model import paper_model
+    >>> rest_default((0.0, 0.0), paper_model().structure)
+    array([0., 0.])
+    """
+    try:
+        rest = np.size(x0) == 2 and not np.any(np.asarray(x0, dtype=float))
+    except (TypeError, ValueError):
+        return x0  # not numbers: _check_state says so
+    return np.zeros(2 * structure.n) if rest else x0
+
+
 def _check_state(x0, name: str = "x0", dim: int = 2, coords: Sequence[str] = ("u",)) -> np.ndarray:
     what = state_names(coords)
     try:
@@ -89,12 +105,21 @@ def _check_count(value, name: str, minimum: int) -> int:
 
 @dataclass(frozen=True)
 class BatchResult:
-    """Raw arrays of :func:`run_batch` (B trajectories).
+    """Raw arrays of :func:`run_batch` (B trajectories), one layout for every model (d = 2n, E
+    elements, R regions).
 
-    poincare (B, n_record, 2); crossings (B, cap, 4) rows (t, u, v, code) with n_cross (B,);
-    final (B, 4) = (u, v, t, region); tangent (B, 2, 2); status (B,); u_min, u_max (B,);
-    visited (B,) region bit mask; lyap_sums (B, 2); lyap_hist (B, n, 2); dense (B, n, 3) rows
-    (t, u, v) at every recorded step end; period T.
+    poincare (B, n_record, d); crossings (B, cap, 5 + d) rows ``(t, element, side, direction,
+    code, x)`` with the columns of :mod:`gearsym.labels` (``COL_T`` .. ``COL_X``; ``code`` the
+    model's boundary-subset code, the index of its name in ``model_labels(s).subsets``) and
+    n_cross (B,) the number of crossings (beyond ``cap`` the status is ``CROSS_OVERFLOW``);
+    final (B, d + 2) = (x, t, region); tangent (B, d, d); status (B,) values of
+    :class:`gearsym.status.Status` (:attr:`statuses`); delta_min, delta_max (B, E) the
+    extremes of every element's deflection delta_e = l_e . q over the recorded part; branches
+    (B,) element-branch bits (bit ``BRANCH_BITS e + b``); regions (B,) region bits (bit r:
+    region r visited); lyap_sums (B, d); lyap_hist (B, n_record, d); dense (B, n, 1 + d) rows
+    (t, x) at every recorded step end; period T; u_range (B, 2) the extremes of the coordinate
+    of a one-coordinate model (its kernel tracks them: the analyses of u alone read them), None
+    for n > 1.
     """
 
     poincare: np.ndarray
@@ -103,14 +128,75 @@ class BatchResult:
     final: np.ndarray
     tangent: np.ndarray
     status: np.ndarray
-    u_min: np.ndarray
-    u_max: np.ndarray
-    visited: np.ndarray
+    delta_min: np.ndarray
+    delta_max: np.ndarray
+    branches: np.ndarray
+    regions: np.ndarray
     lyap_sums: np.ndarray
     lyap_hist: np.ndarray
     dense: np.ndarray
     period: float
-    regions: np.ndarray | None = None
+    u_range: np.ndarray | None = None
+
+    @property
+    def statuses(self) -> list[Status]:
+        """The status of every trajectory as a :class:`Status`."""
+        return [Status.from_code(c) for c in self.status]
+
+    @property
+    def dimension(self) -> int:
+        """d = 2n."""
+        return int(self.final.shape[1]) - 2
+
+    def rows(self, b: int) -> np.ndarray:
+        """The recorded crossing rows of trajectory ``b`` (at most ``cap``)."""
+        return self.crossings[b, : min(int(self.n_cross[b]), self.crossings.shape[1])]
+
+
+@dataclass(frozen=True)
+class _Contract:
+    """Per compiled model: what turns a kernel's rows into the contract's (codes -> element,
+    side, direction; region -> element-branch bits)."""
+
+    element: np.ndarray      # (codes,) element index of every subset code
+    side: np.ndarray         # (codes,) side column value
+    direction: np.ndarray    # (codes,) direction column value
+    region_bits: np.ndarray  # (R,) element-branch bits of every region
+
+
+_CONTRACTS: dict[int, tuple] = {}
+
+
+def _contract(cm) -> _Contract:
+    hit = _CONTRACTS.get(id(cm))
+    if hit is not None and hit[0] is cm:
+        return hit[1]
+    sm = cm.symbolic
+    ec = np.asarray([ss.element_code for ss in sorted(sm.subsets, key=lambda ss: ss.code)], dtype=np.int64)
+    off = ec % CODES_PER_ELEMENT
+    rb = np.asarray([sum(branch_bit(e, BRANCH_LABELS.index(lab)) for e, lab in enumerate(r.branches))
+                     for r in sm.regions], dtype=np.int64)
+    c = _Contract(ec // CODES_PER_ELEMENT, np.asarray(OFFSET_SIDE_INDEX, dtype=float)[off],
+                  np.asarray(OFFSET_DIRECTION_INDEX, dtype=float)[off], rb)
+    _CONTRACTS[id(cm)] = (cm, c)
+    return c
+
+
+def _contract_rows(con: _Contract, raw: np.ndarray, code_col: int, x_from: int, d: int) -> np.ndarray:
+    """Crossing rows (B, cap, 5 + d) of the contract from a kernel's (time in column 0, the code
+    in ``code_col``, the state from ``x_from``)."""
+    B, cap = raw.shape[:2]
+    out = np.empty((B, cap, COL_X + d))
+    if not cap:
+        return out
+    codes = raw[:, :, code_col].astype(np.int64)
+    out[:, :, COL_T] = raw[:, :, 0]
+    out[:, :, COL_ELEMENT] = con.element[codes]
+    out[:, :, COL_SIDE] = con.side[codes]
+    out[:, :, COL_DIRECTION] = con.direction[codes]
+    out[:, :, COL_CODE] = raw[:, :, code_col]
+    out[:, :, COL_X:] = raw[:, :, x_from:x_from + d]
+    return out
 
 
 def run_batch(
@@ -157,7 +243,7 @@ def run_batch(
         raise InputError("params is empty; give at least one GearParams or Model")
     base = as_model(plist[0])
     cm = compiled(base)
-    W, bnd = _forcing_arrays(cm, base, plist)
+    W, bnd, L, gaps = _forcing_arrays(cm, base, plist)
     d = 2 * base.structure.n
     x = _check_state(x0, dim=d, coords=base.structure.coordinates)
     B = max(len(plist), x.shape[0] if x.ndim == 2 else 1)
@@ -165,8 +251,7 @@ def run_batch(
         plist = plist * B
         # copies, writable like _forcing_arrays' stacks: a read-only view (broadcast_to with
         # B = 1) would make numba compile or load a second specialisation of the kernel
-        W = np.broadcast_to(W, (B, *W.shape[1:])).copy()
-        bnd = np.broadcast_to(bnd, (B, *bnd.shape[1:])).copy()
+        W, bnd, L, gaps = (np.broadcast_to(a, (B, *a.shape[1:])).copy() for a in (W, bnd, L, gaps))
     if x.ndim == 1:
         x = np.repeat(x[None, :], B, axis=0)
     if x.shape[0] != B or len(plist) != B:
@@ -186,7 +271,7 @@ def run_batch(
     n_steps = (n_transient + n_record) * M
     rec_from = g0 + int(n_transient * M)
     if d > 2:
-        return _run_batch_nd(cm, base, plist, tab, x, W, g0, s0, n_steps, rec_from, n_record,
+        return _run_batch_nd(cm, base, L, gaps, tab, x, W, g0, s0, n_steps, rec_from, n_record,
                              tangent, qr, cross_capacity, stop_code, stop_count, dense_output)
     JV, J0 = cm.jump_tables(base)
     strobe = np.zeros((B, n_record, 2))
@@ -201,32 +286,41 @@ def run_batch(
         rec_from, tangent, qr, stop_code, stop_count, BLOWUP, strobe, cross, hist, dense,
         out_state, out_tan, info,
     )
+    con = _contract(cm)
+    L = L[:, :, 0]                                             # (B, E): delta_e = l_e u
+    umin, umax = info[:, 3:4], info[:, 4:5]
+    regions = info[:, 5].astype(np.int64)
+    rb = con.region_bits
+    branches = np.zeros(B, dtype=np.int64)
+    for r in range(rb.shape[0]):
+        branches |= ((regions >> r) & 1) * rb[r]
     return BatchResult(
         poincare=strobe,
-        crossings=cross,
+        crossings=_contract_rows(con, cross, 3, 1, 2),
         n_cross=info[:, 2].astype(np.int64),
         final=out_state,
         tangent=out_tan,
         status=info[:, 0].astype(np.int64),
-        u_min=info[:, 3].copy(),
-        u_max=info[:, 4].copy(),
-        visited=info[:, 5].astype(np.int64),
+        delta_min=np.where(L >= 0, L * umin, L * umax),
+        delta_max=np.where(L >= 0, L * umax, L * umin),
+        branches=branches,
+        regions=regions,
         lyap_sums=info[:, 6:8].copy(),
         lyap_hist=hist,
         dense=dense[:, : int(info[:, 9].max()) if B else 0],
         period=tab.period,
+        u_range=info[:, 3:5].copy(),
     )
 
 
-def _run_batch_nd(cm, base, plist, tab, x, W, g0, s0, n_steps, rec_from, n_record, tangent, qr,
+def _run_batch_nd(cm, base, L, gaps, tab, x, W, g0, s0, n_steps, rec_from, n_record, tangent, qr,
                   cross_capacity, stop_code, stop_count, dense_output) -> BatchResult:
     """run_batch for n > 1 coordinates (:mod:`gearsym.numeric.engine.kernel_nd`).
 
-    The arrays are those of :class:`BatchResult` with d = 2n: poincare (B, n, d); crossings
-    (B, cap, 2 + d) rows (t, code, x*) with codes 4 e + offset; final (B, d + 2) = (x, t,
-    region); tangent (B, d, d); u_min, u_max (B, E) the extremes of every element's deflection
-    delta_e; visited (B,) element-branch bits (bit 3 e + b, b = 0 '+', 1 gap, 2 '-');
-    regions (B,) region bits; lyap_sums (B, d); lyap_hist (B, n, d); dense (B, n, 1 + d).
+    The kernel writes crossing rows (t, code, x*) with codes 4 e + offset, element-branch bits,
+    region bits and every element's deflection extremes; they become the :class:`BatchResult`
+    of every n here (the one-coordinate kernel's (t, u, v, code) rows, region bits and u
+    extremes become it in :func:`run_batch`).
     """
     from . import kernel_nd as _kn
 
@@ -236,9 +330,6 @@ def _run_batch_nd(cm, base, plist, tab, x, W, g0, s0, n_steps, rec_from, n_recor
     d = x.shape[1]
     E = len(base.structure.element_names)
     A, _ = cm.tables(base)
-    geo = [cm.geometry(p) for p in plist]
-    L = np.ascontiguousarray(np.stack([g[0] for g in geo]))
-    gaps = np.ascontiguousarray(np.stack([g[1] for g in geo]))
     M = tab.steps
     strobe = np.zeros((B, n_record, d))
     cross = np.zeros((B, int(cross_capacity), 2 + d))
@@ -255,34 +346,38 @@ def _run_batch_nd(cm, base, plist, tab, x, W, g0, s0, n_steps, rec_from, n_recor
     )
     return BatchResult(
         poincare=strobe,
-        crossings=cross,
+        crossings=_contract_rows(_contract(cm), cross, 1, 2, d),
         n_cross=info[:, 2].astype(np.int64),
         final=out_state,
         tangent=out_tan,
         status=info[:, 0].astype(np.int64),
-        u_min=dext[:, :, 0].copy(),
-        u_max=dext[:, :, 1].copy(),
-        visited=info[:, 5].astype(np.int64),
+        delta_min=dext[:, :, 0].copy(),
+        delta_max=dext[:, :, 1].copy(),
+        branches=info[:, 5].astype(np.int64),
+        regions=info[:, 6].astype(np.int64),
         lyap_sums=info[:, 7:].copy(),
         lyap_hist=hist,
         dense=dense[:, : int(info[:, 4].max()) if B else 0],
         period=tab.period,
-        regions=info[:, 6].astype(np.int64),
     )
 
 
-def _forcing_arrays(cm, base: Model, plist) -> tuple[np.ndarray, np.ndarray]:
-    """W (B, R, Q, 2n) and the boundary values bnd (B, R-1) of a batch, one row per parameter set.
+def _forcing_arrays(cm, base: Model, plist) -> tuple[np.ndarray, ...]:
+    """W (B, R, Q, 2n), the boundary values bnd (B, R-1), the element directions L (B, E, n) and
+    gaps (B, E, 2) of a batch, one row per parameter set.
 
     Every parameter set must be of ``base``'s model with its table parameters (those A reads, and
     omega), else an InputError.  The generated code runs once per distinct parameter object (a
     batch that repeats one, as shooting and the no-impact rows do, evaluates it once); the rows
-    are the same numbers as ``cm.tables(p)[1]`` and ``cm.bounds(p)``.
+    are the same numbers as ``cm.tables(p)[1]``, ``cm.bounds(p)`` and ``cm.geometry(p)``.
     """
     table_values = operator.itemgetter(*cm.table_parameters)
     key = table_values(base.values)
-    seen: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    Ws, bs = [], []
+    seen: dict[int, tuple[np.ndarray, ...]] = {}
+    E = len(base.structure.element_names)
+    geo_raw = cm.geometry_values(*base.values)  # nested lists: most batches share one geometry
+    geo = (np.asarray(geo_raw[0], dtype=float).reshape(E, -1), np.asarray(geo_raw[1], dtype=float).reshape(-1, 2))
+    rows: list[tuple[np.ndarray, ...]] = []
     for p in plist:
         hit = seen.get(id(p))  # the objects live through the call: their ids are theirs
         if hit is None:
@@ -290,12 +385,15 @@ def _forcing_arrays(cm, base: Model, plist) -> tuple[np.ndarray, np.ndarray]:
             if (s is not base.structure and s != base.structure) or table_values(v) != key:
                 names = ", ".join(base.parameters[i] for i in cm.table_parameters)
                 raise InputError(f"run_batch needs one model and one ({names}) per batch; split the batch")
+            raw = cm.geometry_values(*v)
+            if raw != geo_raw:
+                geo_raw, geo = raw, (np.asarray(raw[0], dtype=float).reshape(E, -1),
+                                     np.asarray(raw[1], dtype=float).reshape(-1, 2))
             hit = (np.asarray(cm.coefficients(*v)[1], dtype=float),
-                   np.asarray(cm.boundary_values(*v), dtype=float).reshape(-1))
+                   np.asarray(cm.boundary_values(*v), dtype=float).reshape(-1), *geo)
             seen[id(p)] = hit
-        Ws.append(hit[0])
-        bs.append(hit[1])
-    return np.ascontiguousarray(np.stack(Ws)), np.ascontiguousarray(np.stack(bs))
+        rows.append(hit)
+    return tuple(np.ascontiguousarray(np.stack(col)) for col in zip(*rows))
 
 
 def _tie_regions(cm) -> np.ndarray:
@@ -356,31 +454,23 @@ class ModelLabels:
     """How the outputs name the crossings and motions of one model (from its own tables).
 
     ``elements`` the element names; ``subsets`` the boundary subset name of every engine code
-    (one coordinate: the region-interval names ``dD_ij`` of the 2 b / 2 b + 1 codes; n > 1 the
-    element names ``dB<e><side><from><to>`` of the 4 e + offset codes); ``element_codes`` the
-    element code 4 e + offset of every engine code (:mod:`gearsym.labels`); ``region_bits`` (one
-    coordinate) the element-branch bits of every region; ``mappings`` (departure, arrival) ->
-    basic mapping name.
+    (the ``code`` column of a crossing row; one coordinate: the region-interval names ``dD_ij``
+    of the 2 b / 2 b + 1 codes; n > 1 the element names ``dB<e><side><from><to>`` of the
+    4 e + offset codes); ``element_codes`` the element code 4 e + offset of every engine code
+    (:mod:`gearsym.labels`); ``mappings`` (departure, arrival) -> basic mapping name.
     """
 
     elements: tuple[str, ...]
     subsets: tuple[str, ...]
     element_codes: tuple[int, ...]
-    region_bits: tuple[int, ...]
     mappings: dict
     one_coordinate: bool
 
-    def element_bits(self, visited: int) -> int:
-        """Element-branch bits (bit 3 e + b) of the visited bits the kernel reports: for one
-        coordinate region bits (bit r: region D_{r+1} visited), for n > 1 already element bits."""
-        visited = int(visited)
-        if not self.one_coordinate:
-            return visited
-        out = 0
-        for r, bits in enumerate(self.region_bits):
-            if visited >> r & 1:
-                out |= bits
-        return out
+    @property
+    def paper_form(self) -> bool:
+        """One coordinate and one element: the paper's form, whose outputs keep their schema
+        (no per-element keys)."""
+        return self.one_coordinate and len(self.elements) == 1
 
     @property
     def boundaries(self) -> tuple[tuple[str, str], ...]:
@@ -405,16 +495,12 @@ class ModelLabels:
         raise InputError(f"boundary {which!r} is not one of the model's: {', '.join(names)} "
                          "(element:side), or +1 / -1 (the top / bottom one)")
 
-    @property
-    def code_column(self) -> int:
-        """The column of the code in the engine's crossing rows ((t, u, v, code) for one
-        coordinate, (t, code, x*) for n > 1)."""
-        return 3 if self.one_coordinate else 1
-
     def crossings(self, rows) -> list[dict]:
-        """:meth:`crossing` of every engine crossing row, with its time ``t``."""
-        rows = np.asarray(rows, dtype=float).reshape(-1, np.shape(rows)[-1] if np.size(rows) else 4)
-        return [{"t": float(r[0]), **self.crossing(int(r[self.code_column]))} for r in rows]
+        """``{"t", "element", "side", "direction", "subset"}`` of every crossing row of the
+        engine contract (:mod:`gearsym.labels` columns)."""
+        return [{"t": float(r[COL_T]), "element": self.elements[int(r[COL_ELEMENT])], "side": row_side(r),
+                 "direction": row_direction(r), "subset": self.subsets[int(r[COL_CODE])]}
+                for r in np.asarray(rows, dtype=float)]
 
     def crossing(self, code: int) -> dict:
         """``{"element", "side", "direction", "subset"}`` of one engine crossing code."""
@@ -436,17 +522,13 @@ def model_labels(structure) -> ModelLabels:
     sm = compile_model(structure).symbolic  # its tables of names (from the store: no SymPy)
     subs = sorted(sm.subsets, key=lambda ss: ss.code)
     names = tuple(structure.element_names)
-    one = structure.n == 1
-    region_bits = ()
-    if one:
-        region_bits = tuple(sum(branch_bit(e, BRANCH_LABELS.index(lab)) for e, lab in enumerate(r.branches))
-                            for r in sm.regions)
     return ModelLabels(names, tuple(ss.name for ss in subs), tuple(ss.element_code for ss in subs),
-                       region_bits, {(m.departure, m.arrival): m.name for m in sm.mappings}, one)
+                       {(m.departure, m.arrival): m.name for m in sm.mappings}, structure.n == 1)
 
 
-def motion_of(model, visited: int) -> tuple[str, dict[str, str]]:
-    """The motion class of a run from the kernel's visited bits: (printed, per element).
+def motion_of(model, branches: int) -> tuple[str, dict[str, str]]:
+    """The motion class of a run from its element-branch bits (``BatchResult.branches``):
+    (printed, per element).
 
     Every element is classified by the branches it was in (:func:`element_motions`).  The
     printed class of a one-coordinate model with one element is that element's class alone (for
@@ -459,7 +541,7 @@ def motion_of(model, visited: int) -> tuple[str, dict[str, str]]:
     """
     s = as_model(model).structure
     lab = model_labels(s)
-    per = element_motions(lab.element_bits(visited), lab.elements)
+    per = element_motions(branches, lab.elements)
     if s.n == 1 and len(per) == 1:
         return next(iter(per.values())), per
     return ", ".join(f"{k} {v}" for k, v in per.items()), per
@@ -486,6 +568,13 @@ def crossing_sequence(codes: Sequence[int], structure) -> str:
     ``+`` contact in an n-D model, ``dD23`` in a one-coordinate one), separated by spaces."""
     names = model_labels(structure).subsets
     return " ".join(names[int(c)] for c in codes)
+
+
+def cycle_name(codes: Sequence[int], structure) -> str:
+    """The name of the crossings of a motion (the ``code`` column, in time order): for a
+    one-coordinate model its chain of basic mappings (:func:`mapping_structure`), for n > 1 the
+    sequence of boundary subsets (:func:`crossing_sequence`)."""
+    return (mapping_structure if structure.n == 1 else crossing_sequence)(codes, structure)
 
 
 def mapping_structure(codes: Sequence[int], structure=None) -> str:
@@ -531,10 +620,12 @@ class Trajectory:
     Attributes
     ----------
     params : the GearParams used.
-    poincare : (n, 2) stroboscopic points (u, u') at omega t = theta + 2 pi k after the transient.
-    crossings : (m, 4) rows (t, u, u', code) of the recorded crossings; ``subsets`` names them.
-    samples : (s, 3) rows (t, u, u') of dense output over the recorded part, crossings included.
-    u_min, u_max : extremes of u over the recorded part (exact, from the in-step polynomials).
+    poincare : (k, d) stroboscopic points x at omega t = theta + 2 pi k after the transient.
+    crossings : (m, 5 + d) crossing rows (t, element, side, direction, code, x) of the engine
+        contract (:mod:`gearsym.labels` ``COL_*``); ``subsets`` names them.
+    samples : (s, 1 + d) rows (t, x) of dense output over the recorded part, crossings included.
+    u_min, u_max : extremes of the first element's deflection over the recorded part (for the
+        paper's gear pair delta = u; exact, from the in-step polynomials).
     motion : motion class (:func:`motion_of`): for the paper's gear pair ``single-sided`` etc.,
         for a model of several elements ``"mesh single-sided, stop no-contact"``.
     mapping : mapping structure of one period of the motion (:func:`mapping_structure`) over the
@@ -583,8 +674,7 @@ class Trajectory:
     def codes(self) -> np.ndarray:
         """The engine codes of the recorded crossings (one coordinate: interval codes 2 b,
         2 b + 1; n > 1: element codes 4 e + offset)."""
-        col = 1 if self.elements is not None else 3
-        return self.crossings[:, col].astype(np.int64)
+        return self.crossings[:, COL_CODE].astype(np.int64)
 
     @property
     def crossing_labels(self) -> list[dict]:
@@ -620,8 +710,8 @@ class Trajectory:
                 "period": self.period,
                 "n_crossings": int(self.crossings.shape[0]),
                 "crossings": [
-                    {"t": float(c[0]), "element": names[code_element(c[1])], "side": code_side(c[1]),
-                     "direction": code_direction(c[1]), "subset": sub[i], "x": [float(v) for v in c[2:]]}
+                    {"t": float(c[COL_T]), "element": names[int(c[COL_ELEMENT])], "side": row_side(c),
+                     "direction": row_direction(c), "subset": sub[i], "x": [float(v) for v in c[COL_X:]]}
                     for i, c in enumerate(self.crossings) if i >= self.crossings.shape[0] - max_points
                 ],
                 "status": self.status,
@@ -633,8 +723,8 @@ class Trajectory:
         several = len(lab.elements) > 1
         crossings = []
         for c in self.crossings[-max_points:]:
-            row = {"t": float(c[0]), "u": float(c[1]), "v": float(c[2])}
-            info = lab.crossing(int(c[3]))
+            row = {"t": float(c[COL_T]), "u": float(c[COL_X]), "v": float(c[COL_X + 1])}
+            info = lab.crossing(int(c[COL_CODE]))
             if several:  # the paper's form (one element) keeps its schema
                 row.update(element=info["element"], side=info["side"], direction=info["direction"])
             row["subset"] = info["subset"]
@@ -676,8 +766,8 @@ def _period_codes(crossings: np.ndarray, t_start: float, period: float, n: int) 
     out: list[list[int]] = [[] for _ in range(n)]
     if n == 0:
         return out
-    idx = np.floor((crossings[:, 0] - t_start) / period + 1e-12).astype(int)
-    for k, c in zip(idx, crossings[:, 3]):
+    idx = np.floor((crossings[:, COL_T] - t_start) / period + 1e-12).astype(int)
+    for k, c in zip(idx, crossings[:, COL_CODE]):
         if 0 <= k < n:
             out[k].append(int(c))
     return out
@@ -708,8 +798,7 @@ def simulate(
     samples_per_period = _check_count(samples_per_period, "samples_per_period", 0)
     model = as_model(params)
     n = model.structure.n
-    if n > 1 and np.size(x0) == 2 and not np.any(x0):
-        x0 = np.zeros(2 * n)  # the default: at rest
+    x0 = rest_default(x0, model.structure)
     x = _check_state(x0, dim=2 * n, coords=model.structure.coordinates)
     if x.ndim != 1:
         raise InputError(f"simulate takes one initial state {state_names(model.structure.coordinates)}")
@@ -729,54 +818,56 @@ def simulate(
         cap *= 4  # more crossings than room for them: the mapping needs every one
     T = res.period
     t_start = theta / params.omega + transient * T
-    cr = res.crossings[0, : res.n_cross[0]].copy()
-    if n > 1:
-        return _trajectory_nd(params, model, x, theta, transient, res, cr, t_start,
-                              samples_per_period, tangent)
+    cr = res.rows(0).copy()
+    d = x.shape[0]
+    s = model.structure
+    nd = n > 1  # n > 1: the per-element schema of to_dict
     st = Status.from_code(res.status[0])
     status = st.label
     poincare = res.poincare[0]
     n_ok = periods
     if not st.is_ok:
-        n_ok = max(0, int(np.floor((res.final[0, 2] - t_start) / T)))
+        n_ok = max(0, int(np.floor((res.final[0, d] - t_start) / T)))
         poincare = poincare[:n_ok]
     per = _period_codes(cr, t_start, T, n_ok)
     p_det = detect_period(poincare)
-    s = model.structure
     if p_det:
-        mapping = mapping_structure([c for codes in per[-p_det:] for c in codes], s)
+        mapping = cycle_name([c for codes in per[-p_det:] for c in codes], s)
     else:
         mapping = "aperiodic" if n_ok and st.is_ok else ""
     p_det, status, note = _settled_period(poincare, p_det, st)
-    motion, per_element = motion_of(model, int(res.visited[0]))
-    samples = np.zeros((0, 3))
+    motion, per_element = motion_of(model, int(res.branches[0]))
+    samples = np.zeros((0, 1 + d))
     if samples_per_period:
         samples = res.dense[0]
         if transient == 0:
-            samples = np.concatenate([[[t_start, x[0], x[1]]], samples])
+            samples = np.concatenate([[[t_start, *x]], samples])
         if cr.size:
-            samples = np.concatenate([samples, cr[:, :3]])
+            samples = np.concatenate([samples, cr[:, [COL_T, *range(COL_X, COL_X + d)]]])
             samples = samples[np.argsort(samples[:, 0], kind="stable")]
+    names = list(s.element_names)
     return Trajectory(
         params=params,
         theta=float(theta),
         poincare=poincare,
         crossings=cr,
         samples=samples,
-        u_min=float(res.u_min[0]),
-        u_max=float(res.u_max[0]),
+        u_min=float(res.delta_min[0, 0]),
+        u_max=float(res.delta_max[0, 0]),
         motion=motion,
         mapping=mapping,
         period=p_det,
-        period_mappings=tuple(mapping_structure(c, s) for c in per),
+        period_mappings=tuple(cycle_name(c, s) for c in per),
         status=status,
-        final_state=res.final[0, :2].copy(),
-        final_time=float(res.final[0, 2]),
+        final_state=res.final[0, :d].copy(),
+        final_time=float(res.final[0, d]),
         monodromy=res.tangent[0].copy() if tangent else None,
+        elements=dict(per_element) if nd else None,
+        deflection_range={k: (float(res.delta_min[0, e]), float(res.delta_max[0, e]))
+                          for e, k in enumerate(names)} if nd else None,
         element_classes=per_element,
         message=note,
     )
-
 
 
 def trajectory_samples(tr: "Trajectory", x0, *, transient: int, samples_per_period: int = 200
@@ -817,68 +908,11 @@ def trajectory_samples(tr: "Trajectory", x0, *, transient: int, samples_per_peri
     tab = build_tables(params, t_off=theta / model.omega, steps=steps)
     res = run_batch(params, starts, n_transient=0, n_record=1, theta=theta, start_time=times,
                     tables=tab, dense_output=True, cross_capacity=64)
-    cols = [0, 1, 2] if d == 2 else [0, *range(2, 2 + d)]
+    cols = [COL_T, *range(COL_X, COL_X + d)]
     parts = [np.column_stack([times, starts])]
     for b in range(k):
         dense = res.dense[b]
         parts.append(dense[dense[:, 0] > times[b]])
-        parts.append(res.crossings[b, : res.n_cross[b]][:, cols])
+        parts.append(res.rows(b)[:, cols])
     out = np.concatenate(parts)
     return out[np.argsort(out[:, 0], kind="stable")]
-
-
-def _trajectory_nd(params, model, x, theta, transient, res, cr, t_start, samples_per_period,
-                   tangent) -> Trajectory:
-    """The :class:`Trajectory` of an n-coordinate run (crossing rows (t, code, x*))."""
-    T = res.period
-    d = x.shape[0]
-    st = Status.from_code(res.status[0])
-    status = st.label
-    poincare = res.poincare[0]
-    periods = poincare.shape[0]
-    n_ok = periods
-    if not st.is_ok:
-        n_ok = max(0, int(np.floor((res.final[0, d] - t_start) / T)))
-        poincare = poincare[:n_ok]
-    if cr.size:
-        per = _period_codes(cr[:, [0, 0, 0, 1]], t_start, T, n_ok)
-    else:
-        per = [[] for _ in range(n_ok)]
-    p_det = detect_period(poincare)
-    s = model.structure
-    if p_det:
-        mapping = crossing_sequence([c for codes in per[-p_det:] for c in codes], s)
-    else:
-        mapping = "aperiodic" if n_ok and st.is_ok else ""
-    p_det, status, note = _settled_period(poincare, p_det, st)
-    samples = np.zeros((0, 1 + d))
-    if samples_per_period:
-        samples = res.dense[0]
-        if transient == 0:
-            samples = np.concatenate([[[t_start, *x]], samples])
-        if cr.size:
-            samples = np.concatenate([samples, cr[:, [0, *range(2, 2 + d)]]])
-            samples = samples[np.argsort(samples[:, 0], kind="stable")]
-    names = list(s.element_names)
-    return Trajectory(
-        params=params,
-        theta=float(theta),
-        poincare=poincare,
-        crossings=cr,
-        samples=samples,
-        u_min=float(res.u_min[0, 0]),
-        u_max=float(res.u_max[0, 0]),
-        motion=", ".join(f"{k} {v}" for k, v in element_motions(res.visited[0], names).items()),
-        mapping=mapping,
-        period=p_det,
-        period_mappings=tuple(crossing_sequence(c, s) for c in per),
-        status=status,
-        final_state=res.final[0, :d].copy(),
-        final_time=float(res.final[0, d]),
-        monodromy=res.tangent[0].copy() if tangent else None,
-        elements=element_motions(res.visited[0], names),
-        element_classes=element_motions(res.visited[0], names),
-        deflection_range={k: (float(res.u_min[0, e]), float(res.u_max[0, e]))
-                          for e, k in enumerate(names)},
-        message=note,
-    )

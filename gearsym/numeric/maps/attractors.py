@@ -278,7 +278,7 @@ def find_attractors(
                     notes.append(f"attractor {k}: shooting for period {p} did not converge")
             else:
                 points = ly.poincare[k]
-            motion, elems = motion_of(params, int(ly.visited[k]))
+            motion, elems = motion_of(params, int(ly.branches[k]))
             if st.n == 1 and len(elems) == 1:
                 elems = None  # the paper's form: the motion is the element's class
             attractors.append(Attractor(p or None, motion, count / X.shape[0], float(lam[k]),

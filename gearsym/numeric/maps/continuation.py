@@ -62,7 +62,7 @@ from ...model.convert import as_model, check_parameter, check_params
 from ...params import GearParams
 from ..engine.flow import _check_count, _check_state, model_labels, run_batch, state_names
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
-from ...labels import CODES_PER_ELEMENT, boundary_label, code_element
+from ...labels import COL_ELEMENT, COL_X, boundary_label, code_element
 from ...status import LOST_BRANCH, OK, TURNED_BACK
 
 #: Parameters that enter only the forcing weights (one batch evaluates several values at once).
@@ -397,9 +397,10 @@ def _grazing_detail_nd(prob: _Problem, y, before: str, after: str, y_after=None)
         q = prob.params_at(yy[-1])
         _, cr, _, _ = orbit_structure(q, np.asarray(yy[:-1], float), prob.n, prob.theta)
         L = compiled(q).geometry(q)[0]
-        rows = cr[cr[:, 1].astype(int) // CODES_PER_ELEMENT == e]
+        rows = cr[cr[:, COL_ELEMENT].astype(int) == e]
         if len(rows):
-            out[f"grazing_velocity_{elements[e].name}"] = float(np.min(np.abs(rows[:, 2 + n:2 + 2 * n] @ L[e])))
+            v = rows[:, COL_X + n:COL_X + 2 * n]
+            out[f"grazing_velocity_{elements[e].name}"] = float(np.min(np.abs(v @ L[e])))
     return out
 
 

@@ -26,7 +26,7 @@ from ...errors import InputError
 from ...model.convert import as_model, check_params
 from ...model.invariants import expected_log_det, liouville
 from ...params import GearParams
-from ..engine.flow import _check_count, _check_state, run_batch, state_names
+from ..engine.flow import _check_count, _check_state, rest_default, run_batch, state_names
 from ...status import NOT_CONVERGED, OK, STATUS_CROSS_OVERFLOW, status_label
 
 
@@ -98,8 +98,7 @@ def lyapunov_spectrum(
     periods = _check_count(periods, "periods", 1)
     s = as_model(params).structure
     d = 2 * s.n
-    if d > 2 and np.size(x0) == 2 and not np.any(x0):
-        x0 = np.zeros(d)  # the default: at rest
+    x0 = rest_default(x0, s)
     x = _check_state(x0, dim=d, coords=s.coordinates)
     if x.ndim != 1:
         raise InputError(f"x0 must be one state {state_names(s.coordinates)}")
@@ -132,7 +131,7 @@ def lyapunov_spectrum(
             start = run_batch(params, x, n_transient=transient, n_record=0, theta=theta).final[0, :d]
             t_start = theta / params.omega + transient * T
             rate = expected_mean_rate(params, start, t_start, periods * T,
-                                      res.crossings[0, : res.n_cross[0]])
+                                      res.rows(0))
         else:
             rate = float("nan")
     return LyapunovResult(params, ex, running, k * T, spread, status, rate)
@@ -158,7 +157,7 @@ def expected_mean_rate(params, x_start, t_start: float, duration: float, crossin
     """The derived lambda1 + lambda2 over a run: log det Y / duration from the invariant.
 
     ``(1 / duration) (int tr A_r dt + sum_i log |det S_i|)`` along the trajectory from
-    ``x_start`` at ``t_start`` with these crossings (rows (t, u, v, code), as the engine records
+    ``x_start`` at ``t_start`` with these crossings (the engine's crossing rows, as it records
     them), :func:`gearsym.model.invariants.expected_log_det`; with contact damping it is
     ``-2 xi`` times the fraction of the time spent in contact.
 

@@ -28,12 +28,12 @@ from ...codegen import compiled
 from ...model.invariants import expected_log_det
 from ...params import GearParams
 from ...model.convert import as_model
+from ...labels import COL_CODE, COL_T, COL_X
 from ...status import NOT_CONVERGED, OK, STATUS_CROSS_OVERFLOW
 from ..engine.flow import (
     _check_count,
     _check_state,
-    crossing_sequence,
-    mapping_structure,
+    cycle_name,
     model_labels,
     motion_of,
     run_batch,
@@ -115,7 +115,7 @@ class PeriodicOrbit:
         for a model of several elements or coordinates (the paper's form keeps its schema)."""
         model = as_model(self.params)
         lab = model_labels(model.structure)
-        if len(lab.elements) == 1 and lab.one_coordinate:
+        if lab.paper_form:
             return {}
         return {"crossings": lab.crossings(self.crossings)}
 
@@ -307,7 +307,7 @@ def orbit_structure(params, x, period: int, theta: float = 0.0):
 
     >>> one, cr, mapping, motion = orbit_structure(GearParams(f_av=0.25), (1.3, 0.0), 1)
     >>> cr.shape, mapping, motion
-    ((0, 4), '', 'no-impact')
+    ((0, 7), '', 'no-impact')
     """
     model = as_model(params)
     cap = 64 * period
@@ -316,11 +316,9 @@ def orbit_structure(params, x, period: int, theta: float = 0.0):
         if int(one.status[0]) != STATUS_CROSS_OVERFLOW:
             break
         cap *= 4
-    cr = one.crossings[0, : one.n_cross[0]].copy()
-    motion = motion_of(model, int(one.visited[0]))[0]
-    if model.structure.n == 1:
-        return one, cr, mapping_structure(cr[:, 3].astype(int), model.structure), motion
-    return one, cr, crossing_sequence(cr[:, 1].astype(int), model.structure), motion
+    cr = one.rows(0).copy()
+    motion = motion_of(model, int(one.branches[0]))[0]
+    return one, cr, cycle_name(cr[:, COL_CODE].astype(int), model.structure), motion
 
 
 @dataclass(frozen=True)
@@ -358,7 +356,7 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
         raise InputError("the orbit has no crossings: there is no basic-mapping chain (no-impact motion)")
     p = orbit.params
     # rotate to start where mapping_structure does (a dD21 crossing, as the paper does)
-    codes = cr[:, 3].astype(int).tolist()
+    codes = cr[:, COL_CODE].astype(int).tolist()
     up = [c for c in codes if c % 2 == 1]
     start = codes.index(min(up)) if up else 0
     lab = model_labels(as_model(p).structure)
@@ -369,14 +367,15 @@ def mapping_chain(orbit: PeriodicOrbit) -> MappingChain:
         a = cr[order[i]]
         b_idx = order[(i + 1) % m]
         b = cr[b_idx]
-        t0, v0 = float(a[0]), float(a[2])
-        res = run_batch(p, (a[1], v0), n_transient=0, n_record=orbit.period + 1, tangent=True,
-                        stop_code=int(b[3]), stop_count=1, start_time=np.array([t0]))
+        ca, cb = int(a[COL_CODE]), int(b[COL_CODE])
+        t0, v0 = float(a[COL_T]), float(a[COL_X + 1])
+        res = run_batch(p, (a[COL_X], v0), n_transient=0, n_record=orbit.period + 1, tangent=True,
+                        stop_code=cb, stop_count=1, start_time=np.array([t0]))
         t1, v1 = float(res.final[0, 2]), float(res.final[0, 1])
         cm = compiled(p)
-        J = section_jacobian(res.tangent[0], v0, cm.subset_accel(p, int(a[3]), t0, v0, "target"), v1,
-                             cm.subset_accel(p, int(b[3]), t1, v1, "source"))
-        dep, arr = lab.subsets[int(a[3])], lab.subsets[int(b[3])]
+        J = section_jacobian(res.tangent[0], v0, cm.subset_accel(p, ca, t0, v0, "target"), v1,
+                             cm.subset_accel(p, cb, t1, v1, "source"))
+        dep, arr = lab.subsets[ca], lab.subsets[cb]
         mp = lab.mappings.get((dep, arr))
         names.append(mp if mp else f"?({dep}->{arr})")
         jacs.append(J)

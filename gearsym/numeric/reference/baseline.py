@@ -90,11 +90,6 @@ def _make_event(delta: Callable, c: float, sigma: float) -> Callable:
     return event
 
 
-#: Branch of an element: 0 '+' (delta > b+), 1 '0' (gap), 2 '-' (delta < -b-); a change of
-#: branch (old, new) has the subset code 4 e + _OFFSET[(old, new)] (the shared vocabulary).
-_OFFSET = TRANSITION_OFFSET
-
-
 class _Boundary:
     """A face of a region: inside means ``sigma (delta(x) - c) > 0`` with ``delta = l . q``;
     ``target`` is the region across it, ``element`` the element whose branch changes there."""
@@ -112,8 +107,10 @@ class _System:
 
     n = 1: region r = 0 .. R-1 from the top, the intervals of u between the model's boundary
     values (for the paper D1, D2, D3), faces u = c.  n > 1: region
-    r = sum_e b_e 3^(E-1-e) with b_e the branch of element e (``_OFFSET``), faces
-    delta_e = b+ and delta_e = -b- (one or two per element).
+    r = sum_e b_e 3^(E-1-e) with b_e the branch of element e (0 '+' delta > b+, 1 '0' gap,
+    2 '-' delta < -b-; a change of branch (old, new) has the subset code 4 e +
+    ``TRANSITION_OFFSET[(old, new)]`` of :mod:`gearsym.labels`), faces delta_e = b+ and
+    delta_e = -b- (one or two per element).
     """
 
     def __init__(self, params, rtol: float, atol: float, max_step: float):
@@ -226,7 +223,7 @@ class _System:
                 crossings.append((te, float(ye[0]), float(ye[1]), self.subset[(r, new)]))
             else:
                 w = self.place[face.element]
-                code = CODES_PER_ELEMENT * face.element + _OFFSET[((r // w) % 3, (new // w) % 3)]
+                code = CODES_PER_ELEMENT * face.element + TRANSITION_OFFSET[((r // w) % 3, (new // w) % 3)]
                 crossings.append((te, ye.copy(), face.element, code, self.subset[code]))
         self.put(ye, face, face.c + (face.sigma if new == r else -face.sigma) * RESTART_OFFSET)
         return new

@@ -525,11 +525,6 @@ class _Face:
         return mpmath.fdot([(a, v) for a, v in zip(self.a, vec) if a != 0])
 
 
-#: Branch changes of an element (old, new) -> the code offset (code = 4 e + offset, n > 1;
-#: the shared vocabulary).
-_OFFSET = TRANSITION_OFFSET
-
-
 class _Model:
     """mpf coefficient tables and per-step Taylor series of the fields (internal)."""
 
@@ -578,7 +573,7 @@ class _Model:
                             continue
                         side = "p" if 0 in (b, nb) else "m"
                         c = bp if side == "p" else -bm
-                        code = CODES_PER_ELEMENT * e + _OFFSET[(b, nb)]
+                        code = CODES_PER_ELEMENT * e + TRANSITION_OFFSET[(b, nb)]
                         name = f"dB{e + 1}{side}{_LABEL[b]}{_LABEL[nb]}"
                         bl.append(_Face(le, c, sigma, r + (nb - b) * w, code, name, e, e))
                 self.region_bounds.append(tuple(bl))

@@ -45,7 +45,7 @@ from ...codegen import compiled
 from ...errors import InputError
 from ...model.clearance import _branch, symbolic_model
 from ...model.convert import as_model, check_parameter
-from ...labels import INTO
+from ...labels import COL_CODE, COL_T, COL_X, INTO
 from ...status import Status
 from ..engine.flow import _check_count, _check_state, motion_of, run_batch
 from ..engine.propagator import build_tables, steps_per_period
@@ -233,7 +233,7 @@ def response_measures(params, x0, periods: int = 1, *, theta: float = 0.0, trans
     nan = float("nan")
     if not st.is_ok or res.n_cross[0] > res.crossings.shape[1]:
         return ResponseMeasures(nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, nan, {}, periods,
-                                motion_of(model, int(res.visited[0]))[0], st.label)
+                                motion_of(model, int(res.branches[0]))[0], st.label)
     dense = res.dense[0]
     if transient:
         start = dense[dense[:, 0] < t0 + 1e-9 * T][-1:] if transient else None
@@ -241,12 +241,13 @@ def response_measures(params, x0, periods: int = 1, *, theta: float = 0.0, trans
         dense = dense[dense[:, 0] > t0 + 1e-9 * T]
     else:
         start_state = np.array([t0, x[0], x[1]])
-    cr = res.crossings[0, : res.n_cross[0]]
-    cr = cr[(cr[:, 0] > t0) & (cr[:, 0] < t0 + periods * T)]
+    rows = res.rows(0)
+    rows = rows[(rows[:, COL_T] > t0) & (rows[:, COL_T] < t0 + periods * T)]
+    tuvc = rows[:, [COL_T, COL_X, COL_X + 1, COL_CODE]]  # the nodes' own layout (t, u, v, code)
     bounds = cm.bounds(model)
     # nodes: (t, u, v, code) with code -1 for a regular node
     nodes = np.concatenate([np.append(start_state, -1.0)[None, :],
-                            np.column_stack([dense, -np.ones(len(dense))]), cr])
+                            np.column_stack([dense, -np.ones(len(dense))]), tuvc])
     nodes = nodes[np.argsort(nodes[:, 0], kind="stable")]
     a, b = nodes[:-1], nodes[1:]
     keep = b[:, 0] - a[:, 0] > 0
@@ -294,15 +295,15 @@ def response_measures(params, x0, periods: int = 1, *, theta: float = 0.0, trans
     fmax = _extremum(fn, vals, region, a, ja, jb, h, np.concatenate([fa[:, None], ff, fb[:, None]], axis=1), +1)
     fmin = _extremum(fn, vals, region, a, ja, jb, h, np.concatenate([fa[:, None], ff, fb[:, None]], axis=1), -1)
     contact = float(np.sum(h[fn.contact[region]]) / span)
-    codes = cr[:, 3].astype(int)
+    codes = rows[:, COL_CODE].astype(int)
     impacts = {name: float(np.sum(codes == c)) / periods for c, name in sorted(fn.impact_codes.items())}
     static = float(fn.static(*vals))
     return ResponseMeasures(
-        u_min=float(res.u_min[0]), u_max=float(res.u_max[0]), u_mean=u_mean, u_rms=math.sqrt(u_sq),
+        u_min=float(res.u_range[0, 0]), u_max=float(res.u_range[0, 1]), u_mean=u_mean, u_rms=math.sqrt(u_sq),
         u_rms_ac=math.sqrt(max(u_sq - u_mean * u_mean, 0.0)), force_max=fmax, force_min=fmin,
         force_mean=f_mean, force_rms=math.sqrt(f_sq), static_force=static,
         dynamic_factor=fmax / static if static != 0 else float("nan"), contact_fraction=contact,
-        impacts=impacts, periods=periods, motion=motion_of(model, int(res.visited[0]))[0])
+        impacts=impacts, periods=periods, motion=motion_of(model, int(res.branches[0]))[0])
 
 
 def _extremum(fn, vals, region, a, ja, jb, h, samples, sign) -> float:

@@ -58,7 +58,7 @@ from ...model.spec import Model
 from ...params import GearParams
 from ... import defaults as D
 from ...status import Status, status_label
-from ..engine.flow import _check_count, _check_state, motion_of, run_batch, state_names
+from ..engine.flow import _check_count, _check_state, motion_of, rest_default, run_batch, state_names
 from ..engine.periods import detect_period, detect_periods
 from ..maps.lyapunov import exponents_from_sums
 from .executors import SerialExecutor
@@ -205,7 +205,7 @@ def _batch_arrays(plist: list[GearParams], x0: np.ndarray, transient: int, recor
     else:
         lyap = np.zeros((len(plist), 0))
     final = res.final[:, :d].copy()
-    return {"points": pts, "lyapunov": lyap, "status": status, "visited": res.visited.copy(),
+    return {"points": pts, "lyapunov": lyap, "status": status, "branches": res.branches.copy(),
             "final": final}
 
 
@@ -217,7 +217,7 @@ def _dim(base: GearParams | Model) -> int:
 def _chunk_out(n: int, record: int, lyapunov: bool, d: int) -> dict[str, np.ndarray]:
     """The zeroed arrays of a sweep chunk of ``n`` values (state dimension ``d``)."""
     return {"points": np.zeros((n, record, d)), "lyapunov": np.zeros((n, d if lyapunov else 0)),
-            "status": np.zeros(n, np.int64), "visited": np.zeros(n, np.int64),
+            "status": np.zeros(n, np.int64), "branches": np.zeros(n, np.int64),
             "final": np.zeros((n, d))}
 
 
@@ -270,16 +270,16 @@ def _chunk_cells(base: dict, param: str, param2: str, cells: np.ndarray, transie
     lyap = np.zeros((n, _dim(b)))
     period = np.zeros(n, np.int64)
     status = np.zeros(n, np.int64)
-    visited = np.zeros(n, np.int64)
+    branches = np.zeros(n, np.int64)
     x = np.asarray(x0, dtype=float)
     for idx in _groups(plist):
         part = _batch_arrays([plist[i] for i in idx], x, transient, periods, True, theta)
         lyap[idx] = part["lyapunov"]
         status[idx] = part["status"]
-        visited[idx] = part["visited"]
+        branches[idx] = part["branches"]
         window = part["points"][:, -MAP_PERIOD_WINDOW:]
         period[idx] = detect_periods(window)
-    return {"lyapunov": lyap, "period": period, "status": status, "visited": visited,
+    return {"lyapunov": lyap, "period": period, "status": status, "branches": branches,
             "engine": np.array(ENGINE_FINGERPRINT)}
 
 
@@ -725,10 +725,11 @@ def _motion_names(base, bits: np.ndarray) -> np.ndarray:
 
 
 def _motions(base: GearParams | Model, bits: np.ndarray):
-    """(motion, element_motion, elements) of the visited bits of a sweep or map.
+    """(motion, element_motion, elements) of the element-branch bits of a sweep or map
+    (``BatchResult.branches``).
 
-    For one coordinate: the paper's motion class of the region bits, no per-element arrays.  For
-    n > 1 (element-branch bits, :func:`gearsym.numeric.engine.flow.element_motions`): ``motion`` the
+    For the paper's form (one coordinate, one element): the paper's motion class, no
+    per-element arrays.  Otherwise (:func:`gearsym.numeric.engine.flow.element_motions`): ``motion`` the
     combined class "mesh single-sided, bearing_p no-contact, ..." (one category per combination
     of the elements' classes), ``element_motion`` (..., E) the class of every element.
     """
@@ -757,10 +758,7 @@ def _state_meta(base: GearParams | Model) -> dict:
 def _start_state(base: GearParams | Model, x0: Any) -> tuple[float, ...]:
     """The checked initial state (2n numbers) as a tuple; ``(0, 0)`` means rest for any n."""
     s = as_model(base).structure
-    d = 2 * s.n
-    if d > 2 and np.size(x0) == 2 and not np.any(np.asarray(x0, dtype=float)):
-        x0 = np.zeros(d)
-    x = _check_state(x0, dim=d, coords=s.coordinates)
+    x = _check_state(rest_default(x0, s), dim=2 * s.n, coords=s.coordinates)
     if x.ndim != 1:
         raise InputError(f"x0 must be one state {state_names(s.coordinates)}")
     return tuple(float(v) for v in x)
@@ -868,7 +866,7 @@ def bifurcation_sweep(
     nl = d if lyapunov else 0
 
     def expect(n: int) -> dict[str, tuple]:
-        return {"points": (n, record, d), "lyapunov": (n, nl), "status": (n,), "visited": (n,),
+        return {"points": (n, record, d), "lyapunov": (n, nl), "status": (n,), "branches": (n,),
                 "final": (n, d)}
 
     def slices(n: int) -> list[tuple[int, int]]:
@@ -915,11 +913,11 @@ def bifurcation_sweep(
             all_vals.append(order)
             direction += [name] * order.size
             results += [ch.results[pos] for pos in range(len(ch.chunks))]
-    parts = _assemble(results, ("points", "lyapunov", "status", "visited"))
+    parts = _assemble(results, ("points", "lyapunov", "status", "branches"))
     points = parts["points"]
     lyap = parts["lyapunov"] if lyapunov else None
     status = _status_names(parts["status"])
-    motion, elem_motion, elems = _motions(base, parts["visited"])
+    motion, elem_motion, elems = _motions(base, parts["branches"])
     period = np.concatenate([detect_periods(points[a:a + _PERIOD_BLOCK])
                              for a in range(0, points.shape[0], _PERIOD_BLOCK)])
     meta = {
@@ -1030,7 +1028,7 @@ def map2d(
     ckpt = Checkpoint(checkpoint_dir, spec_hash)
 
     def expect(n: int) -> dict[str, tuple]:
-        return {"lyapunov": (n, d), "period": (n,), "status": (n,), "visited": (n,)}
+        return {"lyapunov": (n, d), "period": (n,), "status": (n,), "branches": (n,)}
 
     chains = []
     for i, a in enumerate(range(0, order.size, chunk_size)):
@@ -1044,13 +1042,13 @@ def map2d(
     lyap = np.zeros((N1 * N2, d))
     period = np.zeros(N1 * N2, np.int64)
     status = np.zeros(N1 * N2, np.int64)
-    visited = np.zeros(N1 * N2, np.int64)
+    branches = np.zeros(N1 * N2, np.int64)
     for ch in chains:
         a, b = ch.chunks[0]
         r = chunk_arrays(ch.results[0])
         idx = order[a:b]
-        lyap[idx], period[idx], status[idx], visited[idx] = (
-            r["lyapunov"], r["period"], r["status"], r["visited"])
+        lyap[idx], period[idx], status[idx], branches[idx] = (
+            r["lyapunov"], r["period"], r["status"], r["branches"])
     meta = {
         "kind": "map2d", "parameters": base.as_dict(), "param": param, "param2": param2,
         "periods": periods, "transient": transient, "x0": list(x0t), "theta": theta,
@@ -1061,7 +1059,7 @@ def map2d(
         "command": command,
         **_state_meta(base),
     }
-    motion, elem_motion, elems = _motions(base, visited)
+    motion, elem_motion, elems = _motions(base, branches)
     return Map2D(param, v1, param2, v2, lyap.reshape(N1, N2, d), period.reshape(N1, N2),
                  _status_names(status).reshape(N1, N2), motion.reshape(N1, N2), meta,
                  None if elem_motion is None else elem_motion.reshape(N1, N2, -1), elems)
