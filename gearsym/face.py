@@ -163,7 +163,7 @@ class Continuation(ContinuationResult):
 
 
 class Bifurcation(Sweep):
-    """A bifurcation sweep (:class:`~gearsym.numeric.sweeps.sweep.Sweep`; ``save``/``load`` as
+    """A bifurcation sweep (:class:`~gearsym.numeric.sweeps.results.Sweep`; ``save``/``load`` as
     there)."""
 
     def to_dict(self, coordinate: str | None = None) -> dict:
@@ -181,7 +181,7 @@ class Bifurcation(Sweep):
 
 
 class Map(Map2D):
-    """A two-parameter map (:class:`~gearsym.numeric.sweeps.sweep.Map2D`)."""
+    """A two-parameter map (:class:`~gearsym.numeric.sweeps.results.Map2D`)."""
 
     def to_dict(self) -> dict:
         """The ``gearsym map2d --json`` dict (:func:`gearsym.numeric.sweeps.tables.map_result`)."""

@@ -231,8 +231,8 @@ DIMENSION_ALLOWED = {
     ("numeric/maps/orbits.py", "find_periodic_orbit"): "the hint names --guess U V for one coordinate",
     ("numeric/maps/orbits.py", "mapping_chain"): "eq. (42)'s chain is defined for one coordinate",
     ("numeric/sweeps/response.py", "_functions"): "the response measures of u are one-coordinate",
-    ("numeric/sweeps/sweep.py", "_motions"): "the paper's form keeps its schema (no per-element arrays)",
-    ("numeric/sweeps/sweep.py", "_state_meta"): "n > 1 results name their state components",
+    ("numeric/sweeps/results.py", "_motions"): "the paper's form keeps its schema (no per-element arrays)",
+    ("numeric/sweeps/results.py", "_state_meta"): "n > 1 results name their state components",
     ("tangent_jump.py", "check_tangent_jump"): "the finite-difference check of the baseline, per n",
 }
 

@@ -126,7 +126,7 @@ def _branch_overlay(ax, branch, col: int) -> None:
 
 def plot_bifurcation(sweep, path, pdf: bool = False, coordinate: str | None = None, branch=None,
                      model=None):
-    """Bifurcation diagram of a :class:`~gearsym.numeric.sweeps.sweep.Sweep`: u of the Poincaré points.
+    """Bifurcation diagram of a :class:`~gearsym.numeric.sweeps.results.Sweep`: u of the Poincaré points.
 
     Small dots, one column per parameter value; with ``sweep="both"`` the up branch and the down
     branch in two colours (slightly offset markers so both stay visible).  When the sweep holds
@@ -255,7 +255,7 @@ def period_panel(fig, ax, X, Y, per) -> None:
 
 
 def _motion_panel(fig, ax, m, X, Y, o1, o2) -> None:
-    """The combined motion class of an n-D :class:`~gearsym.numeric.sweeps.sweep.Map2D` as categories."""
+    """The combined motion class of an n-D :class:`~gearsym.numeric.sweeps.results.Map2D` as categories."""
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
@@ -278,7 +278,7 @@ def _motion_panel(fig, ax, m, X, Y, o1, o2) -> None:
 
 
 def plot_map2d(m, path, pdf: bool = False, model=None):
-    """Heat maps of a :class:`~gearsym.numeric.sweeps.sweep.Map2D`: largest Lyapunov exponent, period.
+    """Heat maps of a :class:`~gearsym.numeric.sweeps.results.Map2D`: largest Lyapunov exponent, period.
 
     Left: lambda1 with a diverging colour scale centred at 0 (chaos red).  Right: the detected
     period (0 = not periodic with p <= 32) on a discrete scale.  For an n-coordinate model a

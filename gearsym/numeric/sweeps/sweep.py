@@ -34,6 +34,10 @@ Modes (``sweep=``):
   the next chunk starts from, so a resumed branch continues exactly.
 * ``"both"`` -- the up branch followed by the down branch (they run concurrently), so jumps
   between coexisting attractors show as two different branches over the same values.
+
+This module runs the sweeps (validation, chunking, scheduling, checkpoints); their results
+(:class:`Sweep`, :class:`Map2D`, their summaries and files) are
+:mod:`gearsym.numeric.sweeps.results`, imported here under the same names.
 """
 
 from __future__ import annotations
@@ -57,12 +61,13 @@ from ...model.convert import as_model, check_parameter, check_params
 from ...model.spec import Model
 from ...params import GearParams
 from ... import defaults as D
-from ...status import Status, status_label
-from ..engine.flow import _check_count, _check_state, motion_of, rest_default, run_batch, state_names
+from ...status import Status
+from ..engine.flow import _check_count, _check_state, rest_default, run_batch, state_names
 from ..engine.periods import detect_period, detect_periods
 from ..maps.lyapunov import exponents_from_sums
 from .executors import SerialExecutor
-from .storage import CHUNK_FORMAT, Checkpoint, StoredChunk, chunk_arrays, load_result, save_result, stop_requested
+from .results import Map2D, Sweep, _motions, _state_meta, _status_names, _str_array, state_index  # noqa: F401
+from .storage import CHUNK_FORMAT, Checkpoint, StoredChunk, chunk_arrays, stop_requested
 
 __all__ = [
     "Sweep",
@@ -147,10 +152,6 @@ def _hash(obj: dict, arrays: Sequence[np.ndarray] = ()) -> str:
     for a in arrays:
         h.update(np.ascontiguousarray(a, dtype=float).tobytes())
     return h.hexdigest()
-
-
-def _str_array(items: Sequence[str]) -> np.ndarray:
-    return np.array(list(items), dtype=f"<U{max([1] + [len(s) for s in items])}")
 
 
 def _progress(total: int, enabled: bool | None, desc: str):
@@ -404,306 +405,6 @@ def _assemble(results: list, keys: Sequence[str]) -> dict[str, np.ndarray]:
     return out
 
 
-# --------------------------------------------------------------------------- results
-
-
-def _meta_json(meta: dict) -> str:
-    """Metadata stored inside the .npz: everything but the timing, so equal runs give equal bytes.
-
-    The timing is kept in the .json sidecar (the only part of a run's output that may differ).
-    """
-    return json.dumps({k: v for k, v in meta.items() if k != "timing"}, sort_keys=True,
-                      allow_nan=False, default=str)
-
-
-@dataclass(frozen=True, eq=False)
-class Sweep:
-    """Result of :func:`bifurcation_sweep` (one row per computed parameter value).
-
-    Attributes
-    ----------
-    param : name of the swept parameter (a GearParams field).
-    values : (N,) parameter value of each row (for ``sweep="both"``: the up branch, increasing,
-        then the down branch, decreasing, so N is twice the number of values).
-    points : (N, record, d) stroboscopic points after the transient (NaN after a failure): full
-        states (q_1 .. q_n, q_1' .. q_n'), d = 2n; (u, u') for the paper's model.
-    lyapunov : (N, d) Lyapunov exponents per unit time, decreasing, or None.
-    direction : (N,) "independent", "up" or "down".
-    status : (N,) "ok", "diverged" or "chattering".
-    period : (N,) detected period of the recorded points (:func:`detect_period`; 0 = none).
-    motion : (N,) motion class (:func:`gearsym.numeric.engine.flow.motion_of`); for n > 1 the
-        combined class of the clearance elements, "mesh single-sided, bearing_p no-contact, ...".
-    meta : parameters, mode, sizes, gearsym version, timing, command; for n > 1 also ``state``
-        (the component names) and ``elements``.
-    element_motion : (N, E) motion class of every clearance element (n > 1; None for n = 1).
-    elements : (E,) the elements' names (n > 1; None for n = 1).
-
-    Example
-    -------
-    >>> s = bifurcation_sweep(GearParams(), "f_av", [0.09, 0.2], transient=300, record=8)
-    >>> s.points.shape, s.period.tolist()
-    ((2, 8, 2), [1, 1])
-    """
-
-    param: str
-    values: np.ndarray
-    points: np.ndarray
-    lyapunov: np.ndarray | None
-    direction: np.ndarray
-    status: np.ndarray
-    period: np.ndarray
-    motion: np.ndarray
-    meta: dict = field(default_factory=dict)
-    element_motion: np.ndarray | None = None
-    elements: np.ndarray | None = None
-
-    _ARRAYS = ("values", "points", "direction", "status", "period", "motion")
-
-    @property
-    def state(self) -> list[str]:
-        """Names of the state components, in the order of ``points[..., i]``.
-
-        >>> bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=2).state
-        ['u', "u'"]
-        """
-        return list(self.meta.get("state") or ["u", "u'"])
-
-    def component(self, name: str | None = None) -> np.ndarray:
-        """(N, record) Poincaré values of one state component (default the first, q_1).
-
-        >>> bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=2).component("u'").shape
-        (1, 2)
-        """
-        return self.points[:, :, 0 if name is None else state_index(self.meta, name)]
-
-    def branch(self, direction: str) -> "Sweep":
-        """The rows of one direction ("up", "down" or "independent") as a Sweep.
-
-        >>> s = bifurcation_sweep(GearParams(), "f_av", [0.1, 0.2], transient=5, record=2,
-        ...                       sweep="both")
-        >>> s.branch("down").values.tolist()
-        [0.2, 0.1]
-        """
-        sel = self.direction == direction
-        if not np.any(sel):
-            raise InputError(f"this sweep has no {direction!r} branch; it has "
-                             f"{sorted(set(self.direction.tolist()))}")
-        return Sweep(self.param, self.values[sel], self.points[sel],
-                     None if self.lyapunov is None else self.lyapunov[sel], self.direction[sel],
-                     self.status[sel], self.period[sel], self.motion[sel], dict(self.meta),
-                     None if self.element_motion is None else self.element_motion[sel],
-                     self.elements)
-
-    def summary(self) -> dict:
-        """A JSON-ready summary (no point cloud): counts of periods, motions and statuses.
-
-        >>> bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=4).summary()["values"]
-        1
-        """
-        def counts(a):
-            u, c = np.unique(a, return_counts=True)
-            return {str(k): int(n) for k, n in zip(u.tolist(), c.tolist())}
-
-        out = {
-            "param": self.param,
-            "values": int(self.values.size),
-            "range": [float(self.values.min()), float(self.values.max())],
-            "record": int(self.points.shape[1]),
-            "directions": counts(self.direction),
-            "periods_detected": counts(self.period),
-            "motions": counts(self.motion),
-            "status": counts(self.status),
-        }
-        if self.element_motion is not None:
-            out["element_motions"] = {str(e): counts(self.element_motion[:, k])
-                                      for k, e in enumerate(self.elements)}
-        if self.lyapunov is not None:
-            fin = np.isfinite(self.lyapunov[:, 0])
-            out["largest_lyapunov_max"] = float(self.lyapunov[fin, 0].max()) if fin.any() else None
-            out["chaotic_values"] = int(np.sum(self.lyapunov[fin, 0] > 0))
-        return out
-
-    def save(self, path: str | os.PathLike[str], force: bool = False) -> tuple[Path, Path]:
-        """Write ``path.npz`` (arrays, no object arrays), ``path.json`` (meta) and ``path.csv``
-        (one row per value: status, period, motion, last point, exponents), atomically.
-
-        ``path`` may end in ``.npz`` or have no suffix.  The .npz carries a sha256 checksum of
-        its arrays (checked by :meth:`load`).  An existing file that is not a gearsym sweep (or,
-        for the .csv, not the one this sweep's earlier save wrote) is never replaced: InputError
-        unless ``force`` (:func:`gearsym.numeric.sweeps.storage.guard_result`).  Returns the .npz and
-        .json paths.
-
-        >>> import tempfile, os
-        >>> s = bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=4)
-        >>> d = tempfile.mkdtemp(); npz, js = s.save(os.path.join(d, "s.npz"))
-        >>> Sweep.load(npz).points.shape
-        (1, 4, 2)
-        """
-        arrays = {k: getattr(self, k) for k in self._ARRAYS}
-        arrays["param"] = np.array(self.param)
-        arrays["meta_json"] = np.array(_meta_json(self.meta))
-        if self.lyapunov is not None:
-            arrays["lyapunov"] = self.lyapunov
-        header = [self.param, "direction", "status", "period", "motion"]
-        cols = [self.values, self.direction, self.status, self.period, self.motion]
-        if self.element_motion is None:
-            header += ["u_last", "du_last"]
-            cols += [self.points[:, -1, 0], self.points[:, -1, 1]]
-        else:
-            arrays.update(element_motion=self.element_motion, elements=self.elements)
-            header += [f"motion_{e}" for e in self.elements] + [f"{c}_last" for c in self.state]
-            cols += [self.element_motion[:, k] for k in range(len(self.elements))]
-            cols += [self.points[:, -1, i] for i in range(self.points.shape[2])]
-        if self.lyapunov is not None:
-            header += [f"lambda{i + 1}" for i in range(self.lyapunov.shape[1])]
-            cols += [self.lyapunov[:, i] for i in range(self.lyapunov.shape[1])]
-        side = {"param": self.param, "summary": self.summary(), "meta": self.meta}
-        return save_result(path, "sweep", arrays, side, (header, cols), force)
-
-    @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> "Sweep":
-        """Read a sweep written by :meth:`save` (``allow_pickle=False``); InputError if unusable.
-
-        A file whose arrays fail their checksum (bit flip, truncation) is an InputError naming it.
-
-        >>> Sweep.load("/nonexistent.npz")
-        Traceback (most recent call last):
-        ...
-        gearsym.errors.InputError: sweep file '/nonexistent.npz' does not exist
-        """
-        data, meta = load_result(path, "sweep", (*cls._ARRAYS, "param"), "sweep file",
-                                 "a gearsym sweep")
-        n = data["values"].shape[0]
-        if data["points"].ndim != 3 or data["points"].shape[0] != n:
-            raise InputError(f"sweep file {str(path)!r} is inconsistent (points vs values)")
-        return cls(str(data["param"]), data["values"], data["points"], data.get("lyapunov"),
-                   data["direction"], data["status"], data["period"], data["motion"], meta,
-                   data.get("element_motion"), data.get("elements"))
-
-    def to_dataframe(self):
-        """A long pandas DataFrame: one row per Poincaré point (needs pandas).
-
-        Columns: the parameter name, direction, index (row of the sweep), k (point number), u,
-        du, period, motion, status, and lambda1, lambda2 when computed.
-
-        >>> s = bifurcation_sweep(GearParams(), "f_av", [0.2], transient=5, record=4)
-        >>> s.to_dataframe().shape  # doctest: +SKIP
-        (4, 9)
-        """
-        try:
-            import pandas as pd
-        except ImportError:
-            raise InputError("Sweep.to_dataframe needs pandas; pip install 'gearsym[pandas]'") from None
-        N, R, _ = self.points.shape
-        rep = lambda a: np.repeat(np.asarray(a), R)  # noqa: E731
-        comps = (["u", "du"] if self.element_motion is None else self.state)
-        cols = {
-            self.param: rep(self.values),
-            "direction": rep(self.direction),
-            "index": rep(np.arange(N)),
-            "k": np.tile(np.arange(1, R + 1), N),
-            **{c: self.points[:, :, i].ravel() for i, c in enumerate(comps)},
-            "period": rep(self.period),
-            "motion": rep(self.motion),
-            "status": rep(self.status),
-        }
-        if self.element_motion is not None:
-            cols.update({f"motion_{e}": rep(self.element_motion[:, k])
-                         for k, e in enumerate(self.elements)})
-        if self.lyapunov is not None:
-            cols.update({f"lambda{i + 1}": rep(self.lyapunov[:, i])
-                         for i in range(self.lyapunov.shape[1])})
-        return pd.DataFrame(cols)
-
-
-@dataclass(frozen=True, eq=False)
-class Map2D:
-    """Result of :func:`map2d`: Lyapunov exponents and period on a (param, param2) grid.
-
-    Attributes
-    ----------
-    param, values : first parameter and its (N1,) values (rows).
-    param2, values2 : second parameter and its (N2,) values (columns).
-    lyapunov : (N1, N2, d) exponents per unit time (decreasing; NaN where failed), d = 2n.
-    period : (N1, N2) detected period (0 = not periodic with p <= 32).
-    status, motion : (N1, N2) strings as in :class:`Sweep` (for n > 1 ``motion`` combines the
-        classes of all clearance elements: one category per combination).
-    meta : parameters, sizes, version, timing.
-    element_motion : (N1, N2, E) class of every element (n > 1; None for n = 1).
-    elements : (E,) the elements' names (n > 1; None for n = 1).
-
-    Example
-    -------
-    >>> m = map2d(GearParams(), "f_av", [0.1, 0.2], "omega", [0.6], periods=20, transient=20)
-    >>> m.lyapunov.shape, m.period.shape
-    ((2, 1, 2), (2, 1))
-    """
-
-    param: str
-    values: np.ndarray
-    param2: str
-    values2: np.ndarray
-    lyapunov: np.ndarray
-    period: np.ndarray
-    status: np.ndarray
-    motion: np.ndarray
-    meta: dict = field(default_factory=dict)
-    element_motion: np.ndarray | None = None
-    elements: np.ndarray | None = None
-
-    _ARRAYS = ("values", "values2", "lyapunov", "period", "status", "motion")
-
-    @property
-    def largest(self) -> np.ndarray:
-        """(N1, N2) largest Lyapunov exponent."""
-        return self.lyapunov[..., 0]
-
-    def summary(self) -> dict:
-        """A JSON-ready summary of the map (grid, period counts, chaotic cells).
-
-        >>> map2d(GearParams(), "f_av", [0.2], "omega", [0.6], periods=10, transient=10).summary()["cells"]
-        1
-        """
-        u, c = np.unique(self.period, return_counts=True)
-        fin = np.isfinite(self.largest)
-        return {
-            "param": self.param, "param2": self.param2,
-            "grid": [int(self.values.size), int(self.values2.size)],
-            "cells": int(self.period.size),
-            "periods_detected": {str(int(k)): int(n) for k, n in zip(u, c)},
-            "chaotic_cells": int(np.sum(self.largest[fin] > 0)),
-            "largest_lyapunov_range": ([float(self.largest[fin].min()), float(self.largest[fin].max())]
-                                       if fin.any() else None),
-            **({} if self.element_motion is None else {"motions": {
-                str(k): int(n) for k, n in zip(*np.unique(self.motion, return_counts=True))}}),
-        }
-
-    def save(self, path: str | os.PathLike[str], force: bool = False) -> tuple[Path, Path]:
-        """Write ``path.npz``, ``path.json`` and ``path.csv`` atomically (as :meth:`Sweep.save`)."""
-        arrays = {k: getattr(self, k) for k in self._ARRAYS}
-        arrays.update(param=np.array(self.param), param2=np.array(self.param2),
-                      meta_json=np.array(_meta_json(self.meta)))
-        I, J = np.meshgrid(np.arange(self.values.size), np.arange(self.values2.size), indexing="ij")
-        table = ([self.param, self.param2, "lambda1", "period", "status", "motion"],
-                 [self.values[I.ravel()], self.values2[J.ravel()], self.lyapunov[..., 0].ravel(),
-                  self.period.ravel(), self.status.ravel(), self.motion.ravel()])
-        if self.element_motion is not None:
-            arrays.update(element_motion=self.element_motion, elements=self.elements)
-            table[0].extend(f"motion_{e}" for e in self.elements)
-            table[1].extend(self.element_motion[..., k].ravel() for k in range(len(self.elements)))
-        return save_result(path, "map2d", arrays, {"summary": self.summary(), "meta": self.meta},
-                           table, force)
-
-    @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> "Map2D":
-        """Read a map written by :meth:`save` (``allow_pickle=False``); InputError if unusable."""
-        data, meta = load_result(path, "map2d", (*cls._ARRAYS, "param", "param2"), "map file",
-                                 "a gearsym 2-D map")
-        return cls(str(data["param"]), data["values"], str(data["param2"]), data["values2"],
-                   data["lyapunov"], data["period"], data["status"], data["motion"], meta,
-                   data.get("element_motion"), data.get("elements"))
-
-
 # --------------------------------------------------------------------------- public drivers
 
 
@@ -713,48 +414,6 @@ def _version() -> str:
     return __version__
 
 
-def _status_names(codes: np.ndarray) -> np.ndarray:
-    return _str_array([status_label(c) for c in np.ravel(codes)]).reshape(np.shape(codes))
-
-
-def _motion_names(base, bits: np.ndarray) -> np.ndarray:
-    flat = np.ravel(np.asarray(bits, dtype=np.int64))
-    kinds, inv = np.unique(flat, return_inverse=True)  # a map has few distinct bit sets
-    names = [motion_of(base, int(b))[0] for b in kinds]
-    return _str_array([names[i] for i in inv]).reshape(np.shape(bits))
-
-
-def _motions(base: GearParams | Model, bits: np.ndarray):
-    """(motion, element_motion, elements) of the element-branch bits of a sweep or map
-    (``BatchResult.branches``).
-
-    For the paper's form (one coordinate, one element): the paper's motion class, no
-    per-element arrays.  Otherwise (:func:`gearsym.numeric.engine.flow.element_motions`): ``motion`` the
-    combined class "mesh single-sided, bearing_p no-contact, ..." (one category per combination
-    of the elements' classes), ``element_motion`` (..., E) the class of every element.
-    """
-    s = as_model(base).structure
-    if s.n == 1 and len(s.elements) == 1:
-        return _motion_names(base, bits), None, None
-    names = [e.name for e in s.elements]
-    flat = np.ravel(bits)
-    kinds, inv = np.unique(flat.astype(np.int64), return_inverse=True)
-    seen = [motion_of(base, int(b))[1] for b in kinds]
-    per = [seen[i] for i in inv]
-    elem = _str_array([c for m in per for c in m.values()]).reshape(np.shape(bits) + (len(names),))
-    combined = _str_array([", ".join(f"{k} {v}" for k, v in m.items()) for m in per])
-    return combined.reshape(np.shape(bits)), elem, _str_array(names)
-
-
-def _state_meta(base: GearParams | Model) -> dict:
-    """The state's component names and the clearance elements, for the result's metadata."""
-    s = as_model(base).structure
-    if s.n == 1:
-        return {}
-    return {"state": state_names(s.coordinates)[1:-1].split(", "),
-            "elements": [e.name for e in s.elements]}
-
-
 def _start_state(base: GearParams | Model, x0: Any) -> tuple[float, ...]:
     """The checked initial state (2n numbers) as a tuple; ``(0, 0)`` means rest for any n."""
     s = as_model(base).structure
@@ -762,24 +421,6 @@ def _start_state(base: GearParams | Model, x0: Any) -> tuple[float, ...]:
     if x.ndim != 1:
         raise InputError(f"x0 must be one state {state_names(s.coordinates)}")
     return tuple(float(v) for v in x)
-
-
-def state_index(meta_or_base: Any, name: str) -> int:
-    """Index of the state component ``name`` (a coordinate ``q`` or its velocity ``q'``).
-
-    ``meta_or_base``: a model / GearParams, or a result's ``meta`` (its ``"state"`` list; a
-    one-coordinate result has ``(u, u')``).  InputError naming the allowed names otherwise.
-
-    >>> state_index(GearParams(), "u'")
-    1
-    """
-    if isinstance(meta_or_base, dict):
-        names = list(meta_or_base.get("state") or ["u", "u'"])
-    else:
-        names = state_names(as_model(meta_or_base).structure.coordinates)[1:-1].split(", ")
-    if name not in names:
-        raise InputError(f"state component {name!r} is not one of this model's: {', '.join(names)}")
-    return names.index(name)
 
 
 def _check_chunk_size(chunk_size: Any) -> int:

@@ -32,7 +32,7 @@ def value_table(s, coordinate: str | None = None) -> dict[str, list]:
 
 
 def sweep_result(s, coordinate: str | None = None, files: dict | None = None) -> dict:
-    """The ``gearsym bifurcation --json`` dict of a :class:`~gearsym.numeric.sweeps.sweep.Sweep`:
+    """The ``gearsym bifurcation --json`` dict of a :class:`~gearsym.numeric.sweeps.results.Sweep`:
     its summary, the sweep mode, the per-value :func:`value_table`, the time and the chunk counts
     (and, when given, the ``files`` the command wrote)."""
     timing = s.meta["timing"]
@@ -46,7 +46,7 @@ def sweep_result(s, coordinate: str | None = None, files: dict | None = None) ->
 
 
 def map_result(m, files: dict | None = None) -> dict:
-    """The ``gearsym map2d --json`` dict of a :class:`~gearsym.numeric.sweeps.sweep.Map2D`: its
+    """The ``gearsym map2d --json`` dict of a :class:`~gearsym.numeric.sweeps.results.Map2D`: its
     summary and time (and, when given, the ``files`` the command wrote)."""
     out = dict(m.summary())
     if files is not None:
