@@ -20,6 +20,7 @@ from mpmath import mp, mpf
 
 from gearsym import InputError
 from gearsym.codegen import compiled
+from gearsym.labels import CODES_PER_ELEMENT, OFFSET_DIRECTION_INDEX, OFFSET_SIDE_INDEX
 from gearsym.model.invariants import expected_log_det, liouville
 from gearsym.model.toml import model_from_table
 from gearsym.numeric.reference.baseline import baseline_monodromy, baseline_poincare, baseline_trajectory
@@ -201,7 +202,9 @@ def test_contact_damping_monodromy_saltation_and_liouville(monkeypatch):
     Y = np.array(ref.tangent[0].tolist(), dtype=float)
     mesh_codes = {c.code for c in ref.crossings if c.code < 4}
     assert {0, 1} <= mesh_codes  # the mesh leaves and re-enters drive-side contact
-    rows = np.array([[float(c.t), c.code, *(float(v) for v in c.x)] for c in ref.crossings])  # engine layout
+    rows = np.array([[float(c.t), c.code // CODES_PER_ELEMENT, OFFSET_SIDE_INDEX[c.code % CODES_PER_ELEMENT],
+                      OFFSET_DIRECTION_INDEX[c.code % CODES_PER_ELEMENT], c.code, *(float(v) for v in c.x)]
+                     for c in ref.crossings])  # the engine's crossing rows (gearsym.labels columns)
     log_det = expected_log_det(m, IMPACT_START, 0.0, float(T), rows)
     with mp.workdps(40):
         assert abs(mpmath.log(mpmath.det(ref.tangent[0])) - log_det) < 1e-12

@@ -164,7 +164,8 @@ def expected_mean_rate(params, x_start, t_start: float, duration: float, crossin
     >>> import numpy as np
     >>> from gearsym.model import gear_model
     >>> m = gear_model(damping="contact")
-    >>> round(expected_mean_rate(m, (0.0, 0.0), 0.0, 4.0, np.array([[1.0, 1.0, 0.5, 1]])), 12)  # 3/4 in D1
+    >>> row = [1.0, 0, 0, 1, 1, 1.0, 0.5]  # t, mesh, drive, into contact, dD21, u = 1, u' = 0.5
+    >>> round(expected_mean_rate(m, (0.0, 0.0), 0.0, 4.0, np.array([row])), 12)  # 3/4 in D1
     -0.036
     """
     rate = constant_rate(params)
