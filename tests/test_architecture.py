@@ -227,6 +227,10 @@ DIMENSION_ALLOWED = {
     ("numeric/maps/continuation.py", "_Problem.key"): "a one-coordinate grazing changes the basic-mapping "
                                                       "chain, n > 1 one element's crossing sequence",
     ("numeric/maps/continuation.py", "_grazing_detail"): "the extremum of u at a boundary value vs per element",
+    ("numeric/maps/curves.py", "continue_curve"): "input checks: grazing curves are one-coordinate "
+                                                  "only (so far), NS needs n >= 2 (det M < 1 for n = 1)",
+    ("numeric/maps/curves.py", "_grazing_point"): "the direct grazing-pd / grazing-fold solve is "
+                                                  "one-coordinate only (so far)",
     ("numeric/maps/orbits.py", "PeriodicOrbit._element_crossings"): "the paper's form keeps its schema",
     ("numeric/maps/orbits.py", "find_periodic_orbit"): "the hint names --guess U V for one coordinate",
     ("numeric/maps/orbits.py", "mapping_chain"): "eq. (42)'s chain is defined for one coordinate",
