@@ -44,6 +44,7 @@ ATTRACTORS_RECORD = 64
 CONTINUE_PERIOD = 1
 CONTINUE_STEP = 2e-3
 CONTINUE_CASCADE = 0
+CONTINUE_MAX_POINTS = 2000
 
 #: ``curve``: period k of the orbits, initial arclength step (1/4 of the largest), most points.
 CURVE_PERIOD = 1

@@ -29,6 +29,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"initial arclength step (default {D.CONTINUE_STEP:g})")
     p.add_argument("--cascade", type=nonnegative_int, default=D.CONTINUE_CASCADE, metavar="K",
                    help=f"switch branches at K successive period doublings (default {D.CONTINUE_CASCADE})")
+    p.add_argument("--max-points", type=positive_int, default=D.CONTINUE_MAX_POINTS, metavar="N",
+                   help=f"most points per branch; a branch that needs more ends with status "
+                        f"max-points, exit 3 (default {D.CONTINUE_MAX_POINTS})")
     add_output_option(p, "--plot", "write the branch / multiplier figure")
     add_units_option(p)
     add_force_option(p, results=False)
@@ -51,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     base = params_from(args, **{param: start})
     guess = state_vector(base, args.guess, "--guess") if args.guess is not None else None
     res = continue_orbit(base, param, start, stop, period=args.period, guess=guess,
-                         step=args.step, cascade=args.cascade)
+                         step=args.step, cascade=args.cascade, max_points=args.max_points)
     d = res.to_dict()
     lines = [f"continuation in {param} from {start} to {stop}: {len(res.branch)} points, "
              f"status {res.status}"]

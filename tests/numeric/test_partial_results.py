@@ -97,3 +97,22 @@ def test_a_settled_paper_orbit_keeps_its_period():
     for f_av, period in ((0.08, 1), (0.078, 2)):
         tr = simulate(PAPER.with_(f_av=f_av))
         assert (tr.period, tr.status, tr.message) == (period, "ok", "")
+
+
+def test_a_branch_out_of_points_is_max_points_not_ok(capsys):
+    """A branch that used its max_points before the end value stopped short: status
+    ``max-points``, its covered range in the message, exit 3 from the CLI (before: status ok with a
+    note, exit 0)."""
+    import json
+
+    from gearsym.cli import main
+
+    r = C.continue_orbit(PAPER, "f_av", 0.3, 0.2, step=1e-3, max_points=3)
+    assert r.status == Status.MAX_POINTS.label == "max-points"
+    vals = [p.value for p in r.branch]
+    assert min(vals) > 0.29  # 3 steps of at most 4e-3 from 0.3 cannot reach 0.2
+    assert f"{min(vals):.6g}" in r.message and "0.2" in r.message
+    code = main(["continue", "--from", "0.3", "--to", "0.2", "--step", "1e-3", "--max-points", "3",
+                 "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert code == 3 and d["status"] == "max-points"

@@ -63,7 +63,7 @@ from ...params import GearParams
 from ..engine.flow import _check_count, _check_state, model_labels, run_batch, state_names
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
 from ...labels import COL_ELEMENT, COL_X, boundary_label, code_element
-from ...status import LOST_BRANCH, OK, TURNED_BACK
+from ...status import LOST_BRANCH, MAX_POINTS, OK, TURNED_BACK
 
 #: Parameters that enter only the forcing weights (one batch evaluates several values at once).
 FORCING_PARAMS = ("f_av", "f_e", "phi")
@@ -462,7 +462,10 @@ def _continue_branch(prob: _Problem, y0, M0, direction: float, stop: float, star
         branch.append(pn)
         y, t, Mk, pk = yn, tn, Mn, pn
         ds = min(ds * 1.5, ds_max)
-    return OK, f"stopped after max_points={max_points} points (period {prob.n})", y, Mk, pds
+    vals = [float(q.value) for q in branch[first:]]
+    return MAX_POINTS, (f"the period-{prob.n} branch used its max_points={max_points} points before "
+                        f"reaching {prob.param}={stop:g}: it covers {prob.param} in [{min(vals):.6g}, "
+                        f"{max(vals):.6g}]; give more points (--max-points) or a larger --step"), y, Mk, pds
 
 
 def _locate_events(prob: _Problem, y, t, ds, Ma, Mb, pa: BranchPoint, pb: BranchPoint) -> list:
@@ -578,7 +581,7 @@ def continue_orbit(
     cascade: int = D.CONTINUE_CASCADE,
     *,
     theta: float = 0.0,
-    max_points: int = 2000,
+    max_points: int = D.CONTINUE_MAX_POINTS,
     transient: int = 300,
 ) -> ContinuationResult:
     """Continue a period-``period`` orbit of the stroboscopic map in ``param`` from start to stop.
