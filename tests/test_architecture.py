@@ -224,9 +224,9 @@ DIMENSION_ALLOWED = {
     ("numeric/checks.py", "model_mpmath_agreement"): "every subset crossed (n = 1) vs every element (n > 1)",
     ("numeric/maps/attractors.py", "find_attractors"): "the paper's form (one element, one coordinate) "
                                                       "keeps its schema",
-    ("numeric/maps/continuation.py", "_Problem.key"): "a one-coordinate grazing changes the basic-mapping "
+    ("numeric/maps/orbit_problem.py", "OrbitProblem.key"): "a one-coordinate grazing changes the basic-mapping "
                                                       "chain, n > 1 one element's crossing sequence",
-    ("numeric/maps/continuation.py", "_grazing_detail"): "the extremum of u at a boundary value vs per element",
+    ("numeric/maps/branch_events.py", "grazing_detail"): "the extremum of u at a boundary value vs per element",
     ("numeric/maps/curves.py", "continue_curve"): "input checks: grazing curves are one-coordinate "
                                                   "only (so far), NS needs n >= 2 (det M < 1 for n = 1)",
     ("numeric/maps/curves.py", "_grazing_point"): "the direct grazing-pd / grazing-fold solve is "
