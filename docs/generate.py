@@ -485,7 +485,7 @@ def _tabular_md(latex: str, labels) -> str:
 
 
 def _block_md(obj, labels) -> str:
-    from gearsym.symbolic.derivation import display
+    from gearsym.symbolic.document import display
 
     if isinstance(obj, str):  # a _Raw block: a display, a table or prose
         s = obj.strip()

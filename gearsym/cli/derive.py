@@ -31,7 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the .tex (atomically) and, unless --no-pdf, compile it when a LaTeX engine exists."""
-    from ..symbolic.derivation import compile_pdf, derivation_name, latex_engine, write_latex
+    from ..symbolic.derivation import derivation_name, write_latex
+    from ..symbolic.document import compile_pdf, latex_engine
 
     model = getattr(args, "model_spec", None)
     out = check_writable_dir(args.out)

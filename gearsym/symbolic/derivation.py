@@ -6,10 +6,11 @@
 matrices and Liouville invariant, no corrections section), written to ``<name>.tex``
 (:func:`derivation_name`).
 
-A :class:`Derivation` is an ordered list of :class:`Section` s, each an ordered list of
-:class:`Step` s: a claim (prose), the SymPy objects the code computed, and optionally the result
-of a check.  :meth:`Derivation.to_latex` prints every formula with (a subclass of) SymPy's LaTeX
-printer; the only hand-written LaTeX is prose and layout.  The output is deterministic: no dates,
+A :class:`~gearsym.symbolic.document.Derivation` is an ordered list of sections, each an ordered
+list of steps: a claim (prose), the SymPy objects the code computed, and optionally the result
+of a check.  Its ``to_latex`` prints every formula with (a subclass of) SymPy's LaTeX printer
+(:mod:`gearsym.symbolic.document`, shared with the n-coordinate document
+:mod:`gearsym.symbolic.derivation_nd`); the only hand-written LaTeX is prose and layout.  The output is deterministic: no dates,
 no paths, and every set-valued SymPy result is sorted before it is printed.
 
 >>> doc = build_derivation()
@@ -22,15 +23,10 @@ from __future__ import annotations
 import math
 import os
 import re
-import shutil
-import subprocess
-import tempfile
-from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
 import sympy as sp
-from sympy.printing.latex import LatexPrinter
 
 from ..fileio import atomic_write
 from . import corrections as C
@@ -39,363 +35,8 @@ from . import model as M
 from . import reduction as R
 from . import saltation as S
 from . import sliding as SL
-
-# ---------------------------------------------------------------------------------------------
-# Printing.
-
-#: Functions of time printed without their argument (the state and the angles); k(t), e(t) keep it.
-_DROP_ARG = {"theta_p", "theta_g", "x", "u", "x1", "x2",
-             # the n-coordinate trains (gearsym.model.trains)
-             "u_p", "u_g", "u_1", "u_2", "y_p", "y_g", "theta_1", "theta_2", "theta_3", "x_1", "x_2", "delta_e"}
-_TIMES = (M.t, R.tau)
-
-
-class GearLatexPrinter(LatexPrinter):
-    """SymPy's LaTeX printer with dot notation for time derivatives of the unknown functions.
-
-    ``Derivative(theta_p(t), t, 2)`` prints as ``\\ddot{\\theta}_{p}``; the state functions
-    theta_p, theta_g, x, u, x1, x2 of time print without ``(t)``.
-    """
-
-    def _dotted(self, name: str, order: int) -> str:
-        base, _, sub = name.partition("_")
-        split = re.fullmatch(r"([A-Za-z]+)([0-9]+)", base)
-        if split and not sub:
-            base, sub = split.group(1), split.group(2)
-        accent = {1: "dot", 2: "ddot"}[order]
-        return self._print(sp.Symbol(f"{base}{accent}" + (f"_{sub}" if sub else "")))
-
-    def _print_Derivative(self, expr):
-        f = expr.expr
-        if (
-            isinstance(f, sp.core.function.AppliedUndef)
-            and len(f.args) == 1
-            and f.args[0] in _TIMES
-            and len(expr.variable_count) == 1
-            and expr.variable_count[0][0] == f.args[0]
-            and expr.variable_count[0][1] in (1, 2)
-        ):
-            text = self._dotted(f.func.__name__, int(expr.variable_count[0][1]))
-            if f.func.__name__ in _DROP_ARG:
-                return text
-            return text + r"{\left(%s \right)}" % self._print(f.args[0])
-        return super()._print_Derivative(expr)
-
-    def _print_Function(self, expr, exp=None):
-        if (
-            isinstance(expr, sp.core.function.AppliedUndef)
-            and expr.func.__name__ in _DROP_ARG
-            and len(expr.args) == 1
-            and expr.args[0] in _TIMES
-        ):
-            text = self._print(sp.Symbol(expr.func.__name__))
-            return text if exp is None else r"%s^{%s}" % (text, exp)
-        return super()._print_Function(expr, exp)
-
-
-def tex(obj, **settings) -> str:
-    """LaTeX of a SymPy object (with :class:`GearLatexPrinter`).
-
-    >>> tex(sp.Derivative(R.theta_p(M.t), M.t, 2))
-    '\\\\ddot{\\\\theta}_{p}'
-    """
-    return GearLatexPrinter(settings).doprint(obj)
-
-
-def m(obj, **settings) -> str:
-    """Inline math ``$...$`` of a SymPy object, for prose."""
-    return "$" + tex(obj, **settings) + "$"
-
-
-_LINE = 72  # estimated visible characters of a display line before a sum is broken
-
-
-def _width(latex: str) -> int:
-    """A rough visible width of a LaTeX math string: commands count 1, fractions their wider part."""
-    s = re.sub(r"\\(left|right)\b", "", latex)
-    s = re.sub(r"\^\{[^{}]*\}", "x", s)
-    while True:
-        new = re.sub(r"\\frac\{([^{}]*)\}\{([^{}]*)\}", lambda mt: max(mt.group(1), mt.group(2), key=len), s)
-        if new == s:
-            break
-        s = new
-    s = re.sub(r"\\[a-zA-Z]+", "x", s)
-    return len(re.sub(r"[{}\s]", "", s))
-
-
-def _terms(expr: sp.Expr, printer: GearLatexPrinter) -> list[tuple[str, str]]:
-    """(sign, latex) of the terms of an Add in the printer's order."""
-    out = []
-    for term in printer._as_ordered_terms(expr, order=None):
-        s = printer._print(term)
-        if s.startswith("- "):
-            out.append(("-", s[2:]))
-        elif s.startswith("-"):
-            out.append(("-", s[1:]))
-        else:
-            out.append(("+", s))
-    return out
-
-
-def _broken(expr: sp.Expr, width: int) -> list[str]:
-    """An Add split into lines of at most ~width visible characters (first line without a leading +)."""
-    printer = GearLatexPrinter({})
-    lines: list[str] = []
-    cur = ""
-    for i, (sign, body) in enumerate(_terms(expr, printer)):
-        if i == 0:
-            cur = ("- " if sign == "-" else "") + body
-            continue
-        piece = f" {sign} {body}"
-        if _width(cur + piece) > width:
-            lines.append(cur)
-            cur = f"{sign} {body}"
-        else:
-            cur += piece
-    lines.append(cur)
-    return lines
-
-
-def _column(vec: sp.MatrixBase, width: int, settings: dict) -> str:
-    """A column vector as SymPy prints it, each entry wider than ``width`` a sum broken over
-    lines (an ``aligned`` block in its row), so a field of many harmonics stays in the margins.
-
-    >>> _column(sp.Matrix([M.x2, 1]), 72, {})
-    '\\\\left[\\\\begin{matrix}x_{2}\\\\\\\\1\\\\end{matrix}\\\\right]'
-    """
-    rows = []
-    for entry in vec:
-        text = tex(entry, **settings)
-        if isinstance(entry, sp.Add) and _width(text) > width:
-            parts = _broken(entry, width - 3)
-            text = "\\begin{aligned}[t] & " + " \\\\ &\\quad ".join(parts) + " \\end{aligned}"
-        rows.append(text)
-    return "\\left[\\begin{matrix}" + "\\\\".join(rows) + "\\end{matrix}\\right]"
-
-
-def display(obj, **settings) -> str:
-    """A display-math block for a SymPy object; long sums of an equation are broken over lines.
-
-    >>> display(sp.Eq(M.x1, 1))
-    '\\\\begin{equation*}\\n  x_{1} = 1\\n\\\\end{equation*}'
-    """
-    if isinstance(obj, sp.Eq):
-        lhs, rhs = tex(obj.lhs, **settings), tex(obj.rhs, **settings)
-        if _width(lhs) + _width(rhs) <= _LINE:
-            return "\\begin{equation*}\n  " + f"{lhs} = {rhs}" + "\n\\end{equation*}"
-        if _width(lhs) <= 30 and isinstance(obj.rhs, sp.MatrixBase) and obj.rhs.cols == 1:
-            return "\\begin{equation*}\n  " + f"{lhs} = {_column(obj.rhs, _LINE - _width(lhs) - 3, settings)}" + "\n\\end{equation*}"
-        if _width(lhs) <= 30 and isinstance(obj.rhs, sp.Add):
-            parts = _broken(obj.rhs, _LINE - _width(lhs))
-            lines = [f"{lhs} &= {parts[0]}"] + [f"&\\quad {p}" for p in parts[1:]]
-        else:
-            lparts = _broken(obj.lhs, _LINE) if isinstance(obj.lhs, sp.Add) else [lhs]
-            rparts = _broken(obj.rhs, _LINE - 6) if isinstance(obj.rhs, sp.Add) else [rhs]
-            lines = lparts[:-1]
-            if _width(lparts[-1]) + _width(rparts[0]) + 1 <= _LINE:
-                lines.append(f"{lparts[-1]} = {rparts[0]}")
-            else:
-                lines += [lparts[-1], f"= {rparts[0]}"]
-            lines += rparts[1:]
-            lines = [f"& {lines[0]}"] + [f"&\\quad {p}" for p in lines[1:]]
-        return "\\begin{align*}\n  " + " \\\\\n  ".join(lines) + "\n\\end{align*}"
-    return "\\begin{equation*}\n  " + tex(obj, **settings) + "\n\\end{equation*}"
-
-
-_GREEK = {
-    "alpha", "beta", "delta", "lambda", "omega", "phi", "varphi", "pi", "psi", "tau", "theta",
-    "xi", "mu", "kappa",
-}
-_SINGLE = set("tuxenckfhqsdbF")
-_TOKEN = re.compile(
-    r"[A-Za-z][A-Za-z0-9]*(?:_[A-Za-z0-9+\-]+|\^(?:\([^)\s]*\)|\{[^}\s]*\}|[A-Za-z0-9]+))*'*"
-)
-
-
-def _math_token(tok: str) -> str | None:
-    core = tok.rstrip("'")
-    primes = tok[len(core):]
-    mt = re.fullmatch(r"([A-Za-z][A-Za-z0-9]*)(.*)", core)
-    base, rest = mt.group(1), mt.group(2)
-    parts = re.findall(r"(_|\^)(\([^)]*\)|\{[^}]*\}|[A-Za-z0-9+\-]+)", rest)
-    looks = (
-        bool(rest)
-        or bool(primes)
-        or base in _GREEK
-        or (len(base) == 1 and base in _SINGLE)
-        or re.fullmatch(r"[A-Za-z]{1,2}[0-9]+", base) is not None
-    )
-    if not looks or core in {"I", "a", "A"}:
-        return None
-    if re.fullmatch(r"dD[0-9]{2}", core):
-        return tex(M.subset_symbol(core)) + primes
-    if re.fullmatch(r"D[0-9]{1,2}", core):
-        return tex(sp.Symbol(f"D_{core[1:]}")) + primes
-    split = re.fullmatch(r"([A-Za-z]{1,2})([0-9]+)", base)
-    if split:
-        text = tex(sp.Symbol(f"{split.group(1)}_{split.group(2)}"))
-    elif parts and parts[0][0] == "_":
-        text = tex(sp.Symbol(f"{base}_{parts[0][1]}"))
-        parts = parts[1:]
-    else:
-        text = tex(sp.Symbol(base))
-
-    def piece(val: str) -> str:
-        if val.startswith("{"):
-            return val[1:-1]
-        if val.startswith("("):
-            return "(" + piece(val[1:-1]) + ")"
-        return tex(sp.Symbol(val)) if val.isalpha() else val
-
-    for kind, val in parts:
-        text = "{%s}%s{%s}" % (text, kind, piece(val))
-    return text + primes
-
-
-def prose(text: str) -> str:
-    """Turn a plain-ASCII explanation into LaTeX prose: math-like tokens are printed by SymPy.
-
-    Identifiers with an index (``theta_p``, ``x2``, ``dD21``), Greek names and single-letter
-    variables become inline math via :func:`tex` of a Symbol; ``->``, ``+-``, ``!=``, ``<=`` and
-    ``>=`` become their symbols; code names in backticks become ``\\texttt``; LaTeX special
-    characters are escaped.
-
-    >>> prose("x2 != 0 for omega_h")
-    '$x_{2}$ $\\\\neq$ 0 for $\\\\omega_{h}$'
-    """
-    ops = {"->": r"$\to$", "+-": r"$\pm$", "-+": r"$\mp$", "!=": r"$\neq$", "<=": r"$\leq$", ">=": r"$\geq$"}
-    out = []
-    i = 0
-    while i < len(text):
-        if text[i] == "`":
-            j = text.index("`", i + 1)
-            code = text[i + 1 : j]
-            for ch, rep in (("\\", r"\textbackslash{}"), ("_", r"\_"), ("{", r"\{"), ("}", r"\}"), ("%", r"\%"),
-                            ("&", r"\&"), ("#", r"\#"), ("'", r"\textquotesingle{}"), ("^", r"\^{}")):
-                code = code.replace(ch, rep)
-            out.append(r"\texttt{" + code + "}")
-            i = j + 1
-            continue
-        two = text[i : i + 2]
-        if two in ops:
-            out.append(ops[two])
-            i += 2
-            continue
-        mt = _TOKEN.match(text, i)
-        if mt and (i == 0 or not text[i - 1].isalnum()):
-            tok = mt.group(0)
-            conv = _math_token(tok)
-            out.append(f"${conv}$" if conv is not None else tok)
-            i = mt.end()
-            continue
-        ch = text[i]
-        out.append({"_": r"\_", "%": r"\%", "&": r"\&", "#": r"\#", "^": r"\^{}", "<": "$<$", ">": "$>$",
-                    '"': "''" if (i > 0 and text[i - 1] not in " (") else "``", "~": r"\~{}"}.get(ch, ch))
-        i += 1
-    return "".join(out)
-
-
-# ---------------------------------------------------------------------------------------------
-# The derivation as data.
-
-
-@dataclass
-class Step:
-    """One step: prose claim, the SymPy objects it shows, and an optional check (passed, detail)."""
-
-    claim: str
-    math: tuple = ()
-    check: tuple[bool, str] | None = None
-
-
-@dataclass
-class Section:
-    """An ordered group of steps under a title."""
-
-    title: str
-    intro: str = ""
-    steps: list[Step] = field(default_factory=list)
-
-    def add(self, claim: str, *math, check: tuple[bool, str] | None = None) -> "Section":
-        """Append a step; returns self so calls can be chained."""
-        self.steps.append(Step(claim, tuple(math), check))
-        return self
-
-
-@dataclass
-class Derivation:
-    """The ordered sections of the derivation; :meth:`to_latex` renders a standalone article."""
-
-    title: str
-    sections: list[Section]
-    raw_blocks: dict[int, list[str]] = field(default_factory=dict)
-    abstract: str = ""
-
-    def checks(self) -> list[tuple[str, bool, str]]:
-        """All (section title, passed, detail) of the steps that carry a check."""
-        return [(s.title, st.check[0], st.check[1]) for s in self.sections for st in s.steps if st.check]
-
-    def to_latex(self) -> str:
-        """The LaTeX source (deterministic)."""
-        out = [_PREAMBLE.replace("@TITLE@", self.title).replace("@ABSTRACT@", self.abstract or _ABSTRACT_PAPER)]
-        for i, sec in enumerate(self.sections):
-            out.append(f"\\section{{{sec.title}}}")
-            if sec.intro:
-                out.append(sec.intro)
-            for st in sec.steps:
-                out.append(st.claim)
-                for obj in st.math:
-                    out.append(obj if isinstance(obj, _Raw) else display(obj))
-                if st.check is not None:
-                    mark = r"\textbf{passed}" if st.check[0] else r"\textbf{FAILED}"
-                    out.append(r"\checkline{" + mark + ": " + st.check[1] + "}")
-            for block in self.raw_blocks.get(i, []):
-                out.append(block)
-        out.append(r"\end{document}")
-        return "\n\n".join(out) + "\n"
-
-
-class _Raw(str):
-    """A LaTeX block already rendered (a table), passed through unchanged."""
-
-
-_PREAMBLE = r"""\documentclass[11pt]{article}
-\usepackage[a4paper,margin=2.2cm]{geometry}
-\usepackage{amsmath,amssymb}
-\usepackage{booktabs}
-\usepackage[T1]{fontenc}
-\usepackage{textcomp}
-\allowdisplaybreaks
-\setlength{\parindent}{0pt}
-\setlength{\parskip}{0.6ex plus 0.2ex}
-\newcommand{\checkline}[1]{\par{\small\itshape Check --- #1}\par}
-\title{@TITLE@}
-\author{Generated by \texttt{gearsym derive}}
-\date{}
-\begin{document}
-\sloppy
-\maketitle
-\begin{abstract}
-@ABSTRACT@
-\end{abstract}"""
-
-
-def _table(header: list[str], rows: list[list[str]], spec: str) -> _Raw:
-    lines = [r"\begin{center}", r"\begin{tabular}{" + spec + "}", r"\toprule", " & ".join(header) + r" \\", r"\midrule"]
-    lines += [" & ".join(r) + r" \\" for r in rows]
-    lines += [r"\bottomrule", r"\end{tabular}", r"\end{center}"]
-    return _Raw("\n".join(lines))
-
-
-def _align(pairs: list[tuple[sp.Expr, sp.Expr]]) -> _Raw:
-    body = " \\\\\n  ".join(f"{tex(a)} &= {tex(b)}" for a, b in pairs)
-    return _Raw("\\begin{align*}\n  " + body + "\n\\end{align*}")
-
-
-def _eq(lhs, rhs, **_ignored) -> sp.Eq:
-    """An unevaluated equation for display (a Matrix side would otherwise evaluate to False)."""
-    return sp.Eq(lhs, rhs, evaluate=False)
-
+from .document import (ABSTRACT_MODEL, Derivation, Raw, Section, align, display, eq, latex_name, m, model_key,
+                       prose, table, tex)
 
 def _nc(name: str) -> sp.Symbol:
     """A noncommutative symbol (a matrix in a product)."""
@@ -428,24 +69,24 @@ def _reduction_section() -> Section:
     sec.add("", eq3, eq4)
     sec.add(
         "With the relative coordinate",
-        _eq(xt, R.R_p * R.theta_p(t) - R.R_g * R.theta_g(t) - R.e(t)),
+        eq(xt, R.R_p * R.theta_p(t) - R.R_g * R.theta_g(t) - R.e(t)),
     )
     sec.add(
         "SymPy solves (3)--(4) for " + m(R.theta_p(t).diff(t, 2)) + " and " + m(R.theta_g(t).diff(t, 2))
         + " and forms " + m(xt.diff(t, 2)) + "; after " + m(R.theta_p(t)) + " is eliminated through the "
         "definition of " + m(xt) + " the angles disappear:",
-        _eq(xt.diff(t, 2), r.xdd),
+        eq(xt.diff(t, 2), r.xdd),
         check=(r.closed, "no " + m(R.theta_p(t)) + " or " + m(R.theta_g(t)) + " is left in the expression."),
     )
     sec.add(
         "The effective mass is read off as the factor that turns the coefficient of "
         + m(xt.diff(t)) + " into " + m(R.c) + "; the transmission-error force and the mean load "
         "are the " + m(R.e(t).diff(t, 2)) + " term and the remainder, multiplied by it:",
-        _align([(R.m_e, r.m_e), (sp.Symbol("F_av"), r.F_av), (sp.Symbol("F_e"), r.F_e)]),
+        align([(R.m_e, r.m_e), (sp.Symbol("F_av"), r.F_av), (sp.Symbol("F_e"), r.F_e)]),
     )
     sec.add(
         "This is eq.\\ (5):",
-        _eq(R.m_e * xt.diff(t, 2) + R.c * xt.diff(t) + R.k(t) * R.f(xt), sp.Symbol("F_av") + sp.Symbol("F_e")),
+        eq(R.m_e * xt.diff(t, 2) + R.c * xt.diff(t) + R.k(t) * R.f(xt), sp.Symbol("F_av") + sp.Symbol("F_e")),
         check=(r.residual == 0, "the derived " + m(R.m_e * xt.diff(t, 2)) + " minus the two sides of (5) simplifies to 0."),
     )
     n1 = R.nondimensional_reduction(1)
@@ -453,18 +94,18 @@ def _reduction_section() -> Section:
         "Mesh stiffness and transmission error with the first harmonic of the mesh frequency "
         "(eq.\\ (6); " + m(R.harmonics(1).kappa[0]) + " is the paper's dimensional " + m(sp.Symbol("k_1"))
         + "; the code takes any number " + m(sp.Symbol("N")) + " of harmonics, eq.\\ (2) with the phase corrected):",
-        _eq(R.k(t), R.mesh_stiffness(1).subs(R.harmonics(1).psi[0], 0)),
-        _eq(R.e(t), R.transmission_error(1)),
+        eq(R.k(t), R.mesh_stiffness(1).subs(R.harmonics(1).psi[0], 0)),
+        eq(R.e(t), R.transmission_error(1)),
     )
     sec.add(
-        "Substituting " + m(_eq(xt, R.b * R.U(R.omega_0 * t))) + ", " + m(_eq(t, R.tau / R.omega_0))
+        "Substituting " + m(eq(xt, R.b * R.U(R.omega_0 * t))) + ", " + m(eq(t, R.tau / R.omega_0))
         + " into (5) (the chain rule is applied by SymPy) and dividing by " + m(R.b * R.k0) + " gives",
-        _eq(n1.scaled, 0),
+        eq(n1.scaled, 0),
     )
     sec.add(
         "Here the backlash function was scaled: dividing the dead zone of half-gap " + m(R.b) + " at " + m(R.b * M.x1) + " by " + m(R.b)
         + " and solving its conditions for " + m(M.x1) + " gives the unit dead zone of eq.\\ (8):",
-        _eq(sp.Function("f")(M.x1), R.scaled_dead_zone()),
+        eq(sp.Function("f")(M.x1), R.scaled_dead_zone()),
         check=(
             _zero(R.scaled_dead_zone() - M.dead_zone(M.x1)),
             "equal to \\texttt{model.dead\\_zone}.",
@@ -472,7 +113,7 @@ def _reduction_section() -> Section:
     )
     sec.add(
         "The dimensionless groups are defined by",
-        _align([(d.lhs, d.rhs) for d in n1.definitions]),
+        align([(d.lhs, d.rhs) for d in n1.definitions]),
     )
     sec.add(
         "and after they are substituted SymPy's simplification leaves eq.\\ (7) (dimensionless "
@@ -486,20 +127,20 @@ def _reduction_section() -> Section:
     )
     n2 = R.nondimensional_reduction(2, paper_stiffness_phase=False)
     sec.add(
-        "With " + m(_eq(sp.Symbol("N"), 2)) + " harmonics and the stiffness phases kept, the same code gives",
+        "With " + m(eq(sp.Symbol("N"), 2)) + " harmonics and the stiffness phases kept, the same code gives",
         n2.equation,
         check=(
             n2.forcing.has(sp.cos(2 * M.omega * t + n2.harmonics.e_phase[1])),
-            "the second harmonic appears in the forcing with the factor " + m(_eq(sp.Symbol("m") ** 2, 4)) + ".",
+            "the second harmonic appears in the forcing with the factor " + m(eq(sp.Symbol("m") ** 2, 4)) + ".",
         ),
     )
     ok, _ = R.fields_match_model()
     fields = R.region_fields(1)
     sec.add(
-        "With " + m(_eq(M.x1, R.U(t))) + ", " + m(_eq(M.x2, R.U(t).diff(t))) + " and the branch of "
+        "With " + m(eq(M.x1, R.U(t))) + ", " + m(eq(M.x2, R.U(t).diff(t))) + " and the branch of "
         "the dead zone in each region, the first-order fields (eq.\\ (22), corrected) are",
-        *(_eq(sp.Symbol(f"F^({i + 1})"), F) for i, F in enumerate(fields)),
-        check=(ok, "each equals \\texttt{model.REGIONS[r].field} for " + m(_eq(sp.Symbol("r"), sp.Tuple(1, 2, 3))) + "."),
+        *(eq(sp.Symbol(f"F^({i + 1})"), F) for i, F in enumerate(fields)),
+        check=(ok, "each equals \\texttt{model.REGIONS[r].field} for " + m(eq(sp.Symbol("r"), sp.Tuple(1, 2, 3))) + "."),
     )
     return sec
 
@@ -535,23 +176,23 @@ def _system_section(sm=None) -> Section:
         "Regions " + m(M.region_symbol(first)) + "--" + m(M.region_symbol(last)) + " (the velocity "
         + m(x2) + " is unrestricted), the dead-zone branch " + m(sp.Function("f")(x1))
         + " and the restoring term in each:",
-        _table(["region", m(x1), m(sp.Function("f")(x1)), m(sp.Function("k")(M.t) * sp.Function("f")(x1))],
+        table(["region", m(x1), m(sp.Function("f")(x1)), m(sp.Function("k")(M.t) * sp.Function("f")(x1))],
                rows, "llll"),
     )
-    rows = [[m(M.region_symbol(b.name)), m(_eq(b.h, 0)), m(M.region_symbol(b.plus)),
+    rows = [[m(M.region_symbol(b.name)), m(eq(b.h, 0)), m(M.region_symbol(b.plus)),
              m(M.region_symbol(b.minus)), m(b.gradient)] for b in sm.boundaries]
-    sec.add("Boundaries " + m(_eq(sp.Symbol("h"), 0)) + ":",
-            _table(["boundary", m(_eq(sp.Symbol("h"), 0)), m(sp.StrictGreaterThan(sp.Symbol("h"), 0)),
+    sec.add("Boundaries " + m(eq(sp.Symbol("h"), 0)) + ":",
+            table(["boundary", m(eq(sp.Symbol("h"), 0)), m(sp.StrictGreaterThan(sp.Symbol("h"), 0)),
                     m(sp.StrictLessThan(sp.Symbol("h"), 0)), m(sp.Symbol("h_x"))], rows, "lllll"))
     rows = []
     for s_ in sm.subsets:
         rel = sp.StrictGreaterThan(x2, 0) if s_.sign_v > 0 else sp.StrictLessThan(x2, 0)
-        rows.append([m(M.subset_symbol(s_.name)), m(_eq(x1, s_.u)), m(rel),
+        rows.append([m(M.subset_symbol(s_.name)), m(eq(x1, s_.u)), m(rel),
                      m(M.region_symbol(s_.source)) + " $\\to$ " + m(M.region_symbol(s_.target))])
     s0 = sm.subsets[0]
     sec.add("Boundary subsets (eq.\\ (11)); " + m(M.subset_symbol(s0.name)) + " is crossed from "
             + m(M.region_symbol(s0.source)) + " into " + m(M.region_symbol(s0.target)) + ":",
-            _table(["subset", "boundary", "velocity", "crossing"], rows, "llll"))
+            table(["subset", "boundary", "velocity", "crossing"], rows, "llll"))
     rows = []
     for p in sm.mappings:
         note = ""
@@ -565,8 +206,8 @@ def _system_section(sm=None) -> Section:
         "Basic mappings (eq.\\ (12), $P_2$ corrected): each flows in one region from a departure "
         "subset to an arrival subset:" if paper else
         "Basic mappings: each flows in one region from a departure subset to an arrival subset:",
-        _table(["mapping", "departure", "arrival", "region", "note"], rows, "lllll") if paper else
-        _table(["mapping", "departure", "arrival", "region"], rows, "llll"),
+        table(["mapping", "departure", "arrival", "region", "note"], rows, "lllll") if paper else
+        table(["mapping", "departure", "arrival", "region"], rows, "llll"),
         check=(
             all(
                 sm.subset(p.departure).target == p.region == sm.subset(p.arrival).source
@@ -593,7 +234,7 @@ def _saltation_section(sm=None) -> Section:
     x1 = sm.x[0]
     sec = Section(
         "Saltation matrices",
-        "For a transversal crossing of " + m(_eq(sp.Symbol("h"), 0)) + " from the field " + m(sp.Symbol("f_p-"))
+        "For a transversal crossing of " + m(eq(sp.Symbol("h"), 0)) + " from the field " + m(sp.Symbol("f_p-"))
         + " into " + m(sp.Symbol("f_p+")) + " (eq.\\ (16); " + m(sp.Symbol("h_x")) + " is the gradient of "
         + m(sp.Symbol("h")) + "):",
     )
@@ -616,55 +257,55 @@ def _saltation_section(sm=None) -> Section:
             tangent = _zero((on - sp.eye(2)) * sp.Matrix([0, 1]))
             check = (maps and tangent,
                      m(sp.Symbol(f"S_{s.name[2:]}")) + " maps the field before the crossing to the field "
-                     "after it, " + m(_eq(sp.Symbol("S") * sp.Symbol("f_p-"), sp.Symbol("f_p+")))
+                     "after it, " + m(eq(sp.Symbol("S") * sp.Symbol("f_p-"), sp.Symbol("f_p+")))
                      + ", and is the identity on the boundary's tangent " + m(sp.Tuple(0, 1))
                      + (" (it is not the identity)." if on != sp.eye(2) else "."))
         sec.add(
             "Crossing " + m(M.subset_symbol(s.name)) + " (" + m(M.region_symbol(s.source)) + " $\\to$ "
             + m(M.region_symbol(s.target)) + "): the formula, and its value on the boundary "
-            + m(_eq(x1, s.u)) + ":",
-            _eq(name, off),
-            _eq(name, on),
+            + m(eq(x1, s.u)) + ":",
+            eq(name, off),
+            eq(name, on),
             check=check,
         )
     jumps = [S.field_jump(s.name, sm) for s in sm.subsets]
     if paper:
         sec.add(
             "The reason: the fields of adjacent regions differ only through " + m(M.stiffness * sp.Function("f")(M.x1))
-            + ", and the dead zone vanishes at " + m(_eq(M.x1, 1)) + " and " + m(_eq(M.x1, -1))
+            + ", and the dead zone vanishes at " + m(eq(M.x1, 1)) + " and " + m(eq(M.x1, -1))
             + ", so the field is continuous across the boundaries; only its Jacobian jumps:",
-            _eq(sp.Symbol("A_1") - sp.Symbol("A_2"), S.jacobian_jump("D1", "D2")),
-            _Raw(display(_eq(sp.Add(sp.Symbol("A_3"), -sp.Symbol("A_2"), evaluate=False), S.jacobian_jump("D3", "D2")),
+            eq(sp.Symbol("A_1") - sp.Symbol("A_2"), S.jacobian_jump("D1", "D2")),
+            Raw(display(eq(sp.Add(sp.Symbol("A_3"), -sp.Symbol("A_2"), evaluate=False), S.jacobian_jump("D3", "D2")),
                          order="none")),
             check=(all(j == sp.zeros(2, 1) for j in jumps),
                    m(sp.Symbol("f_p+") - sp.Symbol("f_p-")) + " is the zero vector on each subset."),
         )
     else:
-        rows = [[m(M.subset_symbol(s.name)), m(_eq(x1, s.u)), m(j.T)] for s, j in zip(sm.subsets, jumps)]
+        rows = [[m(M.subset_symbol(s.name)), m(eq(x1, s.u)), m(j.T)] for s, j in zip(sm.subsets, jumps)]
         jac = []
         for B in sm.boundaries:
             gap, contact = S.gap_and_contact(B.name, sm)
             lhs = sp.Add(sp.Symbol("A_" + contact[1:]), -sp.Symbol("A_" + gap[1:]), evaluate=False)
-            jac.append(_Raw(display(_eq(lhs, S.jacobian_jump(contact, gap, sm)), order="none")))
+            jac.append(Raw(display(eq(lhs, S.jacobian_jump(contact, gap, sm)), order="none")))
         cont = all(j == sp.zeros(2, 1) for j in jumps)
         sec.add(
             "The field jump " + m(sp.Symbol("f_p+") - sp.Symbol("f_p-")) + " on each subset ("
             + ("zero: the field is continuous across the boundaries" if cont else
                "not zero: the damping acts only in contact, so the field jumps by the damping force and "
                "the saltation matrices are not the identity") + "), and the jumps of the Jacobian:",
-            _table(["subset", "boundary", m(sp.Symbol("f_p+") - sp.Symbol("f_p-"))], rows, "lll"),
+            table(["subset", "boundary", m(sp.Symbol("f_p+") - sp.Symbol("f_p-"))], rows, "lll"),
             *jac,
             check=(all(_zero(S.model_saltation(s.name, model=sm) - sp.eye(2)) == _zero(j) for s, j in zip(sm.subsets, jumps)),
-                   "on each subset " + m(_eq(sp.Symbol("S"), sp.Symbol("I"))) + " exactly where the field jump vanishes."),
+                   "on each subset " + m(eq(sp.Symbol("S"), sp.Symbol("I"))) + " exactly where the field jump vanishes."),
         )
     _, _, prod = S.inverse_relation_general()
     if paper:
         sec.add(
             "The reverse crossing has the saltation matrix below (what eq.\\ (17) should state); for "
             "generic two-dimensional fields and a generic linear boundary SymPy simplifies the product "
-            "of the two to the identity, so " + m(_eq(_nc("S_12"), _nc("S_21") ** -1)) + ":",
+            "of the two to the identity, so " + m(eq(_nc("S_12"), _nc("S_21") ** -1)) + ":",
             corr17.derived,
-            _eq(_nc("S_12") * _nc("S_21"), prod),
+            eq(_nc("S_12") * _nc("S_21"), prod),
             check=(prod == sp.eye(2), "the product simplifies to the identity."),
         )
     else:
@@ -672,9 +313,9 @@ def _saltation_section(sm=None) -> Section:
         pairs = []
         for key, val in inv.items():
             a_, b_ = key.split("*")
-            pairs.append(_eq(_nc("S_" + a_[1:]) * _nc("S_" + b_[1:]), val))
+            pairs.append(eq(_nc("S_" + a_[1:]) * _nc("S_" + b_[1:]), val))
         sec.add(
-            "The reverse crossing has " + m(_eq(_nc("S_rev"), _nc("S") ** -1)) + " (for generic "
+            "The reverse crossing has " + m(eq(_nc("S_rev"), _nc("S") ** -1)) + " (for generic "
             "two-dimensional fields and a generic linear boundary SymPy simplifies the product of the "
             "two to the identity); for this model:",
             *pairs,
@@ -689,10 +330,10 @@ def _saltation_section(sm=None) -> Section:
             "Periodic mappings are composed from the tables: after each basic mapping comes the "
             "saltation matrix of its arrival subset. Single-sided impact (eq.\\ (39)) and "
             "double-sided impact (eq.\\ (40), corrected):",
-            _eq(sp.Symbol("P_T"), S.chain_symbol(f39), evaluate=False),
-            _eq(sp.Symbol("P_T"), S.chain_symbol(f41), evaluate=False),
+            eq(sp.Symbol("P_T"), S.chain_symbol(f39), evaluate=False),
+            eq(sp.Symbol("P_T"), S.chain_symbol(f41), evaluate=False),
             check=(not b39 and not b41, "every arrival is the next departure; with all "
-                   + m(_eq(sp.Symbol("S_ij"), sp.Symbol("I"))) + " these are (39) and (41).") if paper else
+                   + m(eq(sp.Symbol("S_ij"), sp.Symbol("I"))) + " these are (39) and (41).") if paper else
             (not b39 and not b41, "every arrival is the next departure; the saltation matrices above "
              "are the factors between the mappings."),
         )
@@ -753,23 +394,23 @@ def _liouville_steps(sec: Section, sm) -> None:
     lemma = G.Inner(hx.T, sp.MatrixSymbol("f_p+", 2, 1)) / G.Inner(hx.T, sp.MatrixSymbol("f_p-", 2, 1))
     sec.add(
         "\\textbf{Liouville's formula with saltation.} The fundamental matrix of the tangent flow "
-        "obeys " + m(_eq(sp.Derivative(_det(Ym), M.t), _tr(Ar) * _det(Ym)))
+        "obeys " + m(eq(sp.Derivative(_det(Ym), M.t), _tr(Ar) * _det(Ym)))
         + " inside region " + m(sp.Symbol("r")) + " and is multiplied by " + m(_det(Si))
         + " at each crossing, so over one period the monodromy matrix has "
-        + m(_eq(_det(sp.Symbol("M")), sp.exp(sp.Integral(_tr(sp.Symbol("A")), (M.t, 0, sp.Symbol("T"))))
+        + m(eq(_det(sp.Symbol("M")), sp.exp(sp.Integral(_tr(sp.Symbol("A")), (M.t, 0, sp.Symbol("T"))))
                 * sp.Product(_det(Si), (sp.Symbol("i"), 1, sp.Symbol("N")))))
         + ". The traces (constant in time) and the time spent in each region:",
-        _table(["region", m(_tr(Ar)), "time in it"], rows, "lll"),
+        table(["region", m(_tr(Ar)), "time in it"], rows, "lll"),
         check=(jac_ok, "where " + m(Ar) + " is constant, "
-               + m(_eq(_det(sp.exp(Ar * tau)), sp.exp(_tr(Ar) * tau)))
+               + m(eq(_det(sp.exp(Ar * tau)), sp.exp(_tr(Ar) * tau)))
                + " holds for the derived matrices (Jacobi's formula)."),
     )
     rows = [[m(M.subset_symbol(s.name)), m(dets[s.name])] for s in sm.subsets]
     sec.add(
         "The determinants of the saltation matrices, and the invariant they give (" + m(taus[sm.regions[0].name])
         + " etc.: the time spent in each region during the period):",
-        _table(["subset", m(_det(sp.Symbol("S")))], rows, "ll"),
-        _eq(sp.log(_det(sp.Symbol("M"))), logdet),
+        table(["subset", m(_det(sp.Symbol("S")))], rows, "ll"),
+        eq(sp.log(_det(sp.Symbol("M"))), logdet),
         check=(lemma_ok, m(_det(sp.Symbol("S"))) + " equals " + m(lemma)
                + " (the matrix determinant lemma, computed without forming " + m(sp.Symbol("S")) + ") on every subset."),
     )
@@ -801,16 +442,16 @@ def _grazing_section(sm=None, model=None) -> Section:
     sec = Section(
         "Grazing",
         "For the time-dependent field the Lie derivative is "
-        + m(_eq(_LF(1), G.Inner(sp.MatrixSymbol("h_x", 1, 2).T, sp.MatrixSymbol("F", 2, 1)) + sp.Symbol("h_t")))
-        + " (with " + m(_eq(sp.Symbol("h_t"), sp.Derivative(sp.Function("h")(M.t), M.t))) + "); a grazing point has "
-        + m(_eq(sp.Symbol("h"), 0)) + ", " + m(_eq(_LF(1), 0)) + ", " + m(sp.Ne(_LF(2), 0))
+        + m(eq(_LF(1), G.Inner(sp.MatrixSymbol("h_x", 1, 2).T, sp.MatrixSymbol("F", 2, 1)) + sp.Symbol("h_t")))
+        + " (with " + m(eq(sp.Symbol("h_t"), sp.Derivative(sp.Function("h")(M.t), M.t))) + "); a grazing point has "
+        + m(eq(sp.Symbol("h"), 0)) + ", " + m(eq(_LF(1), 0)) + ", " + m(sp.Ne(_LF(2), 0))
         + ", and the sign of " + m(_LF(2)) + " tells the side from which the flow touches the "
         "boundary (" + m(sp.StrictGreaterThan(_LF(2), 0)) + ": from " + m(sp.StrictGreaterThan(sp.Symbol("h"), 0)) + ").",
     )
     rows = []
     allq = True
     for g in G.all_grazing_conditions(sm):
-        rows.append([m(M.region_symbol(g.region)), m(_eq(g.h, 0)), m(g.Lh),
+        rows.append([m(M.region_symbol(g.region)), m(eq(g.h, 0)), m(g.Lh),
                      m(sp.Tuple(*g.point)), m(g.L2h_at_point)])
         allq &= _zero(g.L2h_at_point - sm.forcing)
     B0 = sm.boundaries[0]
@@ -819,18 +460,18 @@ def _grazing_section(sm=None, model=None) -> Section:
         "Derived for each boundary and adjacent region (the full " + m(_LF(2))
         + " is the second field component, e.g. in " + m(M.region_symbol(contact0)) + " "
         + m(G.grazing_conditions(B0.name, contact0, sm).L2h) + "):",
-        _table(["field", "boundary", m(_LF(1)), "point", m(_LF(2)) + " there"], rows, "lllll"),
-        check=(allq, "at each grazing point " + m(_eq(_LF(2), sp.Function("q")(M.t))) + " for every adjacent region."),
+        table(["field", "boundary", m(_LF(1)), "point", m(_LF(2)) + " there"], rows, "lllll"),
+        check=(allq, "at each grazing point " + m(eq(_LF(2), sp.Function("q")(M.t))) + " for every adjacent region."),
     )
     phases = G.degenerate_grazing_phases(sm)
     phase = sm.structure.forcing[0].phase if sm.structure.forcing else None
-    values = " or ".join(m(_eq(x1, b.value)) for b in sm.boundaries)
+    values = " or ".join(m(eq(x1, b.value)) for b in sm.boundaries)
     sec.add(
-        "So the grazing conditions (32) read " + values + ", " + m(_eq(x2, 0)) + " and " + m(sp.Ne(sm.forcing, 0))
+        "So the grazing conditions (32) read " + values + ", " + m(eq(x2, 0)) + " and " + m(sp.Ne(sm.forcing, 0))
         + "; " + m(sp.StrictLessThan(sm.forcing, 0)) + " means a touch from below (from "
-        + m(M.region_symbol(gap0)) + " at " + m(_eq(x1, B0.value)) + "). Degenerate grazing "
-        + m(_eq(sm.forcing, 0)) + " occurs for the phases",
-        *(_eq(phase, p) for p in phases),
+        + m(M.region_symbol(gap0)) + " at " + m(eq(x1, B0.value)) + "). Degenerate grazing "
+        + m(eq(sm.forcing, 0)) + " occurs for the phases",
+        *(eq(phase, p) for p in phases),
         check=(
             all(_zero(sm.forcing.subs(phase, p)) for p in phases),
             "each solution substituted into $q$ gives 0; they are real only when "
@@ -840,32 +481,32 @@ def _grazing_section(sm=None, model=None) -> Section:
     sec.add(
         "The second derivative of a boundary function along the flow, derived by differentiating "
         + m(sp.Function("H")(sp.Function("y_1")(M.t), sp.Function("y_2")(M.t))) + " twice with "
-        + m(_eq(sp.Derivative(sp.Function("y")(M.t), M.t), sp.Function("F")(sp.Symbol("y"), M.t))) + " ("
+        + m(eq(sp.Derivative(sp.Function("y")(M.t), M.t), sp.Function("F")(sp.Symbol("y"), M.t))) + " ("
         + m(sp.Symbol("H_x")) + ", " + m(sp.Symbol("H_xx")) + ": gradient and Hessian of " + m(sp.Symbol("H"))
         + "; " + m(sp.Symbol("F_x")) + ", " + m(sp.Symbol("F_t")) + ": partial derivatives of " + m(sp.Symbol("F"))
         + "), is",
-        _eq(sp.Symbol("Hddot"), G.second_derivative_derived()),
+        eq(sp.Symbol("Hddot"), G.second_derivative_derived()),
         check=(G.check_second_derivative() == 0, "the direct chain rule minus this formula simplifies to 0."),
     )
     gc = G.grazing_correction(sm)
     sec.add(
         "\\textbf{Discontinuity map near grazing.} Take a free-flight ($" + tex(M.region_symbol(gap0))
         + "$) orbit with its apex at " + m(sp.Tuple(B0.value + G.d, 0)) + " at time " + m(G.t_g)
-        + ", so that its acceleration there is " + m(_eq(sp.Symbol("a"), gc.acceleration))
-        + ", taken negative. Near the apex (" + m(_eq(M.t, G.t_g + G.s)) + ")",
-        _eq(x1 - B0.value, gc.expansion),
+        + ", so that its acceleration there is " + m(eq(sp.Symbol("a"), gc.acceleration))
+        + ", taken negative. Near the apex (" + m(eq(M.t, G.t_g + G.s)) + ")",
+        eq(x1 - B0.value, gc.expansion),
     )
     sec.add(
-        "It lies in " + m(M.region_symbol(contact0)) + " between the roots " + m(_eq(G.s, gc.exit_times[0]))
-        + " and " + m(_eq(G.s, gc.exit_times[1])) + ", an excursion of duration",
-        _eq(sp.Symbol(r"\Delta s"), gc.excursion_time),
+        "It lies in " + m(M.region_symbol(contact0)) + " between the roots " + m(eq(G.s, gc.exit_times[0]))
+        + " and " + m(eq(G.s, gc.exit_times[1])) + ", an excursion of duration",
+        eq(sp.Symbol(r"\Delta s"), gc.excursion_time),
     )
     sec.add(
         "There the true field differs from the free flight by the extra acceleration "
-        + m(gc.force) + "; with " + m(_eq(G.k_g, sm.stiffness.subs(M.t, G.t_g))) + " frozen over "
+        + m(gc.force) + "; with " + m(eq(G.k_g, sm.stiffness.subs(M.t, G.t_g))) + " frozen over "
         "the short excursion, SymPy integrates the velocity and position corrections:",
-        _eq(sp.Symbol(r"\Delta v"), gc.delta_v),
-        _eq(sp.Symbol(r"\Delta u"), gc.delta_u),
+        eq(sp.Symbol(r"\Delta v"), gc.delta_v),
+        eq(sp.Symbol(r"\Delta u"), gc.delta_u),
         check=(
             _zero(gc.delta_v + G.k_g * 4 * sp.sqrt(2) / 3 * G.d ** sp.Rational(3, 2) / sp.sqrt(-G.a)),
             "the velocity correction is proportional to " + m(G.d ** sp.Rational(3, 2)) + " (the 3/2-type "
@@ -890,10 +531,10 @@ def _grazing_section(sm=None, model=None) -> Section:
     if coef is not None:
         sec.add(
             "For " + who + " ("
-            + ", ".join(m(_eq(s_, sp.Float(v, 4))) for s_, v in pairs)
+            + ", ".join(m(eq(s_, sp.Float(v, 4))) for s_, v in pairs)
             + ") at the time of the most negative " + m(sp.Symbol("q")) + ", "
-            + m(_eq(G.t_g, sp.Float(tg, 6))) + ", the coefficient is "
-            + m(_eq(sp.Symbol(r"\Delta v") / G.d ** sp.Rational(3, 2), sp.Float(coef, 6)))
+            + m(eq(G.t_g, sp.Float(tg, 6))) + ", the coefficient is "
+            + m(eq(sp.Symbol(r"\Delta v") / G.d ** sp.Rational(3, 2), sp.Float(coef, 6)))
             + (". \\texttt{gearsym.numeric.discontinuity.verify\\_discontinuity\\_map} checks the "
                "exponent " + m(sp.Rational(3, 2)) + " and this coefficient against accurate integrations."
                if paper else "."),
@@ -911,9 +552,9 @@ def _sliding_section(sm=None) -> Section:
     sec = Section(
         "Sliding along the boundaries",
         "The Filippov field on a boundary with normal " + m(sp.Symbol("n")) + " is the convex "
-        "combination (25), " + m(_eq(sp.MatrixSymbol("F^0", 2, 1), SL.lam * sp.MatrixSymbol("F^beta", 2, 1)
+        "combination (25), " + m(eq(sp.MatrixSymbol("F^0", 2, 1), SL.lam * sp.MatrixSymbol("F^beta", 2, 1)
                                  + (1 - SL.lam) * sp.MatrixSymbol("F^alpha", 2, 1)))
-        + ", with " + m(SL.lam) + " from " + m(_eq(_nF("F^0"), 0)) + " (eq.\\ (26)); the input field is "
+        + ", with " + m(SL.lam) + " from " + m(eq(_nF("F^0"), 0)) + " (eq.\\ (26)); the input field is "
         + m(sp.Symbol(f"F^({gap0[1:]})")) + ", the output field " + m(sp.Symbol(f"F^({contact0[1:]})"))
         + "".join(" (or " + m(sp.Symbol(f"F^({o[1:]})")) + ")" for o in others) + ".",
     )
@@ -921,7 +562,7 @@ def _sliding_section(sm=None) -> Section:
     for b in sm.boundaries:
         u = SL.unperturbed_sliding(b.name, sm)
         sec.add(
-            "On " + m(_eq(b.h, 0)) + " with " + m(_eq(sp.Symbol("n"), sp.Matrix([1, 0]).T))
+            "On " + m(eq(b.h, 0)) + " with " + m(eq(sp.Symbol("n"), sp.Matrix([1, 0]).T))
             + " the numerator and the denominator of " + m(lam) + " are "
             + m(u.numerator) + " and " + m(u.denominator) + ":",
             check=(u.denominator == 0, "the denominator is identically zero, so $\\lambda$ is undefined: "
@@ -929,32 +570,32 @@ def _sliding_section(sm=None) -> Section:
         )
     p = SL.perturbed_sliding(B0.name, sm)
     sec.add(
-        "On the perturbed boundary " + m(_eq(x1 + SL.delta * x2, B0.value)) + " with "
-        + m(_eq(sp.Symbol("n"), p.normal.T)) + " (eq.\\ (28)):",
-        _eq(_nF(f"F^({gap0[1:]})"), p.nF_alpha),
-        _eq(_nF(f"F^({contact0[1:]})"), p.nF_beta),
-        _eq(lam, p.lam),
+        "On the perturbed boundary " + m(eq(x1 + SL.delta * x2, B0.value)) + " with "
+        + m(eq(sp.Symbol("n"), p.normal.T)) + " (eq.\\ (28)):",
+        eq(_nF(f"F^({gap0[1:]})"), p.nF_alpha),
+        eq(_nF(f"F^({contact0[1:]})"), p.nF_beta),
+        eq(lam, p.lam),
     )
     rest = [SL.perturbed_sliding(b.name, sm) for b in sm.boundaries[1:]]
     last = sm.boundaries[-1]
     sec.add(
         "The convex combination (25) with this " + m(lam) + ", evaluated on the perturbed boundary, and the "
-        "field solved from " + m(_eq(_nF("F^0"), 0)) + " with " + m(_eq(sp.Symbol("F^0_1"), x2))
+        "field solved from " + m(eq(_nF("F^0"), 0)) + " with " + m(eq(sp.Symbol("F^0_1"), x2))
         + " agree:",
-        _eq(sp.Symbol("F^0"), p.F0_convex),
-        _eq(sp.Symbol("F^0"), p.F0),
+        eq(sp.Symbol("F^0"), p.F0_convex),
+        eq(sp.Symbol("F^0"), p.F0),
         check=(_zero(p.F0_convex - p.F0), ("the difference simplifies to zero (also on $x_1 + \\delta x_2 = -1$)."
                if paper else "the difference simplifies to zero (also on "
-               + m(_eq(x1 + SL.delta * x2, last.value)) + ").")
+               + m(eq(x1 + SL.delta * x2, last.value)) + ").")
                if all(_zero(q.F0_convex - p.F0) for q in rest) else last.name + " differs."),
     )
     Y = sp.Matrix([sp.Function("x1")(M.t), sp.Function("x2")(M.t)])
     sec.add("So the sliding dynamics is the linear system (30):",
-            _eq(Y.diff(M.t), sp.MatMul(p.matrix, Y, evaluate=False), evaluate=False))
+            eq(Y.diff(M.t), sp.MatMul(p.matrix, Y, evaluate=False), evaluate=False))
     for sign in (1, -1):
         s = SL.sliding_solutions(sign, sm)
         sec.add(
-            "With " + m(_eq(sp.Function("x1")(0), s.sign)) + ", " + m(_eq(sp.Function("x2")(0), SL.x20))
+            "With " + m(eq(sp.Function("x1")(0), s.sign)) + ", " + m(eq(sp.Function("x2")(0), SL.x20))
             + " \\texttt{sp.dsolve} gives",
             *s.dsolve,
             check=(
@@ -968,9 +609,9 @@ def _sliding_section(sm=None) -> Section:
             check=(
                 s.paper_residual == sp.zeros(2, 1) and not _zero(s.paper_initial[0] - s.sign)
                 and s.paper_on_perturbed_boundary == 0,
-                "it solves (30), but at $t = 0$ it gives " + m(_eq(sp.Function("x1")(0), s.paper_initial[0]))
+                "it solves (30), but at $t = 0$ it gives " + m(eq(sp.Function("x1")(0), s.paper_initial[0]))
                 + ": it is the solution starting on the perturbed boundary, and "
-                + m(_eq(sp.Function("x1")(M.t) + SL.delta * sp.Function("x2")(M.t) - s.sign,
+                + m(eq(sp.Function("x1")(M.t) + SL.delta * sp.Function("x2")(M.t) - s.sign,
                           s.paper_on_perturbed_boundary)) + " along it.",
             ),
         )
@@ -986,26 +627,26 @@ def _corrections_section() -> Section:
     for c in C.corrections():
         head = f"\\subsection*{{Eq.~{c.equation}: {prose(c.title)}}}" if c.equation.startswith("(") else \
             f"\\subsection*{{{c.equation}: {prose(c.title)}}}"
-        parts: list = [_Raw("\\textit{Paper:}")]
+        parts: list = [Raw("\\textit{Paper:}")]
         parts += _objs(c.paper)
         if c.derived is not None:
-            parts.append(_Raw("\\textit{Derived:}"))
+            parts.append(Raw("\\textit{Derived:}"))
             parts += _objs(c.derived)
-        parts.append(_Raw(prose(c.explanation)))
+        parts.append(Raw(prose(c.explanation)))
         check = None if c.passed is None else (c.passed, prose(c.check))
         sec.add(head, *parts, check=check)
         if c.passed is None:
-            sec.steps[-1].math += (_Raw("\\checkline{not checked here: " + prose(c.check) + "}"),)
+            sec.steps[-1].math += (Raw("\\checkline{not checked here: " + prose(c.check) + "}"),)
     return sec
 
 
 def _objs(obj) -> list:
     if isinstance(obj, sp.Tuple) and len(obj) == 2 and all(isinstance(o, sp.Symbol) for o in obj):
-        return [_Raw("\\begin{equation*}\n  " + tex(obj[0]) + " \\longrightarrow " + tex(obj[1]) + "\n\\end{equation*}")]
+        return [Raw("\\begin{equation*}\n  " + tex(obj[0]) + " \\longrightarrow " + tex(obj[1]) + "\n\\end{equation*}")]
     if isinstance(obj, tuple):
         return list(obj)
     if isinstance(obj, str):
-        return [_Raw(prose(obj))]
+        return [Raw(prose(obj))]
     return [obj]
 
 
@@ -1029,10 +670,10 @@ def _model_section(sm, model=None) -> Section:
         dd = de(le * u) if e.damping_when == "contact" else sp.Integer(1)
         lhs += le * (e.damping * dd * le * u.diff(t) + ke * fe(le * u))
         dz = sp.Piecewise((x1 - e.gap_drive, x1 >= e.gap_drive), (x1 + e.gap_back, x1 <= -e.gap_back), (0, True))
-        parts.append(_eq(ke, e.stiffness_expr(st.omega, t)))
-        parts.append(_eq(fe(x1), dz))
+        parts.append(eq(ke, e.stiffness_expr(st.omega, t)))
+        parts.append(eq(fe(x1), dz))
         if e.damping_when == "contact":
-            parts.append(_eq(de(x1), sp.Piecewise((0, (x1 > -e.gap_back) & (x1 < e.gap_drive)), (1, True))))
+            parts.append(eq(de(x1), sp.Piecewise((0, (x1 > -e.gap_back) & (x1 < e.gap_drive)), (1, True))))
     q = sp.Function("q")(t)
     sec = Section(
         "The model",
@@ -1040,17 +681,17 @@ def _model_section(sm, model=None) -> Section:
         + prose(f"`{st.fingerprint}`") + ") describes a clearance-type gear model; its equation of "
         "motion, printed from its SymPy expressions, is",
     )
-    sec.add("", _eq(lhs, q))
+    sec.add("", eq(lhs, q))
     sec.add("with the stiffness, the dead zone of the clearance"
             + (" and the damping switch (the damping acts only in contact)"
                if any(e.damping_when == "contact" for e in st.elements) else "")
-            + " and the right-hand side", *parts, _eq(q, sm.forcing))
+            + " and the right-hand side", *parts, eq(q, sm.forcing))
     rows = []
     vals = dict(zip(st.parameters, model.values)) if model is not None else {}
     for name, sym in zip(st.parameters, st.symbols):
         rows.append([prose(f"`{name}`"), m(sym)] + ([m(sp.Float(vals[name], 6))] if vals else []))
     sec.add("Its parameters" + (" and their values" if vals else "") + ":",
-            _table(["name", "symbol"] + (["value"] if vals else []), rows, "lll" if vals else "ll"))
+            table(["name", "symbol"] + (["value"] if vals else []), rows, "lll" if vals else "ll"))
     # second construction of the fields: the branch of f (and d) substituted into the equation of motion
     ok = True
     for r in sm.regions:
@@ -1066,9 +707,9 @@ def _model_section(sm, model=None) -> Section:
         acc = acc.subs({u.diff(t): x2}).subs({u: x1})
         ok &= _zero(sp.Matrix([x2, acc]) - r.field)
     sec.add(
-        "With " + m(_eq(x1, u)) + ", " + m(_eq(x2, u.diff(t))) + " and the branch of the dead zone in "
+        "With " + m(eq(x1, u)) + ", " + m(eq(x2, u.diff(t))) + " and the branch of the dead zone in "
         "each region, the first-order fields are",
-        *(_eq(sp.Symbol(f"F^({r.index})"), r.field) for r in sm.regions),
+        *(eq(sp.Symbol(f"F^({r.index})"), r.field) for r in sm.regions),
         check=(ok, "each equals the equation of motion above with the region's branch of "
                + m(f(x1)) + (" and " + m(dfun(x1)) if any(e.damping_when == "contact" for e in st.elements) else "")
                + " substituted and solved for " + m(u.diff(t, 2)) + "."),
@@ -1081,23 +722,6 @@ Nat.\ Soc.\ 2018, 3498057) and printed with \texttt{sympy.latex}; nothing is typ
 ``Check'' line reports a symbolic verification that the code performed while writing this file.
 The last section lists the corrections to the paper that these computations found."""
 
-_ABSTRACT_MODEL = r"""Every formula in this document was computed by SymPy from a model object of gearsym (the class
-of clearance-type gear models of He et al.\ (Discrete Dyn.\ Nat.\ Soc.\ 2018, 3498057), eq.\ (2))
-and printed with \texttt{sympy.latex}; nothing is typed by hand. Each ``Check'' line reports a
-symbolic verification that the code performed while writing this file."""
-
-
-def _model_key(model):
-    """(structure, Model or None) of a ``model`` argument, for the cache."""
-    from ..model.convert import as_model
-    from ..model.spec import Model
-    from ..params import GearParams
-
-    if isinstance(model, GearParams):
-        model = as_model(model)
-    return M.resolve(model).structure, (model if isinstance(model, Model) else None)
-
-
 def build_derivation(model=None) -> Derivation:
     """The full derivation of a model (None: the paper's): the paper's has reduction, system,
     saltation, grazing, sliding and corrections; any other model the same structure with its own
@@ -1105,7 +729,7 @@ def build_derivation(model=None) -> Derivation:
 
     ``model``: a Model (its values give the numeric example), a Structure or a SymbolicModel.
     """
-    structure, values_model = _model_key(model)
+    structure, values_model = model_key(model)
     if structure == M.PAPER_SYMBOLIC.structure:
         return _paper_derivation()
     if structure.n > 1:
@@ -1127,6 +751,7 @@ def _paper_derivation() -> Derivation:
             _sliding_section(),
             _corrections_section(),
         ],
+        abstract=_ABSTRACT_PAPER,
     )
 
 
@@ -1134,7 +759,7 @@ def _paper_derivation() -> Derivation:
 def _model_derivation(structure, model) -> Derivation:
     sm = M.resolve(structure)
     return Derivation(
-        f"Model \\texttt{{{_latex_name(structure.name)}}}: a SymPy derivation",
+        f"Model \\texttt{{{latex_name(structure.name)}}}: a SymPy derivation",
         [
             _model_section(sm, model),
             _system_section(sm),
@@ -1142,12 +767,8 @@ def _model_derivation(structure, model) -> Derivation:
             _grazing_section(sm, model),
             _sliding_section(sm),
         ],
-        abstract=_ABSTRACT_MODEL,
+        abstract=ABSTRACT_MODEL,
     )
-
-
-def _latex_name(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9 .,:+-]", lambda mt: "\\" + mt.group(0) if mt.group(0) in "_&%#$" else "", name)
 
 
 def derivation_name(model=None) -> str:
@@ -1178,39 +799,3 @@ def write_latex(out_dir: str | os.PathLike[str], name: str | None = None, model=
     path = Path(out_dir) / (name or derivation_name(model))
     atomic_write(path, build_derivation(model).to_latex().encode("utf-8"))
     return path
-
-
-def latex_engine() -> list[str] | None:
-    """The command used to compile: latexmk -pdf, else pdflatex (run twice), else None."""
-    if shutil.which("latexmk"):
-        return ["latexmk", "-pdf", "-interaction=nonstopmode", "-halt-on-error"]
-    if shutil.which("pdflatex"):
-        return ["pdflatex", "-interaction=nonstopmode", "-halt-on-error"]
-    return None
-
-
-def compile_pdf(tex_path: str | os.PathLike[str]) -> Path | None:
-    """Compile ``tex_path`` to a PDF next to it (in a temporary build folder); None without an engine.
-
-    The PDF replaces any previous one atomically; auxiliary files stay in the temporary folder.
-    Raises RuntimeError with the end of the log when compilation fails.
-    """
-    engine = latex_engine()
-    if engine is None:
-        return None
-    tex_path = Path(tex_path).resolve()
-    with tempfile.TemporaryDirectory(prefix="gearsym-latex-") as build:
-        shutil.copy(tex_path, Path(build) / tex_path.name)
-        runs = 1 if engine[0] == "latexmk" else 2
-        env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1")
-        for _ in range(runs):
-            proc = subprocess.run(
-                [*engine, tex_path.name], cwd=build, capture_output=True, text=True, env=env, timeout=300
-            )
-            if proc.returncode != 0:
-                log = Path(build) / tex_path.with_suffix(".log").name
-                tail = log.read_text(errors="replace")[-3000:] if log.exists() else proc.stdout[-3000:]
-                raise RuntimeError(f"LaTeX failed on {tex_path.name}:\n{tail}")
-        pdf = tex_path.with_suffix(".pdf")
-        atomic_write(pdf, (Path(build) / pdf.name).read_bytes())
-    return pdf

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from gearsym.cli import main
-from gearsym.symbolic.derivation import build_derivation, prose
+from gearsym.symbolic.derivation import build_derivation
+from gearsym.symbolic.document import prose
 
 REPO = Path(__file__).resolve().parents[2]
 COMMITTED = REPO / "derivations" / "gear_pair.tex"

@@ -4,7 +4,8 @@ import os
 
 import pytest
 
-from gearsym.symbolic.derivation import compile_pdf, latex_engine, write_latex
+from gearsym.symbolic.derivation import write_latex
+from gearsym.symbolic.document import compile_pdf, latex_engine
 
 
 def _need_latex(present: bool) -> None:
