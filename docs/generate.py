@@ -6,7 +6,7 @@ Nothing here types a formula, an option or a number: each page is produced from 
   every option of every argument group, its value, default and help);
 * :func:`model_keys` prints ``gearsym.model.toml.SCHEMA`` (every model-file key);
 * :func:`model_page` adds the equations of each shipped ``gearsym/examples/*.toml``, derived by
-  :func:`gearsym.model.clearance.symbolic_model` and printed with ``sympy.latex``;
+  :func:`gearsym.symbolic.regions.symbolic_model` and printed with ``sympy.latex``;
 * :func:`theory_page` converts :func:`gearsym.symbolic.derivation.build_derivation` (the same
   sections and SymPy objects as ``derivations/gear_pair.tex``) to Markdown with MathJax maths;
 * :func:`gallery_page` lists ``reports/figures/*.png`` with the command that made each one (the
@@ -249,8 +249,8 @@ def model_equations(model) -> str:
     """The equations of a :class:`gearsym.model.Model`, derived by ``symbolic_model`` (LaTeX)."""
     import sympy as sp
 
-    from gearsym.model.clearance import symbolic_model, subset_symbol, region_symbol
-    from gearsym.model.invariants import liouville, saltation_matrix
+    from gearsym.symbolic.regions import symbolic_model, subset_symbol, region_symbol
+    from gearsym.symbolic.liouville import liouville, saltation_matrix
 
     st = model.structure
     if st.n > 1:
@@ -285,8 +285,8 @@ def _model_equations_nd(model) -> str:
     products of the elements' branches, printed in the derivation (``gearsym derive --config``)."""
     import sympy as sp
 
-    from gearsym.model.clearance import symbolic_model
-    from gearsym.model.invariants import liouville
+    from gearsym.symbolic.regions import symbolic_model
+    from gearsym.symbolic.liouville import liouville
     from gearsym.symbolic.nd import crossings
 
     st = model.structure
@@ -339,7 +339,7 @@ def examples_section() -> str:
             continue
         model = model_from_table(table, where=f"{rel} [model]")
         out += [f"`gearsym orbit --config {rel}` runs it. Its parameters (in the model's order) and "
-                "equations, derived from the file by `gearsym.model.clearance.symbolic_model`:", "",
+                "equations, derived from the file by `gearsym.symbolic.regions.symbolic_model`:", "",
                 "| parameter | value |", "| --- | --- |"]
         out += [f"| `{k}` | {v:.12g} |" for k, v in model.as_dict().items()]
         out += ["", model_equations(model)]
@@ -533,10 +533,10 @@ def derivation_markdown(doc=None, heading: str = "##") -> str:
 
 
 def invariants_markdown() -> str:
-    """tr A_r and det S of every shipped example, from :func:`gearsym.model.invariants.liouville`."""
+    """tr A_r and det S of every shipped example, from :func:`gearsym.symbolic.liouville.liouville`."""
     from gearsym.model import paper_model
-    from gearsym.model.clearance import region_symbol, subset_symbol, symbolic_model
-    from gearsym.model.invariants import liouville
+    from gearsym.symbolic.regions import region_symbol, subset_symbol, symbolic_model
+    from gearsym.symbolic.liouville import liouville
     from gearsym.model.toml import model_from_table
 
     models = [("`gearsym.model.paper_model()`", paper_model())]
@@ -569,9 +569,9 @@ def theory_page() -> str:
         "The tangent dynamics jumps by the saltation matrix at every crossing, so the determinant of the "
         "monodromy matrix is $\\det M = \\exp\\left(\\int_0^{nT} \\operatorname{tr} A_{r(t)}\\,dt\\right)"
         "\\prod_i \\det S_i$ (Liouville's formula with jumps). The two factors, derived for each model by "
-        "`gearsym.model.invariants.liouville`:", "",
+        "`gearsym.symbolic.liouville.liouville`:", "",
         invariants_markdown(),
-        _module_doc("gearsym.model.invariants"),
+        _module_doc("gearsym.symbolic.liouville"),
         _module_doc("gearsym.numeric.maps.orbits"),
         _module_doc("gearsym.numeric.maps.lyapunov"),
         "## Continuation and its events", "",

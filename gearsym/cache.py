@@ -18,7 +18,7 @@ It is created user-only (mode 0700).  Its parts:
 
 * ``numba/`` -- numba's compiled kernels (numba's own index and files; an explicit
   ``$NUMBA_CACHE_DIR`` of the user's wins over it);
-* ``models/`` -- compiled models (:mod:`gearsym.model.stored`: generated source, tables and the
+* ``models/`` -- compiled models (:mod:`gearsym.store`: generated source, tables and the
   structure-level results of a model, JSON with a checksum, user-only files), so that a command
   on a model derived before needs no SymPy.
 

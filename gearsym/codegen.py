@@ -25,10 +25,12 @@ continuous field (the paper's) and gives the saltation matrices otherwise.  Gene
 ``cse=True`` (common subexpressions once).  ``table_parameters`` are the indices of the
 parameters A depends on (with omega): the propagator tables depend on those alone.
 
-A structure restored from the on-disk store (:mod:`gearsym.model.stored`) is compiled from the
-generated source the store holds (:func:`compiled_payload` writes it, the same text
-:func:`sympy.lambdify` generated, run in the same namespace), with no SymPy; what only SymPy can
-give (the symbolic tables, the mpmath fields) is derived on first access.
+The input is a model's symbolic tables (:class:`~gearsym.symbolic.regions.SymbolicModel`,
+:func:`generate`); :func:`compile_model` derives them from a structure.  A structure restored from
+the on-disk store of compiled models (:mod:`gearsym.store`) carries its own restorer (the
+structure's ``_restore``, put there by the store), which builds the compiled model from the
+generated source the entry holds, with no SymPy: this module never imports the store, the model
+forms or the paper's symbols.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ from .model.spec import Structure
 if TYPE_CHECKING:
     import sympy as sp
 
-    from .model.clearance import SymbolicModel
+    from .symbolic.regions import SymbolicModel
 
 
 def basis(omega: sp.Expr, t: sp.Symbol, H: int) -> tuple[sp.Expr, ...]:
@@ -57,8 +59,8 @@ def basis(omega: sp.Expr, t: sp.Symbol, H: int) -> tuple[sp.Expr, ...]:
     return tuple(out)
 
 
-def harmonic_split(expr: sp.Expr, omega: sp.Expr | None = None, t: sp.Symbol | None = None,
-                   H: int = 1, simplify: bool = True) -> tuple[sp.Expr, ...]:
+def harmonic_split(expr: sp.Expr, omega: sp.Expr, t: sp.Symbol, H: int = 1,
+                   simplify: bool = True) -> tuple[sp.Expr, ...]:
     """Coefficients (c_0, c_1, s_1, .., c_H, s_H) of ``expr`` over :func:`basis`.
 
     Every ``cos(m omega t + beta)`` and ``sin(m omega t + beta)`` with integer ``1 <= m <= H`` is
@@ -68,16 +70,13 @@ def harmonic_split(expr: sp.Expr, omega: sp.Expr | None = None, t: sp.Symbol | N
     check is by expansion first (what the 3^E regions of an n-coordinate model need: simplify
     costs seconds per entry there).
 
-    >>> from gearsym.symbolic import model as M
-    >>> harmonic_split(M.forcing)
-    (f_av, f_e*omega**2*cos(phi), -f_e*omega**2*sin(phi))
+    >>> import sympy as sp
+    >>> a, b, w, t, phi = sp.symbols("a b omega t phi")
+    >>> harmonic_split(a + b * w**2 * sp.cos(w * t + phi), w, t)
+    (a, b*omega**2*cos(phi), -b*omega**2*sin(phi))
     """
     import sympy as sp
 
-    if omega is None or t is None:
-        from .symbolic import model as M
-
-        omega, t = M.omega, M.t
     if not simplify and not sp.sympify(expr).has(t):
         # free of time: the constant term alone (most entries of a 3^E-region model)
         return (sp.expand(expr),) + (sp.Integer(0),) * (2 * H)
@@ -226,7 +225,7 @@ class CompiledModel:
 
         Region ``r`` of an n > 1 model has the branch ``(r // 3^(E-1-e)) % 3`` of element e
         (0 ``+`` contact on the drive side, 1 ``0`` in the gap, 2 ``-`` back side), the order of
-        :func:`gearsym.model.clearance.symbolic_model`'s product regions.
+        :func:`gearsym.symbolic.regions.symbolic_model`'s product regions.
         """
         L, G = self.geometry_values(*self.values(params))
         return (np.asarray(L, dtype=float).reshape(len(self.structure.element_names), -1),
@@ -306,22 +305,28 @@ def compile_model(structure: Structure) -> CompiledModel:
     hit = _CACHE.get(structure.fingerprint)
     if hit is not None:
         return hit
-    stored = structure.__dict__.get("_stored")
-    if stored is not None:
-        cm = _from_payload(structure, stored["compiled"])
+    restored = structure.__dict__.get("_restore")
+    if restored is not None:  # from the store: the entry's generated source, no SymPy
+        cm = restored.compiled(structure)
     else:
-        cm = _derive(structure)
+        cm = derive(structure)
     _CACHE[structure.fingerprint] = cm
     return cm
 
 
-def _derive(structure: Structure) -> CompiledModel:
-    """Generate the :class:`CompiledModel` of a structure with SymPy (module docstring)."""
+def derive(structure: Structure) -> CompiledModel:
+    """The :class:`CompiledModel` of a structure's symbolic tables, derived with SymPy."""
+    from .symbolic.regions import symbolic_model
+
+    return generate(symbolic_model(structure))
+
+
+def generate(sm: SymbolicModel) -> CompiledModel:
+    """Generate the :class:`CompiledModel` of a model's symbolic tables with SymPy (module
+    docstring): the symbolic model in, the callables out."""
     import sympy as sp
 
-    from .model.clearance import symbolic_model
-
-    sm = symbolic_model(structure)
+    structure = sm.structure
     H = structure.harmonics
     P = structure.symbols
     names = ", ".join(structure.parameters)
@@ -369,97 +374,6 @@ def _derive(structure: Structure) -> CompiledModel:
                          bvals, tp, order, A, W, geom)
 
 
-#: Most regions whose fields and Jacobians an entry of the store holds (3^E regions grow fast;
-#: beyond this the fields are derived on first use, as they are without a store).
-STORED_REGIONS = 27
-
-
-def compiled_payload(cm: CompiledModel, values: tuple[float, ...]) -> dict | None:
-    """The part of a store entry (:mod:`gearsym.model.stored`) that restores ``cm`` without SymPy:
-    the generated source of each numeric function, the argument order and table parameters.
-
-    Each function is checked: restored from its source it gives the same bits as ``cm``'s at
-    ``values`` (and the fields at a sample state); None when one does not (nothing is stored).
-    """
-    from .model.stored import generated_source, same_function
-
-    out = {"harmonics": cm.harmonics, "arg_order": cm.arg_order,
-           "table_parameters": list(cm.table_parameters)}
-    for name in ("coefficients", "jump_coefficients", "boundary_values", "geometry_values"):
-        fn = getattr(cm, name)
-        rec = generated_source(fn)
-        if not same_function(fn, rec, values):
-            return None
-        out[name] = rec
-    state = tuple(0.1 * (k + 1) for k in range(cm.dimension))
-    for kind in ("fields", "jacobians"):
-        recs = []
-        if cm.regions <= STORED_REGIONS:
-            for fn in getattr(cm, kind):
-                rec = generated_source(fn)
-                if not same_function(fn, rec, (0.3, *state, *values)):
-                    return None
-                recs.append(rec)
-        out[kind] = recs
-    return out
-
-
-def _restored(records: list, derived: Callable[[], tuple], label: str, count: int) -> _Generated:
-    """Per-region functions of a restored compiled model: from the entry's source when it holds
-    them, else (or for the mpmath fields) from the SymPy derivation, on first access."""
-    from .model.stored import function_from_source
-
-    def gen(label: str, i: int) -> Callable:
-        if i < len(records):
-            return function_from_source(records[i], f"{label}[{i}]")
-        return derived()[i]
-
-    return _Generated(gen, label, range(count))
-
-
-def _derived(structure: Structure) -> CompiledModel:
-    """The compiled model of ``structure`` derived with SymPy (what a restored one falls back on)."""
-    hit = _DERIVED.get(structure.fingerprint)
-    if hit is None:
-        hit = _DERIVED[structure.fingerprint] = _derive(structure)
-    return hit
-
-
-_DERIVED: dict[str, CompiledModel] = {}
-
-
-def _from_payload(structure: Structure, data: dict) -> CompiledModel:
-    """A :class:`CompiledModel` from a store entry (no SymPy until a symbolic part is read)."""
-    from .model.stored import Deferred, SymbolicView, function_from_source
-
-    name = structure.name
-    fn = lambda k: function_from_source(data[k], f"{name}.{k}")  # noqa: E731
-    view = SymbolicView(structure.__dict__["_stored"]["symbolic"], structure)
-    R = len(view.regions)
-    real = Deferred(lambda: _derived(structure))
-    fields = _restored(data["fields"], lambda: real.fields, f"{name}.fields", R)
-    jacs = _restored(data["jacobians"], lambda: real.jacobians, f"{name}.jacobians", R)
-    mps = _restored([], lambda: real.mp_fields, f"{name}.mp_fields", R)
-    return CompiledModel(structure, view, int(data["harmonics"]), fields, jacs, mps,
-                         fn("coefficients"), fn("jump_coefficients"), fn("boundary_values"),
-                         tuple(data["table_parameters"]), data["arg_order"],
-                         Deferred(lambda: real.A_symbolic), Deferred(lambda: real.W_symbolic),
-                         fn("geometry_values"))
-
-
 def compiled(params) -> CompiledModel:
     """The :class:`CompiledModel` of a params-like object's structure."""
     return compile_model(as_model(params).structure)
-
-
-def numeric_system() -> CompiledModel:
-    """The compiled paper model (eq. (7)-(8)).
-
-    >>> ns = numeric_system()
-    >>> from gearsym import GearParams
-    >>> ns.field(1, 0.0, (0.0, 0.0), GearParams(f_av=0.1, f_e=0.0)).tolist()
-    [0.0, 0.1]
-    """
-    from .model.gear import gear_structure
-
-    return compile_model(gear_structure())

@@ -22,7 +22,7 @@ offset branches     side   direction
 (for the paper's gear pair the codes of its subsets dD12, dD21, dD23, dD32).  The n-D kernel
 records these codes; the one-coordinate kernel records interval codes (2 b downward through
 the b-th boundary from the top, 2 b + 1 upward), which
-:attr:`gearsym.model.clearance.BoundarySubset.element_code` translates.  The visited-branch
+:attr:`gearsym.symbolic.regions.BoundarySubset.element_code` translates.  The visited-branch
 bit of element e in branch b is ``BRANCH_BITS e + b``.
 
 The independent references (``numeric/reference``) import these constants, and nothing else of

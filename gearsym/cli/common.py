@@ -285,7 +285,7 @@ def _model_table(path: str, data: dict[str, Any]) -> Model | None:
         raise InputError(f"config {path!r}: model = {table!r} must be a table ([model] with its keys)")
     if set(table) <= set(PARAM_NAMES) and not any(isinstance(v, (list, dict)) for v in table.values()):
         return None
-    from ..model.stored import model_from_table  # the store's: no SymPy for a model seen before
+    from ..store import model_from_table  # the store's: no SymPy for a model seen before
 
     return model_from_table(table, where=f"config {path!r} [model]")
 

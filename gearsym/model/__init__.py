@@ -6,7 +6,7 @@ harmonics, asymmetric backlash and contact damping; ``load_model`` reads a model
 shorthand) or a Model into a Model.
 
 The names are loaded on first use (PEP 562): the model forms and their derivations import SymPy,
-which a model restored from the store of compiled models (:mod:`gearsym.model.stored`) never needs.
+which a model restored from the store of compiled models (:mod:`gearsym.store`) never needs.
 """
 
 from __future__ import annotations
@@ -15,8 +15,6 @@ import importlib
 
 #: public name -> the module of this package that defines it
 _NAMES = {
-    "SymbolicModel": "clearance",
-    "symbolic_model": "clearance",
     "gear_model": "gear",
     "gear_structure": "gear",
     "paper_model": "gear",

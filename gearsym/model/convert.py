@@ -2,11 +2,36 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 from ..errors import InputError
 from ..params import GearParams
 from .spec import Model
+
+
+#: Where a GearParams' structure comes from: the store of compiled models (:mod:`gearsym.store`)
+#: gives its ``paper_structure`` (no SymPy once it was derived) when it is imported; until then
+#: the paper's structure is derived here (:func:`gearsym.model.gear.gear_structure`).
+_PAPER_STRUCTURE: list[Callable[[], Any]] = []
+
+
+def set_paper_structure(source: Callable[[], Any]) -> None:
+    """Register the function that gives the paper's structure (the store's: this layer must not
+    import the store, which sits above the code generation)."""
+    _PAPER_STRUCTURE[:] = [source]
+
+
+def paper_structure() -> Any:
+    """The paper's structure: from the registered source (the store), else derived.
+
+    >>> paper_structure().parameters
+    ('xi', 'k1', 'omega', 'f_e', 'f_av', 'phi')
+    """
+    if _PAPER_STRUCTURE:
+        return _PAPER_STRUCTURE[0]()
+    from .gear import gear_structure
+
+    return gear_structure()
 
 
 def as_model(params: Any) -> Model:
@@ -33,8 +58,6 @@ def model_values(params: Any) -> tuple[Any, tuple[float, ...]]:
     if isinstance(params, Model):
         return params.structure, params.values
     if isinstance(params, GearParams):
-        from .stored import paper_structure  # the store's: no SymPy once it was derived
-
         return paper_structure(), (params.xi, params.k1, params.omega, params.f_e, params.f_av,
                                   params.phi)
     raise InputError(f"params must be a GearParams or a Model, got {type(params).__name__}")

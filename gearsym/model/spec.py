@@ -18,7 +18,7 @@ numeric validation, no SymPy work.  The structure's :attr:`Structure.fingerprint
 canonical text form) keys the code-generation cache, the propagator tables and sweep checkpoints.
 
 SymPy is imported only where a structure is built or its expressions are read: a structure
-restored from the on-disk store of compiled models (:mod:`gearsym.model.stored`) carries its
+restored from the on-disk store of compiled models (:mod:`gearsym.store`) carries its
 names, fingerprint and numeric checks as data and derives its SymPy parts on first access.
 """
 
@@ -155,7 +155,7 @@ class Structure:
         return hash(self.fingerprint)
 
     def __getattr__(self, name: str) -> Any:
-        # only for a structure restored from the store (gearsym.model.stored): its SymPy parts
+        # only for a structure restored from the store (gearsym.store): its SymPy parts
         # are derived again, by the builder that made it, on first access
         d = object.__getattribute__(self, "__dict__")
         if name in SYMPY_PARTS and "_rebuild" in d:
@@ -203,11 +203,9 @@ class Structure:
 
     @cached_property
     def _numeric(self) -> "_NumericChecks":
-        stored = self.__dict__.get("_stored")
-        if stored is not None:  # restored from the store: the checks' generated code, no SymPy
-            from .stored import numeric_checks
-
-            return numeric_checks(stored)
+        restored = self.__dict__.get("_restore")
+        if restored is not None:  # restored from the store: the checks' generated code, no SymPy
+            return restored.numeric_checks()
         return _NumericChecks(self)
 
 
@@ -492,60 +490,3 @@ def _named(s: Structure, values: tuple[float, ...], expr: sp.Expr, value: float,
     shown = f"{value:g}" if sp.sympify(expr).is_number else f"{expr} = {value:g}"
     read = _reads(s, values, expr)
     return f"element {element!r}: the {quantity} {shown} {rule}" + (f" ({read})" if read else "")
-
-
-def rate_scale(model: Model) -> float:
-    """The fastest rate of the model: max(1, H omega, sqrt(k_max / m), c_max / m) (n = 1).
-
-    k_max bounds the restoring stiffness (K + sum_e l_e^2 (s_0 + sum_m |s_m|)), c_max the damping
-    (C + sum_e l_e^2 c_e), m the mass; the propagator's step is chosen as a fraction of 1 / rate.
-    For n > 1 the stiffness and damping bounds are divided by the smallest eigenvalue of M.
-
-    >>> from gearsym.model import paper_model
-    >>> round(rate_scale(paper_model()), 12) == round((1 + 0.06) ** 0.5, 12)
-    True
-    """
-    s = model.structure
-    chk = s._numeric
-    v = model.values
-    Mm = np.atleast_2d(np.asarray(chk.mass(*v), dtype=float))
-    Km = np.atleast_2d(np.asarray(chk.stiffness(*v), dtype=float))
-    Cm = np.atleast_2d(np.asarray(chk.damping(*v), dtype=float))
-    kmax = float(np.abs(Km).sum(axis=1).max()) if Km.size else 0.0
-    cmax = float(np.abs(Cm).sum(axis=1).max()) if Cm.size else 0.0
-    for (dirf, _bp, _bm, s0, harm, cf) in chk.elements:
-        d = np.asarray(dirf(*v), dtype=float)
-        l2 = float(d @ d)
-        kmax += l2 * (float(s0(*v)) + sum(abs(float(a(*v))) for _, a, _ in harm))
-        cmax += l2 * float(cf(*v))
-    mmin = float(np.linalg.eigvalsh(Mm).min())
-    omega = model.omega
-    if s.n > 1:
-        return max(1.0, s.harmonics * omega, _spectral_rate(model))
-    return max(1.0, s.harmonics * omega, math.sqrt(kmax / mmin), cmax / mmin)
-
-
-def _spectral_rate(model: Model, samples: int = 48) -> float:
-    """Largest modulus of an eigenvalue of any region's frozen-time A_r(t) over one period.
-
-    For one coordinate this is the bound :func:`rate_scale` writes in closed form
-    (sqrt(k / m) underdamped, up to c / m overdamped); for n coordinates the row-sum bound on
-    K over-estimates the fastest mode (for the bearing model 3.3 against 1.9), which would cost
-    that factor in steps.  The times sample the period at ``samples`` points and at the extremes
-    of every harmonic (a harmonic's coefficient then takes its largest modulus).
-    """
-    from ..codegen import compiled
-
-    A, _ = compiled(model).tables(model)
-    Q = A.shape[1]
-    H = (Q - 1) // 2
-    w = model.omega
-    ts = np.linspace(0.0, 2.0 * math.pi / w, samples, endpoint=False)
-    rho = 0.0
-    for t in ts:
-        beta = [1.0]
-        for m in range(1, H + 1):
-            beta += [math.cos(m * w * t), math.sin(m * w * t)]
-        At = np.einsum("q,rqab->rab", np.asarray(beta), A)
-        rho = max(rho, float(np.abs(np.linalg.eigvals(At)).max()))
-    return rho

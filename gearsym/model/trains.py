@@ -66,10 +66,10 @@ from functools import lru_cache
 import sympy as sp
 
 from ..errors import InputError
-from .clearance import state_symbols
-from .clearance import t as _t
 from .gear import F_AV, F_E, K1, OMEGA, PHI, XI
 from .spec import Element, Forcing, Harmonic, Model, Structure
+from .symbols import state_symbols
+from .symbols import t as _t
 
 t = _t
 tau = sp.Symbol("tau", real=True)

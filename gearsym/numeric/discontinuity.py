@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..codegen import numeric_system
+from ..store import numeric_system
 from ..errors import InputError
 from ..params import PAPER, GearParams
 

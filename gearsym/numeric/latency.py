@@ -3,7 +3,7 @@
 Each row is one command line run as a fresh interpreter (``python -m gearsym ...``, the gearsym of
 this process), timed by wall clock, best of ``repeats``, in three states of the caches:
 
-* *warm*: both caches filled (the store of compiled models, :mod:`gearsym.model.stored`, and
+* *warm*: both caches filled (the store of compiled models, :mod:`gearsym.store`, and
   numba's compiled kernels) -- what every run after the first costs;
 * *cold*: an empty gearsym cache with a warm numba cache (a new model: the SymPy derivation);
 * *first run*: both empty, as after an install (numba compiles, SymPy derives); measured once

@@ -337,7 +337,7 @@ def compute_basins(S: Settings) -> dict:
 
 def compute_checks(S: Settings, mappings: dict) -> dict:
     """Saltation S_ij at the crossings, the 3/2 law of grazing, the sliding system (30)-(31)."""
-    from ..codegen import numeric_system
+    from ..store import numeric_system
 
     ns = numeric_system()
     out = {}
@@ -380,7 +380,7 @@ def _three_halves() -> dict:
     """
     from scipy.integrate import solve_ivp
 
-    from ..codegen import numeric_system
+    from ..store import numeric_system
 
     ns = numeric_system()
     p = PAPER.with_(f_av=0.075)

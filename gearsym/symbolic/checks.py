@@ -115,7 +115,7 @@ CHECKS = (
 def check_model_fields(model) -> tuple[bool, str]:
     """Every region's field equals the equation of motion with that region's branch substituted.
 
-    A second construction, sharing nothing with :mod:`gearsym.model.clearance` but the structure:
+    A second construction, sharing nothing with :mod:`gearsym.symbolic.regions` but the structure:
     the dead zone and the damping switch are written as Piecewise functions of u, evaluated at a
     point strictly inside each region, and the result is compared with the region's field.
     """
@@ -156,7 +156,7 @@ def check_model_fields(model) -> tuple[bool, str]:
 def check_model_saltation(model) -> tuple[bool, str]:
     """S of every subset: S f- = f+, S = I on the boundary's tangent, det S by the determinant lemma,
     S_rev S = I; S = I exactly where the field is continuous."""
-    from ..model.invariants import liouville
+    from ..symbolic.liouville import liouville
 
     sm = M.resolve(model)
     L = liouville(sm.structure)

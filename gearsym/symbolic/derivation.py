@@ -349,13 +349,13 @@ def liouville_invariant(model=None) -> tuple[sp.Expr, dict[str, sp.Symbol], tupl
     constant in time, so ``log det M = sum_r tr(A_r) tau_r + sum_i log det S_i`` with ``tau_r``
     the time the orbit spends in region r during the period (symbols ``tau_D1 ..``).  Returns
     ``(log det M, {region: tau symbol}, tr A_r per region, det S per subset)``; tr A_r and det S
-    are :func:`gearsym.model.invariants.liouville`'s.
+    are :func:`gearsym.symbolic.liouville.liouville`'s.
 
     >>> from gearsym.model import gear_model
     >>> liouville_invariant(gear_model(damping="contact"))[0]
     -2*xi*(tau_D1 + tau_D3)
     """
-    from ..model.invariants import liouville
+    from ..symbolic.liouville import liouville
 
     sm = M.resolve(model)
     L = liouville(sm.structure)

@@ -19,7 +19,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from ..model.clearance import _LABEL, _TRANSITIONS, symbolic_model
+from .regions import BRANCH_LETTER, TRANSITIONS, symbolic_model
 from . import nd as N
 from .document import ABSTRACT_MODEL, Derivation, Raw, Section, align, display, eq, latex_name, m, model_key, prose, table
 
@@ -147,7 +147,7 @@ def _regions_section(structure) -> Section:
                               ("0", sp.And(sp.Le(-e.gap_back, d), sp.Le(d, e.gap_drive)), sp.Integer(0)),
                               ("-", sp.StrictLessThan(d, -e.gap_back), d + e.gap_back)):
             damped = e.damping != 0 and (e.damping_when == "always" or lab != "0")
-            rows.append([prose(f"`{e.name}`"), _LABEL[lab], m(cond), m(br), "yes" if damped else "no"])
+            rows.append([prose(f"`{e.name}`"), BRANCH_LETTER[lab], m(cond), m(br), "yes" if damped else "no"])
     sec.add("The branches of every element, its dead zone " + m(sp.Function("g_e")(_delta_e)) + " on each, and whether "
             "its damping acts there (" + m(eq(_F_e, _c_e * _delta_e.diff(_t) + sp.Function("k_e")(_t) * sp.Function("g_e")(_delta_e)))
             + " with " + m(_c_e) + " and " + m(sp.Function("k_e")(_t)) + " of the element table):",
@@ -195,7 +195,7 @@ def _crossing_section(structure) -> Section:
     rows = []
     for c in cs:
         rows.append([str(c.code), prose(f"`{c.name}`"), prose(f"`{structure.elements[c.element].name}`"),
-                     _LABEL[c.before] + " $\\to$ " + _LABEL[c.after], m(eq(c.h, 0)),
+                     BRANCH_LETTER[c.before] + " $\\to$ " + BRANCH_LETTER[c.after], m(eq(c.h, 0)),
                      m(sp.Matrix(c.jump).T) if c.jump != sp.zeros(dim, 1) else "0",
                      "I" if c.S == sp.eye(dim) else "shear", m(c.det)])
     sec.add("Every crossing; " + m(sp.Symbol("f+") - sp.Symbol("f-")) + " is evaluated on the boundary, "

@@ -9,8 +9,8 @@ with ``g_1 = x1 - 1`` (D1, u > 1), ``g_2 = 0`` (D2, |u| < 1), ``g_3 = x1 + 1`` (
 the branches of the dead zone f(u) of eq. (8).  Every field is linear in the state,
 ``F^(r) = A_r(t) x + b_r(t)``; the numeric propagator engine is built on that split.
 
-Nothing here is typed by hand any more: every table is the :class:`~gearsym.model.SymbolicModel`
-that :func:`gearsym.model.symbolic_model` derives from the paper's model object
+Nothing here is typed by hand any more: every table is the :class:`~gearsym.symbolic.regions.SymbolicModel`
+that :func:`gearsym.symbolic.regions.symbolic_model` derives from the paper's model object
 (:func:`gearsym.model.paper_model`); this module names its parts the way the paper does, for the
 derivation and the checks.  Any other model's tables come from ``symbolic_model(model.structure)``;
 :func:`resolve` is the one place where the symbolic modules turn a ``model`` argument (None for the
@@ -21,14 +21,14 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..model.clearance import BasicMapping as BasicMapping
-from ..model.clearance import Boundary as Boundary
-from ..model.clearance import BoundarySubset as BoundarySubset
-from ..model.clearance import Region as Region
-from ..model.clearance import region_symbol as region_symbol
-from ..model.clearance import subset_symbol as subset_symbol
-from ..model.clearance import SymbolicModel
-from ..model.clearance import symbolic_model
+from .regions import BasicMapping as BasicMapping
+from .regions import Boundary as Boundary
+from .regions import BoundarySubset as BoundarySubset
+from .regions import Region as Region
+from .regions import region_symbol as region_symbol
+from .regions import subset_symbol as subset_symbol
+from .regions import SymbolicModel
+from .regions import symbolic_model
 from ..model.gear import F_AV as f_av
 from ..model.gear import F_E as f_e
 from ..model.gear import K1 as k1
@@ -52,7 +52,7 @@ forcing = PAPER_SYMBOLIC.forcing
 
 
 def resolve(model=None) -> "SymbolicModel":
-    """The :class:`~gearsym.model.SymbolicModel` of ``model``; None means the paper's model.
+    """The :class:`~gearsym.symbolic.regions.SymbolicModel` of ``model``; None means the paper's model.
 
     Accepts a SymbolicModel (returned as is), a :class:`~gearsym.model.Structure`, a
     :class:`~gearsym.model.Model` or a :class:`~gearsym.params.GearParams`.
@@ -124,7 +124,7 @@ BOUNDARY_SUBSETS: tuple[BoundarySubset, ...] = PAPER_SYMBOLIC.subsets
 SUBSET_BY_NAME = {s.name: s for s in BOUNDARY_SUBSETS}
 SUBSET_BY_CODE = {s.code: s for s in BOUNDARY_SUBSETS}
 
-#: The six basic mappings (eq. (12), P2 corrected; see gearsym.model.clearance.PAPER_MAPPINGS).
+#: The six basic mappings (eq. (12), P2 corrected; see gearsym.symbolic.regions.PAPER_MAPPINGS).
 BASIC_MAPPINGS: tuple[BasicMapping, ...] = PAPER_SYMBOLIC.mappings
 MAPPING_BY_ENDS = {(m.departure, m.arrival): m for m in BASIC_MAPPINGS}
 

@@ -30,7 +30,7 @@ from itertools import product
 import sympy as sp
 
 from ..labels import BRANCH_LABELS, BRANCH_LETTERS, CODES_PER_ELEMENT
-from ..model.clearance import _TRANSITIONS, symbolic_model
+from .regions import TRANSITIONS, symbolic_model
 from ..model.spec import Structure
 
 delta = sp.Symbol("delta", positive=True)
@@ -109,13 +109,13 @@ def crossings(structure: Structure) -> tuple[Crossing, ...]:
     >>> len(cs), all(c.S == sp.eye(4) for c in cs)
     (8, True)
     """
-    from ..model.invariants import saltation_formula
+    from .crossing import saltation_formula
 
     sm, x, n, E, by = _tables(structure)
     out = []
     for e, el in enumerate(structure.elements):
         d, dd = deflection(structure, e, x)
-        for before, after, off in _TRANSITIONS:
+        for before, after, off in TRANSITIONS:
             value = el.gap_drive if "+" in (before, after) else -el.gap_back
             sub = on_boundary(structure, e, value, x)
             jumps = []

@@ -26,8 +26,8 @@ from functools import lru_cache
 
 import sympy as sp
 
-from ..model.invariants import saltation_formula
-from ..model.invariants import saltation_matrix as saltation_on_boundary
+from .crossing import boundary_saltation as saltation_on_boundary
+from .crossing import saltation_formula
 from . import model as M
 
 
@@ -51,8 +51,8 @@ def model_saltation(subset: str, evaluate_on_boundary: bool = True, model=None) 
     """S_ij of a model for the crossing of subset ``dD_ij`` (from D_i into D_j), eq. (37).
 
     The boundary is that of the subset, ``f-`` the field of D_i and ``f+`` that of D_j (from the
-    model's :class:`~gearsym.model.SymbolicModel`); on the boundary the matrix is
-    :func:`gearsym.model.invariants.saltation_matrix`.  For the paper's model every S is I; with
+    model's :class:`~gearsym.symbolic.regions.SymbolicModel`); on the boundary the matrix is
+    :func:`gearsym.symbolic.crossing.boundary_saltation`.  For the paper's model every S is I; with
     damping only in contact (``damping = "contact"``) the field jumps by ``(0, -+c u')`` and S is
     the shear ``[[1, 0], [-c, 1]]`` entering contact, ``[[1, 0], [c, 1]]`` leaving it.
 

@@ -16,7 +16,8 @@ import sympy as sp
 
 from gearsym import GearParams, InputError
 from gearsym.codegen import compiled
-from gearsym.model import as_model, gear_model, paper_model, rectangular_wave, symbolic_model
+from gearsym.model import as_model, gear_model, paper_model, rectangular_wave
+from gearsym.symbolic.regions import symbolic_model
 from gearsym.model.gear import F_AV, F_E, K1, OMEGA, PHI, XI
 from gearsym.model.spec import stiffness_minimum
 from gearsym.model.toml import model_from_table

@@ -16,7 +16,8 @@ from pathlib import Path
 
 import pytest
 
-from gearsym.model import stored
+from gearsym import store as stored
+from gearsym.store import parts
 
 PAPER = {"builder": "gear", "args": {}}
 
@@ -82,8 +83,8 @@ def filled(tmp_path, monkeypatch):
     good = stored.read_entry(PAPER)
     assert good is not None
     built = []
-    real = stored.structure_payload
-    monkeypatch.setattr(stored, "structure_payload", lambda *a: built.append(1) or real(*a))
+    real = parts.structure_payload
+    monkeypatch.setattr(parts, "structure_payload", lambda *a: built.append(1) or real(*a))
     stored._MEMO.clear()
     return stored.entry_path(PAPER), good, built
 
@@ -302,7 +303,7 @@ import json, sys, tomllib
 import numpy as np
 from mpmath import mp
 from gearsym.codegen import compile_model
-from gearsym.model.stored import model_from_table
+from gearsym.store import model_from_table
 from gearsym.numeric.reference import precise as P
 m = model_from_table(tomllib.loads(sys.argv[1]))
 s = m.structure

@@ -6,7 +6,7 @@ import pytest
 import sympy as sp
 
 from gearsym.errors import InputError
-from gearsym.model import clearance
+from gearsym.symbolic import regions as clearance
 from gearsym.model.toml import model_from_table
 from gearsym.model.trains import bearing_model, idler_model
 

@@ -20,7 +20,7 @@ import pytest
 
 from gearsym import defaults as D
 from gearsym.model import paper_model
-from gearsym.model.clearance import symbolic_model
+from gearsym.symbolic.regions import symbolic_model
 from gearsym.numeric.engine.flow import (model_labels, motion_class, motion_of, run_batch, simulate,
                                          trajectory_samples)
 from gearsym.numeric.reference.baseline import baseline_trajectory

@@ -5,7 +5,7 @@
   to 1e-10;
 * the SciPy event-driven baseline: Floquet multipliers against a central finite-difference
   monodromy (no tangent, no saltation) to 1e-6;
-* the derived Liouville invariant (:mod:`gearsym.model.invariants`): det M to 1e-10, and the
+* the derived Liouville invariant (:mod:`gearsym.symbolic.liouville`): det M to 1e-10, and the
   Lyapunov sum against -2 xi times the fraction of time in contact.
 
 Models: the issue's example file ``gearsym/examples/gear_general.toml`` (two harmonics each,

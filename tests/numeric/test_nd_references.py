@@ -1,7 +1,7 @@
 """The two references in n-D (n = 3, the bearing-clearance model with 27 regions): the SciPy
 event-driven baseline (gearsym.numeric.reference.baseline) against the mpmath Taylor-series reference
 (gearsym.numeric.reference.precise), which share no code, and both against the Liouville invariant
-det M = exp(int tr A dt) prod det S (gearsym.model.invariants, derived with SymPy).
+det M = exp(int tr A dt) prod det S (gearsym.symbolic.liouville, derived with SymPy).
 
 The model is the draft pinion-gear pair with radial bearing clearances, q = (u, u_p, u_g):
 mesh delta = u + u_p - u_g with gap 1, bearings delta = u_p, u_g with gaps 1/2 (``bearing_model``).
@@ -20,7 +20,8 @@ from mpmath import mp, mpf
 
 from gearsym import InputError
 from gearsym.codegen import compiled
-from gearsym.model.invariants import expected_log_det, liouville
+from gearsym.numeric.engine.liouville import expected_log_det
+from gearsym.symbolic.liouville import liouville
 from gearsym.model.toml import model_from_table
 from gearsym.numeric.reference.baseline import baseline_monodromy, baseline_poincare, baseline_trajectory
 from gearsym.numeric.reference.precise import precise_field, precise_flow, precise_poincare, precise_tables

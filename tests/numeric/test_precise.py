@@ -11,7 +11,7 @@ import sympy as sp
 from mpmath import mp, mpf
 
 from gearsym import PAPER, GearParams, InputError
-from gearsym.codegen import numeric_system
+from gearsym.store import numeric_system
 from gearsym.numeric.reference import precise as P
 from gearsym.numeric.reference.baseline import baseline_trajectory
 from gearsym.numeric.reference.precise import PreciseCrossing, PreciseResult, precise_field, precise_flow, precise_poincare

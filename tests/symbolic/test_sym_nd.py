@@ -75,7 +75,7 @@ def test_derive_nd_examples(tmp_path, capsys):
                     "Liouville", "Sliding"):
             assert sec in text, sec
         # every region is listed once in the region table
-        sm_names = [r.name for r in __import__("gearsym.model.clearance", fromlist=["x"]).symbolic_model(
+        sm_names = [r.name for r in __import__("gearsym.symbolic.regions", fromlist=["x"]).symbolic_model(
             (bearing_model() if name == "bearing_clearance" else idler_model()).structure).regions]
         assert len(sm_names) == regions
         assert all(f"\\texttt{{{n.replace('_', chr(92) + '_')}}}" in text for n in sm_names)

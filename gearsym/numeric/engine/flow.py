@@ -39,7 +39,7 @@ from . import kernel as _k
 def _paper_tables():
     """The paper's names (regions, subsets by code, mappings by their ends) from its symbolic
     model -- through the store of compiled models, so that reading them needs no SymPy."""
-    from ...model.stored import paper_structure
+    from ...store import paper_structure
 
     sm = compile_model(paper_structure()).symbolic
     return (tuple(s.name for s in sorted(sm.subsets, key=lambda s: s.code)),
@@ -426,7 +426,7 @@ class ModelLabels:
 @lru_cache(maxsize=64)
 def model_labels(structure) -> ModelLabels:
     """The :class:`ModelLabels` of a model structure (cached; derived by
-    :func:`gearsym.model.clearance.symbolic_model`).
+    :func:`gearsym.symbolic.regions.symbolic_model`).
 
     >>> from gearsym.model import paper_model
     >>> lab = model_labels(paper_model().structure)
@@ -482,7 +482,7 @@ def crossing_counts(records: Sequence[dict]) -> str:
 
 def crossing_sequence(codes: Sequence[int], structure) -> str:
     """The boundary subsets crossed by a motion, in time order (names of
-    :func:`gearsym.model.clearance.symbolic_model`, e.g. ``dB1p0`` for element 1 leaving its
+    :func:`gearsym.symbolic.regions.symbolic_model`, e.g. ``dB1p0`` for element 1 leaving its
     ``+`` contact in an n-D model, ``dD23`` in a one-coordinate one), separated by spaces."""
     names = model_labels(structure).subsets
     return " ".join(names[int(c)] for c in codes)

@@ -24,7 +24,7 @@ has no root and u is monotone: no crossing can hide inside.  That u'' keeps its 
 step length: inside a region u'' is a combination of the state (which moves at the model's
 natural rate sqrt(k_max / m) and damping rate c / m) and of the forcing and stiffness harmonics
 (rates up to H omega); the tables take ``h <= 0.3 / rho`` with rho the largest of these
-(:func:`gearsym.model.spec.rate_scale`, derived from each model's own coefficients), so u'' turns
+(:func:`gearsym.numeric.engine.propagator.rate_scale`, derived from each model's own coefficients), so u'' turns
 by at most 0.3 rad of its fastest oscillation within a step and cannot change sign twice.
 Every other step is split at the roots of u'' and u' (found on the Taylor polynomial) into
 pieces on which u is monotone, and each piece is tested for a sign change of u minus the
@@ -54,7 +54,7 @@ MAX_SEGMENTS = 16
 # Regions are the intervals of u between the boundary values ``bnd`` (descending, R-1 of them):
 # region r is (bnd[r], bnd[r-1]) with bnd[-1] = +inf, bnd[R-1] = -inf (for the paper: 0 = D1, u > 1;
 # 1 = D2, |u| < 1; 2 = D3, u < -1).  Crossing boundary b downward (region b -> b+1) has code 2b,
-# upward (b+1 -> b) code 2b+1 (as gearsym.model.clearance: 0 dD12, 1 dD21, 2 dD23, 3 dD32).
+# upward (b+1 -> b) code 2b+1 (as gearsym.symbolic.regions: 0 dD12, 1 dD21, 2 dD23, 3 dD32).
 
 
 @njit(cache=True)

@@ -10,14 +10,14 @@ n = 1; this one serves every model with n > 1.  Both step with the same propagat
 a polynomial in s.  Region ``r`` is a product of the elements' branches,
 ``r = sum_e b_e 3^(E-1-e)`` with ``b_e = 0`` (element e in drive-side contact,
 ``delta_e > b+``), ``1`` (in the gap) or ``2`` (back side, ``delta_e < -b-``), where
-``delta_e = l_e . q`` (the order of :func:`gearsym.model.clearance.symbolic_model`).
+``delta_e = l_e . q`` (the order of :func:`gearsym.symbolic.regions.symbolic_model`).
 
 Crossing detection is the one-coordinate kernel's, applied to every element's deflection
 ``delta_e(s) = l_e . q(s)`` (itself a polynomial in s): a step is taken on the fast path only
 when, for every element, ``delta_e`` ends inside the element's current branch and both
 ``delta_e'`` and ``delta_e''`` have the same sign at both ends of the step; then ``delta_e`` is
 monotone on the step and cannot cross and come back.  ``delta_e''`` is a combination of the
-model's modes and harmonics, whose rates are bounded by :func:`gearsym.model.spec.rate_scale`;
+model's modes and harmonics, whose rates are bounded by :func:`gearsym.numeric.engine.propagator.rate_scale`;
 the tables take ``h <= 0.3 / rate``, so ``delta_e''`` cannot change sign twice in a step.
 Otherwise each element whose deflection is not proved inside its branch by a coefficient bound
 is searched for its first crossing on the pieces between the roots of ``delta_e''`` and

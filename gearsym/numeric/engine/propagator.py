@@ -25,7 +25,7 @@ sub-step: the coefficients are exact for this linear, trigonometric model,
 and they provide the in-step interpolant that crossing location needs at no extra cost.
 
 The step ``h`` is chosen so that ``h * scale <= H_SCALED`` with ``scale`` the model's fastest rate
-(:func:`gearsym.model.spec.rate_scale`: ``max(1, H omega, sqrt(k_max / m), c / m)``, for the paper
+(:func:`rate_scale`: ``max(1, H omega, sqrt(k_max / m), c / m)``, for the paper
 ``max(1, omega, sqrt(1 + k1), 2 xi)``); with order ``K = 14`` the step maps agree with order-22 tables to
 < 2e-15 for xi <= 0.5, k1 < 0.95, 0.1 <= omega <= 3, and to ~1e-19 at the paper's parameters
 (measured; ``tests/numeric/test_propagator.py``).  Order 16 costs ~40 % more per crossing step
@@ -41,7 +41,6 @@ import numpy as np
 
 from ...codegen import compiled
 from ...model.convert import as_model
-from ...model.spec import rate_scale
 
 #: Largest step in units of the fastest time scale of the model.
 H_SCALED = 0.3
@@ -169,3 +168,58 @@ def forcing_weights(params) -> np.ndarray:
     """W of the harmonic split for ``params``: shape (R, Q, 2n) (depends on all parameters)."""
     _, W = compiled(params).tables(params)
     return W
+
+
+def rate_scale(model) -> float:
+    """The fastest rate of the model: max(1, H omega, sqrt(k_max / m), c_max / m) (n = 1).
+
+    k_max bounds the restoring stiffness (K + sum_e l_e^2 (s_0 + sum_m |s_m|)), c_max the damping
+    (C + sum_e l_e^2 c_e), m the mass; the propagator's step is chosen as a fraction of 1 / rate.
+    For n > 1 the stiffness and damping bounds are divided by the smallest eigenvalue of M.
+
+    >>> from gearsym.model import paper_model
+    >>> round(rate_scale(paper_model()), 12) == round((1 + 0.06) ** 0.5, 12)
+    True
+    """
+    s = model.structure
+    chk = s._numeric
+    v = model.values
+    Mm = np.atleast_2d(np.asarray(chk.mass(*v), dtype=float))
+    Km = np.atleast_2d(np.asarray(chk.stiffness(*v), dtype=float))
+    Cm = np.atleast_2d(np.asarray(chk.damping(*v), dtype=float))
+    kmax = float(np.abs(Km).sum(axis=1).max()) if Km.size else 0.0
+    cmax = float(np.abs(Cm).sum(axis=1).max()) if Cm.size else 0.0
+    for (dirf, _bp, _bm, s0, harm, cf) in chk.elements:
+        d = np.asarray(dirf(*v), dtype=float)
+        l2 = float(d @ d)
+        kmax += l2 * (float(s0(*v)) + sum(abs(float(a(*v))) for _, a, _ in harm))
+        cmax += l2 * float(cf(*v))
+    mmin = float(np.linalg.eigvalsh(Mm).min())
+    omega = model.omega
+    if s.n > 1:
+        return max(1.0, s.harmonics * omega, _spectral_rate(model))
+    return max(1.0, s.harmonics * omega, math.sqrt(kmax / mmin), cmax / mmin)
+
+
+def _spectral_rate(model, samples: int = 48) -> float:
+    """Largest modulus of an eigenvalue of any region's frozen-time A_r(t) over one period.
+
+    For one coordinate this is the bound :func:`rate_scale` writes in closed form
+    (sqrt(k / m) underdamped, up to c / m overdamped); for n coordinates the row-sum bound on
+    K over-estimates the fastest mode (for the bearing model 3.3 against 1.9), which would cost
+    that factor in steps.  The times sample the period at ``samples`` points and at the extremes
+    of every harmonic (a harmonic's coefficient then takes its largest modulus).
+    """
+    A, _ = compiled(model).tables(model)
+    Q = A.shape[1]
+    H = (Q - 1) // 2
+    w = model.omega
+    ts = np.linspace(0.0, 2.0 * math.pi / w, samples, endpoint=False)
+    rho = 0.0
+    for t in ts:
+        beta = [1.0]
+        for m in range(1, H + 1):
+            beta += [math.cos(m * w * t), math.sin(m * w * t)]
+        At = np.einsum("q,rqab->rab", np.asarray(beta), A)
+        rho = max(rho, float(np.abs(np.linalg.eigvals(At)).max()))
+    return rho

@@ -225,7 +225,7 @@ class _Problem:
         a pair of e's crossings."""
         if self.d == 2:
             return mapping
-        from ...model.clearance import symbolic_model
+        from ...symbolic.regions import symbolic_model
 
         sm = symbolic_model(as_model(self.base).structure)
         names = mapping.split()
@@ -381,7 +381,7 @@ def _grazing_detail_nd(prob: _Problem, y, before: str, after: str, y_after=None)
     of the grazing with more of them (the two crossings that merge there meet with delta_e' -> 0)."""
     from collections import Counter
 
-    from ...model.clearance import symbolic_model
+    from ...symbolic.regions import symbolic_model
 
     model = as_model(prob.base)
     elements = model.structure.elements

@@ -5,7 +5,7 @@ end of every forcing period, ``Y = Q R``; the exponents are, per unit dimensionl
 
     lambda_i = (1 / (N T)) sum_{k=1..N} log |R_ii^(k)|,
 
-and by Liouville's formula with saltation (:mod:`gearsym.model.invariants`)
+and by Liouville's formula with saltation (:mod:`gearsym.symbolic.liouville`)
 ``lambda_1 + ... + lambda_2n = (1 / (N T)) (int tr A_r(t) dt + sum_i log |det S_i|)`` over the recorded
 run: for the paper's model tr A_r = -2 xi in every region and S = I, so the sum is ``-2 xi``
 exactly; with damping only in contact tr A = -2 xi in contact and 0 in the gap and det S = 1,
@@ -24,7 +24,8 @@ import numpy as np
 from ... import defaults as D
 from ...errors import InputError
 from ...model.convert import as_model, check_params
-from ...model.invariants import expected_log_det, liouville
+from ...symbolic.liouville import liouville
+from ..engine.liouville import expected_log_det
 from ...params import GearParams
 from ..engine.flow import _check_count, _check_state, run_batch, state_names
 from ...status import NOT_CONVERGED, OK, STATUS_CROSS_OVERFLOW, status_label
@@ -159,7 +160,7 @@ def expected_mean_rate(params, x_start, t_start: float, duration: float, crossin
 
     ``(1 / duration) (int tr A_r dt + sum_i log |det S_i|)`` along the trajectory from
     ``x_start`` at ``t_start`` with these crossings (rows (t, u, v, code), as the engine records
-    them), :func:`gearsym.model.invariants.expected_log_det`; with contact damping it is
+    them), :func:`gearsym.numeric.engine.liouville.expected_log_det`; with contact damping it is
     ``-2 xi`` times the fraction of the time spent in contact.
 
     >>> import numpy as np

@@ -8,7 +8,7 @@ from poor guesses.  The Floquet multipliers are the eigenvalues of M,
     mu_{1,2} = (tr M +- sqrt(tr^2 M - 4 det M)) / 2      (paper eq. (43)),
 
 and ``mu1 mu2 = det M = exp(int tr A dt) prod det S_i`` (Liouville with saltation, derived for each
-model by :mod:`gearsym.model.invariants`); for the paper's model tr A_r = -2 xi in every region and
+model by :mod:`gearsym.symbolic.liouville`); for the paper's model tr A_r = -2 xi in every region and
 S = I, so ``det M = exp(-2 xi n T)``.
 
 For a model with n coordinates the state is ``x = (q_1 .. q_n, q_1' .. q_n')``, M is 2n x 2n and
@@ -25,7 +25,7 @@ import numpy as np
 from ... import defaults as D
 from ...errors import InputError
 from ...codegen import compiled
-from ...model.invariants import expected_log_det
+from ..engine.liouville import expected_log_det
 from ...params import GearParams
 from ...model.convert import as_model
 from ...status import NOT_CONVERGED, OK, STATUS_CROSS_OVERFLOW

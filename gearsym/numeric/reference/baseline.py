@@ -407,7 +407,7 @@ def baseline_trajectory(
     ``'dD21'``, ``'dD23'``, ``'dD32'``).  For n > 1 each is ``(t, x, element, code, subset)``:
     ``x`` the state (2n,) on the face ``delta_e = b+`` or ``-b-`` of element ``element``,
     ``code = 4 e + offset`` (offset 0 ``+ -> 0``, 1 ``0 -> +``, 2 ``0 -> -``, 3 ``- -> 0``) and
-    ``subset`` its name in :func:`gearsym.model.clearance.symbolic_model`.
+    ``subset`` its name in :func:`gearsym.symbolic.regions.symbolic_model`.
 
     Example
     -------

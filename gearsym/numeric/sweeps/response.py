@@ -43,7 +43,7 @@ import sympy as sp
 
 from ...codegen import compiled
 from ...errors import InputError
-from ...model.clearance import _branch, symbolic_model
+from ...symbolic.regions import _branch, symbolic_model
 from ...model.convert import as_model, check_parameter
 from ...labels import INTO
 from ...status import Status

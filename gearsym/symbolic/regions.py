@@ -29,15 +29,8 @@ import sympy as sp
 
 from ..labels import (BRANCH_LABELS, BRANCH_LETTERS, CODES_PER_ELEMENT, OFFSET_DIRECTION, OFFSET_SIDE,
                       OFFSET_TRANSITION, SIDE_DRIVE, code_direction, code_side, element_code)
-from .spec import Structure
-
-#: Time, and the state symbols of a one-coordinate model.
-t = sp.Symbol("t", real=True)
-
-
-def state_symbols(n: int) -> tuple[sp.Symbol, ...]:
-    """``x1 .. x_{2n}``: q_1 .. q_n, then q_1' .. q_n'."""
-    return tuple(sp.Symbol(f"x{i}", real=True) for i in range(1, 2 * n + 1))
+from ..model.spec import Structure
+from ..model.symbols import state_symbols, t
 
 
 @dataclass(frozen=True)
@@ -303,8 +296,10 @@ def symbolic_model(s: Structure) -> SymbolicModel:
 
 #: Element branch transitions and their code offsets: code = 4 e + offset (for one element the
 #: paper's codes 0 dD12, 1 dD21, 2 dD23, 3 dD32; gearsym.labels).
-_TRANSITIONS = tuple((BRANCH_LABELS[o], BRANCH_LABELS[n], off) for off, (o, n) in enumerate(OFFSET_TRANSITION))
-_LABEL = dict(zip(BRANCH_LABELS, BRANCH_LETTERS))
+#: (branch before, branch after, code offset) of each change of one element's branch.
+TRANSITIONS = tuple((BRANCH_LABELS[o], BRANCH_LABELS[n], off) for off, (o, n) in enumerate(OFFSET_TRANSITION))
+#: The letter of each branch label in region and subset names (``+`` -> ``p``).
+BRANCH_LETTER = dict(zip(BRANCH_LABELS, BRANCH_LETTERS))
 
 
 def _product_model(s: Structure) -> SymbolicModel:
@@ -313,7 +308,7 @@ def _product_model(s: Structure) -> SymbolicModel:
     A region is named ``D_<labels>`` (``p`` drive-side contact, ``0`` gap, ``m`` back side, one
     letter per element in element order); its bounds in u are not defined (``nan``).  Element e
     has the boundaries ``delta_e = b+`` (``B<e>p``) and ``delta_e = -b-`` (``B<e>m``); a boundary
-    subset is a change of one element's branch, with code ``4 e + offset`` (``_TRANSITIONS``).
+    subset is a change of one element's branch, with code ``4 e + offset`` (:data:`TRANSITIONS`).
     """
     x = state_symbols(s.n)
     STATE = sp.Matrix(x)
@@ -324,7 +319,7 @@ def _product_model(s: Structure) -> SymbolicModel:
         F = sp.Matrix([*x[n:], *_rhs(s, labs, x)])
         e0 = s.elements[0]
         d0 = sum((e0.direction[j] * q[j] for j in range(n)), sp.Integer(0))
-        name = "D_" + "".join(_LABEL[c] for c in labs)
+        name = "D_" + "".join(BRANCH_LETTER[c] for c in labs)
         regions.append(Region(name, k + 1, float("nan"), float("nan"),
                               _branch(labs[0], d0, e0.gap_drive, e0.gap_back), tuple(labs), F, STATE))
     by_labels = {r.branches: r for r in regions}
@@ -340,12 +335,12 @@ def _product_model(s: Structure) -> SymbolicModel:
             rp[ei], rm[ei] = plus_lab, minus_lab
             boundaries.append(Boundary(name, delta - val, by_labels[tuple(rp)].name,
                                        by_labels[tuple(rm)].name, val, ei, STATE))
-        for src, dst, off in _TRANSITIONS:
+        for src, dst, off in TRANSITIONS:
             bname = f"B{ei + 1}{'p' if '+' in (src, dst) else 'm'}"
             bval = e.gap_drive if "+" in (src, dst) else -e.gap_back
             sign_v = -1 if (src, dst) in (("+", "0"), ("0", "-")) else +1
             code = CODES_PER_ELEMENT * ei + off
-            subsets.append(BoundarySubset(f"d{bname}{_LABEL[src]}{_LABEL[dst]}", bname, bval,
+            subsets.append(BoundarySubset(f"d{bname}{BRANCH_LETTER[src]}{BRANCH_LETTER[dst]}", bname, bval,
                                           sign_v, src, dst, code, ei, OFFSET_SIDE[off],
                                           OFFSET_DIRECTION[off], code))
     e0 = s.elements[0]
