@@ -1,11 +1,15 @@
 """The layering of the package: the model flows down, no module reaches back up.
 
-model/symbolic -> codegen -> numeric -> plotting -> report -> cli: a module may import only from
-its own layer or the layers before it.  ``model/`` holds the model object together with its own
-SymPy derivations (regions, invariants, the dimensional reduction of ``units``), so it may use
-``symbolic`` and ``codegen``; nothing below the CLI may use the CLI, nothing in the engine and
-analyses may use reports or plotting.  Checked on the import statements of every module (ast),
-so a new upward import fails here, not in review.
+model (data) -> symbolic (derivation) -> codegen (symbolic model in, callables out) -> store (the
+compiled models on disk) -> numeric (engine -> maps -> sweeps) -> face -> plotting -> report ->
+cli: a module may import only from its own layer or the layers before it.  ``model/`` is the
+model object and its forms (gear, model files, trains); ``symbolic/`` derives from it (regions,
+saltation, the Liouville invariant, the documents); ``codegen`` turns a symbolic model into
+callables and never imports the model forms or the paper's symbols (:data:`CODEGEN_FORBIDDEN`);
+the store sits above it (a restored structure carries its restorer down, and the model layer is
+given the store's paper structure by registration, so nothing below imports it).  Checked on the
+import statements of every module (ast, module- and function-level), so a new upward import
+fails here, not in review; and there is no import cycle among gearsym's modules.
 
 The public face (``gearsym/face.py``, ``import gearsym as gs``) sits above the analyses and below
 plotting; its results' ``plot`` methods import plotting inside the method, the one upward
@@ -15,8 +19,8 @@ Inside ``numeric/`` the same rule orders its four parts: ``engine`` (propagator 
 flow) -> ``maps`` (Poincaré maps, orbits, continuation, Lyapunov, attractors) -> ``sweeps``
 (diagrams, responses, executors, storage); ``reference`` (the SciPy baseline, the mpmath
 reference, the peers) is an independent second method and imports none of the other three.  The
-modules at ``numeric/`` top level (checks, analysis_checks, discontinuity, impacts, bench) combine
-all four and may import any of them; none of the four imports them.
+modules at ``numeric/`` top level (checks, analysis_checks, discontinuity, impacts) and the
+``bench`` package combine all four and may import any of them; none of the four imports them.
 """
 
 import ast
@@ -29,28 +33,41 @@ import gearsym
 ROOT = Path(gearsym.__file__).parent
 
 #: Each package (first path component under gearsym/) and the packages it must not import.
-FORBIDDEN = {
-    "model": {"numeric", "report", "plotting", "cli"},
-    "symbolic": {"numeric", "report", "plotting", "cli"},
-    "codegen": {"numeric", "report", "plotting", "cli"},
-    "numeric": {"report", "plotting", "cli"},
-    "plotting": {"report", "cli"},
-    "report": {"cli"},
-    "face": {"report", "plotting", "cli"},
-}
+#: The layers from the bottom up; each must not import any layer after it.
+LAYERS = ("model", "symbolic", "codegen", "store", "numeric", "face", "plotting", "report", "cli")
+FORBIDDEN = {layer: set(LAYERS[i + 1:]) for i, layer in enumerate(LAYERS)}
+#: plotting draws results and may not use the face (the face's ``plot`` methods use plotting)
+FORBIDDEN["plotting"] |= {"face"}
 
-#: The upward references allowed by name: (module, function, package).  The face's results draw
-#: themselves (``result.plot()``): their ``plot`` methods import the plotting layer inside the
-#: method, so importing the face never loads matplotlib.
-ALLOWED_UPWARD = {("face.py", "plot", "plotting")}
+#: Modules codegen must not import (beyond the layers above it): the model forms and the paper's
+#: symbols; it takes a symbolic model (:func:`gearsym.codegen.generate`).
+CODEGEN_FORBIDDEN = {("model", "gear"), ("model", "toml"), ("model", "trains"), ("model", "files"),
+                     ("model", "physical"), ("model", "units"), ("symbolic", "model")}
+
+#: The upward references allowed by name: (module, function, package), each with its reason.
+#: The face's results draw themselves (``result.plot()``): their ``plot`` methods import the
+#: plotting layer inside the method, so importing the face never loads matplotlib.  A ``[gear]``
+#: section (``model/units.py``) is made dimensionless by the SymPy reduction of the torsional
+#: equations (:mod:`gearsym.symbolic.reduction`, the paper's groups of :mod:`gearsym.symbolic.model`):
+#: the physical input is converted with the derivation's own formulas, imported inside the
+#: converting functions (nothing of ``symbolic`` imports ``units``).
+ALLOWED_UPWARD = {("face.py", "plot", "plotting"),
+                  ("model/units.py", "dimensionless_values", "symbolic"),
+                  ("model/units.py", "_c_from_ratio", "symbolic"),
+                  ("model/units.py", "gear_from_table", "symbolic"),
+                  ("model/units.py", "_inertia_subs", "symbolic"),
+                  ("model/units.py", "physical_gear", "symbolic")}
 
 
 #: The parts of numeric/ (sub-packages) and the parts each must not import.
 NUMERIC_FORBIDDEN = {
-    "engine": {"maps", "sweeps", "reference"},
-    "maps": {"sweeps"},
-    "sweeps": set(),
-    "reference": {"engine", "maps", "sweeps"},
+    "engine": {"maps", "sweeps", "reference", "bench"},
+    "maps": {"sweeps", "bench"},
+    "sweeps": {"bench"},
+    "reference": {"engine", "maps", "sweeps", "bench"},
+    # the measurements (workloads, timing, report writer): like the top-level cross-checks, they
+    # combine all four parts, and none of the four imports them
+    "bench": set(),
 }
 
 
@@ -79,9 +96,12 @@ def _targets(source: str, rel: tuple[str, ...]) -> set[tuple[str, ...]]:
 def _imports(path: Path) -> set[str]:
     """Absolute gearsym sub-packages imported by a module (relative imports resolved), without
     the imports :data:`ALLOWED_UPWARD` allows inside its functions of the allowed name."""
-    rel = path.relative_to(ROOT).parts
-    source = path.read_text()
-    found = {t[0] for t in _targets(source, rel)}
+    return _source_imports(path.read_text(), path.relative_to(ROOT).parts)
+
+
+def _source_imports(source: str, rel: tuple[str, ...]) -> set[str]:
+    """:func:`_imports` of the source of the module at ``rel``."""
+    found = {t[0].removesuffix(".py") for t in _targets(source, rel)}
     allowed = {pkg for mod, _, pkg in ALLOWED_UPWARD if mod == "/".join(rel)}
     for pkg in allowed & found:
         if not _imported_outside(source, rel, pkg, {f for m, f, p in ALLOWED_UPWARD
@@ -124,13 +144,137 @@ def _numeric_violations(source: str, rel: tuple[str, ...]) -> list[str]:
     return bad
 
 
+def _layer_violations(source: str, rel: tuple[str, ...]) -> list[str]:
+    """The imports of the module at ``rel`` that reach a layer above its own (:data:`FORBIDDEN`,
+    less :data:`ALLOWED_UPWARD`), and for codegen the modules of :data:`CODEGEN_FORBIDDEN`."""
+    layer = rel[0].removesuffix(".py")
+    bad = [f"{'/'.join(rel)} imports gearsym.{t}"
+           for t in sorted(_source_imports(source, rel) & FORBIDDEN.get(layer, set()))]
+    if layer == "codegen":
+        bad += [f"{'/'.join(rel)} imports gearsym.{'.'.join(t[:2])}"
+                for t in sorted(_targets(source, rel)) if t[:2] in CODEGEN_FORBIDDEN]
+    return bad
+
+
 def test_no_module_imports_a_layer_above_it():
     bad = []
     for path in ROOT.rglob("*.py"):
-        layer = path.relative_to(ROOT).parts[0].removesuffix(".py")
-        for target in _imports(path) & FORBIDDEN.get(layer, set()):
-            bad.append(f"{path.relative_to(ROOT)} imports gearsym.{target}")
+        bad += _layer_violations(path.read_text(), path.relative_to(ROOT).parts)
     assert not bad, "\n".join(sorted(bad))
+
+
+@pytest.mark.parametrize("rel, source, target", [
+    (("model", "spec.py"), "def f():\n    from ..symbolic.regions import symbolic_model\n", "symbolic"),
+    (("model", "convert.py"), "from .. import store\n", "store"),
+    (("model", "gear.py"), "from ..codegen import compiled\n", "codegen"),
+    (("symbolic", "liouville.py"), "def f():\n    from ..codegen import compiled\n", "codegen"),
+    (("symbolic", "regions.py"), "import gearsym.store.parts\n", "store"),
+    (("symbolic", "nd.py"), "from ..numeric.engine.flow import simulate\n", "numeric"),
+    (("codegen.py",), "def f():\n    from .store import paper_structure\n", "store"),
+    (("codegen.py",), "from .numeric.engine import kernel\n", "numeric"),
+    (("codegen.py",), "def f():\n    from .model.gear import gear_structure\n", "model.gear"),
+    (("codegen.py",), "from .model import trains\n", "model.trains"),
+    (("codegen.py",), "from .symbolic import model as M\n", "symbolic.model"),
+    (("store", "parts.py"), "from ..numeric.engine.flow import simulate\n", "numeric"),
+    (("store", "__init__.py"), "def f():\n    from ..face import simulate\n", "face"),
+    (("numeric", "engine", "flow.py"), "from ...face import simulate\n", "face"),
+    (("plotting", "sweep.py"), "from ..face import Sweep\n", "face"),
+])
+def test_the_checker_sees_each_layer_reaching_up(rel, source, target):
+    """The checker itself: a planted upward import in each layer (module or function level,
+    relative or absolute) is reported."""
+    assert f"{'/'.join(rel)} imports gearsym.{target}" in _layer_violations(source, rel)
+
+
+@pytest.mark.parametrize("rel, source", [
+    (("symbolic", "liouville.py"), "from ..model.spec import Structure\n"),
+    (("codegen.py",), "from .model.spec import Structure\nfrom .symbolic.regions import SymbolicModel\n"),
+    (("store", "parts.py"), "from ..codegen import compile_model\nfrom ..symbolic import liouville\n"),
+    (("numeric", "engine", "flow.py"), "from ...store import paper_structure\n"),
+    (("model", "units.py"), "def physical_gear():\n    from ..symbolic import reduction as R\n"),
+])
+def test_the_checker_allows_the_downward_imports_of_the_layers(rel, source):
+    assert _layer_violations(source, rel) == []
+
+
+def _module_name(path: Path) -> str:
+    parts = ("gearsym",) + path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _import_graph() -> dict[str, set[str]]:
+    """Every gearsym module -> the gearsym modules it imports, at module level or inside a
+    function (``from P import a``: the module ``P.a`` when it is one, else ``P``)."""
+    paths = {_module_name(p): p for p in ROOT.rglob("*.py")}
+    graph = {}
+    for name, path in paths.items():
+        rel = path.relative_to(ROOT).parts
+        out = set()
+        for t in _targets(path.read_text(), rel):
+            dotted = ".".join(("gearsym",) + t)
+            while dotted not in paths and "." in dotted:
+                dotted = dotted.rsplit(".", 1)[0]
+            if dotted in paths and dotted not in (name, "gearsym"):
+                out.add(dotted)
+        graph[name] = out
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    found = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                found.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def test_no_import_cycle_among_the_modules():
+    """No circle of imports, module- or function-level: each module's imports form a DAG."""
+    cycles = _cycles(_import_graph())
+    assert not cycles, "\n".join(" <-> ".join(c) for c in cycles)
+
+
+def test_the_cycle_finder_sees_a_planted_circle():
+    """The finder itself: a circle of three modules is found, a chain is not; two planted modules
+    importing each other (one inside a function) are found in the package's graph."""
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": set()}) == []
+    a = ROOT / "model" / "_probe_a_for_test.py"
+    b = ROOT / "symbolic" / "_probe_b_for_test.py"
+    a.write_text("def f():\n    from ..symbolic import _probe_b_for_test\n")
+    b.write_text("from ..model._probe_a_for_test import f\n")
+    try:
+        assert ["gearsym.model._probe_a_for_test", "gearsym.symbolic._probe_b_for_test"] in _cycles(_import_graph())
+    finally:
+        a.unlink()
+        b.unlink()
 
 
 def test_the_checker_sees_an_upward_import(tmp_path):
@@ -153,7 +297,8 @@ def test_the_allowance_is_by_name(tmp_path):
                    "def draw():\n    from .plotting import style\n",
                    inside + "import gearsym.plotting.style\n"):
         assert _imported_outside(source, rel, "plotting", {"plot"}), source
-    assert ALLOWED_UPWARD == {("face.py", "plot", "plotting")}
+    assert {a for a in ALLOWED_UPWARD if a[2] == "plotting"} == {("face.py", "plot", "plotting")}
+    assert {a[0] for a in ALLOWED_UPWARD} == {"face.py", "model/units.py"}
 
 
 def test_numeric_parts_are_the_known_ones():
@@ -179,6 +324,7 @@ def test_numeric_parts_import_only_the_parts_before_them():
     (("numeric", "reference", "precise.py"), "import gearsym.numeric.maps.orbits as O\n", "maps"),
     (("numeric", "reference", "peers.py"), "from gearsym.numeric import sweeps\n", "sweeps"),
     (("numeric", "sweeps", "sweep.py"), "from ..checks import numeric_checks\n", "checks"),
+    (("numeric", "maps", "orbits.py"), "def f():\n    from ..bench.loads import general_model\n", "bench"),
 ])
 def test_the_checker_sees_a_numeric_part_reaching_up(rel, source, target):
     """The checker itself: each forbidden direction, relative or absolute, is reported."""
@@ -192,6 +338,7 @@ def test_the_checker_sees_a_numeric_part_reaching_up(rel, source, target):
     (("numeric", "sweeps", "sweep.py"), "from ..maps.lyapunov import exponents_from_sums\n"),
     (("numeric", "checks.py"), "from .sweeps.sweep import map2d\nfrom .reference import baseline\n"),
     (("numeric", "engine", "flow.py"), "from ... import defaults as D\nfrom .kernel import ORDER\n"),
+    (("numeric", "bench", "workloads.py"), "from ..sweeps.sweep import map2d\nfrom ..reference import peers\n"),
 ])
 def test_the_checker_allows_the_downward_imports(rel, source):
     assert _numeric_violations(source, rel) == []

@@ -48,9 +48,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``gearsym bench`` with the parsed options; returns the exit status."""
-    from ..numeric.bench import (format_table, plot_work_precision, run_bench, to_json_text,
-                                 write_report)
-    from ..numeric.against import compare_against, comparison_markdown, resolve_reference
+    from ..numeric.bench import format_table, run_bench, to_json_text, write_report
+    from ..plotting.bench import plot_work_precision
+    from ..numeric.bench.against import compare_against, comparison_markdown, resolve_reference
     from ..errors import InputError
     from .bifurcation import command_line
 
@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         if rep.comparison is not None:
             sys.stdout.write("\n".join(comparison_markdown(rep.comparison)))
         if rep.latency is not None:
-            from ..numeric.latency import latency_markdown
+            from ..numeric.bench.latency import latency_markdown
 
             sys.stdout.write("\n".join(latency_markdown(rep.latency)) + "\n")
         if fig_path is not None:

@@ -16,7 +16,7 @@ import pytest
 
 import gearsym
 from gearsym.errors import InputError
-from gearsym.numeric.against import NOISE_FLOOR, compare_against, resolve_reference, summarise
+from gearsym.numeric.bench.against import NOISE_FLOOR, compare_against, resolve_reference, summarise
 from test_contract import run_cli
 
 SOURCE = Path(gearsym.__file__).resolve().parents[1]

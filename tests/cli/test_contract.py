@@ -121,7 +121,7 @@ DEFAULT_PAIRS = [
     ("continue", "cascade", "gearsym.numeric.maps.continuation:continue_orbit", "cascade"),
     ("grazing", "periods", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "duration_periods"),
     ("grazing", "tol", "gearsym.numeric.maps.grazing_orbits:trajectory_grazings", "tol"),
-    ("bench", "rounds", "gearsym.numeric.against:compare_against", "rounds"),
+    ("bench", "rounds", "gearsym.numeric.bench.against:compare_against", "rounds"),
     # the public face (gearsym.face) runs the commands
     *[(cmd, dest, f"gearsym.face:{func}", dest) for cmd, func, dests in (
         ("simulate", "simulate", ("transient", "periods")),

@@ -1,11 +1,11 @@
-"""The latency section of ``gearsym bench`` (gearsym/numeric/latency.py): its structure, from a
+"""The latency section of ``gearsym bench`` (gearsym/numeric/bench/latency.py): its structure, from a
 tiny run (no timing is asserted: timings are measurements, not tests)."""
 
 from __future__ import annotations
 
 import json
 
-from gearsym.numeric import latency
+from gearsym.numeric.bench import latency
 
 
 def test_latency_rows_structure():

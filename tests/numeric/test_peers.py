@@ -15,6 +15,7 @@ import pytest
 from gearsym import PAPER, InputError
 from gearsym.codegen import compiled
 from gearsym.numeric import bench
+from gearsym.numeric.bench import work_precision
 from gearsym.numeric.reference import peers
 from gearsym.numeric.reference.precise import precise_poincare
 
@@ -93,10 +94,10 @@ def test_diffrax_points_agree_with_mpmath(events):
 def test_work_precision_errors_follow_the_order(monkeypatch):
     """gearsym's error against mpmath falls with the Taylor order; SciPy's with rtol."""
     monkeypatch.setattr(peers, "peer_versions", lambda: None)
-    monkeypatch.setattr(bench, "WP_GEARSYM", ((36, 4), (36, 8), (36, 14)))
-    monkeypatch.setattr(bench, "WP_RTOLS", (1e-5, 1e-7, 1e-11))
-    monkeypatch.setattr(bench, "WP_PERIODS", 2)
-    monkeypatch.setattr(bench, "WP_CHAOTIC_PERIODS", 1)
+    monkeypatch.setattr(work_precision, "WP_GEARSYM", ((36, 4), (36, 8), (36, 14)))
+    monkeypatch.setattr(work_precision, "WP_RTOLS", (1e-5, 1e-7, 1e-11))
+    monkeypatch.setattr(work_precision, "WP_PERIODS", 2)
+    monkeypatch.setattr(work_precision, "WP_CHAOTIC_PERIODS", 1)
     wp = bench.run_work_precision(quick=True, dps=25)
     g = wp["curves"]["gearsym"]
     errs = [q["error"] for q in g]

@@ -28,8 +28,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .. import defaults as D
-from ..errors import InputError
+from ... import defaults as D
+from ...errors import InputError
 
 #: Default speed target: this tree's minimum over the reference's minimum, per workload.
 TOLERANCE = 1.15

@@ -31,7 +31,7 @@ import time
 from pathlib import Path
 
 #: The gearsym package directory (its parent goes first on the timed runs' path).
-_PACKAGE = Path(__file__).resolve().parent.parent
+_PACKAGE = Path(__file__).resolve().parents[2]
 
 #: The numeric stack whose import is the yardstick.
 STACK_IMPORT = "import numpy, scipy.integrate, scipy.optimize, numba"
