@@ -78,7 +78,7 @@ def tangent_jump(model, subset: str, *, x0=(1.5, 0.0), eps: float = 1e-5, half: 
     True
     """
     from .numeric.reference.baseline import baseline_trajectory
-    from .symbolic import model as M
+    from .symbolic import paper as M
     from .symbolic.derivation import liouville_invariant
     from .symbolic.saltation import model_saltation
 
@@ -199,7 +199,7 @@ def check_tangent_jump(model) -> tuple[bool, str]:
     """Every subset's derived S against the finite-difference tangent jump of the baseline, to 1e-6,
     and det of the finite-difference Jacobian against the Liouville invariant, to 1e-6 (for n
     coordinates: every subset crossed from the energetic start, S against the jump, to 1e-6)."""
-    from .symbolic.model import resolve
+    from .symbolic.paper import resolve
 
     m = as_model(model)
     if m.structure.n > 1:

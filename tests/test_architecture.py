@@ -42,13 +42,13 @@ FORBIDDEN["plotting"] |= {"face"}
 #: Modules codegen must not import (beyond the layers above it): the model forms and the paper's
 #: symbols; it takes a symbolic model (:func:`gearsym.codegen.generate`).
 CODEGEN_FORBIDDEN = {("model", "gear"), ("model", "toml"), ("model", "trains"), ("model", "files"),
-                     ("model", "physical"), ("model", "units"), ("symbolic", "model")}
+                     ("model", "physical"), ("model", "units"), ("symbolic", "paper")}
 
 #: The upward references allowed by name: (module, function, package), each with its reason.
 #: The face's results draw themselves (``result.plot()``): their ``plot`` methods import the
 #: plotting layer inside the method, so importing the face never loads matplotlib.  A ``[gear]``
 #: section (``model/units.py``) is made dimensionless by the SymPy reduction of the torsional
-#: equations (:mod:`gearsym.symbolic.reduction`, the paper's groups of :mod:`gearsym.symbolic.model`):
+#: equations (:mod:`gearsym.symbolic.reduction`, the paper's groups of :mod:`gearsym.symbolic.paper`):
 #: the physical input is converted with the derivation's own formulas, imported inside the
 #: converting functions (nothing of ``symbolic`` imports ``units``).
 ALLOWED_UPWARD = {("face.py", "plot", "plotting"),
@@ -174,7 +174,7 @@ def test_no_module_imports_a_layer_above_it():
     (("codegen.py",), "from .numeric.engine import kernel\n", "numeric"),
     (("codegen.py",), "def f():\n    from .model.gear import gear_structure\n", "model.gear"),
     (("codegen.py",), "from .model import trains\n", "model.trains"),
-    (("codegen.py",), "from .symbolic import model as M\n", "symbolic.model"),
+    (("codegen.py",), "from .symbolic import paper as M\n", "symbolic.paper"),
     (("store", "parts.py"), "from ..numeric.engine.flow import simulate\n", "numeric"),
     (("store", "__init__.py"), "def f():\n    from ..face import simulate\n", "face"),
     (("numeric", "engine", "flow.py"), "from ...face import simulate\n", "face"),

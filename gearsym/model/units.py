@@ -191,7 +191,7 @@ def dimensionless_values(si: dict, n_harmonics: int) -> dict:
     for m in range(n_harmonics):
         sub2[H.kappa[m]] = si["kappa"][m]
         sub2[H.e_amp[m]] = si["e"][m]
-    from ..symbolic import model as SM
+    from ..symbolic import paper as SM
 
     out = {"m_e": m_e, "omega_0": omega_0,
            "xi": float(defs[SM.xi].subs(sub2)), "omega": float(defs[SM.omega].subs(sub2)),
@@ -206,7 +206,7 @@ def _c_from_ratio(xi: float, m_e: float, k0: float) -> float:
     """c from the damping ratio: the derived definition of xi solved for c."""
     import sympy as sp
 
-    from ..symbolic import model as SM
+    from ..symbolic import paper as SM
     from ..symbolic import reduction as R
 
     d = {e.lhs: e.rhs for e in R.nondimensional_reduction(1).definitions}
@@ -307,7 +307,7 @@ def physical_gear(values: dict, *, I_p: float, I_g: float, R_p: float, R_g: floa
     """
     import sympy as sp
 
-    from ..symbolic import model as SM
+    from ..symbolic import paper as SM
     from ..symbolic import reduction as R
 
     red = R.relative_reduction()

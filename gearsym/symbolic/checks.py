@@ -11,7 +11,7 @@ from __future__ import annotations
 import sympy as sp
 
 from . import grazing as G
-from . import model as M
+from . import paper as M
 from . import reduction as R
 from . import saltation as S
 from . import sliding as SL

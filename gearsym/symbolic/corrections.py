@@ -14,7 +14,7 @@ from functools import lru_cache
 import sympy as sp
 
 from . import grazing as G
-from . import model as M
+from . import paper as M
 from . import reduction as R
 from . import saltation as S
 from . import sliding as SL

@@ -31,7 +31,7 @@ import sympy as sp
 from ..fileio import atomic_write
 from . import corrections as C
 from . import grazing as G
-from . import model as M
+from . import paper as M
 from . import reduction as R
 from . import saltation as S
 from . import sliding as SL
@@ -161,10 +161,10 @@ def _system_section(sm=None) -> Section:
     sec = Section(
         "The piecewise-smooth system",
         "Regions (eq.\\ (9)), boundaries (eq.\\ (10)), boundary subsets (eq.\\ (11)) and basic "
-        "mappings (eq.\\ (12)) are tables of \\texttt{gearsym.symbolic.model}; they are printed "
+        "mappings (eq.\\ (12)) are tables of \\texttt{gearsym.symbolic.paper}; they are printed "
         "from those tables." if paper else
         "Regions, boundaries, boundary subsets and basic mappings are derived from the model object "
-        "by \\texttt{gearsym.model.symbolic\\_model}; they are printed from those tables.",
+        "by \\texttt{gearsym.symbolic.regions.symbolic\\_model}; they are printed from those tables.",
     )
     rows = []
     for r in sm.regions:

@@ -18,7 +18,7 @@ import sympy as sp
 from sympy.printing.latex import LatexPrinter
 
 from ..fileio import atomic_write
-from . import model as M
+from . import paper as M
 from . import reduction as R
 
 # ---------------------------------------------------------------------------------------------

@@ -33,7 +33,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import model as M
+from . import paper as M
 
 
 def lie_derivative(h: sp.Expr, F: sp.Matrix, state: sp.Matrix = M.STATE, time: sp.Symbol = M.t) -> sp.Expr:

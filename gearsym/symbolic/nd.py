@@ -37,7 +37,7 @@ delta = sp.Symbol("delta", positive=True)
 
 
 def _sm(model):
-    from . import model as M
+    from . import paper as M
 
     return M.resolve(model)
 

@@ -24,9 +24,9 @@ the scalings ``tau = omega_0 t``, ``x = b u`` and the definitions ``omega_0 = sq
     u'' + 2 xi u' + (1 + sum_m k_m cos(m omega t + psi_m)) f(u) = f_av + sum_m m^2 f_e,m omega^2 cos(m omega t + phi_m),
 
 i.e. eq. (7) for ``N = 1`` (the paper's (6) has ``psi_1 = 0``).  The dimensionless fields of the
-three regions derived from it equal :data:`gearsym.symbolic.model.REGIONS` ``[r].field``.
+three regions derived from it equal :data:`gearsym.symbolic.paper.REGIONS` ``[r].field``.
 
-The dimensional time of (3)-(5) is the symbol ``t`` of :mod:`~gearsym.symbolic.model`; the
+The dimensional time of (3)-(5) is the symbol ``t`` of :mod:`~gearsym.symbolic.paper`; the
 dimensionless time is ``tau`` until the last step, where it is renamed ``t`` (the paper's
 "replacing tau with t").
 """
@@ -38,7 +38,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import model as M
+from . import paper as M
 
 # ---------------------------------------------------------------------------------------------
 # Dimensional symbols of eqs. (3)-(6).

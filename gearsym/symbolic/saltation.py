@@ -28,7 +28,7 @@ import sympy as sp
 
 from .crossing import boundary_saltation as saltation_on_boundary
 from .crossing import saltation_formula
-from . import model as M
+from . import paper as M
 
 
 #: The general formula (eq. (16)), one implementation for every layer.
@@ -38,7 +38,7 @@ saltation_matrix = saltation_formula
 def on_boundary(expr, subset: str, model=None):
     """Evaluate ``expr`` on the boundary of a subset dD_ij: substitute x1 = u of that subset.
 
-    ``model``: any kind :func:`gearsym.symbolic.model.resolve` takes (None: the paper's).
+    ``model``: any kind :func:`gearsym.symbolic.paper.resolve` takes (None: the paper's).
 
     >>> on_boundary(M.x1 - 1, "dD21")
     0

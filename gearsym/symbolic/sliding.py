@@ -28,7 +28,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from . import model as M
+from . import paper as M
 
 delta = sp.Symbol("delta", real=True, nonzero=True)
 x20 = sp.Symbol("x_20", real=True)

@@ -7,7 +7,7 @@ import pytest
 from gearsym.numeric.maps.continuation import continue_orbit
 from gearsym.numeric.maps.grazing_orbits import paper_grazing_cases, q_of_t, solve_grazing
 from gearsym.params import GearParams
-from gearsym.symbolic import model as M
+from gearsym.symbolic import paper as M
 from gearsym.symbolic.grazing import grazing_conditions, touching_side
 
 

@@ -15,7 +15,7 @@ from gearsym.store import numeric_system
 from gearsym.numeric.reference import precise as P
 from gearsym.numeric.reference.baseline import baseline_trajectory
 from gearsym.numeric.reference.precise import PreciseCrossing, PreciseResult, precise_field, precise_flow, precise_poincare
-from gearsym.symbolic import model as M
+from gearsym.symbolic import paper as M
 
 from general_models import general_model, three_harmonic_model, two_element_model
 

@@ -348,7 +348,7 @@ def test_claim_command_alternation(run):
     binning, not the impacts module) gives the same."""
     from gearsym.numeric.engine.flow import simulate
     from gearsym.report import claims as C
-    from gearsym.symbolic.model import MAPPING_BY_ENDS
+    from gearsym.symbolic.paper import MAPPING_BY_ENDS
 
     _, _, report = run
     (cmd,) = _commands(report, "C26")

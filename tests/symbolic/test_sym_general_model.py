@@ -18,7 +18,7 @@ from gearsym.cli import main
 from gearsym.model import gear_model, paper_model
 from gearsym.model.toml import model_from_table
 from gearsym.symbolic import grazing as G
-from gearsym.symbolic import model as M
+from gearsym.symbolic import paper as M
 from gearsym.symbolic import saltation as S
 from gearsym.symbolic import sliding as SL
 

@@ -7,7 +7,7 @@ import sympy as sp
 
 from gearsym.params import PAPER
 from gearsym.symbolic import grazing as G
-from gearsym.symbolic import model as M
+from gearsym.symbolic import paper as M
 
 q = M.f_av + M.f_e * M.omega**2 * sp.cos(M.omega * M.t + M.phi)
 

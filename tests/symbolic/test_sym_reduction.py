@@ -2,7 +2,7 @@
 
 import sympy as sp
 
-from gearsym.symbolic import model as M
+from gearsym.symbolic import paper as M
 from gearsym.symbolic import reduction as R
 
 

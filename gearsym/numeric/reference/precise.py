@@ -117,7 +117,7 @@ GUARD_DIGITS = 10
 DEFAULT_MAX_STEP = 4.0
 
 #: The paper's model: dead-zone branch per region index r = 0, 1, 2 (D1, D2, D3),
-#: g_r(x1) = kappa_r (x1 - d_r); the same branches as ``gearsym.symbolic.model.REGIONS`` (the
+#: g_r(x1) = kappa_r (x1 - d_r); the same branches as ``gearsym.symbolic.paper.REGIONS`` (the
 #: tests check it).  General models derive theirs in :func:`precise_tables`.
 BRANCHES: tuple[tuple[int, int], ...] = ((1, 1), (0, 0), (1, -1))
 REGION_NAMES = ("D1", "D2", "D3")
@@ -141,7 +141,7 @@ class PreciseCrossing:
     ``t`` is the crossing time, ``x`` the state there (2n components; for n = 1 ``(u, u')`` with
     ``u`` exactly the boundary value).  For n = 1: ``subset`` the boundary subset name ``dD_ij``
     (crossed from ``D_i`` into ``D_j``; for the paper ``'dD12'``, ``'dD21'``, ``'dD23'`` or
-    ``'dD32'`` of ``gearsym.symbolic.model.BOUNDARY_SUBSETS``), ``code`` the boundary index b
+    ``'dD32'`` of ``gearsym.symbolic.paper.BOUNDARY_SUBSETS``), ``code`` the boundary index b
     (between D_{b+1} above and D_{b+2} below) times 2, plus 1 for an upward crossing (the
     engine's numbering).  For n > 1: ``code = 4 e + offset`` (offset 0 ``+ -> 0``, 1
     ``0 -> +``, 2 ``0 -> -``, 3 ``- -> 0``) and ``subset`` its name ``dB<e+1><p|m><from><to>``

@@ -9,10 +9,11 @@ with ``g_1 = x1 - 1`` (D1, u > 1), ``g_2 = 0`` (D2, |u| < 1), ``g_3 = x1 + 1`` (
 the branches of the dead zone f(u) of eq. (8).  Every field is linear in the state,
 ``F^(r) = A_r(t) x + b_r(t)``; the numeric propagator engine is built on that split.
 
-Nothing here is typed by hand any more: every table is the :class:`~gearsym.symbolic.regions.SymbolicModel`
-that :func:`gearsym.symbolic.regions.symbolic_model` derives from the paper's model object
-(:func:`gearsym.model.paper_model`); this module names its parts the way the paper does, for the
-derivation and the checks.  Any other model's tables come from ``symbolic_model(model.structure)``;
+Nothing here is typed by hand any more: every table is the
+:class:`~gearsym.symbolic.regions.SymbolicModel` that :func:`gearsym.symbolic.regions.symbolic_model`
+derives from the paper's model object (:func:`gearsym.model.paper_model`); this module names its
+parts the way the paper does, for the derivation and the checks (the derivation of any model's
+regions is :mod:`gearsym.symbolic.regions`).  Any other model's tables come from ``symbolic_model(model.structure)``;
 :func:`resolve` is the one place where the symbolic modules turn a ``model`` argument (None for the
 paper, a Model, a Structure, a SymbolicModel or a GearParams) into its SymbolicModel.
 """
