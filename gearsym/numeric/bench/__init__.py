@@ -14,6 +14,9 @@
   wall time and memory, their speed-up over the baseline's per-trajectory cost scaled to the
   same number of trajectory-periods (the baseline carries no tangent, so for Lyapunov workloads
   the speed-up is a lower bound);
+* ``pd-curve-N`` -- :func:`gearsym.numeric.maps.curves.continue_curve`: the period-1 PD curve
+  of the paper's model over omega in [0.5, 0.8] (the map2d plane), N points, its check the
+  critical multiplier's distance from -1;
 * ``accuracy`` -- a few periods from a point on each periodic attractor against
   :func:`gearsym.numeric.reference.precise.precise_poincare` at 40 digits.
 
