@@ -31,7 +31,8 @@ The package by concern: :mod:`~gearsym.numeric.bench.workloads` (the paper and g
 and :func:`run_bench`, with the row groups in one table, :data:`ROW_GROUPS`),
 :mod:`~gearsym.numeric.bench.loads` (the models and loads), :mod:`~gearsym.numeric.bench.bearing`
 (the bearing-clearance model's rows), :mod:`~gearsym.numeric.bench.peers` (the library peers),
-:mod:`~gearsym.numeric.bench.work_precision`, :mod:`~gearsym.numeric.bench.timing` (rows, report,
+:mod:`~gearsym.numeric.bench.work_precision`, :mod:`~gearsym.numeric.bench.tables` (the propagator-table
+builds), :mod:`~gearsym.numeric.bench.timing` (rows, report,
 machine info, measuring one workload) and :mod:`~gearsym.numeric.bench.report` (table, JSON,
 Markdown).  The work-precision figure is :func:`gearsym.plotting.bench.plot_work_precision`.
 """
@@ -42,6 +43,7 @@ from .bearing import BEARING_MODEL_FILE, bearing_model, bearing_rows, liouville_
 from .loads import GENERAL_MODEL_FILE, general_model
 from .peers import peer_rows
 from .report import format_table, to_json_text, write_report
+from .tables import table_build_rows
 from .timing import BenchReport, Workload, machine_info
 from .work_precision import run_work_precision, work_precision_verdict
 from .workloads import ROW_GROUPS, run_bench
@@ -49,4 +51,4 @@ from .workloads import ROW_GROUPS, run_bench
 __all__ = ["Workload", "BenchReport", "run_bench", "machine_info", "format_table", "write_report",
            "to_json_text", "ROW_GROUPS", "general_model", "GENERAL_MODEL_FILE", "bearing_model",
            "bearing_rows", "BEARING_MODEL_FILE", "liouville_rate", "peer_rows", "run_work_precision",
-           "work_precision_verdict"]
+           "work_precision_verdict", "table_build_rows"]

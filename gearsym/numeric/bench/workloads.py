@@ -16,12 +16,13 @@ from ...params import GearParams
 from .bearing import bearing_rows
 from .loads import CHAOTIC_LOAD, GENERAL_MODEL_FILE, KERNEL_TARGET_PER_PERIOD, NO_IMPACT_LOAD, PERIODIC_LOADS, general_model
 from .peers import peer_rows, reference_points
+from .tables import table_build_rows
 from .timing import BenchReport, Workload, machine_info, measure, say, sleep_warm, timed
 from .work_precision import run_work_precision
 
 
 #: Row groups of :func:`run_bench` (``gearsym bench --rows``).
-ROW_GROUPS = ("all", "paper", "bearing", "latency")
+ROW_GROUPS = ("all", "paper", "bearing", "latency", "table-build")
 
 
 def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
@@ -37,9 +38,10 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     dask : also run the map on a Dask LocalCluster (None: when dask.distributed is installed).
     work_precision : also run :func:`run_work_precision` (``report.work_precision``).
     rows : "all", "paper" (the paper-model and general-model rows), "bearing" (only the
-        bearing-clearance model's rows, :func:`bearing_rows`) or "latency" (only the start-up
+        bearing-clearance model's rows, :func:`bearing_rows`), "latency" (only the start-up
         latency of the CLI, :func:`gearsym.numeric.bench.latency.run_latency`; "all" includes it
-        unless ``quick``).
+        unless ``quick``) or "table-build" (the propagator tables for a new omega,
+        :func:`gearsym.numeric.bench.tables.table_build_rows`; "all" includes it).
     peers : also run the library peers' rows (:func:`peer_rows`; they say "not installed"
         without the ``peers`` extra).
 
@@ -76,6 +78,11 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
         rep_l.total_seconds = time.perf_counter() - t_all
         rep_l.machine["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
         return rep_l
+    if rows == "table-build":
+        rep_t = BenchReport(machine, table_build_rows(progress=progress), quick, 0.0, started)
+        rep_t.total_seconds = time.perf_counter() - t_all
+        rep_t.machine["load_average_at_end"] = [round(x, 2) for x in os.getloadavg()]
+        return rep_t
     if rows == "bearing":
         say(progress, "warm-up (numeric system, numba kernel)")
         t_w = time.perf_counter()
@@ -306,6 +313,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                        par.seconds, worst, progress, quick, notes)
     if rows == "all":
         W += bearing_rows(quick, progress=progress, workers=workers, notes=notes)
+        W += table_build_rows(progress=progress)
     wp = None
     if work_precision:
         wp = run_work_precision(quick=quick, progress=progress)

@@ -18,7 +18,9 @@ We store their Taylor coefficients in s (order K), obtained from the exact recur
 
     (k + 1) Z_{k+1} = sum_{m<=k} A_m Z_{k-m} + F_k,
 
-with ``A_m``, ``F_k`` the Taylor coefficients of ``A_r(t_j + s)`` and of the forcing basis.  The
+with ``A_m``, ``F_k`` the Taylor coefficients of ``A_r(t_j + s)`` and of the forcing basis (run by
+the compiled kernel of :mod:`gearsym.numeric.engine.taylor`, which gives the bytes of the einsum
+recursion it replaced; the bench's ``table-build`` row times it per new omega).  The
 polynomials give the dense output inside a step, in which crossings of u = +-1 are located; the
 values at ``s = h`` are the step maps.  Why Taylor tables rather than one matrix exponential per
 sub-step: the coefficients are exact for this linear, trigonometric model,
@@ -124,13 +126,24 @@ def build_tables(params, t_off: float = 0.0, steps: int | None = None,
     hit = _TABLES.get(key)
     if hit is None:
         hit = _build(model, key)
-        if len(_TABLES) >= 64:
-            _TABLES.pop(next(iter(_TABLES)))
         _TABLES[key] = hit
+        while len(_TABLES) > 1 and (len(_TABLES) > CACHE_ENTRIES or _cached_bytes() > CACHE_BYTES):
+            _TABLES.pop(next(iter(_TABLES)))  # the oldest first
     return hit
 
 
+#: The tables of this process by (fingerprint, table key, t_off, steps, order), oldest first.
 _TABLES: dict[tuple, PropagatorTables] = {}
+#: Bounds of ``_TABLES``: entries, and bytes of phi_t and resp_t.  A bearing-example entry holds
+#: 30 MB (27 regions x 65 sub-steps), so 64 of them held 1.9 GB; under the byte bound an omega
+#: sweep's new tables reuse the memory of evicted ones instead of faulting in fresh pages, which
+#: cost more than the recursion itself (measured: 25-50 ms of a bearing build on this machine).
+CACHE_ENTRIES = 64
+CACHE_BYTES = 256 * 2**20
+
+
+def _cached_bytes() -> int:
+    return sum(t.phi_t.nbytes + t.resp_t.nbytes for t in _TABLES.values())
 
 
 def _build(model, key: tuple) -> PropagatorTables:
@@ -145,22 +158,11 @@ def _build(model, key: tuple) -> PropagatorTables:
     h = T / M
     t_grid = t_off + h * np.arange(M)
     B = _basis_taylor(omega, t_grid, order, H)  # (M, Q, K+1)
-    # A_m[r, j] = sum_q B[j, q, m] A[r, q]
-    Am = np.einsum("jqm,rqab->rjmab", B, A)  # (R, M, K+1, d, d)
-    # Z = [Phi | R_0 | .. | R_{Q-1}]: (R, M, K+1, d, d (Q + 1))
-    Z = np.zeros((R, M, order + 1, d, d * (Q + 1)))
-    for i in range(d):
-        Z[:, :, 0, i, i] = 1.0
-    eye = np.eye(d)
-    for k in range(order):
-        acc = np.einsum("rjmab,rjmbc->rjac", Am[:, :, : k + 1], Z[:, :, k::-1])
-        for q in range(Q):
-            acc[:, :, :, d + d * q : 2 * d + d * q] += B[None, :, q, k, None, None] * eye
-        Z[:, :, k + 1] = acc / (k + 1)
-    phi_t = np.ascontiguousarray(Z[..., 0:d])
-    resp_t = np.ascontiguousarray(
-        np.stack([Z[..., d + d * q : 2 * d + d * q] for q in range(Q)], axis=3)
-    )
+    from .taylor import taylor_tables
+
+    phi_t = np.empty((R, M, order + 1, d, d))
+    resp_t = np.empty((R, M, order + 1, Q, d, d))
+    taylor_tables(B, np.ascontiguousarray(A), phi_t, resp_t)
     return PropagatorTables(phi_t, resp_t, A, h, T, t_off, key)
 
 
@@ -211,15 +213,17 @@ def _spectral_rate(model, samples: int = 48) -> float:
     of every harmonic (a harmonic's coefficient then takes its largest modulus).
     """
     A, _ = compiled(model).tables(model)
-    Q = A.shape[1]
+    R, Q, d = A.shape[0], A.shape[1], A.shape[2]
     H = (Q - 1) // 2
     w = model.omega
     ts = np.linspace(0.0, 2.0 * math.pi / w, samples, endpoint=False)
-    rho = 0.0
-    for t in ts:
-        beta = [1.0]
+    beta = np.ones((samples, Q))
+    for i, t in enumerate(ts):
         for m in range(1, H + 1):
-            beta += [math.cos(m * w * t), math.sin(m * w * t)]
-        At = np.einsum("q,rqab->rab", np.asarray(beta), A)
-        rho = max(rho, float(np.abs(np.linalg.eigvals(At)).max()))
-    return rho
+            beta[i, 2 * m - 1] = math.cos(m * w * t)
+            beta[i, 2 * m] = math.sin(m * w * t)
+    At = np.ascontiguousarray(np.einsum("tq,rqab->trab", beta, A).reshape(samples * R, d, d))
+    # One eigenvalue problem per distinct matrix (by its bytes): a region whose coefficients do
+    # not vary in time (the mesh out of contact) gives the same matrix at every sample.
+    _, first = np.unique(At.reshape(samples * R, -1).view(np.dtype((np.void, 8 * d * d))), return_index=True)
+    return float(np.abs(np.linalg.eigvals(At[np.sort(first)])).max())
