@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from . import model as M
+from . import paper as M
 
 #: The symbols of the defining systems: the section state, the two parameters, the period, the
 #: section phase theta (grazing), the bordering vectors and the null vector.

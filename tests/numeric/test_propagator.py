@@ -165,7 +165,7 @@ def _spectral_rate_per_sample(model, samples=48):
 def test_spectral_rate_is_the_per_sample_loops_number(example):
     """All samples in one eigvals call, each distinct matrix once: the same float (so the same M)."""
     from gearsym.model.files import EXAMPLES, load_model
-    from gearsym.model.spec import _spectral_rate
+    from gearsym.numeric.engine.propagator import _spectral_rate
 
     model = load_model(EXAMPLES / example)
     for w in (model.omega, 0.23, 1.37, 2.9):

@@ -77,7 +77,7 @@ class OrbitProblem:
         a pair of e's crossings."""
         if self.d == 2:
             return mapping
-        from ...model.clearance import symbolic_model
+        from ...symbolic.regions import symbolic_model
 
         sm = symbolic_model(as_model(self.base).structure)
         names = mapping.split()
