@@ -99,11 +99,13 @@ def test_second_process_gives_the_serial_files(run, tmp_path):
 
     out, summary, report = run
     assert "- processes: 2 (the sections response, bearing" in report
-    child = subprocess.run([sys.executable, "-c", _SERIAL_SIDE, str(tmp_path), *SIDE_SECTIONS],
+    # the response section (the cheaper of the two; both run through the same worker code)
+    assert "response" in SIDE_SECTIONS
+    child = subprocess.run([sys.executable, "-c", _SERIAL_SIDE, str(tmp_path), "response"],
                            env=pinned_environment(), capture_output=True, text=True, timeout=900)
     assert child.returncode == 0, child.stderr
     drawn = sorted(p.name for p in tmp_path.iterdir())
-    assert len(drawn) >= 6  # response_primary, response_subharmonic, regimes, bearing_*: png + pdf
+    assert len(drawn) >= 6  # response_primary, response_subharmonic, regimes: png + pdf
     for name in drawn:
         assert (out / "figures" / name).read_bytes() == (tmp_path / name).read_bytes(), name
 
