@@ -585,7 +585,7 @@ def curves_page() -> str:
     """Curves of codimension-one points in two parameters: the defining systems and the k1 = 0
     grazing curve printed from :mod:`gearsym.symbolic.curves`, the solver's own description, and
     what each codimension-two point means for a gear pair."""
-    from gearsym.symbolic.curves import defining_systems, linear_grazing_curve
+    from gearsym.symbolic.curves import defining_systems, linear_grazing_curve, normal_form_coefficients
 
     systems = defining_systems()
     names = {"pd": "Period doubling (`--kind pd`)", "fold": "Fold, the saddle-node of periodic orbits "
@@ -624,12 +624,38 @@ def curves_page() -> str:
             "its mechanism there |",
             "| `grazing-ns` | an NS curve meets a grazing curve | the quasi-periodic (torus) motion born at "
             "the Neimark-Sacker point starts or stops hitting a clearance (n >= 2: e.g. a bearing gap) |", "",
-            "On PD, fold and NS curves the solver locates these where the orbit's crossing structure changes "
+            "| `generalized-flip` | PD curve: the flip coefficient c changes sign | the period doubling "
+            "turns from supercritical (a small stable doubled orbit: the rattle grows gently) to subcritical "
+            "(an unstable doubled orbit: the pair jumps to a distant motion, with hysteresis) |",
+            "| `fold-flip` | PD curve: det(M - I) changes sign (n >= 2) | a second multiplier at +1: the "
+            "doubling coincides with a jump of the response |",
+            "| `1:2` | PD curve: p.q changes sign (n >= 2), NS curve: kappa = -1 | a double multiplier -1: "
+            "the torus motion locks to twice the mesh period |",
+            "| `cusp` | fold curve: the fold coefficient a changes sign | two folds of the frequency response "
+            "meet: the hysteresis band closes (beyond it the response is single-valued) |",
+            "| `fold-flip` | fold curve: det(M + I) changes sign | the jump coincides with a doubling |",
+            "| `1:1`, `1:3`, `1:4` | NS curve: kappa = 1, -1/2, 0 | strong resonances: the torus motion "
+            "locks to 1, 3 or 4 mesh periods |",
+            "| `fold-ns`, `flip-ns` | NS curve: det(M - I), det(M + I) changes sign | a third multiplier at "
+            "+1 or -1 while the pair is on the unit circle |",
+            "| `grazing-pd`, `grazing-fold` | grazing curve: det(M + I), det(M - I) changes sign | as above, "
+            "found from the grazing side |", "",
+            "On PD, fold and NS curves the solver locates the grazing types where the orbit's crossing structure changes "
             "between two points (bisection in arclength), reports them in `codim2` and continues the curve "
             "on the far side; where the corrector cannot pass the grazing (the curve has a corner there) it "
-            "solves for the point directly, reports it with `\"continued\": false` and ends the curve. The smooth codimension-two points (generalized flip, cusp, the strong resonances "
-            "on Neimark-Sacker curves) are not computed yet, nor is a grazing point where an NS curve's corrector "
-            "cannot pass it (the direct solve is for one-coordinate models).", "",
+            "solves for the point directly, reports it with `\"continued\": false` and ends the curve. "
+            "The smooth types are zeros of test functions of the curve point, located by brentq in "
+            "arclength (each trial a corrector solve), as the one-parameter continuation locates its "
+            "events. The normal-form coefficients (printed from `gearsym.symbolic.curves.normal_form_coefficients()`; "
+            "q, p the right and left null vectors of M + I, resp. M - I, with p.q = 1; B, C the second and "
+            "third derivatives of the period-k map, here central differences of the exact Poincare map):", "",
+            *[f"$$\n{_tex(e)}\n$$" for e in normal_form_coefficients().values()], "",
+            "kappa is taken over the pair whose product is nearest 1: cos theta on the unit circle. Where "
+            "the pair passes theta = 0 or pi without leaving the circle (kappa touches 1 or -1) the 1:1 / "
+            "1:2 point is the zero of d kappa / ds. Not computed yet: `double-grazing`, `resonant-grazing`, "
+            "and a grazing point where an NS curve's corrector cannot pass it (the direct solve is for "
+            "one-coordinate models). Near a grazing the map's differences straddle the boundary and the "
+            "coefficients there are not meaningful (a jump of a test function is not reported).", "",
             "## The solver", "",
             _module_doc("gearsym.numeric.maps.curves")]
     return "\n".join(out)

@@ -312,4 +312,11 @@ def test_curves_page_prints_the_defining_systems_from_sympy():
             assert f"$$\n{sp.latex(e)}\n$$" in page
     assert sp.latex(linear_grazing_curve()) in page
     assert "grazing-pd" in page and "grazing-fold" in page
+    from gearsym.numeric.maps.curves import SMOOTH_CODIM2
+    from gearsym.symbolic.curves import normal_form_coefficients
+
+    for e in normal_form_coefficients().values():
+        assert f"$$\n{sp.latex(e)}\n$$" in page
+    for types in SMOOTH_CODIM2.values():  # every type the solver reports has its row
+        assert all(f"`{t}`" in page for t in types), types
     assert "::: gearsym.numeric.maps.curves\n" in page

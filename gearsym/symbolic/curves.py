@@ -52,6 +52,25 @@ def defining_systems(model=None) -> dict:
     return out
 
 
+def normal_form_coefficients() -> dict:
+    """The smooth codimension-two test functions as SymPy objects (the numeric solver,
+    :func:`gearsym.numeric.maps.curves.normal_form_coefficient`, evaluates the same expressions with
+    B and C from finite differences of the exact map): ``flip`` (Kuznetsov's c, zero at a
+    generalized flip), ``fold`` (a, zero at a cusp), ``kappa`` (the NS pair's (mu_1 + mu_2)/2).
+
+    >>> sorted(normal_form_coefficients())
+    ['flip', 'fold', 'kappa']
+    """
+    q, p = sp.symbols("q p", commutative=False)
+    B, C = sp.Function("B"), sp.Function("C")
+    br = sp.Function(r"\langle p,\cdot\rangle")
+    mu1, mu2 = sp.symbols("mu_1 mu_2")
+    c = sp.Rational(1, 6) * br(C(q, q, q)) - sp.Rational(1, 2) * br(B(q, sp.Function(r"(M - I)^{-1}")(B(q, q))))
+    return {"flip": sp.Eq(sp.Symbol("c"), c, evaluate=False),
+            "fold": sp.Eq(sp.Symbol("a"), sp.Rational(1, 2) * br(B(q, q)), evaluate=False),
+            "kappa": sp.Eq(sp.Symbol("kappa"), (mu1 + mu2) / 2, evaluate=False)}
+
+
 def linear_grazing_curve(model=None) -> sp.Expr:
     """f_av on the grazing curve of the permanent-contact orbit with k1 = 0, from the field of the
     region above the top boundary: the linear orbit is ``u0 + Re(C e^{i omega t})`` with ``u0`` the

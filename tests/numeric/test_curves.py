@@ -191,3 +191,67 @@ def test_ns_curve_of_two_coupled_linear_oscillators_is_the_eigenvalue_prediction
 def test_ns_needs_two_coordinates():
     with pytest.raises(InputError, match="two or more coordinates"):
         continue_curve(GearParams(), "ns", "omega", 0.61, 0.62, "f_av", (0.1, 0.07))
+
+
+def test_flip_coefficient_against_the_period_two_orbit():
+    """The generalized-flip test function c (the flip normal-form coefficient, from finite
+    differences of P) against the period-2 orbit it predicts: the map on its centre manifold is
+    eta -> mu eta + c eta^3, so just past the PD the period-2 points are at eta^2 = -(1 + mu) / c,
+    eta the half-difference of the two points projected on the left eigenvector p (p.q = 1).
+    The period-2 orbit by shooting, mu by a fresh period-1 shooting run: no derivative of P is
+    differenced.  The relative error is O(1 + mu) (1e-5 here)."""
+    r = continue_curve(GearParams(), "pd", "omega", 0.61, 0.6102, "f_av", (0.1, 0.07))
+    p0 = r.points[0]
+    c = p0.tests["flip-coefficient"]
+    assert c > 0  # supercritical: the period-2 orbit is born stable where the period-1 turns unstable
+    f = p0.params["f_av"]
+    q = GearParams(**p0.params).with_(f_av=f - 1e-5)
+    o1 = find_periodic_orbit(q, 1, guess=p0.fixed_point, tol=1e-13)
+    mu = o1.multipliers[np.argmin(np.abs(o1.multipliers + 1))].real
+    e2 = -(1 + mu) / c
+    assert 0 < e2 < 1e-3
+    w, V = np.linalg.eig(o1.monodromy)
+    qv = V[:, np.argmin(np.abs(w + 1))].real
+    w, V = np.linalg.eig(o1.monodromy.T)
+    pv = V[:, np.argmin(np.abs(w + 1))].real
+    pv = pv / (pv @ qv)
+    o2 = find_periodic_orbit(q, 2, guess=o1.fixed_point + math.sqrt(e2) * qv, tol=1e-13)
+    assert o2.converged
+    from gearsym.numeric.engine.flow import run_batch
+
+    xb = run_batch(q, o2.fixed_point, n_record=1).final[0, :2]
+    eta = pv @ (o2.fixed_point - xb) / 2
+    assert abs(eta**2 / e2 - 1) < 3e-3, (eta**2, e2)
+    assert r.codim2 == []  # c stays positive: no generalized flip on this piece
+
+
+def test_strong_resonances_on_the_ns_curve_of_two_coupled_oscillators():
+    """Along the coupled oscillators' NS curve (c = c*) the pair's angle is theta(omega) =
+    |Im lambda| 2 pi / omega (mod 2 pi): the strong resonances 1:2, 1:3, 1:4 (theta = pi, 2 pi/3,
+    pi/2) are at omega = |Im lambda| / (m + 1/2), |Im lambda| / (m + 1/3), |Im lambda| / (m + 1/4)
+    -- the eigenvalue prediction -- and the multipliers there are exp(lambda T)."""
+    import tomllib
+
+    from scipy.optimize import brentq
+    from test_orbits_nd import NS_MODEL, _linear_A
+    from gearsym.model.toml import model_from_table
+
+    m = model_from_table(tomllib.loads(NS_MODEL)["model"])
+    c_star = brentq(lambda c: np.linalg.eigvals(_linear_A(c)).real.max(), -0.05, 0.05, xtol=1e-15)
+    lam = np.linalg.eigvals(_linear_A(c_star))
+    om = abs(lam[np.argmax(lam.real)].imag)
+    want = {"1:2": om / 1.5, "1:3": om / (1 + 1 / 3), "1:4": om / 1.25}
+    assert all(0.64 < v < 0.8 for v in want.values()), want
+    r = continue_curve(m, "ns", "omega", 0.64, 0.8, "c", (0.05, -0.02), step=0.04)
+    assert r.status == "ok"
+    got = {c["type"]: c for c in r.codim2}
+    assert sorted(got) == sorted(want), r.codim2
+    for typ, w in want.items():
+        c = got[typ]
+        assert abs(c["params"]["omega"] - w) < 1e-8, (typ, c["params"], w)
+        assert abs(c["params"]["c"] - c_star) < 1e-9
+        T = 2 * math.pi / c["params"]["omega"]
+        mu = np.array([complex(*z) for z in c["multipliers"]])
+        pred = np.exp(lam * T)
+        assert max(np.min(np.abs(mu - z)) for z in pred) < 1e-8
+    assert abs(got["1:2"]["theta"] - math.pi) < 1e-7

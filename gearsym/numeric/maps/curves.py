@@ -50,6 +50,21 @@ test function and the grazing conditions, unknowns ``(x_theta, theta, P, Q)``, N
 on a step below 1e-9 (the square-root term makes it converge linearly; ``test_residual`` is the
 test function left there) -- reported with ``"continued": false``, and the curve ends there with
 status ``lost`` (one-coordinate models; the far side is not searched for).
+
+Smooth codimension-two points (:data:`SMOOTH_CODIM2`): test functions of every curve point, stored
+in its ``tests`` -- on PD curves the flip normal-form coefficient (``flip-coefficient``, a sign
+change is a ``generalized-flip``; :func:`normal_form_coefficient`, the map's second and third
+derivatives along the critical eigenvector by central differences of the exact Poincare map),
+``det(M-I)`` (``fold-flip``) and, n >= 2, ``pq`` = p.q of the unit null vectors of M + I kept
+oriented along the curve (``1:2``); on fold curves the fold coefficient (``cusp``) and
+``det(M+I)`` (``fold-flip``); on NS curves kappa = (mu_1 + mu_2)/2 of the pair with product
+nearest 1 (``1:1``..``1:4`` at kappa = 1, -1, -1/2, 0; a kappa that touches +-1 without crossing,
+the pair passing theta = 0 or pi on the circle, by the zero of d kappa / ds) and ``det(M-+I)``
+(``fold-ns``, ``flip-ns``); on grazing curves ``det(M+-I)`` (``grazing-pd``, ``grazing-fold``).
+A sign change between two accepted points is located by brentq in arclength, each trial a
+corrector solve (as :func:`continuation._locate_events` does), and reported in ``codim2`` with
+its parameters, multipliers and the test value there; a jump (no zero: the test function is
+discontinuous at a grazing) is not reported.
 """
 
 from __future__ import annotations
@@ -509,6 +524,8 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                            [], [], sysm.base)
     points = [sysm.point(y, M, x0, M0)]
     codim2: list = []
+    st, ref = smooth_tests(sysm, y, M)
+    points[0].tests.update(st)
     try:
         t = _tangent(J)
     except FloatingPointError:
@@ -548,6 +565,10 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                                f"[{min(A, B):g}, {max(A, B):g}]", points, codim2, sysm.base)
         yn, Jn, Mn, tn = accepted
         passed = (yn[iP] - B) * direction >= 0
+        stn, refn = smooth_tests(sysm, yn, Mn, ref)
+        found: list = []
+        _smooth_codim2(sysm, y, t, ds, st, stn, ref, found)
+        codim2 += [c for c in found if not passed or (c["params"][P] - B) * direction <= 0]
         if passed:
             w = (B - y[iP]) / (yn[iP] - y[iP]) if yn[iP] != y[iP] else 1.0
             ye = y + w * (yn - y)
@@ -557,6 +578,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                 yf[iP] = B
                 xs, Ms = sysm.section_point(yf, points[-1].fixed_point)
                 pf = sysm.point(yf, Mf, xs, Ms)
+                pf.tests.update(smooth_tests(sysm, yf, Mf, ref)[0])
                 _codim2(sysm, y, t, ds, points[-1], pf, codim2)
                 points.append(pf)
                 return CurveResult(sysm.kind, P, Q, sysm.k, OK, "", points, codim2, sysm.base)
@@ -569,6 +591,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                                f"no t = 0 section point at {P}={yn[iP]:.10g}: the curve covers {P} in "
                                f"{_covered(points, P)}", points, codim2, sysm.base)
         pn = sysm.point(yn, Mn, xs, Ms)
+        pn.tests.update(stn)
         _codim2(sysm, y, t, ds, points[-1], pn, codim2)
         points.append(pn)
         if tn[iP] * direction < 0:
@@ -576,7 +599,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                                f"the curve turned back in {P} near {P}={yn[iP]:.10g} ({Q}={yn[-1]:.10g}) "
                                f"before reaching {B:g}: it covers {P} in {_covered(points, P)}",
                                points, codim2, sysm.base)
-        y, t, M = yn, tn, Mn
+        y, t, M, st, ref = yn, tn, Mn, stn, refn
         ds = min(ds * 1.5, ds_max)
     return CurveResult(sysm.kind, P, Q, sysm.k, MAX_POINTS,
                        f"max_points={max_points} used before {P}={B:g}: the curve covers {P} in "
@@ -664,3 +687,221 @@ def _grazing_point(sysm: _CurveSystem, y) -> dict | None:
             if x0.converged else [],
             "t_star": float(yg[2] / qg.omega % T), "element": element, "side": side,
             "test_residual": float(abs(F[-1])), "continued": False}
+
+
+# ------------------------------------------------------------------ smooth codimension-two points
+
+#: Relative step of the finite differences of the exact Poincare map that give its second and
+#: third derivatives along the critical eigenvector (normal-form coefficients).
+NF_STEP = 1e-3
+#: Arclength tolerance of a smooth codimension-two point (brentq on the test function).
+SMOOTH_CODIM2_TOL = 1e-10
+
+#: The smooth codimension-two types each curve kind detects: type -> test-function name.
+SMOOTH_CODIM2 = {
+    "pd": {"generalized-flip": "flip-coefficient", "fold-flip": "det(M-I)", "1:2": "pq"},
+    "fold": {"cusp": "fold-coefficient", "fold-flip": "det(M+I)"},
+    "grazing": {"grazing-pd": "det(M+I)", "grazing-fold": "det(M-I)"},
+    "ns": {"1:1": "kappa-1", "1:2": "kappa+1", "1:3": "kappa+1/2", "1:4": "kappa",
+           "fold-ns": "det(M-I)", "flip-ns": "det(M+I)"},
+}
+
+
+def _null_pair(A):
+    """Unit right and left null vectors (q, p) of the nearly singular A (smallest singular value)."""
+    U, _, Vt = np.linalg.svd(A)
+    return Vt[-1].copy(), U[:, -1].copy()
+
+
+def _map_images(sysm: "_CurveSystem", y, X) -> np.ndarray | None:
+    """P^k of every row of X at the parameters of y (None if a run fails)."""
+    X = np.atleast_2d(np.asarray(X, float))
+    res = run_batch([sysm.params_at(y)] * len(X), X, n_record=sysm.k)
+    fin = res.final[:, :sysm.d]
+    if np.any(res.status != 0) or not np.all(np.isfinite(fin)):
+        return None
+    return np.array(fin)
+
+
+def normal_form_coefficient(sysm: "_CurveSystem", y, M, q=None, p=None) -> float | None:
+    """The normal-form coefficient of the period-k map at the PD / fold point y.
+
+    Flip (M q = -q, M^T p = -p, p.q = 1): ``c = <p, C(q,q,q)>/6 - <p, B(q, (M - I)^-1 B(q,q))>/2``
+    (Kuznetsov, Elements of Applied Bifurcation Theory, sec. 5.4): the map on its centre manifold is
+    ``eta -> -eta + c eta^3``, and c changes sign at a generalized flip.  Fold (M q = q,
+    M^T p = p): ``a = <p, B(q,q)>/2``, zero at a cusp.  B and C, the second and third derivatives
+    of P^k, are central differences of the exact Poincare map (each image a run of the same
+    engine) with step ``h = NF_STEP max(1, |x|)``: B(q,q) from x +- h q, C(q,q,q) from x +- h q,
+    x +- 2 h q, B(q,w) by polarisation from x +- h (q +- w) -- truncation O(h^2), rounding
+    O(eps / h^3).  ``q``, ``p`` default to the null vectors of M + I (M - I for fold)."""
+    x = np.asarray(y[:sysm.d], float)
+    sign = 1.0 if sysm.kind == "pd" else -1.0
+    A = M + sign * np.eye(sysm.d)
+    if q is None:
+        q, p = _null_pair(A)
+    if abs(p @ q) < 1e-12:
+        return None
+    p = p / (p @ q)
+    h = NF_STEP * max(1.0, float(np.linalg.norm(x)))
+    X = [x, x + h * q, x - h * q, x + 2 * h * q, x - 2 * h * q]
+    img = _map_images(sysm, y, X)
+    if img is None:
+        return None
+    f0, fp, fm, fp2, fm2 = img
+    Bqq = (fp - 2 * f0 + fm) / h**2
+    if sysm.kind == "fold":
+        return 0.5 * float(p @ Bqq)
+    Cqqq = (fp2 - 2 * fp + 2 * fm - fm2) / (2 * h**3)
+    try:
+        w = np.linalg.solve(M - np.eye(sysm.d), Bqq)
+    except np.linalg.LinAlgError:
+        return None
+    wn = float(np.linalg.norm(w)) or 1.0
+    ws = w / wn  # B(q, w) = wn B(q, ws), differences along unit directions
+    img2 = _map_images(sysm, y, [x + h * (q + ws), x + h * (q - ws), x - h * (q - ws), x - h * (q + ws)])
+    if img2 is None:
+        return None
+    Bqw = wn * (img2[0] + img2[3] - img2[1] - img2[2]) / (4 * h**2)
+    return float(p @ Cqqq) / 6.0 - 0.5 * float(p @ Bqw)
+
+
+def _kappa(mu) -> float | None:
+    """kappa = (mu_i + mu_j) / 2 of the pair whose product is nearest 1 (the NS pair: cos theta on
+    the unit circle, (mu + 1/mu)/2 for a neutral saddle): kappa = 1, -1, -1/2, 0 at the strong
+    resonances 1:1, 1:2, 1:3, 1:4."""
+    mu = np.asarray(mu)
+    best = None
+    for i in range(len(mu)):
+        for j in range(i + 1, len(mu)):
+            d = abs(mu[i] * mu[j] - 1.0)
+            if best is None or d < best[0]:
+                best = (d, 0.5 * float((mu[i] + mu[j]).real))
+    return None if best is None else best[1]
+
+
+def smooth_tests(sysm: "_CurveSystem", y, M, ref=None) -> tuple[dict, tuple]:
+    """The smooth codimension-two test functions at a curve point (names of SMOOTH_CODIM2), and
+    the oriented null vectors (q, p) (kept continuous along the curve by ``ref``, the previous
+    point's; a cusp's coefficient and p.q depend on their orientation)."""
+    out: dict = {}
+    d = sysm.d
+    out["det(M-I)"] = float(np.linalg.det(M - np.eye(d)))
+    out["det(M+I)"] = float(np.linalg.det(M + np.eye(d)))
+    if sysm.graze:
+        return out, None
+    if sysm.kind == "ns":
+        k = _kappa(np.linalg.eigvals(M))
+        if k is not None:
+            out.update({"kappa-1": k - 1.0, "kappa+1": k + 1.0, "kappa+1/2": k + 0.5, "kappa": k})
+        return out, None
+    q, p = _null_pair(M + sysm.sign * np.eye(d))
+    if ref is not None:
+        q = q if q @ ref[0] >= 0 else -q
+        p = p if p @ ref[1] >= 0 else -p
+    if d >= 4 and sysm.kind == "pd":
+        out["pq"] = float(p @ q)
+    c = normal_form_coefficient(sysm, y, M, q, p)
+    if c is not None:
+        out["flip-coefficient" if sysm.kind == "pd" else "fold-coefficient"] = c
+    return out, (q, p)
+
+
+def _smooth_codim2(sysm: "_CurveSystem", y, t, ds, ta: dict, tb: dict, ref, out: list) -> None:
+    """Locate every smooth codimension-two point between two accepted points (arclength 0 and ds
+    from y along t) whose test function changes sign: brentq in arclength, each trial a corrector
+    solve -- the event location of the one-parameter continuation."""
+    cache: dict = {}
+
+    def at(s):
+        if s not in cache:
+            yy, _, MM = sysm.correct(y + s * t, anchor=y, direction=t, ds=s)
+            cache[s] = (yy, MM, None if yy is None else smooth_tests(sysm, yy, MM, ref)[0])
+        return cache[s]
+
+    from scipy.optimize import brentq
+
+    for typ, name in SMOOTH_CODIM2.get(sysm.kind, {}).items():
+        a, b = ta.get(name), tb.get(name)
+        if a is None or b is None or a * b > 0 or a == b:
+            continue
+        if sysm.kind == "ns" and typ in ("fold-ns", "flip-ns") and not (
+                abs(ta.get("kappa", 9)) < 1 and abs(tb.get("kappa", 9)) < 1):
+            continue  # a neutral saddle's factor (mu+-1)(1/mu+-1), not a multiplier at +-1
+
+        def f(s, name=name, a=a, b=b):
+            if s == 0.0:
+                return a
+            if s == ds:
+                return b
+            yy, _, tt = at(s)
+            if yy is None or tt.get(name) is None:
+                raise FloatingPointError("corrector failed during codimension-two location")
+            return tt[name]
+
+        try:
+            s = brentq(f, 0.0, ds, xtol=SMOOTH_CODIM2_TOL, rtol=1e-15, maxiter=100)
+        except (FloatingPointError, ValueError):
+            continue
+        if not 0.0 < s < ds:
+            continue
+        yy, MM, tt = at(s)
+        if abs(tt[name]) > 1e-5 * max(abs(a), abs(b)):
+            continue  # a jump (the test function is discontinuous at a grazing), not a zero
+        _report(sysm, typ, name, yy, MM, tt, out)
+    if sysm.kind == "ns":
+        _touching_resonance(sysm, y, t, ds, ta, tb, at, out)
+
+
+def _kappa_slope(sysm, y, t, h=1e-6):
+    """d kappa / ds along the direction t at y (central difference of the monodromy's kappa)."""
+    runs = sysm._runs([y + h * t, y - h * t])
+    if any(r is None for r in runs):
+        return None
+    ka, kb = (_kappa(np.linalg.eigvals(r[1])) for r in runs)
+    return None if ka is None or kb is None else (ka - kb) / (2 * h)
+
+
+def _touching_resonance(sysm, y, t, ds, ta, tb, at, out) -> None:
+    """A 1:1 / 1:2 point where kappa touches +-1 without crossing (the pair passes through
+    theta = 0 / pi on the unit circle, a semisimple double multiplier): the zero of d kappa / ds
+    between the two points by brentq, reported when |kappa -+ 1| <= 1e-9 there."""
+    from scipy.optimize import brentq
+
+    for typ, name, sgn in (("1:1", "kappa-1", 1.0), ("1:2", "kappa+1", -1.0)):
+        a, b = ta.get(name), tb.get(name)
+        if a is None or b is None or a * b <= 0 or min(abs(a), abs(b)) > 0.5:
+            continue
+        ga, gb = _kappa_slope(sysm, y, t), None
+        yb = at(ds)[0]
+        if yb is not None:
+            gb = _kappa_slope(sysm, yb, t)
+        if ga is None or gb is None or ga * gb > 0 or ga * sgn < 0:
+            continue  # kappa must move toward +-1 and then away
+
+        def g(s):
+            yy = at(s)[0]
+            v = None if yy is None else _kappa_slope(sysm, yy, t)
+            if v is None:
+                raise FloatingPointError("corrector failed during codimension-two location")
+            return v
+
+        try:
+            s = brentq(g, 0.0, ds, xtol=SMOOTH_CODIM2_TOL, rtol=1e-15, maxiter=100)
+        except (FloatingPointError, ValueError):
+            continue
+        yy, MM, tt = at(s)
+        if yy is not None and abs(tt[name]) <= 1e-9:
+            _report(sysm, typ, name, yy, MM, tt, out)
+
+
+def _report(sysm, typ, name, yy, MM, tt, out) -> None:
+    """Append a located smooth codimension-two point: parameters, section point, multipliers, the
+    test function and its value there (NS: the pair's angle theta)."""
+    mu = floquet_multipliers(MM)
+    ev = {"type": typ, "params": {sysm.P: float(yy[sysm.iP]), sysm.Q: float(yy[sysm.iQ])},
+          "fixed_point": [float(c) for c in yy[:sysm.d]],
+          "multipliers": [[float(z.real), float(z.imag)] for z in mu],
+          "test": name, "test_value": float(tt[name])}
+    if sysm.kind == "ns":
+        ev["theta"] = ns_detail(mu).get("angle")
+    out.append(ev)
