@@ -255,3 +255,64 @@ def test_strong_resonances_on_the_ns_curve_of_two_coupled_oscillators():
         pred = np.exp(lam * T)
         assert max(np.min(np.abs(mu - z)) for z in pred) < 1e-8
     assert abs(got["1:2"]["theta"] - math.pi) < 1e-7
+
+
+def _line_coefficients(q, x, M, mu, half=2e-3):
+    """p.(P(x + s q) - x) on a line through the fixed point x along the eigenvector q of
+    multiplier mu (p the left one, p.q = 1), fitted by a quintic in s over [-half, half]: its
+    coefficients, lowest first.  np.polyfit of 41 engine runs, no differencing."""
+    from gearsym.numeric.engine.flow import run_batch
+
+    w, V = np.linalg.eig(M)
+    qv = V[:, np.argmin(np.abs(w - mu))].real
+    w, V = np.linalg.eig(M.T)
+    pv = V[:, np.argmin(np.abs(w - mu))].real
+    pv = pv / (pv @ qv)
+    s = np.linspace(-half, half, 41)
+    F = run_batch([q] * len(s), np.array([x + si * qv for si in s]), n_record=1).final[:, :2]
+    return np.polyfit(s, (F - x) @ pv, 5)[::-1]
+
+
+def test_cusp_on_the_fold_curve_against_a_line_fit_of_the_map():
+    """The paper's fold curve in (f_e, f_av) from f_e = 0.25 (the jump of the single-sided orbit at
+    f_av ~ 0.316) meets a cusp, where two folds meet and the hysteresis closes.  Truth: on the
+    line x + s q through the fixed point the map's q-component is s + a s^2 + ..., a the fold
+    normal-form coefficient; fitted by polyfit it matches the solver's coefficient at the start to
+    1e-3 and vanishes at the reported cusp (|a| below 1e-4 of the start's); the cusp is the tip of
+    the curve in f_av (no curve point above it) and its multiplier is +1."""
+    r = continue_curve(GearParams(), "fold", "f_e", 0.25, 0.18, "f_av", (0.25, 0.4), step=0.02)
+    assert r.status == "ok"
+    (c,) = [c for c in r.codim2 if c["type"] == "cusp"]
+    p0 = r.points[0]
+    a0 = _line_coefficients(GearParams(**p0.params), p0.fixed_point,
+                            find_periodic_orbit(GearParams(**p0.params), 1, guess=p0.fixed_point,
+                                                tol=1e-13).monodromy, 1.0)[2]
+    assert abs(a0 / p0.tests["fold-coefficient"] - 1) < 1e-3, (a0, p0.tests)
+    q = GearParams(**c["params"])
+    o = find_periodic_orbit(q, 1, guess=c["fixed_point"], tol=1e-13)
+    assert o.converged and np.min(np.abs(o.multipliers - 1)) < 1e-9
+    a = _line_coefficients(q, o.fixed_point, o.monodromy, 1.0)[2]
+    assert abs(a) < 1e-4 * abs(a0), (a, a0)
+    assert max(r.values("f_av")) <= c["params"]["f_av"] + 1e-9
+
+
+def test_grazing_pd_found_on_the_grazing_curve():
+    """The back-flank grazing curve of the paper's model in (f_e, f_av) crosses the PD curve where
+    det(M + I) changes sign along it: the grazing-pd point, located by brentq in arclength.  Truth
+    by a fresh shooting run at its parameters: the orbit's lowest point (refined with the mpmath
+    reference flow) on u = -1 to 1e-8, and a multiplier -1 to 1e-5 (at a grazing orbit the
+    map's square-root term makes the multiplier ill-conditioned: an orbit 1e-12 into the contact
+    moves it by ~1e-6, as in test_pd_curve_stops_at_its_grazing_pd_point).  (The PD curve's direct
+    solve of the same point is 1.3e-6 away in f_e: not asserted, that solve's accuracy limit.)"""
+    from gearsym.numeric.maps.grazing_orbits import orbit_extrema
+
+    r = continue_curve(GearParams(), "grazing", "f_e", 0.57, 0.575, "f_av", (0.175, 0.185),
+                       element="mesh", side="back", step=0.002, guess=(-0.978, 0.129))
+    assert r.status == "ok"
+    (c,) = [c for c in r.codim2 if c["type"] == "grazing-pd"]
+    q = GearParams(**c["params"])
+    pd = [p for p in r.points if p.tests["det(M+I)"] > 0][-1]
+    o = find_periodic_orbit(q, 1, guess=pd.fixed_point, tol=1e-12)
+    assert o.converged and np.min(np.abs(o.multipliers + 1)) < 1e-5, o.multipliers
+    low = min(orbit_extrema(q, o.fixed_point), key=lambda e: e["u"])
+    assert abs(low["u"] + 1) < 1e-8
