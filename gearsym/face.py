@@ -329,10 +329,12 @@ def continue_orbit(model, param: str = "f_av", start: float | None = None, stop:
 def continue_curve(model, kind: str = "pd", param: str = "omega", start: float | None = None,
                    stop: float | None = None, param2: str = "f_av", search=None, *,
                    period: int = D.CURVE_PERIOD, element: str | None = None, side: str | None = None,
-                   step: float = D.CURVE_STEP, max_points: int = D.CURVE_MAX_POINTS, guess=None) -> Curve:
+                   step: float = D.CURVE_STEP, max_points: int = D.CURVE_MAX_POINTS, guess=None,
+                   event=None) -> Curve:
     """A curve of period-doubling, fold or grazing points in (``param``, ``param2``) from
     ``param = start`` to ``stop``, started at the first such event on the branch at ``start``
-    continued in ``param2`` over ``search = (Q0, Q1)``: ``gearsym curve``.
+    continued in ``param2`` over ``search = (Q0, Q1)`` (or from ``event``, a one-parameter event:
+    :func:`gearsym.numeric.maps.curves.start_event` reads one from ``continue --json``): ``gearsym curve``.
 
     Wraps :func:`gearsym.numeric.maps.curves.continue_curve`.
 
@@ -342,7 +344,8 @@ def continue_curve(model, kind: str = "pd", param: str = "omega", start: float |
     ('ok', 0.612, 0.07843151)
     """
     res = _continue_curve(_model(model), kind, param, start, stop, param2, search, period=period,
-                          element=element, side=side, step=step, max_points=max_points, guess=guess)
+                          element=element, side=side, step=step, max_points=max_points, guess=guess,
+                          event=event)
     return _face(Curve, res)
 
 

@@ -30,14 +30,20 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "n >= 2 coordinates) or grazing (zero-velocity contact with a boundary; one "
                         "coordinate); default pd")
     p.add_argument("--param", required=True, metavar="P", help="first parameter: any of the model's")
-    p.add_argument("--from", dest="start", type=finite_float, required=True, metavar="A",
-                   help="value of P where the curve starts")
+    p.add_argument("--from", dest="start", type=finite_float, metavar="A",
+                   help="value of P where the curve starts (with --start: the event file's, by default)")
     p.add_argument("--to", dest="stop", type=finite_float, required=True, metavar="B",
                    help="value of P where it ends (its last point has P == B exactly)")
     p.add_argument("--param2", required=True, metavar="Q", help="second parameter: any of the model's")
-    p.add_argument("--search", type=finite_float, nargs=2, required=True, metavar=("Q0", "Q1"),
+    p.add_argument("--search", type=finite_float, nargs=2, metavar=("Q0", "Q1"),
                    help="at P = A continue the period-k orbit at Q = Q0 toward Q1; start from its first "
                         "event of this kind")
+    p.add_argument("--start", dest="start_file", metavar="EVENT.json",
+                   help="instead of --search: start from the first event of this kind in a file written "
+                        "by `gearsym continue --json` continuing Q (P = its value there)")
+    p.add_argument("--over", metavar="FILE",
+                   help="with --plot: draw the curve over the period grid of a saved `map2d --out` .npz "
+                        "or `regimes --out` .json of the same two parameters")
     p.add_argument("--period", type=positive_int, default=D.CURVE_PERIOD,
                    help=f"period k of the orbits (default {D.CURVE_PERIOD})")
     p.add_argument("--guess", type=finite_float, nargs="+", metavar="X",
@@ -65,6 +71,26 @@ def run(args: argparse.Namespace) -> int:
     check_parameter(base, args.param2, "--param2")
     if args.param == args.param2:
         raise InputError(f"--param and --param2 are both {args.param!r}; give two different parameters")
+    event = None
+    if (args.search is None) == (args.start_file is None):
+        raise InputError("give one of --search Q0 Q1 and --start EVENT.json")
+    if args.start_file is not None:
+        from ..numeric.maps.curves import start_event
+
+        a, event = start_event(_read_json(args.start_file, "--start"), base, args.kind, args.param,
+                               args.param2, args.period, f"--start {args.start_file!r}")
+        if args.start is not None and args.start != a:
+            raise InputError(f"--from {args.start:g} differs from {args.param}={a!r} of --start "
+                             f"{args.start_file!r}: omit --from or give {a!r}")
+        args.start = a
+        args.search = [event.value, event.value + 1.0]  # not used with an event
+    elif args.start is None:
+        raise InputError("--from A is required with --search")
+    over = None
+    if args.over is not None:
+        if args.plot is None:
+            raise InputError("--over draws under the --plot figure: give --plot FILE too")
+        over = read_over(args.over, args.param, args.param2)
     if args.start == args.stop:
         raise InputError(f"--from {args.start:g} equals --to {args.stop:g}; give an interval")
     if args.search[0] == args.search[1]:
@@ -85,13 +111,14 @@ def run(args: argparse.Namespace) -> int:
     guess = state_vector(base, args.guess, "--guess") if args.guess is not None else None
     res = continue_curve(base, args.kind, args.param, args.start, args.stop, args.param2,
                          tuple(args.search), period=args.period, element=args.element,
-                         side=args.side, step=args.step, max_points=args.max_points, guess=guess)
+                         side=args.side, step=args.step, max_points=args.max_points, guess=guess,
+                         event=event)
     d = res.to_dict()
     files = {}
     if plot_p is not None and res.points:
         from ..plotting.curves import plot_curve
 
-        files["plot"] = str(plot_curve(res, plot_p)[0])
+        files["plot"] = str(plot_curve(res, plot_p, over=over)[0])
     if out_p is not None:
         atomic_write(out_p, json.dumps(d, indent=1, allow_nan=False) + "\n")
         files["json"] = str(out_p)
@@ -101,10 +128,14 @@ def run(args: argparse.Namespace) -> int:
     for pt in (res.points[:1] + res.points[-1:]) if len(res.points) > 1 else res.points:
         lines.append(f"  {P} = {pt.params[P]:.10g}  {Q} = {pt.params[Q]:.10g}  mapping {pt.mapping or 'none'}")
     for c in res.codim2:
-        lines.append(f"  {c['type']} at {P} = {c['params'][P]:.10g}, {Q} = {c['params'][Q]:.10g} "
-                     + (f"({c['mapping_before'] or 'no crossing'} -> {c['mapping_after'] or 'no crossing'}; "
-                        "continued on the far side)" if c["continued"] else
-                        f"(grazes {c['element']} {c['side']}; the curve ends there)"))
+        if "continued" not in c:  # a smooth codimension-two point: its test function is zero there
+            how = f"({c['test']} = 0)"
+        elif c["continued"]:
+            how = (f"({c['mapping_before'] or 'no crossing'} -> {c['mapping_after'] or 'no crossing'}; "
+                   "continued on the far side)")
+        else:
+            how = f"(grazes {c['element']} {c['side']}; the curve ends there)"
+        lines.append(f"  {c['type']} at {P} = {c['params'][P]:.10g}, {Q} = {c['params'][Q]:.10g} {how}")
     if res.message:
         lines.append("  note: " + res.message)
     for v in files.values():
@@ -112,3 +143,46 @@ def run(args: argparse.Namespace) -> int:
     d["files"] = files
     emit(d, args.json, "\n".join(lines))
     return 0 if res.status == OK else 3
+
+
+def _read_json(path: str, flag: str):
+    """The JSON of a file, read as data (json.loads): InputError naming the file otherwise."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            return json.loads(fh.read())
+    except OSError as e:
+        raise InputError(f"{flag} {path!r} cannot be read ({e.strerror or e})") from None
+    except (UnicodeDecodeError, ValueError) as e:
+        raise InputError(f"{flag} {path!r} is not JSON ({str(e).splitlines()[0]})") from None
+
+
+def read_over(path: str, P: str, Q: str) -> dict:
+    """The period grid of a saved map to draw under a curve: ``{"param", "values", "param2",
+    "values2", "period"}`` from a ``map2d --out`` .npz (read without pickle by Map2D.load) or a
+    ``regimes --out`` .json (read with json), its two parameters {P, Q}.  InputError otherwise."""
+    import numpy as np
+
+    if str(path).lower().endswith(".npz"):
+        from ..numeric.sweeps.sweep import Map2D
+
+        m = Map2D.load(path)
+        d = {"param": m.param, "values": np.asarray(m.values, float), "param2": m.param2,
+             "values2": np.asarray(m.values2, float), "period": np.asarray(m.period, int)}
+    elif str(path).lower().endswith(".json"):
+        raw = _read_json(path, "--over")
+        try:
+            if raw.get("kind") != "regimes":
+                raise ValueError
+            d = {"param": str(raw["param"]), "values": np.asarray(raw["values"], float),
+                 "param2": str(raw["param2"]), "values2": np.asarray(raw["values2"], float),
+                 "period": np.asarray(raw["period"], int)}
+        except (AttributeError, KeyError, TypeError, ValueError):
+            raise InputError(f"--over {path!r} is not the JSON of gearsym regimes --out") from None
+    else:
+        raise InputError(f"--over {path!r} must be a map2d .npz or a regimes .json")
+    if d["period"].shape != (d["values"].size, d["values2"].size) or not (
+            np.all(np.isfinite(d["values"])) and np.all(np.isfinite(d["values2"]))):
+        raise InputError(f"--over {path!r}: its period grid does not match its axes")
+    if {d["param"], d["param2"]} != {P, Q}:
+        raise InputError(f"--over {path!r} is a map in ({d['param']}, {d['param2']}); the curve is in ({P}, {Q})")
+    return d

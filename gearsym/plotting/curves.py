@@ -10,16 +10,19 @@ from .style import COLORS, figure, fit_title, label, param_text, savefig
 KIND_NAMES = {"pd": "period doubling", "fold": "fold", "grazing": "grazing"}
 
 
-def plot_curve(result, path, pdf: bool = False):
+def plot_curve(result, path, pdf: bool = False, over=None):
     """The curve in the (P, Q) plane (stable orbits solid, unstable dashed), its start and end
     marked and its codimension-two points labelled by type; axis labels are the model's symbols
-    of P and Q.  Returns the written paths.
+    of P and Q.  ``over``: a saved map's period grid (``{"param", "values", "param2", "values2",
+    "period"}``, either order of the two parameters) drawn beneath, its periods in the legend
+    ("no period found" for period 0).  Returns the written paths.
 
     >>> # plot_curve(continue_curve(GearParams(), "pd", "omega", 0.61, 0.67, "f_av", (0.1, 0.07)), "pd.png")
     """
     P, Q = result.param, result.param2
     model = result.base
     fig, ax = figure()
+    patches = _draw_over(ax, over, P) if over is not None else []
     x, y = result.values(P), result.values(Q)
     stable = np.array([p.stable for p in result.points])
     name = f"{KIND_NAMES.get(result.kind, result.kind)}, period {result.period}"
@@ -43,7 +46,26 @@ def plot_curve(result, path, pdf: bool = False):
         seen.add(t)
     ax.set_xlabel(label(P, model))
     ax.set_ylabel(label(Q, model))
-    ax.legend(fontsize=8)
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + patches, fontsize=8)
     if model is not None:
         fit_title(fig, param_text(model, skip=(P, Q)), ax=ax)
     return savefig(fig, path, pdf=pdf)
+
+
+def _draw_over(ax, over, P) -> list:
+    """The period grid as coloured cells, one colour per period present; returns their legend patches."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    per = np.asarray(over["period"])
+    xs, ys = np.asarray(over["values"], float), np.asarray(over["values2"], float)
+    if over["param"] != P:  # rows are Q: put P on x
+        xs, ys, per = ys, xs, per.T
+    kinds = sorted(set(int(v) for v in per.ravel()))
+    idx = np.vectorize({k: i for i, k in enumerate(kinds)}.get)(per)
+    cmap = ListedColormap([f"C{(i + 4) % 10}" for i in range(len(kinds))])
+    ax.pcolormesh(xs, ys, idx.T, cmap=cmap, vmin=-0.5, vmax=len(kinds) - 0.5, alpha=0.35,
+                  shading="nearest", zorder=0)
+    return [Patch(color=cmap(i), alpha=0.35, label=f"map: period {k}" if k else "map: no period found")
+            for i, k in enumerate(kinds)]

@@ -76,3 +76,71 @@ def test_face_curve_to_dict_and_plot(tmp_path):
     assert d["status"] == "ok" and d["points"][-1]["params"]["omega"] == 0.612
     path = r.plot(tmp_path / "c.png")
     assert path.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_start_from_a_saved_continue_event(capsys, tmp_path):
+    """--start: the PD saved by `gearsym continue --json` (omega = 0.61, f_av 0.1 -> 0.07) starts
+    the curve at the one-parameter PD, f_av = 0.0784315101 (the paper's value) to 1e-8, with
+    omega taken from the file's params."""
+    code, out, err = run_cli(["continue", "--from", "0.1", "--to", "0.07", "--json"], capsys)
+    assert code == 0, err
+    ev_file = tmp_path / "cont.json"
+    ev_file.write_text(out)
+    code, out, err = run_cli(["curve", "--param", "omega", "--to", "0.612", "--param2", "f_av",
+                              "--start", str(ev_file), "--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["status"] == "ok" and d["points"][0]["params"]["omega"] == 0.61
+    assert abs(d["points"][0]["params"]["f_av"] - 0.0784315101) < 1e-8
+    assert d["points"][-1]["params"]["omega"] == 0.612
+
+
+@pytest.mark.parametrize("content,extra,what", [
+    ("{not json", [], "not JSON"),
+    ('{"param": "f_e", "events": [], "params": {"omega": 0.61}}', [], "continues 'f_e'"),
+    ('{"param": "f_av", "events": [], "params": {"omega": 0.61}}', [], "no period-doubling event"),
+    ('{"param": "f_av", "events": [{"type": "period-doubling", "f_av": 0.07, "period": 1, '
+     '"fixed_point": [1.0]}], "params": {"omega": 0.61}}', [], "fixed_point of 2"),
+    ('{"param": "f_av", "events": [], "params": {"omega": 0.61, "f_e": 0.3}}', [], "f_e=0.3"),
+    ('{"param": "f_av", "events": [], "params": {"omega": 0.61}}', ["--search", "0.1", "0.07"], "one of"),
+    ('{"param": "f_av", "events": [], "params": {"omega": 0.61}}', ["--from", "0.62"], "--from"),
+])
+def test_bad_start_file_is_one_line_and_exit_2(content, extra, what, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "e.json").write_text(content)
+    if extra[:1] == ["--from"]:  # a valid event, a --from that is not its omega
+        (tmp_path / "e.json").write_text(json.dumps({"param": "f_av", "params": {"omega": 0.61}, "events": [
+            {"type": "period-doubling", "f_av": 0.0784315101, "period": 1, "fixed_point": [1.0, 0.1]}]}))
+    code, out, err = run_cli(["curve", "--param", "omega", "--to", "0.612", "--param2", "f_av",
+                              "--start", "e.json", *extra, "--plot", "c.png"], capsys)
+    assert code == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and what in lines[0], err
+    assert sorted(os.listdir(tmp_path)) == ["e.json"]
+
+
+def test_over_a_saved_map_and_regimes(capsys, tmp_path):
+    """--over draws the curve over a map2d .npz or regimes .json of the same plane (either order
+    of the parameters); a map of another plane, or --over without --plot, is exit 2."""
+    m = tmp_path / "m.npz"
+    code, _, err = run_cli(["map2d", "--param", "omega", "0.605", "0.615", "3", "--param2", "f_av", "0.07",
+                            "0.09", "3", "--periods", "10", "--transient", "5", "--out", str(m)], capsys)
+    assert code == 0, err
+    g = tmp_path / "g.json"
+    code, _, err = run_cli(["regimes", "--param", "f_av", "0.07", "0.09", "3", "--param2", "omega", "0.605",
+                            "0.615", "2", "--periods", "10", "--transient", "5", "--loci", "0",
+                            "--out", str(g)], capsys)
+    assert code == 0, err
+    curve = ["curve", "--param", "omega", "--from", "0.61", "--to", "0.612", "--param2", "f_av",
+             "--search", "0.1", "0.07"]
+    for over in (m, g):
+        png = tmp_path / f"c_{over.suffix[1:]}.png"
+        code, out, err = run_cli([*curve, "--over", str(over), "--plot", str(png)], capsys)
+        assert code == 0, err
+        assert png.read_bytes()[:4] == b"\x89PNG"
+    code, out, err = run_cli([*curve[:-5], "--param2", "f_e", "--search", "0.25", "0.3", "--over", str(m),
+                              "--plot", str(tmp_path / "x.png")], capsys)
+    assert code == 2 and "is a map in (omega, f_av)" in err and len(err.strip().splitlines()) == 1
+    code, out, err = run_cli([*curve, "--over", str(m)], capsys)
+    assert code == 2 and "--plot" in err
+    assert not (tmp_path / "x.png").exists()

@@ -391,6 +391,55 @@ def _start_from_search(base, kind, P, A, Q, Q0, Q1, period, which, step, guess):
                   f"(branch status {res.status}; events found: {found})")
 
 
+def start_event(data, base, kind: str, param: str, param2: str, period: int, what: str = "the start file"):
+    """(P value, BifurcationEvent) of the first ``kind`` event of period ``period`` in ``data``,
+    the dict ``gearsym continue --json`` prints (``param``, ``events``, ``params``), validated
+    as data: the file must continue ``param2``, name ``param``'s value among its ``params`` and
+    agree with ``base`` on every other parameter; the event's fixed point has 2n finite numbers.
+    InputError (one line naming the bad value) otherwise."""
+    from .continuation import BifurcationEvent
+
+    if not isinstance(data, dict) or not isinstance(data.get("events"), list) or "param" not in data:
+        raise InputError(f"{what} is not the JSON of gearsym continue (no 'param' and 'events')")
+    if data["param"] != param2:
+        raise InputError(f"{what} continues {data['param']!r}; --param2 is {param2!r}: give the same parameter")
+    prm = data.get("params")
+    if not isinstance(prm, dict) or not _finite(prm.get(param)):
+        raise InputError(f"{what} has no value of {param!r} in its 'params'")
+    for k, v in prm.items():
+        if k in (param, param2) or not _finite(v) or not hasattr(base, k):
+            continue
+        mine = getattr(base, k)
+        if _finite(mine) and float(mine) != float(v):
+            raise InputError(f"{what} was computed with {k}={v!r}; this run has {k}={mine!r}: "
+                             "give the same model and parameters")
+    want = EVENT_OF_KIND[kind]
+    types = []
+    d = 2 * as_model(base).structure.n
+    for e in data["events"]:
+        if not isinstance(e, dict):
+            continue
+        types.append(f"{e.get('type')} (period {e.get('period')})")
+        if e.get("type") != want or e.get("period") != period or e.get("outside-range"):
+            continue
+        fp, val = e.get("fixed_point"), e.get(param2)
+        if not (isinstance(fp, list) and len(fp) == d and all(_finite(c) for c in fp)) or not _finite(val):
+            raise InputError(f"{what}: its {want} event needs {param2} and a fixed_point of {d} finite numbers")
+        detail = {k: v for k, v in e.items()
+                  if k in ("grazing_time", "boundary", "element", "side") and (_finite(v) or isinstance(v, str))}
+        if kind == "grazing" and not _finite(detail.get("grazing_time")):
+            raise InputError(f"{what}: its grazing event has no finite grazing_time")
+        mu = np.array([complex(*z) for z in e.get("multipliers", []) if isinstance(z, list) and len(z) == 2
+                       and all(_finite(c) for c in z)])
+        return float(prm[param]), BifurcationEvent(want, float(val), period, np.array(fp, float), mu, detail)
+    raise InputError(f"{what} has no {want} event of period {period} (its events: "
+                     f"{', '.join(types) or 'none'})")
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def _event_boundary(q, e):
     """The boundary a one-parameter grazing event touches, as boundary_value names it."""
     bnd = e.detail.get("boundary")
@@ -421,6 +470,7 @@ def continue_curve(
     step: float = D.CURVE_STEP,
     max_points: int = D.CURVE_MAX_POINTS,
     guess=None,
+    event=None,
 ) -> CurveResult:
     """Continue a ``kind`` curve (``"pd"``, ``"fold"``, ``"ns"``, ``"grazing"``) of period-``period``
     orbits in (``param``, ``param2``) from ``param = start`` until it first reaches ``stop``.
@@ -429,7 +479,10 @@ def continue_curve(
     after the transient, or ``guess``) is continued in ``param2`` toward ``search[1]`` and the
     first event of this kind on it (for grazing: of ``element``/``side`` when given) is refined by
     a corrector solve with ``param`` held at ``start``.  No such event: status ``no-event``.
-    The search is ``continue_orbit`` with arclength step ``min(step, 0.01)``.
+    The search is ``continue_orbit`` with arclength step ``min(step, 0.01)``.  Or ``event``, a
+    one-parameter event in ``param2`` at ``param = start`` (a :class:`BifurcationEvent` of this
+    kind and period, e.g. read from ``gearsym continue --json``): the curve starts from it and
+    ``search`` is not used.
 
     >>> r = continue_curve(GearParams(), "pd", "omega", 0.61, 0.612, "f_av", (0.1, 0.07))
     >>> r.status, r.points[-1].params["omega"] == 0.612
@@ -446,6 +499,11 @@ def continue_curve(
     max_points = _check_count(max_points, "max_points", 1)
     if start is None:
         start = getattr(base, param)
+    if event is not None:
+        if event.type != EVENT_OF_KIND[kind] or event.period != period:
+            raise InputError(f"the start event is a {event.type} of period {event.period}; kind {kind} "
+                             f"of period {period} needs a {EVENT_OF_KIND[kind]} of period {period}")
+        search = (float(event.value), float(event.value) + 1.0)  # not used: validated as numbers
     if search is None or len(search) != 2:
         raise InputError("search must be two values Q0 Q1 of param2")
     for nm, v in (("start", start), ("stop", stop), ("step", step), ("search", search[0]), ("search", search[1])):
@@ -476,8 +534,16 @@ def continue_curve(
         raise InputError("kind ns needs a model with two or more coordinates (a one-coordinate map "
                          "with damping has det M < 1: no complex pair on the unit circle)")
 
-    found, msg = _start_from_search(base, kind, param, start, param2, search[0], search[1],
-                                    period, which, min(abs(step), D.CONTINUE_STEP * 5), guess)
+    if event is not None:
+        w = _event_boundary(base, event) if kind == "grazing" else None
+        if kind == "grazing" and w is None:
+            raise InputError("the start grazing event names no boundary (element and side)")
+        if kind == "grazing" and which is not None and _same_boundary(base, w, which) is False:
+            raise InputError(f"the start event grazes {w}, not {which}")
+        found, msg = (event, w), ""
+    else:
+        found, msg = _start_from_search(base, kind, param, start, param2, search[0], search[1],
+                                        period, which, min(abs(step), D.CONTINUE_STEP * 5), guess)
     if found is None:
         return CurveResult(kind, param, param2, period, NO_EVENT, msg, [], [], base)
     ev, which = found
