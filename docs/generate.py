@@ -656,6 +656,15 @@ def curves_page() -> str:
             "and a grazing point where an NS curve's corrector cannot pass it (the direct solve is for "
             "one-coordinate models). Near a grazing the map's differences straddle the boundary and the "
             "coefficients there are not meaningful (a jump of a test function is not reported).", "",
+            "## The stability chart", "",
+            "`gearsym regimes ... --curves pd,fold,ns,grazing` starts a curve at each boundary of those kinds "
+            "that the first locus row (the smallest value of `--param2`) located, continues it in `--param2` "
+            "across the plane and draws it, with its codimension-two points marked and labelled, over the "
+            "motion-class and period panels; a curve that stops short keeps its status in the legend and a note "
+            "says where (`tests/numeric/test_curves.py` checks that the PD curve lies on the map's period "
+            "1 / 2 boundary within the grid spacing). `gearsym curve --over FILE` draws one curve over a saved "
+            "`map2d --out` .npz or `regimes --out` .json, and `--start EVENT.json` starts it from an event "
+            "saved by `gearsym continue --json`.", "",
             "## The solver", "",
             _module_doc("gearsym.numeric.maps.curves")]
     return "\n".join(out)

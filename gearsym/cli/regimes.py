@@ -33,6 +33,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--loci", type=nonnegative_int, default=5,
                    help="rows of param2 on which the period-1 orbit is continued for the boundaries (default 5; 0: none)")
     p.add_argument("--step", type=finite_float, default=0.02, help="continuation step (default 0.02)")
+    p.add_argument("--curves", metavar="KINDS",
+                   help="comma list of pd, fold, ns, grazing: at each such boundary located on the first "
+                        "locus row start a two-parameter curve and continue it in --param2 across the plane "
+                        "(drawn over the chart with its codimension-two points)")
     add_output_option(p, "--plot", "write the chart: motion class with the continued loci, period, lambda1 (three panels)")
     add_output_option(p, "--out", "write the JSON result to FILE.json", (".json",))
     add_force_option(p)
@@ -60,11 +64,20 @@ def run(args: argparse.Namespace) -> int:
     for name, vals in ((p1, v1), (p2, v2)):
         for v in (vals[0], vals[-1]):
             base.with_(**{name: float(v)})
+    curves = ()
+    if args.curves is not None:
+        curves = tuple(k.strip() for k in args.curves.split(","))
+        bad = [k for k in curves if k not in ("pd", "fold", "ns", "grazing")]
+        if bad or not curves:
+            raise InputError(f"--curves {args.curves!r}: give a comma list of pd, fold, ns, grazing")
+        if args.loci == 0 or v1.size < 2 or v2.size < 2:
+            raise InputError("--curves needs --loci >= 1 and N >= 2 for both parameters")
     plot_p, out_p = check_plot(args.plot, args.force), check_json_out(args.out)
     if out_p is not None:
         out_p = guard_output(out_p, "regimes", args.force)
     chart = regime_chart(base, p1, v1, p2, v2, periods=args.periods, transient=args.transient,
-                         loci=args.loci, step=args.step, progress=True if args.progress else None)
+                         loci=args.loci, step=args.step, progress=True if args.progress else None,
+                         curves=curves)
     d = chart.to_dict()
     files = {}
     if plot_p is not None:
@@ -88,6 +101,10 @@ def run(args: argparse.Namespace) -> int:
     for k in kinds:
         lines.append(f"  {k}: {sum(e['type'] == k for e in chart.events)} located points on "
                      f"{len(chart.curves(k))} curves")
+    for c in chart.two_param or []:
+        lines.append(f"  {c.kind} curve (period {c.period}): {len(c.points)} points, status {c.status}"
+                     + "".join(f"; {x['type']} at {p2} = {x['params'][p2]:.8g}, {p1} = {x['params'][p1]:.8g}"
+                               for x in c.codim2))
     for m in chart.messages:
         lines.append("  note: " + m)
     for v in files.values():

@@ -7,7 +7,7 @@ import numpy as np
 from .style import COLORS, figure, fit_title, label, param_text, savefig
 
 #: Curve kind -> the legend's name.
-KIND_NAMES = {"pd": "period doubling", "fold": "fold", "grazing": "grazing"}
+KIND_NAMES = {"pd": "period doubling", "fold": "fold", "ns": "Neimark-Sacker", "grazing": "grazing"}
 
 
 def plot_curve(result, path, pdf: bool = False, over=None):

@@ -148,9 +148,11 @@ def plot_regimes(chart, path, pdf: bool = False):
             what += f" on {len(curves)} curve{'s' if len(curves) != 1 else ''}"
         handles.append(Line2D([], [], ls=ls if curves else "none", marker="o", ms=2.5, color=col,
                               lw=1.2, label=what))
+    handles += _two_param_curves(ax, chart)
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=7.5,
               ncol=2, frameon=False)
     period_panel(fig, a2, X, Y, np.asarray(chart.period)[np.ix_(o1, o2)])
+    _two_param_curves(a2, chart)  # the same curves over the period cells (their legend is the first panel's)
     lyapunov_panel(fig, a3, X, Y, np.asarray(chart.lyapunov, float)[np.ix_(o1, o2)])
     for a in (ax, a2, a3):
         a.set_xlabel(label(chart.param, chart.base))
@@ -158,3 +160,35 @@ def plot_regimes(chart, path, pdf: bool = False):
         a.grid(False)
     fit_title(fig, f"regimes: {param_text(chart.base, skip=(chart.param, chart.param2))}", fontsize=10)
     return savefig(fig, path, pdf)
+
+
+def _two_param_curves(ax, chart) -> list:
+    """Draw the chart's two-parameter curves (``--curves``) on ``ax`` -- x the chart's param, y its
+    param2 -- and their codimension-two points, marked and labelled by type; returns the legend
+    handles, one per kind drawn and one per codimension-two type marked."""
+    from matplotlib.lines import Line2D
+
+    from .curves import KIND_NAMES
+
+    handles: list = []
+    kinds_drawn: dict = {}
+    marks: dict = {}
+    for c in chart.two_param or []:
+        if not c.points:
+            continue
+        col = f"C{(list(KIND_NAMES).index(c.kind) + 5) % 10}" if c.kind in KIND_NAMES else "C9"
+        ax.plot(c.values(chart.param), c.values(chart.param2), "-", color=col, lw=2.0, alpha=0.9,
+                gid=f"curve: {c.kind}")
+        kinds_drawn.setdefault((c.kind, c.period, col), []).append(c.status)
+        for x in c.codim2:
+            ax.plot([x["params"][chart.param]], [x["params"][chart.param2]], "s", mfc="none", color="C3", ms=7)
+            ax.annotate(x["type"], (x["params"][chart.param], x["params"][chart.param2]), fontsize=7,
+                        xytext=(4, 4), textcoords="offset points", color="C3")
+            marks[x["type"]] = True
+    for (kind, period, col), st in kinds_drawn.items():
+        handles.append(Line2D([], [], color=col, lw=2.0, label=f"{KIND_NAMES.get(kind, kind)} curve, period "
+                              f"{period}: {len(st)} ({', '.join(sorted(set(st)))})"))
+    for t in marks:
+        handles.append(Line2D([], [], ls="none", marker="s", mfc="none", color="C3", ms=7,
+                              label=f"codimension two: {t}"))
+    return handles

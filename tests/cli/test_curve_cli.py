@@ -144,3 +144,26 @@ def test_over_a_saved_map_and_regimes(capsys, tmp_path):
     code, out, err = run_cli([*curve, "--over", str(m)], capsys)
     assert code == 2 and "--plot" in err
     assert not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.parametrize("extra,what", [
+    (["--curves", "pd,hopf"], "hopf"), (["--curves", "pd", "--loci", "0"], "--loci"),
+])
+def test_regimes_bad_curves_is_one_line_and_exit_2(extra, what, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run_cli(["regimes", "--param", "f_av", "0.07", "0.09", "2", "--param2", "omega", "0.6",
+                              "0.61", "2", "--periods", "5", "--transient", "5", *extra, "--plot", "r.png"], capsys)
+    assert code == 2 and out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and what in lines[0], err
+    assert os.listdir(tmp_path) == []
+
+
+def test_curve_prints_a_smooth_codim2_point(capsys):
+    """The text output names a smooth codimension-two point and its test function (the paper's
+    fold curve in (f_e, f_av) meets a cusp near f_e = 0.1972)."""
+    code, out, err = run_cli(["curve", "--kind", "fold", "--param", "f_e", "--from", "0.25", "--to", "0.19",
+                              "--param2", "f_av", "--search", "0.25", "0.4", "--step", "0.02"], capsys)
+    assert code == 0, err
+    (line,) = [ln for ln in out.splitlines() if ln.strip().startswith("cusp at")]
+    assert "f_e = 0.1972" in line and "(fold-coefficient = 0)" in line

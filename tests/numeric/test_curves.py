@@ -316,3 +316,28 @@ def test_grazing_pd_found_on_the_grazing_curve():
     assert o.converged and np.min(np.abs(o.multipliers + 1)) < 1e-5, o.multipliers
     low = min(orbit_extrema(q, o.fixed_point), key=lambda e: e["u"])
     assert abs(low["u"] + 1) < 1e-8
+
+
+def test_regimes_curves_lie_on_the_map_period_boundaries():
+    """regime_chart(curves=("pd", ...)): the PD located on the first locus row (omega = 0.6) starts
+    a curve continued in omega across the plane; on every grid row the map's attractor (simulated,
+    its period detected: no curve code) has period 1 in every cell more than one f_av spacing
+    above the curve, and period 2 in the cells one to three spacings below it."""
+    from gearsym.numeric.sweeps.regimes import regime_chart
+
+    fav = np.linspace(0.07, 0.09, 10)
+    om = np.linspace(0.6, 0.64, 5)
+    ch = regime_chart(GearParams(), "f_av", fav, "omega", om, periods=100, transient=300, loci=1,
+                      curves=("pd", "fold", "grazing"))
+    (c,) = ch.two_param
+    assert (c.kind, c.param, c.param2, c.status) == ("pd", "omega", "f_av", "ok")
+    assert c.points[0].params["omega"] == 0.6 and c.points[-1].params["omega"] == 0.64
+    h = fav[1] - fav[0]
+    w, f = c.values("omega"), c.values("f_av")
+    for j, o in enumerate(om):
+        fc = np.interp(o, w, f)
+        col = ch.period[:, j]
+        assert np.all(col[fav > fc + h] == 1), (o, fc, col)
+        below = (fav < fc - h) & (fav > fc - 3 * h)
+        assert below.any() and np.all(col[below] == 2), (o, fc, col)
+    assert ch.to_dict()["curves"][0]["kind"] == "pd"

@@ -38,6 +38,9 @@ class RegimeChart:
     lyapunov: np.ndarray
     events: list = field(default_factory=list)
     messages: list = field(default_factory=list)
+    #: Two-parameter curves (``--curves``): CurveResult objects, each started at a boundary the
+    #: first locus row located and continued in param2 across the plane; None when not asked.
+    two_param: list | None = None
 
     def curves(self, kind: str) -> list:
         """Boundary curves of one event type: the events of consecutive rows chained by nearest
@@ -73,7 +76,8 @@ class RegimeChart:
                 "lambda1": [[_num(x) for x in row] for row in self.lyapunov],
                 "regime_counts": {str(k): int(c) for k, c in zip(names, counts)},
                 "events": self.events, "messages": self.messages,
-                "params": _as_dict(self.base)}
+                "params": _as_dict(self.base),
+                **({"curves": [c.to_dict() for c in self.two_param]} if self.two_param is not None else {})}
 
 
 def _as_dict(base) -> dict:
@@ -99,9 +103,15 @@ def classify(motion: str, lambda1: float) -> str:
 
 def regime_chart(base, param: str, values1, param2: str, values2, *, periods: int = 200,
                  transient: int = 200, loci: int = 5, step: float = 0.02, executor=None,
-                 progress: bool | None = False) -> RegimeChart:
+                 progress: bool | None = False, curves=()) -> RegimeChart:
     """Regime chart of ``base`` over (param, param2) (module docstring); ``loci`` rows of the
     second parameter carry the continued boundaries (0: none).
+
+    ``curves`` (kinds among ``pd``, ``fold``, ``ns``, ``grazing``): at every event of such a kind
+    that the first locus row (param2 = its smallest value) located, a two-parameter curve
+    (:func:`gearsym.numeric.maps.curves.continue_curve`, started from that event) is continued in
+    param2 up to its largest value -- the boundary exact instead of joined row by row; a curve
+    that stops short keeps its status (turned-back / lost / max-points) and a message says so.
 
     >>> from gearsym import GearParams
     >>> c = regime_chart(GearParams(), "omega", [0.55, 0.6], "f_av", [0.6], periods=20,
@@ -124,7 +134,16 @@ def regime_chart(base, param: str, values1, param2: str, values2, *, periods: in
     for i in range(v1.size):
         for j in range(v2.size):
             regime[i, j] = classify(str(m.motion[i, j]), float(lam[i, j]))
+    from ..maps.curves import EVENT_OF_KIND, KINDS
+
+    curves = tuple(curves or ())
+    bad = [k for k in curves if k not in KINDS]
+    if bad:
+        raise InputError(f"--curves {','.join(bad)}: each must be one of {', '.join(KINDS)}")
+    if curves and not (loci and v1.size > 1 and v2.size > 1):
+        raise InputError("--curves needs --loci >= 1 and two or more values of each parameter")
     events, messages = [], []
+    first_row: list = []
     if loci and v1.size > 1 and v1[0] != v1[-1]:
         rows = np.unique(np.linspace(v2.min(), v2.max(), min(int(loci), v2.size))) if v2.size > 1 else v2
         for r in rows:
@@ -136,6 +155,8 @@ def regime_chart(base, param: str, values1, param2: str, values2, *, periods: in
                 continue
             if res.message:
                 messages.append(f"{param2}={r:g}: {res.message}")
+            if r == rows[0]:
+                first_row = [e for e in res.events if not e.detail.get("outside-range")]
             for e in res.events:
                 if e.type in ("grazing", "period-doubling", "fold") and not e.detail.get("outside-range"):
                     d = {"type": e.type, "value": float(e.value), "value2": float(r), "period": int(e.period)}
@@ -143,4 +164,21 @@ def regime_chart(base, param: str, values1, param2: str, values2, *, periods: in
                         d.update(mapping_before=e.detail.get("mapping_before"),
                                  mapping_after=e.detail.get("mapping_after"))
                     events.append(d)
-    return RegimeChart(param, v1, param2, v2, base, regime.astype(str), m.period, lam, events, messages)
+    two = None
+    if curves:
+        from ..maps.curves import continue_curve
+
+        two = []
+        r0, r1 = float(v2.min()), float(v2.max())
+        for kind in curves:
+            for e in (e for e in first_row if e.type == EVENT_OF_KIND[kind]):
+                b = base.with_(**{param2: r0, param: float(e.value)})
+                try:
+                    c = continue_curve(b, kind, param2, r0, r1, param, event=e, period=e.period)
+                except InputError as exc:
+                    messages.append(f"{kind} curve from {param}={e.value:.6g}: {exc}")
+                    continue
+                if c.message:
+                    messages.append(f"{kind} curve from {param}={e.value:.6g}: {c.status}: {c.message}")
+                two.append(c)
+    return RegimeChart(param, v1, param2, v2, base, regime.astype(str), m.period, lam, events, messages, two)
