@@ -798,8 +798,8 @@ def normal_form_coefficient(sysm: "_CurveSystem", y, M, q=None, p=None) -> float
     M^T p = p): ``a = <p, B(q,q)>/2``, zero at a cusp.  B and C, the second and third derivatives
     of P^k, are central differences of the exact Poincare map (each image a run of the same
     engine) with step ``h = NF_STEP max(1, |x|)``: B(q,q) from x +- h q, C(q,q,q) from x +- h q,
-    x +- 2 h q, B(q,w) by polarisation from x +- h (q +- w) -- truncation O(h^2), rounding
-    O(eps / h^3).  ``q``, ``p`` default to the null vectors of M + I (M - I for fold)."""
+    x +- 2 h q, B(q,w) = sum_j w_j B(q, e_j) by polarisation from x +- h (q +- e_j) (all in one
+    batch of runs) -- truncation O(h^2), rounding O(eps / h^3).  ``q``, ``p`` default to the null vectors of M + I (M - I for fold)."""
     x = np.asarray(y[:sysm.d], float)
     sign = 1.0 if sysm.kind == "pd" else -1.0
     A = M + sign * np.eye(sysm.d)
@@ -810,10 +810,13 @@ def normal_form_coefficient(sysm: "_CurveSystem", y, M, q=None, p=None) -> float
     p = p / (p @ q)
     h = NF_STEP * max(1.0, float(np.linalg.norm(x)))
     X = [x, x + h * q, x - h * q, x + 2 * h * q, x - 2 * h * q]
+    if sysm.kind == "pd":  # B(q, e_j) by polarisation, in the same batch (one engine call)
+        E = np.eye(sysm.d)
+        X += [x + s1 * h * (q + s2 * E[j]) for j in range(sysm.d) for s1 in (1, -1) for s2 in (1, -1)]
     img = _map_images(sysm, y, X)
     if img is None:
         return None
-    f0, fp, fm, fp2, fm2 = img
+    f0, fp, fm, fp2, fm2 = img[:5]
     Bqq = (fp - 2 * f0 + fm) / h**2
     if sysm.kind == "fold":
         return 0.5 * float(p @ Bqq)
@@ -822,12 +825,10 @@ def normal_form_coefficient(sysm: "_CurveSystem", y, M, q=None, p=None) -> float
         w = np.linalg.solve(M - np.eye(sysm.d), Bqq)
     except np.linalg.LinAlgError:
         return None
-    wn = float(np.linalg.norm(w)) or 1.0
-    ws = w / wn  # B(q, w) = wn B(q, ws), differences along unit directions
-    img2 = _map_images(sysm, y, [x + h * (q + ws), x + h * (q - ws), x - h * (q - ws), x - h * (q + ws)])
-    if img2 is None:
-        return None
-    Bqw = wn * (img2[0] + img2[3] - img2[1] - img2[2]) / (4 * h**2)
+    pol = img[5:].reshape(sysm.d, 4, sysm.d)  # (j; ++, +-, -+, --) with x + s1 h (q + s2 e_j)
+    # B(q+e, q+e) - B(q-e, q-e) = 4 B(q, e): [F(++) + F(-+) - F(+-) - F(--)] / (4 h^2)
+    Bqe = (pol[:, 0] + pol[:, 2] - pol[:, 1] - pol[:, 3]) / (4 * h**2)  # row j: B(q, e_j)
+    Bqw = w @ Bqe
     return float(p @ Cqqq) / 6.0 - 0.5 * float(p @ Bqw)
 
 
