@@ -341,3 +341,57 @@ def test_regimes_curves_lie_on_the_map_period_boundaries():
         below = (fav < fc - h) & (fav > fc - 3 * h)
         assert below.any() and np.all(col[below] == 2), (o, fc, col)
     assert ch.to_dict()["curves"][0]["kind"] == "pd"
+
+
+def _flip_from_period_two(q, f_pd, x_pd, df=2e-6):
+    """(side, c) from the period-2 orbit near the PD at f_av = f_pd (found by a one-parameter
+    run): at f_av = f_pd + side * df the period-2 points are at eta^2 = -(1 + mu) / c, so
+    c = -(1 + mu) / eta^2 on the side where a small period-2 orbit exists (shooting only)."""
+    from gearsym.numeric.engine.flow import run_batch
+
+    for side in (1, -1):
+        qq = q.with_(f_av=f_pd + side * df)
+        o1 = find_periodic_orbit(qq, 1, guess=x_pd, tol=1e-13)
+        mu = o1.multipliers[np.argmin(np.abs(o1.multipliers + 1))].real
+        w, V = np.linalg.eig(o1.monodromy)
+        qv = V[:, np.argmin(np.abs(w + 1))].real
+        w, V = np.linalg.eig(o1.monodromy.T)
+        pv = V[:, np.argmin(np.abs(w + 1))].real
+        pv = pv / (pv @ qv)
+        for s in (3e-3, 1e-2, 3e-2, 0.1):
+            o2 = find_periodic_orbit(qq, 2, guess=o1.fixed_point + s * qv, tol=1e-13)
+            if o2.converged:
+                eta = pv @ (o2.fixed_point - run_batch(qq, o2.fixed_point, n_record=1).final[0, :2]) / 2
+                if abs(eta) > 1e-7:
+                    return side, -(1 + mu) / eta**2
+    return None, None
+
+
+def test_generalized_flip_on_the_pd_curve_in_k1():
+    """The paper's PD curve in (k1, f_av) -- the stiffness variation against the load -- has a
+    generalized flip near k1 = 0.421: below it the doubling is supercritical (the small period-2
+    orbit exists where the period-1 orbit is unstable, mu < -1), above it subcritical (it exists
+    where the period-1 orbit is still stable).  Truth: at k1* -+ 0.01 the PD by a one-parameter
+    run, then c = -(1 + mu) / eta^2 from the period-2 orbit found by shooting (no derivative of
+    the map): its sign flips across k1*, and its linear zero is k1* to 1e-4 (the error O(eta^2)
+    of the amplitude relation, ~1e-3 of c, over the slope dc/dk1 ~ -21)."""
+    r = continue_curve(GearParams(k1=0.38), "pd", "k1", 0.38, 0.46, "f_av", (0.07, 0.04), step=0.02)
+    assert r.status == "ok"
+    (g,) = [c for c in r.codim2 if c["type"] == "generalized-flip"]
+    k1s = g["params"]["k1"]
+    assert abs(min(abs(complex(*z) + 1) for z in g["multipliers"])) < 1e-9
+    cs = []
+    for k1 in (k1s - 0.01, k1s + 0.01):
+        q = GearParams(k1=k1, f_av=g["params"]["f_av"] + 0.004)
+        o = find_periodic_orbit(q, 1, guess=g["fixed_point"], tol=1e-12)
+        res = continue_orbit(q, "f_av", q.f_av, q.f_av - 0.008, guess=o.fixed_point, step=1e-3)
+        (e,) = [e for e in res.events if e.type == "period-doubling"]
+        side, c = _flip_from_period_two(q, e.value, e.fixed_point)
+        assert side is not None
+        cs.append((side, c))
+    (s_lo, c_lo), (s_hi, c_hi) = cs
+    assert c_lo > 0 > c_hi  # super- then subcritical
+    # the f_av side of the period-2 orbit: mu < -1 there (f_av below the PD) for c > 0, above for c < 0
+    assert (s_lo, s_hi) == (-1, 1)
+    zero = k1s - 0.01 + 0.02 * c_lo / (c_lo - c_hi)
+    assert abs(zero - k1s) < 1e-4, (zero, k1s, cs)
