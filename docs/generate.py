@@ -652,7 +652,13 @@ def curves_page() -> str:
             *[f"$$\n{_tex(e)}\n$$" for e in normal_form_coefficients().values()], "",
             "kappa is taken over the pair whose product is nearest 1: cos theta on the unit circle. Where "
             "the pair passes theta = 0 or pi without leaving the circle (kappa touches 1 or -1) the 1:1 / "
-            "1:2 point is the zero of d kappa / ds. Not computed yet: `double-grazing`, `resonant-grazing`, "
+            "1:2 point is the zero of d kappa / ds. Checked (`tests/numeric/test_curves.py`, each against a computation "
+            "that shares no code with the solver): a generalized flip on the paper's PD curve in (k1, f_av) "
+            "(c from the period-2 orbit's amplitude on both sides), a cusp on its fold curve in (f_e, f_av) "
+            "(a polynomial fit of the map on a line), 1:2, 1:3, 1:4 on the NS curve of two coupled linear "
+            "oscillators (the eigenvalue prediction) and grazing-pd on a grazing curve; fold-flip, the PD "
+            "curve's 1:2, fold-ns and flip-ns are detected by the same machinery but no test model has them yet. "
+            "Not computed yet: `double-grazing`, `resonant-grazing`, "
             "and a grazing point where an NS curve's corrector cannot pass it (the direct solve is for "
             "one-coordinate models). Near a grazing the map's differences straddle the boundary and the "
             "coefficients there are not meaningful (a jump of a test function is not reported).", "",
