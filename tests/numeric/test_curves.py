@@ -302,8 +302,9 @@ def test_grazing_pd_found_on_the_grazing_curve():
     by a fresh shooting run at its parameters: the orbit's lowest point (refined with the mpmath
     reference flow) on u = -1 to 1e-8, and a multiplier -1 to 1e-5 (at a grazing orbit the
     map's square-root term makes the multiplier ill-conditioned: an orbit 1e-12 into the contact
-    moves it by ~1e-6, as in test_pd_curve_stops_at_its_grazing_pd_point).  (The PD curve's direct
-    solve of the same point is 1.3e-6 away in f_e: not asserted, that solve's accuracy limit.)"""
+    moves it by ~1e-6, as in test_pd_curve_stops_at_its_grazing_pd_point).  Found again on the
+    other curve: the PD curve in (f_e, f_av), lost at its corner, reports the same point to 1e-6
+    in both parameters."""
     from gearsym.numeric.maps.grazing_orbits import orbit_extrema
 
     r = continue_curve(GearParams(), "grazing", "f_e", 0.57, 0.575, "f_av", (0.175, 0.185),
@@ -316,6 +317,12 @@ def test_grazing_pd_found_on_the_grazing_curve():
     assert o.converged and np.min(np.abs(o.multipliers + 1)) < 1e-5, o.multipliers
     low = min(orbit_extrema(q, o.fixed_point), key=lambda e: e["u"])
     assert abs(low["u"] + 1) < 1e-8
+    for step in (0.01, 0.02):  # the PD curve's last point before the corner depends on the step
+        pd = continue_curve(GearParams(), "pd", "f_e", 0.25, 0.6, "f_av", (0.1, 0.07), step=step)
+        (c2,) = pd.codim2
+        assert c2["type"] == "grazing-pd" and (c2["element"], c2["side"]) == ("mesh", "back")
+        for k in ("f_e", "f_av"):
+            assert abs(c2["params"][k] - c["params"][k]) < 1e-6, (step, c2["params"], c["params"])
 
 
 def test_regimes_curves_lie_on_the_map_period_boundaries():

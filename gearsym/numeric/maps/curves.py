@@ -48,8 +48,11 @@ pass the grazing (the map's square-root term gives the curve a corner: the step 
 1e-9), the grazing-pd / grazing-fold point is solved for directly -- the square system of the
 test function and the grazing conditions, unknowns ``(x_theta, theta, P, Q)``, Newton stopped
 on a step below 1e-9 (the square-root term makes it converge linearly; ``test_residual`` is the
-test function left there) -- reported with ``"continued": false``, and the curve ends there with
-status ``lost`` (one-coordinate models; the far side is not searched for).
+test function left there), then refined as the zero of det(M + I) (fold: det(M - I)) along the
+grazing curve through it (brentq in that curve's arclength: the grazing corrector keeps the orbit
+on the boundary, where the monodromy is one-sided and smooth; without it the point depended on
+where the PD curve stopped, by ~1e-6) -- reported with ``"continued": false``, and the curve ends
+there with status ``lost`` (one-coordinate models; the far side is not searched for).
 
 Smooth codimension-two points (:data:`SMOOTH_CODIM2`): test functions of every curve point, stored
 in its ``tests`` -- on PD curves the flip normal-form coefficient (``flip-coefficient``, a sign
@@ -743,6 +746,10 @@ def _grazing_point(sysm: _CurveSystem, y) -> dict | None:
     F, _, _ = cs.evaluate(yg, jacobian=False)
     if F is None or np.linalg.norm(F[:-1]) > 1e-10 or abs(F[-1]) > 1e-5 or np.linalg.norm(dy) > 1e-8:
         return None
+    residual = float(abs(F[-1]))
+    refined = _refine_on_grazing_curve(sysm, name, yg)
+    if refined is not None:
+        yg, residual = refined
     qg = cs.params_at(yg)
     x0 = find_periodic_orbit(qg, sysm.k, guess=y[:2], tol=1e-11)
     element, side = name.split(":")
@@ -752,7 +759,56 @@ def _grazing_point(sysm: _CurveSystem, y) -> dict | None:
             "multipliers": [[float(z.real), float(z.imag)] for z in floquet_multipliers(x0.monodromy)]
             if x0.converged else [],
             "t_star": float(yg[2] / qg.omega % T), "element": element, "side": side,
-            "test_residual": float(abs(F[-1])), "continued": False}
+            "test_residual": residual, "continued": False}
+
+
+def _refine_on_grazing_curve(sysm: _CurveSystem, name: str, yg):
+    """The grazing-pd / grazing-fold point as the zero of det(M + I) (fold: det(M - I)) along the
+    grazing curve through ``yg`` (the direct solve's point): the grazing curve's corrector holds
+    the orbit on the boundary, where the map is one-sided and its monodromy smooth, so brentq in
+    its arclength converges where the square system's Newton (differences straddling the
+    boundary) only gets within ~1e-6.  Returns (y, |det| there) or None (no bracket found)."""
+    from scipy.optimize import brentq
+
+    g = _CurveSystem(sysm.base, "grazing", sysm.P, sysm.Q, sysm.k, which=name)
+    y0, J0, M0 = g.correct(yg, fixed=g.iP)
+    if y0 is None:
+        return None
+    sign = 1.0 if sysm.kind == "pd" else -1.0
+
+    def det(M):
+        return float(np.linalg.det(M + sign * np.eye(g.d)))
+
+    try:
+        t = _tangent(J0)
+    except FloatingPointError:
+        return None
+    a = det(M0)
+    cache: dict = {}
+
+    def at(s):
+        if s not in cache:
+            cache[s] = g.correct(y0 + s * t, anchor=y0, direction=t, ds=s)
+        return cache[s]
+
+    for ds in (1e-6, -1e-6, 1e-5, -1e-5, 1e-4, -1e-4):
+        y1, _, M1 = at(ds)
+        if y1 is None or a * det(M1) > 0:
+            continue
+
+        def f(s):
+            yy, _, MM = at(s)
+            if yy is None:
+                raise FloatingPointError("corrector failed")
+            return det(MM)
+
+        try:
+            s = brentq(f, min(0.0, ds), max(0.0, ds), xtol=1e-13, rtol=1e-15, maxiter=100)
+        except (FloatingPointError, ValueError):
+            return None
+        yy, _, MM = at(s)
+        return yy, abs(det(MM))
+    return None
 
 
 # ------------------------------------------------------------------ smooth codimension-two points
