@@ -191,3 +191,214 @@ def test_ns_curve_of_two_coupled_linear_oscillators_is_the_eigenvalue_prediction
 def test_ns_needs_two_coordinates():
     with pytest.raises(InputError, match="two or more coordinates"):
         continue_curve(GearParams(), "ns", "omega", 0.61, 0.62, "f_av", (0.1, 0.07))
+
+
+def test_flip_coefficient_against_the_period_two_orbit():
+    """The generalized-flip test function c (the flip normal-form coefficient, from finite
+    differences of P) against the period-2 orbit it predicts: the map on its centre manifold is
+    eta -> mu eta + c eta^3, so just past the PD the period-2 points are at eta^2 = -(1 + mu) / c,
+    eta the half-difference of the two points projected on the left eigenvector p (p.q = 1).
+    The period-2 orbit by shooting, mu by a fresh period-1 shooting run: no derivative of P is
+    differenced.  The relative error is O(1 + mu) (1e-5 here)."""
+    r = continue_curve(GearParams(), "pd", "omega", 0.61, 0.6102, "f_av", (0.1, 0.07))
+    p0 = r.points[0]
+    c = p0.tests["flip-coefficient"]
+    assert c > 0  # supercritical: the period-2 orbit is born stable where the period-1 turns unstable
+    f = p0.params["f_av"]
+    q = GearParams(**p0.params).with_(f_av=f - 1e-5)
+    o1 = find_periodic_orbit(q, 1, guess=p0.fixed_point, tol=1e-13)
+    mu = o1.multipliers[np.argmin(np.abs(o1.multipliers + 1))].real
+    e2 = -(1 + mu) / c
+    assert 0 < e2 < 1e-3
+    w, V = np.linalg.eig(o1.monodromy)
+    qv = V[:, np.argmin(np.abs(w + 1))].real
+    w, V = np.linalg.eig(o1.monodromy.T)
+    pv = V[:, np.argmin(np.abs(w + 1))].real
+    pv = pv / (pv @ qv)
+    o2 = find_periodic_orbit(q, 2, guess=o1.fixed_point + math.sqrt(e2) * qv, tol=1e-13)
+    assert o2.converged
+    from gearsym.numeric.engine.flow import run_batch
+
+    xb = run_batch(q, o2.fixed_point, n_record=1).final[0, :2]
+    eta = pv @ (o2.fixed_point - xb) / 2
+    assert abs(eta**2 / e2 - 1) < 3e-3, (eta**2, e2)
+    assert r.codim2 == []  # c stays positive: no generalized flip on this piece
+
+
+def test_strong_resonances_on_the_ns_curve_of_two_coupled_oscillators():
+    """Along the coupled oscillators' NS curve (c = c*) the pair's angle is theta(omega) =
+    |Im lambda| 2 pi / omega (mod 2 pi): the strong resonances 1:2, 1:3, 1:4 (theta = pi, 2 pi/3,
+    pi/2) are at omega = |Im lambda| / (m + 1/2), |Im lambda| / (m + 1/3), |Im lambda| / (m + 1/4)
+    -- the eigenvalue prediction -- and the multipliers there are exp(lambda T)."""
+    import tomllib
+
+    from scipy.optimize import brentq
+    from test_orbits_nd import NS_MODEL, _linear_A
+    from gearsym.model.toml import model_from_table
+
+    m = model_from_table(tomllib.loads(NS_MODEL)["model"])
+    c_star = brentq(lambda c: np.linalg.eigvals(_linear_A(c)).real.max(), -0.05, 0.05, xtol=1e-15)
+    lam = np.linalg.eigvals(_linear_A(c_star))
+    om = abs(lam[np.argmax(lam.real)].imag)
+    want = {"1:2": om / 1.5, "1:3": om / (1 + 1 / 3), "1:4": om / 1.25}
+    assert all(0.64 < v < 0.8 for v in want.values()), want
+    r = continue_curve(m, "ns", "omega", 0.64, 0.8, "c", (0.05, -0.02), step=0.04)
+    assert r.status == "ok"
+    got = {c["type"]: c for c in r.codim2}
+    assert sorted(got) == sorted(want), r.codim2
+    for typ, w in want.items():
+        c = got[typ]
+        assert abs(c["params"]["omega"] - w) < 1e-8, (typ, c["params"], w)
+        assert abs(c["params"]["c"] - c_star) < 1e-9
+        T = 2 * math.pi / c["params"]["omega"]
+        mu = np.array([complex(*z) for z in c["multipliers"]])
+        pred = np.exp(lam * T)
+        assert max(np.min(np.abs(mu - z)) for z in pred) < 1e-8
+    assert abs(got["1:2"]["theta"] - math.pi) < 1e-7
+
+
+def _line_coefficients(q, x, M, mu, half=2e-3):
+    """p.(P(x + s q) - x) on a line through the fixed point x along the eigenvector q of
+    multiplier mu (p the left one, p.q = 1), fitted by a quintic in s over [-half, half]: its
+    coefficients, lowest first.  np.polyfit of 41 engine runs, no differencing."""
+    from gearsym.numeric.engine.flow import run_batch
+
+    w, V = np.linalg.eig(M)
+    qv = V[:, np.argmin(np.abs(w - mu))].real
+    w, V = np.linalg.eig(M.T)
+    pv = V[:, np.argmin(np.abs(w - mu))].real
+    pv = pv / (pv @ qv)
+    s = np.linspace(-half, half, 41)
+    F = run_batch([q] * len(s), np.array([x + si * qv for si in s]), n_record=1).final[:, :2]
+    return np.polyfit(s, (F - x) @ pv, 5)[::-1]
+
+
+def test_cusp_on_the_fold_curve_against_a_line_fit_of_the_map():
+    """The paper's fold curve in (f_e, f_av) from f_e = 0.25 (the jump of the single-sided orbit at
+    f_av ~ 0.316) meets a cusp, where two folds meet and the hysteresis closes.  Truth: on the
+    line x + s q through the fixed point the map's q-component is s + a s^2 + ..., a the fold
+    normal-form coefficient; fitted by polyfit it matches the solver's coefficient at the start to
+    1e-3 and vanishes at the reported cusp (|a| below 1e-4 of the start's); the cusp is the tip of
+    the curve in f_av (no curve point above it) and its multiplier is +1."""
+    r = continue_curve(GearParams(), "fold", "f_e", 0.25, 0.18, "f_av", (0.25, 0.4), step=0.02)
+    assert r.status == "ok"
+    (c,) = [c for c in r.codim2 if c["type"] == "cusp"]
+    p0 = r.points[0]
+    a0 = _line_coefficients(GearParams(**p0.params), p0.fixed_point,
+                            find_periodic_orbit(GearParams(**p0.params), 1, guess=p0.fixed_point,
+                                                tol=1e-13).monodromy, 1.0)[2]
+    assert abs(a0 / p0.tests["fold-coefficient"] - 1) < 1e-3, (a0, p0.tests)
+    q = GearParams(**c["params"])
+    o = find_periodic_orbit(q, 1, guess=c["fixed_point"], tol=1e-13)
+    assert o.converged and np.min(np.abs(o.multipliers - 1)) < 1e-9
+    a = _line_coefficients(q, o.fixed_point, o.monodromy, 1.0)[2]
+    assert abs(a) < 1e-4 * abs(a0), (a, a0)
+    assert max(r.values("f_av")) <= c["params"]["f_av"] + 1e-9
+
+
+def test_grazing_pd_found_on_the_grazing_curve():
+    """The back-flank grazing curve of the paper's model in (f_e, f_av) crosses the PD curve where
+    det(M + I) changes sign along it: the grazing-pd point, located by brentq in arclength.  Truth
+    by a fresh shooting run at its parameters: the orbit's lowest point (refined with the mpmath
+    reference flow) on u = -1 to 1e-8, and a multiplier -1 to 1e-5 (at a grazing orbit the
+    map's square-root term makes the multiplier ill-conditioned: an orbit 1e-12 into the contact
+    moves it by ~1e-6, as in test_pd_curve_stops_at_its_grazing_pd_point).  Found again on the
+    other curve: the PD curve in (f_e, f_av), lost at its corner, reports the same point to 1e-6
+    in both parameters."""
+    from gearsym.numeric.maps.grazing_orbits import orbit_extrema
+
+    r = continue_curve(GearParams(), "grazing", "f_e", 0.57, 0.575, "f_av", (0.175, 0.185),
+                       element="mesh", side="back", step=0.002, guess=(-0.978, 0.129))
+    assert r.status == "ok"
+    (c,) = [c for c in r.codim2 if c["type"] == "grazing-pd"]
+    q = GearParams(**c["params"])
+    pd = [p for p in r.points if p.tests["det(M+I)"] > 0][-1]
+    o = find_periodic_orbit(q, 1, guess=pd.fixed_point, tol=1e-12)
+    assert o.converged and np.min(np.abs(o.multipliers + 1)) < 1e-5, o.multipliers
+    low = min(orbit_extrema(q, o.fixed_point), key=lambda e: e["u"])
+    assert abs(low["u"] + 1) < 1e-8
+    for step in (0.01, 0.02):  # the PD curve's last point before the corner depends on the step
+        pd = continue_curve(GearParams(), "pd", "f_e", 0.25, 0.6, "f_av", (0.1, 0.07), step=step)
+        (c2,) = pd.codim2
+        assert c2["type"] == "grazing-pd" and (c2["element"], c2["side"]) == ("mesh", "back")
+        for k in ("f_e", "f_av"):
+            assert abs(c2["params"][k] - c["params"][k]) < 1e-6, (step, c2["params"], c["params"])
+
+
+def test_regimes_curves_lie_on_the_map_period_boundaries():
+    """regime_chart(curves=("pd", ...)): the PD located on the first locus row (omega = 0.6) starts
+    a curve continued in omega across the plane; on every grid row the map's attractor (simulated,
+    its period detected: no curve code) has period 1 in every cell more than one f_av spacing
+    above the curve, and period 2 in the cells one to three spacings below it."""
+    from gearsym.numeric.sweeps.regimes import regime_chart
+
+    fav = np.linspace(0.07, 0.09, 10)
+    om = np.linspace(0.6, 0.64, 5)
+    ch = regime_chart(GearParams(), "f_av", fav, "omega", om, periods=100, transient=300, loci=1,
+                      curves=("pd", "fold", "grazing"))
+    (c,) = ch.two_param
+    assert (c.kind, c.param, c.param2, c.status) == ("pd", "omega", "f_av", "ok")
+    assert c.points[0].params["omega"] == 0.6 and c.points[-1].params["omega"] == 0.64
+    h = fav[1] - fav[0]
+    w, f = c.values("omega"), c.values("f_av")
+    for j, o in enumerate(om):
+        fc = np.interp(o, w, f)
+        col = ch.period[:, j]
+        assert np.all(col[fav > fc + h] == 1), (o, fc, col)
+        below = (fav < fc - h) & (fav > fc - 3 * h)
+        assert below.any() and np.all(col[below] == 2), (o, fc, col)
+    assert ch.to_dict()["curves"][0]["kind"] == "pd"
+
+
+def _flip_from_period_two(q, f_pd, x_pd, df=2e-6):
+    """(side, c) from the period-2 orbit near the PD at f_av = f_pd (found by a one-parameter
+    run): at f_av = f_pd + side * df the period-2 points are at eta^2 = -(1 + mu) / c, so
+    c = -(1 + mu) / eta^2 on the side where a small period-2 orbit exists (shooting only)."""
+    from gearsym.numeric.engine.flow import run_batch
+
+    for side in (1, -1):
+        qq = q.with_(f_av=f_pd + side * df)
+        o1 = find_periodic_orbit(qq, 1, guess=x_pd, tol=1e-13)
+        mu = o1.multipliers[np.argmin(np.abs(o1.multipliers + 1))].real
+        w, V = np.linalg.eig(o1.monodromy)
+        qv = V[:, np.argmin(np.abs(w + 1))].real
+        w, V = np.linalg.eig(o1.monodromy.T)
+        pv = V[:, np.argmin(np.abs(w + 1))].real
+        pv = pv / (pv @ qv)
+        for s in (3e-3, 1e-2, 3e-2, 0.1):
+            o2 = find_periodic_orbit(qq, 2, guess=o1.fixed_point + s * qv, tol=1e-13)
+            if o2.converged:
+                eta = pv @ (o2.fixed_point - run_batch(qq, o2.fixed_point, n_record=1).final[0, :2]) / 2
+                if abs(eta) > 1e-7:
+                    return side, -(1 + mu) / eta**2
+    return None, None
+
+
+def test_generalized_flip_on_the_pd_curve_in_k1():
+    """The paper's PD curve in (k1, f_av) -- the stiffness variation against the load -- has a
+    generalized flip near k1 = 0.421: below it the doubling is supercritical (the small period-2
+    orbit exists where the period-1 orbit is unstable, mu < -1), above it subcritical (it exists
+    where the period-1 orbit is still stable).  Truth: at k1* -+ 0.01 the PD by a one-parameter
+    run, then c = -(1 + mu) / eta^2 from the period-2 orbit found by shooting (no derivative of
+    the map): its sign flips across k1*, and its linear zero is k1* to 1e-4 (the error O(eta^2)
+    of the amplitude relation, ~1e-3 of c, over the slope dc/dk1 ~ -21)."""
+    r = continue_curve(GearParams(k1=0.38), "pd", "k1", 0.38, 0.46, "f_av", (0.07, 0.04), step=0.02)
+    assert r.status == "ok"
+    (g,) = [c for c in r.codim2 if c["type"] == "generalized-flip"]
+    k1s = g["params"]["k1"]
+    assert abs(min(abs(complex(*z) + 1) for z in g["multipliers"])) < 1e-9
+    cs = []
+    for k1 in (k1s - 0.01, k1s + 0.01):
+        q = GearParams(k1=k1, f_av=g["params"]["f_av"] + 0.004)
+        o = find_periodic_orbit(q, 1, guess=g["fixed_point"], tol=1e-12)
+        res = continue_orbit(q, "f_av", q.f_av, q.f_av - 0.008, guess=o.fixed_point, step=1e-3)
+        (e,) = [e for e in res.events if e.type == "period-doubling"]
+        side, c = _flip_from_period_two(q, e.value, e.fixed_point)
+        assert side is not None
+        cs.append((side, c))
+    (s_lo, c_lo), (s_hi, c_hi) = cs
+    assert c_lo > 0 > c_hi  # super- then subcritical
+    # the f_av side of the period-2 orbit: mu < -1 there (f_av below the PD) for c > 0, above for c < 0
+    assert (s_lo, s_hi) == (-1, 1)
+    zero = k1s - 0.01 + 0.02 * c_lo / (c_lo - c_hi)
+    assert abs(zero - k1s) < 1e-4, (zero, k1s, cs)
