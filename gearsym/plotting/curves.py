@@ -53,6 +53,51 @@ def plot_curve(result, path, pdf: bool = False, over=None):
     return savefig(fig, path, pdf=pdf)
 
 
+def plot_stability_chart(curves, path, over=None, pdf: bool = False):
+    """Several curves in one (P, Q) plane: ``curves`` is a list of (label, [CurveResult, ...]),
+    the pieces of one curve drawn in one colour (stable solid, unstable dashed), every
+    codimension-two point marked and labelled by type, ``over`` (as in :func:`plot_curve`)
+    beneath.  Axis labels are the model's symbols of P and Q.  Returns the written paths."""
+    first = next(r for _, pieces in curves for r in pieces)
+    P, Q = first.param, first.param2
+    model = first.base
+    fig, ax = figure()
+    patches = _draw_over(ax, over, P) if over is not None else []
+    marks = ("s", "D", "^", "v", "P", "X")
+    types: dict[str, str] = {}
+    for k, (name, pieces) in enumerate(curves):
+        color = COLORS[k % len(COLORS)]
+        drawn = False
+        for r in pieces:
+            if not r.points:
+                continue
+            x, y = r.values(P), r.values(Q)
+            stable = np.array([p.stable for p in r.points])
+            i = 0
+            while i < len(x):  # runs of equal stability
+                j = i
+                while j + 1 < len(x) and stable[j + 1] == stable[i]:
+                    j += 1
+                seg = slice(max(i - 1, 0), j + 1)
+                ax.plot(x[seg], y[seg], "-" if stable[i] else "--", color=color,
+                        label=None if drawn else name)
+                drawn = True
+                i = j + 1
+            for c in r.codim2:
+                t = c["type"]
+                new = t not in types
+                types.setdefault(t, marks[len(types) % len(marks)])
+                ax.plot([c["params"][P]], [c["params"][Q]], types[t], mfc="none", color="k", ms=7,
+                        label=t if new else None)
+    ax.set_xlabel(label(P, model))
+    ax.set_ylabel(label(Q, model))
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=handles + patches, fontsize=7)
+    if model is not None:
+        fit_title(fig, param_text(model, skip=(P, Q)), ax=ax)
+    return savefig(fig, path, pdf=pdf)
+
+
 def _draw_over(ax, over, P) -> list:
     """The period grid as coloured cells, one colour per period present; returns their legend patches."""
     from matplotlib.colors import ListedColormap

@@ -456,6 +456,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
     from . import claims as C
     from . import bearing_section as BS
     from . import response_section as RS
+    from . import stability_section as SS
 
     S = QUICK if quick else FULL
     workers = default_workers() if workers is None else int(workers)
@@ -503,6 +504,8 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
                               save(RS.figures(R["response"], figdir)))),
         ("bearing", lambda: (R.__setitem__("bearing", side_result("bearing")),
                              save(BS.figures(R["bearing"], figdir)))),
+        ("stability", lambda: (R.__setitem__("stability", SS.compute(quick)),
+                               save(SS.figures(R["stability"], figdir)))),
         ("report", lambda: None),
     ]
     pending: dict = {}
@@ -538,6 +541,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
                 text = C.render_report(R, rows, files, timing, time.perf_counter() - t_all)
                 text += RS.section(R["response"])
                 text += BS.section(R["bearing"])
+                text += SS.section(R["stability"])
                 atomic_write(outp / "REPORT.md", text)
             else:
                 fn()

@@ -15,7 +15,8 @@ from gearsym.params import PAPER
 
 FIGS = ("fig07_grazing", "fig08_grazing", "fig09_grazing", "fig10_phase", "fig11_phase",
         "fig12_mapping", "fig13_phase", "fig14_mapping", "fig15_floquet", "fig16_lyapunov",
-        "fig17_bifurcation", "fig18_local", "fig19_transition", "extra_branches", "extra_basins")
+        "fig17_bifurcation", "fig18_local", "fig19_transition", "extra_branches", "extra_basins",
+        "stability_paper", "stability_bearing")
 
 
 @pytest.fixture(scope="module")
@@ -75,6 +76,21 @@ def test_report_deterministic_outside_timing(run, tmp_path):
     assert "<!-- timing: begin -->" in report
     body = report.split("<!-- timing: begin -->")[0]
     assert re.search(r"\d+\.\d s", body) is None
+
+
+def test_stability_chart_pd_curve_brackets_a_doubling(run):
+    """The REPORT's period-1 PD curve at its end omega = 0.8: shooting (no continuation) just above
+    its f_av finds a stable period-1 orbit, just below one with a multiplier below -1."""
+    _, _, report = run
+    assert "## Stability chart (beyond the paper)" in report
+    line = next(l for l in report.splitlines() if l.startswith("- PD of period 1:"))
+    assert "status ok" in line
+    q = float(re.search(r"At omega = 0\.8 the curve's f_av = ([0-9.]+)", line).group(1))
+    p = PAPER.with_(omega=0.8)
+    stable = find_periodic_orbit(p.with_(f_av=q + 5e-4))
+    unstable = find_periodic_orbit(p.with_(f_av=q - 5e-4), guess=stable.fixed_point)
+    assert stable.converged and unstable.converged
+    assert stable.stable and np.min(unstable.multipliers.real) < -1
 
 
 _SERIAL_SIDE = """\
