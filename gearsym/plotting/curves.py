@@ -26,17 +26,7 @@ def plot_curve(result, path, pdf: bool = False, over=None):
     x, y = result.values(P), result.values(Q)
     stable = np.array([p.stable for p in result.points])
     name = f"{KIND_NAMES.get(result.kind, result.kind)}, period {result.period}"
-    drawn = False
-    i = 0
-    while i < len(x):  # runs of equal stability
-        j = i
-        while j + 1 < len(x) and stable[j + 1] == stable[i]:
-            j += 1
-        seg = slice(max(i - 1, 0), j + 1)
-        ax.plot(x[seg], y[seg], "-" if stable[i] else "--", color=COLORS[0],
-                label=None if drawn else name)
-        drawn = True
-        i = j + 1
+    _draw_runs(ax, x, y, stable, COLORS[0], name)
     ax.plot([x[0]], [y[0]], "o", color="k", ms=4, label="start")
     seen = set()
     for c in result.codim2:
@@ -51,6 +41,19 @@ def plot_curve(result, path, pdf: bool = False, over=None):
     if model is not None:
         fit_title(fig, param_text(model, skip=(P, Q)), ax=ax)
     return savefig(fig, path, pdf=pdf)
+
+
+def _draw_runs(ax, x, y, stable, color, name) -> None:
+    """The curve as runs of equal stability (stable solid, unstable dashed), labelled once."""
+    i = 0
+    while i < len(x):
+        j = i
+        while j + 1 < len(x) and stable[j + 1] == stable[i]:
+            j += 1
+        seg = slice(max(i - 1, 0), j + 1)
+        ax.plot(x[seg], y[seg], "-" if stable[i] else "--", color=color, label=name)
+        name = None
+        i = j + 1
 
 
 def plot_stability_chart(curves, path, over=None, pdf: bool = False):
@@ -73,16 +76,8 @@ def plot_stability_chart(curves, path, over=None, pdf: bool = False):
                 continue
             x, y = r.values(P), r.values(Q)
             stable = np.array([p.stable for p in r.points])
-            i = 0
-            while i < len(x):  # runs of equal stability
-                j = i
-                while j + 1 < len(x) and stable[j + 1] == stable[i]:
-                    j += 1
-                seg = slice(max(i - 1, 0), j + 1)
-                ax.plot(x[seg], y[seg], "-" if stable[i] else "--", color=color,
-                        label=None if drawn else name)
-                drawn = True
-                i = j + 1
+            _draw_runs(ax, x, y, stable, color, None if drawn else name)
+            drawn = True
             for c in r.codim2:
                 t = c["type"]
                 new = t not in types
