@@ -119,7 +119,12 @@ class BatchResult:
     region r visited); lyap_sums (B, d); lyap_hist (B, n_record, d); dense (B, n, 1 + d) rows
     (t, x) at every recorded step end; period T; u_range (B, 2) the extremes of the coordinate
     of a one-coordinate model (its kernel tracks them: the analyses of u alone read them), None
-    for n > 1.
+    for n > 1; counters the kernel's work counts over the whole batch (transient included) when
+    ``run_batch(..., counters=True)``, a dict from ``kernel.COUNTER_NAMES`` to ints, else None:
+    sub-steps by path (``steps`` = ``steps_fast`` + ``steps_poly`` + ``steps_cross``), passes of
+    the segment loop (``fast``, ``early_exit``, ``bound_proved``, ``search_none``, ``crossings``;
+    for n > 1 the first four per element tested) and work per phase (``poly_builds``,
+    ``bound_tests``, ``root_brackets``, ``newton_iterations``, ``restarts``, ``saltations``).
     """
 
     poincare: np.ndarray
@@ -137,6 +142,7 @@ class BatchResult:
     dense: np.ndarray
     period: float
     u_range: np.ndarray | None = None
+    counters: dict | None = None
 
     @property
     def statuses(self) -> list[Status]:
@@ -214,6 +220,7 @@ def run_batch(
     start_time=None,
     tables: PropagatorTables | None = None,
     dense_output: bool = False,
+    counters: bool = False,
 ) -> BatchResult:
     """Integrate a batch of trajectories for ``n_transient + n_record`` forcing periods.
 
@@ -231,6 +238,8 @@ def run_batch(
         then counted as multiples of T from each trajectory's own start.
     tables : propagator tables to use (default: built for ``params`` and ``theta``).
     dense_output : also return the state at every recorded step end.
+    counters : count the kernel's work (``BatchResult.counters``); this runs the kernel's counting
+        specialisation (compiled on first use); without it the counting is compiled out.
 
     Returns
     -------
@@ -270,9 +279,10 @@ def run_batch(
         s0 = np.clip(s0, 0.0, tab.h)
     n_steps = (n_transient + n_record) * M
     rec_from = g0 + int(n_transient * M)
+    cnt = np.zeros(_k.N_COUNTERS, dtype=np.int64) if counters else None
     if d > 2:
         return _run_batch_nd(cm, base, L, gaps, tab, x, W, g0, s0, n_steps, rec_from, n_record,
-                             tangent, qr, cross_capacity, stop_code, stop_count, dense_output)
+                             tangent, qr, cross_capacity, stop_code, stop_count, dense_output, cnt)
     JV, J0 = cm.jump_tables(base)
     strobe = np.zeros((B, n_record, 2))
     cross = np.zeros((B, int(cross_capacity), 4))
@@ -284,7 +294,7 @@ def run_batch(
     _k.integrate_batch(
         tab.phi_t, tab.resp_t, W, JV, J0, bnd, _tie_regions(cm), tab.h, base.omega, tab.t_off, x, g0, s0, n_steps,
         rec_from, tangent, qr, stop_code, stop_count, BLOWUP, strobe, cross, hist, dense,
-        out_state, out_tan, info,
+        out_state, out_tan, info, cnt,
     )
     con = _contract(cm)
     L = L[:, :, 0]                                             # (B, E): delta_e = l_e u
@@ -310,11 +320,19 @@ def run_batch(
         dense=dense[:, : int(info[:, 9].max()) if B else 0],
         period=tab.period,
         u_range=info[:, 3:5].copy(),
+        counters=_counter_dict(cnt),
     )
 
 
+def _counter_dict(cnt) -> dict | None:
+    """The kernel's counter array as {name: int} (None when not counted)."""
+    if cnt is None:
+        return None
+    return {name: int(v) for name, v in zip(_k.COUNTER_NAMES, cnt)}
+
+
 def _run_batch_nd(cm, base, L, gaps, tab, x, W, g0, s0, n_steps, rec_from, n_record, tangent, qr,
-                  cross_capacity, stop_code, stop_count, dense_output) -> BatchResult:
+                  cross_capacity, stop_code, stop_count, dense_output, cnt=None) -> BatchResult:
     """run_batch for n > 1 coordinates (:mod:`gearsym.numeric.engine.kernel_nd`).
 
     The kernel writes crossing rows (t, code, x*) with codes 4 e + offset, element-branch bits,
@@ -342,7 +360,7 @@ def _run_batch_nd(cm, base, L, gaps, tab, x, W, g0, s0, n_steps, rec_from, n_rec
     _kn.integrate_batch_nd(
         tab.phi_t, tab.resp_t, np.ascontiguousarray(A), W, L, gaps, tab.h, base.omega, tab.t_off,
         np.ascontiguousarray(x), g0, s0, n_steps, rec_from, tangent, qr, stop_code, stop_count,
-        BLOWUP, strobe, cross, hist, dense, out_state, out_tan, info, dext,
+        BLOWUP, strobe, cross, hist, dense, out_state, out_tan, info, dext, cnt,
     )
     return BatchResult(
         poincare=strobe,
@@ -359,6 +377,7 @@ def _run_batch_nd(cm, base, L, gaps, tab, x, W, g0, s0, n_steps, rec_from, n_rec
         lyap_hist=hist,
         dense=dense[:, : int(info[:, 4].max()) if B else 0],
         period=tab.period,
+        counters=_counter_dict(cnt),
     )
 
 

@@ -51,10 +51,56 @@ from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, ST
 
 MAX_SEGMENTS = 16
 
+# In-kernel counters (issue 24 item 1).  Every kernel entry point takes a last argument ``cnt``:
+# ``None`` compiles the counting out (numba prunes the ``cnt is not None`` branches of a NoneType
+# argument before typing, so that specialisation is today's code), an int64 array of
+# ``N_COUNTERS`` entries compiles the counting specialisation, which adds to it.  Work, not
+# recording: everything from the first step is counted, transient included.
+#   sub-steps by path: CNT_STEPS all; CNT_STEP_FAST proved crossing-free from the end values
+#   alone; CNT_STEP_POLY needed a polynomial but had no crossing; CNT_STEP_CROSS had >= 1.
+#   passes of the segment loop (one per sub-step plus one per crossing): CNT_FAST the end-value
+#   test (for n-D: per element); CNT_EARLY the monotone test just after a crossing; CNT_PROVED
+#   the coefficient bound; CNT_NONE a crossing search that found none; CNT_CROSS a located
+#   crossing.  work: CNT_POLY polynomial builds; CNT_BOUND bound tests; CNT_BRACKET bracketed
+#   root searches; CNT_NEWTON their iterations; CNT_RESTART virtual-state restarts after a
+#   crossing; CNT_SALT saltation matrices applied to the tangent (S != I).
+CNT_STEPS = 0
+CNT_STEP_FAST = 1
+CNT_STEP_POLY = 2
+CNT_STEP_CROSS = 3
+CNT_FAST = 4
+CNT_EARLY = 5
+CNT_PROVED = 6
+CNT_NONE = 7
+CNT_CROSS = 8
+CNT_POLY = 9
+CNT_BOUND = 10
+CNT_BRACKET = 11
+CNT_NEWTON = 12
+CNT_RESTART = 13
+CNT_SALT = 14
+N_COUNTERS = 15
+COUNTER_NAMES = (
+    "steps", "steps_fast", "steps_poly", "steps_cross",
+    "fast", "early_exit", "bound_proved", "search_none", "crossings",
+    "poly_builds", "bound_tests", "root_brackets", "newton_iterations", "restarts", "saltations",
+)
+
 # Regions are the intervals of u between the boundary values ``bnd`` (descending, R-1 of them):
 # region r is (bnd[r], bnd[r-1]) with bnd[-1] = +inf, bnd[R-1] = -inf (for the paper: 0 = D1, u > 1;
 # 1 = D2, |u| < 1; 2 = D3, u < -1).  Crossing boundary b downward (region b -> b+1) has code 2b,
 # upward (b+1 -> b) code 2b+1 (as gearsym.model.clearance: 0 dD12, 1 dD21, 2 dD23, 3 dD32).
+
+
+@njit(cache=True)
+def _count_step(cnt, crossed, poly_used):
+    """Count a finished sub-step by its path: a crossing located, else a polynomial built, else fast."""
+    if crossed:
+        cnt[CNT_STEP_CROSS] += 1
+    elif poly_used:
+        cnt[CNT_STEP_POLY] += 1
+    else:
+        cnt[CNT_STEP_FAST] += 1
 
 
 @njit(cache=True)
@@ -111,18 +157,22 @@ def _fval(c, K, s, d, target):
 
 
 @njit(cache=True)
-def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo=0.0, g_hi=0.0):
+def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt):
     """Root of g (see _fval) in [lo, hi], g having sign ``sign_lo`` at lo and the other at hi.
 
     Safeguarded Newton: it starts from the secant point of (g_lo, g_hi) when they are given
     (both nonzero, opposite signs) and falls back to bisection whenever a step leaves the bracket.
     """
+    if cnt is not None:
+        cnt[CNT_BRACKET] += 1
     s = 0.5 * (lo + hi)
     if g_lo * g_hi < 0.0:
         s = lo + (hi - lo) * g_lo / (g_lo - g_hi)
         if not (lo < s < hi):
             s = 0.5 * (lo + hi)
     for _ in range(200):
+        if cnt is not None:
+            cnt[CNT_NEWTON] += 1
         g, dg = _fval(c, K, s, d, target)
         if g == 0.0:
             return s
@@ -314,7 +364,7 @@ def _region_bounds(bnd, r):
 
 
 @njit(cache=True)
-def _piece_crossing(uc, K, p, q, lo, hi):
+def _piece_crossing(uc, K, p, q, lo, hi, cnt):
     """Crossing on a piece [p, q] where u is monotone and u(p) is inside the region (lo, hi).
 
     Returns (s_cross or -1, boundary value, direction +1 up / -1 down, u(q)).
@@ -322,15 +372,15 @@ def _piece_crossing(uc, K, p, q, lo, hi):
     uq = _horner(uc, K, q)
     if uq > hi:
         up = _horner(uc, K, p)
-        return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi), hi, 1, uq
+        return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi, cnt), hi, 1, uq
     if uq < lo:
         up = _horner(uc, K, p)
-        return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo), lo, -1, uq
+        return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo, cnt), lo, -1, uq
     return -1.0, 0.0, 0, uq
 
 
 @njit(cache=True)
-def _find_crossing(uc, vc, K, s_start, h, lo, hi):
+def _find_crossing(uc, vc, K, s_start, h, lo, hi, cnt):
     """First crossing of a boundary out of the region (lo, hi) in (s_start, h].
 
     The step is split at the root of u'' (if u'' changes sign) and then at the roots of u' into
@@ -342,23 +392,23 @@ def _find_crossing(uc, vc, K, s_start, h, lo, hi):
     a1 = _horner_d(uc, K, h, 2)
     sa = -1.0
     if a0 * a1 < 0.0:
-        sa = _bracket_root(uc, K, s_start, h, a0, 2, 0.0, a0, a1)
+        sa = _bracket_root(uc, K, s_start, h, a0, 2, 0.0, a0, a1, cnt)
     e1 = -1.0
     e2 = -1.0
     if sa > s_start:
         vp = _horner_d(uc, K, s_start, 1)
         vq = _horner_d(uc, K, sa, 1)
         if vp * vq < 0.0:
-            e1 = _bracket_root(uc, K, s_start, sa, vp, 1, 0.0, vp, vq)
+            e1 = _bracket_root(uc, K, s_start, sa, vp, 1, 0.0, vp, vq, cnt)
         vp = vq
         vq = _horner_d(uc, K, h, 1)
         if vp * vq < 0.0:
-            e2 = _bracket_root(uc, K, sa, h, vp, 1, 0.0, vp, vq)
+            e2 = _bracket_root(uc, K, sa, h, vp, 1, 0.0, vp, vq, cnt)
     else:
         vp = _horner_d(uc, K, s_start, 1)
         vq = _horner_d(uc, K, h, 1)
         if vp * vq < 0.0:
-            e1 = _bracket_root(uc, K, s_start, h, vp, 1, 0.0, vp, vq)
+            e1 = _bracket_root(uc, K, s_start, h, vp, 1, 0.0, vp, vq, cnt)
     u_lo = _horner(uc, K, s_start)
     umin = u_lo
     umax = u_lo
@@ -371,7 +421,7 @@ def _find_crossing(uc, vc, K, s_start, h, lo, hi):
         else:
             q = h
         if q > p:
-            sc, bval, dirn, uq = _piece_crossing(uc, K, p, q, lo, hi)
+            sc, bval, dirn, uq = _piece_crossing(uc, K, p, q, lo, hi, cnt)
             if sc >= 0.0:
                 if bval < umin:
                     umin = bval
@@ -411,7 +461,7 @@ def integrate_one(
     phi_t, ct, ends, JV, J0, has_jump, bnd, tie, h, omega, t_off, x0, g0, s0,
     n_steps, rec_from, tangent, qr_every_period,
     stop_code, stop_count, blowup,
-    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info,
+    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, cnt,
 ):
     """Integrate one trajectory from global step ``g0`` (local time ``s0``) for ``n_steps`` steps.
 
@@ -430,6 +480,7 @@ def integrate_one(
     ``ends`` holds the end values of these tables and this trajectory's ``ct`` (``END_SLOTS``); ``has_jump`` False says the jump tables JV, J0 are identically zero (the
     field is continuous, S = I: the saltation work is skipped).  Region r is the interval
     ``_region_bounds(bnd, r)``; its bounds are held in two scalars while the trajectory is in it.
+    ``cnt``: None, or the ``N_COUNTERS`` counters to add to (see ``CNT_STEPS``).
     """
     M, K1 = phi_t.shape[1], phi_t.shape[2]
     K = K1 - 1
@@ -503,6 +554,9 @@ def integrate_one(
             umax = y0
             visited |= 1 << r
         nseg = 0
+        if cnt is not None:
+            cnt[CNT_STEPS] += 1
+            poly_used = False
         while True:
             # end of the step in region r
             xe0 = ends[r, j, 0] * y0 + ends[r, j, 1] * y1 + ends[r, j, 2]
@@ -514,12 +568,17 @@ def integrate_one(
                 inside = lo < xe0 < hi
                 fast = inside and (y1 * xe1 > 0.0) and (a0 * ae > 0.0)
             if fast:
+                if cnt is not None:
+                    cnt[CNT_FAST] += 1
                 if recording:
                     if xe0 < umin:
                         umin = xe0
                     if xe0 > umax:
                         umax = xe0
                 break
+            if cnt is not None:
+                cnt[CNT_POLY] += 1
+                poly_used = True
             _coef_state(phi_t, ct, r, j, y0, y1, K, uc, vc)
             if s_start > 0.0:
                 # just after a crossing: u starts on the boundary moving inward; when u' and u''
@@ -529,27 +588,37 @@ def integrate_one(
                     a_s = _horner_d(uc, K, s_start, 2)
                     v_s = _horner_d(uc, K, s_start, 1)
                     if v_s * xe1 > 0.0 and a_s * ae > 0.0:
+                        if cnt is not None:
+                            cnt[CNT_EARLY] += 1
                         if recording:
                             umin = min(umin, xe0)
                             umax = max(umax, xe0)
                         break
+            if cnt is not None:
+                cnt[CNT_BOUND] += 1
             if _range_inside(uc, K, s_start, h, lo, hi):
                 # no crossing is possible; only the exact extreme of u is still wanted
+                if cnt is not None:
+                    cnt[CNT_PROVED] += 1
                 if recording:
                     vp = _horner_d(uc, K, s_start, 1)
                     vq = _horner_d(uc, K, h, 1)
                     ue = xe0
                     if vp * vq < 0.0:
-                        ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, vp, 1, 0.0, vp, vq))
+                        ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, vp, 1, 0.0, vp, vq, cnt))
                     umin = min(umin, ue, xe0)
                     umax = max(umax, ue, xe0)
                 break
-            sc, bval, dirn, pmin, pmax = _find_crossing(uc, vc, K, s_start, h, lo, hi)
+            sc, bval, dirn, pmin, pmax = _find_crossing(uc, vc, K, s_start, h, lo, hi, cnt)
             if recording:
                 umin = min(umin, pmin)
                 umax = max(umax, pmax)
             if sc < 0.0:
+                if cnt is not None:
+                    cnt[CNT_NONE] += 1
                 break
+            if cnt is not None:
+                cnt[CNT_CROSS] += 1
             # ---- a crossing at local time sc through u = bval
             vstar = _horner(vc, K, sc)
             if dirn > 0:
@@ -587,6 +656,8 @@ def integrate_one(
                         jmp[0] = -jmp[0]
                         jmp[1] = -jmp[1]
                 if jmp[0] != 0.0 or jmp[1] != 0.0:
+                    if cnt is not None:
+                        cnt[CNT_SALT] += 1
                     for b in range(2):
                         t0b = T[0, b]
                         T[0, b] += jmp[0] * t0b / vstar
@@ -594,6 +665,8 @@ def integrate_one(
             # new virtual state in region rn
             r = rn
             lo, hi = _region_bounds(bnd, r)
+            if cnt is not None:
+                cnt[CNT_RESTART] += 1
             y0, y1, det = _virtual_state(phi_t, ct, r, j, K, sc, bval, vstar, Pn, cv)
             if tangent:
                 for b in range(2):
@@ -616,6 +689,8 @@ def integrate_one(
             if nseg > MAX_SEGMENTS:
                 status = STATUS_CHATTER
                 break
+        if cnt is not None:
+            _count_step(cnt, nseg > 0 or stopped, poly_used)
         if stopped or status == STATUS_CHATTER:
             done = step + 1
             break
@@ -684,7 +759,7 @@ def integrate_one(
 def integrate_batch(
     phi_t, resp_t, W, JV, J0, bnd, tie, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
     qr_every_period, stop_code, stop_count, blowup,
-    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info,
+    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, cnt,
 ):
     """:func:`integrate_one` over a batch; W (B, R, Q, 2), bnd (B, R-1), x0 (B, 2), g0, s0, rec_from (B,).
 
@@ -692,7 +767,8 @@ def integrate_batch(
     parameters), ``tie`` the regions taken on a boundary when u' = u'' = 0.  Done once per
     batch: the tables' end values Phi(h), Phi'(h) and whether the jump tables are zero; per
     trajectory: its forcing coefficients ``ct`` and their end values, skipped when its W is the
-    previous trajectory's (the same numbers).
+    previous trajectory's (the same numbers).  ``cnt``: None (no counting, compiled out) or the
+    ``N_COUNTERS`` counters every trajectory adds to.
     """
     B = x0.shape[0]
     R, M, K1 = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2]
@@ -709,5 +785,5 @@ def integrate_batch(
             phi_t, ct, ends, JV, J0, has_jump, bnd[b], tie, h, omega, t_off, x0[b],
             g0[b], s0[b], n_steps, rec_from[b], tangent,
             qr_every_period, stop_code, stop_count, blowup,
-            strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
+            strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b], cnt,
         )

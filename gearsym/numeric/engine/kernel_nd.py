@@ -57,7 +57,11 @@ from numba import njit  # noqa: E402
 
 from ...labels import BRANCH_BITS, CODES_PER_ELEMENT, TRANSITION_OFFSET  # noqa: E402
 from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, STATUS_OK  # noqa: E402
-from .kernel import MAX_SEGMENTS, _bracket_root, _find_crossing, _horner, _horner_d, _range_inside  # noqa: E402
+from .kernel import (  # noqa: E402
+    CNT_BOUND, CNT_CROSS, CNT_EARLY, CNT_FAST, CNT_NONE, CNT_POLY, CNT_PROVED, CNT_RESTART, CNT_SALT,
+    CNT_STEPS, MAX_SEGMENTS, _bracket_root, _count_step, _find_crossing, _horner, _horner_d,
+    _range_inside,
+)
 
 #: Crossing-code offset of each branch change (old, new) of one element (code = 4 e + offset),
 #: -1 where no crossing changes the branch so (gearsym.labels.TRANSITION_OFFSET).
@@ -312,7 +316,7 @@ def integrate_one_nd(
     phi_t, phiH, resp_t, A, W, L, gaps, h, omega, t_off, x0, g0, s0, n_steps, rec_from,
     tangent, qr_every_period, stop_code, stop_count, blowup,
     strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, dext,
-    ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p,
+    ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p, cnt,
 ):
     """Integrate one trajectory of an n-coordinate model (see the module docstring).
 
@@ -323,7 +327,10 @@ def integrate_one_nd(
     (status, n_strobe, n_cross, steps done, n_dense, element-branch bits (bit 3 e + b),
     region bits (R <= 52, else 0), then the d Lyapunov sums).  The remaining arguments are work
     arrays of region tables filled on first entry (``ready_c`` must be all False on the call,
-    ``ready_p`` may carry over between trajectories with the same directions L).
+    ``ready_p`` may carry over between trajectories with the same directions L).  ``cnt``: None
+    (counting compiled out) or the counters of :mod:`gearsym.numeric.engine.kernel` (``CNT_*``);
+    here the segment-loop passes CNT_FAST .. CNT_NONE count per element tested, CNT_CROSS the
+    crossings located (the earliest element's), CNT_SALT the saltations through the tangent.
     """
     R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
     K = K1 - 1
@@ -421,6 +428,9 @@ def integrate_one_nd(
             ebits |= eb
             rbits |= rb
         nseg = 0
+        if cnt is not None:
+            cnt[CNT_STEPS] += 1
+            poly_used = False
         while True:
             for a in range(d):
                 acc = cH[r, j, a]
@@ -454,12 +464,17 @@ def integrate_one_nd(
                             a0 += Lp[r, j, 2, e, b] * y[b]
                             a1 += Lpdd[r, j, e, b] * y[b]
                         if v0 * v1 > 0.0 and a0 * a1 > 0.0:
+                            if cnt is not None:
+                                cnt[CNT_FAST] += 1
                             if recording:
                                 if de < dext[e, 0]:
                                     dext[e, 0] = de
                                 if de > dext[e, 1]:
                                     dext[e, 1] = de
                             continue
+                if cnt is not None:
+                    cnt[CNT_POLY] += 1
+                    poly_used = True
                 _delta_poly(Lp, Lc, r, j, K, y, e, dc)
                 if inside and s_start > 0.0:
                     # just after a crossing (of this or another element): monotone to the end?
@@ -468,23 +483,31 @@ def integrate_one_nd(
                     v_h = _horner_d(dc, K, h, 1)
                     a_h = _horner_d(dc, K, h, 2)
                     if v_s * v_h > 0.0 and a_s * a_h > 0.0:
+                        if cnt is not None:
+                            cnt[CNT_EARLY] += 1
                         if recording:
                             if de < dext[e, 0]:
                                 dext[e, 0] = de
                             if de > dext[e, 1]:
                                 dext[e, 1] = de
                         continue
+                if cnt is not None:
+                    cnt[CNT_BOUND] += 1
                 if _range_inside(dc, K, s_start, h, elo, ehi):
+                    if cnt is not None:
+                        cnt[CNT_PROVED] += 1
                     if recording:
                         vp = _horner_d(dc, K, s_start, 1)
                         vq = _horner_d(dc, K, h, 1)
                         ue = de
                         if vp * vq < 0.0:
-                            ue = _horner(dc, K, _bracket_root(dc, K, s_start, h, vp, 1, 0.0, vp, vq))
+                            ue = _horner(dc, K, _bracket_root(dc, K, s_start, h, vp, 1, 0.0, vp, vq, cnt))
                         dext[e, 0] = min(dext[e, 0], ue, de)
                         dext[e, 1] = max(dext[e, 1], ue, de)
                     continue
-                sc, bval, dirn, pmin, pmax = _find_crossing(dc, dc, K, s_start, h, elo, ehi)
+                sc, bval, dirn, pmin, pmax = _find_crossing(dc, dc, K, s_start, h, elo, ehi, cnt)
+                if cnt is not None and sc < 0.0:
+                    cnt[CNT_NONE] += 1
                 if recording:
                     dext[e, 0] = min(dext[e, 0], pmin)
                     dext[e, 1] = max(dext[e, 1], pmax)
@@ -495,6 +518,8 @@ def integrate_one_nd(
                     val_best = bval
             if s_best < 0.0:
                 break
+            if cnt is not None:
+                cnt[CNT_CROSS] += 1
             # ---- crossing of element e_best at local time s_best through delta = val_best
             sc = s_best
             e = e_best
@@ -537,6 +562,8 @@ def integrate_one_nd(
                         for c in range(d):
                             acc += P[a, c] * Yv[c, b]
                         T[a, b] = acc
+                if cnt is not None:
+                    cnt[CNT_SALT] += 1
                 _field(A, W, r, tc, omega, xs, f_old)
                 _field(A, W, rn, tc, omega, xs, f_new)
                 gf = 0.0
@@ -551,6 +578,8 @@ def integrate_one_nd(
                         for a in range(d):
                             T[a, b] += (f_new[a] - f_old[a]) * w
             r = rn
+            if cnt is not None:
+                cnt[CNT_RESTART] += 1
             _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p)
             _mat_at(phi_t, r, j, K, sc, P)
             _vec_at(ct, r, j, K, sc, cv)
@@ -583,6 +612,8 @@ def integrate_one_nd(
             if nseg > MAX_SEGMENTS:
                 status = STATUS_CHATTER
                 break
+        if cnt is not None:
+            _count_step(cnt, nseg > 0 or stopped, poly_used)
         if stopped or status == STATUS_CHATTER:
             done = step + 1
             break
@@ -661,10 +692,11 @@ def integrate_one_nd(
 def integrate_batch_nd(
     phi_t, resp_t, A, W, L, gaps, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
     qr_every_period, stop_code, stop_count, blowup,
-    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, dext,
+    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, dext, cnt,
 ):
     """:func:`integrate_one_nd` over a batch: W (B, R, Q, d), L (B, E, n), gaps (B, E, 2),
-    x0 (B, d), g0, s0, rec_from (B,); the output arrays have a leading batch axis."""
+    x0 (B, d), g0, s0, rec_from (B,); the output arrays have a leading batch axis; ``cnt`` None
+    or the counters every trajectory adds to."""
     R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
     E = L.shape[1]
     phiH, _ = end_values(phi_t, h)
@@ -687,5 +719,5 @@ def integrate_batch_nd(
             phi_t, phiH, resp_t, A, W[b], L[b], gaps[b], h, omega, t_off, x0[b], g0[b],
             s0[b], n_steps, rec_from[b], tangent, qr_every_period, stop_code, stop_count, blowup,
             strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
-            dext[b], ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p,
+            dext[b], ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p, cnt,
         )

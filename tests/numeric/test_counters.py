@@ -1,0 +1,105 @@
+"""The kernels' work counters (``run_batch(..., counters=True)``) against truths they do not
+compute: the crossing rows the kernel records, the step count the tables fix, the saltation
+matrix being the identity exactly when the field has no jump, and the trajectory of the
+uncounted kernel (counting must not change a bit)."""
+
+import numpy as np
+import pytest
+
+from gearsym import GearParams
+from gearsym.numeric.engine.flow import run_batch
+from gearsym.numeric.engine.kernel import COUNTER_NAMES
+from gearsym.numeric.engine.propagator import build_tables
+
+from general_models import three_harmonic_model
+
+ARRAYS = ("poincare", "crossings", "n_cross", "final", "tangent", "status", "delta_min", "delta_max",
+          "branches", "regions", "lyap_sums")
+
+
+def _same_bits(a, b):
+    for name in ARRAYS:
+        x, y = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+        assert x.shape == y.shape and x.tobytes() == y.tobytes(), name
+
+
+def _check_invariants(c, B, periods, M, n_cross_total):
+    assert set(c) == set(COUNTER_NAMES)
+    assert c["steps"] == B * periods * M                       # the tables' sub-steps, all taken
+    assert c["steps"] == c["steps_fast"] + c["steps_poly"] + c["steps_cross"]
+    assert c["crossings"] == n_cross_total                     # every located crossing recorded
+    assert c["restarts"] == c["crossings"]                     # one virtual-state restart each
+    assert c["steps_cross"] <= c["crossings"]
+    assert c["newton_iterations"] >= c["root_brackets"] >= c["crossings"]
+
+
+@pytest.mark.parametrize("fav", [0.1, 0.08])
+def test_paper_counts_match_the_recorded_crossings(fav):
+    p = [GearParams(f_av=fav + 0.001 * i) for i in range(4)]
+    x0 = np.array([[0.5, 0.0]] * 4)
+    kw = dict(n_transient=0, n_record=40, cross_capacity=2000, tangent=True)
+    plain = run_batch(p, x0, **kw)
+    res = run_batch(p, x0, counters=True, **kw)
+    assert plain.counters is None
+    _same_bits(plain, res)
+    assert res.status.tolist() == [0] * 4 and res.n_cross.sum() > 40
+    c = res.counters
+    _check_invariants(c, 4, 40, build_tables(p[0]).steps, int(res.n_cross.sum()))
+    # the paper's field is continuous (no jump tables): S = I exactly, never applied
+    assert c["saltations"] == 0
+    # one coordinate: the segment loop runs once per sub-step and once more after each crossing
+    passes = c["fast"] + c["early_exit"] + c["bound_proved"] + c["search_none"] + c["crossings"]
+    assert passes == c["steps"] + c["crossings"]
+    assert c["steps_fast"] == c["fast"]
+    assert c["poly_builds"] == passes - c["fast"]
+    assert c["bound_tests"] == c["bound_proved"] + c["search_none"] + c["crossings"]
+
+
+def test_free_flight_counts_no_crossing():
+    p = GearParams(f_av=0.002, phi=0.7)
+    res = run_batch(p, (0.0, 0.01), n_transient=0, n_record=1, cross_capacity=10, counters=True)
+    assert res.regions[0] == 0b010 and res.n_cross[0] == 0
+    c = res.counters
+    assert c["crossings"] == c["steps_cross"] == c["restarts"] == 0
+    assert c["steps"] == build_tables(p).steps
+
+
+def test_contact_damping_applies_a_saltation_at_every_crossing():
+    """With mesh damping only in contact the field jumps by -+ c u' on the boundary, u' != 0 at a
+    transversal crossing, so S != I at every one (with the tangent carried)."""
+    m = three_harmonic_model(0.1)
+    kw = dict(n_transient=0, n_record=30, cross_capacity=2000)
+    res = run_batch(m, (0.5, 0.0), tangent=True, counters=True, **kw)
+    _same_bits(run_batch(m, (0.5, 0.0), tangent=True, **kw), res)
+    c = res.counters
+    assert res.n_cross[0] > 10
+    _check_invariants(c, 1, 30, build_tables(m).steps, int(res.n_cross[0]))
+    assert c["saltations"] == c["crossings"]
+    assert run_batch(m, (0.5, 0.0), counters=True, **kw).counters["saltations"] == 0   # no tangent
+
+
+def test_bearing_counts_match_the_recorded_crossings():
+    from gearsym.numeric.bench import bearing_model
+
+    m = bearing_model()
+    if m is None:
+        pytest.skip("the bearing example is not shipped")
+    x0 = np.zeros((2, 6))
+    x0[1, 0] = 0.3
+    kw = dict(n_transient=0, n_record=20, cross_capacity=5000, tangent=True)
+    plain = run_batch([m, m], x0, **kw)
+    res = run_batch([m, m], x0, counters=True, **kw)
+    _same_bits(plain, res)
+    c = res.counters
+    assert res.status.tolist() == [0, 0] and res.n_cross.sum() > 20
+    _check_invariants(c, 2, 20, build_tables(m).steps, int(res.n_cross.sum()))
+    assert c["saltations"] == c["crossings"]                   # the tangent goes through each
+    E = len(m.structure.element_names)
+    # n-D: every pass of the segment loop (one per sub-step, one more after each crossing) tests
+    # each of the E elements once; a test ends on the fast path, the early exit, the bound, a
+    # search without crossing or a crossing found (the earliest of a pass is the one located)
+    tests = E * (c["steps"] + c["crossings"])
+    found = tests - (c["fast"] + c["early_exit"] + c["bound_proved"] + c["search_none"])
+    assert found >= c["crossings"]
+    assert c["poly_builds"] == tests - c["fast"]
+    assert c["bound_tests"] == c["bound_proved"] + c["search_none"] + found
