@@ -26,9 +26,9 @@ from functools import lru_cache
 
 import sympy as sp
 
-from ..model.invariants import saltation_formula
-from ..model.invariants import saltation_matrix as saltation_on_boundary
-from . import model as M
+from .crossing import boundary_saltation as saltation_on_boundary
+from .crossing import saltation_formula
+from . import paper as M
 
 
 #: The general formula (eq. (16)), one implementation for every layer.
@@ -38,7 +38,7 @@ saltation_matrix = saltation_formula
 def on_boundary(expr, subset: str, model=None):
     """Evaluate ``expr`` on the boundary of a subset dD_ij: substitute x1 = u of that subset.
 
-    ``model``: any kind :func:`gearsym.symbolic.model.resolve` takes (None: the paper's).
+    ``model``: any kind :func:`gearsym.symbolic.paper.resolve` takes (None: the paper's).
 
     >>> on_boundary(M.x1 - 1, "dD21")
     0
@@ -51,8 +51,8 @@ def model_saltation(subset: str, evaluate_on_boundary: bool = True, model=None) 
     """S_ij of a model for the crossing of subset ``dD_ij`` (from D_i into D_j), eq. (37).
 
     The boundary is that of the subset, ``f-`` the field of D_i and ``f+`` that of D_j (from the
-    model's :class:`~gearsym.model.SymbolicModel`); on the boundary the matrix is
-    :func:`gearsym.model.invariants.saltation_matrix`.  For the paper's model every S is I; with
+    model's :class:`~gearsym.symbolic.regions.SymbolicModel`); on the boundary the matrix is
+    :func:`gearsym.symbolic.crossing.boundary_saltation`.  For the paper's model every S is I; with
     damping only in contact (``damping = "contact"``) the field jumps by ``(0, -+c u')`` and S is
     the shear ``[[1, 0], [-c, 1]]`` entering contact, ``[[1, 0], [c, 1]]`` leaving it.
 

@@ -11,11 +11,11 @@ import sympy as sp
 from mpmath import mp, mpf
 
 from gearsym import PAPER, GearParams, InputError
-from gearsym.codegen import numeric_system
+from gearsym.store import numeric_system
 from gearsym.numeric.reference import precise as P
 from gearsym.numeric.reference.baseline import baseline_trajectory
 from gearsym.numeric.reference.precise import PreciseCrossing, PreciseResult, precise_field, precise_flow, precise_poincare
-from gearsym.symbolic import model as M
+from gearsym.symbolic import paper as M
 
 from general_models import general_model, three_harmonic_model, two_element_model
 

@@ -90,7 +90,7 @@ def _grazing_detail_nd(prob, y, before: str, after: str, y_after=None) -> dict:
     of the grazing with more of them (the two crossings that merge there meet with delta_e' -> 0)."""
     from collections import Counter
 
-    from ...model.clearance import symbolic_model
+    from ...symbolic.regions import symbolic_model
 
     model = as_model(prob.base)
     elements = model.structure.elements
