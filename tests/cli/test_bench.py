@@ -42,6 +42,17 @@ def test_bench_quick_json(capsys, tmp_path):
             assert n in by or any(x.startswith(f"{n} skipped") for x in out["notes"])
     kp = by["kernel-per-period"]["profile"]
     assert kp["substeps"] == 36 and kp["crossings_per_period"] > 0
+    # the per-phase split from the counters: every period has the tables' 36 sub-steps, each on
+    # one of the three paths (no timing asserted)
+    for name, M in (("kernel-per-period", 36), ("bearing-kernel-per-period", None)):
+        if name not in by:
+            continue
+        q = by[name]["profile"]
+        q = q.get("phases", q)
+        cpp = q["counts_per_period"]
+        assert cpp["steps"] == (M or by[name]["profile"]["substeps"])
+        assert abs(cpp["steps"] - cpp["steps_fast"] - cpp["steps_poly"] - cpp["steps_cross"]) < 1e-9
+        assert set(q["unit_ns"]) == {"steps", "bound_tests", "newton_iterations", "crossings"}
     text = (tmp_path / "b.md").read_text()
     assert "| workload |" in text and out["machine"]["cpu_model"] in text
 

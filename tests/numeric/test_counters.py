@@ -103,3 +103,15 @@ def test_bearing_counts_match_the_recorded_crossings():
     assert found >= c["crossings"]
     assert c["poly_builds"] == tests - c["fast"]
     assert c["bound_tests"] == c["bound_proved"] + c["search_none"] + found
+
+
+def test_phase_fit_recovers_known_unit_costs():
+    """Times made from known unit costs and mixes spread like the kernel's (sub-steps ~1e5, the
+    rest 10-1000 times fewer): the fit gives those costs back, with zero residual."""
+    from gearsym.numeric.bench.phases import fit_phase_costs
+
+    rng = np.random.default_rng(3)
+    counts = rng.uniform(0.5, 1.5, (10, 4)) * np.array([1e5, 1e4, 3e4, 5e3])
+    cost = np.array([20e-9, 35e-9, 30e-9, 600e-9])
+    c, res = fit_phase_costs(counts, counts @ cost)
+    assert np.max(np.abs(c / cost - 1)) < 1e-9 and res < 1e-12

@@ -91,6 +91,9 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
     * ``bearing-bifurcation-N``: an N-point f_av diagram (1000 points, 300 + 100 periods) on
       ``workers`` processes (target <= 15 s) and its speed-up over the SciPy baseline on the same
       model, estimated from a sample of trajectory-periods (target >= 300x);
+    * ``bearing-kernel-per-period``: the n-D kernel's cost per trajectory-period on 80 values of
+      the diagram (100 + 50 periods, one process) and its per-phase split from the counters
+      (:mod:`gearsym.numeric.bench.phases`);
     * ``bearing-lyapunov-1e4``: all 6 Lyapunov exponents over 10^4 periods (target <= 2 s), the
       sum's error against the constant Liouville rate tr A (target 1e-9);
     * ``bearing-accuracy``: Poincaré points vs the mpmath reference (target 1e-11), when
@@ -162,6 +165,13 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
                       notes=("speed-up vs the SciPy baseline estimated from its sample"
                              if sp is not None else "no SciPy baseline for this model: speed-up not measured")
                             + f"; periods detected: {s.summary()['periods_detected']}"))
+
+    # ---- the n-D kernel per period, split by phase from its counters (a sample of the diagram)
+    from .phases import bearing_kernel_row
+
+    nk = 80 if not quick else 16
+    W.append(bearing_kernel_row(model, vals[:: max(1, nb // nk)][:nk], 100 if not quick else 20,
+                                50 if not quick else 10, M, progress=progress))
 
     # ---- the Lyapunov spectrum
     say(progress, f"bearing-lyapunov: {d} exponents, {nl} periods")

@@ -147,7 +147,7 @@ def _profile_notes(report: BenchReport) -> list[str]:
         f"number of sub-steps (map2d: {M_lo}-{M_hi} sub-steps per period over its omega range), divided "
         "by the cores actually free: the load average above shows how many other jobs shared them.",
         "",
-    ] + _bound_notes(by_name.get("kernel-per-period")) + [
+    ] + _bound_notes(by_name.get("kernel-per-period")) + _phase_notes(by_name) + [
         "",
         "Pool start-up (spawned interpreters importing gearsym, about 2 s per worker) is excluded "
         "by starting the pool before timing; Dask adds scheduling and serialisation per chunk.  "
@@ -203,6 +203,22 @@ def work_precision_markdown(wp: dict, figure: str | None) -> list[str]:
                      + (" (gearsym's curve is below)" if ok else ""))
     lines.append("")
     return lines
+
+
+def _phase_notes(by_name: dict) -> list[str]:
+    """The per-phase split of both kernels from their counters (rows ``kernel-per-period`` and
+    ``bearing-kernel-per-period``; method in :mod:`gearsym.numeric.bench.phases`)."""
+    from .phases import split_text
+
+    out = []
+    for name, what in (("kernel-per-period", "one-coordinate kernel, paper model"),
+                       ("bearing-kernel-per-period", "n-D kernel, bearing model")):
+        row = by_name.get(name)
+        q = (row.profile or {}) if row is not None else {}
+        q = q.get("phases", q if "unit_ns" in q else None)
+        if q:
+            out += ["", f"Per phase (`{name}`, {what}): " + split_text(q) + "."]
+    return out
 
 
 def _bound_notes(row: Workload | None) -> list[str]:

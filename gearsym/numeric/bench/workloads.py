@@ -358,8 +358,11 @@ def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) 
     batch on the no-impact load ``NO_IMPACT_LOAD`` (no crossing: the fast path and the extreme
     steps only, best of 3); and the diagram's crossings per period (a run storing crossings, not
     timed).  The cost per located crossing is then (per period - M x no-crossing cost) / crossings.
+    The per-phase split from the kernel's counters (``profile["phases"]``) is
+    :func:`gearsym.numeric.bench.phases.phase_profile` over the diagram's chunks and two loads.
     """
     from ..engine.flow import run_batch
+    from .phases import paper_mixes, phase_profile, split_text
 
     B, n = len(plist), n_tr + n_rec
     say(progress, "kernel profile: no-impact batch, crossings per period")
@@ -376,15 +379,18 @@ def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) 
     cpp = float(rc.n_cross.mean()) / n_rec
     per = kernel_seconds / (B * n)
     per_cross = (per - M * ns_quiet * 1e-9) / cpp if cpp > 0 else float("nan")
+    mix, diagram = paper_mixes(base, [p.f_av for p in plist], n_tr, n_rec, progress=progress)
+    phases = phase_profile(mix, diagram, B * n)
     return Workload(
         "kernel-per-period", per, float("nan"), target_seconds=KERNEL_TARGET_PER_PERIOD,
         met=per <= KERNEL_TARGET_PER_PERIOD, check="seconds per trajectory-period (kernel)",
         size=f"paper model, the diagram's {B} values, {M} sub-steps per period",
         profile={"per_period": per, "ns_per_substep": per / M * 1e9, "ns_no_crossing": ns_quiet,
-                 "crossings_per_period": cpp, "ns_per_crossing": per_cross * 1e9, "substeps": M},
+                 "crossings_per_period": cpp, "ns_per_crossing": per_cross * 1e9, "substeps": M,
+                 "phases": phases},
         notes=(f"{per * 1e6:.2f} µs per period = {M} sub-steps x {per / M * 1e9:.0f} ns; with no "
                f"crossing (f_av={NO_IMPACT_LOAD}, {int(r.n_cross.max())} crossings) "
                f"{ns_quiet:.1f} ns per sub-step ({M * ns_quiet / 1e3:.2f} µs per period); the diagram "
                f"has {cpp:.2f} crossings per period (recorded periods), so each located crossing "
-               f"costs about {per_cross * 1e9:.0f} ns"))
+               f"costs about {per_cross * 1e9:.0f} ns; counters: " + split_text(phases)))
 

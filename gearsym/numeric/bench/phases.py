@@ -1,0 +1,159 @@
+"""The kernels' cost per phase from their counters (issue 24 item 1): the per-phase split of the
+rows ``kernel-per-period`` (paper model, one-coordinate kernel) and ``bearing-kernel-per-period``
+(bearing-clearance model, n-D kernel).
+
+Method (a least-squares fit over workloads with different mixes).  Each workload is one
+``run_batch`` call: chunks of the row's diagram in order of f_av (their motions, hence their mixes
+of fast sub-steps, polynomial sub-steps and crossings, differ) plus, for the paper, a load without
+impact and the chaotic load.  Each is run once with ``counters=True`` (the counting
+specialisation: the counts, and its time, reported as the counting overhead) and ``rounds`` times
+plain (the workloads alternate within a round; the best time is kept).  The plain time of
+workload w is modelled as ``T_w = sum_p n_wp c_p`` over the phases p of :data:`PHASES`: a sub-step
+(the end-value work every sub-step does), a bound test (with the polynomial build before it), a
+Newton iteration (one Horner evaluation pair inside a root bracket) and a located crossing (its
+restart of the virtual state, the polynomial of the early-exit test after it, its row).  Counts
+that move in lockstep cannot be told apart by any fit over workloads -- polynomial builds are
+bound tests plus early exits, early exits and restarts follow the crossings one for one -- so
+each such group is one phase and its unit cost is the group's.  The unit costs ``c_p >= 0`` come from a non-negative least-squares fit with the
+columns scaled to unit norm (:func:`fit_phase_costs`); the relative residual of the fit is in the
+row.  The split per period is the diagram's counts per period times the unit costs; a located
+crossing costs what its restarts and the extra polynomial work of the crossing sub-steps cost,
+reported as ``(T - steps c_step) / crossings`` next to the fitted figures.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .timing import Workload, say
+
+#: The phases of the cost model, names of ``BatchResult.counters``.
+PHASES = ("steps", "bound_tests", "newton_iterations", "crossings")
+
+
+def fit_phase_costs(counts, seconds) -> tuple[np.ndarray, float]:
+    """Unit costs c >= 0 (seconds per count, one per column) with ``counts @ c ~ seconds``, by
+    non-negative least squares on unit-norm columns; and the relative residual
+    ``|counts @ c - seconds| / |seconds|``.
+
+    >>> c, res = fit_phase_costs([[10, 1], [10, 3], [20, 1]], [12e-9, 16e-9, 22e-9])
+    >>> [round(float(v) * 1e9, 6) for v in c], res < 1e-12
+    ([1.0, 2.0], True)
+    """
+    from scipy.optimize import nnls
+
+    A = np.asarray(counts, dtype=float)
+    y = np.asarray(seconds, dtype=float)
+    scale = np.linalg.norm(A, axis=0)
+    scale[scale == 0.0] = 1.0
+    ys = float(np.linalg.norm(y)) or 1.0
+    x, _ = nnls(A / scale, y / ys)
+    c = x / scale * ys
+    return c, float(np.linalg.norm(A @ c - y) / ys)
+
+
+def _timed(f) -> float:
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
+
+
+def measure_mixes(batches, rounds: int = 3) -> dict:
+    """Counts and times of ``batches``, a list of (label, params list, x0, n_transient, n_record).
+
+    Returns {"labels", "counts" (W, len(PHASES)), "crossings" (W,), "all_counts" (list of the
+    counter dicts), "plain" (W,) best plain seconds, "counting" (W,) seconds of the counted run}.
+    """
+    from ..engine.flow import run_batch
+
+    all_counts, t_count = [], []
+    for _, plist, x0, n_tr, n_rec in batches:
+        t0 = time.perf_counter()
+        r = run_batch(plist, x0, n_transient=n_tr, n_record=n_rec, counters=True)
+        t_count.append(time.perf_counter() - t0)
+        all_counts.append(r.counters)
+    best = [np.inf] * len(batches)
+    for _ in range(rounds):
+        for i, (_, plist, x0, n_tr, n_rec) in enumerate(batches):
+            best[i] = min(best[i], _timed(lambda: run_batch(plist, x0, n_transient=n_tr, n_record=n_rec)))
+    return {"labels": [b[0] for b in batches],
+            "counts": np.array([[c[p] for p in PHASES] for c in all_counts], dtype=float),
+            "crossings": np.array([c["crossings"] for c in all_counts], dtype=float),
+            "all_counts": all_counts, "plain": np.array(best), "counting": np.array(t_count)}
+
+
+def phase_profile(mix: dict, diagram: list[int], periods: float) -> dict:
+    """The per-phase split of the workloads ``diagram`` (indices into ``mix``; their sum is the
+    row's diagram) over ``periods`` trajectory-periods: unit costs (ns), ns per period per phase,
+    counts per period, the fit residual, the counting overhead and the cost of a crossing."""
+    c, res = fit_phase_costs(mix["counts"], mix["plain"])
+    n = mix["counts"][diagram].sum(axis=0)
+    T = float(mix["plain"][diagram].sum())
+    cross = float(mix["crossings"][diagram].sum())
+    totals = {k: sum(mix["all_counts"][i][k] for i in diagram) for k in mix["all_counts"][0]}
+    return {
+        "unit_ns": {p: float(v * 1e9) for p, v in zip(PHASES, c)},
+        "ns_per_period": {p: float(v * k * 1e9 / periods) for p, v, k in zip(PHASES, c, n)},
+        "counts_per_period": {k: v / periods for k, v in totals.items()},
+        "fit_residual": res,
+        "fit_workloads": len(mix["labels"]),
+        "measured_ns_per_period": T * 1e9 / periods,
+        "model_ns_per_period": float(n @ c) * 1e9 / periods,
+        "counting_overhead": float(mix["counting"][diagram].sum() / T),
+        "ns_per_crossing_fit": float(c[PHASES.index("crossings")] * 1e9),
+        "ns_polynomial_work_per_crossing": float((n[1:] @ c[1:]) * 1e9 / cross) if cross else float("nan"),
+        "ns_per_crossing_subtraction": float((T - n[0] * c[0]) * 1e9 / cross) if cross else float("nan"),
+    }
+
+
+def split_text(q: dict) -> str:
+    """One line of the split for a row's notes."""
+    per = q["ns_per_period"]
+    cpp = q["counts_per_period"]
+    parts = ", ".join(f"{p} {cpp[p]:.2f} x {q['unit_ns'][p]:.0f} ns = {per[p]:.0f} ns" for p in PHASES)
+    return (f"per period (counters x fitted unit cost over {q['fit_workloads']} workloads, residual "
+            f"{100 * q['fit_residual']:.1f} %): {parts}; model {q['model_ns_per_period']:.0f} ns vs "
+            f"measured {q['measured_ns_per_period']:.0f} ns; sub-steps fast {cpp['steps_fast']:.2f}, "
+            f"polynomial without crossing {cpp['steps_poly']:.2f}, with crossing "
+            f"{cpp['steps_cross']:.2f}; {cpp['crossings']:.2f} crossings per period, each "
+            f"{q['ns_per_crossing_fit']:.0f} ns itself (fit) and {q['ns_per_crossing_subtraction']:.0f} ns "
+            f"with all the polynomial work (time less the fitted sub-steps, per crossing); counting costs "
+            f"{q['counting_overhead']:.2f}x the plain run")
+
+
+def paper_mixes(base, vals, n_tr, n_rec, chunks: int = 8, progress: bool = False) -> tuple[dict, list[int]]:
+    """The paper's workloads: the diagram over ``vals`` in ``chunks`` chunks, the no-impact load
+    and the chaotic load (as many trajectories as a chunk)."""
+    from .loads import CHAOTIC_LOAD, NO_IMPACT_LOAD
+
+    say(progress, "kernel per-phase split: counted and plain runs of the diagram's chunks")
+    parts = np.array_split(np.asarray(vals, dtype=float), chunks)
+    batches = [(f"f_av {p[0]:.4g}..{p[-1]:.4g}", [base.with_(f_av=float(v)) for v in p], (0.0, 0.0), n_tr, n_rec)
+               for p in parts]
+    k = len(parts[0])
+    batches.append(("no impact", [base.with_(f_av=NO_IMPACT_LOAD)] * k, (1.0 + NO_IMPACT_LOAD, 0.0), n_tr, n_rec))
+    batches.append(("chaotic", [base.with_(f_av=CHAOTIC_LOAD)] * k, (0.0, 0.0), n_tr, n_rec))
+    return measure_mixes(batches), list(range(chunks))
+
+
+def bearing_kernel_row(model, vals, n_tr, n_rec, M, chunks: int = 8, progress: bool = False) -> Workload:
+    """Row ``bearing-kernel-per-period``: the n-D kernel's cost per trajectory-period (serial,
+    one process) on ``vals`` of the bearing diagram and its per-phase split (chunks of ``vals``)."""
+    say(progress, "bearing-kernel-per-period: counted and plain runs of the diagram's chunks")
+    x0 = np.zeros(2 * model.structure.n)
+    parts = np.array_split(np.asarray(vals, dtype=float), chunks)
+    batches = [(f"f_av {p[0]:.4g}..{p[-1]:.4g}", [model.with_(f_av=float(v)) for v in p], x0, n_tr, n_rec)
+               for p in parts]
+    mix = measure_mixes(batches)
+    periods = len(vals) * (n_tr + n_rec)
+    q = phase_profile(mix, list(range(chunks)), periods)
+    per = q["measured_ns_per_period"] * 1e-9
+    q.update(per_period=per, substeps=M)
+    return Workload(
+        "bearing-kernel-per-period", per, float("nan"), check="seconds per trajectory-period (n-D kernel)",
+        size=f"{model.structure.name}, {len(vals)} values of f_av in [{vals[0]:.4g}, {vals[-1]:.4g}], "
+             f"{n_tr}+{n_rec} periods, {M} sub-steps per period, 1 process",
+        substeps=periods * M, profile=q,
+        notes=f"{per * 1e6:.1f} µs per period = {M} sub-steps x {per / M * 1e9:.0f} ns; " + split_text(q))
