@@ -15,8 +15,15 @@ restart of the virtual state, the polynomial of the early-exit test after it, it
 that move in lockstep cannot be told apart by any fit over workloads -- polynomial builds are
 bound tests plus early exits, early exits and restarts follow the crossings one for one -- so
 each such group is one phase and its unit cost is the group's.  The unit costs ``c_p >= 0`` come from a non-negative least-squares fit with the
-columns scaled to unit norm (:func:`fit_phase_costs`); the relative residual of the fit is in the
-row.  The split per period is the diagram's counts per period times the unit costs; a located
+columns scaled to unit norm (:func:`fit_phase_costs`); the relative residual of the fit and the
+condition number of the scaled count matrix are in the row.  When a workload without impact is
+among them (the paper's), the sub-step cost is taken from it alone (its time over its sub-steps,
+as the bench's subtraction estimate) and only the other phases are fitted, to the times less the
+sub-steps.  The workloads' mixes are alike (every chunk of a diagram has about the same Newton
+iterations and bound tests per crossing), so the fit resolves the phases only when the condition
+number is small: above :data:`RESOLVED_CONDITION` the row gives the measured sub-step cost and
+the cost per located crossing (the rest of the time over the crossings) and says the split is
+not resolved, instead of printing unit costs a fit cannot determine.  The split per period is the diagram's counts per period times the unit costs; a located
 crossing costs what its restarts and the extra polynomial work of the crossing sub-steps cost,
 reported as ``(T - steps c_step) / crossings`` next to the fitted figures.
 """
@@ -31,6 +38,9 @@ from .timing import Workload, say
 
 #: The phases of the cost model, names of ``BatchResult.counters``.
 PHASES = ("steps", "bound_tests", "newton_iterations", "crossings")
+
+#: Largest condition number of the scaled count matrix at which the fitted unit costs are printed.
+RESOLVED_CONDITION = 30.0
 
 
 def fit_phase_costs(counts, seconds) -> tuple[np.ndarray, float]:
@@ -84,11 +94,24 @@ def measure_mixes(batches, rounds: int = 3) -> dict:
             "all_counts": all_counts, "plain": np.array(best), "counting": np.array(t_count)}
 
 
-def phase_profile(mix: dict, diagram: list[int], periods: float) -> dict:
+def phase_profile(mix: dict, diagram: list[int], periods: float, quiet: int | None = None) -> dict:
     """The per-phase split of the workloads ``diagram`` (indices into ``mix``; their sum is the
     row's diagram) over ``periods`` trajectory-periods: unit costs (ns), ns per period per phase,
-    counts per period, the fit residual, the counting overhead and the cost of a crossing."""
-    c, res = fit_phase_costs(mix["counts"], mix["plain"])
+    counts per period, the fit residual and condition, the counting overhead and the cost of a
+    crossing.  ``quiet``: index of a workload without impact that fixes the sub-step cost."""
+    A, y = mix["counts"], mix["plain"]
+    if quiet is not None:
+        c0 = float(y[quiet] / A[quiet, 0])
+        rows = [i for i in range(len(y)) if i != quiet]
+        rest, res = fit_phase_costs(A[rows, 1:], y[rows] - A[rows, 0] * c0)
+        c = np.concatenate([[c0], rest])
+        fitted = A[rows, 1:]
+    else:
+        c, res = fit_phase_costs(A, y)
+        fitted = A
+    scale = np.linalg.norm(fitted, axis=0)
+    scale[scale == 0.0] = 1.0
+    cond = float(np.linalg.cond(fitted / scale))
     n = mix["counts"][diagram].sum(axis=0)
     T = float(mix["plain"][diagram].sum())
     cross = float(mix["crossings"][diagram].sum())
@@ -98,6 +121,9 @@ def phase_profile(mix: dict, diagram: list[int], periods: float) -> dict:
         "ns_per_period": {p: float(v * k * 1e9 / periods) for p, v, k in zip(PHASES, c, n)},
         "counts_per_period": {k: v / periods for k, v in totals.items()},
         "fit_residual": res,
+        "fit_condition": cond,
+        "resolved": cond <= RESOLVED_CONDITION,
+        "ns_step": float(c[0] * 1e9),
         "fit_workloads": len(mix["labels"]),
         "measured_ns_per_period": T * 1e9 / periods,
         "model_ns_per_period": float(n @ c) * 1e9 / periods,
@@ -112,9 +138,21 @@ def split_text(q: dict) -> str:
     """One line of the split for a row's notes."""
     per = q["ns_per_period"]
     cpp = q["counts_per_period"]
+    counts = (f"counts per period: {cpp['steps']:.0f} sub-steps (fast {cpp['steps_fast']:.2f}, "
+              f"polynomial without crossing {cpp['steps_poly']:.2f}, with crossing {cpp['steps_cross']:.2f}), "
+              f"{cpp['poly_builds']:.2f} polynomial builds, {cpp['bound_tests']:.2f} bound tests, "
+              f"{cpp['root_brackets']:.2f} root brackets, {cpp['newton_iterations']:.2f} Newton iterations, "
+              f"{cpp['restarts']:.2f} restarts, {cpp['saltations']:.2f} saltations")
+    head = (f"{counts}; fit over {q['fit_workloads']} workloads (condition {q['fit_condition']:.0f}, "
+            f"residual {100 * q['fit_residual']:.1f} %): ")
+    if not q["resolved"]:
+        return (head + f"the mixes do not separate the phases, so no unit costs; a sub-step costs "
+                f"{q['ns_step']:.0f} ns and the rest of the time is {q['ns_per_crossing_subtraction']:.0f} ns "
+                f"per located crossing ({cpp['crossings']:.2f} per period, measured "
+                f"{q['measured_ns_per_period']:.0f} ns per period); counting costs "
+                f"{q['counting_overhead']:.2f}x the plain run")
     parts = ", ".join(f"{p} {cpp[p]:.2f} x {q['unit_ns'][p]:.0f} ns = {per[p]:.0f} ns" for p in PHASES)
-    return (f"per period (counters x fitted unit cost over {q['fit_workloads']} workloads, residual "
-            f"{100 * q['fit_residual']:.1f} %): {parts}; model {q['model_ns_per_period']:.0f} ns vs "
+    return (head + f"{parts}; model {q['model_ns_per_period']:.0f} ns vs "
             f"measured {q['measured_ns_per_period']:.0f} ns; sub-steps fast {cpp['steps_fast']:.2f}, "
             f"polynomial without crossing {cpp['steps_poly']:.2f}, with crossing "
             f"{cpp['steps_cross']:.2f}; {cpp['crossings']:.2f} crossings per period, each "
@@ -123,9 +161,10 @@ def split_text(q: dict) -> str:
             f"{q['counting_overhead']:.2f}x the plain run")
 
 
-def paper_mixes(base, vals, n_tr, n_rec, chunks: int = 8, progress: bool = False) -> tuple[dict, list[int]]:
+def paper_mixes(base, vals, n_tr, n_rec, chunks: int = 8, progress: bool = False) -> tuple[dict, list[int], int]:
     """The paper's workloads: the diagram over ``vals`` in ``chunks`` chunks, the no-impact load
-    and the chaotic load (as many trajectories as a chunk)."""
+    and the chaotic load (as many trajectories as a chunk); returns (mix, the diagram's indices,
+    the no-impact load's index)."""
     from .loads import CHAOTIC_LOAD, NO_IMPACT_LOAD
 
     say(progress, "kernel per-phase split: counted and plain runs of the diagram's chunks")
@@ -135,7 +174,7 @@ def paper_mixes(base, vals, n_tr, n_rec, chunks: int = 8, progress: bool = False
     k = len(parts[0])
     batches.append(("no impact", [base.with_(f_av=NO_IMPACT_LOAD)] * k, (1.0 + NO_IMPACT_LOAD, 0.0), n_tr, n_rec))
     batches.append(("chaotic", [base.with_(f_av=CHAOTIC_LOAD)] * k, (0.0, 0.0), n_tr, n_rec))
-    return measure_mixes(batches), list(range(chunks))
+    return measure_mixes(batches), list(range(chunks)), chunks
 
 
 def bearing_kernel_row(model, vals, n_tr, n_rec, M, chunks: int = 8, progress: bool = False) -> Workload:

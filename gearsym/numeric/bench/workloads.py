@@ -379,8 +379,8 @@ def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) 
     cpp = float(rc.n_cross.mean()) / n_rec
     per = kernel_seconds / (B * n)
     per_cross = (per - M * ns_quiet * 1e-9) / cpp if cpp > 0 else float("nan")
-    mix, diagram = paper_mixes(base, [p.f_av for p in plist], n_tr, n_rec, progress=progress)
-    phases = phase_profile(mix, diagram, B * n)
+    mix, diagram, no_impact = paper_mixes(base, [p.f_av for p in plist], n_tr, n_rec, progress=progress)
+    phases = phase_profile(mix, diagram, B * n, quiet=no_impact)
     return Workload(
         "kernel-per-period", per, float("nan"), target_seconds=KERNEL_TARGET_PER_PERIOD,
         met=per <= KERNEL_TARGET_PER_PERIOD, check="seconds per trajectory-period (kernel)",
