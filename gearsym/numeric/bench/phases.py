@@ -134,8 +134,27 @@ def phase_profile(mix: dict, diagram: list[int], periods: float, quiet: int | No
     }
 
 
+def micro_text(q: dict) -> str:
+    """The phases timed alone (``q["micro_ns"]``, :func:`micro_unit_costs`) times the counts per
+    period, against the time per period beyond the sub-steps; "" without them."""
+    mu = q.get("micro_ns")
+    if not mu:
+        return ""
+    cpp = q["counts_per_period"]
+    parts = ", ".join(f"{k} {cpp[k]:.2f} x {v:.0f} ns = {cpp[k] * v:.0f} ns" for k, v in mu.items())
+    beyond = q["measured_ns_per_period"] - cpp["steps"] * q["ns_step"]
+    tot = sum(cpp[k] * v for k, v in mu.items())
+    return (f"; timed alone (latency loops of the kernel's helpers): {parts}, together {tot:.0f} ns of "
+            f"the {beyond:.0f} ns per period beyond the sub-steps (the rest: the crossing search's other "
+            f"Horner evaluations, extremes, rows)")
+
+
 def split_text(q: dict) -> str:
     """One line of the split for a row's notes."""
+    return _split_text(q) + micro_text(q)
+
+
+def _split_text(q: dict) -> str:
     per = q["ns_per_period"]
     cpp = q["counts_per_period"]
     counts = (f"counts per period: {cpp['steps']:.0f} sub-steps (fast {cpp['steps_fast']:.2f}, "
@@ -196,3 +215,67 @@ def bearing_kernel_row(model, vals, n_tr, n_rec, M, chunks: int = 8, progress: b
              f"{n_tr}+{n_rec} periods, {M} sub-steps per period, 1 process",
         substeps=periods * M, profile=q,
         notes=f"{per * 1e6:.1f} µs per period = {M} sub-steps x {per / M * 1e9:.0f} ns; " + split_text(q))
+
+
+def micro_unit_costs(base, n: int = 200_000) -> dict:
+    """Second method for the one-coordinate kernel: the unit cost (ns) of each phase timed alone,
+    the kernel's own compiled helpers in a loop whose iterations depend on each other (as the
+    kernel's do: latency, not throughput), on the model's tables; the best of 3 per phase.
+    ``poly_builds`` :func:`kernel._coef_state`, ``bound_tests`` :func:`kernel._range_inside`,
+    ``newton_iterations`` one :func:`kernel._fval` (what an iteration evaluates), ``restarts``
+    :func:`kernel._virtual_state`."""
+    from ..engine.propagator import build_tables
+
+    tab = build_tables(base)
+    loops = _micro_loops()
+    K = tab.order
+    ct = np.zeros((tab.phi_t.shape[0], tab.steps, K + 1, 2))
+    uc, vc = np.empty(K + 1), np.empty(K + 1)
+    args = {"poly_builds": (tab.phi_t, ct, K, n, uc, vc), "bound_tests": (uc, K, tab.h, n),
+            "newton_iterations": (uc, K, tab.h, n),
+            "restarts": (tab.phi_t, ct, K, tab.h, n, np.empty((2, 2)), np.empty(2))}
+    out = {}
+    for name, f in loops.items():
+        f(*args[name])  # compile, warm
+        out[name] = min(_timed(lambda: f(*args[name])) for _ in range(3)) / n * 1e9
+    return out
+
+
+def _micro_loops() -> dict:
+    from numba import njit
+
+    from ..engine.kernel import _coef_state, _fval, _range_inside, _virtual_state
+
+    @njit
+    def poly(phi_t, ct, K, n, uc, vc):
+        y0, M = 0.1, phi_t.shape[1]
+        for i in range(n):
+            _coef_state(phi_t, ct, 1, i % M, y0, 0.2, K, uc, vc)
+            y0 = 0.1 + uc[K] * 1e-300
+        return y0
+
+    @njit
+    def bound(uc, K, h, n):
+        acc = 0.0
+        for _ in range(n):
+            if _range_inside(uc, K, 0.5 * h + acc * 1e-300, h, -1.0, 1.0):
+                acc += 1.0
+        return acc
+
+    @njit
+    def newton(uc, K, h, n):
+        s = 0.5 * h
+        for _ in range(n):
+            g, dg = _fval(uc, K, s, 0, 0.3)
+            s = 0.5 * h + (g + dg) * 1e-300
+        return s
+
+    @njit
+    def restart(phi_t, ct, K, h, n, P, cv):
+        u, M = 1.0, phi_t.shape[1]
+        for i in range(n):
+            y0, y1, det = _virtual_state(phi_t, ct, 1, i % M, K, 0.5 * h + u * 1e-300, 1.0, 0.1, P, cv)
+            u = y0 + y1
+        return u
+
+    return {"poly_builds": poly, "bound_tests": bound, "newton_iterations": newton, "restarts": restart}

@@ -362,7 +362,7 @@ def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) 
     :func:`gearsym.numeric.bench.phases.phase_profile` over the diagram's chunks and two loads.
     """
     from ..engine.flow import run_batch
-    from .phases import paper_mixes, phase_profile, split_text
+    from .phases import micro_unit_costs, paper_mixes, phase_profile, split_text
 
     B, n = len(plist), n_tr + n_rec
     say(progress, "kernel profile: no-impact batch, crossings per period")
@@ -381,6 +381,7 @@ def kernel_profile(base, plist, n_tr, n_rec, kernel_seconds, M, progress=False) 
     per_cross = (per - M * ns_quiet * 1e-9) / cpp if cpp > 0 else float("nan")
     mix, diagram, no_impact = paper_mixes(base, [p.f_av for p in plist], n_tr, n_rec, progress=progress)
     phases = phase_profile(mix, diagram, B * n, quiet=no_impact)
+    phases["micro_ns"] = micro_unit_costs(base)
     return Workload(
         "kernel-per-period", per, float("nan"), target_seconds=KERNEL_TARGET_PER_PERIOD,
         met=per <= KERNEL_TARGET_PER_PERIOD, check="seconds per trajectory-period (kernel)",
