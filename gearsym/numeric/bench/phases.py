@@ -124,6 +124,7 @@ def phase_profile(mix: dict, diagram: list[int], periods: float, quiet: int | No
         "fit_condition": cond,
         "resolved": cond <= RESOLVED_CONDITION,
         "ns_step": float(c[0] * 1e9),
+        "step_from": "the no-impact load" if quiet is not None else "the fit, unresolved as the rest",
         "fit_workloads": len(mix["labels"]),
         "measured_ns_per_period": T * 1e9 / periods,
         "model_ns_per_period": float(n @ c) * 1e9 / periods,
@@ -166,7 +167,7 @@ def _split_text(q: dict) -> str:
             f"residual {100 * q['fit_residual']:.1f} %): ")
     if not q["resolved"]:
         return (head + f"the mixes do not separate the phases, so no unit costs; a sub-step costs "
-                f"{q['ns_step']:.0f} ns and the rest of the time is {q['ns_per_crossing_subtraction']:.0f} ns "
+                f"{q['ns_step']:.0f} ns (from {q['step_from']}) and the rest of the time is {q['ns_per_crossing_subtraction']:.0f} ns "
                 f"per located crossing ({cpp['crossings']:.2f} per period, measured "
                 f"{q['measured_ns_per_period']:.0f} ns per period); counting costs "
                 f"{q['counting_overhead']:.2f}x the plain run")
