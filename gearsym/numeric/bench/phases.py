@@ -214,7 +214,7 @@ def bearing_kernel_row(model, vals, n_tr, n_rec, M, chunks: int = 8, progress: b
         "bearing-kernel-per-period", per, float("nan"), check="seconds per trajectory-period (n-D kernel)",
         size=f"{model.structure.name}, {len(vals)} values of f_av in [{vals[0]:.4g}, {vals[-1]:.4g}], "
              f"{n_tr}+{n_rec} periods, {M} sub-steps per period, 1 process",
-        substeps=periods * M, profile=q,
+        substeps=M, profile=q,  # seconds is per period: so are its sub-steps
         notes=f"{per * 1e6:.1f} µs per period = {M} sub-steps x {per / M * 1e9:.0f} ns; " + split_text(q))
 
 
