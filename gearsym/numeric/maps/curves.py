@@ -65,7 +65,7 @@ nearest 1 (``1:1``..``1:4`` at kappa = 1, -1, -1/2, 0; a kappa that touches +-1 
 the pair passing theta = 0 or pi on the circle, by the zero of d kappa / ds) and ``det(M-+I)``
 (``fold-ns``, ``flip-ns``); on grazing curves ``det(M+-I)`` (``grazing-pd``, ``grazing-fold``).
 A sign change between two accepted points is located by brentq in arclength, each trial a
-corrector solve (as :func:`continuation._locate_events` does), and reported in ``codim2`` with
+corrector solve (as :func:`~gearsym.numeric.maps.branch_events.locate_events` does), and reported in ``codim2`` with
 its parameters, multipliers and the test value there; a jump (no zero: the test function is
 discontinuous at a grazing) is not reported.
 """
