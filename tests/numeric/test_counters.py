@@ -48,11 +48,14 @@ def test_paper_counts_match_the_recorded_crossings(fav):
     # the paper's field is continuous (no jump tables): S = I exactly, never applied
     assert c["saltations"] == 0
     # one coordinate: the segment loop runs once per sub-step and once more after each crossing
-    passes = c["fast"] + c["early_exit"] + c["bound_proved"] + c["search_none"] + c["crossings"]
+    passes = (c["fast"] + c["cheap_proved"] + c["early_exit"] + c["bound_proved"] + c["search_none"]
+              + c["crossings"])
     assert passes == c["steps"] + c["crossings"]
-    assert c["steps_fast"] == c["fast"]
-    assert c["poly_builds"] == passes - c["fast"]
-    assert c["bound_tests"] == c["bound_proved"] + c["search_none"] + c["crossings"]
+    assert c["steps_fast"] == c["fast"] + c["cheap_proved"]
+    # recorded from the first step: no transient sub-step, so the end-value bound never runs
+    assert c["cheap_proved"] == 0
+    # a polynomial is built only for the coefficient bound, which every search follows
+    assert c["poly_builds"] == c["bound_tests"] == c["bound_proved"] + c["search_none"] + c["crossings"]
 
 
 def test_free_flight_counts_no_crossing():
@@ -115,3 +118,20 @@ def test_phase_fit_recovers_known_unit_costs():
     cost = np.array([20e-9, 35e-9, 30e-9, 600e-9])
     c, res = fit_phase_costs(counts, counts @ cost)
     assert np.max(np.abs(c / cost - 1)) < 1e-9 and res < 1e-12
+
+
+def test_transient_end_value_bound_changes_no_bit():
+    """The transient's sub-steps take the end-value tables' bound (no polynomial); recording the
+    same trajectory from its first step takes the polynomial path on every one of them.  Both
+    must give the same states to the bit: the bound only ever skips work whose outcome is 'no
+    crossing', and it must actually skip some here."""
+    p = [GearParams(f_av=0.06 + 0.01 * i) for i in range(4)]
+    x0 = np.array([[0.0, 0.0]] * 4)
+    n_tr, n_rec = 30, 10
+    late = run_batch(p, x0, n_transient=n_tr, n_record=n_rec, counters=True)
+    full = run_batch(p, x0, n_transient=0, n_record=n_tr + n_rec, counters=True, cross_capacity=4000)
+    assert late.counters["cheap_proved"] > 0 and full.counters["cheap_proved"] == 0
+    for i in range(4):
+        assert late.poincare[i].tobytes() == full.poincare[i][n_tr:].tobytes()
+    assert late.final.tobytes() == full.final.tobytes()
+    _check_invariants(late.counters, 4, n_tr + n_rec, build_tables(p[0]).steps, int(full.n_cross.sum()))

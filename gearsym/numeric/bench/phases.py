@@ -231,8 +231,8 @@ def micro_unit_costs(base, n: int = 200_000) -> dict:
     loops = _micro_loops()
     K = tab.order
     ct = np.zeros((tab.phi_t.shape[0], tab.steps, K + 1, 2))
-    uc, vc = np.empty(K + 1), np.empty(K + 1)
-    args = {"poly_builds": (tab.phi_t, ct, K, n, uc, vc), "bound_tests": (uc, K, tab.h, n),
+    uc = np.empty(K + 1)
+    args = {"poly_builds": (tab.phi_t, ct, K, n, uc), "bound_tests": (uc, K, tab.h, n),
             "newton_iterations": (uc, K, tab.h, n),
             "restarts": (tab.phi_t, ct, K, tab.h, n, np.empty((2, 2)), np.empty(2))}
     out = {}
@@ -248,10 +248,10 @@ def _micro_loops() -> dict:
     from ..engine.kernel import _coef_state, _fval, _range_inside, _virtual_state
 
     @njit
-    def poly(phi_t, ct, K, n, uc, vc):
+    def poly(phi_t, ct, K, n, uc):
         y0, M = 0.1, phi_t.shape[1]
         for i in range(n):
-            _coef_state(phi_t, ct, 1, i % M, y0, 0.2, K, uc, vc)
+            _coef_state(phi_t, ct, 1, i % M, y0, 0.2, K, uc)
             y0 = 0.1 + uc[K] * 1e-300
         return y0
 

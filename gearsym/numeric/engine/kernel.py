@@ -63,7 +63,9 @@ MAX_SEGMENTS = 16
 #   the coefficient bound; CNT_NONE a crossing search that found none; CNT_CROSS a located
 #   crossing.  work: CNT_POLY polynomial builds; CNT_BOUND bound tests; CNT_BRACKET bracketed
 #   root searches; CNT_NEWTON their iterations; CNT_RESTART virtual-state restarts after a
-#   crossing; CNT_SALT saltation matrices applied to the tangent (S != I).
+#   crossing; CNT_SALT saltation matrices applied to the tangent (S != I).  CNT_CHEAP: passes of
+#   the segment loop (1-D kernel, transient sub-steps) proved crossing-free by the end-value
+#   tables' bound alone, with no polynomial built.
 CNT_STEPS = 0
 CNT_STEP_FAST = 1
 CNT_STEP_POLY = 2
@@ -79,11 +81,13 @@ CNT_BRACKET = 11
 CNT_NEWTON = 12
 CNT_RESTART = 13
 CNT_SALT = 14
-N_COUNTERS = 15
+CNT_CHEAP = 15
+N_COUNTERS = 16
 COUNTER_NAMES = (
     "steps", "steps_fast", "steps_poly", "steps_cross",
     "fast", "early_exit", "bound_proved", "search_none", "crossings",
     "poly_builds", "bound_tests", "root_brackets", "newton_iterations", "restarts", "saltations",
+    "cheap_proved",
 )
 
 # Regions are the intervals of u between the boundary values ``bnd`` (descending, R-1 of them):
@@ -192,10 +196,27 @@ def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt):
 
 
 @njit(cache=True)
-def _coef_state(phi_t, ct, r, j, y0, y1, K, uc, vc):
+def _coef_state(phi_t, ct, r, j, y0, y1, K, uc):
+    """uc = the Taylor coefficients of u(s) = (Phi_{r,j}(s) y + c_{r,j}(s))_0."""
     for k in range(K + 1):
         uc[k] = phi_t[r, j, k, 0, 0] * y0 + phi_t[r, j, k, 0, 1] * y1 + ct[r, j, k, 0]
-        vc[k] = phi_t[r, j, k, 1, 0] * y0 + phi_t[r, j, k, 1, 1] * y1 + ct[r, j, k, 1]
+
+
+@njit(cache=True)
+def _row_at(phi_t, ct, r, j, K, y0, y1, s, a, d):
+    """d-th derivative (d = 0, 1, 2) at s of row ``a`` of Phi_{r,j}(s) y + c_{r,j}(s), by Horner
+    on its coefficients formed on the fly: the same numbers, term by term, as :func:`_horner` /
+    :func:`_horner_d` on the built coefficients, without building them."""
+    p = 0.0
+    for k in range(K, d - 1, -1):
+        ck = phi_t[r, j, k, a, 0] * y0 + phi_t[r, j, k, a, 1] * y1 + ct[r, j, k, a]
+        if d == 0:
+            p = ck if k == K else p * s + ck
+        elif d == 1:
+            p = p * s + k * ck
+        else:
+            p = p * s + (k * (k - 1)) * ck
+    return p
 
 
 @njit(cache=True)
@@ -266,9 +287,16 @@ def _combine_forcing_into(resp_t, W, ct):
 # line and a half, one index computation): the end values at s = h of the state map
 # x(h) = Phi(h) y + c(h) (slots 0-5, row by row: Phi_00, Phi_01, c_0, Phi_10, Phi_11, c_1), of
 # u''(h) = Phi'_10(h) y0 + Phi'_11(h) y1 + c'_1(h) (slots 6-8) and of u''(0) (slots 9-11, the
-# Taylor coefficients of order 1 of the second row).  Slots 0, 1, 3, 4, 6, 7, 9, 10 come from the
-# tables (once per batch), 2, 5, 8, 11 from the trajectory's forcing coefficients ct.
-END_SLOTS = 12
+# Taylor coefficients of order 1 of the second row), and the bound of the first row's deviation
+# from its start, sum_{k>=1} |Phi_k,00| h^k, |Phi_k,01| h^k (slots 12, 13) and |c_k,0| h^k (slot
+# 14): |u(s) - u(0)| <= |y0| B12 + |y1| B13 + B14 for 0 <= s <= h.  Slots 0, 1, 3, 4, 6, 7, 9, 10,
+# 12, 13 come from the tables (once per batch), 2, 5, 8, 11, 14 from the trajectory's forcing
+# coefficients ct.
+END_SLOTS = 15
+
+# The end-value bound is multiplied by this before it is compared (it is a sum of 3(K+1)
+# rounded products: a relative margin far above their rounding keeps it an upper bound).
+CHEAP_MARGIN = 1.0 + 1.0e-12
 
 
 @njit(cache=True)
@@ -292,6 +320,13 @@ def _phi_end_values_into(phi_t, h, K, ends):
         for j in range(M):
             ends[r, j, 9] = phi_t[r, j, 1, 1, 0]
             ends[r, j, 10] = phi_t[r, j, 1, 1, 1]
+            for b in range(2):
+                dev = 0.0
+                hk = 1.0
+                for k in range(1, K + 1):
+                    hk *= h
+                    dev += abs(phi_t[r, j, k, 0, b]) * hk
+                ends[r, j, 12 + b] = dev
 
 
 @njit(cache=True)
@@ -312,6 +347,12 @@ def _c_end_values_into(ct, h, K, ends):
                         ends[r, j, 8] = ends[r, j, 8] * h + k * ct[r, j, k, a]
         for j in range(M):
             ends[r, j, 11] = ct[r, j, 1, 1]
+            dev = 0.0
+            hk = 1.0
+            for k in range(1, K + 1):
+                hk *= h
+                dev += abs(ct[r, j, k, 0]) * hk
+            ends[r, j, 14] = dev
 
 
 @njit(cache=True)
@@ -380,7 +421,7 @@ def _piece_crossing(uc, K, p, q, lo, hi, cnt):
 
 
 @njit(cache=True)
-def _find_crossing(uc, vc, K, s_start, h, lo, hi, cnt):
+def _find_crossing(uc, K, s_start, h, lo, hi, cnt):
     """First crossing of a boundary out of the region (lo, hi) in (s_start, h].
 
     The step is split at the root of u'' (if u'' changes sign) and then at the roots of u' into
@@ -485,7 +526,6 @@ def integrate_one(
     M, K1 = phi_t.shape[1], phi_t.shape[2]
     K = K1 - 1
     uc = np.empty(K1)
-    vc = np.empty(K1)
     P = np.empty((2, 2))
     Pn = np.empty((2, 2))
     cv = np.empty(2)
@@ -500,8 +540,7 @@ def integrate_one(
     # gap's, for the gear pair) polynomial through x0
     rref = 1 if phi_t.shape[0] > 1 else 0
     y0, y1, det = _virtual_state(phi_t, ct, rref, j, K, s0, u0, v0, P, cv)
-    _coef_state(phi_t, ct, rref, j, y0, y1, K, uc, vc)
-    r = region_of(u0, v0, _horner_d(uc, K, s0, 2), bnd, tie)
+    r = region_of(u0, v0, _row_at(phi_t, ct, rref, j, K, y0, y1, s0, 0, 2), bnd, tie)
     lo, hi = _region_bounds(bnd, r)
     y0, y1, det = _virtual_state(phi_t, ct, r, j, K, s0, u0, v0, P, cv)
     if tangent:
@@ -576,17 +615,23 @@ def integrate_one(
                     if xe0 > umax:
                         umax = xe0
                 break
-            if cnt is not None:
-                cnt[CNT_POLY] += 1
-                poly_used = True
-            _coef_state(phi_t, ct, r, j, y0, y1, K, uc, vc)
+            if s_start == 0.0 and not recording:
+                # a transient sub-step (no extreme wanted): the end-value tables' bound
+                # |u(s) - y0| <= sum_k>=1 |c_k| h^k <= |y0| B0 + |y1| B1 + B2 proves most of
+                # them crossing-free without building the polynomial
+                dev = (abs(y0) * ends[r, j, 12] + abs(y1) * ends[r, j, 13] + ends[r, j, 14]) * CHEAP_MARGIN
+                if y0 - dev > lo and y0 + dev < hi:
+                    if cnt is not None:
+                        cnt[CNT_CHEAP] += 1
+                    break
             if s_start > 0.0:
                 # just after a crossing: u starts on the boundary moving inward; when u' and u''
-                # keep their signs to the step end, u is monotone and cannot come back
+                # keep their signs to the step end, u is monotone and cannot come back (u' and
+                # u'' at s_start from the tables' rows, no polynomial built)
                 if lo < xe0 < hi:
                     ae = ends[r, j, 6] * y0 + ends[r, j, 7] * y1 + ends[r, j, 8]
-                    a_s = _horner_d(uc, K, s_start, 2)
-                    v_s = _horner_d(uc, K, s_start, 1)
+                    a_s = _row_at(phi_t, ct, r, j, K, y0, y1, s_start, 0, 2)
+                    v_s = _row_at(phi_t, ct, r, j, K, y0, y1, s_start, 0, 1)
                     if v_s * xe1 > 0.0 and a_s * ae > 0.0:
                         if cnt is not None:
                             cnt[CNT_EARLY] += 1
@@ -594,6 +639,10 @@ def integrate_one(
                             umin = min(umin, xe0)
                             umax = max(umax, xe0)
                         break
+            if cnt is not None:
+                cnt[CNT_POLY] += 1
+                poly_used = True
+            _coef_state(phi_t, ct, r, j, y0, y1, K, uc)
             if cnt is not None:
                 cnt[CNT_BOUND] += 1
             if _range_inside(uc, K, s_start, h, lo, hi):
@@ -609,7 +658,7 @@ def integrate_one(
                     umin = min(umin, ue, xe0)
                     umax = max(umax, ue, xe0)
                 break
-            sc, bval, dirn, pmin, pmax = _find_crossing(uc, vc, K, s_start, h, lo, hi, cnt)
+            sc, bval, dirn, pmin, pmax = _find_crossing(uc, K, s_start, h, lo, hi, cnt)
             if recording:
                 umin = min(umin, pmin)
                 umax = max(umax, pmax)
@@ -620,7 +669,7 @@ def integrate_one(
             if cnt is not None:
                 cnt[CNT_CROSS] += 1
             # ---- a crossing at local time sc through u = bval
-            vstar = _horner(vc, K, sc)
+            vstar = _row_at(phi_t, ct, r, j, K, y0, y1, sc, 1, 0)
             if dirn > 0:
                 ib = r - 1
                 code = 2 * ib + 1

@@ -505,7 +505,7 @@ def integrate_one_nd(
                         dext[e, 0] = min(dext[e, 0], ue, de)
                         dext[e, 1] = max(dext[e, 1], ue, de)
                     continue
-                sc, bval, dirn, pmin, pmax = _find_crossing(dc, dc, K, s_start, h, elo, ehi, cnt)
+                sc, bval, dirn, pmin, pmax = _find_crossing(dc, K, s_start, h, elo, ehi, cnt)
                 if cnt is not None and sc < 0.0:
                     cnt[CNT_NONE] += 1
                 if recording:
