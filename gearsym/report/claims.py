@@ -692,6 +692,11 @@ def render_report(R: dict, rows: list[dict], files: list[str], timing: dict, tot
         w(f"- processes: {R['workers']} (the sections response, bearing computed in the second, "
           "the same bits as serial)")
     w("- versions: " + ", ".join(f"{k} {v}" for k, v in versions().items()))
+    ch = R.get("figure_changes")
+    if ch is not None:
+        names = ", ".join(ch["changed"]) if ch["changed"] else "none"
+        w(f"- figure files that differ from the ones this run replaced: {len(ch['changed'])} of "
+          f"{ch['written']} ({names})" + (f"; new: {', '.join(ch['new'])}" if ch["new"] else ""))
     w("<!-- timing: end -->")
     w("")
     return "\n".join(L)

@@ -12,6 +12,7 @@ the same figures, <= 60 s).
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 import time
@@ -431,6 +432,12 @@ def default_workers() -> int:
     return 2 if (os.cpu_count() or 1) >= 2 else 1
 
 
+def _digests(figdir: Path) -> dict[str, str]:
+    """SHA-256 of every figure file in ``figdir`` (name -> hex digest)."""
+    return {f.name: hashlib.sha256(f.read_bytes()).hexdigest()
+            for f in sorted(figdir.iterdir()) if f.is_file() and f.suffix in (".png", ".pdf")}
+
+
 def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
               progress: bool | None = True, workers: int | None = None) -> dict:
     """Regenerate every paper figure into ``out/figures`` and write ``out/REPORT.md``.
@@ -521,6 +528,7 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
         return res
 
     t_all = time.perf_counter()
+    before = _digests(figdir)  # what this run replaces, to say in the REPORT which files changed
     pool = None
     if workers > 1:
         import multiprocessing
@@ -536,6 +544,11 @@ def reproduce(out: str | os.PathLike[str] = "reports", quick: bool = False,
             bar.set_postfix_str(name)
             t0 = time.perf_counter()
             if name == "report":
+                now = _digests(figdir)
+                mine = sorted({Path(f).name for f in files} & set(now))
+                R["figure_changes"] = {
+                    "changed": [f for f in mine if f in before and now[f] != before[f]],
+                    "new": [f for f in mine if f not in before], "written": len(mine)}
                 rows = C.evaluate_all(R)
                 R["rows"] = rows
                 text = C.render_report(R, rows, files, timing, time.perf_counter() - t_all)

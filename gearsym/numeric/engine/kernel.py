@@ -153,19 +153,69 @@ def _horner_d(c, K, s, d):
 
 
 @njit(cache=True)
+def _gtaylor(c, K, s, d, target):
+    """(G0, G1, G2, G3): the Taylor coefficients at s of g = (u - target, u' or u'') / d!
+    (d = 0, 1, 2), g(s + e) = G0 + G1 e + G2 e^2 + G3 e^3 + ..., from one Horner pass with
+    derivatives (the chains p_m = u^(m)(s) / m! side by side: synthetic division)."""
+    p0 = c[K]
+    p1 = 0.0
+    p2 = 0.0
+    p3 = 0.0
+    p4 = 0.0
+    p5 = 0.0
+    if d == 0:
+        for k in range(K - 1, -1, -1):
+            p3 = p3 * s + p2
+            p2 = p2 * s + p1
+            p1 = p1 * s + p0
+            p0 = p0 * s + c[k]
+        return p0 - target, p1, p2, p3
+    if d == 1:
+        for k in range(K - 1, -1, -1):
+            p4 = p4 * s + p3
+            p3 = p3 * s + p2
+            p2 = p2 * s + p1
+            p1 = p1 * s + p0
+            p0 = p0 * s + c[k]
+        return p1, 2.0 * p2, 3.0 * p3, 4.0 * p4
+    for k in range(K - 1, -1, -1):
+        p5 = p5 * s + p4
+        p4 = p4 * s + p3
+        p3 = p3 * s + p2
+        p2 = p2 * s + p1
+        p1 = p1 * s + p0
+        p0 = p0 * s + c[k]
+    return p2, 3.0 * p3, 6.0 * p4, 10.0 * p5
+
+
+# Halley's step is taken only while |G0 G2 / G1^2| is below this (else Newton's), and the
+# iteration stops on its own error estimate |c2^2 - c3| |step|^3 (c_k = G_k / G1, the cubic
+# convergence constant) once the step is below HALLEY_SMALL_STEP and the estimate below
+# ROOT_TOL (x max(1, |s|)): far below the rounding of g's evaluation, so what it returns is as
+# accurate as the bracket's bisection limit, one evaluation sooner.
+HALLEY_RATIO = 0.5
+HALLEY_SMALL_STEP = 1.0e-5
+ROOT_TOL = 1.0e-17
+
+
+@njit(cache=True)
 def _fval(c, K, s, d, target):
-    """(g, g') for g = u - target (d = 0), u' (d = 1) or u'' (d = 2)."""
+    """(g, g') for g = u - target (d = 0), u' (d = 1) or u'' (d = 2), two Horner passes."""
     if d == 0:
         return _horner(c, K, s) - target, _horner_d(c, K, s, 1)
     return _horner_d(c, K, s, d), _horner_d(c, K, s, d + 1)
 
 
 @njit(cache=True)
-def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt):
-    """Root of g (see _fval) in [lo, hi], g having sign ``sign_lo`` at lo and the other at hi.
+def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt, halley):
+    """Root of g in [lo, hi], g having sign ``sign_lo`` at lo and the other at hi.
 
-    Safeguarded Newton: it starts from the secant point of (g_lo, g_hi) when they are given
-    (both nonzero, opposite signs) and falls back to bisection whenever a step leaves the bracket.
+    It starts from the secant point of (g_lo, g_hi) when they are given (both nonzero, opposite
+    signs) and falls back to bisection whenever a step leaves the bracket.  ``halley`` True
+    (the one-coordinate kernel): Halley's step from one evaluation of g, g', g'' (:func:`_gtaylor`;
+    Newton's where Halley's denominator is small), stopped by its own error estimate.  False (the
+    n-D kernel, whose results stay those of the earlier kernel): Newton on :func:`_fval`, until
+    the step is below 2e-16.
     """
     if cnt is not None:
         cnt[CNT_BRACKET] += 1
@@ -177,7 +227,12 @@ def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt):
     for _ in range(200):
         if cnt is not None:
             cnt[CNT_NEWTON] += 1
-        g, dg = _fval(c, K, s, d, target)
+        if halley:
+            g, g1, g2, g3 = _gtaylor(c, K, s, d, target)
+        else:
+            g, g1 = _fval(c, K, s, d, target)
+            g2 = 0.0
+            g3 = 0.0
         if g == 0.0:
             return s
         if (g > 0.0) == (sign_lo > 0.0):
@@ -186,11 +241,25 @@ def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt):
             hi = s
         if hi - lo <= 4.0e-16 * max(1.0, abs(hi)):
             return 0.5 * (lo + hi)
-        sn = s - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        use_h = False
+        step = 0.0
+        if g1 != 0.0:
+            t = g * g2 / (g1 * g1)
+            use_h = halley and abs(t) < HALLEY_RATIO
+            step = g / (g1 * (1.0 - t)) if use_h else g / g1
+            sn = s - step
+        else:
+            sn = 0.5 * (lo + hi)
         if not (lo < sn < hi):
             sn = 0.5 * (lo + hi)
-        if abs(sn - s) <= 2.0e-16 * max(1.0, abs(s)):
+            use_h = False
+        scale = max(1.0, abs(s))
+        if abs(sn - s) <= 2.0e-16 * scale:
             return sn
+        if use_h and abs(step) <= HALLEY_SMALL_STEP:
+            c2 = g2 / g1
+            if abs(c2 * c2 - g3 / g1) * abs(step) ** 3 <= ROOT_TOL * scale:
+                return sn
         s = sn
     return s
 
@@ -221,22 +290,21 @@ def _row_at(phi_t, ct, r, j, K, y0, y1, s, a, d):
 
 @njit(cache=True)
 def _phi_at(phi_t, r, j, K, s, out):
-    """out = Phi_{r,j}(s) (2x2) by Horner on the matrix Taylor coefficients."""
-    for a in range(2):
-        for b in range(2):
-            p = phi_t[r, j, K, a, b]
-            for k in range(K - 1, -1, -1):
-                p = p * s + phi_t[r, j, k, a, b]
-            out[a, b] = p
-
-
-@njit(cache=True)
-def _c_at(ct, r, j, K, s, out):
-    for a in range(2):
-        p = ct[r, j, K, a]
-        for k in range(K - 1, -1, -1):
-            p = p * s + ct[r, j, k, a]
-        out[a] = p
+    """out = Phi_{r,j}(s) (2x2) by Horner on the matrix Taylor coefficients (the four chains in
+    one loop, side by side)."""
+    p00 = phi_t[r, j, K, 0, 0]
+    p01 = phi_t[r, j, K, 0, 1]
+    p10 = phi_t[r, j, K, 1, 0]
+    p11 = phi_t[r, j, K, 1, 1]
+    for k in range(K - 1, -1, -1):
+        p00 = p00 * s + phi_t[r, j, k, 0, 0]
+        p01 = p01 * s + phi_t[r, j, k, 0, 1]
+        p10 = p10 * s + phi_t[r, j, k, 1, 0]
+        p11 = p11 * s + phi_t[r, j, k, 1, 1]
+    out[0, 0] = p00
+    out[0, 1] = p01
+    out[1, 0] = p10
+    out[1, 1] = p11
 
 
 @njit(cache=True)
@@ -245,8 +313,27 @@ def _virtual_state(phi_t, ct, r, j, K, s, u, v, P, cv):
 
     y = Phi_{r,j}(s)^{-1} ((u, v) - c_{r,j}(s)); leaves Phi_{r,j}(s) in P for the tangent update.
     """
-    _phi_at(phi_t, r, j, K, s, P)
-    _c_at(ct, r, j, K, s, cv)
+    # the six Horner chains of Phi(s) and c(s) in one loop (independent chains side by side
+    # instead of one after another; each chain's arithmetic is Horner's, as in _phi_at)
+    p00 = phi_t[r, j, K, 0, 0]
+    p01 = phi_t[r, j, K, 0, 1]
+    p10 = phi_t[r, j, K, 1, 0]
+    p11 = phi_t[r, j, K, 1, 1]
+    c0 = ct[r, j, K, 0]
+    c1 = ct[r, j, K, 1]
+    for k in range(K - 1, -1, -1):
+        p00 = p00 * s + phi_t[r, j, k, 0, 0]
+        p01 = p01 * s + phi_t[r, j, k, 0, 1]
+        p10 = p10 * s + phi_t[r, j, k, 1, 0]
+        p11 = p11 * s + phi_t[r, j, k, 1, 1]
+        c0 = c0 * s + ct[r, j, k, 0]
+        c1 = c1 * s + ct[r, j, k, 1]
+    P[0, 0] = p00
+    P[0, 1] = p01
+    P[1, 0] = p10
+    P[1, 1] = p11
+    cv[0] = c0
+    cv[1] = c1
     det = P[0, 0] * P[1, 1] - P[0, 1] * P[1, 0]
     d0, d1 = u - cv[0], v - cv[1]
     return (P[1, 1] * d0 - P[0, 1] * d1) / det, (-P[1, 0] * d0 + P[0, 0] * d1) / det, det
@@ -405,55 +492,47 @@ def _region_bounds(bnd, r):
 
 
 @njit(cache=True)
-def _piece_crossing(uc, K, p, q, lo, hi, cnt):
-    """Crossing on a piece [p, q] where u is monotone and u(p) is inside the region (lo, hi).
+def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley):
+    """Crossing on a piece [p, q] where u is monotone, u(p) = ``up`` inside the region (lo, hi)
+    and u(q) = ``uq``.
 
-    Returns (s_cross or -1, boundary value, direction +1 up / -1 down, u(q)).
+    Returns (s_cross or -1, boundary value, direction +1 up / -1 down).
     """
-    uq = _horner(uc, K, q)
     if uq > hi:
-        up = _horner(uc, K, p)
-        return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi, cnt), hi, 1, uq
+        return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi, cnt, halley), hi, 1
     if uq < lo:
-        up = _horner(uc, K, p)
-        return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo, cnt), lo, -1, uq
-    return -1.0, 0.0, 0, uq
+        return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo, cnt, halley), lo, -1
+    return -1.0, 0.0, 0
 
 
 @njit(cache=True)
-def _find_crossing(uc, K, s_start, h, lo, hi, cnt):
+def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h, halley):
     """First crossing of a boundary out of the region (lo, hi) in (s_start, h].
 
-    The step is split at the root of u'' (if u'' changes sign) and then at the roots of u' into
-    at most three pieces on which u is monotone; each is tested in time order.  Returns
-    (s_cross, boundary value, direction, umin, umax), s_cross = -1 when there is none; umin and
-    umax are the exact extremes of u over the part examined.
+    ``u_s, v_s, a_s`` are u, u', u'' at s_start and ``u_h, v_h, a_h`` at h, as the caller
+    already holds them (the state, the end-value tables).  The step is split at the root of u''
+    (if u'' changes sign) and then at the roots of u' into at most three pieces on which u is
+    monotone; each is tested in time order.  Returns (s_cross, boundary value, direction, umin,
+    umax), s_cross = -1 when there is none; umin and umax are the exact extremes of u over the
+    part examined.
     """
-    a0 = _horner_d(uc, K, s_start, 2)
-    a1 = _horner_d(uc, K, h, 2)
     sa = -1.0
-    if a0 * a1 < 0.0:
-        sa = _bracket_root(uc, K, s_start, h, a0, 2, 0.0, a0, a1, cnt)
+    if a_s * a_h < 0.0:
+        sa = _bracket_root(uc, K, s_start, h, a_s, 2, 0.0, a_s, a_h, cnt, halley)
     e1 = -1.0
     e2 = -1.0
     if sa > s_start:
-        vp = _horner_d(uc, K, s_start, 1)
         vq = _horner_d(uc, K, sa, 1)
-        if vp * vq < 0.0:
-            e1 = _bracket_root(uc, K, s_start, sa, vp, 1, 0.0, vp, vq, cnt)
-        vp = vq
-        vq = _horner_d(uc, K, h, 1)
-        if vp * vq < 0.0:
-            e2 = _bracket_root(uc, K, sa, h, vp, 1, 0.0, vp, vq, cnt)
-    else:
-        vp = _horner_d(uc, K, s_start, 1)
-        vq = _horner_d(uc, K, h, 1)
-        if vp * vq < 0.0:
-            e1 = _bracket_root(uc, K, s_start, h, vp, 1, 0.0, vp, vq, cnt)
-    u_lo = _horner(uc, K, s_start)
-    umin = u_lo
-    umax = u_lo
+        if v_s * vq < 0.0:
+            e1 = _bracket_root(uc, K, s_start, sa, v_s, 1, 0.0, v_s, vq, cnt, halley)
+        if vq * v_h < 0.0:
+            e2 = _bracket_root(uc, K, sa, h, vq, 1, 0.0, vq, v_h, cnt, halley)
+    elif v_s * v_h < 0.0:
+        e1 = _bracket_root(uc, K, s_start, h, v_s, 1, 0.0, v_s, v_h, cnt, halley)
+    umin = u_s
+    umax = u_s
     p = s_start
+    up = u_s
     for k in range(3):
         if k == 0:
             q = e1 if e1 > p else (e2 if e2 > p else h)
@@ -462,7 +541,8 @@ def _find_crossing(uc, K, s_start, h, lo, hi, cnt):
         else:
             q = h
         if q > p:
-            sc, bval, dirn, uq = _piece_crossing(uc, K, p, q, lo, hi, cnt)
+            uq = u_h if q >= h else _horner(uc, K, q)
+            sc, bval, dirn = _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley)
             if sc >= 0.0:
                 if bval < umin:
                     umin = bval
@@ -473,10 +553,22 @@ def _find_crossing(uc, K, s_start, h, lo, hi, cnt):
                 umin = uq
             if uq > umax:
                 umax = uq
+            up = uq
         p = q
         if p >= h:
             break
     return -1.0, 0.0, 0, umin, umax
+
+
+@njit(cache=True)
+def _find_crossing_poly(uc, K, s_start, h, lo, hi, cnt):
+    """:func:`_find_crossing` with the end values taken from the polynomial itself and Newton's
+    root search (the n-D kernel's)."""
+    return _find_crossing(
+        uc, K, s_start, h, lo, hi, cnt,
+        _horner(uc, K, s_start), _horner_d(uc, K, s_start, 1), _horner_d(uc, K, s_start, 2),
+        _horner(uc, K, h), _horner_d(uc, K, h, 1), _horner_d(uc, K, h, 2), False,
+    )
 
 
 @njit(cache=True)
@@ -572,6 +664,8 @@ def integrate_one(
     stopped = False
     xe0 = u0
     xe1 = v0
+    u_at = u0
+    v_at = v0
     t_end = t_off + g0 * h + s0
     for step in range(n_steps):
         g = g0 + step
@@ -624,14 +718,20 @@ def integrate_one(
                     if cnt is not None:
                         cnt[CNT_CHEAP] += 1
                     break
-            if s_start > 0.0:
-                # just after a crossing: u starts on the boundary moving inward; when u' and u''
-                # keep their signs to the step end, u is monotone and cannot come back (u' and
-                # u'' at s_start from the tables' rows, no polynomial built)
+            if s_start == 0.0:
+                u_s = y0
+                v_s = y1
+                a_s = a0
+            else:
+                # just after a crossing (or a start inside the step): u, u' there are the state
+                # the virtual state was made for, u'' comes from the tables' rows on the fly
+                u_s = u_at
+                v_s = v_at
+                a_s = _row_at(phi_t, ct, r, j, K, y0, y1, s_start, 0, 2)
+                ae = ends[r, j, 6] * y0 + ends[r, j, 7] * y1 + ends[r, j, 8]
+                # u starts on the boundary moving inward; when u' and u'' keep their signs to
+                # the step end, u is monotone and cannot come back (no polynomial built)
                 if lo < xe0 < hi:
-                    ae = ends[r, j, 6] * y0 + ends[r, j, 7] * y1 + ends[r, j, 8]
-                    a_s = _row_at(phi_t, ct, r, j, K, y0, y1, s_start, 0, 2)
-                    v_s = _row_at(phi_t, ct, r, j, K, y0, y1, s_start, 0, 1)
                     if v_s * xe1 > 0.0 and a_s * ae > 0.0:
                         if cnt is not None:
                             cnt[CNT_EARLY] += 1
@@ -650,15 +750,14 @@ def integrate_one(
                 if cnt is not None:
                     cnt[CNT_PROVED] += 1
                 if recording:
-                    vp = _horner_d(uc, K, s_start, 1)
-                    vq = _horner_d(uc, K, h, 1)
                     ue = xe0
-                    if vp * vq < 0.0:
-                        ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, vp, 1, 0.0, vp, vq, cnt))
+                    if v_s * xe1 < 0.0:
+                        ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, v_s, 1, 0.0, v_s, xe1, cnt, True))
                     umin = min(umin, ue, xe0)
                     umax = max(umax, ue, xe0)
                 break
-            sc, bval, dirn, pmin, pmax = _find_crossing(uc, K, s_start, h, lo, hi, cnt)
+            sc, bval, dirn, pmin, pmax = _find_crossing(uc, K, s_start, h, lo, hi, cnt,
+                                                        u_s, v_s, a_s, xe0, xe1, ae, True)
             if recording:
                 umin = min(umin, pmin)
                 umax = max(umax, pmax)
@@ -670,6 +769,8 @@ def integrate_one(
                 cnt[CNT_CROSS] += 1
             # ---- a crossing at local time sc through u = bval
             vstar = _row_at(phi_t, ct, r, j, K, y0, y1, sc, 1, 0)
+            u_at = bval
+            v_at = vstar
             if dirn > 0:
                 ib = r - 1
                 code = 2 * ib + 1

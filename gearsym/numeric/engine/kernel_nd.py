@@ -59,7 +59,7 @@ from ...labels import BRANCH_BITS, CODES_PER_ELEMENT, TRANSITION_OFFSET  # noqa:
 from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, STATUS_OK  # noqa: E402
 from .kernel import (  # noqa: E402
     CNT_BOUND, CNT_CROSS, CNT_EARLY, CNT_FAST, CNT_NONE, CNT_POLY, CNT_PROVED, CNT_RESTART, CNT_SALT,
-    CNT_STEPS, MAX_SEGMENTS, _bracket_root, _count_step, _find_crossing, _horner, _horner_d,
+    CNT_STEPS, MAX_SEGMENTS, _bracket_root, _count_step, _find_crossing_poly, _horner, _horner_d,
     _range_inside,
 )
 
@@ -501,11 +501,11 @@ def integrate_one_nd(
                         vq = _horner_d(dc, K, h, 1)
                         ue = de
                         if vp * vq < 0.0:
-                            ue = _horner(dc, K, _bracket_root(dc, K, s_start, h, vp, 1, 0.0, vp, vq, cnt))
+                            ue = _horner(dc, K, _bracket_root(dc, K, s_start, h, vp, 1, 0.0, vp, vq, cnt, False))
                         dext[e, 0] = min(dext[e, 0], ue, de)
                         dext[e, 1] = max(dext[e, 1], ue, de)
                     continue
-                sc, bval, dirn, pmin, pmax = _find_crossing(dc, K, s_start, h, elo, ehi, cnt)
+                sc, bval, dirn, pmin, pmax = _find_crossing_poly(dc, K, s_start, h, elo, ehi, cnt)
                 if cnt is not None and sc < 0.0:
                     cnt[CNT_NONE] += 1
                 if recording:
