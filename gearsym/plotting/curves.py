@@ -34,13 +34,7 @@ def plot_curve(result, path, pdf: bool = False, over=None):
         ax.plot([c["params"][P]], [c["params"][Q]], "s", mfc="none", color="C3", ms=7,
                 label=None if t in seen else t)
         seen.add(t)
-    ax.set_xlabel(label(P, model))
-    ax.set_ylabel(label(Q, model))
-    handles, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=handles + patches, fontsize=8)
-    if model is not None:
-        fit_title(fig, param_text(model, skip=(P, Q)), ax=ax)
-    return savefig(fig, path, pdf=pdf)
+    return _finish(fig, ax, model, P, Q, patches, path, pdf, fontsize=8)
 
 
 def _draw_runs(ax, x, y, stable, color, name) -> None:
@@ -84,10 +78,17 @@ def plot_stability_chart(curves, path, over=None, pdf: bool = False):
                 types.setdefault(t, marks[len(types) % len(marks)])
                 ax.plot([c["params"][P]], [c["params"][Q]], types[t], mfc="none", color="k", ms=7,
                         label=t if new else None)
+    return _finish(fig, ax, model, P, Q, patches, path, pdf, fontsize=7)
+
+
+def _finish(fig, ax, model, P, Q, patches, path, pdf, fontsize) -> list:
+    """The (P, Q) figure's tail: axis labels from the model's symbols, the legend (the drawn
+    handles, then the map's period patches), the title of the other parameters; saves it and
+    returns the written paths."""
     ax.set_xlabel(label(P, model))
     ax.set_ylabel(label(Q, model))
     handles, _ = ax.get_legend_handles_labels()
-    ax.legend(handles=handles + patches, fontsize=7)
+    ax.legend(handles=handles + patches, fontsize=fontsize)
     if model is not None:
         fit_title(fig, param_text(model, skip=(P, Q)), ax=ax)
     return savefig(fig, path, pdf=pdf)
