@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -36,6 +36,41 @@ def _meta_json(meta: dict) -> str:
     """
     return json.dumps({k: v for k, v in meta.items() if k != "timing"}, sort_keys=True,
                       allow_nan=False, default=str)
+
+
+# The dataclass fields of Sweep and Map2D are the one list of what a saved result holds: every
+# field is an .npz member of its name (a ``str`` field as a 0-d array, ``meta`` as
+# ``meta_json``), a field that may be None is left out when it is None, and load reads them back
+# by the same names; a field that may not be None is required in the file.
+
+
+def _stored_arrays(result) -> dict[str, np.ndarray]:
+    """The .npz members of a Sweep or Map2D: one per field (module note above)."""
+    out = {}
+    for f in fields(result):
+        v = getattr(result, f.name)
+        if f.name == "meta":
+            out["meta_json"] = np.array(_meta_json(v))
+        elif v is not None:
+            out[f.name] = np.array(v) if isinstance(v, str) else v
+    return out
+
+
+def _required(cls) -> tuple[str, ...]:
+    """The members a saved ``cls`` must have: its fields that may not be None, but ``meta``."""
+    return tuple(f.name for f in fields(cls) if f.name != "meta" and "None" not in str(f.type))
+
+
+def _from_stored(cls, data: dict[str, np.ndarray], meta: dict):
+    """A ``cls`` from the members :func:`_stored_arrays` wrote (checked by :func:`load_result`)."""
+    return cls(**{f.name: meta if f.name == "meta" else
+                  str(data[f.name]) if f.type == "str" else data.get(f.name)
+                  for f in fields(cls)})
+
+
+def _table(columns: list[tuple[str, Any]]) -> tuple[list[str], list]:
+    """The .csv of a result from its (header, column) pairs, as :func:`save_result` takes it."""
+    return [h for h, _ in columns], [c for _, c in columns]
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,8 +115,6 @@ class Sweep:
     element_motion: np.ndarray | None = None
     elements: np.ndarray | None = None
 
-    _ARRAYS = ("values", "points", "direction", "status", "period", "motion")
-
     @property
     def state(self) -> list[str]:
         """Names of the state components, in the order of ``points[..., i]``.
@@ -114,11 +147,10 @@ class Sweep:
         if not np.any(sel):
             raise InputError(f"this sweep has no {direction!r} branch; it has "
                              f"{sorted(set(self.direction.tolist()))}")
-        return Sweep(self.param, self.values[sel], self.points[sel],
-                     None if self.lyapunov is None else self.lyapunov[sel], self.direction[sel],
-                     self.status[sel], self.period[sel], self.motion[sel], dict(self.meta),
-                     None if self.element_motion is None else self.element_motion[sel],
-                     self.elements)
+        # every array field has a row per value, but the element names
+        rows = {f.name: getattr(self, f.name)[sel] for f in fields(self)
+                if f.name != "elements" and isinstance(getattr(self, f.name), np.ndarray)}
+        return replace(self, **rows, meta=dict(self.meta))
 
     def summary(self) -> dict:
         """A JSON-ready summary (no point cloud): counts of periods, motions and statuses.
@@ -167,26 +199,17 @@ class Sweep:
         >>> Sweep.load(npz).points.shape
         (1, 4, 2)
         """
-        arrays = {k: getattr(self, k) for k in self._ARRAYS}
-        arrays["param"] = np.array(self.param)
-        arrays["meta_json"] = np.array(_meta_json(self.meta))
-        if self.lyapunov is not None:
-            arrays["lyapunov"] = self.lyapunov
-        header = [self.param, "direction", "status", "period", "motion"]
-        cols = [self.values, self.direction, self.status, self.period, self.motion]
+        columns = [(self.param, self.values), ("direction", self.direction),
+                   ("status", self.status), ("period", self.period), ("motion", self.motion)]
         if self.element_motion is None:
-            header += ["u_last", "du_last"]
-            cols += [self.points[:, -1, 0], self.points[:, -1, 1]]
+            columns += [("u_last", self.points[:, -1, 0]), ("du_last", self.points[:, -1, 1])]
         else:
-            arrays.update(element_motion=self.element_motion, elements=self.elements)
-            header += [f"motion_{e}" for e in self.elements] + [f"{c}_last" for c in self.state]
-            cols += [self.element_motion[:, k] for k in range(len(self.elements))]
-            cols += [self.points[:, -1, i] for i in range(self.points.shape[2])]
+            columns += [(f"motion_{e}", self.element_motion[:, k]) for k, e in enumerate(self.elements)]
+            columns += [(f"{c}_last", self.points[:, -1, i]) for i, c in enumerate(self.state)]
         if self.lyapunov is not None:
-            header += [f"lambda{i + 1}" for i in range(self.lyapunov.shape[1])]
-            cols += [self.lyapunov[:, i] for i in range(self.lyapunov.shape[1])]
+            columns += [(f"lambda{i + 1}", self.lyapunov[:, i]) for i in range(self.lyapunov.shape[1])]
         side = {"param": self.param, "summary": self.summary(), "meta": self.meta}
-        return save_result(path, "sweep", arrays, side, (header, cols), force)
+        return save_result(path, "sweep", _stored_arrays(self), side, _table(columns), force)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "Sweep":
@@ -199,14 +222,11 @@ class Sweep:
         ...
         gearsym.errors.InputError: sweep file '/nonexistent.npz' does not exist
         """
-        data, meta = load_result(path, "sweep", (*cls._ARRAYS, "param"), "sweep file",
-                                 "a gearsym sweep")
+        data, meta = load_result(path, "sweep", _required(cls), "sweep file", "a gearsym sweep")
         n = data["values"].shape[0]
         if data["points"].ndim != 3 or data["points"].shape[0] != n:
             raise InputError(f"sweep file {str(path)!r} is inconsistent (points vs values)")
-        return cls(str(data["param"]), data["values"], data["points"], data.get("lyapunov"),
-                   data["direction"], data["status"], data["period"], data["motion"], meta,
-                   data.get("element_motion"), data.get("elements"))
+        return _from_stored(cls, data, meta)
 
     def to_dataframe(self):
         """A long pandas DataFrame: one row per Poincaré point (needs pandas).
@@ -281,8 +301,6 @@ class Map2D:
     element_motion: np.ndarray | None = None
     elements: np.ndarray | None = None
 
-    _ARRAYS = ("values", "values2", "lyapunov", "period", "status", "motion")
-
     @property
     def largest(self) -> np.ndarray:
         """(N1, N2) largest Lyapunov exponent."""
@@ -311,28 +329,21 @@ class Map2D:
 
     def save(self, path: str | os.PathLike[str], force: bool = False) -> tuple[Path, Path]:
         """Write ``path.npz``, ``path.json`` and ``path.csv`` atomically (as :meth:`Sweep.save`)."""
-        arrays = {k: getattr(self, k) for k in self._ARRAYS}
-        arrays.update(param=np.array(self.param), param2=np.array(self.param2),
-                      meta_json=np.array(_meta_json(self.meta)))
         I, J = np.meshgrid(np.arange(self.values.size), np.arange(self.values2.size), indexing="ij")
-        table = ([self.param, self.param2, "lambda1", "period", "status", "motion"],
-                 [self.values[I.ravel()], self.values2[J.ravel()], self.lyapunov[..., 0].ravel(),
-                  self.period.ravel(), self.status.ravel(), self.motion.ravel()])
+        columns = [(self.param, self.values[I.ravel()]), (self.param2, self.values2[J.ravel()]),
+                   ("lambda1", self.lyapunov[..., 0].ravel()), ("period", self.period.ravel()),
+                   ("status", self.status.ravel()), ("motion", self.motion.ravel())]
         if self.element_motion is not None:
-            arrays.update(element_motion=self.element_motion, elements=self.elements)
-            table[0].extend(f"motion_{e}" for e in self.elements)
-            table[1].extend(self.element_motion[..., k].ravel() for k in range(len(self.elements)))
-        return save_result(path, "map2d", arrays, {"summary": self.summary(), "meta": self.meta},
-                           table, force)
+            columns += [(f"motion_{e}", self.element_motion[..., k].ravel())
+                        for k, e in enumerate(self.elements)]
+        return save_result(path, "map2d", _stored_arrays(self),
+                           {"summary": self.summary(), "meta": self.meta}, _table(columns), force)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "Map2D":
         """Read a map written by :meth:`save` (``allow_pickle=False``); InputError if unusable."""
-        data, meta = load_result(path, "map2d", (*cls._ARRAYS, "param", "param2"), "map file",
-                                 "a gearsym 2-D map")
-        return cls(str(data["param"]), data["values"], str(data["param2"]), data["values2"],
-                   data["lyapunov"], data["period"], data["status"], data["motion"], meta,
-                   data.get("element_motion"), data.get("elements"))
+        data, meta = load_result(path, "map2d", _required(cls), "map file", "a gearsym 2-D map")
+        return _from_stored(cls, data, meta)
 
 
 def _status_names(codes: np.ndarray) -> np.ndarray:
