@@ -4,7 +4,9 @@ A model is a :class:`~gearsym.model.spec.Model` (structure + values; ``m.with_(f
 with values changed): :func:`load_model` reads one from a model file or a ``[model]`` table,
 :func:`paper_model` and :func:`gear_model` build one.  Wherever a model is asked for, a model
 file's path, a ``[model]`` table (dict) or a :class:`~gearsym.params.GearParams` is taken too
-(:func:`load_model` turns them into the Model).
+(:func:`load_model` turns them into the Model).  A model file or table is read through the
+store of compiled models (:mod:`gearsym.store`), as the commands read it: a model read before,
+in any process, needs no SymPy.
 
 The analyses wrap the engine and its maps without computing anything of their own:
 :func:`simulate`, :func:`periodic_orbit`, :func:`continue_orbit`, :func:`continue_curve`, :func:`lyapunov_spectrum`,
@@ -30,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from . import defaults as D
+from . import store as _store  # noqa: F401 - registers the store: load_model reads through it
 from .errors import InputError, NumericalFault
 from .model.files import EXAMPLES, load_model
 from .model.gear import gear_model, paper_model

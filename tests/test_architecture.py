@@ -7,7 +7,8 @@ model object and its forms (gear, model files, trains); ``symbolic/`` derives fr
 saltation, the Liouville invariant, the documents); ``codegen`` turns a symbolic model into
 callables and never imports the model forms or the paper's symbols (:data:`CODEGEN_FORBIDDEN`);
 the store sits above it (a restored structure carries its restorer down, and the model layer is
-given the store's paper structure by registration, so nothing below imports it).  Checked on the
+given the store by registration, its paper structure and its model tables, so nothing below
+imports it).  Checked on the
 import statements of every module (ast, module- and function-level), so a new upward import
 fails here, not in review; and there is no import cycle among gearsym's modules.
 

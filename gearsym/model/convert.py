@@ -2,36 +2,53 @@
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any
 
 from ..errors import InputError
 from ..params import GearParams
 from .spec import Model
 
 
-#: Where a GearParams' structure comes from: the store of compiled models (:mod:`gearsym.store`)
-#: gives its ``paper_structure`` (no SymPy once it was derived) when it is imported; until then
-#: the paper's structure is derived here (:func:`gearsym.model.gear.gear_structure`).
-_PAPER_STRUCTURE: list[Callable[[], Any]] = []
+#: The store of compiled models (:mod:`gearsym.store`), registered when it is imported: the one
+#: source of the structures this layer gives out, the paper's (a GearParams) and a ``[model]``
+#: table's (a model file), so that a model derived before needs no SymPy.  This layer must not
+#: import the store, which sits above the code generation; until it is registered, the
+#: structures are derived here (:func:`gearsym.model.gear.gear_structure`,
+#: :func:`gearsym.model.toml.model_from_table`).
+_STORE: list[Any] = []
 
 
-def set_paper_structure(source: Callable[[], Any]) -> None:
-    """Register the function that gives the paper's structure (the store's: this layer must not
-    import the store, which sits above the code generation)."""
-    _PAPER_STRUCTURE[:] = [source]
+def register_store(store: Any) -> None:
+    """Register the store: an object with ``paper_structure()`` and ``model_from_table(table,
+    where)`` (the module :mod:`gearsym.store` registers itself when it is imported)."""
+    _STORE[:] = [store]
 
 
 def paper_structure() -> Any:
-    """The paper's structure: from the registered source (the store), else derived.
+    """The paper's structure: from the registered store, else derived.
 
     >>> paper_structure().parameters
     ('xi', 'k1', 'omega', 'f_e', 'f_av', 'phi')
     """
-    if _PAPER_STRUCTURE:
-        return _PAPER_STRUCTURE[0]()
+    if _STORE:
+        return _STORE[0].paper_structure()
     from .gear import gear_structure
 
     return gear_structure()
+
+
+def table_model(table: Any, where: str = "[model]") -> Model:
+    """The :class:`Model` of a ``[model]`` table: from the registered store, else parsed
+    (:func:`gearsym.model.toml.model_from_table`).
+
+    >>> table_model({"k": [0.06, 0.03]}).parameters[-1]
+    'k2'
+    """
+    if _STORE:
+        return _STORE[0].model_from_table(table, where)
+    from .toml import model_from_table
+
+    return model_from_table(table, where)
 
 
 def as_model(params: Any) -> Model:

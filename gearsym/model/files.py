@@ -2,7 +2,9 @@
 
 A model file is any gearsym configuration file (``gearsym/examples/*.toml``): its ``[model]``
 table gives the model (:func:`gearsym.model.toml.model_from_table`: the paper's shorthand, the gear
-form, the element form, a named train form), and a ``[gear]`` table of physical data
+form, the element form, a named train form; through the store of compiled models when it is
+imported, :func:`gearsym.model.convert.table_model`, as the commands read it, so a model read
+before needs no SymPy), and a ``[gear]`` table of physical data
 (:func:`gearsym.model.units.gear_from_table`) gives the model when there is no ``[model]`` and
 in any case its physical scaling (``Model.physical``: omega_0, the half backlash b, k0 and the unit
 conversions).  The options of the commands (top-level keys, ``[run]``, a table named after a
@@ -17,9 +19,8 @@ from typing import Any
 
 from ..errors import InputError
 from ..params import GearParams, load_toml
-from .convert import as_model
+from .convert import as_model, table_model
 from .spec import Model
-from .toml import model_from_table
 
 #: The folder of the shipped model files (``gearsym/examples/*.toml``).
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -51,7 +52,7 @@ def load_model(source: Any) -> Model:
     if isinstance(source, GearParams):
         return as_model(source)
     if isinstance(source, dict):
-        return model_from_table(source, where="[model]")
+        return table_model(source, where="[model]")
     if not isinstance(source, (str, os.PathLike)):
         raise InputError(f"load_model({source!r}): give the path of a model file, a [model] table "
                          f"(dict) or a Model, not a {type(source).__name__}")
@@ -65,7 +66,7 @@ def load_model(source: Any) -> Model:
         table = data["model"]
         if not isinstance(table, dict):
             raise InputError(f"model file {path!r}: model = {table!r} must be a table ([model] with its keys)")
-        model = model_from_table(table, where=f"model file {path!r} [model]")
+        model = table_model(table, where=f"model file {path!r} [model]")
     if "gear" in data:
         from .units import gear_from_table
 

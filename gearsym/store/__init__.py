@@ -30,8 +30,11 @@ The store sits above the code generation and below the engine: the parts of an e
 restoring are :mod:`gearsym.store.parts`, the generated source as data :mod:`gearsym.store.source`.
 A restored structure carries its restorer for the layers below (the model's numeric checks,
 :func:`gearsym.codegen.compile_model`, :func:`gearsym.symbolic.liouville.liouville`), and the
-model layer's GearParams conversion is given :func:`paper_structure` when this package is
-imported (:func:`gearsym.model.convert.set_paper_structure`): nothing below imports the store.
+model layer is given this package when it is imported
+(:func:`gearsym.model.convert.register_store`): its GearParams conversion takes
+:func:`paper_structure` and its model files (:func:`gearsym.model.files.load_model`, so
+``gs.load_model``) :func:`model_from_table`, the lookup the commands use.  Nothing below imports
+the store.
 
 Example (a temporary cache directory)::
 
@@ -51,6 +54,7 @@ import hashlib
 import importlib
 import json
 import os
+import sys
 import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
@@ -193,6 +197,21 @@ def _load(spec: dict, build: Callable[[], tuple[Any, Any]], name: str):
     return out
 
 
+def _paper_values(table: Any) -> dict[str, float] | None:
+    """The values of a table in the paper's shorthand (only the paper's parameters, each a
+    finite number), else None (anything else, a bad value too, is the parser's to read)."""
+    import math
+
+    from ..params import PARAM_NAMES
+
+    if not isinstance(table, dict) or not set(table) <= set(PARAM_NAMES):
+        return None
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+               for v in table.values()):
+        return None
+    return {k: float(v) for k, v in table.items()}
+
+
 def _default_values(spec: dict) -> tuple[float, ...]:
     from ..model.gear import PAPER_VALUES
 
@@ -217,9 +236,15 @@ def paper_structure():
 
 def model_from_table(table: dict, where: str = "[model]"):
     """:func:`gearsym.model.toml.model_from_table` through the store: a table seen before
-    (the same data, as canonical JSON) gives its model with no SymPy."""
+    (the same data, as canonical JSON) gives its model with no SymPy.  A table in the paper's
+    shorthand (only its parameters, as numbers) is the paper's model at those values, its
+    structure the paper's entry (:func:`paper_structure`), as a GearParams gets it."""
     from ..model.spec import Model
+    from ..params import GearParams
 
+    paper = _paper_values(table)
+    if paper is not None:
+        return _convert.as_model(GearParams()).with_(**paper)
     try:
         spec = {"builder": "table", "table": json.loads(_spec_text(table))}
     except (TypeError, ValueError):  # not JSON data (a bad value): the parser names it
@@ -251,4 +276,4 @@ def numeric_system() -> CompiledModel:
     return compile_model(paper_structure())
 
 
-_convert.set_paper_structure(paper_structure)
+_convert.register_store(sys.modules[__name__])

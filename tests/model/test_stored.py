@@ -346,3 +346,34 @@ def test_tables_that_differ_in_parameter_order_have_their_own_entries(tmp_path, 
     assert b.structure.parameters == ("omega", "a1", "c")
     assert a.values == (0.7, 0.05, 0.2) and b.values == (0.7, 0.2, 0.05)
     assert len(list((tmp_path / "models").glob("*.json"))) == 2
+
+
+_LOAD = """\
+import sys
+import gearsym as gs
+m = gs.load_model(sys.argv[1])
+print("_stored" in m.structure.__dict__, list(m.values))
+"""
+
+
+def test_load_model_reads_through_the_store(tmp_path, monkeypatch):
+    """``gs.load_model`` reads a model file as the commands do, through the store: a second
+    fresh process restores the model from the entry the first wrote (no SymPy derivation), with
+    the same values; a file in the paper's shorthand gets the paper's entry, as a GearParams
+    does (the numeric stack's import writes it), not an entry of its own."""
+    env = {**os.environ, "GEARSYM_CACHE_DIR": str(tmp_path)}
+    paper = tmp_path / "paper.toml"
+    paper.write_text("[model]\nf_av = 0.1\nomega = 0.6\n")
+    general = Path(stored.__file__).parent.parent / "examples" / "gear_general.toml"
+    entries = []
+    for path in (general, paper):
+        runs = [subprocess.run([sys.executable, "-c", _LOAD, str(path)], capture_output=True,
+                               text=True, env=env, timeout=900) for _ in range(2)]
+        assert all(r.returncode == 0 for r in runs), [r.stderr for r in runs]
+        (cold, cv), (warm, wv) = (r.stdout.strip().split(" ", 1) for r in runs)
+        assert (cold, warm) == ("False" if path == general else "True", "True") and cv == wv
+        entries.append(sorted(p.name for p in (tmp_path / "models").glob("*.json")))
+    assert len(entries[0]) == 2 and entries[1] == entries[0]  # the paper's and gear_general's
+    monkeypatch.setenv("GEARSYM_CACHE_DIR", str(tmp_path))
+    assert stored.entry_path(PAPER).name in entries[0]
+    assert json.loads(wv) == [0.024, 0.06, 0.6, 0.25, 0.1, 0.0]
