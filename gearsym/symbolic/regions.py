@@ -143,7 +143,15 @@ def _num(v: sp.Expr):
     return float(v) if v.is_number else v
 
 
-def _branch(label: str, delta: sp.Expr, bp: sp.Expr, bm: sp.Expr) -> sp.Expr:
+def branch_expr(label: str, delta: sp.Expr, bp: sp.Expr, bm: sp.Expr) -> sp.Expr:
+    """An element's g_e on one branch: ``delta - b+`` on ``+`` (drive-side contact), 0 on ``0``
+    (inside the gap), ``delta + b-`` on ``-`` (back-side contact); ``delta`` is the element's
+    deflection, ``bp`` and ``bm`` its gaps b+ and b-.
+
+    >>> u = sp.Symbol("u")
+    >>> [branch_expr(b, u, 1, 1) for b in ("+", "0", "-")]
+    [u - 1, 0, u + 1]
+    """
     return {"+": delta - bp, "0": sp.Integer(0), "-": delta + bm}[label]
 
 
@@ -203,7 +211,7 @@ def _rhs(s: Structure, branches: tuple[str, ...], x: tuple[sp.Symbol, ...]) -> l
         delta = sum((e.direction[j] * q[j] for j in range(n)), sp.Integer(0))
         ddelta = sum((e.direction[j] * v[j] for j in range(n)), sp.Integer(0))
         damp = e.damping * ddelta if (e.damping_when == "always" or lab != "0") else sp.Integer(0)
-        Fe = damp + e.stiffness_expr(omega, t) * _branch(lab, delta, e.gap_drive, e.gap_back)
+        Fe = damp + e.stiffness_expr(omega, t) * branch_expr(lab, delta, e.gap_drive, e.gap_back)
         for i in range(n):
             force[i] -= e.direction[i] * Fe
     Mm = sp.Matrix(s.mass)
@@ -263,7 +271,7 @@ def symbolic_model(s: Structure) -> SymbolicModel:
         labs = labels_at(k)
         F = sp.Matrix([x[1], *_rhs(s, labs, x)])
         e0 = s.elements[0]
-        br = _branch(labs[0], e0.direction[0] * x[0], e0.gap_drive, e0.gap_back)
+        br = branch_expr(labs[0], e0.direction[0] * x[0], e0.gap_drive, e0.gap_back)
         upper = float("inf") if k == 0 else _num(cand[k - 1][0])
         lower = float("-inf") if k == nb else _num(cand[k][0])
         regions.append(Region(f"D{k + 1}", k + 1, lower, upper, br, labs, F, STATE))
@@ -321,7 +329,7 @@ def _product_model(s: Structure) -> SymbolicModel:
         d0 = sum((e0.direction[j] * q[j] for j in range(n)), sp.Integer(0))
         name = "D_" + "".join(BRANCH_LETTER[c] for c in labs)
         regions.append(Region(name, k + 1, float("nan"), float("nan"),
-                              _branch(labs[0], d0, e0.gap_drive, e0.gap_back), tuple(labs), F, STATE))
+                              branch_expr(labs[0], d0, e0.gap_drive, e0.gap_back), tuple(labs), F, STATE))
     by_labels = {r.branches: r for r in regions}
     boundaries, subsets = [], []
     for ei, e in enumerate(s.elements):

@@ -43,7 +43,7 @@ import sympy as sp
 
 from ...codegen import compiled
 from ...errors import InputError
-from ...symbolic.regions import _branch, symbolic_model
+from ...symbolic.regions import branch_expr, symbolic_model
 from ...model.convert import as_model, check_parameter
 from ...labels import COL_CODE, COL_T, COL_X, INTO
 from ...status import Status
@@ -143,7 +143,8 @@ def _functions(structure) -> _Functions:
         for e, lab in zip(structure.elements, reg.branches):
             delta = e.direction[0] * u
             damp = e.damping * e.direction[0] * v if (e.damping_when == "always" or lab != "0") else 0
-            total += damp + e.stiffness_expr(structure.omega, sm.t) * _branch(lab, delta, e.gap_drive, e.gap_back)
+            g_e = branch_expr(lab, delta, e.gap_drive, e.gap_back)
+            total += damp + e.stiffness_expr(structure.omega, sm.t) * g_e
         frc.append(sp.lambdify(args, total, "numpy"))
         contact.append(any(lab != "0" for lab in reg.branches))
     static = sp.lambdify(sm.PARAMS, structure.load[0], "numpy")
