@@ -39,7 +39,7 @@ def test_a_branch_that_turns_at_a_fold_says_so():
 
 def test_a_lost_branch_is_lost(monkeypatch):
     """A corrector that never converges loses the branch: status ``lost``, the last good point kept."""
-    monkeypatch.setattr(C._Problem, "correct", lambda self, y, **kw: (None, None))
+    monkeypatch.setattr(C.OrbitProblem, "correct", lambda self, y, **kw: (None, None))
     r = C.continue_orbit(PAPER, "f_av", 0.1, 0.097)
     assert r.status == Status.LOST_BRANCH.label == "lost"
     assert r.last_good is not None and r.last_good.value == pytest.approx(0.1)

@@ -68,16 +68,12 @@ from ...status import OK
 from ..engine.flow import _check_count, _check_state, state_names
 from .branch import BifurcationEvent, BranchPoint, ContinuationResult
 from .branch_events import EVENT_TOL, EVENT_TYPES, NS_TOL, grazing_detail, locate_events, ns_detail
-from .branch_events import multiplier_tests as _tests
 from .orbit_problem import FORCING_PARAMS, NEWTON_TOL, OrbitProblem, cyclic_key
 from .orbits import find_periodic_orbit
-from .palc import continue_branch, tangent as _tangent
+from .palc import continue_branch
 from .switching import switch_branch
 
-#: The one-parameter problem under its earlier name (the curve solver and tests use it).
-_Problem = OrbitProblem
-
-__all__ = ["_Problem", "_tangent", "_tests", "BifurcationEvent", "BranchPoint", "ContinuationResult", "EVENT_TOL", "EVENT_TYPES",
+__all__ = ["BifurcationEvent", "BranchPoint", "ContinuationResult", "EVENT_TOL", "EVENT_TYPES",
            "FORCING_PARAMS", "NEWTON_TOL", "NS_TOL", "OrbitProblem", "continue_orbit", "cyclic_key",
            "grazing_detail", "ns_detail", "switch_branch"]
 

@@ -39,7 +39,7 @@ sign) the curve ends with status ``turned-back``, if the corrector fails with ``
 out of points with ``max-points``, each with the covered range in the message.
 
 Codimension-two events (PD and fold curves): where the orbit's crossing structure changes
-between two points (the key of :meth:`continuation._Problem.key`: the chain of basic mappings for
+between two points (the key of :meth:`orbit_problem.OrbitProblem.key`: the chain of basic mappings for
 one coordinate, every element's cyclic crossing sequence for n > 1) the curve crosses a grazing
 curve: the point is located by bisection in arclength (each trial a corrector solve) and reported
 as ``grazing-pd`` / ``grazing-fold`` (``"continued": true``); the curve is continued on the far
@@ -83,8 +83,11 @@ from ...model.convert import as_model, check_parameter, check_params
 from ...params import GearParams
 from ...status import LOST_BRANCH, MAX_POINTS, NO_EVENT, OK, TURNED_BACK
 from ..engine.flow import _check_count, model_labels, run_batch
-from .continuation import FORCING_PARAMS, _Problem, _tangent, _tests, continue_orbit, ns_detail
+from .branch_events import multiplier_tests, ns_detail
+from .continuation import continue_orbit
+from .orbit_problem import FORCING_PARAMS, OrbitProblem
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
+from .palc import tangent
 
 #: Curve kinds and the one-parameter event each starts from.
 KINDS = ("pd", "fold", "ns", "grazing")
@@ -195,7 +198,7 @@ class _CurveSystem:
         self.test = kind if kind in ("pd", "fold", "ns") else test
         self.sign = 1.0 if self.test == "pd" else -1.0  # A = M + sign I (NS: M^[2] - I)
         self.border = None
-        self.key_of = _Problem(base, P, period).key
+        self.key_of = OrbitProblem(base, P, period).key
 
     def params_at(self, y) -> GearParams:
         return self.base.with_(**{self.P: float(y[self.iP]), self.Q: float(y[self.iQ])})
@@ -335,7 +338,7 @@ class _CurveSystem:
         M0 = M if M0 is None else M0
         mu = floquet_multipliers(M0)
         mapping = orbit_structure(q, x0, self.k, 0.0)[2]
-        t = _tests(M0)
+        t = multiplier_tests(M0)
         tests = {"det(M+I)": t["period-doubling"], "det(M-I)": t["fold"]}
         if self.kind == "pd":
             tests["critical"] = float(np.min(np.abs(mu + 1.0)))
@@ -596,7 +599,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
     st, ref = smooth_tests(sysm, y, M)
     points[0].tests.update(st)
     try:
-        t = _tangent(J)
+        t = tangent(J)
     except FloatingPointError:
         return CurveResult(sysm.kind, P, Q, sysm.k, LOST_BRANCH,
                            f"the extended system is singular at the start {P}={y[iP]:.10g}, "
@@ -612,7 +615,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
             yn, Jn, Mn = sysm.correct(y + ds * t, anchor=y, direction=t, ds=ds)
             if yn is not None:
                 try:
-                    tn = _tangent(Jn, t)
+                    tn = tangent(Jn, t)
                 except FloatingPointError:  # a singular extended system: a smaller step
                     ds *= 0.5
                     continue
@@ -780,7 +783,7 @@ def _refine_on_grazing_curve(sysm: _CurveSystem, name: str, yg):
         return float(np.linalg.det(M + sign * np.eye(g.d)))
 
     try:
-        t = _tangent(J0)
+        t = tangent(J0)
     except FloatingPointError:
         return None
     a = det(M0)
