@@ -29,7 +29,11 @@ by at most 0.3 rad of its fastest oscillation within a step and cannot change si
 Every other step is split at the roots of u'' and u' (found on the Taylor polynomial) into
 pieces on which u is monotone, and each piece is tested for a sign change of u minus the
 region's bounds; this is what catches a short excursion across a boundary and back inside one
-step.  Crossing times are found by bracketed Newton on the polynomial to ~1e-16 in s.
+step.  Crossing times are found on the polynomial to ~1e-16 in s by a bracketed root search:
+Halley's iteration from one Horner pass with derivatives (this kernel; about two evaluations
+per root), Newton's for the n-D kernel (:func:`_bracket_root`).  Transient sub-steps that the
+fast test rejects are first offered to a coefficient bound from the end-value tables
+(``CHEAP_MARGIN``), which proves most of them crossing-free without building the polynomial.
 
 Status codes: 0 ok, 1 unbounded growth (|u| or |u'| beyond ``blowup``), 2 more than
 ``MAX_SEGMENTS`` crossings inside one step (chattering), 3 crossing buffer overflow (the
