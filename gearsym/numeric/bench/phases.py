@@ -223,7 +223,8 @@ def micro_unit_costs(base, n: int = 200_000) -> dict:
     the kernel's own compiled helpers in a loop whose iterations depend on each other (as the
     kernel's do: latency, not throughput), on the model's tables; the best of 3 per phase.
     ``poly_builds`` :func:`kernel._coef_state`, ``bound_tests`` :func:`kernel._range_inside`,
-    ``newton_iterations`` one :func:`kernel._fval` (what an iteration evaluates), ``restarts``
+    ``newton_iterations`` one :func:`kernel._gtaylor` (what an iteration of the one-coordinate
+    kernel's Halley search evaluates), ``restarts``
     :func:`kernel._virtual_state`."""
     from ..engine.propagator import build_tables
 
@@ -245,7 +246,7 @@ def micro_unit_costs(base, n: int = 200_000) -> dict:
 def _micro_loops() -> dict:
     from numba import njit
 
-    from ..engine.kernel import _coef_state, _fval, _range_inside, _virtual_state
+    from ..engine.kernel import _coef_state, _gtaylor, _range_inside, _virtual_state
 
     @njit
     def poly(phi_t, ct, K, n, uc):
@@ -267,8 +268,8 @@ def _micro_loops() -> dict:
     def newton(uc, K, h, n):
         s = 0.5 * h
         for _ in range(n):
-            g, dg = _fval(uc, K, s, 0, 0.3)
-            s = 0.5 * h + (g + dg) * 1e-300
+            g, g1, g2, g3 = _gtaylor(uc, K, s, 0, 0.3)
+            s = 0.5 * h + (g + g1 + g2 + g3) * 1e-300
         return s
 
     @njit
