@@ -98,13 +98,20 @@ def test_bearing_counts_match_the_recorded_crossings():
     _check_invariants(c, 2, 20, build_tables(m).steps, int(res.n_cross.sum()))
     assert c["saltations"] == c["crossings"]                   # the tangent goes through each
     E = len(m.structure.element_names)
+    _check_nd_passes(c, E)
+    assert c["cheap_proved"] == 0                              # recorded from the first step
+
+
+def _check_nd_passes(c, E):
     # n-D: every pass of the segment loop (one per sub-step, one more after each crossing) tests
-    # each of the E elements once; a test ends on the fast path, the early exit, the bound, a
-    # search without crossing or a crossing found (the earliest of a pass is the one located)
+    # each of the E elements once; a test ends on the fast path, the deflection bound tables
+    # (transient only), the early exit, the bound, a search without crossing or a crossing found
+    # (the earliest of a pass is the one located)
     tests = E * (c["steps"] + c["crossings"])
-    found = tests - (c["fast"] + c["early_exit"] + c["bound_proved"] + c["search_none"])
+    found = tests - (c["fast"] + c["cheap_proved"] + c["early_exit"] + c["bound_proved"]
+                     + c["search_none"])
     assert found >= c["crossings"]
-    assert c["poly_builds"] == tests - c["fast"]
+    assert c["poly_builds"] == tests - c["fast"] - c["cheap_proved"]
     assert c["bound_tests"] == c["bound_proved"] + c["search_none"] + found
 
 
@@ -135,3 +142,38 @@ def test_transient_end_value_bound_changes_no_bit():
         assert late.poincare[i].tobytes() == full.poincare[i][n_tr:].tobytes()
     assert late.final.tobytes() == full.final.tobytes()
     _check_invariants(late.counters, 4, n_tr + n_rec, build_tables(p[0]).steps, int(full.n_cross.sum()))
+
+
+def test_nd_transient_deflection_bound_changes_no_bit():
+    """The n-D kernel's transient sub-steps try each element's deflection bound tables before
+    building its polynomial; recording the same bearing trajectories from their first step
+    takes the polynomial path for every element off the fast path.  Both must give the same
+    states to the bit, and the bound must actually prove some elements here."""
+    from gearsym.numeric.bench import bearing_model
+
+    m = bearing_model()
+    if m is None:
+        pytest.skip("the bearing example is not shipped")
+    x0 = np.zeros((3, 6))
+    x0[1, 0] = 0.3
+    x0[2, 1] = -0.2
+    n_tr, n_rec = 30, 10
+    late = run_batch([m] * 3, x0, n_transient=n_tr, n_record=n_rec, counters=True, cross_capacity=5000)
+    full = run_batch([m] * 3, x0, n_transient=0, n_record=n_tr + n_rec, counters=True,
+                     cross_capacity=5000)
+    assert late.status.tolist() == full.status.tolist() == [0, 0, 0]
+    assert late.counters["cheap_proved"] > 0 and full.counters["cheap_proved"] == 0
+    assert late.counters["poly_builds"] < full.counters["poly_builds"]
+    for i in range(3):
+        assert late.poincare[i].tobytes() == full.poincare[i][n_tr:].tobytes()
+    assert late.final.tobytes() == full.final.tobytes()
+    E = len(m.structure.element_names)
+    M = build_tables(m).steps
+    _check_invariants(late.counters, 3, n_tr + n_rec, M, int(full.n_cross.sum()))
+    _check_nd_passes(late.counters, E)
+    # the counted work is the same but for the elements the bound proved
+    lc, fc = late.counters, full.counters
+    for name in ("steps", "crossings", "restarts", "fast", "early_exit"):
+        assert lc[name] == fc[name], name
+    assert (lc["cheap_proved"] + lc["bound_proved"] + lc["search_none"]
+            == fc["bound_proved"] + fc["search_none"])

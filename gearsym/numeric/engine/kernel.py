@@ -64,8 +64,8 @@ MAX_SEGMENTS = 16
 #   crossing.  work: CNT_POLY polynomial builds; CNT_BOUND bound tests; CNT_BRACKET bracketed
 #   root searches; CNT_NEWTON their iterations; CNT_RESTART virtual-state restarts after a
 #   crossing; CNT_SALT saltation matrices applied to the tangent (S != I).  CNT_CHEAP: passes of
-#   the segment loop (1-D kernel, transient sub-steps) proved crossing-free by the end-value
-#   tables' bound alone, with no polynomial built.
+#   the segment loop (transient sub-steps; for n-D: per element) proved crossing-free by the
+#   end-value tables' bound alone (n-D: the deflection bound tables'), with no polynomial built.
 CNT_STEPS = 0
 CNT_STEP_FAST = 1
 CNT_STEP_POLY = 2

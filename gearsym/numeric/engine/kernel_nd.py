@@ -58,9 +58,9 @@ from numba import njit  # noqa: E402
 from ...labels import BRANCH_BITS, CODES_PER_ELEMENT, TRANSITION_OFFSET  # noqa: E402
 from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, STATUS_OK  # noqa: E402
 from .kernel import (  # noqa: E402
-    CNT_BOUND, CNT_CROSS, CNT_EARLY, CNT_FAST, CNT_NONE, CNT_POLY, CNT_PROVED, CNT_RESTART, CNT_SALT,
-    CNT_STEPS, MAX_SEGMENTS, _bracket_root, _count_step, _find_crossing_poly, _horner, _horner_d,
-    _range_inside,
+    CHEAP_MARGIN, CNT_BOUND, CNT_CHEAP, CNT_CROSS, CNT_EARLY, CNT_FAST, CNT_NONE, CNT_POLY, CNT_PROVED,
+    CNT_RESTART, CNT_SALT, CNT_STEPS, MAX_SEGMENTS, _bracket_root, _count_step, _find_crossing_poly,
+    _horner, _horner_d, _range_inside,
 )
 
 #: Crossing-code offset of each branch change (old, new) of one element (code = 4 e + offset),
@@ -81,9 +81,11 @@ def _branch_bounds(gaps, e, b):
 
 
 @njit(cache=True)
-def _assemble_phi(phi_t, L, r, h, Lp, Lpdd):
+def _assemble_phi(phi_t, L, r, h, Lp, Lpdd, Bp):
     """Deflection rows of region r's tables: Lp[r, j, k, e] = l_e . (rows q of phi_t[r, j, k]),
-    Lpdd[r, j, e] the row giving delta_e''(h) (both per state component of y)."""
+    Lpdd[r, j, e] the row giving delta_e''(h) and Bp[r, j, e] = sum_{k>=1} |Lp[r, j, k, e]| h^k
+    (all per state component of y; Bp bounds delta_e's deviation from its start, see
+    :func:`integrate_one_nd`)."""
     M, K1, d = phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
     K = K1 - 1
     n = d // 2
@@ -93,6 +95,8 @@ def _assemble_phi(phi_t, L, r, h, Lp, Lpdd):
             for b in range(d):
                 dd = 0.0
                 hk = 1.0
+                dev = 0.0
+                hp = 1.0
                 for k in range(K1):
                     acc = 0.0
                     for i in range(n):
@@ -101,13 +105,18 @@ def _assemble_phi(phi_t, L, r, h, Lp, Lpdd):
                     if k >= 2:
                         dd += (k * (k - 1)) * hk * acc
                         hk *= h
+                    if k >= 1:
+                        hp *= h
+                        dev += abs(acc) * hp
                 Lpdd[r, j, e, b] = dd
+                Bp[r, j, e, b] = dev
 
 
 @njit(cache=True)
-def _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, h):
+def _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, Bc, h):
     """ct[r] = sum_q resp_t[r, :, :, q] @ W[r, q], its value at s = h, and its deflections
-    Lc[r, j, k, e] = l_e . (q rows of ct[r, j, k]) with Lcdd[r, j, e] = delta_e'' part at h."""
+    Lc[r, j, k, e] = l_e . (q rows of ct[r, j, k]) with Lcdd[r, j, e] = delta_e'' part at h and
+    Bc[r, j, e] = sum_{k>=1} |Lc[r, j, k, e]| h^k."""
     M, K1, Q, d = resp_t.shape[1], resp_t.shape[2], resp_t.shape[3], resp_t.shape[4]
     K = K1 - 1
     n = d // 2
@@ -128,6 +137,8 @@ def _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, h):
         for e in range(E):
             dd = 0.0
             hk = 1.0
+            dev = 0.0
+            hp = 1.0
             for k in range(K1):
                 acc = 0.0
                 for i in range(n):
@@ -136,7 +147,11 @@ def _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, h):
                 if k >= 2:
                     dd += (k * (k - 1)) * hk * acc
                     hk *= h
+                if k >= 1:
+                    hp *= h
+                    dev += abs(acc) * hp
             Lcdd[r, j, e] = dd
+            Bc[r, j, e] = dev
 
 
 @njit(cache=True)
@@ -254,13 +269,13 @@ def _delta_poly(Lp, Lc, r, j, K, y, e, dc):
 
 
 @njit(cache=True)
-def _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p):
+def _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p):
     """Fill region r's work tables on its first use."""
     if not ready_p[r]:
-        _assemble_phi(phi_t, L, r, h, Lp, Lpdd)
+        _assemble_phi(phi_t, L, r, h, Lp, Lpdd, Bp)
         ready_p[r] = True
     if not ready_c[r]:
-        _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, h)
+        _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, Bc, h)
         ready_c[r] = True
 
 
@@ -316,7 +331,7 @@ def integrate_one_nd(
     phi_t, phiH, resp_t, A, W, L, gaps, h, omega, t_off, x0, g0, s0, n_steps, rec_from,
     tangent, qr_every_period, stop_code, stop_count, blowup,
     strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, dext,
-    ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p, cnt,
+    ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p, cnt,
 ):
     """Integrate one trajectory of an n-coordinate model (see the module docstring).
 
@@ -329,8 +344,16 @@ def integrate_one_nd(
     arrays of region tables filled on first entry (``ready_c`` must be all False on the call,
     ``ready_p`` may carry over between trajectories with the same directions L).  ``cnt``: None
     (counting compiled out) or the counters of :mod:`gearsym.numeric.engine.kernel` (``CNT_*``);
-    here the segment-loop passes CNT_FAST .. CNT_NONE count per element tested, CNT_CROSS the
-    crossings located (the earliest element's), CNT_SALT the saltations through the tangent.
+    here the segment-loop passes CNT_FAST .. CNT_NONE and CNT_CHEAP count per element tested,
+    CNT_CROSS the crossings located (the earliest element's), CNT_SALT the saltations through the
+    tangent.
+
+    On a transient sub-step (not recording) that starts at s = 0, an element off the fast path
+    whose deflection ends inside its branch is first tried with the bound tables
+    Bp[r, j, e, b] = sum_{k>=1} |Lp[r, j, k, e, b]| h^k and Bc[r, j, e] (the same of Lc):
+    |delta_e(s) - l_e . y| <= (sum_b |y_b| Bp[r, j, e, b] + Bc[r, j, e]) * CHEAP_MARGIN proves
+    it crossing-free with no polynomial built (CNT_CHEAP); the outcome is the search's 'no
+    crossing' and nothing else depends on it off the record, so the results are the same bits.
     """
     R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
     K = K1 - 1
@@ -371,7 +394,7 @@ def integrate_one_nd(
         r += b * pow3[e]
     _field(A, W, r, t0, omega, xs, f_old)
     r = _labels_of(xs, f_old[n:], L, gaps, pow3, n)
-    _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p)
+    _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
     _mat_at(phi_t, r, j, K, s0, P)
     _vec_at(ct, r, j, K, s0, cv)
     for a in range(d):
@@ -472,6 +495,22 @@ def integrate_one_nd(
                                 if de > dext[e, 1]:
                                     dext[e, 1] = de
                             continue
+                        if not recording:
+                            # a transient sub-step (no extremes wanted): delta_e(0) = l_e . y
+                            # (the tables' order 0 is I, the forcing's 0) and
+                            # |delta_e(s) - delta_e(0)| <= sum_b |y_b| Bp_b + Bc prove most
+                            # elements inside their branch without building the polynomial
+                            de0 = 0.0
+                            for i in range(n):
+                                de0 += L[e, i] * y[i]
+                            dev = Bc[r, j, e]
+                            for b in range(d):
+                                dev += abs(y[b]) * Bp[r, j, e, b]
+                            dev *= CHEAP_MARGIN
+                            if de0 - dev > elo and de0 + dev < ehi:
+                                if cnt is not None:
+                                    cnt[CNT_CHEAP] += 1
+                                continue
                 if cnt is not None:
                     cnt[CNT_POLY] += 1
                     poly_used = True
@@ -580,7 +619,7 @@ def integrate_one_nd(
             r = rn
             if cnt is not None:
                 cnt[CNT_RESTART] += 1
-            _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p)
+            _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
             _mat_at(phi_t, r, j, K, sc, P)
             _vec_at(ct, r, j, K, sc, cv)
             m = d + 1 if tangent else 1
@@ -704,8 +743,10 @@ def integrate_batch_nd(
     cH = np.empty((R, M, d))
     Lc = np.empty((R, M, K1, E))
     Lcdd = np.empty((R, M, E))
+    Bc = np.empty((R, M, E))
     Lp = np.empty((R, M, K1, E, d))
     Lpdd = np.empty((R, M, E, d))
+    Bp = np.empty((R, M, E, d))
     ready_c = np.zeros(R, dtype=np.bool_)
     ready_p = np.zeros(R, dtype=np.bool_)
     for b in range(x0.shape[0]):
@@ -719,5 +760,5 @@ def integrate_batch_nd(
             phi_t, phiH, resp_t, A, W[b], L[b], gaps[b], h, omega, t_off, x0[b], g0[b],
             s0[b], n_steps, rec_from[b], tangent, qr_every_period, stop_code, stop_count, blowup,
             strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
-            dext[b], ct, cH, Lc, Lcdd, ready_c, Lp, Lpdd, ready_p, cnt,
+            dext[b], ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p, cnt,
         )
