@@ -24,6 +24,7 @@ modules at ``numeric/`` top level (checks, analysis_checks, discontinuity, impac
 """
 
 import ast
+import shutil
 import sys
 from pathlib import Path
 
@@ -262,30 +263,34 @@ def test_no_import_cycle_among_the_modules():
     assert not cycles, "\n".join(" <-> ".join(c) for c in cycles)
 
 
-def test_the_cycle_finder_sees_a_planted_circle():
+def _package_copy(tmp_path: Path, monkeypatch) -> Path:
+    """A copy of gearsym's sources under ``tmp_path``, made this module's :data:`ROOT`: probes
+    are planted there, never in the package itself, where the other tests (run at the same time
+    by pytest-xdist) would read them (the module list of the docs, the wheel built from the tree,
+    this file's own walks)."""
+    pkg = tmp_path / "gearsym"
+    shutil.copytree(ROOT, pkg, ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", pkg)
+    return pkg
+
+
+def test_the_cycle_finder_sees_a_planted_circle(tmp_path, monkeypatch):
     """The finder itself: a circle of three modules is found, a chain is not; two planted modules
     importing each other (one inside a function) are found in the package's graph."""
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": set()}) == []
-    a = ROOT / "model" / "_probe_a_for_test.py"
-    b = ROOT / "symbolic" / "_probe_b_for_test.py"
-    a.write_text("def f():\n    from ..symbolic import _probe_b_for_test\n")
-    b.write_text("from ..model._probe_a_for_test import f\n")
-    try:
-        assert ["gearsym.model._probe_a_for_test", "gearsym.symbolic._probe_b_for_test"] in _cycles(_import_graph())
-    finally:
-        a.unlink()
-        b.unlink()
+    pkg = _package_copy(tmp_path, monkeypatch)
+    assert _cycles(_import_graph()) == []  # the copy is the package: no circle before the plant
+    (pkg / "model" / "_probe_a_for_test.py").write_text("def f():\n    from ..symbolic import _probe_b_for_test\n")
+    (pkg / "symbolic" / "_probe_b_for_test.py").write_text("from ..model._probe_a_for_test import f\n")
+    assert ["gearsym.model._probe_a_for_test", "gearsym.symbolic._probe_b_for_test"] in _cycles(_import_graph())
 
 
-def test_the_checker_sees_an_upward_import(tmp_path):
+def test_the_checker_sees_an_upward_import(tmp_path, monkeypatch):
     """The checker itself: a relative import two levels up into cli is found."""
-    f = ROOT / "report" / "_probe_for_test.py"
+    f = _package_copy(tmp_path, monkeypatch) / "report" / "_probe_for_test.py"
     f.write_text("from ..cli.common import emit\n")
-    try:
-        assert "cli" in _imports(f)
-    finally:
-        f.unlink()
+    assert "cli" in _imports(f)
 
 
 def test_the_allowance_is_by_name(tmp_path):
