@@ -49,6 +49,11 @@ ENV = dict(os.environ, PYTHONWARNINGS="error")
 LEDGER: list[dict] = []
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `reference` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("fault/test_fault_injection")
+
+
 @pytest.fixture(scope="module")
 def reference():
     """The uninterrupted run (in process), the truth of every case."""

@@ -26,6 +26,11 @@ def _tree(path: Path) -> set[str]:
     return {str(p.relative_to(path)) for p in path.rglob("*") if p.is_file()}
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `installed` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("install/test_cache_outside_package")
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("install")

@@ -9,6 +9,11 @@ from gearsym.numeric.maps.poincare import StroboscopicMap
 from gearsym.params import GearParams
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `aset` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("numeric/test_attractors")
+
+
 @pytest.fixture(scope="module")
 def aset():
     return find_attractors(GearParams(f_av=0.25), grid=24, transient=400, record=32)

@@ -10,6 +10,11 @@ from gearsym.numeric.maps.orbits import find_periodic_orbit
 from gearsym.params import GearParams
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `pd_run` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("numeric/test_continuation")
+
+
 @pytest.fixture(scope="module")
 def pd_run():
     return continue_orbit(GearParams(), "f_av", 0.1, 0.07)

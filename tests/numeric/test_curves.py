@@ -19,6 +19,11 @@ from gearsym.params import GearParams
 XI, FE = 0.024, 0.25
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixtures `pd_curve` and `fold_curve` are computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("numeric/test_curves")
+
+
 @pytest.fixture(scope="module")
 def pd_curve():
     return continue_curve(GearParams(), "pd", "omega", 0.61, 0.64, "f_av", (0.1, 0.07), step=0.005)

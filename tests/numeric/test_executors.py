@@ -36,6 +36,11 @@ def _assert_same(a, b):
         assert np.array_equal(getattr(m1, k), getattr(m2, k)), k
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `serial_runs` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("numeric/test_executors")
+
+
 @pytest.fixture(scope="module")
 def serial_runs():
     return _runs(SerialExecutor())

@@ -17,6 +17,11 @@ def _q_symbolic(p: GearParams, t: float) -> float:
     return float(expr.subs(vals).subs(M.t, t))
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `no_impact_grazing` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("numeric/test_grazing_orbits")
+
+
 @pytest.fixture(scope="module")
 def no_impact_grazing():
     return solve_grazing(GearParams(), "f_av", (0.2, 0.125), guess=(1.5, 0.0), which=1, extremum="min")

@@ -13,6 +13,11 @@ BASE = GearParams()
 VALS = np.linspace(0.05, 0.1, 12)
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `lyap_sweep` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("numeric/test_sweep")
+
+
 @pytest.fixture(scope="module")
 def lyap_sweep():
     return bifurcation_sweep(BASE, "f_av", VALS, transient=200, record=60, lyapunov=True,

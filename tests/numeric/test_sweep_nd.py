@@ -59,6 +59,11 @@ LIOUVILLE = -(0.2 / 2 + 0.2 / 2 + 0.048 * (1 / 1 + 1 / 2 + 1 / 2))
 CLASSES = {"no-impact", "single-sided", "double-sided", "no-contact", "back-side"}
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `sweep` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("numeric/test_sweep_nd")
+
+
 @pytest.fixture(scope="module")
 def model():
     return model_from_table(tomllib.loads(BEARING)["model"])

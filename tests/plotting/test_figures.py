@@ -91,6 +91,11 @@ def _all_text(fig) -> str:
     return "\n".join(parts)
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixtures `general_orbit` and `general_response` are computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("plotting/test_figures")
+
+
 # -- trajectories and orbits ---------------------------------------------------------------------
 
 @pytest.fixture(scope="module")

@@ -62,6 +62,11 @@ def _dispatch_targets() -> list[str]:
     return list(m.__cpu_dispatch__)
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `reference` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("report/test_pinning")
+
+
 @pytest.fixture(scope="module")
 def reference():
     return _run({})

@@ -19,6 +19,11 @@ FIGS = ("fig07_grazing", "fig08_grazing", "fig09_grazing", "fig10_phase", "fig11
         "stability_paper", "stability_bearing")
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `run` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("report/test_reproduce")
+
+
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("rep")
