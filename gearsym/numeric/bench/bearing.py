@@ -30,13 +30,16 @@ BEARING_FAV = (0.05, 0.25)
 def bearing_model():
     """The bearing-clearance model (:data:`BEARING_MODEL_FILE`, else the fallback), or None.
 
+    Read through the model store (as the CLI's ``--config`` is): a fresh process, and each
+    process-pool worker it is sent to, restores it with no SymPy.
+
     >>> m = bearing_model()
     >>> m is None or m.structure.n == 3
     True
     """
     import tomllib
 
-    from ...model.toml import model_from_table
+    from ...store import model_from_table
 
     for path in (BEARING_MODEL_FILE, BEARING_MODEL_FALLBACK):
         if path is not None and Path(path).is_file():

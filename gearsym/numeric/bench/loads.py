@@ -19,11 +19,12 @@ GENERAL_MODEL_FILE = "gear_3harmonic.toml"
 
 
 def general_model():
-    """The bench's general model, read from the shipped example file."""
+    """The bench's general model, read from the shipped example file (through the model store,
+    as the CLI's ``--config`` is: a fresh process restores it with no SymPy)."""
     import tomllib
     from pathlib import Path
 
-    from ...model.toml import model_from_table
+    from ...store import model_from_table
 
     path = Path(__file__).resolve().parents[2] / "examples" / GENERAL_MODEL_FILE
     return model_from_table(tomllib.loads(path.read_text())["model"], where=GENERAL_MODEL_FILE)
