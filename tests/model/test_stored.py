@@ -22,6 +22,23 @@ from gearsym.store import parts
 PAPER = {"builder": "gear", "args": {}}
 
 
+@pytest.fixture(autouse=True)
+def _process_caches_put_back():
+    """The tests empty this process's memos (the store's, the compiled models', the propagator
+    tables') to act as a fresh process would; each memo is put back as it was afterwards, so the
+    tests after these do not derive again with SymPy what the process had compiled already, nor
+    depend on whether they run after or before this module (on one pytest-xdist worker or
+    another)."""
+    from gearsym import codegen
+    from gearsym.numeric.engine import propagator
+
+    saved = [(d, dict(d)) for d in (stored._MEMO, codegen._CACHE, propagator._TABLES)]
+    yield
+    for d, items in saved:
+        d.clear()
+        d.update(items)
+
+
 def _cli(argv: list[str], cache: Path, check_sympy: bool = False) -> subprocess.CompletedProcess:
     """``gearsym ARGV`` in a fresh interpreter with GEARSYM_CACHE_DIR=cache; with ``check_sympy``
     the last stdout line says whether SymPy was imported."""
