@@ -8,7 +8,6 @@ contract (one line, exit 2, nothing written).
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -16,7 +15,7 @@ import pytest
 
 import gearsym
 from gearsym.errors import InputError
-from gearsym.numeric.bench.against import NOISE_FLOOR, compare_against, resolve_reference, summarise
+from gearsym.numeric.bench.against import NOISE_FLOOR, TOLERANCE, compare_against, resolve_reference, summarise
 from test_contract import run_cli
 
 SOURCE = Path(gearsym.__file__).resolve().parents[1]
@@ -71,18 +70,65 @@ def test_git_revision_is_extracted_into_the_work_directory(tmp_path):
         resolve_reference("no-such-revision-xyz", tmp_path)
 
 
-def test_comparison_runs_the_reference_tree_not_the_installed_one(tmp_path):
-    tree = tmp_path / "ref"
-    shutil.copytree(SOURCE / "gearsym", tree / "gearsym",
-                    ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+#: What the stand-in reference tree's ``gearsym bench --json`` prints: fixed seconds no run of
+#: this tree gives, so that a row's reference seconds show which gearsym ran; one row only it has.
+STAND_IN_SECONDS = {"baseline": 3.0, "bifurcation-100-serial": 0.25, "map2d-20x20": 2.0,
+                    "only-in-the-reference": 1.0}
+#: The options compare_against must give the reference (--quick, --no-dask; --rows paper and
+#: --no-peers because the reference's help lists them).
+STAND_IN_OPTIONS = ["bench", "--json", "--workers", "2", "--quick", "--no-dask", "--rows", "paper",
+                    "--no-peers"]
+_STAND_IN_MAIN = """
+def main(argv):
+    if argv == ["bench", "--help"]:
+        sys.stdout.write(HELP)
+        return 0
+    if argv != OPTIONS:
+        sys.stderr.write(f"stand-in reference: unexpected options {argv}\\n")
+        return 2
+    sys.stdout.write(json.dumps({"workloads": [{"name": n, "seconds": s} for n, s in SECONDS.items()]}))
+    return 0
+"""
+
+
+def _stand_in_tree(root: Path, help_text: str) -> Path:
+    """A gearsym source tree that is not this one: its ``gearsym bench --help`` prints
+    ``help_text``, its ``gearsym bench`` with :data:`STAND_IN_OPTIONS` prints
+    :data:`STAND_IN_SECONDS` as the bench's JSON, any other options exit 2."""
+    pkg = root / "gearsym"
+    (pkg / "cli").mkdir(parents=True)
+    (pkg / "__init__.py").write_text('__version__ = "stand-in"\n')
+    (pkg / "cli" / "__init__.py").write_text(
+        f"import json, sys\nHELP = {help_text!r}\nOPTIONS = {STAND_IN_OPTIONS!r}\n"
+        f"SECONDS = {STAND_IN_SECONDS!r}\n" + _STAND_IN_MAIN)
+    return root
+
+
+def test_comparison_runs_the_reference_tree_not_the_installed_one(tmp_path, capsys):
+    """The reference is a stand-in source tree whose gearsym prints known seconds (this tree's
+    own ``bench --help`` text, so compare_against picks the options from it): its rows' reference
+    seconds are the stand-in's, so its code ran and not the installed gearsym's, and this tree's
+    side is the real ``gearsym bench --quick --rows paper``.  (A copy of this tree as the
+    reference measured nothing more and recompiled every numba kernel for its new path: ~40 s of
+    the suite's 2 cores.)"""
+    code, help_text, _ = run_cli(["bench", "--help"], capsys)
+    assert code == 0 and "--rows" in help_text and "--no-peers" in help_text
+    tree = _stand_in_tree(tmp_path / "ref", help_text)
     c = compare_against(str(tree), rounds=1, quick=True, dask=False)
-    names = [r["name"] for r in c.rows]
-    assert {"baseline", "bifurcation-100-serial", "map2d-20x20"} <= set(names)
-    for r in c.rows:
-        assert len(r["reference"]) == len(r["current"]) == 1
-        assert r["ratio"] == pytest.approx(r["current_min"] / r["reference_min"], rel=1e-15)
+    by = {r["name"]: r for r in c.rows}
+    assert set(by) == {"baseline", "bifurcation-100-serial", "map2d-20x20"}  # the rows both measured
+    assert c.only_reference == ["only-in-the-reference"]
+    assert "bifurcation-100" in c.only_current and "map2d-20x20" not in c.only_current
+    for name, r in by.items():
+        assert r["reference"] == [STAND_IN_SECONDS[name]] == [r["reference_min"]]  # the stand-in ran
+        assert len(r["current"]) == 1 and r["current_min"] == r["current"][0] > 0
+        assert r["ratio"] == pytest.approx(r["current_min"] / STAND_IN_SECONDS[name], rel=1e-15)
         assert (r["met"] is None) == (r["target"] is None)
-    # _run checked that the reference interpreter imported gearsym from the copy
+        if r["target"] is not None:
+            assert r["met"] == (r["ratio"] <= r["target"])
+    assert by["baseline"]["target"] is None  # the SciPy control row: no verdict
+    assert by["bifurcation-100-serial"]["target"] == by["map2d-20x20"]["target"] == TOLERANCE
+    # _run also checked that the reference interpreter imported gearsym from the stand-in
     assert c.label == f"source tree {tree.resolve()}"
     # a tree whose gearsym cannot run is a one-line error naming that tree
     (tree / "gearsym" / "cli" / "__init__.py").write_text("raise ImportError('broken tree')\n")
