@@ -212,8 +212,12 @@ def test_dask_worker_killed_mid_sweep(tmp_path):
     ref = bifurcation_sweep(GearParams(), "f_av", vals, **kw)
     ck = tmp_path / "ck"
     box: dict = {}
+    # the scheduler's HTTP server on a free loopback port: with dashboard_address=None it
+    # takes 8787, and a second cluster at the same time (another pytest-xdist worker's)
+    # finds it in use and warns, an error here
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address="127.0.0.1:0",
+                      scheduler_kwargs={"dashboard": False}) as cluster, Client(cluster) as client:
         pids = client.run(os.getpid)
 
         def sweep():

@@ -72,8 +72,12 @@ def test_process_pool_matches_serial(serial_runs):
 def test_dask_local_cluster_matches_serial(serial_runs):
     from distributed import Client, LocalCluster
 
+    # the scheduler's HTTP server on a free loopback port: with dashboard_address=None it
+    # takes 8787, and a second cluster at the same time (another pytest-xdist worker's)
+    # finds it in use and warns, an error here
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster:
+                      dashboard_address="127.0.0.1:0",
+                      scheduler_kwargs={"dashboard": False}) as cluster:
         with Client(cluster) as client:
             _assert_same(serial_runs, _runs(client.get_executor()))
 
