@@ -49,6 +49,11 @@ ENV = dict(os.environ, PYTHONWARNINGS="error")
 LEDGER: list[dict] = []
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `reference` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("fault/test_fault_injection")
+
+
 @pytest.fixture(scope="module")
 def reference():
     """The uninterrupted run (in process), the truth of every case."""
@@ -207,8 +212,12 @@ def test_dask_worker_killed_mid_sweep(tmp_path):
     ref = bifurcation_sweep(GearParams(), "f_av", vals, **kw)
     ck = tmp_path / "ck"
     box: dict = {}
+    # the scheduler's HTTP server on a free loopback port: with dashboard_address=None it
+    # takes 8787, and a second cluster at the same time (another pytest-xdist worker's)
+    # finds it in use and warns, an error here
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address="127.0.0.1:0",
+                      scheduler_kwargs={"dashboard": False}) as cluster, Client(cluster) as client:
         pids = client.run(os.getpid)
 
         def sweep():

@@ -36,6 +36,11 @@ def _assert_same(a, b):
         assert np.array_equal(getattr(m1, k), getattr(m2, k)), k
 
 
+# all of this module's tests run on one pytest-xdist worker (--dist loadgroup), so that
+# the module-scoped fixture `serial_runs` is computed once, not once per worker
+pytestmark = pytest.mark.xdist_group("numeric/test_executors")
+
+
 @pytest.fixture(scope="module")
 def serial_runs():
     return _runs(SerialExecutor())
@@ -67,8 +72,12 @@ def test_process_pool_matches_serial(serial_runs):
 def test_dask_local_cluster_matches_serial(serial_runs):
     from distributed import Client, LocalCluster
 
+    # the scheduler's HTTP server on a free loopback port: with dashboard_address=None it
+    # takes 8787, and a second cluster at the same time (another pytest-xdist worker's)
+    # finds it in use and warns, an error here
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster:
+                      dashboard_address="127.0.0.1:0",
+                      scheduler_kwargs={"dashboard": False}) as cluster:
         with Client(cluster) as client:
             _assert_same(serial_runs, _runs(client.get_executor()))
 
