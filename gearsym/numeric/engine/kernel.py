@@ -174,14 +174,8 @@ def _gtaylor(c, K, s, d, target):
             p1 = p1 * s + p0
             p0 = p0 * s + c[k]
         return p0 - target, p1, p2, p3
-    if d == 1:
-        for k in range(K - 1, -1, -1):
-            p4 = p4 * s + p3
-            p3 = p3 * s + p2
-            p2 = p2 * s + p1
-            p1 = p1 * s + p0
-            p0 = p0 * s + c[k]
-        return p1, 2.0 * p2, 3.0 * p3, 4.0 * p4
+    # d = 1, 2: the chains to p5 (for d = 1 the last one is not needed; its cost is one
+    # independent multiply-add per order beside the others)
     for k in range(K - 1, -1, -1):
         p5 = p5 * s + p4
         p4 = p4 * s + p3
@@ -189,6 +183,8 @@ def _gtaylor(c, K, s, d, target):
         p2 = p2 * s + p1
         p1 = p1 * s + p0
         p0 = p0 * s + c[k]
+    if d == 1:
+        return p1, 2.0 * p2, 3.0 * p3, 4.0 * p4
     return p2, 3.0 * p3, 6.0 * p4, 10.0 * p5
 
 
