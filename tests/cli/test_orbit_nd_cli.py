@@ -16,7 +16,7 @@ import pytest
 from test_contract import run_cli
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "numeric"))
-from test_orbits_nd import BEARING, TRACE, _bearing, _match, _scipy_fd_monodromy  # noqa: E402
+from test_orbits_nd import BEARING, NEAR_P1, TRACE, _bearing, _match, _scipy_fd_monodromy  # noqa: E402
 
 
 @pytest.fixture
@@ -60,7 +60,8 @@ def test_continue_reports_the_neimark_sacker_point_of_the_bearing_model(config, 
     """Below the defaults in f_av a complex pair of the period-1 orbit leaves the unit circle;
     at the located point the SciPy finite-difference monodromy has a pair of modulus 1."""
     code, out, err = run_cli(["continue", "--config", config, "--param", "f_av", "--from", "0.1",
-                              "--to", "0.097", "--step", "1e-3", "--json"], capsys)
+                              "--to", "0.097", "--step", "1e-3", "--guess", *map(str, NEAR_P1), "--json"],
+                             capsys)
     assert code == 0, err
     d = json.loads(out)
     ns = [e for e in d["events"] if e["type"] == "neimark-sacker"]

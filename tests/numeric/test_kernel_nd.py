@@ -160,12 +160,19 @@ def test_lyapunov_sums_equal_the_liouville_rate():
 
 
 def test_two_elements_crossing_in_one_step_are_both_found():
-    """Symmetric bearings: u_p = -u_g by symmetry, so both clearances open at the same instant."""
+    """Symmetric bearings: u_p = -u_g by symmetry, so both clearances open at the same instant.
+
+    The two crossing times come from two root searches on two polynomials that are equal by the
+    symmetry up to rounding, so they agree to rounding (a few ulps of t ~ 10), not bit for bit;
+    between two distinct crossings of one trajectory lie at least the ~1e-2 of a sub-step."""
     m = model_from_table(tomllib.loads(BEARING.replace("WHEN", "always")
                                        .replace("gap = [0.5, 0.4]", "gap = 0.5"))["model"])
     res = run_batch(m, np.zeros(6), n_transient=0, n_record=3, cross_capacity=100)
     cr = res.rows(0)
-    pairs = [(a, b) for a, b in zip(cr[:-1], cr[1:]) if a[COL_T] == b[COL_T]]
+    ulp = np.spacing(cr[:, COL_T].max())
+    pairs = [(a, b) for a, b in zip(cr[:-1], cr[1:]) if abs(a[COL_T] - b[COL_T]) <= 64 * ulp]
+    gaps = np.diff(cr[:, COL_T])
+    assert np.all((gaps <= 64 * ulp) | (gaps > 1e-3))  # simultaneous, or clearly apart
     assert pairs, "expected simultaneous crossings of the two bearings"
     for a, b in pairs:
         assert {int(a[COL_ELEMENT]), int(b[COL_ELEMENT])} == {1, 2}

@@ -95,10 +95,19 @@ def _match(a, b) -> float:
                np.abs(a[:, None] - b[None, :]).min(axis=0).max())
 
 
+#: A state near a stable period-1 orbit at the defaults (f_av = 0.1), two decimals of its fixed
+#: point.  The model has two such orbits, mirror images with u_p and u_g exchanged (the same
+#: multipliers; this one grazes bearing_g up in f_av, the other bearing_p).  From rest the motion
+#: reaches one of them only after a chaotic transient (hundreds to thousands of periods, which
+#: one and when set by rounding: a change of the root search at 1e-16 moves it), so the tests
+#: that need this orbit start next to it instead of from rest.
+NEAR_P1 = (1.72, -0.16, 0.43, 0.05, -0.01, 0.03)
+
+
 def test_stable_period_one_orbit_multipliers_match_scipy_finite_differences():
-    """At the defaults (f_av = 0.1) the attractor reached from rest is a period-1 orbit."""
+    """At the defaults (f_av = 0.1) a stable period-1 orbit with bearing impacts."""
     m = _bearing()
-    orb = find_periodic_orbit(m)  # default guess: the attractor from rest
+    orb = find_periodic_orbit(m, 1, guess=NEAR_P1)
     assert orb.converged and orb.residual <= 1e-11 and orb.minimal_period == 1
     assert orb.fixed_point.shape == (6,) and orb.multipliers.shape == (6,)
     assert orb.stable
@@ -165,7 +174,7 @@ def test_continuation_locates_the_grazing_of_a_bearing():
     """From the defaults up in f_av the period-1 orbit's crossings of the gear bearing change:
     a grazing of bearing_g, located where the merging crossings have zero velocity."""
     m = _bearing()
-    r = continue_orbit(m, "f_av", 0.1, 0.1052, step=2e-3)
+    r = continue_orbit(m, "f_av", 0.1, 0.1052, guess=NEAR_P1, step=2e-3)
     g = [e for e in r.events if e.type == "grazing"]
     assert len(g) == 1 and g[0].detail["elements"] == ["bearing_g"]
     assert 0.1 < g[0].value < 0.1052

@@ -69,24 +69,33 @@ def _bearing():
 
 
 def test_simulate_does_not_report_the_spiral_of_an_unreached_focus_as_a_period():
+    """The bearing example's stable period-1 orbit is a focus whose complex pair turns by about
+    a third of a turn per period: points spiralling onto it repeat every 3 periods to within the
+    detector's tolerance long before they settle.  They start 3e-6 from the fixed point along the
+    leading eigenvector (from rest the orbit is reached only after a chaotic transient whose
+    length rounding decides)."""
     from gearsym import defaults as D
     from gearsym.numeric.engine.flow import simulate
     from gearsym.numeric.engine.periods import detect_period, settling
     from gearsym.numeric.maps.orbits import find_periodic_orbit
+    from test_orbits_nd import NEAR_P1
 
     m = _bearing()
-    tr = simulate(m)
-    assert detect_period(tr.poincare) == 3  # the shared detector still reads the spiral as 3
+    # the truth: a stable period-1 orbit whose leading multiplier is the points' contraction
+    orb = find_periodic_orbit(m, 1, guess=NEAR_P1)
+    w, V = np.linalg.eig(orb.monodromy)
+    lead = float(np.max(np.abs(w)))
+    assert orb.converged and orb.stable and 0.94 < lead < 0.96
+    v = V[:, np.argmax(np.abs(w))].real
+    x0 = orb.fixed_point + 3e-6 * v / np.linalg.norm(v)
+    tr = simulate(m, x0, transient=0)
+    assert detect_period(tr.poincare) == 3  # the shared detector reads the spiral as 3
     assert tr.status == "not-settled" and tr.period == 0
     assert "--transient" in tr.message and "gearsym orbit" in tr.message
     assert tr.to_dict()["status"] == "not-settled" and tr.to_dict()["period"] == 0
-    # the truth: a stable period-1 orbit whose leading multiplier is the points' contraction
-    orb = find_periodic_orbit(m, 1)
-    lead = float(np.max(np.abs(orb.multipliers)))
-    assert orb.converged and orb.stable and 0.94 < lead < 0.96
     assert settling(tr.poincare, 3)["rho"] == pytest.approx(lead, abs=0.01)
     # long enough, the points settle onto it: period 1
-    late = simulate(m, transient=1000, periods=D.SIMULATE_PERIODS)
+    late = simulate(m, x0, transient=1000, periods=D.SIMULATE_PERIODS)
     assert late.status == "ok" and late.period == 1
     assert np.max(np.abs(late.poincare[-1] - orb.fixed_point)) < 1e-6
 
