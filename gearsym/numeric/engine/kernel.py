@@ -561,13 +561,13 @@ def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h,
 
 
 @njit(cache=True)
-def _find_crossing_poly(uc, K, s_start, h, lo, hi, cnt):
-    """:func:`_find_crossing` with the end values taken from the polynomial itself and Newton's
-    root search (the n-D kernel's)."""
+def _find_crossing_poly(uc, K, s_start, h, lo, hi, cnt, halley):
+    """:func:`_find_crossing` with the end values taken from the polynomial itself (the n-D
+    kernel's)."""
     return _find_crossing(
         uc, K, s_start, h, lo, hi, cnt,
         _horner(uc, K, s_start), _horner_d(uc, K, s_start, 1), _horner_d(uc, K, s_start, 2),
-        _horner(uc, K, h), _horner_d(uc, K, h, 1), _horner_d(uc, K, h, 2), False,
+        _horner(uc, K, h), _horner_d(uc, K, h, 1), _horner_d(uc, K, h, 2), halley,
     )
 
 

@@ -178,24 +178,31 @@ def end_values(phi_t, h):
 
 @njit(cache=True)
 def _mat_at(phi_t, r, j, K, s, out):
-    """out = Phi_{r,j}(s) by Horner on the matrix Taylor coefficients."""
+    """out = Phi_{r,j}(s) by Horner on the matrix Taylor coefficients.
+
+    The d^2 Horner chains run side by side (the order loop outside, the entries inside, over the
+    contiguous block ``phi_t[r, j, k]``): each entry sees the same operations in the same order
+    as a chain of its own, so the bits are those of entry-by-entry Horner, but the chains no
+    longer wait on each other's multiply-add latency."""
     d = out.shape[0]
     for a in range(d):
         for b in range(d):
-            p = phi_t[r, j, K, a, b]
-            for k in range(K - 1, -1, -1):
-                p = p * s + phi_t[r, j, k, a, b]
-            out[a, b] = p
+            out[a, b] = phi_t[r, j, K, a, b]
+    for k in range(K - 1, -1, -1):
+        for a in range(d):
+            for b in range(d):
+                out[a, b] = out[a, b] * s + phi_t[r, j, k, a, b]
 
 
 @njit(cache=True)
 def _vec_at(ct, r, j, K, s, out):
+    """out = c_{r,j}(s), its d Horner chains side by side as in :func:`_mat_at`."""
     d = out.shape[0]
     for a in range(d):
-        p = ct[r, j, K, a]
-        for k in range(K - 1, -1, -1):
-            p = p * s + ct[r, j, k, a]
-        out[a] = p
+        out[a] = ct[r, j, K, a]
+    for k in range(K - 1, -1, -1):
+        for a in range(d):
+            out[a] = out[a] * s + ct[r, j, k, a]
 
 
 @njit(cache=True)
@@ -544,7 +551,7 @@ def integrate_one_nd(
                         dext[e, 0] = min(dext[e, 0], ue, de)
                         dext[e, 1] = max(dext[e, 1], ue, de)
                     continue
-                sc, bval, dirn, pmin, pmax = _find_crossing_poly(dc, K, s_start, h, elo, ehi, cnt)
+                sc, bval, dirn, pmin, pmax = _find_crossing_poly(dc, K, s_start, h, elo, ehi, cnt, False)
                 if cnt is not None and sc < 0.0:
                     cnt[CNT_NONE] += 1
                 if recording:
