@@ -100,6 +100,30 @@ def test_simulate_does_not_report_the_spiral_of_an_unreached_focus_as_a_period()
     assert np.max(np.abs(late.poincare[-1] - orb.fixed_point)) < 1e-6
 
 
+def test_points_still_contracting_without_a_period_are_not_settled_not_aperiodic():
+    """1e-4 from the bearing example's focus the points do not repeat within the detector's
+    tolerance in 50 periods, yet they converge: not "aperiodic" with status ok, but not-settled,
+    with the contraction rate of the orbit's leading multiplier; a chaotic paper load (positive
+    largest Lyapunov exponent) stays aperiodic and ok."""
+    from gearsym.numeric.engine.flow import simulate
+    from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
+    from gearsym.numeric.maps.orbits import find_periodic_orbit
+    from test_orbits_nd import NEAR_P1
+
+    m = _bearing()
+    orb = find_periodic_orbit(m, 1, guess=NEAR_P1)
+    w, V = np.linalg.eig(orb.monodromy)
+    v = V[:, np.argmax(np.abs(w))].real
+    tr = simulate(m, orb.fixed_point + 1e-4 * v / np.linalg.norm(v), transient=0)
+    assert (tr.status, tr.period, tr.mapping) == ("not-settled", 0, "")
+    rho = float(tr.message.split("shrink by ")[1].split()[0])
+    assert abs(rho - np.max(np.abs(w))) < 0.01
+    assert tr.to_dict()["status"] == "not-settled" and "--transient" in tr.message
+    chaos = simulate(PAPER.with_(f_av=0.05))
+    assert (chaos.status, chaos.period, chaos.mapping) == ("ok", 0, "aperiodic")
+    assert lyapunov_spectrum(PAPER.with_(f_av=0.05), periods=2000).exponents[0] > 0.01
+
+
 def test_a_settled_paper_orbit_keeps_its_period():
     from gearsym.numeric.engine.flow import simulate
 

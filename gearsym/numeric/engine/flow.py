@@ -33,7 +33,7 @@ from ...model.spec import Model
 from ...params import GearParams
 from ...status import Status
 from ...cache import announce_numba
-from .periods import detect_period, settling
+from .periods import contracting, detect_period, settling
 from .propagator import PropagatorTables, build_tables
 from . import kernel as _k
 
@@ -768,9 +768,22 @@ class Trajectory:
 def _settled_period(poincare: np.ndarray, p_det: int, st: Status) -> tuple[int, str, str]:
     """(period, status, note) of a run's Poincaré points: the detected period only when the points
     also stay there (:func:`gearsym.numeric.engine.periods.settling`), else 0 with status
-    ``not-settled`` and a hint.  The sweeps keep the bare detector."""
-    if not p_det or not st.is_ok:
+    ``not-settled`` and a hint; points with no period that are still contracting
+    (:func:`gearsym.numeric.engine.periods.contracting`) are ``not-settled`` too, not aperiodic.
+    The sweeps keep the bare detector."""
+    if not st.is_ok:
         return p_det, st.label, ""
+    if not p_det:
+        c = contracting(poincare)
+        if not c["contracting"]:
+            return 0, st.label, ""
+        note = (f"the Poincaré points do not repeat, but their {c['lag']}-period steps still shrink "
+                f"by {c['rho']:.3f} per period (the largest of the run's second half is "
+                f"{c['ratio']:.2f} of the first half's, the last {c['distance']:.1e}): the motion is "
+                "still converging onto an attractor it has not reached, so it is neither given a "
+                "period nor called aperiodic; give a longer --transient, or find the orbit with "
+                "'gearsym orbit'")
+        return 0, Status.NOT_SETTLED.label, note
     s = settling(poincare, p_det)
     if s["settled"]:
         return p_det, st.label, ""
@@ -855,6 +868,8 @@ def simulate(
     else:
         mapping = "aperiodic" if n_ok and st.is_ok else ""
     p_det, status, note = _settled_period(poincare, p_det, st)
+    if not p_det and status == Status.NOT_SETTLED.label:
+        mapping = ""
     motion, per_element = motion_of(model, int(res.branches[0]))
     samples = np.zeros((0, 1 + d))
     if samples_per_period:

@@ -72,6 +72,52 @@ SETTLED_FLOOR = 5e-5 * PERIOD_TOL
 SETTLED_FRACTION = 0.05
 
 
+#: Points that do not repeat are still *contracting* when, for some lag p, their largest p-step
+#: over the second half of the run is at most this fraction of the largest over the first half.
+CONTRACTING_RATIO = 0.5
+#: ... and the p-steps of the second half fall at a fitted rate below this per period.
+CONTRACTING_RHO = 0.99
+
+
+def contracting(points: np.ndarray, max_period: int = MAX_PERIOD) -> dict:
+    """Whether points that :func:`detect_period` finds no period in are still converging onto
+    something not yet reached (a stable orbit, a focus spiralled into only part way) rather than
+    wandering on an attractor: for the smallest lag p <= ``max_period`` (and <= a quarter of the
+    points), the p-steps ``d_k = |x_{k+p} - x_k|`` of the second half are at most
+    :data:`CONTRACTING_RATIO` of the first half's and shrink at a fitted rate ``rho`` below
+    :data:`CONTRACTING_RHO` per period.  On a chaotic or quasi-periodic attractor the two halves'
+    largest steps are alike for every lag.
+
+    Returns ``{"contracting", "lag", "rho", "ratio", "distance"}`` (``distance`` the last p-step).
+
+    >>> mu = 0.95 * np.exp(2j * np.pi / 7.3)            # a focus turning 1/7.3 per period
+    >>> z = 1e-3 * mu ** np.arange(50)
+    >>> c = contracting(np.c_[z.real, z.imag]); c["contracting"], c["lag"], round(c["rho"], 2)
+    (True, 1, 0.95)
+    >>> contracting(np.random.default_rng(0).random((50, 2)))["contracting"]
+    False
+    """
+    pts = np.asarray(points, dtype=float)
+    no = {"contracting": False, "lag": 0, "rho": float("nan"), "ratio": float("nan"), "distance": float("nan")}
+    if pts.ndim != 2 or not np.all(np.isfinite(pts)):
+        return no
+    for p in range(1, min(int(max_period), len(pts) // 4) + 1):
+        d = np.max(np.abs(pts[p:] - pts[:-p]), axis=1)
+        half = len(d) // 2
+        first, second = float(d[:half].max()), float(d[half:].max())
+        if not (first > 0.0 and second <= CONTRACTING_RATIO * first):
+            continue
+        tail = d[half:]
+        pos = tail > 0
+        if pos.sum() < 2:
+            continue
+        rho = float(np.exp(np.polyfit(np.arange(tail.size)[pos], np.log(tail[pos]), 1)[0]))
+        if rho < CONTRACTING_RHO:
+            return {"contracting": True, "lag": p, "rho": rho, "ratio": second / first,
+                    "distance": float(d[-1])}
+    return no
+
+
 def settling(points: np.ndarray, period: int, tol: float = PERIOD_TOL) -> dict:
     """Whether points that repeat with ``period`` (:func:`detect_period`) stay there.
 
