@@ -38,7 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also time the paper-model rows of another gearsym -- a git revision "
                         "(e.g. the commit of a stored reports/benchmarks.md) or a source tree -- "
                         "and this tree's, in fresh interpreters, alternating, each row's minimum "
-                        "over --rounds rounds, and report the ratios (target 1.15x)")
+                        "over --rounds rounds, and report the ratios (target 1.10x, the issues' constraint)")
     p.add_argument("--rounds", type=positive_int, default=D.BENCH_AGAINST_ROUNDS,
                    help=f"rounds of the --against comparison (default {D.BENCH_AGAINST_ROUNDS})")
     p.add_argument("--progress", action="store_true", help="one line per step on stderr")

@@ -2,7 +2,7 @@
 
 A stored ``reports/benchmarks.md`` holds the seconds of one run on one day; on a shared or
 virtual machine the same code can take 1.5x as long on another day (other jobs, another host).
-A speed target such as "within 1.15x of the report" therefore means: within 1.15x of the code
+A speed target such as "within 1.10x of the report" therefore means: within 1.10x of the code
 that produced the report, measured on this machine at the same time.  :func:`compare_against`
 does that: it runs the reference tree's own ``gearsym bench --json`` and this tree's, each in a
 fresh interpreter, alternating reference and current for ``rounds`` rounds (so a slow spell of
@@ -32,7 +32,7 @@ from ... import defaults as D
 from ...errors import InputError
 
 #: Default speed target: this tree's minimum over the reference's minimum, per workload.
-TOLERANCE = 1.15
+TOLERANCE = 1.10
 #: Rows the target does not apply to: the SciPy baseline (not gearsym's engine; its ratio shows
 #: how much the machine drifted between the runs) and derived rows.
 CONTROL_ROWS = ("baseline",)

@@ -208,6 +208,8 @@ def bearing_kernel_row(model, vals, n_tr, n_rec, M, chunks: int = 8, progress: b
     mix = measure_mixes(batches)
     periods = len(vals) * (n_tr + n_rec)
     q = phase_profile(mix, list(range(chunks)), periods)
+    q["micro_ns"] = micro_unit_costs_nd(model)
+    q["elements"] = len(model.structure.element_names)
     per = q["measured_ns_per_period"] * 1e-9
     q.update(per_period=per, substeps=M)
     return Workload(
@@ -241,6 +243,77 @@ def micro_unit_costs(base, n: int = 200_000) -> dict:
         f(*args[name])  # compile, warm
         out[name] = min(_timed(lambda: f(*args[name])) for _ in range(3)) / n * 1e9
     return out
+
+
+def micro_unit_costs_nd(model, n: int = 20_000) -> dict:
+    """:func:`micro_unit_costs` for the n-D kernel on ``model``'s tables (d = 2n): ``poly_builds``
+    one element's deflection polynomial :func:`kernel_nd._delta_poly` (the kernel builds one per
+    element it cannot prove inside), ``bound_tests`` :func:`kernel._range_inside` (the same
+    helper as the one-coordinate kernel's) and ``newton_iterations`` one :func:`kernel._gtaylor`
+    pass (the n-D kernel's Newton iteration evaluates g and g' by Horner instead: the same
+    dependent chain of K multiply-adds), ``restarts`` what a located crossing's restart evaluates: the crossing state
+    (Phi(s*) and c(s*) of the old region, :func:`kernel_nd._mat_at`, :func:`kernel_nd._vec_at`),
+    the same of the new region and the d x d solve for the new virtual state
+    (:func:`kernel_nd._solve`)."""
+    from ..engine.propagator import build_tables
+
+    tab = build_tables(model)
+    loops = _micro_loops_nd()
+    R, M, K1, d = tab.phi_t.shape[0], tab.phi_t.shape[1], tab.phi_t.shape[2], tab.phi_t.shape[3]
+    K = K1 - 1
+    E = len(model.structure.element_names)
+    Lp, Lc = np.zeros((R, M, K1, E, d)), np.zeros((R, M, K1, E))
+    Lp[:, :, :, :, :] = tab.phi_t[:, :, :, :1, :]  # any numbers of the tables' size
+    ct = np.ascontiguousarray(tab.phi_t[:, :, :, :, 0])
+    dc = np.empty(K1)
+    for k in range(K1):
+        dc[k] = (-0.3) ** k / (k + 1)
+    args = {"poly_builds": (Lp, Lc, K, n, dc),
+            "bound_tests": (dc, K, tab.h, n),
+            "newton_iterations": (dc, K, tab.h, n),
+            "restarts": (tab.phi_t, ct, K, tab.h, n, np.empty((d, d)), np.empty(d),
+                         np.empty((d, 1)), np.empty((d, d)))}
+    out = {}
+    for name, f in loops.items():
+        f(*args[name])  # compile, warm
+        out[name] = min(_timed(lambda: f(*args[name])) for _ in range(3)) / n * 1e9
+    return out
+
+
+def _micro_loops_nd() -> dict:
+    from numba import njit
+
+    from ..engine.kernel_nd import _delta_poly, _mat_at, _solve, _vec_at
+
+    shared = _micro_loops()  # the bound test and the root iteration are the same helpers
+
+    @njit
+    def poly(Lp, Lc, K, n, dc):
+        M = Lp.shape[1]
+        y = np.full(Lp.shape[4], 0.1)
+        for i in range(n):
+            _delta_poly(Lp, Lc, 1, i % M, K, y, 0, dc)
+            y[0] = 0.1 + dc[K] * 1e-300
+        return y[0]
+
+    @njit
+    def restart(phi_t, ct, K, h, n, P, cv, rhs, work):
+        M, d = phi_t.shape[1], P.shape[0]
+        u = 1.0
+        for i in range(n):
+            s = 0.5 * h + u * 1e-300
+            _mat_at(phi_t, 1, i % M, K, s, P)
+            _vec_at(ct, 1, i % M, K, s, cv)
+            _mat_at(phi_t, 2, i % M, K, s, P)
+            _vec_at(ct, 2, i % M, K, s, cv)
+            for a in range(d):
+                rhs[a, 0] = cv[a] + P[a, 0]
+            _solve(P, rhs, work)
+            u = rhs[0, 0]
+        return u
+
+    return {"poly_builds": poly, "bound_tests": shared["bound_tests"],
+            "newton_iterations": shared["newton_iterations"], "restarts": restart}
 
 
 def _micro_loops() -> dict:

@@ -98,6 +98,12 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
         lines.append("Every target was met in this run.")
     else:
         lines.append("Missed in this run: " + ", ".join(f"`{w.name}`" for w in missed) + ".")
+    from .targets import target_lines
+
+    kernel_targets = target_lines({w.name: w for w in report.workloads})
+    if kernel_targets:
+        lines += ["", "The kernels' targets (what bounds a missed one: the counters and the phases "
+                  "timed alone, method in `gearsym.numeric.bench.targets`):", ""] + kernel_targets
     lines += ["", "## Where the time goes", ""] + _profile_notes(report) + [""]
     if report.work_precision is not None:
         rel = None
@@ -253,14 +259,13 @@ def _bound_notes(row: Workload | None) -> list[str]:
         "extreme of u (u' changes sign, the fast test fails), where the order-"
         f"{K} polynomial is built (4(K+1) = {4 * (K + 1)} multiply-adds from {table_kib:.0f} KiB of "
         "Taylor tables) and bounded.  A crossing sub-step builds the polynomial, brackets the roots "
-        "of u'' and u' and of u - boundary by safeguarded Newton (each iteration two Horner "
-        f"evaluations of degree {K}, a dependent chain of about 2K multiply-add latencies, "
-        "~100 cycles) and restarts the virtual state (Phi(s*), c(s*) by Horner, 6(K+1) "
-        "multiply-adds): several hundred ns.  Memory traffic is not the bound (every table a "
-        "trajectory touches stays in L1/L2 across the batch); the latency of these dependent "
-        "polynomial evaluations at the crossings is.  Cost per period ~ M x (fast) + crossings x "
-        "(crossing): halving M would only halve the first term; the 1 µs target needs the crossing "
-        "cost itself cut (fewer Newton iterations from a better start, a lower-degree local "
-        "polynomial for the root search).",
+        "of u'' and u' and of u - boundary by a safeguarded Halley search (each iteration one "
+        f"Horner pass of degree {K} giving g and its first three derivatives, a dependent chain "
+        "of about K multiply-add latencies) and restarts the virtual state (Phi(s*), c(s*) by "
+        "Horner, 6(K+1) multiply-adds in six chains side by side).  Memory traffic is not the "
+        "bound (every table a trajectory touches stays in L1/L2 across the batch); the latency of "
+        "these dependent polynomial evaluations at the crossings is.  Cost per period ~ M x "
+        "(fast) + crossings x (crossing): the kernels' targets above say, with this run's counts, "
+        "how far each term is from its least.",
     ]
 
