@@ -81,10 +81,13 @@ from ... import defaults as D
 from ...errors import InputError
 from ...model.convert import as_model, check_parameter, check_params
 from ...params import GearParams
+from ...labels import SIDES
 from ...status import LOST_BRANCH, MAX_POINTS, NO_EVENT, OK, TURNED_BACK
 from ..engine.flow import _check_count, model_labels, run_batch
 from .branch_events import multiplier_tests, ns_detail
 from .continuation import continue_orbit
+from .curves_grazing import (boundary_name, double_grazing, grazing_rows, margin_tests,
+                             orbit_samples, resolve_boundary, resonant_grazing)
 from .orbit_problem import FORCING_PARAMS, OrbitProblem
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
 from .palc import tangent
@@ -194,7 +197,7 @@ class _CurveSystem:
         self.graze = kind == "grazing"
         self.N = self.d + 2 + (1 if self.graze else 0)
         self.iP, self.iQ = self.N - 2, self.N - 1
-        self.which = which
+        self.which = boundary_name(base, which) if self.graze and which is not None else which
         self.test = kind if kind in ("pd", "fold", "ns") else test
         self.sign = 1.0 if self.test == "pd" else -1.0  # A = M + sign I (NS: M^[2] - I)
         self.border = None
@@ -237,10 +240,7 @@ class _CurveSystem:
         x = np.asarray(y[:self.d], float)
         G = fin - x
         if self.graze:
-            from .grazing_orbits import boundary_value
-
-            ub = boundary_value(self.params_at(y), self.which)
-            G = np.concatenate([G, [x[0] - ub, x[1]]])
+            G = np.concatenate([G, grazing_rows(self.params_at(y), self.which, x)])
             if self.test is None:
                 return G
         b, c = self.border
@@ -357,12 +357,8 @@ class _CurveSystem:
             # the critical multiplier is on the unit circle by definition: stable means the others inside
             others = np.delete(mu, int(np.argmin(np.abs(mu + self.sign))))
             return CurvePoint(params, x0, mu, bool(np.all(np.abs(others) < 1)), mapping, tests)
-        from .grazing_orbits import boundary_value
-
-        tests["distance"] = float(y[0] - boundary_value(q, self.which))
-        tests["velocity"] = float(y[1])
-        lab = model_labels(as_model(q).structure)
-        element, side = lab.boundaries[lab.boundary_index(self.which)]
+        tests["distance"], tests["velocity"] = (float(c) for c in grazing_rows(q, self.which, y[:self.d]))
+        element, side = self.which.split(":")
         T = self.k * 2 * math.pi / q.omega
         return CurvePoint(params, x0, mu, bool(np.all(np.abs(mu) < 1)), mapping, tests,
                           float((self.theta(y) / q.omega) % T), element, side)
@@ -387,7 +383,7 @@ def _start_from_search(base, kind, P, A, Q, Q0, Q1, period, which, step, guess):
         if e.type != want or e.period != period or e.detail.get("outside-range"):
             continue
         if kind == "grazing":
-            w = _event_boundary(b, e)
+            w = _event_boundary(b.with_(**{Q: float(e.value)}), e, which)
             if w is None or (which is not None and _same_boundary(b, w, which) is False):
                 continue
             return (e, w), ""
@@ -446,19 +442,34 @@ def _finite(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _event_boundary(q, e):
-    """The boundary a one-parameter grazing event touches, as boundary_value names it."""
+def _event_boundary(q, e, which=None):
+    """The boundary a one-parameter grazing event touches, as :func:`resolve_boundary` names it:
+    the event's element and side (one coordinate), or of the elements whose crossings change
+    there (several coordinates; ``which`` when its element is one of them) the boundary the
+    orbit's samples come nearest (q: the parameters at the event)."""
+    from .curves_grazing import all_boundaries, boundary_geometry
+
     bnd = e.detail.get("boundary")
     if isinstance(bnd, (int, np.integer)):
         return int(bnd)
     if e.detail.get("element") and e.detail.get("side"):
         return f"{e.detail['element']}:{e.detail['side']}"
-    return None
+    els = e.detail.get("elements")
+    if not isinstance(els, list) or not els:
+        return None
+    if which is not None:
+        return which if which.split(":")[0] in els else None
+    S = orbit_samples(q, e.fixed_point, e.period)
+
+    def distance(name):
+        lv, b = boundary_geometry(q, name)
+        return float(np.min(np.abs(S[:, 1:1 + len(lv)] @ lv - b)))
+
+    return min((nm for nm in all_boundaries(q) if nm.split(":")[0] in els), key=distance)
 
 
 def _same_boundary(q, a, b) -> bool:
-    lab = model_labels(as_model(q).structure)
-    return lab.boundary_index(a) == lab.boundary_index(b)
+    return resolve_boundary(q, a) == resolve_boundary(q, b)
 
 
 def continue_curve(
@@ -524,16 +535,12 @@ def continue_curve(
     model = as_model(base)
     which = None
     if kind == "grazing":
-        if model.structure.n != 1:
-            raise InputError("grazing curves are implemented for one-coordinate models only "
-                             f"(this model has {model.structure.n} coordinates)")
-        if side is not None and side not in ("drive", "back"):
-            raise InputError(f"side={side!r} must be drive or back")
+        if side is not None and side not in SIDES:
+            raise InputError(f"side={side!r} must be {' or '.join(SIDES)}")
         if element is not None or side is not None:
-            lab = model_labels(model.structure)
-            el = element if element is not None else lab.elements[0]
-            which = f"{el}:{side or 'drive'}"
-            lab.boundary_index(which)  # an InputError naming the model's boundaries
+            el = element if element is not None else model.structure.element_names[0]
+            which = f"{el}:{side or SIDES[0]}"
+            resolve_boundary(model, which)  # an InputError naming the model's boundaries
     elif element is not None or side is not None:
         raise InputError("element and side are for kind grazing only")
     if kind == "ns" and model.structure.n < 2:
@@ -555,12 +562,15 @@ def continue_curve(
     ev, which = found
     sysm = _CurveSystem(base, kind, param, param2, period, which)
     q0 = base.with_(**{param: float(start), param2: float(ev.value)})
-    if kind == "grazing":
+    if kind == "grazing" and "grazing_time" in ev.detail:
         tg = float(ev.detail["grazing_time"])
         th = q0.omega * tg
         # the orbit's state at t*: from the event's section point, tg into the period
         x_th = _state_at(q0, ev.fixed_point, tg)
         y0 = np.concatenate([x_th, [th, float(start), float(ev.value)]])
+    elif kind == "grazing":  # an event of several elements: the extremum nearest the boundary
+        x_th, tg = _extremum_near(q0, ev.fixed_point, period, which)
+        y0 = np.concatenate([x_th, [q0.omega * tg, float(start), float(ev.value)]])
     else:
         y0 = np.concatenate([ev.fixed_point, [float(start), float(ev.value)]])
     y, J, M = sysm.correct(y0, fixed=sysm.iP)
@@ -570,6 +580,17 @@ def continue_curve(
                            f"{param2}={ev.value:.10g}", [], [], base)
     y[sysm.iP] = float(start)
     return _follow(sysm, y, J, M, float(start), float(stop), abs(step), max_points, ev.fixed_point)
+
+
+def _extremum_near(q, x0, k: int, which):
+    """The state and time of the dense sample of the period-k orbit through x0 nearest the
+    boundary ``which`` (the corrector's start: it solves for the grazing time)."""
+    from .curves_grazing import boundary_geometry
+
+    S = orbit_samples(q, x0, k)
+    lv, b = boundary_geometry(q, which)
+    i = int(np.argmin(np.abs(S[:, 1:1 + len(lv)] @ lv - b)))
+    return S[i, 1:], float(S[i, 0])
 
 
 def _state_at(q, x0, t):
@@ -598,6 +619,10 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
     codim2: list = []
     st, ref = smooth_tests(sysm, y, M)
     points[0].tests.update(st)
+    tracked = sysm.graze or sysm.kind == "fold"  # margins: double- / resonant-grazing
+    mg = margin_tests(sysm, y) if tracked else {}
+    points[0].tests.update(mg)
+    hist = [[y, None, None, mg]]
     try:
         t = tangent(J)
     except FloatingPointError:
@@ -640,6 +665,13 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
         stn, refn = smooth_tests(sysm, yn, Mn, ref)
         found: list = []
         _smooth_codim2(sysm, y, t, ds, st, stn, ref, found)
+        mgn = margin_tests(sysm, yn) if tracked else {}
+        if sysm.graze:
+            double_grazing(sysm, y, t, ds, yn, mg, mgn, found)
+        elif tracked:
+            hist[-1][1:3] = t, ds
+            hist.append([yn, None, None, mgn])
+            resonant_grazing(sysm, hist[-3:], found)
         codim2 += [c for c in found if not passed or (c["params"][P] - B) * direction <= 0]
         if passed:
             w = (B - y[iP]) / (yn[iP] - y[iP]) if yn[iP] != y[iP] else 1.0
@@ -651,6 +683,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                 xs, Ms = sysm.section_point(yf, points[-1].fixed_point)
                 pf = sysm.point(yf, Mf, xs, Ms)
                 pf.tests.update(smooth_tests(sysm, yf, Mf, ref)[0])
+                pf.tests.update(margin_tests(sysm, yf) if tracked else {})
                 _codim2(sysm, y, t, ds, points[-1], pf, codim2)
                 points.append(pf)
                 return CurveResult(sysm.kind, P, Q, sysm.k, OK, "", points, codim2, sysm.base)
@@ -664,6 +697,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                                f"{_covered(points, P)}", points, codim2, sysm.base)
         pn = sysm.point(yn, Mn, xs, Ms)
         pn.tests.update(stn)
+        pn.tests.update(mgn)
         _codim2(sysm, y, t, ds, points[-1], pn, codim2)
         points.append(pn)
         if tn[iP] * direction < 0:
@@ -671,7 +705,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                                f"the curve turned back in {P} near {P}={yn[iP]:.10g} ({Q}={yn[-1]:.10g}) "
                                f"before reaching {B:g}: it covers {P} in {_covered(points, P)}",
                                points, codim2, sysm.base)
-        y, t, M, st, ref = yn, tn, Mn, stn, refn
+        y, t, M, st, ref, mg = yn, tn, Mn, stn, refn, mgn
         ds = min(ds * 1.5, ds_max)
     return CurveResult(sysm.kind, P, Q, sysm.k, MAX_POINTS,
                        f"max_points={max_points} used before {P}={B:g}: the curve covers {P} in "
