@@ -590,7 +590,8 @@ def curves_page() -> str:
     systems = defining_systems()
     names = {"pd": "Period doubling (`--kind pd`)", "fold": "Fold, the saddle-node of periodic orbits "
              "(`--kind fold`)", "ns": "Neimark-Sacker (`--kind ns`, two or more coordinates)",
-             "grazing": "Grazing (`--kind grazing`)"}
+             "grazing": "Grazing (`--kind grazing`), one coordinate",
+             "grazing-n": "Grazing (`--kind grazing`), n coordinates"}
     out = ["# Curves in two parameters", "",
            "`gearsym curve` (Python: `gs.continue_curve`) follows a curve of period-doubling, fold, Neimark-Sacker or grazing "
            "points of period-k orbits in two model parameters P and Q, by pseudo-arclength continuation "
@@ -607,7 +608,10 @@ def curves_page() -> str:
             "to 1 (M^[2] is the second compound matrix of M, whose eigenvalues are those products): a "
             "complex pair on the unit circle, whose angle theta each point reports. For grazing, the state is taken on the section "
             "omega t = theta, so the grazing time t* is an unknown of the system and the orbit touches the "
-            "boundary there with zero velocity.", "",
+            "boundary there with zero velocity. With n coordinates the grazed quantity is the element's "
+            "deflection, the dot product of its direction l_e (from the model) with the coordinates, and b is "
+            "the boundary of the chosen side: the gap's drive value b+ or minus its back value b-; `--element` "
+            "and `--side` choose it (by default the boundary the first one-parameter grazing event comes nearest).", "",
             "## A check with a closed form", "",
             "With k1 = 0 the permanent-contact orbit of the paper's form is linear; its minimum reaches the "
             "boundary where f_av equals (derived by `gearsym.symbolic.curves.linear_grazing_curve()` from "
@@ -639,7 +643,21 @@ def curves_page() -> str:
             "| `fold-ns`, `flip-ns` | NS curve: det(M - I), det(M + I) changes sign | a third multiplier at "
             "+1 or -1 while the pair is on the unit circle |",
             "| `grazing-pd`, `grazing-fold` | grazing curve: det(M + I), det(M - I) changes sign | as above, "
-            "found from the grazing side |", "",
+            "found from the grazing side |",
+            "| `double-grazing` | grazing curve: the margin of a second boundary changes sign | two clearances "
+            "(or both sides of one gap) start to be hit at the same speed and load: e.g. the mesh loses contact "
+            "exactly as a bearing starts to rattle; beyond it the orbit crosses both |",
+            "| `resonant-grazing` | fold curve: a margin touches zero without changing sign | the jump of the "
+            "frequency response just touches a contact boundary: the fold curve is tangent to the grazing curve |", "",
+            "A margin, stored in a grazing or fold curve point's `tests` as `margin(element:side)`, is the "
+            "extreme deflection of the orbit beyond or before a boundary it does not cross, minus that "
+            "boundary: its extremum is interpolated through the engine's exact step-end states. A "
+            "double-grazing is located by brentq in arclength on the margin and reported with both boundaries "
+            "and their grazing times; a resonant-grazing is the zero of the margin's derivative where the margin "
+            "is within 1e-8 of zero. Checked: the double-grazing of the bearing model's two bearings at equal "
+            "bearing stiffness against the linear steady state (`tests/numeric/test_curves_grazing.py`); no "
+            "test model has a resonant-grazing, so its detector is checked on a synthetic margin that touches "
+            "zero quadratically.", "",
             "On PD, fold and NS curves the solver locates the grazing types where the orbit's crossing structure changes "
             "between two points (bisection in arclength), reports them in `codim2` and continues the curve "
             "on the far side; where the corrector cannot pass the grazing (the curve has a corner there) it "
@@ -658,9 +676,8 @@ def curves_page() -> str:
             "(a polynomial fit of the map on a line), 1:2, 1:3, 1:4 on the NS curve of two coupled linear "
             "oscillators (the eigenvalue prediction) and grazing-pd on a grazing curve; fold-flip, the PD "
             "curve's 1:2, fold-ns and flip-ns are detected by the same machinery but no test model has them yet. "
-            "Not computed yet: `double-grazing`, `resonant-grazing`, "
-            "and a grazing point where an NS curve's corrector cannot pass it (the direct solve is for "
-            "one-coordinate models). Near a grazing the map's differences straddle the boundary and the "
+            "Not computed yet: a grazing point where an NS curve's corrector cannot pass it (the direct "
+            "solve is for one-coordinate models). Near a grazing the map's differences straddle the boundary and the "
             "coefficients there are not meaningful (a jump of a test function is not reported).", "",
             "## The stability chart", "",
             "`gearsym regimes ... --curves pd,fold,ns,grazing` starts a curve at each boundary of those kinds "

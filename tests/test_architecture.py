@@ -380,8 +380,7 @@ DIMENSION_ALLOWED = {
     ("numeric/maps/orbit_problem.py", "OrbitProblem.key"): "a one-coordinate grazing changes the basic-mapping "
                                                       "chain, n > 1 one element's crossing sequence",
     ("numeric/maps/branch_events.py", "grazing_detail"): "the extremum of u at a boundary value vs per element",
-    ("numeric/maps/curves.py", "continue_curve"): "input checks: grazing curves are one-coordinate "
-                                                  "only (so far), NS needs n >= 2 (det M < 1 for n = 1)",
+    ("numeric/maps/curves.py", "continue_curve"): "input check: NS needs n >= 2 (det M < 1 for n = 1)",
     ("numeric/maps/curves.py", "start_event"): "an event file's fixed_point must have 2n numbers",
     ("numeric/maps/curves.py", "smooth_tests"): "the 1:2 test p.q exists only with four or more states",
     ("numeric/maps/curves.py", "_grazing_point"): "the direct grazing-pd / grazing-fold solve is "

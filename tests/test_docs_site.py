@@ -319,4 +319,7 @@ def test_curves_page_prints_the_defining_systems_from_sympy():
         assert f"$$\n{sp.latex(e)}\n$$" in page
     for types in SMOOTH_CODIM2.values():  # every type the solver reports has its row
         assert all(f"`{t}`" in page for t in types), types
+    from gearsym.numeric.maps.curves_grazing import MARGIN_CODIM2
+
+    assert all(f"| `{t}` |" in page for t in MARGIN_CODIM2), MARGIN_CODIM2
     assert "::: gearsym.numeric.maps.curves\n" in page

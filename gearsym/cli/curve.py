@@ -27,8 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("curve", help="two-parameter curve of period-doubling, fold, Neimark-Sacker or grazing points")
     p.add_argument("--kind", choices=KINDS, default="pd",
                    help="pd (a multiplier at -1), fold (+1), ns (a complex pair on the unit circle; "
-                        "n >= 2 coordinates) or grazing (zero-velocity contact with a boundary; one "
-                        "coordinate); default pd")
+                        "n >= 2 coordinates) or grazing (an element's deflection touches a boundary "
+                        "of its gap with zero rate); default pd")
     p.add_argument("--param", required=True, metavar="P", help="first parameter: any of the model's")
     p.add_argument("--from", dest="start", type=finite_float, metavar="A",
                    help="value of P where the curve starts (with --start: the event file's, by default)")

@@ -5,7 +5,7 @@ The documentation page on curves prints these objects (``sympy.latex``); the num
 not use them (it evaluates the same conditions on the engine's maps and monodromy matrices).
 
 >>> sorted(defining_systems())
-['fold', 'grazing', 'ns', 'pd']
+['fold', 'grazing', 'grazing-n', 'ns', 'pd']
 >>> linear_grazing_curve()
 f_e*omega**2/sqrt(4*omega**2*xi**2 + (omega**2 - 1)**2)
 """
@@ -28,7 +28,10 @@ def defining_systems(model=None) -> dict:
     with ``g(M + I) = 0`` / ``g(M - I) = 0`` / ``g(M^[2] - I) = 0`` (M^[2] the second compound
     matrix; g from the bordered system
     ``[[A, b], [c^T, 0]] (v, g) = (0, 1)``), or the orbit on the section ``omega t = theta``
-    touching the boundary ``u = u_b`` (the model's top boundary) with zero velocity."""
+    touching the boundary ``u = u_b`` (the model's top boundary) with zero velocity; and
+    ``grazing-n``, the same for n coordinates: the state x = (q, q') at t* has the deflection
+    ``sum_i l_{e,i} x_i`` of element e equal to its boundary b and its rate
+    ``sum_i l_{e,i} x_{n+i}`` zero."""
     sm = M.resolve(model)
     Pk = sp.Function(r"\mathcal{P}^{k}")
     Pk_theta = sp.Function(r"\mathcal{P}^{k}_{\theta}")
@@ -40,6 +43,8 @@ def defining_systems(model=None) -> dict:
     u_b = sm.boundaries[0].value
     x1, x2 = sm.x
     ts = sp.Symbol("t^*")
+    n, i = sp.Symbol("n", positive=True, integer=True), sp.Symbol("i", integer=True)
+    le, xs = sp.IndexedBase("l_{e}"), sp.IndexedBase("x")
     out = {
         "pd": ([orbit, sp.Eq(sp.Symbol("A"), Mm + Id, evaluate=False), bordered, sp.Eq(g, 0)], (x, P, Q)),
         "fold": ([orbit, sp.Eq(sp.Symbol("A"), Mm - Id, evaluate=False), bordered, sp.Eq(g, 0)], (x, P, Q)),
@@ -48,6 +53,9 @@ def defining_systems(model=None) -> dict:
                 bordered, sp.Eq(g, 0)], (x, P, Q)),
         "grazing": ([sp.Eq(Pk_theta(x, P, Q), x), sp.Eq(x1, u_b), sp.Eq(x2, 0),
                      sp.Eq(ts, theta / sp.Symbol("omega"))], (x, theta, P, Q)),
+        "grazing-n": ([sp.Eq(Pk_theta(x, P, Q), x), sp.Eq(sp.Sum(le[i] * xs[i], (i, 1, n)), sp.Symbol("b")),
+                       sp.Eq(sp.Sum(le[i] * xs[n + i], (i, 1, n)), 0),
+                       sp.Eq(ts, theta / sp.Symbol("omega"))], (x, theta, P, Q)),
     }
     return out
 

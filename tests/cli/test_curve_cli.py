@@ -167,3 +167,37 @@ def test_curve_prints_a_smooth_codim2_point(capsys):
     assert code == 0, err
     (line,) = [ln for ln in out.splitlines() if ln.strip().startswith("cusp at")]
     assert "f_e = 0.1972" in line and "(fold-coefficient = 0)" in line
+
+
+def _linear_steady():
+    """tests/numeric/linear_steady.py (the bearing model's linear steady state), by its path."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "numeric" / "linear_steady.py"
+    spec = importlib.util.spec_from_file_location("linear_steady", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_grazing_curve_of_a_model_of_three_coordinates(capsys, tmp_path):
+    """`gearsym curve --kind grazing --config` on the bearing model (k1 = 0): status ok, the grazed
+    boundary named from the model file, the last point at omega = 0.62 exactly, and f_av at both
+    ends equal to the linear steady state's grazing value to 1e-8."""
+    ls = _linear_steady()
+    values = {**ls.VALUES, "kappa_g": 3.0}
+    cfg = tmp_path / "bearing.toml"
+    cfg.write_text('[model]\nform = "bearing_clearance"\n' + "".join(f"{k} = {v!r}\n" for k, v in values.items()))
+    m = ls.bearing_model(kappa_g=3.0)
+    guess = [repr(float(c)) for c in ls.linear_guess(m)]
+    code, out, err = run_cli(["curve", "--kind", "grazing", "--config", str(cfg), "--param", "omega",
+                              "--from", "0.61", "--to", "0.62", "--param2", "f_av", "--search", "0.03", "0.02",
+                              "--element", "bearing_p", "--side", "back", "--guess", *guess, "--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["status"] == "ok" and d["points"][-1]["params"]["omega"] == 0.62
+    for p in (d["points"][0], d["points"][-1]):
+        assert (p["element"], p["side"]) == ("bearing_p", "back")
+        q = m.with_(**p["params"])
+        assert abs(p["params"]["f_av"] - ls.grazing_fav(q, 1, "back")) < 1e-8

@@ -1,22 +1,16 @@
 """Grazing curves of a model of several coordinates, double-grazing and resonant-grazing (issue 22
 items 1 and 2, the nonsmooth codimension-two points).
 
-The truth: with no stiffness modulation (k1 = 0) an orbit that crosses no boundary stays in one
-region, where the model is linear, ``M q'' + C_r q' + K_r q = f_r + Re(a e^{i omega t})``; its
-steady state is ``q_s + Re(Q e^{i omega t})`` with ``K_r q_s = f_r`` and
-``(K_r - omega^2 M + i omega C_r) Q = a`` (numpy.linalg.solve), so every deflection is
-``delta_e(t) = l_e . q_s + |l_e . Q| cos(omega t + arg(l_e . Q))``.  The matrices are read from the
-model's SymPy structure here, not from the engine; the element's mean is affine in f_av, so the
-grazing value of f_av solves a linear equation.
+The truth: the linear steady state of the bearing model with k1 = 0 (:mod:`linear_steady`, from
+the model's SymPy structure and numpy.linalg.solve, no engine); the element's mean is affine in
+f_av, so the grazing value of f_av solves a linear equation.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
-import sympy as sp
+from linear_steady import bearing_model, grazing_fav, grazing_time, linear_guess, margin_cf
 
 import gearsym as gs
 from gearsym.numeric.maps import curves_grazing as cg
@@ -25,108 +19,20 @@ from gearsym.params import GearParams
 
 pytestmark = pytest.mark.xdist_group("numeric/test_curves_grazing")
 
-EXAMPLE = "gearsym/examples/bearing_clearance.toml"
-#: the linear region of the loaded pair: mesh on its drive flank, the pinion bearing on the back
-#: side of its clearance, the gear bearing on the drive side
-REGION = ("drive", "back", "drive")
-#: no modulation, a small excitation (no boundary crossed), bearings of unequal masses
-VALUES = dict(k1=0.0, f_e=0.02, mu_g=0.7, f_av=0.03)
-
-
-def _model(**kw):
-    from pathlib import Path
-
-    root = Path(gs.__file__).parent.parent
-    return gs.load_model(str(root / EXAMPLE)).with_(**{**VALUES, **kw})
-
-
-def _num(model, e):
-    return float(sp.sympify(e).subs(dict(zip(model.structure.symbols, model.values))))
-
-
-def _linear(model, region=REGION):
-    """M, C_r, K_r, f_r and the complex forcing amplitude a of the region, from the structure."""
-    s = model.structure
-    M = np.array([[_num(model, c) for c in r] for r in s.mass])
-    C = np.array([[_num(model, c) for c in r] for r in s.damping])
-    K = np.array([[_num(model, c) for c in r] for r in s.stiffness])
-    f = np.array([_num(model, c) for c in s.load])
-    a = np.zeros(s.n, complex)
-    for fo in s.forcing:
-        assert fo.order == 1
-        a += np.array([_num(model, c) for c in fo.amplitude]) * np.exp(1j * _num(model, fo.phase))
-    for el, br in zip(s.elements, region):
-        lv = np.array([_num(model, c) for c in el.direction])
-        assert all(_num(model, h.amplitude) == 0 for h in el.stiffness)
-        if br != "gap" or el.damping_when == "always":
-            C = C + _num(model, el.damping) * np.outer(lv, lv)
-        k0 = _num(model, el.stiffness_mean)
-        if br == "drive":
-            K, f = K + k0 * np.outer(lv, lv), f + k0 * _num(model, el.gap_drive) * lv
-        elif br == "back":
-            K, f = K + k0 * np.outer(lv, lv), f - k0 * _num(model, el.gap_back) * lv
-    return M, C, K, f, a
-
-
-def _steady(model):
-    M, C, K, f, a = _linear(model)
-    w = model.omega
-    return np.linalg.solve(K, f), np.linalg.solve(K - w * w * M + 1j * w * C, a)
-
-
-def _deflection(model, e):
-    """(mean, amplitude, phase) of delta_e on the linear steady state."""
-    qs, Qc = _steady(model)
-    lv = np.array([_num(model, c) for c in model.structure.elements[e].direction])
-    z = lv @ Qc
-    return float(lv @ qs), abs(z), float(np.angle(z))
-
-
-def _boundary(model, e, side):
-    el = model.structure.elements[e]
-    return _num(model, el.gap_drive) if side == "drive" else -_num(model, el.gap_back)
-
-
-def _beyond(e, side):
-    """Whether the region's delta_e lies above the boundary (its drive contact is above both
-    boundaries, its back contact below both, the gap between them)."""
-    return REGION[e] == "drive" or (REGION[e] == "gap" and side == "back")
-
-
-def _margin(model, e, side):
-    """min(delta_e) - b where the orbit lies beyond the boundary b (b+ or -b-), max(delta_e) - b
-    where before it: the closed form of the solver's margin."""
-    mean, amp, _ = _deflection(model, e)
-    b = _boundary(model, e, side)
-    return mean - amp - b if _beyond(e, side) else mean + amp - b
-
-
-def _grazing_fav(model, e, side):
-    """f_av where the margin is zero (the margin is affine in f_av)."""
-    g0, g1 = _margin(model.with_(f_av=0.0), e, side), _margin(model.with_(f_av=1.0), e, side)
-    return -g0 / (g1 - g0)
-
-
-def _grazing_time(model, e, side):
-    """t* in [0, T): the minimum of delta_e (omega t* + psi = pi) where the orbit lies beyond the
-    boundary, the maximum (omega t* + psi = 0) where before it."""
-    _, _, psi = _deflection(model, e)
-    return ((math.pi if _beyond(e, side) else 0.0) - psi) / model.omega % model.period
-
-
-def _guess(model):
-    qs, Qc = _steady(model)
-    return np.concatenate([qs + Qc.real, (1j * model.omega * Qc).real])
-
-
 ELEMENTS = ("mesh", "bearing_p", "bearing_g")
+
+
+def _bearing_curve(kappa_g, param, start, stop, step):
+    """The pinion bearing's back-side grazing curve in (param, f_av), started from the linear
+    orbit at f_av = 0.03 continued toward 0.02."""
+    m = bearing_model(kappa_g=kappa_g)
+    return m, continue_curve(m, "grazing", param, start, stop, "f_av", (0.03, 0.02), step=step,
+                             element="bearing_p", side="back", guess=linear_guess(m))
 
 
 @pytest.fixture(scope="module")
 def omega_curve():
-    m = _model(kappa_g=3.0)
-    return m, continue_curve(m, "grazing", "omega", 0.61, 0.64, "f_av", (0.03, 0.02), step=0.01,
-                             element="bearing_p", side="back", guess=_guess(m))
+    return _bearing_curve(3.0, "omega", 0.61, 0.64, 0.01)
 
 
 def test_nd_grazing_curve_is_the_linear_closed_form(omega_curve):
@@ -139,8 +45,8 @@ def test_nd_grazing_curve_is_the_linear_closed_form(omega_curve):
     for p in r.points:
         q = m.with_(**p.params)
         assert (p.element, p.side) == ("bearing_p", "back")
-        worst = max(worst, abs(p.params["f_av"] - _grazing_fav(q, 1, "back")))
-        assert abs(p.t_star - _grazing_time(q, 1, "back")) < 1e-7
+        worst = max(worst, abs(p.params["f_av"] - grazing_fav(q, 1, "back")))
+        assert abs(p.t_star - grazing_time(q, 1, "back")) < 1e-7
         assert abs(p.tests["distance"]) < 1e-10 and abs(p.tests["velocity"]) < 1e-10
         for e, name in enumerate(ELEMENTS):
             for side in ("drive", "back"):
@@ -148,7 +54,7 @@ def test_nd_grazing_curve_is_the_linear_closed_form(omega_curve):
                 if (name, side) == ("bearing_p", "back"):
                     assert key not in p.tests
                 elif key in p.tests:
-                    assert abs(p.tests[key] - _margin(q, e, side)) < 1e-8, key
+                    assert abs(p.tests[key] - margin_cf(q, e, side)) < 1e-8, key
         assert {"margin(mesh:drive)", "margin(bearing_g:drive)"} <= set(p.tests)
     assert worst < 1e-8, worst
     assert r.codim2 == []  # the other margins keep their signs: no double grazing here
@@ -156,9 +62,7 @@ def test_nd_grazing_curve_is_the_linear_closed_form(omega_curve):
 
 @pytest.fixture(scope="module")
 def kappa_curve():
-    m = _model(kappa_g=2.4)
-    return m, continue_curve(m, "grazing", "kappa_g", 2.4, 1.9, "f_av", (0.03, 0.02), step=0.1,
-                             element="bearing_p", side="back", guess=_guess(m))
+    return _bearing_curve(2.4, "kappa_g", 2.4, 1.9, 0.1)
 
 
 def test_double_grazing_where_the_two_bearings_are_alike(kappa_curve):
@@ -171,22 +75,22 @@ def test_double_grazing_where_the_two_bearings_are_alike(kappa_curve):
     before = [p for p in r.points if p.params["kappa_g"] > 2.0]
     assert len(before) >= 2
     for p in before:  # the linear closed form holds up to the double grazing
-        assert abs(p.params["f_av"] - _grazing_fav(m.with_(**p.params), 1, "back")) < 1e-8
+        assert abs(p.params["f_av"] - grazing_fav(m.with_(**p.params), 1, "back")) < 1e-8
     (c,) = [c for c in r.codim2 if c["type"] == "double-grazing"]
     assert abs(c["params"]["kappa_g"] - m.kappa_p) < 1e-8, c["params"]
     q = m.with_(**c["params"])
-    assert abs(c["params"]["f_av"] - _grazing_fav(q, 1, "back")) < 1e-8
-    assert abs(c["params"]["f_av"] - _grazing_fav(q, 2, "drive")) < 1e-8
+    assert abs(c["params"]["f_av"] - grazing_fav(q, 1, "back")) < 1e-8
+    assert abs(c["params"]["f_av"] - grazing_fav(q, 2, "drive")) < 1e-8
     got = {(b["element"], b["side"]): b["t_star"] for b in c["boundaries"]}
     assert set(got) == {("bearing_p", "back"), ("bearing_g", "drive")}
-    assert abs(got[("bearing_p", "back")] - _grazing_time(q, 1, "back")) < 1e-7
-    assert abs(got[("bearing_g", "drive")] - _grazing_time(q, 2, "drive")) < 1e-7
+    assert abs(got[("bearing_p", "back")] - grazing_time(q, 1, "back")) < 1e-7
+    assert abs(got[("bearing_g", "drive")] - grazing_time(q, 2, "drive")) < 1e-7
     assert abs(c["test_value"]) < 1e-8 and c["test"] == "margin(bearing_g:drive)"
 
 
 def test_grazing_curve_element_is_checked():
     with pytest.raises(gs.InputError, match="bearing_p:back"):
-        continue_curve(_model(kappa_g=3.0), "grazing", "omega", 0.61, 0.62, "f_av", (0.03, 0.02),
+        continue_curve(bearing_model(kappa_g=3.0), "grazing", "omega", 0.61, 0.62, "f_av", (0.03, 0.02),
                        element="shaft", side="back")
 
 

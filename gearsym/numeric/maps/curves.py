@@ -18,9 +18,12 @@ period-k orbit with saltation at every crossing, exactly as the branches compute
   holds neutral saddles, two real multipliers with product 1: their points have no theta);
 * grazing (``kind="grazing"``), unknowns ``y = (x_theta, theta, P, Q)`` with ``x_theta`` the
   orbit's state on the section ``omega t = theta`` (so ``t* = theta / omega`` is the grazing time,
-  an unknown): ``P^k_theta(x_theta) - x_theta = 0``, ``u(t*) - u_b = 0``, ``u'(t*) = 0`` -- the
-  orbit touches the boundary ``u_b`` of the chosen element and side with zero velocity (one
-  coordinate models: the deflection of every element is ``u``).
+  an unknown): ``P^k_theta(x_theta) - x_theta = 0``, ``l_e . q(t*) - b = 0``, ``l_e . q'(t*) = 0``
+  -- the deflection ``delta_e = l_e . q`` of the chosen element touches its boundary ``b``
+  (``b+`` drive side, ``-b-`` back side) with zero rate (:mod:`.curves_grazing`; for any number
+  of coordinates; a one-coordinate model's ``u_b`` is ``b / l_e``).  Started from a one-parameter
+  grazing event of several coordinates (which names the elements whose crossings change), the
+  boundary is the one of those elements the orbit comes nearest, ``t*`` its dense sample there.
 
 ``g(A)`` is the minimally augmented (bordered) test function: the last component of the solution
 of ``[[A, b], [c^T, 0]] (v, g) = (0, 1)``, with ``b``, ``c`` the left and right singular vectors of
@@ -68,6 +71,13 @@ A sign change between two accepted points is located by brentq in arclength, eac
 corrector solve (as :func:`~gearsym.numeric.maps.branch_events.locate_events` does), and reported in ``codim2`` with
 its parameters, multipliers and the test value there; a jump (no zero: the test function is
 discontinuous at a grazing) is not reported.
+
+Nonsmooth codimension-two points from margins (:mod:`.curves_grazing`): the points of grazing and
+fold curves carry in ``tests`` the margin ``margin(element:side)`` of every boundary their orbit
+does not cross (the extreme deflection beyond or before it); on a grazing curve a margin that
+changes sign is a ``double-grazing`` (two boundaries grazed at once, reported with both and
+their grazing times), on a fold curve a margin touching zero without a sign change a
+``resonant-grazing`` (:data:`.curves_grazing.MARGIN_CODIM2`).
 """
 
 from __future__ import annotations

@@ -8,16 +8,15 @@ boundaries, its sides: ``drive`` at ``delta_e = b+`` and ``back`` at ``delta_e =
 (the model's geometry, ``compiled(params).geometry``).  A state ``x = (q, q')`` grazes the
 boundary when ``l_e . q - b = 0`` and ``l_e . q' = 0`` (:func:`grazing_rows`).
 
-The state at any time ``t*`` of a period-k orbit comes from the engine's map started at
-``t*`` on the tables of the section ``t = 0`` (``run_batch(..., start_time=t*)``: every trial
-time shares one set of propagator tables).
-
 Margins.  For a boundary (f, side) the orbit does not cross, its *margin* is the extreme of
 ``delta_f - b`` over the orbit that is nearest the boundary: the minimum if the orbit lies
-beyond it (``delta_f > b``), the maximum if before it; the extremum is solved for exactly -- the
-square system ``P^k_t(x) = x``, ``l_f . q' = 0`` in the unknowns ``(x, t)`` by Newton from the
-dense sample nearest the boundary (:func:`orbit_extremum`).  A margin changes sign where the
-orbit starts to cross that boundary.
+beyond it (``delta_f > b``), the maximum if before it.  The orbit's states at the engine's step
+ends (its dense output, exact states of the map) give ``delta_f`` there; the extremum is that of
+the degree-8 interpolant through the nine step ends around the extreme sample
+(:func:`sample_extremum`; on a linear orbit it agrees with the closed form to ~1e-15, see
+``tests/numeric/test_curves_grazing.py``).  A margin changes sign where the orbit starts to cross
+that boundary; the side of the orbit is kept from the point where it does not cross, so the
+margin is continued through its zero.
 
 * ``double-grazing``: along a grazing curve of one boundary, the margin of a second boundary
   (another element's, or the other side of the same gap) changes sign between two points:
