@@ -181,23 +181,47 @@ def _linear_steady():
     return mod
 
 
-def test_grazing_curve_of_a_model_of_three_coordinates(capsys, tmp_path):
-    """`gearsym curve --kind grazing --config` on the bearing model (k1 = 0): status ok, the grazed
-    boundary named from the model file, the last point at omega = 0.62 exactly, and f_av at both
-    ends equal to the linear steady state's grazing value to 1e-8."""
+def _bearing_config(tmp_path):
+    """(the module linear_steady, the model, its .toml file, the linear orbit's state as --guess)."""
     ls = _linear_steady()
     values = {**ls.VALUES, "kappa_g": 3.0}
     cfg = tmp_path / "bearing.toml"
     cfg.write_text('[model]\nform = "bearing_clearance"\n' + "".join(f"{k} = {v!r}\n" for k, v in values.items()))
     m = ls.bearing_model(kappa_g=3.0)
-    guess = [repr(float(c)) for c in ls.linear_guess(m)]
-    code, out, err = run_cli(["curve", "--kind", "grazing", "--config", str(cfg), "--param", "omega",
-                              "--from", "0.61", "--to", "0.62", "--param2", "f_av", "--search", "0.03", "0.02",
-                              "--element", "bearing_p", "--side", "back", "--guess", *guess, "--json"], capsys)
-    assert code == 0, err
-    d = json.loads(out)
-    assert d["status"] == "ok" and d["points"][-1]["params"]["omega"] == 0.62
+    return ls, m, cfg, [repr(float(c)) for c in ls.linear_guess(m)]
+
+
+def _check_bearing_curve(ls, m, d, stop):
+    assert d["status"] == "ok" and d["points"][-1]["params"]["omega"] == stop
     for p in (d["points"][0], d["points"][-1]):
         assert (p["element"], p["side"]) == ("bearing_p", "back")
         q = m.with_(**p["params"])
         assert abs(p["params"]["f_av"] - ls.grazing_fav(q, 1, "back")) < 1e-8
+
+
+def test_grazing_curve_of_a_model_of_three_coordinates(capsys, tmp_path):
+    """`gearsym curve --kind grazing --config` on the bearing model (k1 = 0): status ok, the grazed
+    boundary named from the model file, the last point at omega = 0.62 exactly, and f_av at both
+    ends equal to the linear steady state's grazing value to 1e-8."""
+    ls, m, cfg, guess = _bearing_config(tmp_path)
+    code, out, err = run_cli(["curve", "--kind", "grazing", "--config", str(cfg), "--param", "omega",
+                              "--from", "0.61", "--to", "0.62", "--param2", "f_av", "--search", "0.03", "0.02",
+                              "--element", "bearing_p", "--side", "back", "--guess", *guess, "--json"], capsys)
+    assert code == 0, err
+    _check_bearing_curve(ls, m, json.loads(out), 0.62)
+
+
+def test_grazing_curve_of_three_coordinates_from_a_saved_event(capsys, tmp_path):
+    """--start with the bearing model's `continue --json`: its first grazing event names the
+    elements whose crossings change (bearing_p), not a side; the curve takes the boundary its
+    orbit comes nearest, the pinion bearing's back side, and matches the closed form."""
+    ls, m, cfg, guess = _bearing_config(tmp_path)
+    code, out, err = run_cli(["continue", "--config", str(cfg), "--param", "f_av", "--from", "0.03", "--to", "0.02",
+                              "--guess", *guess, "--json"], capsys)
+    assert code == 0, err
+    (tmp_path / "cont.json").write_text(out)
+    code, out, err = run_cli(["curve", "--kind", "grazing", "--config", str(cfg), "--param", "omega",
+                              "--to", "0.615", "--param2", "f_av", "--start", str(tmp_path / "cont.json"),
+                              "--json"], capsys)
+    assert code == 0, err
+    _check_bearing_curve(ls, m, json.loads(out), 0.615)

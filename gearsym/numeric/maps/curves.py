@@ -439,8 +439,11 @@ def start_event(data, base, kind: str, param: str, param2: str, period: int, wha
             raise InputError(f"{what}: its {want} event needs {param2} and a fixed_point of {d} finite numbers")
         detail = {k: v for k, v in e.items()
                   if k in ("grazing_time", "boundary", "element", "side") and (_finite(v) or isinstance(v, str))}
-        if kind == "grazing" and not _finite(detail.get("grazing_time")):
-            raise InputError(f"{what}: its grazing event has no finite grazing_time")
+        els = e.get("elements")  # a grazing of several coordinates names the elements it changes
+        if isinstance(els, list) and els and all(isinstance(x, str) for x in els):
+            detail["elements"] = list(els)
+        if kind == "grazing" and not (_finite(detail.get("grazing_time")) or "elements" in detail):
+            raise InputError(f"{what}: its grazing event has no finite grazing_time (nor the elements it grazes)")
         mu = np.array([complex(*z) for z in e.get("multipliers", []) if isinstance(z, list) and len(z) == 2
                        and all(_finite(c) for c in z)])
         return float(prm[param]), BifurcationEvent(want, float(val), period, np.array(fp, float), mu, detail)
@@ -558,9 +561,11 @@ def continue_curve(
                          "with damping has det M < 1: no complex pair on the unit circle)")
 
     if event is not None:
-        w = _event_boundary(base, event) if kind == "grazing" else None
+        at = base.with_(**{param: float(start), param2: float(event.value)})
+        w = _event_boundary(at, event, which) if kind == "grazing" else None
         if kind == "grazing" and w is None:
-            raise InputError("the start grazing event names no boundary (element and side)")
+            raise InputError("the start grazing event names no boundary (element and side)"
+                             + (f" of element {which.split(':')[0]}" if which else ""))
         if kind == "grazing" and which is not None and _same_boundary(base, w, which) is False:
             raise InputError(f"the start event grazes {w}, not {which}")
         found, msg = (event, w), ""
