@@ -100,7 +100,7 @@ from .curves_grazing import (boundary_name, double_grazing, grazing_rows, margin
                              orbit_samples, resolve_boundary, resonant_grazing)
 from .orbit_problem import FORCING_PARAMS, OrbitProblem
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
-from .palc import tangent
+from .palc import newton, tangent
 
 #: Curve kinds and the one-parameter event each starts from.
 KINDS = ("pd", "fold", "ns", "grazing")
@@ -301,33 +301,17 @@ class _CurveSystem:
     def correct(self, y_pred, anchor=None, direction=None, ds=0.0, fixed=None, max_iter=12):
         """Newton on [F; direction.(y - anchor) - ds] = 0, or on F with component ``fixed`` held.
 
-        Returns (y, J, M) or (None, None, None)."""
-        y = np.array(y_pred, float)
-        free = [j for j in range(self.N) if j != fixed]
-        for _ in range(max_iter):
+        Returns (y, J, M) or (None, None, None): :func:`~gearsym.numeric.maps.palc.newton`,
+        stopped on a step below 10 NEWTON_TOL max(1, |y|) or |F| <= 1e-13."""
+        def evaluate(y):
             F, J, M = self.evaluate(y)
-            if F is None:
-                return None, None, None
-            if direction is None:
-                r, A = F, J[:, free]
-            else:
-                r = np.concatenate([F, [direction @ (y - anchor) - ds]])
-                A = np.vstack([J, direction])
-            try:
-                dy = np.linalg.solve(A, -r)
-            except np.linalg.LinAlgError:
-                return None, None, None
-            if not np.all(np.isfinite(dy)):
-                return None, None, None
-            step = np.zeros(self.N)
-            step[free if direction is None else slice(None)] = dy
-            y = y + step
-            if np.linalg.norm(step) <= NEWTON_TOL * max(1.0, np.linalg.norm(y)) * 10 or np.linalg.norm(F) <= 1e-13:
-                F, J, M = self.evaluate(y)
-                if F is not None and np.linalg.norm(F) <= 1e-10:
-                    return y, J, M
-                return None, None, None
-        return None, None, None
+            return None if F is None else (F, J, M)
+
+        def converged(step, F, y):
+            return np.linalg.norm(step) <= NEWTON_TOL * max(1.0, np.linalg.norm(y)) * 10 or np.linalg.norm(F) <= 1e-13
+
+        sol = newton(evaluate, y_pred, converged, anchor, direction, ds, fixed, max_iter)
+        return (None, None, None) if sol is None else (sol[0], sol[2], sol[3])
 
     # -------------------------------------------------------------------------- points
 

@@ -91,31 +91,21 @@ class OrbitProblem:
                            bool(np.all(np.abs(mu) < 1)), mp, mo, self.n)
 
     def correct(self, y_pred, anchor=None, direction=None, ds=0.0, max_iter=10):
-        """Newton on [G; direction.(y - anchor) - ds] = 0 (or on G at fixed p when direction is None)."""
-        y = np.array(y_pred, float)
-        for _ in range(max_iter):
+        """Newton on [G; direction.(y - anchor) - ds] = 0 (or on G at fixed p when direction is
+        None): :func:`~gearsym.numeric.maps.palc.newton`, stopped on a step below NEWTON_TOL with
+        |G| <= 1e-10.  Returns (y, (J, M)) or (None, None)."""
+        from .palc import newton
+
+        def evaluate(y):
             G, J, M, ok = self.evaluate(y)
-            if not ok:
-                return None, None
-            if direction is None:
-                r = G
-                A = J[:, :-1]
-            else:
-                r = np.concatenate([G, [direction @ (y - anchor) - ds]])
-                A = np.vstack([J, direction])
-            try:
-                dy = np.linalg.solve(A, -r)
-            except np.linalg.LinAlgError:
-                return None, None
-            if direction is None:
-                dy = np.concatenate([dy, [0.0]])
-            y = y + dy
-            if np.linalg.norm(dy) <= NEWTON_TOL and np.linalg.norm(G) <= 1e-10:
-                G, J, M, ok = self.evaluate(y)
-                if ok and np.linalg.norm(G) <= 1e-10:
-                    return y, (J, M)
-                return None, None
-        return None, None
+            return (G, J, M) if ok else None
+
+        def converged(step, G, y):
+            return np.linalg.norm(step) <= NEWTON_TOL and np.linalg.norm(G) <= 1e-10
+
+        sol = newton(evaluate, y_pred, converged, anchor, direction, ds,
+                     fixed=None if direction is not None else self.d, max_iter=max_iter)
+        return (None, None) if sol is None else (sol[0], (sol[2], sol[3]))
 
 
 def cyclic_key(items) -> tuple:

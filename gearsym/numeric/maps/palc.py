@@ -32,6 +32,53 @@ def tangent(J, prev=None) -> np.ndarray:
     return t
 
 
+def newton(evaluate, y_pred, converged, anchor=None, direction=None, ds=0.0, fixed=None,
+           max_iter: int = 10, tol: float = 1e-10):
+    """The corrector of every continuation: Newton on ``[F(y); direction . (y - anchor) - ds] = 0``
+    (the pseudo-arclength condition), or on ``F(y) = 0`` with component ``fixed`` held.
+
+    ``evaluate(y)`` returns ``(F, J, extra)`` (J the full Jacobian of F) or None where it fails;
+    ``converged(step, F, y)`` (y after the step) decides when to stop; the converged point is
+    evaluated once more and accepted when ``|F| <= tol`` there.  Returns ``(y, F, J, extra)`` of
+    that last evaluation, or None (a failed evaluation, a singular or non-finite step, no
+    convergence within ``max_iter``).  Used by
+    :meth:`~gearsym.numeric.maps.orbit_problem.OrbitProblem.correct` (one-parameter branches) and
+    the curve systems of :mod:`gearsym.numeric.maps.curves`.
+
+    >>> sol = newton(lambda y: (np.array([y[0] ** 2 - 2.0]), np.array([[2 * y[0]]]), None), [1.0],
+    ...              lambda step, F, y: abs(step[0]) < 1e-14)
+    >>> round(float(sol[0][0]), 15)
+    1.414213562373095
+    """
+    y = np.array(y_pred, float)
+    free = [j for j in range(len(y)) if j != fixed]
+    for _ in range(max_iter):
+        ev = evaluate(y)
+        if ev is None:
+            return None
+        F, J, _ = ev
+        if direction is None:
+            r, A = F, J[:, free]
+        else:
+            r = np.concatenate([F, [direction @ (y - anchor) - ds]])
+            A = np.vstack([J, direction])
+        try:
+            dy = np.linalg.solve(A, -r)
+        except np.linalg.LinAlgError:
+            return None
+        if not np.all(np.isfinite(dy)):
+            return None
+        step = np.zeros(len(y))
+        step[free if direction is None else slice(None)] = dy
+        y = y + step
+        if converged(step, F, y):
+            ev = evaluate(y)
+            if ev is not None and np.linalg.norm(ev[0]) <= tol:
+                return (y, *ev)
+            return None
+    return None
+
+
 def turned_back(prob, points: list, events: list, start: float, stop: float) -> str:
     """What a branch that turned back covered, where it turned, and how to go on beyond."""
     vals = [float(p.value) for p in points]
