@@ -128,7 +128,10 @@ def run(args: argparse.Namespace) -> int:
     for pt in (res.points[:1] + res.points[-1:]) if len(res.points) > 1 else res.points:
         lines.append(f"  {P} = {pt.params[P]:.10g}  {Q} = {pt.params[Q]:.10g}  mapping {pt.mapping or 'none'}")
     for c in res.codim2:
-        if "continued" not in c:  # a smooth codimension-two point: its test function is zero there
+        if "boundaries" in c:  # double- / resonant-grazing: the boundaries touched there
+            how = "(grazes " + " and ".join(f"{x['element']} {x['side']} at t* = {x['t_star']:.6g}"
+                                            for x in c["boundaries"]) + ")"
+        elif "continued" not in c:  # a smooth codimension-two point: its test function is zero there
             how = f"({c['test']} = 0)"
         elif c["continued"]:
             how = (f"({c['mapping_before'] or 'no crossing'} -> {c['mapping_after'] or 'no crossing'}; "
