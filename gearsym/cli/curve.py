@@ -27,8 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("curve", help="two-parameter curve of period-doubling, fold, Neimark-Sacker or grazing points")
     p.add_argument("--kind", choices=KINDS, default="pd",
                    help="pd (a multiplier at -1), fold (+1), ns (a complex pair on the unit circle; "
-                        "n >= 2 coordinates) or grazing (zero-velocity contact with a boundary; one "
-                        "coordinate); default pd")
+                        "n >= 2 coordinates) or grazing (an element's deflection touches a boundary "
+                        "of its gap with zero rate); default pd")
     p.add_argument("--param", required=True, metavar="P", help="first parameter: any of the model's")
     p.add_argument("--from", dest="start", type=finite_float, metavar="A",
                    help="value of P where the curve starts (with --start: the event file's, by default)")
@@ -128,7 +128,10 @@ def run(args: argparse.Namespace) -> int:
     for pt in (res.points[:1] + res.points[-1:]) if len(res.points) > 1 else res.points:
         lines.append(f"  {P} = {pt.params[P]:.10g}  {Q} = {pt.params[Q]:.10g}  mapping {pt.mapping or 'none'}")
     for c in res.codim2:
-        if "continued" not in c:  # a smooth codimension-two point: its test function is zero there
+        if "boundaries" in c:  # double- / resonant-grazing: the boundaries touched there
+            how = "(grazes " + " and ".join(f"{x['element']} {x['side']} at t* = {x['t_star']:.6g}"
+                                            for x in c["boundaries"]) + ")"
+        elif "continued" not in c:  # a smooth codimension-two point: its test function is zero there
             how = f"({c['test']} = 0)"
         elif c["continued"]:
             how = (f"({c['mapping_before'] or 'no crossing'} -> {c['mapping_after'] or 'no crossing'}; "
