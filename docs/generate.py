@@ -577,7 +577,7 @@ def theory_page() -> str:
         "## Continuation and its events", "",
         _module_doc("gearsym.numeric.maps.continuation"),
         "## The discontinuity map, checked numerically", "",
-        _module_doc("gearsym.numeric.discontinuity"),
+        _module_doc("gearsym.verification.discontinuity"),
     ])
 
 

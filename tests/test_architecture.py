@@ -1,8 +1,9 @@
 """The layering of the package: the model flows down, no module reaches back up.
 
 model (data) -> symbolic (derivation) -> codegen (symbolic model in, callables out) -> store (the
-compiled models on disk) -> numeric (engine -> maps -> sweeps) -> face -> plotting -> report ->
-cli: a module may import only from its own layer or the layers before it.  ``model/`` is the
+compiled models on disk) -> numeric (engine -> maps -> sweeps) -> verification (every check of
+``gearsym verify``) -> face -> plotting -> report -> cli: a module may import only from its own
+layer or the layers before it.  ``model/`` is the
 model object and its forms (gear, model files, trains); ``symbolic/`` derives from it (regions,
 saltation, the Liouville invariant, the documents); ``codegen`` turns a symbolic model into
 callables and never imports the model forms or the paper's symbols (:data:`CODEGEN_FORBIDDEN`);
@@ -20,8 +21,9 @@ Inside ``numeric/`` the same rule orders its four parts: ``engine`` (propagator 
 flow) -> ``maps`` (Poincaré maps, orbits, continuation, Lyapunov, attractors) -> ``sweeps``
 (diagrams, responses, executors, storage); ``reference`` (the SciPy baseline, the mpmath
 reference, the peers) is an independent second method and imports none of the other three.  The
-modules at ``numeric/`` top level (checks, analysis_checks, discontinuity, impacts) and the
-``bench`` package combine all four and may import any of them; none of the four imports them.
+module at ``numeric/`` top level (impacts) and the ``bench`` package combine all four and may
+import any of them; none of the four imports them.  The checks of all of them sit in the
+verification layer above (``gearsym/verification/``), which nothing below imports.
 """
 
 import ast
@@ -37,7 +39,8 @@ ROOT = Path(gearsym.__file__).parent
 
 #: Each package (first path component under gearsym/) and the packages it must not import.
 #: The layers from the bottom up; each must not import any layer after it.
-LAYERS = ("model", "symbolic", "codegen", "store", "numeric", "face", "plotting", "report", "cli")
+LAYERS = ("model", "symbolic", "codegen", "store", "numeric", "verification", "face", "plotting",
+          "report", "cli")
 FORBIDDEN = {layer: set(LAYERS[i + 1:]) for i, layer in enumerate(LAYERS)}
 #: plotting draws results and may not use the face (the face's ``plot`` methods use plotting)
 FORBIDDEN["plotting"] |= {"face"}
@@ -181,6 +184,10 @@ def test_no_module_imports_a_layer_above_it():
     (("store", "parts.py"), "from ..numeric.engine.flow import simulate\n", "numeric"),
     (("store", "__init__.py"), "def f():\n    from ..face import simulate\n", "face"),
     (("numeric", "engine", "flow.py"), "from ...face import simulate\n", "face"),
+    (("numeric", "maps", "orbits.py"), "def f():\n    from ...verification import run_checks\n", "verification"),
+    (("symbolic", "derivation.py"), "from ..verification.discontinuity import verify_discontinuity_map\n",
+     "verification"),
+    (("verification", "numeric.py"), "from ..face import simulate\n", "face"),
     (("plotting", "sweep.py"), "from ..face import Sweep\n", "face"),
 ])
 def test_the_checker_sees_each_layer_reaching_up(rel, source, target):
@@ -194,6 +201,8 @@ def test_the_checker_sees_each_layer_reaching_up(rel, source, target):
     (("codegen.py",), "from .model.spec import Structure\nfrom .symbolic.regions import SymbolicModel\n"),
     (("store", "parts.py"), "from ..codegen import compile_model\nfrom ..symbolic import liouville\n"),
     (("numeric", "engine", "flow.py"), "from ...store import paper_structure\n"),
+    (("verification", "tangent_jump.py"), "from ..numeric.reference.baseline import baseline_trajectory\n"
+                                          "from ..symbolic.saltation import model_saltation\n"),
     (("model", "units.py"), "def physical_gear():\n    from ..symbolic import reduction as R\n"),
 ])
 def test_the_checker_allows_the_downward_imports_of_the_layers(rel, source):
@@ -330,7 +339,7 @@ def test_numeric_parts_import_only_the_parts_before_them():
     (("numeric", "reference", "baseline.py"), "from ..engine.flow import run_batch\n", "engine"),
     (("numeric", "reference", "precise.py"), "import gearsym.numeric.maps.orbits as O\n", "maps"),
     (("numeric", "reference", "peers.py"), "from gearsym.numeric import sweeps\n", "sweeps"),
-    (("numeric", "sweeps", "sweep.py"), "from ..checks import numeric_checks\n", "checks"),
+    (("numeric", "sweeps", "sweep.py"), "from ..impacts import trajectory_impacts\n", "impacts"),
     (("numeric", "maps", "orbits.py"), "def f():\n    from ..bench.loads import general_model\n", "bench"),
 ])
 def test_the_checker_sees_a_numeric_part_reaching_up(rel, source, target):
@@ -343,7 +352,7 @@ def test_the_checker_sees_a_numeric_part_reaching_up(rel, source, target):
     (("numeric", "maps", "orbits.py"), "from ..engine.flow import run_batch\n"),
     (("numeric", "maps", "grazing_orbits.py"), "from ..reference.precise import precise_flow\n"),
     (("numeric", "sweeps", "sweep.py"), "from ..maps.lyapunov import exponents_from_sums\n"),
-    (("numeric", "checks.py"), "from .sweeps.sweep import map2d\nfrom .reference import baseline\n"),
+    (("numeric", "impacts.py"), "from .sweeps.sweep import map2d\nfrom .reference import baseline\n"),
     (("numeric", "engine", "flow.py"), "from ... import defaults as D\nfrom .kernel import ORDER\n"),
     (("numeric", "bench", "workloads.py"), "from ..sweeps.sweep import map2d\nfrom ..reference import peers\n"),
 ])
@@ -358,8 +367,8 @@ def test_the_checker_allows_the_downward_imports(rel, source):
 # named columns of ``gearsym.labels``, per-element extremes, element-branch bits, Status values),
 # so the analyses need not ask which engine ran.  A branch on the dimension outside the engine
 # is allowed only where it is listed here by (module, function), with why it stays.  Scanned:
-# every module above the engine (maps, sweeps, the numeric top level, reports, plotting, CLI,
-# face ...); not scanned: the engine itself, the derivation layers under it (``model/``,
+# every module above the engine (maps, sweeps, the numeric top level, verification, reports,
+# plotting, CLI, face ...); not scanned: the engine itself, the derivation layers under it (``model/``,
 # ``symbolic/``, ``codegen.py``: the SymPy model is built per n) and the independent references
 # (``numeric/reference/``: a second method with its own state handling).
 
@@ -372,9 +381,9 @@ DIMENSION_ALLOWED = {
     ("cli/common.py", "state_vector"): "the count of --x0 numbers is checked against 2n",
     ("cli/orbit.py", "run"): "one coordinate draws the phase portrait, n > 1 one panel per element",
     ("face.py", "Orbit.plot"): "the same choice of figure as cli/orbit.py",
-    ("numeric/checks.py", "_energetic_starts"): "starts beyond the boundary values of u vs along l_1",
-    ("numeric/checks.py", "attractor_point"): "the gap centre of u vs rest",
-    ("numeric/checks.py", "model_mpmath_agreement"): "every subset crossed (n = 1) vs every element (n > 1)",
+    ("verification/numeric.py", "_energetic_starts"): "starts beyond the boundary values of u vs along l_1",
+    ("verification/numeric.py", "attractor_point"): "the gap centre of u vs rest",
+    ("verification/numeric.py", "model_mpmath_agreement"): "every subset crossed (n = 1) vs every element (n > 1)",
     ("numeric/maps/attractors.py", "find_attractors"): "the paper's form (one element, one coordinate) "
                                                       "keeps its schema",
     ("numeric/maps/orbit_problem.py", "OrbitProblem.key"): "a one-coordinate grazing changes the basic-mapping "
@@ -392,7 +401,7 @@ DIMENSION_ALLOWED = {
     ("numeric/sweeps/response.py", "_functions"): "the response measures of u are one-coordinate",
     ("numeric/sweeps/results.py", "_motions"): "the paper's form keeps its schema (no per-element arrays)",
     ("numeric/sweeps/results.py", "_state_meta"): "n > 1 results name their state components",
-    ("tangent_jump.py", "check_tangent_jump"): "the finite-difference check of the baseline, per n",
+    ("verification/tangent_jump.py", "check_tangent_jump"): "the finite-difference check of the baseline, per n",
 }
 
 _DIM_ATTRS = {"dimension", "one_coordinate", "paper_form"}

@@ -65,7 +65,7 @@ def _unresolved(names: set[str]) -> list[str]:
 
 def test_the_derivation_cites_real_names():
     names = cited_names((ROOT / "derivations" / "gear_pair.tex").read_text())
-    assert "gearsym.numeric.discontinuity.verify_discontinuity_map" in names  # the check it cites
+    assert "gearsym.verification.discontinuity.verify_discontinuity_map" in names  # the check it cites
     assert not _unresolved(names)
 
 
@@ -84,7 +84,7 @@ def test_the_generated_site_pages_cite_real_names():
     names = set()
     for text in generate.pages().values():
         names |= cited_names(text)
-    assert {"gearsym.numeric.maps.orbits", "gearsym.numeric.discontinuity"} <= names  # theory page
+    assert {"gearsym.numeric.maps.orbits", "gearsym.verification.discontinuity"} <= names  # theory page
     assert not _unresolved(names)
 
 
@@ -100,9 +100,14 @@ def test_the_hand_written_pages_and_readme_cite_real_names():
 OLD_RUN_BATCH = ".".join(["gearsym", "numeric", "flow", "run_batch"])
 
 
+#: The path of the 3/2-law check before the checks moved to gearsym.verification (spelt in parts).
+OLD_DISCONTINUITY = ".".join(["gearsym", "numeric", "discontinuity", "verify_discontinuity_map"])
+
+
 @pytest.mark.parametrize("name", [
-    OLD_RUN_BATCH,                                     # a module that moved (now numeric.engine)
-    "gearsym.numeric.discontinuity.no_such_function",  # a function that is not there
+    OLD_RUN_BATCH,                                          # a module that moved (now numeric.engine)
+    OLD_DISCONTINUITY,                                      # a module that moved (now verification)
+    "gearsym.verification.discontinuity.no_such_function",  # a function that is not there
     "gearsym.nope",
 ])
 def test_a_stale_name_does_not_resolve(name):
@@ -123,9 +128,9 @@ def test_an_alias_at_an_old_path_does_not_count(monkeypatch):
 
 
 def test_names_are_read_from_latex_and_markdown():
-    text = (r"\texttt{gearsym.numeric.discontinuity.verify\_discontinuity\_map} and "
+    text = (r"\texttt{gearsym.verification.discontinuity.verify\_discontinuity\_map} and "
             "[x](api/gearsym.numeric.md#gearsym.numeric.engine) but not docs/griffe_gearsym.py")
-    assert cited_names(text) == {"gearsym.numeric.discontinuity.verify_discontinuity_map",
+    assert cited_names(text) == {"gearsym.verification.discontinuity.verify_discontinuity_map",
                                  "gearsym.numeric.engine"}
     assert cited_names("| [gearsym.cli](gearsym.cli.md) |") == {"gearsym.cli"}
 

@@ -535,7 +535,7 @@ def _grazing_section(sm=None, model=None) -> Section:
             + ") at the time of the most negative " + m(sp.Symbol("q")) + ", "
             + m(eq(G.t_g, sp.Float(tg, 6))) + ", the coefficient is "
             + m(eq(sp.Symbol(r"\Delta v") / G.d ** sp.Rational(3, 2), sp.Float(coef, 6)))
-            + (". \\texttt{gearsym.numeric.discontinuity.verify\\_discontinuity\\_map} checks the "
+            + (". \\texttt{gearsym.verification.discontinuity.verify\\_discontinuity\\_map} checks the "
                "exponent " + m(sp.Rational(3, 2)) + " and this coefficient against accurate integrations."
                if paper else "."),
         )

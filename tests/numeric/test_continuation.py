@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gearsym.errors import InputError
-from gearsym.numeric.analysis_checks import pd_by_bisection
+from gearsym.verification.analysis import pd_by_bisection
 from gearsym.numeric.maps.continuation import continue_orbit
 from gearsym.numeric.maps.orbits import find_periodic_orbit
 from gearsym.params import GearParams

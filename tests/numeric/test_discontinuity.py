@@ -3,7 +3,7 @@
 import pytest
 
 from gearsym import GearParams, InputError
-from gearsym.numeric.discontinuity import verify_discontinuity_map
+from gearsym.verification.discontinuity import verify_discontinuity_map
 
 
 def test_three_halves_law_paper_parameters():

@@ -57,7 +57,7 @@ def test_monodromy_determinant(fav, guess, n):
 def test_engine_matches_mpmath_on_double_sided_trajectory():
     from gearsym.numeric.reference.precise import precise_poincare
 
-    from gearsym.numeric.checks import double_sided_start
+    from gearsym.verification.numeric import double_sided_start
 
     p = GearParams(f_av=0.058)
     start = double_sided_start(p, 10)

@@ -20,7 +20,7 @@ from mpmath import mp, mpf
 
 import gearsym
 from gearsym.labels import COL_CODE, COL_X
-from gearsym.numeric.checks import fd_monodromy, numeric_checks
+from gearsym.verification.numeric import fd_monodromy, numeric_checks
 from gearsym.numeric.engine.flow import run_batch
 from gearsym.numeric.maps.lyapunov import lyapunov_spectrum
 from gearsym.numeric.maps.orbits import find_periodic_orbit, floquet_multipliers
@@ -177,7 +177,7 @@ def test_numeric_checks_pass_on_the_example_model():
 
 
 def test_numeric_checks_report_a_crash_as_a_failure(monkeypatch):
-    from gearsym.numeric import checks
+    from gearsym.verification import numeric as checks
 
     def boom(model, max_period=4):
         raise RuntimeError("boom")

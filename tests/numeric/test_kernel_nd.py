@@ -271,7 +271,7 @@ def test_poincare_points_match_the_mpmath_reference(x0):
 def test_derived_saltation_matches_the_tangent_jump_of_the_scipy_baseline():
     """Contact-damped mesh: every subset's derived S against finite differences of the event-driven
     baseline across one crossing; without S the mesh crossings miss by far more."""
-    from gearsym.tangent_jump import check_tangent_jump, tangent_jump_nd
+    from gearsym.verification.tangent_jump import check_tangent_jump, tangent_jump_nd
 
     m = _model("contact")
     ok, detail = check_tangent_jump(m)

@@ -1,6 +1,6 @@
 """Corrections list and the verify checks."""
 
-from gearsym.symbolic.checks import CHECKS
+from gearsym.verification.symbolic import CHECKS
 from gearsym.symbolic.corrections import corrections
 
 

@@ -100,7 +100,7 @@ def test_liouville_invariant_per_model():
 
 
 def test_tangent_jump_matches_saltation():
-    from gearsym.tangent_jump import tangent_jump
+    from gearsym.verification.tangent_jump import tangent_jump
 
     c = 2 * GENERAL.xi
     for name in ("dD21", "dD12", "dD23", "dD32"):
@@ -153,7 +153,7 @@ def test_verify_without_config_keeps_paper_checks():
 
 def test_element_form_model_derivation_and_checks():
     """A model written in the element form, with float coefficients and a named back gap."""
-    from gearsym.symbolic.checks import model_checks
+    from gearsym.verification.symbolic import model_checks
     from gearsym.symbolic.derivation import build_derivation, derivation_name
 
     tab = {"name": "two gaps", "coordinates": ["u"], "mass": [[1.0]], "omega": 0.8, "load": [0.1],

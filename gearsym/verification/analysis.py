@@ -19,7 +19,7 @@ from ..params import GearParams
 
 def check_continuation_determinant():
     """mu1 mu2 = det M = exp(-2 xi n T) along the branch f_av 0.1 -> 0.075 (both periods)."""
-    from .maps.continuation import continue_orbit
+    from ..numeric.maps.continuation import continue_orbit
 
     r = continue_orbit(GearParams(), "f_av", 0.1, 0.075, cascade=1)
     worst = 0.0
@@ -32,7 +32,7 @@ def check_continuation_determinant():
 
 def pd_by_bisection(lo: float = 0.078, hi: float = 0.079, tol: float = 1e-10) -> float:
     """f_av where det(M + I) of the period-1 orbit changes sign, by bisection with shooting."""
-    from .maps.orbits import find_periodic_orbit
+    from ..numeric.maps.orbits import find_periodic_orbit
 
     def tau(f, guess):
         o = find_periodic_orbit(GearParams(f_av=f), 1, guess=guess)
@@ -52,7 +52,7 @@ def pd_by_bisection(lo: float = 0.078, hi: float = 0.079, tol: float = 1e-10) ->
 
 def check_continuation_pd_vs_bisection():
     """The PD near 0.0785: continuation event vs bisection on the multiplier."""
-    from .maps.continuation import continue_orbit
+    from ..numeric.maps.continuation import continue_orbit
 
     r = continue_orbit(GearParams(), "f_av", 0.085, 0.075)
     pds = r.period_doublings()
@@ -65,8 +65,8 @@ def check_continuation_pd_vs_bisection():
 
 def check_continuation_grazing_vs_solver():
     """No-impact -> single-sided grazing: continuation event vs the root of u_min(f_av) = 1."""
-    from .maps.continuation import continue_orbit
-    from .maps.grazing_orbits import solve_grazing
+    from ..numeric.maps.continuation import continue_orbit
+    from ..numeric.maps.grazing_orbits import solve_grazing
 
     r = continue_orbit(GearParams(), "f_av", 0.2, 0.125, guess=(1.5, 0.0))
     gz = [e for e in r.events if e.type == "grazing"]

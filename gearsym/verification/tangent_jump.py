@@ -12,8 +12,8 @@ baseline (:func:`gearsym.numeric.reference.baseline.baseline_trajectory`: event-
 saltation anywhere), and compares.  Without the saltation factor the two differ by
 ``Phi_j (S - I) Phi_i``, which is not small when S is not I (contact damping).
 
-This module sits above both the symbolic layer and the numeric baseline (it imports both), which
-is why it is not part of either; :mod:`gearsym.verification` runs it through :func:`model_checks`.
+It imports both the symbolic layer and the numeric baseline, so it is part of neither: like every
+check it lives in :mod:`gearsym.verification`, above both, which runs it through :func:`model_checks`.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from .labels import BRANCH_LABELS, OFFSET_TRANSITION, code_offset
-from .model.convert import as_model
+from ..labels import BRANCH_LABELS, OFFSET_TRANSITION, code_offset
+from ..model.convert import as_model
 
 #: Tolerances of the finite-difference runs and the region flows.
 RTOL, ATOL = 1e-12, 1e-14
@@ -47,7 +47,7 @@ def find_crossings(model, x0=(1.5, 0.0), periods: float = 4.0, min_speed: float 
     >>> sorted(find_crossings(gear_model(damping="contact", backlash_back=0.6)))
     ['dD12', 'dD21', 'dD23', 'dD32']
     """
-    from .numeric.reference.baseline import baseline_trajectory
+    from ..numeric.reference.baseline import baseline_trajectory
 
     m = as_model(model)
     tr = baseline_trajectory(m, x0, 0.0, periods * m.period, rtol=RTOL, atol=ATOL)
@@ -77,10 +77,10 @@ def tangent_jump(model, subset: str, *, x0=(1.5, 0.0), eps: float = 1e-5, half: 
     >>> r["error"] < 1e-6 < r["error_without_S"]
     True
     """
-    from .numeric.reference.baseline import baseline_trajectory
-    from .symbolic import paper as M
-    from .symbolic.derivation import liouville_invariant
-    from .symbolic.saltation import model_saltation
+    from ..numeric.reference.baseline import baseline_trajectory
+    from ..symbolic import paper as M
+    from ..symbolic.derivation import liouville_invariant
+    from ..symbolic.saltation import model_saltation
 
     m = as_model(model)
     sm = M.resolve(m)
@@ -141,9 +141,9 @@ def tangent_jump_nd(model, *, x0=None, periods: float = 3.0, eps: float = 1e-5,
     against Phi_after S Phi_before, S the derived matrix of :func:`gearsym.symbolic.nd.crossings`
     (the regions before and after from the crossing's own branches).  One dict per crossing with
     ``code``, ``name``, ``error``, ``error_without_S``."""
-    from .codegen import compiled
-    from .numeric.reference.baseline import baseline_trajectory
-    from .symbolic.nd import crossings as nd_crossings
+    from ..codegen import compiled
+    from ..numeric.reference.baseline import baseline_trajectory
+    from ..symbolic.nd import crossings as nd_crossings
 
     m = as_model(model)
     cm = compiled(m)
@@ -199,11 +199,11 @@ def check_tangent_jump(model) -> tuple[bool, str]:
     """Every subset's derived S against the finite-difference tangent jump of the baseline, to 1e-6,
     and det of the finite-difference Jacobian against the Liouville invariant, to 1e-6 (for n
     coordinates: every subset crossed from the energetic start, S against the jump, to 1e-6)."""
-    from .symbolic.paper import resolve
+    from ..symbolic.paper import resolve
 
     m = as_model(model)
     if m.structure.n > 1:
-        from .codegen import compiled
+        from ..codegen import compiled
 
         L, G = compiled(m).geometry(m)
         d = 2 * m.structure.n

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import sympy as sp
 
-from . import grazing as G
-from . import paper as M
-from . import reduction as R
-from . import saltation as S
-from . import sliding as SL
+from ..symbolic import grazing as G
+from ..symbolic import paper as M
+from ..symbolic import reduction as R
+from ..symbolic import saltation as S
+from ..symbolic import sliding as SL
 
 
 def check_reduction_eq5() -> tuple[bool, str]:
@@ -181,7 +181,7 @@ def check_model_liouville(model) -> tuple[bool, str]:
     """The Liouville invariant log det M = sum_r tr(A_r) tau_r + sum log det S_i, derived; tr A_r equal
     to the trace of each region's Jacobian, det S_i the determinant of each saltation matrix and, where
     A_r is constant, det exp(A_r tau) = exp(tr A_r tau) (Jacobi's formula)."""
-    from .derivation import liouville_invariant
+    from ..symbolic.derivation import liouville_invariant
 
     sm = M.resolve(model)
     logdet, taus, traces, dets = liouville_invariant(sm)
@@ -266,7 +266,7 @@ def check_nd_saltation(model) -> tuple[bool, str]:
     """Every element crossing: S = I + (f+ - f-) grad h / (grad h . f-) maps f- to f+, is I on the
     boundary's tangent space, det S = grad h . f+ / grad h . f-; the jump is the same for every
     branch of the other elements; S = I exactly where the jump vanishes."""
-    from . import nd
+    from ..symbolic import nd
 
     sm = M.resolve(model)
     dim = 2 * sm.structure.n
@@ -280,7 +280,7 @@ def check_nd_saltation(model) -> tuple[bool, str]:
 def check_nd_grazing(model) -> tuple[bool, str]:
     """Every element boundary h = delta_e - b: L_F h = delta_e' = l_e . v and L_F^2 h (= delta_e'')
     the same from the gap and from contact (a continuous field)."""
-    from . import nd
+    from ..symbolic import nd
 
     sm = M.resolve(model)
     st = sm.structure
@@ -296,7 +296,7 @@ def check_nd_grazing(model) -> tuple[bool, str]:
 
 def check_nd_liouville(model) -> tuple[bool, str]:
     """tr A_r of every region equals -tr(M^-1 (C + sum_e d_e c_e l_e l_e^T)) (the damping that acts there)."""
-    from . import nd
+    from ..symbolic import nd
 
     sm = M.resolve(model)
     tr, closed = nd.liouville_rates(sm.structure)
@@ -307,7 +307,7 @@ def check_nd_liouville(model) -> tuple[bool, str]:
 def check_nd_sliding(model) -> tuple[bool, str]:
     """On every element's boundary the Filippov denominator is identically 0; on the perturbed
     boundary delta_e + delta delta_e' = b+ the Filippov field has delta_e'' = -delta_e'/delta."""
-    from . import nd
+    from ..symbolic import nd
 
     sm = M.resolve(model)
     sl = nd.sliding(sm.structure)

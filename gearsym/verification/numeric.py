@@ -26,7 +26,7 @@ from ..params import GearParams
 
 def check_monodromy_determinant() -> tuple[bool, str]:
     """det M = exp(-2 xi n T) on four periodic orbits (n = 1, 2), relative tolerance 1e-10."""
-    from .maps.orbits import find_periodic_orbit
+    from ..numeric.maps.orbits import find_periodic_orbit
 
     worst = 0.0
     cases = [(0.25, (1.3, 0.0), 1), (0.08, None, 1), (0.1, None, 1), (0.078, (0.13, 0.06), 2)]
@@ -42,7 +42,7 @@ def check_monodromy_determinant() -> tuple[bool, str]:
 
 def check_lyapunov_sum() -> tuple[bool, str]:
     """lambda1 + lambda2 = -2 xi to 1e-9 at a chaotic (0.058) and a periodic (0.08) load."""
-    from .maps.lyapunov import lyapunov_spectrum
+    from ..numeric.maps.lyapunov import lyapunov_spectrum
 
     worst = 0.0
     lam = []
@@ -59,7 +59,7 @@ def double_sided_start(p, n):
 
     The window is centred on the first dD23 crossing found after 200 transient periods.
     """
-    from .engine.flow import run_batch as _rb
+    from ..numeric.engine.flow import run_batch as _rb
 
     m = 200
     rec = _rb(p, (0.0, 0.0), n_transient=200, n_record=m, cross_capacity=40 * m)
@@ -75,8 +75,8 @@ def double_sided_start(p, n):
 
 def check_mpmath_agreement() -> tuple[bool, str]:
     """Engine vs 40-digit mpmath over 10 periods of a double-sided trajectory, tolerance 1e-9."""
-    from .engine.flow import run_batch
-    from .reference.precise import precise_poincare
+    from ..numeric.engine.flow import run_batch
+    from ..numeric.reference.precise import precise_poincare
 
     p = GearParams(f_av=0.058)
     n = 10
@@ -92,7 +92,7 @@ def check_mpmath_agreement() -> tuple[bool, str]:
 
 def check_chain_rule() -> tuple[bool, str]:
     """Eigenvalues of DP_m ... DP_1 (eq. (42)) equal the stroboscopic Floquet multipliers."""
-    from .maps.orbits import find_periodic_orbit, mapping_chain
+    from ..numeric.maps.orbits import find_periodic_orbit, mapping_chain
 
     worst = 0.0
     names = []
@@ -154,7 +154,7 @@ def _energetic_starts(model) -> list[tuple[float, ...]]:
 def attractor_point(model, transient: int = 200) -> np.ndarray:
     """The stroboscopic point reached after ``transient`` periods from rest in the gap."""
     from ..codegen import compiled
-    from .engine.flow import run_batch
+    from ..numeric.engine.flow import run_batch
 
     if model.structure.n > 1:
         x0 = np.zeros(2 * model.structure.n)
@@ -174,8 +174,8 @@ def model_mpmath_agreement(model, periods: int = 5, tol: float = 1e-12) -> tuple
     Poincaré points over ``periods`` periods from a point of the attractor and from two
     energetic starts, every boundary crossed in both directions among them; max |difference|
     (absolute, relative to max(1, |x|)) <= ``tol``."""
-    from .engine.flow import run_batch
-    from .reference.precise import precise_poincare
+    from ..numeric.engine.flow import run_batch
+    from ..numeric.reference.precise import precise_poincare
 
     starts = [tuple(attractor_point(model))] + _energetic_starts(model)
     worst, codes = 0.0, set()
@@ -205,8 +205,8 @@ def model_tangent_agreement(model, periods: int = 2, tol: float = 1e-10) -> tupl
     tangent over ``periods`` periods from an energetic start; max |difference| / max(1, |Y|)."""
     from mpmath import mp, mpf
 
-    from .engine.flow import run_batch
-    from .reference.precise import precise_flow
+    from ..numeric.engine.flow import run_batch
+    from ..numeric.reference.precise import precise_flow
 
     x0 = _energetic_starts(model)[1]
     fast = run_batch(model, x0, n_transient=0, n_record=periods, tangent=True, cross_capacity=64 * periods)
@@ -222,7 +222,7 @@ def model_tangent_agreement(model, periods: int = 2, tol: float = 1e-10) -> tupl
 
 def model_orbit(model, max_period: int = 4):
     """The first converged periodic orbit of period 1 .. ``max_period`` from the attractor."""
-    from .maps.orbits import find_periodic_orbit
+    from ..numeric.maps.orbits import find_periodic_orbit
 
     guess = attractor_point(model)
     orb = None
@@ -238,7 +238,7 @@ def fd_monodromy(model, x, period: int = 1, eps: float = 1e-5, rtol: float = 1e-
     """Central finite differences of P^period with the SciPy event-driven baseline (no tangent,
     no saltation): column j = (P(x + eps e_j) - P(x - eps e_j)) / (2 eps), any n
     (:func:`gearsym.numeric.reference.baseline.baseline_monodromy`)."""
-    from .reference.baseline import baseline_monodromy
+    from ..numeric.reference.baseline import baseline_monodromy
 
     return baseline_monodromy(model, x, period, eps=eps, rtol=rtol, atol=atol)
 
@@ -246,7 +246,7 @@ def fd_monodromy(model, x, period: int = 1, eps: float = 1e-5, rtol: float = 1e-
 def model_floquet_vs_scipy(model, tol: float = 1e-6) -> tuple[bool, str]:
     """Floquet multipliers of a periodic orbit (engine, saltation) vs the eigenvalues of a
     central finite-difference monodromy of the SciPy event-driven integration (no saltation)."""
-    from .maps.orbits import floquet_multipliers
+    from ..numeric.maps.orbits import floquet_multipliers
 
     orb = model_orbit(model)
     if not orb.converged:
@@ -271,7 +271,7 @@ def model_monodromy_determinant(model, tol: float = 1e-10) -> tuple[bool, str]:
 def model_lyapunov_sum(model, tol: float = 1e-9) -> tuple[bool, str]:
     """lambda1 + .. + lambda_2n vs the invariant's mean rate (1 / t) (int tr A dt + sum log det S_i) on
     the attractor (for contact damping -2 xi times the fraction of time in contact)."""
-    from .maps.lyapunov import lyapunov_spectrum
+    from ..numeric.maps.lyapunov import lyapunov_spectrum
 
     r = lyapunov_spectrum(model, attractor_point(model), transient=100, periods=3000)
     if not np.all(np.isfinite(r.exponents)):
@@ -317,9 +317,9 @@ def numeric_checks(model, only=None) -> list[tuple[str, bool, str]]:
         >>> all(ok for _, ok, _ in numeric_checks(gear_model(damping="contact")))  # doctest: +SKIP
         True
     """
-    from ..model.convert import as_model
-
     from ..errors import InputError
+    from ..model.convert import as_model
+    from . import outcome
 
     model = as_model(model)
     checks = model_checks(model)
@@ -331,9 +331,6 @@ def numeric_checks(model, only=None) -> list[tuple[str, bool, str]]:
     for name, fn in checks:
         if only and name not in only:
             continue
-        try:
-            passed, detail = fn()
-        except Exception as exc:  # a crashing check is a failed check, reported with its error
-            passed, detail = False, f"raised {type(exc).__name__}: {exc}"
-        out.append((name, bool(passed), str(detail)))
+        passed, detail = outcome(fn)
+        out.append((name, bool(passed), detail))
     return out

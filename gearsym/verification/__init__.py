@@ -1,23 +1,36 @@
-"""Every check the toolkit has, run and tabulated: ``gearsym verify``, from Python
-:func:`gearsym.face.verify` (``gs.verify``).
+"""Every check the toolkit has, in one package: run and tabulated by ``gearsym verify``, from
+Python :func:`gearsym.face.verify` (``gs.verify``).
+
+The package is one layer above what it checks (the model, the symbolic derivation, codegen, the
+numeric engine, maps and references): it imports them, and nothing below imports it.  Its modules:
+
+* :mod:`gearsym.verification.symbolic`: the SymPy checks (reduction, nondimensional fields,
+  saltation, grazing, sliding; the same kinds for any model, n > 1 included);
+* :mod:`gearsym.verification.numeric`: the engine against independent truths (closed forms, the
+  mpmath reference, SciPy finite differences, the Liouville invariant);
+* :mod:`gearsym.verification.analysis`: the bifurcation analysis (continuation against bisection
+  and the grazing solver);
+* :mod:`gearsym.verification.tangent_jump`: the derived saltation matrices against a
+  finite-difference jump of the SciPy baseline's tangent;
+* :mod:`gearsym.verification.discontinuity`: the 3/2 law of the discontinuity map near grazing
+  (the ``discontinuity_map_3_2`` check).
 
 A check is a function ``() -> (passed: bool, detail: str)`` listed in the ``CHECKS`` tuple of one
-of the modules named in :data:`CHECK_MODULES` as ``(name, function)``.  Modules that do not exist
-yet are skipped, so each layer adds its checks without touching this file's logic.
+of the modules named in :data:`CHECK_MODULES` as ``(name, function)``; the checks run in the order
+of that tuple, each module's in its own order.
 
 ``CHECKS`` are the paper model's checks (``gearsym verify``).  For another model
 (``gearsym verify --config FILE`` with a ``[model]`` table) a module provides the hook
 ``model_checks(model) -> ((name, function), ...)``: the checks of that model, built from the
 Model object passed in; modules without the hook contribute nothing for such a model.  The
-symbolic layer (:func:`gearsym.symbolic.checks.model_checks`), the saltation-versus-tangent-jump
-cross-check (:func:`gearsym.tangent_jump.model_checks`) and, when it defines the hook, the numeric
-layer (``gearsym.numeric.checks.model_checks``) plug in this way.
+symbolic checks (:func:`gearsym.verification.symbolic.model_checks`), the numeric ones
+(:func:`gearsym.verification.numeric.model_checks`) and the saltation-versus-tangent-jump
+cross-check (:func:`gearsym.verification.tangent_jump.model_checks`) plug in this way.
 
 **n-coordinate models.**  A module's ``model_checks`` runs for a model with n > 1 coordinates only
-when the module declares ``ND_READY = True`` (the symbolic layer does).  The numeric checks need
-the n-D engine (``gearsym.numeric.engine.flow.run_batch`` / ``simulate`` on 2n-state models): until their
-modules set ``ND_READY = True`` -- the plug-in point of the numeric n-D checks -- each of their
-checks is reported as *not run* (``passed`` None, with the reason), never skipped silently.
+when the module declares ``ND_READY = True`` (every module with the hook does today); the checks
+of a module without it are reported as *not run* (``passed`` None, with the reason), never
+skipped silently.
 """
 
 from __future__ import annotations
@@ -26,11 +39,12 @@ import importlib
 import time
 from dataclasses import dataclass
 
+#: The modules holding checks, in the order ``gearsym verify`` runs them.
 CHECK_MODULES = (
-    "gearsym.symbolic.checks",
-    "gearsym.numeric.checks",
-    "gearsym.numeric.analysis_checks",
-    "gearsym.tangent_jump",
+    "gearsym.verification.symbolic",
+    "gearsym.verification.numeric",
+    "gearsym.verification.analysis",
+    "gearsym.verification.tangent_jump",
 )
 
 
@@ -45,13 +59,7 @@ class CheckResult:
 
 
 def _modules():
-    for modname in CHECK_MODULES:
-        try:
-            yield importlib.import_module(modname)
-        except ModuleNotFoundError as exc:
-            if exc.name == modname:
-                continue
-            raise
+    return (importlib.import_module(name) for name in CHECK_MODULES)
 
 
 def available_checks(model=None) -> list[tuple[str, object]]:
@@ -85,13 +93,19 @@ def run_checks(only: list[str] | None = None, model=None) -> list[CheckResult]:
         if only and name not in only:
             continue
         t0 = time.perf_counter()
-        try:
-            passed, detail = func()
-        except Exception as exc:  # a crashing check is a failed check, reported with its error
-            passed, detail = False, f"raised {type(exc).__name__}: {exc}"
-        results.append(CheckResult(name, None if passed is None else bool(passed), str(detail),
-                                   time.perf_counter() - t0))
+        passed, detail = outcome(func)
+        results.append(CheckResult(name, passed, detail, time.perf_counter() - t0))
     return results
+
+
+def outcome(func) -> tuple[bool | None, str]:
+    """``(passed, detail)`` of one check ``func``: passed as a bool (None kept: not run), detail
+    as text; an exception counts as a failure, reported with its error."""
+    try:
+        passed, detail = func()
+    except Exception as exc:  # a crashing check is a failed check, reported with its error
+        passed, detail = False, f"raised {type(exc).__name__}: {exc}"
+    return (None if passed is None else bool(passed)), str(detail)
 
 
 def verification_dict(results: list[CheckResult]) -> dict:
