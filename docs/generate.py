@@ -627,7 +627,7 @@ def curves_page() -> str:
             "(the fold) coincides with contact loss or impact onset: the hysteresis band's edge changes "
             "its mechanism there |",
             "| `grazing-ns` | an NS curve meets a grazing curve | the quasi-periodic (torus) motion born at "
-            "the Neimark-Sacker point starts or stops hitting a clearance (n >= 2: e.g. a bearing gap) |", "",
+            "the Neimark-Sacker point starts or stops hitting a clearance (n >= 2: e.g. a bearing gap) |",
             "| `generalized-flip` | PD curve: the flip coefficient c changes sign | the period doubling "
             "turns from supercritical (a small stable doubled orbit: the rattle grows gently) to subcritical "
             "(an unstable doubled orbit: the pair jumps to a distant motion, with hysteresis) |",

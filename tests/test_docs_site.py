@@ -323,3 +323,24 @@ def test_curves_page_prints_the_defining_systems_from_sympy():
 
     assert all(f"| `{t}` |" in page for t in MARGIN_CODIM2), MARGIN_CODIM2
     assert "::: gearsym.numeric.maps.curves\n" in page
+
+
+def test_every_table_row_of_a_generated_page_belongs_to_a_table():
+    """A Markdown table ends at its first blank line; a row after one renders as a paragraph of
+    pipes.  In every generated page each block of '|' lines starts with a header row and its
+    '| --- |' separator, and every row has the header's number of cells."""
+    bad = []
+    for name, page in generate.pages().items():
+        lines = page.split("\n")
+        for i, line in enumerate(lines):
+            if not line.startswith("|") or (i and lines[i - 1].startswith("|")):
+                continue
+            block = [lines[j] for j in range(i, len(lines)) if all(x.startswith("|") for x in lines[i:j + 1])]
+            sep = block[1].strip().strip("|").split("|") if len(block) > 1 else [""]
+            if not all(re.fullmatch(r"\s*:?-{3,}:?\s*", cell) for cell in sep):
+                bad.append(f"{name} line {i + 1}: {line[:60]!r} starts a block without a header separator")
+                continue
+            cells = block[0].count("|")
+            bad += [f"{name}: row {row[:50]!r} has {row.count('|')} pipes, header {cells}"
+                    for row in block if row.count("|") - row.count("\\|") != cells]
+    assert not bad, "\n".join(bad)
