@@ -407,3 +407,60 @@ def test_generalized_flip_on_the_pd_curve_in_k1():
     assert (s_lo, s_hi) == (-1, 1)
     zero = k1s - 0.01 + 0.02 * c_lo / (c_lo - c_hi)
     assert abs(zero - k1s) < 1e-4, (zero, k1s, cs)
+
+
+def _scipy_extreme_near(q, which, x, theta, T):
+    """The extreme of the element's deflection minus its boundary, ``delta - b``, near one period
+    after the state x on the section omega t = theta: SciPy's ``solve_ivp`` (the baseline, no part
+    of the engine) from x over [t0, t0 + T + 0.2], max_step 2e-3, a degree-8 fit of the samples
+    within 0.1 of t0 + T and Newton on its derivative; returned with P(x) - x by the baseline."""
+    from gearsym.numeric.maps.curves_grazing import boundary_geometry
+    from gearsym.numeric.reference.baseline import baseline_poincare, baseline_trajectory
+
+    lv, b = boundary_geometry(q, which)
+    t0 = theta / q.omega
+    tr = baseline_trajectory(q, x, t0, t0 + T + 0.2, max_step=2e-3)
+    t = tr["t"] - (t0 + T)
+    w = np.abs(t) <= 0.1
+    poly = np.polynomial.Polynomial.fit(t[w], tr["x"][w, :len(lv)] @ lv - b, 8)
+    d1, d2, s = poly.deriv(), poly.deriv(2), 0.0
+    for _ in range(30):
+        s -= d1(s) / d2(s)
+    back = baseline_poincare(q, x, 0, 2, theta)[-1]
+    return float(poly(s)), float(np.max(np.abs(back - np.asarray(x))))
+
+
+def test_bearing_grazing_fold_points_do_not_move_with_the_step():
+    """The bearing example's fold curve in (omega, f_av) crosses two grazing curves between
+    omega = 0.62 and 0.64: the mesh leaves contact (drive side) and the gear bearing's deflection
+    gains a local extremum touching its drive side.  Each grazing-fold point is solved for on its
+    grazing curve (the fold corrector fails between the curve points there, and at step 0.02 both
+    grazings lie in one step), so steps 0.02 and 0.005 give the same points to 1e-8 -- before,
+    each was reported at a curve point (omega 0.62168 / 0.62390, a bracket end).  Truth at each
+    point: SciPy's solve_ivp from the reported state returns to it after one period to 1e-8 and
+    the grazed deflection's extreme there equals the boundary to 1e-8; the engine's monodromy of
+    that state has a multiplier at +1 to 1e-7 (the fold; measured 3e-8: at a grazing orbit the
+    map's square-root term makes the monodromy ill-conditioned -- moving the grazing state by
+    1e-9 moves det(M - I) by ~2e-4 -- as in test_grazing_pd_found_on_the_grazing_curve)."""
+    from gearsym.model.files import EXAMPLES, load_model
+
+    bearing = load_model(EXAMPLES / "bearing_clearance.toml")
+    runs = [continue_curve(bearing, "fold", "omega", 0.61, 0.64, "f_av", (0.1, 0.12), step=h)
+            for h in (0.02, 0.005)]
+    pts = []
+    for r in runs:
+        assert r.status == "ok"
+        g = [c for c in r.codim2 if c["type"] == "grazing-fold"]
+        assert [(c["element"], c["side"]) for c in g] == [("mesh", "drive"), ("bearing_g", "drive")]
+        pts.append(g)
+    for a, b in zip(*pts):
+        for k in ("omega", "f_av"):
+            assert abs(a["params"][k] - b["params"][k]) < 1e-8, (a["params"], b["params"])
+    for c in pts[1]:
+        q = bearing.with_(**c["params"])
+        T = 2 * math.pi / q.omega
+        assert c["params"]["omega"] not in [p.params["omega"] for p in runs[1].points]
+        ext, back = _scipy_extreme_near(q, f"{c['element']}:{c['side']}", c["state"], c["theta"], T)
+        assert back < 1e-8 and abs(ext) < 1e-8, (c["element"], ext, back)
+        mu = np.array([complex(*z) for z in c["multipliers"]])
+        assert np.min(np.abs(mu - 1)) < 1e-7, mu

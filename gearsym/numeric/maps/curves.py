@@ -44,9 +44,15 @@ out of points with ``max-points``, each with the covered range in the message.
 Codimension-two events (PD and fold curves): where the orbit's crossing structure changes
 between two points (the key of :meth:`orbit_problem.OrbitProblem.key`: the chain of basic mappings for
 one coordinate, every element's cyclic crossing sequence for n > 1) the curve crosses a grazing
-curve: the point is located by bisection in arclength (each trial a corrector solve) and reported
-as ``grazing-pd`` / ``grazing-fold`` (``"continued": true``); the curve is continued on the far
-side with the new crossing structure (both pieces are in ``points``).  Where the corrector cannot
+curve: for each boundary grazed (n > 1: of each element whose sequence changed; one step can
+hold two) the point is solved for on that boundary's grazing curve, started from the orbit's
+local extremum nearest the boundary at the nearer end, as the zero of det(M + I) (fold:
+det(M - I)) along it (:func:`_refine_on_grazing_curve`), and reported as ``grazing-pd`` /
+``grazing-fold`` (``"continued": true``, with the grazing state, theta and the multipliers of
+its monodromy); the curve is continued on the far side with the new crossing structure (both
+pieces are in ``points``).  (A bisection on the structure between the two points stopped at
+the bracket's start wherever the PD / fold corrector failed near the corner: the point moved
+with the step.)  Where the corrector cannot
 pass the grazing (the map's square-root term gives the curve a corner: the step shrinks below
 1e-9), the grazing-pd / grazing-fold point is solved for directly -- the square system of the
 test function and the grazing conditions, unknowns ``(x_theta, theta, P, Q)``, Newton stopped
@@ -96,7 +102,7 @@ from ...status import LOST_BRANCH, MAX_POINTS, NO_EVENT, OK, TURNED_BACK
 from ..engine.flow import _check_count, model_labels, run_batch
 from .branch_events import multiplier_tests, ns_detail
 from .continuation import continue_orbit
-from .curves_grazing import (boundary_name, double_grazing, grazing_rows, margin_tests,
+from .curves_grazing import (all_boundaries, boundary_name, double_grazing, grazing_rows, margin_tests,
                              orbit_samples, resolve_boundary, resonant_grazing)
 from .orbit_problem import FORCING_PARAMS, OrbitProblem
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
@@ -712,27 +718,83 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
 
 
 def _codim2(sysm: _CurveSystem, y, t, ds, pa: CurvePoint, pb: CurvePoint, out: list) -> None:
-    """A grazing-pd / grazing-fold point between two PD / fold points whose crossing structures
-    differ, by bisection in arclength (the curve is continued on the far side)."""
-    if sysm.graze or sysm.key_of(pa.mapping) == sysm.key_of(pb.mapping):
+    """The grazing-pd / grazing-fold points between two PD / fold points whose crossing structures
+    differ (the curve is continued on the far side): one per grazed boundary, each solved for as
+    the zero of the test determinant along that boundary's grazing curve
+    (:func:`_refine_on_grazing_curve`), started from the orbit's extremum nearest the boundary at
+    whichever end comes nearer.  Not a bracket end: the fold / PD corrector often fails between
+    the two points (the curve's corner at the grazing), and one step can hold two grazings (of
+    two elements).  A grazing not solved for is reported at the bracket's converged end nearer
+    it, with ``"refined": false``."""
+    if sysm.graze:
         return
-    lo, hi, ylo = 0.0, ds, np.array(y, float)
-    klo = sysm.key_of(pa.mapping)
-    while hi - lo > CODIM2_TOL:
-        mid = 0.5 * (lo + hi)
-        ym, _, _ = sysm.correct(y + mid * t, anchor=y, direction=t, ds=mid)
-        if ym is None:
-            break
-        mp = orbit_structure(sysm.params_at(ym), ym[:sysm.d], sysm.k, 0.0)[2]
-        if sysm.key_of(mp) == klo:
-            lo, ylo = mid, ym
-        else:
-            hi = mid
-    out.append({"type": f"grazing-{sysm.kind}",
-                "params": {sysm.P: float(ylo[sysm.iP]), sysm.Q: float(ylo[sysm.iQ])},
-                "fixed_point": [float(c) for c in ylo[:sysm.d]],
-                "mapping_before": pa.mapping, "mapping_after": pb.mapping,
-                "continued": True})
+    ka, kb = sysm.key_of(pa.mapping), sysm.key_of(pb.mapping)
+    if ka == kb:
+        return
+    qa, qb = (sysm.base.with_(**p.params) for p in (pa, pb))
+    els = as_model(qa).structure.element_names
+    # the elements whose crossing sequences changed (n > 1: the key is per element; n = 1 its one)
+    changed = [els[e] for e in range(len(els)) if ka[e] != kb[e]] if sysm.d > 2 else list(els)
+    groups: dict = {}
+    for nm in all_boundaries(qa):
+        if nm.split(":")[0] in changed:
+            groups.setdefault(nm.split(":")[0], []).append(nm)
+    base = {"mapping_before": pa.mapping, "mapping_after": pb.mapping, "continued": True}
+    found: list = []
+    for cands in groups.values():
+        near = min((_local_extremum_near(q, p.fixed_point, sysm.k, nm) + (nm, q, p)
+                    for nm in cands for q, p in ((qa, pa), (qb, pb))), key=lambda r: abs(r[0]))
+        dist, x_t, t_ext, name, q, p = near
+        yg = np.concatenate([x_t, [q.omega * t_ext, p.params[sysm.P], p.params[sysm.Q]]])
+        refined = _refine_on_grazing_curve(sysm, name, yg)
+        if refined is None:
+            found.append({"type": f"grazing-{sysm.kind}", "params": dict(p.params),
+                        "fixed_point": [float(c) for c in p.fixed_point], "element": name.split(":")[0],
+                        "side": name.split(":")[1], "refined": False, **base})
+            continue
+        found.append(_grazing_report(sysm, name, *refined, p.fixed_point, base))
+    found.sort(key=lambda c: c["params"][sysm.P] * (1 if pb.params[sysm.P] >= pa.params[sysm.P] else -1))
+    out += found
+
+
+def _local_extremum_near(q, x0, k: int, which):
+    """(value, state, time) of the local extremum of ``delta - b`` over the period-k orbit through
+    the section point x0 nearest zero (a grazing adds or removes a pair of crossings at a local
+    extremum, not always the orbit's global one): the degree-8 interpolant's extremum through the
+    dense samples (:func:`.curves_grazing.sample_extremum`), with the dense sample state there."""
+    from .curves_grazing import boundary_geometry, sample_extremum
+
+    S = orbit_samples(q, x0, k)
+    lv, b = boundary_geometry(q, which)
+    dl = S[:, 1:1 + len(lv)] @ lv - b
+    v = dl[:-1]
+    T = k * 2 * math.pi / q.omega
+    best = (float(np.min(np.abs(dl))), S[int(np.argmin(np.abs(dl))), 1:], float(S[int(np.argmin(np.abs(dl))), 0]))
+    for i in np.flatnonzero((v - np.roll(v, 1)) * (np.roll(v, -1) - v) <= 0):
+        ext = sample_extremum(S, dl, int(i), T)
+        if ext is not None and abs(ext[0]) < abs(best[0]):
+            best = (float(ext[0]), S[int(i), 1:], float(S[int(i), 0]))
+    return best
+
+
+def _grazing_report(sysm, name: str, yg, residual: float, guess, extra: dict) -> dict:
+    """The codim2 dict of a grazing-pd / grazing-fold point yg = (x_theta, theta, P, Q) of the
+    grazing curve of ``name``: parameters, the t = 0 section point and its multipliers, t*."""
+    cs = _CurveSystem(sysm.base, "grazing", sysm.P, sysm.Q, sysm.k, which=name)
+    qg = cs.params_at(yg)
+    x0 = find_periodic_orbit(qg, sysm.k, guess=guess, tol=1e-11)
+    element, side = name.split(":")
+    T = sysm.k * 2 * math.pi / qg.omega
+    # the multipliers of the grazing state's own monodromy (section omega t = theta): the t = 0
+    # section point's, by a fresh shooting run, moves them by the map's square-root term
+    Mg = cs.evaluate(yg, jacobian=False)[2]
+    return {"type": f"grazing-{sysm.kind}", "params": {sysm.P: float(yg[cs.iP]), sysm.Q: float(yg[cs.iQ])},
+            "fixed_point": [float(c) for c in (x0.fixed_point if x0.converged else guess)],
+            "multipliers": [[float(z.real), float(z.imag)] for z in floquet_multipliers(Mg)]
+            if Mg is not None else [],
+            "state": [float(c) for c in yg[:cs.d]], "theta": float(yg[cs.d]),
+            "t_star": float(yg[cs.d] / qg.omega % T), "element": element, "side": side,
+            "test_residual": residual, **extra}
 
 
 #: How close (in u) the orbit of the last point of a lost PD / fold curve must come to a boundary
@@ -786,16 +848,7 @@ def _grazing_point(sysm: _CurveSystem, y) -> dict | None:
     refined = _refine_on_grazing_curve(sysm, name, yg)
     if refined is not None:
         yg, residual = refined
-    qg = cs.params_at(yg)
-    x0 = find_periodic_orbit(qg, sysm.k, guess=y[:2], tol=1e-11)
-    element, side = name.split(":")
-    T = sysm.k * 2 * math.pi / qg.omega
-    return {"type": f"grazing-{sysm.kind}", "params": {sysm.P: float(yg[cs.iP]), sysm.Q: float(yg[cs.iQ])},
-            "fixed_point": [float(c) for c in (x0.fixed_point if x0.converged else y[:2])],
-            "multipliers": [[float(z.real), float(z.imag)] for z in floquet_multipliers(x0.monodromy)]
-            if x0.converged else [],
-            "t_star": float(yg[2] / qg.omega % T), "element": element, "side": side,
-            "test_residual": residual, "continued": False}
+    return _grazing_report(sysm, name, yg, residual, y[:2], {"continued": False})
 
 
 def _refine_on_grazing_curve(sysm: _CurveSystem, name: str, yg):
@@ -827,24 +880,38 @@ def _refine_on_grazing_curve(sysm: _CurveSystem, name: str, yg):
             cache[s] = g.correct(y0 + s * t, anchor=y0, direction=t, ds=s)
         return cache[s]
 
-    for ds in (1e-6, -1e-6, 1e-5, -1e-5, 1e-4, -1e-4):
-        y1, _, M1 = at(ds)
-        if y1 is None or a * det(M1) > 0:
-            continue
-
-        def f(s):
-            yy, _, MM = at(s)
-            if yy is None:
-                raise FloatingPointError("corrector failed")
-            return det(MM)
-
-        try:
-            s = brentq(f, min(0.0, ds), max(0.0, ds), xtol=1e-13, rtol=1e-15, maxiter=100)
-        except (FloatingPointError, ValueError):
-            return None
+    def f(s):
         yy, _, MM = at(s)
-        return yy, abs(det(MM))
-    return None
+        if yy is None:
+            raise FloatingPointError("corrector failed")
+        return det(MM)
+
+    # secant steps from yg's projection until det changes sign (the start may lie a curve step
+    # away: a grazing between two fold / PD points), then brentq on that bracket
+    try:
+        sa, fa, sb = 0.0, a, 1e-6
+        fb = f(sb)
+        for _ in range(REFINE_SECANT_STEPS):
+            if fa * fb <= 0 or fb == fa:
+                break
+            sn = sb - fb * (sb - sa) / (fb - fa)
+            if not abs(sn) <= REFINE_REACH:
+                return None
+            sa, fa, sb = sb, fb, sn
+            fb = f(sb)
+        if fa * fb > 0:
+            return None
+        s = brentq(f, min(sa, sb), max(sa, sb), xtol=1e-13, rtol=1e-15, maxiter=100)
+    except (FloatingPointError, ValueError):
+        return None
+    yy, _, MM = at(s)
+    return yy, abs(det(MM))
+
+
+#: Secant steps and the largest arclength from its start of the search along a grazing curve
+#: for its grazing-pd / grazing-fold point (:func:`_refine_on_grazing_curve`).
+REFINE_SECANT_STEPS = 12
+REFINE_REACH = 0.2
 
 
 # ------------------------------------------------------------------ smooth codimension-two points
