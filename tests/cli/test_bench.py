@@ -40,6 +40,8 @@ def test_bench_quick_json(capsys, tmp_path):
         assert bl["max_abs_diff"] <= 1e-9
         for n in ("bearing-accuracy", "bearing-multipliers"):  # measured, or skipped with a note
             assert n in by or any(x.startswith(f"{n} skipped") for x in out["notes"])
+        ns = by["bearing-ns-curve"]  # every point's complex pair on the unit circle, range reached
+        assert ns["max_abs_diff"] <= 1e-8 and ns["met"] is True and "status ok" in ns["notes"]
     kp = by["kernel-per-period"]["profile"]
     assert kp["substeps"] == 36 and kp["crossings_per_period"] > 0
     # the per-phase split from the counters: every period has the tables' 36 sub-steps, each on

@@ -17,6 +17,9 @@
 * ``pd-curve-N`` -- :func:`gearsym.numeric.maps.curves.continue_curve`: the period-1 PD curve
   of the paper's model over omega in [0.5, 0.8] (the map2d plane), N points, its check the
   critical multiplier's distance from -1;
+* ``bearing-ns-curve`` -- the same for the bearing-clearance model's Neimark-Sacker curve in
+  (omega, f_av), omega in [0.61, 0.7] (:func:`gearsym.numeric.bench.bearing.ns_curve_row`), its
+  check the complex pair's distance from the unit circle;
 * ``accuracy`` -- a few periods from a point on each periodic attractor against
   :func:`gearsym.numeric.reference.precise.precise_poincare` at 40 digits.
 

@@ -102,7 +102,9 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
     * ``bearing-accuracy``: Poincaré points vs the mpmath reference (target 1e-11), when
       :func:`gearsym.numeric.reference.precise.precise_poincare` takes 2n states (else a note);
     * ``bearing-multipliers``: the 6 Floquet multipliers vs a finite-difference monodromy of the
-      SciPy baseline (target 1e-6), when ``baseline.baseline_monodromy`` exists (else a note).
+      SciPy baseline (target 1e-6), when ``baseline.baseline_monodromy`` exists (else a note);
+    * ``bearing-ns-curve``: the Neimark-Sacker curve in (omega, f_av) (:func:`ns_curve_row`,
+      target <= 120 s, | |mu_pair| - 1 | <= 1e-8).
 
     Returns [] (and a note) when the model file is absent.
     """
@@ -250,5 +252,53 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
                               None, None, 1e-6, met=diff <= 1e-6,
                               size=f"{d} multipliers of one period from {where}, f_av={p.f_av:.4g}",
                               notes="|mu| = " + ", ".join(f"{abs(m):.4g}" for m in mu)))
+    W.append(ns_curve_row(model, quick, progress=progress))
     return W
+
+
+#: The bearing model's Neimark-Sacker curve row: started from the NS of its period-1 branch in
+#: f_av at omega = 0.61 (near f_av = 0.0983, searched in [0.097, 0.1] from the branch's state
+#: there, NS_GUESS) and followed in omega over NS_OMEGA (full: the whole omega range of the
+#: bearing fold curve of ``gearsym reproduce``, [0.61, 0.7]; quick: its first 0.02) with NS_STEP.
+NS_OMEGA = {False: (0.61, 0.70), True: (0.61, 0.63)}
+NS_STEP = {False: 0.0025, True: 0.01}
+NS_FAV = (0.1, 0.097)
+NS_GUESS = (1.72, -0.16, 0.43, 0.05, -0.01, 0.03)
+#: Issue 22: "the bearing NS/PD curve <= 120 s"; the check's tolerance.
+NS_TARGET_SECONDS = 120.0
+NS_TARGET_CHECK = 1e-8
+
+
+def _pair_distance(mu) -> float:
+    """| |mu| - 1 | of the complex pair of multipliers nearest the unit circle (inf if none)."""
+    mu = np.asarray(mu, complex)
+    pair = mu[np.abs(mu.imag) > 1e-12]
+    return float(np.min(np.abs(np.abs(pair) - 1.0))) if len(pair) else float("inf")
+
+
+def ns_curve_row(model, quick: bool = False, *, progress: bool = False) -> Workload:
+    """``bearing-ns-curve``: :func:`gearsym.numeric.maps.curves.continue_curve` of kind "ns" over
+    NS_OMEGA (one process, timed without tracemalloc: the corrector is Python-heavy); check the
+    max over the points of | |mu_pair| - 1 | from each point's multipliers (the complex pair
+    nearest the unit circle); met when the curve reaches the end of its range (status ok) with
+    the check <= 1e-8, and (full run) in <= 120 s."""
+    from ..maps.curves import continue_curve
+
+    lo, hi = NS_OMEGA[bool(quick)]
+    step = NS_STEP[bool(quick)]
+    say(progress, f"bearing-ns-curve: omega [{lo}, {hi}], step {step:g}")
+    c, dt, peak, rss = measure(lambda: continue_curve(model, "ns", "omega", lo, hi, "f_av", NS_FAV,
+                                                      step=step, guess=NS_GUESS), trace=False)
+    crit = max((_pair_distance(p.multipliers) for p in c.points), default=float("inf"))
+    ok = c.status == "ok" and crit <= NS_TARGET_CHECK
+    fav = [p.params["f_av"] for p in c.points]
+    return Workload("bearing-ns-curve", dt, peak, rss, None, None, crit,
+                    "max over the points of | |mu_pair| - 1 |",
+                    None if quick else NS_TARGET_SECONDS, None, NS_TARGET_CHECK,
+                    met=ok if quick else (ok and dt <= NS_TARGET_SECONDS),
+                    size=f"omega [{lo}, {hi}] from the NS at f_av in [{NS_FAV[1]}, {NS_FAV[0]}], "
+                         f"step {step:g}, 1 process",
+                    notes=f"{len(c.points)} points, status {c.status}"
+                          + (f", f_av in [{min(fav):.5f}, {max(fav):.5f}]" if fav else "")
+                          + (f"; {c.message}" if c.message else ""))
 
