@@ -1,0 +1,194 @@
+"""Smooth codimension-two points of PD and NS curves against SciPy (fold-flip, flip-ns, fold-ns).
+
+The models are two *decoupled* linear oscillators x and y whose clearances are never reached (a
+Mathieu coordinate rests on the drive side of a dead zone [-10, 0] under a constant load; a
+coordinate without forcing stays at 0, inside its element's gap or with no element at all), so
+the monodromy is block diagonal, ``M = diag(M_x, M_y)``, each block the monodromy of one linear
+2 x 2 ODE ``z'' + c z' + (k0 + k1 cos omega t) z = 0``:
+
+* a damped Mathieu block has a multiplier -1 on the boundary of its principal tongue
+  (omega near 2 times its natural frequency);
+* a block with stiffness s has a multiplier +1 at s = 0 (a fold of the unforced orbit z = 0);
+* a block with damping c has det M = exp(-c T) (Liouville): its complex pair is on the unit
+  circle at c = 0 (an NS set).
+
+The codimension-two point is where one block meets one condition and the other block the other.
+Independent truth: each block's monodromy from SciPy ``solve_ivp`` (DOP853, rtol 1e-12, columns
+from unit initial states; no gearsym engine code), and the two conditions solved together by
+``fsolve`` on those monodromies only.
+
+Not here: 1:2 on a PD curve.  Two decoupled PD curves cross at a *semisimple* double -1; the
+curve's test function ``pq`` (p.q of the null vectors of M + I) is built for the generic Jordan
+block and stays constant through such a crossing (the null vectors are the x block's throughout),
+so it does not fire there.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import fsolve
+
+import gearsym as gs
+from gearsym.model.toml import model_from_table
+
+#: The mesh element of a Mathieu coordinate x: stiffness 1 + k1 cos(omega t) on the drive side of
+#: the dead zone [-10, 0], where the load keeps x (never reaching 0).
+MESH = """
+[[model.element]]
+name = "mesh"
+direction = [1, 0]
+gap = [0, 10]
+stiffness = [1, "k1"]
+"""
+
+
+def _text(name, damping, stiffness, load, parameters, element):
+    """A two-coordinate model file (element form, unit mass) with these matrices and parameters."""
+    return f"""
+[model]
+name = "{name}"
+coordinates = ["x", "y"]
+omega = 2.0
+mass = [[1, 0], [0, 1]]
+linear_damping = {damping}
+linear_stiffness = {stiffness}
+load = {load}
+[model.parameters]
+{parameters}
+{element}"""
+
+
+#: x: the Mathieu oscillator on 1 + s + k1 cos(omega t) (the mesh plus the linear s) under a
+#: load; y: unforced, stiffness s, no element (it stays at 0).
+FOLD_FLIP = _text("mathieu_and_soft", '[[0.05, 0], [0, 0.1]]', '[["s", 0], [0, "s"]]', "[1, 0]",
+                  "s = 0.0\nk1 = 0.3", MESH)
+
+#: x: the Mathieu oscillator (1 + k1 cos omega t); y: unforced, stiffness 0.4, damping c.
+FLIP_NS = _text("mathieu_and_free", '[[0.05, 0], [0, "c"]]', "[[0, 0], [0, 0.4]]", "[1, 0]",
+                "c = 0.02\nk1 = 0.3", MESH)
+
+#: x: unforced, stiffness s, damping 0.1; y: unforced, stiffness 0.4, damping c; the stop's gap
+#: of 10 is never reached (the orbit is 0).
+FOLD_NS = _text("soft_and_free", '[[0.1, 0], [0, "c"]]', '[["s", 0], [0, 0.4]]', "[0, 0]",
+                "c = 0.02\ns = 0.01", """
+[[model.element]]
+name = "stop"
+direction = [1, 1]
+gap = 10
+stiffness = [1]
+""")
+
+K1 = 0.3  # the Mathieu blocks' k1 (the models' parameter)
+
+
+def _model(text):
+    return model_from_table(tomllib.loads(text)["model"])
+
+
+def _block(c, k0, k1, omega):
+    """SciPy monodromy of z'' + c z' + (k0 + k1 cos omega t) z = 0 over T = 2 pi / omega."""
+    def f(t, z):
+        k = k0 + k1 * math.cos(omega * t)
+        Z = z.reshape(2, 2)
+        return np.array([Z[1], -k * Z[0] - c * Z[1]]).ravel()
+
+    sol = solve_ivp(f, (0.0, 2 * math.pi / omega), np.eye(2).ravel(), method="DOP853",
+                    rtol=1e-12, atol=1e-14)
+    assert sol.success
+    return sol.y[:, -1].reshape(2, 2)
+
+
+def _det(M, shift):
+    return float(np.linalg.det(M + shift * np.eye(2)))
+
+
+def _solve(F, z0):
+    """fsolve to its rounding floor (ier 3, "no further improvement", is that floor); the
+    residual of both conditions is the check."""
+    z, info, ier, msg = fsolve(F, z0, xtol=1e-14, full_output=True)
+    assert ier in (1, 3), msg
+    assert np.max(np.abs(F(z))) < 1e-12, F(z)
+    return z
+
+
+def _match(mu, truth) -> float:
+    """Largest distance from each multiplier to its nearest in ``truth`` (both ways)."""
+    mu, truth = np.asarray(mu, complex), np.asarray(truth, complex)
+    return max(max(np.min(np.abs(truth - m)) for m in mu), max(np.min(np.abs(mu - m)) for m in truth))
+
+
+#: Location tolerance of the curve's point (parameters) and of its multipliers, against SciPy.
+TOL = 1e-9
+
+
+def _check(r, typ, test, truth, blocks, critical):
+    """The curve's one ``typ`` point: found by ``test``, at the parameters ``truth`` and with the
+    multipliers of the SciPy ``blocks`` there (one of them ``critical``); returns the point."""
+    assert r.status == "ok", r.message
+    found = [c for c in r.codim2 if c["type"] == typ]
+    assert len(found) == 1, r.codim2
+    ev = found[0]
+    mu = np.array([complex(*z) for z in ev["multipliers"]])
+    assert ev["test"] == test
+    for name, value in truth.items():
+        assert abs(ev["params"][name] - value) < TOL, (name, ev["params"][name], value)
+    assert _match(mu, np.concatenate([np.linalg.eigvals(B) for B in blocks])) < TOL
+    assert np.min(np.abs(mu - critical)) < TOL
+    return ev
+
+
+def _ns_angle(ev, My):
+    """The NS point's theta is the angle of y's pair, on the unit circle."""
+    pair = np.linalg.eigvals(My)
+    assert abs(abs(pair[0]) - 1) < TOL and abs(pair[0].imag) > 0.5
+    assert abs(ev["theta"] - abs(np.angle(pair[0]))) < TOL
+
+
+def test_fold_flip_on_a_pd_curve_where_the_soft_block_folds():
+    """x's PD curve (its tongue boundary moves with s) meets y's fold s = 0: det(M - I) changes
+    sign along the PD curve; the point has x's multiplier -1 and y's +1."""
+    def F(z):
+        s, om = z
+        return [_det(_block(0.05, 1 + s, K1, om), 1.0), _det(_block(0.1, s, 0.0, om), -1.0)]
+
+    s_t, om_t = _solve(F, [0.001, 2.137])
+    r = gs.continue_curve(_model(FOLD_FLIP), "pd", "s", -0.01, 0.01, "omega", (1.9, 2.2), step=0.005)
+    ev = _check(r, "fold-flip", "det(M-I)", {"s": s_t, "omega": om_t},
+                [_block(0.05, 1 + s_t, K1, om_t), _block(0.1, s_t, 0.0, om_t)], -1.0)
+    assert np.min(np.abs(np.array([complex(*z) for z in ev["multipliers"]]) - 1)) < TOL
+
+
+def test_flip_ns_on_an_ns_curve_where_the_mathieu_block_doubles():
+    """y's NS set c = 0 (det M_y = exp(-c T) = 1, its pair complex) meets x's tongue boundary:
+    det(M + I) changes sign along the NS curve; x's multiplier is -1 there, y's pair on the unit
+    circle at the angle SciPy's block gives."""
+    def F(z):
+        om, c = z
+        return [_det(_block(0.05, 1.0, K1, om), 1.0), float(np.linalg.det(_block(c, 0.4, 0.0, om))) - 1.0]
+
+    om_t, c_t = _solve(F, [2.137, 0.001])
+    r = gs.continue_curve(_model(FLIP_NS), "ns", "omega", 2.13, 2.145, "c", (0.02, -0.02), step=0.005)
+    My = _block(c_t, 0.4, 0.0, om_t)
+    ev = _check(r, "flip-ns", "det(M+I)", {"omega": om_t, "c": c_t},
+                [_block(0.05, 1.0, K1, om_t), My], -1.0)
+    _ns_angle(ev, My)
+
+
+def test_fold_ns_on_an_ns_curve_where_the_soft_block_folds():
+    """y's NS set c = 0 meets x's fold s = 0 (both blocks unforced, the orbit 0): det(M - I)
+    changes sign along the NS curve; x's multiplier is +1 there, y's pair on the unit circle."""
+    om = 2.0
+
+    def F(z):
+        s, c = z
+        return [_det(_block(0.1, s, 0.0, om), -1.0), float(np.linalg.det(_block(c, 0.4, 0.0, om))) - 1.0]
+
+    s_t, c_t = _solve(F, [0.001, 0.001])
+    r = gs.continue_curve(_model(FOLD_NS), "ns", "s", 0.01, -0.01, "c", (0.02, -0.02), step=0.005)
+    My = _block(c_t, 0.4, 0.0, om)
+    ev = _check(r, "fold-ns", "det(M-I)", {"s": s_t, "c": c_t}, [_block(0.1, s_t, 0.0, om), My], 1.0)
+    _ns_angle(ev, My)
