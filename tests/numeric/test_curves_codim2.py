@@ -1,4 +1,4 @@
-"""Smooth codimension-two points of PD and NS curves against SciPy (fold-flip, flip-ns, fold-ns).
+"""Smooth codimension-two points of PD and NS curves against SciPy: fold-flip, 1:2, flip-ns, fold-ns.
 
 The models are two *decoupled* linear oscillators x and y whose clearances are never reached (a
 Mathieu coordinate rests on the drive side of a dead zone [-10, 0] under a constant load; a
@@ -17,10 +17,11 @@ Independent truth: each block's monodromy from SciPy ``solve_ivp`` (DOP853, rtol
 from unit initial states; no gearsym engine code), and the two conditions solved together by
 ``fsolve`` on those monodromies only.
 
-Not here: 1:2 on a PD curve.  Two decoupled PD curves cross at a *semisimple* double -1; the
-curve's test function ``pq`` (p.q of the null vectors of M + I) is built for the generic Jordan
-block and stays constant through such a crossing (the null vectors are the x block's throughout),
-so it does not fire there.
+1:2 on a PD curve: two *decoupled* PD curves cross at a semisimple double -1, where the curve's
+test function ``pq`` (p.q of the null vectors of M + I, built for the generic Jordan block) stays
+constant (the null vectors are the x block's throughout), so it does not fire there; the 1:2 test
+couples the two Mathieu blocks weakly (an antisymmetric stiffness), where the double -1 is a
+Jordan block, and the truth is the full 4 x 4 SciPy monodromy.
 """
 
 from __future__ import annotations
@@ -82,6 +83,15 @@ gap = 10
 stiffness = [1]
 """)
 
+#: Two Mathieu coordinates, each on its own mesh (x: damping 0.05, y: 0.08 and the extra linear
+#: stiffness s), coupled by the antisymmetric stiffness [[0, e], [-e, 0]], e = 0.003: near the
+#: crossing of the two blocks' tongue boundaries the two multipliers at -1 collide and leave the
+#: real axis, and the PD curve passes a (generic, Jordan-block) 1:2 point.
+COUPLING = 0.003
+RESONANT = _text("two_mathieu", "[[0.05, 0], [0, 0.08]]", f'[[0, {COUPLING}], [{-COUPLING}, "s"]]',
+                 "[1, 1]", "s = 0.0\nk1 = 0.3", MESH + MESH.replace('"mesh"', '"mesh_y"')
+                 .replace("[1, 0]", "[0, 1]"))
+
 K1 = 0.3  # the Mathieu blocks' k1 (the models' parameter)
 
 
@@ -89,17 +99,25 @@ def _model(text):
     return model_from_table(tomllib.loads(text)["model"])
 
 
-def _block(c, k0, k1, omega):
-    """SciPy monodromy of z'' + c z' + (k0 + k1 cos omega t) z = 0 over T = 2 pi / omega."""
-    def f(t, z):
-        k = k0 + k1 * math.cos(omega * t)
-        Z = z.reshape(2, 2)
-        return np.array([Z[1], -k * Z[0] - c * Z[1]]).ravel()
+def _monodromy(C, K0, K1, omega):
+    """SciPy monodromy of q'' + C q' + (K0 + K1 cos omega t) q = 0 (n x n matrices) over
+    T = 2 pi / omega: the state (q, q') from the 2n unit initial states, DOP853 at rtol 1e-12."""
+    C, K0, K1 = (np.atleast_2d(np.asarray(X, float)) for X in (C, K0, K1))
+    n = len(C)
 
-    sol = solve_ivp(f, (0.0, 2 * math.pi / omega), np.eye(2).ravel(), method="DOP853",
+    def f(t, z):
+        Z = z.reshape(2 * n, 2 * n)
+        return np.vstack([Z[n:], -(K0 + K1 * math.cos(omega * t)) @ Z[:n] - C @ Z[n:]]).ravel()
+
+    sol = solve_ivp(f, (0.0, 2 * math.pi / omega), np.eye(2 * n).ravel(), method="DOP853",
                     rtol=1e-12, atol=1e-14)
     assert sol.success
-    return sol.y[:, -1].reshape(2, 2)
+    return sol.y[:, -1].reshape(2 * n, 2 * n)
+
+
+def _block(c, k0, k1, omega):
+    """The monodromy of one oscillator z'' + c z' + (k0 + k1 cos omega t) z = 0."""
+    return _monodromy(c, k0, k1, omega)
 
 
 def _det(M, shift):
@@ -107,11 +125,10 @@ def _det(M, shift):
 
 
 def _solve(F, z0):
-    """fsolve to its rounding floor (ier 3, "no further improvement", is that floor); the
-    residual of both conditions is the check."""
-    z, info, ier, msg = fsolve(F, z0, xtol=1e-14, full_output=True)
-    assert ier in (1, 3), msg
-    assert np.max(np.abs(F(z))) < 1e-12, F(z)
+    """fsolve to its rounding floor (there it may end with ier 3 or 5, "no further improvement" /
+    "not making good progress"): the residual of both conditions is the check."""
+    z, _, _, msg = fsolve(F, z0, xtol=1e-14, full_output=True)
+    assert np.max(np.abs(F(z))) < 1e-12, (F(z), msg)
     return z
 
 
@@ -121,8 +138,9 @@ def _match(mu, truth) -> float:
     return max(max(np.min(np.abs(truth - m)) for m in mu), max(np.min(np.abs(mu - m)) for m in truth))
 
 
-#: Location tolerance of the curve's point (parameters) and of its multipliers, against SciPy.
-TOL = 1e-9
+#: Tolerance of the curve's point (parameters, multipliers, NS angle) against SciPy: the
+#: detector's arclength tolerance SMOOTH_CODIM2_TOL (1e-10).
+TOL = 1e-10
 
 
 def _check(r, typ, test, truth, blocks, critical):
@@ -192,3 +210,34 @@ def test_fold_ns_on_an_ns_curve_where_the_soft_block_folds():
     My = _block(c_t, 0.4, 0.0, om)
     ev = _check(r, "fold-ns", "det(M-I)", {"s": s_t, "c": c_t}, [_block(0.1, s_t, 0.0, om), My], 1.0)
     _ns_angle(ev, My)
+
+
+def test_1_2_on_a_pd_curve_of_two_coupled_mathieu_oscillators():
+    """The full 4 x 4 SciPy monodromy has a double multiplier -1 where its characteristic
+    polynomial p and p' both vanish at -1 (fsolve in omega, s); the PD curve's p.q of the null
+    vectors of M + I changes sign there.  At a Jordan block the double multiplier is only
+    sqrt-conditioned: the pair's mean is checked to TOL, each of the two to sqrt(TOL)."""
+    C, K1m = np.diag([0.05, 0.08]), np.diag([K1, K1])
+
+    def K0(s):
+        return np.array([[1.0, COUPLING], [-COUPLING, 1.0 + s]])
+
+    def F(z):
+        om, s = z
+        c = np.poly(_monodromy(C, K0(s), K1m, om))
+        return [np.polyval(c, -1.0), np.polyval(np.polyder(c), -1.0)]
+
+    om_t, s_t = _solve(F, [2.135, 0.01])
+    r = gs.continue_curve(_model(RESONANT), "pd", "omega", 2.135, 2.1362, "s", (0.0, 0.012), step=0.001)
+    assert r.status == "ok", r.message
+    found = [c for c in r.codim2 if c["type"] == "1:2"]
+    assert len(found) == 1, r.codim2
+    ev = found[0]
+    assert ev["test"] == "pq"
+    assert abs(ev["params"]["omega"] - om_t) < TOL and abs(ev["params"]["s"] - s_t) < TOL
+    mu = np.array([complex(*z) for z in ev["multipliers"]])
+    near = mu[np.argsort(np.abs(mu + 1))]
+    truth = np.linalg.eigvals(_monodromy(C, K0(s_t), K1m, om_t))
+    far = truth[np.argsort(np.abs(truth + 1))][2:]
+    assert abs(near[:2].mean() + 1) < TOL and np.max(np.abs(near[:2] + 1)) < math.sqrt(TOL)
+    assert _match(near[2:], far) < TOL
