@@ -166,18 +166,32 @@ def _ns_angle(ev, My):
     assert abs(ev["theta"] - abs(np.angle(pair[0]))) < TOL
 
 
-def test_fold_flip_on_a_pd_curve_where_the_soft_block_folds():
-    """x's PD curve (its tongue boundary moves with s) meets y's fold s = 0: det(M - I) changes
-    sign along the PD curve; the point has x's multiplier -1 and y's +1."""
+def _fold_flip_truth():
+    """(s, omega) where x's Mathieu block has a multiplier -1 and y's soft block +1 (SciPy)."""
     def F(z):
         s, om = z
         return [_det(_block(0.05, 1 + s, K1, om), 1.0), _det(_block(0.1, s, 0.0, om), -1.0)]
 
     s_t, om_t = _solve(F, [0.001, 2.137])
+    return s_t, om_t, [_block(0.05, 1 + s_t, K1, om_t), _block(0.1, s_t, 0.0, om_t)]
+
+
+def test_fold_flip_on_a_pd_curve_where_the_soft_block_folds():
+    """x's PD curve (its tongue boundary moves with s) meets y's fold s = 0: det(M - I) changes
+    sign along the PD curve; the point has x's multiplier -1 and y's +1."""
+    s_t, om_t, blocks = _fold_flip_truth()
     r = gs.continue_curve(_model(FOLD_FLIP), "pd", "s", -0.01, 0.01, "omega", (1.9, 2.2), step=0.005)
-    ev = _check(r, "fold-flip", "det(M-I)", {"s": s_t, "omega": om_t},
-                [_block(0.05, 1 + s_t, K1, om_t), _block(0.1, s_t, 0.0, om_t)], -1.0)
+    ev = _check(r, "fold-flip", "det(M-I)", {"s": s_t, "omega": om_t}, blocks, -1.0)
     assert np.min(np.abs(np.array([complex(*z) for z in ev["multipliers"]]) - 1)) < TOL
+
+
+def test_fold_flip_on_a_fold_curve_where_the_mathieu_block_doubles():
+    """The same point from the other curve: y's fold curve s = 0 followed in omega across x's
+    tongue boundary, where det(M + I) changes sign."""
+    s_t, om_t, blocks = _fold_flip_truth()
+    r = gs.continue_curve(_model(FOLD_FLIP), "fold", "omega", 2.134, 2.141, "s", (0.01, -0.01), step=0.005)
+    ev = _check(r, "fold-flip", "det(M+I)", {"s": s_t, "omega": om_t}, blocks, 1.0)
+    assert np.min(np.abs(np.array([complex(*z) for z in ev["multipliers"]]) + 1)) < TOL
 
 
 def test_flip_ns_on_an_ns_curve_where_the_mathieu_block_doubles():
