@@ -61,3 +61,19 @@ def test_met_targets_carry_no_bound():
     rows = _rows(per_crossing=100.0)
     cross = next(line for line in target_lines(rows) if "located crossing" in line)
     assert "100 ns, met." in cross and "least" not in cross
+
+
+def test_a_kernel_row_of_another_mix_scales_the_run_instead():
+    """When the kernel row's cost per period would make the run's periods take longer than the
+    run itself (its workload is another mix of motions), the bound is the run scaled by that
+    mix's least over measured cost, never a speed-up below the measured one."""
+    rows = _rows(per_crossing=500.0)
+    serial = rows["bifurcation-1000-serial"]
+    serial.seconds = 0.4  # faster than 400,000 periods at the kernel row's 1.72 us
+    serial.baseline_seconds = 800.0
+    serial.speedup = 800.0 / 0.4  # 2,000x: not met
+    rows["bifurcation-1000-serial"] = serial
+    line = next(line for line in target_lines(rows) if "bifurcation-1000-serial" in line)
+    frac = 1220.0 / (36 * 20.0 + 2 * 500.0)  # least / measured per period of the kernel row's mix
+    assert "measures another mix" in line and f"({frac:.2f})" in line
+    assert f"at most about {800.0 / (0.4 * frac):,.0f}x" in line

@@ -116,14 +116,25 @@ def target_lines(by_name: dict) -> list[str]:
             periods = row.substeps / q["counts_per_period"]["steps"] if row.substeps else None
             if periods:
                 workers = max(1, int(row.workers or 1))
+                E = int(q.get("elements", 1))
                 kern = periods * krow.seconds / workers
-                rest = max(0.0, row.seconds - kern)
-                least = periods * least_period_ns(q, int(q.get("elements", 1))) * 1e-9 / workers
-                best = row.baseline_seconds / (rest + least)
+                least = periods * least_period_ns(q, E) * 1e-9 / workers
                 line += (f"; it needs {need:.3g} s for the {periods:,.0f} trajectory-periods "
-                         f"({workers} worker{'s' if workers > 1 else ''}); the kernel at `{kname}`'s "
-                         f"cost takes about {kern:.3g} s of the {row.seconds:.3g} s, the Python around "
-                         f"it {rest:.3g} s, and with the kernel at its least ({least:.3g} s) the run "
-                         f"would reach {best:,.0f}x")
+                         f"({workers} worker{'s' if workers > 1 else ''})")
+                if kern <= row.seconds:
+                    rest = row.seconds - kern
+                    best = row.baseline_seconds / (rest + least)
+                    line += (f"; the kernel at `{kname}`'s cost takes about {kern:.3g} s of the "
+                             f"{row.seconds:.3g} s, the Python around it {rest:.3g} s, and with the "
+                             f"kernel at its least ({least:.3g} s) the run would reach {best:,.0f}x")
+                else:
+                    # the kernel row's workload has another mix of motions (its cost per period
+                    # would exceed the whole run): scale the run by that mix's least / measured
+                    frac = least / kern
+                    best = row.baseline_seconds / (row.seconds * frac)
+                    line += (f"; `{kname}` measures another mix of motions (at its cost per "
+                             f"period these periods would take {kern:.3g} s, more than the run's "
+                             f"{row.seconds:.3g} s), so the bound scales the run by that mix's "
+                             f"least over measured cost ({frac:.2f}): at most about {best:,.0f}x")
         out.append(line + ".")
     return out
