@@ -293,7 +293,7 @@ def ns_curve_row(model, quick: bool = False, *, progress: bool = False) -> Workl
     ok = c.status == "ok" and crit <= NS_TARGET_CHECK
     fav = [p.params["f_av"] for p in c.points]
     return Workload("bearing-ns-curve", dt, peak, rss, None, None, crit,
-                    "max over the points of | |mu_pair| - 1 |",
+                    "max over the points of abs(|mu_pair| - 1)",
                     None if quick else NS_TARGET_SECONDS, None, NS_TARGET_CHECK,
                     met=ok if quick else (ok and dt <= NS_TARGET_SECONDS),
                     size=f"omega [{lo}, {hi}] from the NS at f_av in [{NS_FAV[1]}, {NS_FAV[0]}], "
