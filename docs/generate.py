@@ -831,10 +831,10 @@ def markers() -> dict:
 
 
 def physical_inputs() -> str:
-    """The physical inputs of a ``[gear]`` model (``gearsym.model.physical.INPUTS``) and the
+    """The physical inputs of a ``[gear]`` model (``gearsym.physical.scaling.INPUTS``) and the
     dimensionless parameter each one is, with the dimension pint checks."""
-    from gearsym.model.physical import ALIASES, INPUTS
-    from gearsym.model.units import GEAR_KEYS
+    from gearsym.physical.scaling import ALIASES, INPUTS
+    from gearsym.physical.units import GEAR_KEYS
 
     out = ["| `--param` | is the parameter | dimension checked | printed in | meaning |",
            "| --- | --- | --- | --- | --- |"]

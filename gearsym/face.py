@@ -34,7 +34,7 @@ from typing import Any
 from . import defaults as D
 from . import store as _store  # noqa: F401 - registers the store: load_model reads through it
 from .errors import InputError, NumericalFault
-from .model.files import EXAMPLES, load_model
+from .physical.files import EXAMPLES, load_model
 from .model.gear import gear_model, paper_model
 from .model.spec import Model
 from .numeric.maps.attractors import AttractorSet
@@ -216,8 +216,8 @@ class Response(ResponseResult):
 
     def to_dict(self) -> dict:
         """The ``gearsym response --json`` dict; for a model with physical scaling (a ``[gear]``
-        table) with its ``"physical"`` block (:func:`gearsym.model.physical.response_block`)."""
-        from .model.physical import Scaling, response_block
+        table) with its ``"physical"`` block (:func:`gearsym.physical.scaling.response_block`)."""
+        from .physical.scaling import Scaling, response_block
 
         out = super().to_dict()
         if self.base.physical is not None:
@@ -233,7 +233,7 @@ class Response(ResponseResult):
 
         kw = {}
         if units == "physical":
-            from .model.physical import Scaling, response_plot_options
+            from .physical.scaling import Scaling, response_plot_options
 
             if self.base.physical is None:
                 raise InputError("units='physical' needs a model with physical scaling (a model file "

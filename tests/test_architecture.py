@@ -1,10 +1,11 @@
 """The layering of the package: the model flows down, no module reaches back up.
 
-model (data) -> symbolic (derivation) -> codegen (symbolic model in, callables out) -> store (the
+model (data) -> symbolic (derivation) -> physical (``[gear]`` data in SI units made dimensionless by
+the derivation, and the model files that carry it) -> codegen (symbolic model in, callables out) -> store (the
 compiled models on disk) -> numeric (engine -> maps -> sweeps) -> verification (every check of
 ``gearsym verify``) -> face -> plotting -> report -> cli: a module may import only from its own
 layer or the layers before it.  ``model/`` is the
-model object and its forms (gear, model files, trains); ``symbolic/`` derives from it (regions,
+model object and its forms (gear, model-file tables, trains); ``symbolic/`` derives from it (regions,
 saltation, the Liouville invariant, the documents); ``codegen`` turns a symbolic model into
 callables and never imports the model forms or the paper's symbols (:data:`CODEGEN_FORBIDDEN`);
 the store sits above it (a restored structure carries its restorer down, and the model layer is
@@ -39,7 +40,7 @@ ROOT = Path(gearsym.__file__).parent
 
 #: Each package (first path component under gearsym/) and the packages it must not import.
 #: The layers from the bottom up; each must not import any layer after it.
-LAYERS = ("model", "symbolic", "codegen", "store", "numeric", "verification", "face", "plotting",
+LAYERS = ("model", "symbolic", "physical", "codegen", "store", "numeric", "verification", "face", "plotting",
           "report", "cli")
 FORBIDDEN = {layer: set(LAYERS[i + 1:]) for i, layer in enumerate(LAYERS)}
 #: plotting draws results and may not use the face (the face's ``plot`` methods use plotting)
@@ -47,22 +48,13 @@ FORBIDDEN["plotting"] |= {"face"}
 
 #: Modules codegen must not import (beyond the layers above it): the model forms and the paper's
 #: symbols; it takes a symbolic model (:func:`gearsym.codegen.generate`).
-CODEGEN_FORBIDDEN = {("model", "gear"), ("model", "toml"), ("model", "trains"), ("model", "files"),
-                     ("model", "physical"), ("model", "units"), ("symbolic", "paper")}
+CODEGEN_FORBIDDEN = {("model", "gear"), ("model", "toml"), ("model", "trains"), ("physical", "files"),
+                     ("physical", "scaling"), ("physical", "units"), ("symbolic", "paper")}
 
 #: The upward references allowed by name: (module, function, package), each with its reason.
 #: The face's results draw themselves (``result.plot()``): their ``plot`` methods import the
-#: plotting layer inside the method, so importing the face never loads matplotlib.  A ``[gear]``
-#: section (``model/units.py``) is made dimensionless by the SymPy reduction of the torsional
-#: equations (:mod:`gearsym.symbolic.reduction`, the paper's groups of :mod:`gearsym.symbolic.paper`):
-#: the physical input is converted with the derivation's own formulas, imported inside the
-#: converting functions (nothing of ``symbolic`` imports ``units``).
-ALLOWED_UPWARD = {("face.py", "plot", "plotting"),
-                  ("model/units.py", "dimensionless_values", "symbolic"),
-                  ("model/units.py", "_c_from_ratio", "symbolic"),
-                  ("model/units.py", "gear_from_table", "symbolic"),
-                  ("model/units.py", "_inertia_subs", "symbolic"),
-                  ("model/units.py", "physical_gear", "symbolic")}
+#: plotting layer inside the method, so importing the face never loads matplotlib.
+ALLOWED_UPWARD = {("face.py", "plot", "plotting")}
 
 
 #: The parts of numeric/ (sub-packages) and the parts each must not import.
@@ -171,6 +163,9 @@ def test_no_module_imports_a_layer_above_it():
 
 @pytest.mark.parametrize("rel, source, target", [
     (("model", "spec.py"), "def f():\n    from ..symbolic.regions import symbolic_model\n", "symbolic"),
+    (("model", "toml.py"), "def f():\n    from ..physical.units import gear_from_table\n", "physical"),
+    (("symbolic", "reduction.py"), "from ..physical.scaling import Scaling\n", "physical"),
+    (("physical", "files.py"), "def f():\n    from ..store import paper_structure\n", "store"),
     (("model", "convert.py"), "from .. import store\n", "store"),
     (("model", "gear.py"), "from ..codegen import compiled\n", "codegen"),
     (("symbolic", "liouville.py"), "def f():\n    from ..codegen import compiled\n", "codegen"),
@@ -203,7 +198,8 @@ def test_the_checker_sees_each_layer_reaching_up(rel, source, target):
     (("numeric", "engine", "flow.py"), "from ...store import paper_structure\n"),
     (("verification", "tangent_jump.py"), "from ..numeric.reference.baseline import baseline_trajectory\n"
                                           "from ..symbolic.saltation import model_saltation\n"),
-    (("model", "units.py"), "def physical_gear():\n    from ..symbolic import reduction as R\n"),
+    (("physical", "units.py"), "def physical_gear():\n    from ..symbolic import reduction as R\n"),
+    (("physical", "files.py"), "from ..model.convert import table_model\n"),
 ])
 def test_the_checker_allows_the_downward_imports_of_the_layers(rel, source):
     assert _layer_violations(source, rel) == []
@@ -313,8 +309,7 @@ def test_the_allowance_is_by_name(tmp_path):
                    "def draw():\n    from .plotting import style\n",
                    inside + "import gearsym.plotting.style\n"):
         assert _imported_outside(source, rel, "plotting", {"plot"}), source
-    assert {a for a in ALLOWED_UPWARD if a[2] == "plotting"} == {("face.py", "plot", "plotting")}
-    assert {a[0] for a in ALLOWED_UPWARD} == {"face.py", "model/units.py"}
+    assert ALLOWED_UPWARD == {("face.py", "plot", "plotting")}  # the one upward reference
 
 
 def test_numeric_parts_are_the_known_ones():

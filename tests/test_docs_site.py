@@ -143,9 +143,9 @@ def test_markers_include_the_readme_sections():
 
 
 def test_command_line_page_lists_every_physical_input():
-    """The units section's table is gearsym.model.physical.INPUTS: each input (and alias), the
+    """The units section's table is gearsym.physical.scaling.INPUTS: each input (and alias), the
     parameter it is and its printed unit, in one row."""
-    from gearsym.model.physical import ALIASES, INPUTS
+    from gearsym.physical.scaling import ALIASES, INPUTS
 
     text = generate.expand_markers((ROOT / "docs" / "command-line.md").read_text())
     rows = [ln for ln in text.splitlines() if ln.startswith("| `") and "`--param`" not in ln]

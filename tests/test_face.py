@@ -65,7 +65,7 @@ def test_load_model_of_every_shipped_example(path):
     """The file's [model] table through its own parser (or the [gear] table's model), the
     physical scaling of a [gear] table attached; the other tables ignored."""
     from gearsym.model.toml import model_from_table
-    from gearsym.model.units import gear_from_table
+    from gearsym.physical.units import gear_from_table
 
     data = tomllib.loads(path.read_text())
     m = gs.load_model(str(path))
@@ -197,7 +197,7 @@ def test_results_are_the_engines_with_plot(tmp_path):
 def test_face_docstrings_run():
     """Every face function carries an example, and they run (doctest)."""
     import gearsym.face as face
-    import gearsym.model.files as files
+    import gearsym.physical.files as files
 
     for name in ("load_model", "paper_model", "gear_model", "simulate", "periodic_orbit",
                  "continue_orbit", "continue_curve", "lyapunov_spectrum", "bifurcation_sweep", "map2d",

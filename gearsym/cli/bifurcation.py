@@ -163,7 +163,7 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.sweeps.sweep import state_index
     from ..numeric.sweeps.tables import sweep_result
 
-    from ..model.physical import parameter_range, physical_units, scaling_of
+    from ..physical.scaling import parameter_range, physical_units, scaling_of
 
     base = params_from(args)
     scaling = scaling_of(args)

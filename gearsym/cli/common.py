@@ -44,7 +44,7 @@ def value_text(text: str) -> float | str:
     """argparse type: a finite number, or a value with its unit ("100 N*m", "6000 rpm").
 
     A number is returned as a float, a value with a unit as its text, converted once the model
-    is known (:func:`gearsym.model.physical.parameter_range`).
+    is known (:func:`gearsym.physical.scaling.parameter_range`).
 
     >>> value_text("0.5"), value_text("100 N*m")
     (0.5, '100 N*m')
@@ -63,7 +63,7 @@ def value_text(text: str) -> float | str:
 def add_range_options(p: argparse.ArgumentParser, what: str, default: str | None = None,
                       ends: tuple[str, str] = ("first value", "last value")) -> None:
     """--param NAME --from A --to B: a parameter of the model and its range, or with a ``[gear]``
-    section a physical input with values with their units (:mod:`gearsym.model.physical`)."""
+    section a physical input with values with their units (:mod:`gearsym.physical.scaling`)."""
     p.add_argument("--param", required=default is None, default=default, metavar="NAME",
                    help=f"{what}: any parameter of the model (paper: {', '.join(PARAM_NAMES)}"
                         + (f"; default {default}" if default else "") + "), or with a [gear] section a "
@@ -257,7 +257,7 @@ def params_from(args: argparse.Namespace, **override: float) -> GearParams | Mod
     given = {k: getattr(args, k) for k in ("input_torque", "speed", "mesh_frequency")
              if getattr(args, k, None) is not None}
     if given:  # physical inputs of a [gear] model: their dimensionless values, under ``override``
-        from ..model.physical import input_values, scaling_of
+        from ..physical.scaling import input_values, scaling_of
 
         override = {**input_values(scaling_of(args), given, values, model), **override}
     if model is None:
@@ -405,7 +405,7 @@ def apply_config(
         data = load_toml(path)
         model_spec = _model_table(path, data)
         if "gear" in data:  # physical data (gearsym/model/units.py) give the model when [model] does not
-            from ..model.units import gear_from_table
+            from ..physical.units import gear_from_table
 
             gear_spec = gear_from_table(data.pop("gear"), where=f"config {path!r} [gear]")
             model_spec = gear_spec.model if model_spec is None else model_spec

@@ -40,7 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..model.physical import parameter_range, physical_units, scaling_of
+    from ..physical.scaling import parameter_range, physical_units, scaling_of
     from ..numeric.maps.continuation import continue_orbit
 
     scaling = scaling_of(args)

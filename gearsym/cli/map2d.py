@@ -57,8 +57,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _axis(spec: list[str], option: str, base=None, scaling=None, inputs: dict | None = None) -> tuple[str, np.ndarray]:
     """(parameter, values) of ``--param NAME A B N``: NAME a parameter of the model with numbers
     A, B, or with a ``[gear]`` section (``scaling``) a physical input with values with their
-    units (:func:`gearsym.model.physical.parameter_range`); ``inputs[parameter]`` records it."""
-    from ..model.physical import input_name, parameter_range
+    units (:func:`gearsym.physical.scaling.parameter_range`); ``inputs[parameter]`` records it."""
+    from ..physical.scaling import input_name, parameter_range
 
     try:
         a, b = value_text(spec[1]), value_text(spec[2])
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from ..numeric.sweeps.sweep import map2d
     from ..numeric.sweeps.tables import map_result
 
-    from ..model.physical import physical_units, scaling_of
+    from ..physical.scaling import physical_units, scaling_of
 
     scaling = scaling_of(args)
     physical = physical_units(args, scaling)

@@ -27,7 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..model.physical import physical_units, scaling_of
+    from ..physical.scaling import physical_units, scaling_of
     from ..numeric.maps.orbits import find_periodic_orbit
     from ..model.convert import as_model
     from ..numeric.engine.flow import crossing_counts, state_names

@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     from ..fileio import atomic_write
     from ..numeric.sweeps.regimes import regime_chart
 
-    from ..model.physical import physical_units, scaling_of
+    from ..physical.scaling import physical_units, scaling_of
 
     base = params_from(args)
     scaling = scaling_of(args)

@@ -8,7 +8,7 @@ Example::
 
 With a ``[gear]`` section in ``--config`` (physical data) the sweep may run in a physical input,
 ``--param speed --from "6000 rpm" --to "9000 rpm"`` (or ``mesh_frequency`` in Hz, ``input_torque``
-in N*m: :mod:`gearsym.model.physical`); the text and figure are in pinion rpm (for omega), torque
+in N*m: :mod:`gearsym.physical.scaling`); the text and figure are in pinion rpm (for omega), torque
 (for f_av), DTE in micrometre and mesh force in newton (``--units``, default physical with a
 ``[gear]`` section), and the JSON gains a ``"physical"`` block with the scaling and the same
 series in those units beside the dimensionless keys.
@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``gearsym response``."""
     from ..fileio import atomic_write
     from ..model.convert import check_parameter
-    from ..model.physical import (measure_text, parameter_range, physical_units, response_block,
+    from ..physical.scaling import (measure_text, parameter_range, physical_units, response_block,
                                   response_plot_options, scaling_of)
     from ..numeric.sweeps.response import frequency_response
 

@@ -35,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..model.physical import physical_units, scaling_of
+    from ..physical.scaling import physical_units, scaling_of
     from ..numeric.engine.flow import crossing_counts, simulate, trajectory_samples
     from ..numeric.impacts import trajectory_impacts
 

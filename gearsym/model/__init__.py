@@ -1,9 +1,9 @@
-"""The model as data: :class:`Model` (structure + values), the gear form, model files.
+"""The model as data: :class:`Model` (structure + values), the gear form, the model-file forms.
 
 ``paper_model()`` is the paper's eq. (7)-(8); ``gear_model(...)`` the 1-DOF gear form with
-harmonics, asymmetric backlash and contact damping; ``load_model`` reads a model file (its
-``[model]`` and ``[gear]`` tables) or a ``[model]`` table; ``as_model`` turns a :class:`~gearsym.params.GearParams` (the paper-parameter
-shorthand) or a Model into a Model.
+harmonics, asymmetric backlash and contact damping; ``as_model`` turns a :class:`~gearsym.params.GearParams` (the paper-parameter
+shorthand) or a Model into a Model.  Model files with their physical ``[gear]`` data are read
+above the derivation, by :func:`gearsym.physical.files.load_model`.
 
 The names are loaded on first use (PEP 562): the model forms and their derivations import SymPy,
 which a model restored from the store of compiled models (:mod:`gearsym.store`) never needs.
@@ -25,7 +25,6 @@ _NAMES = {
     "Model": "spec",
     "Structure": "spec",
     "as_model": "convert",
-    "load_model": "files",
 }
 
 __all__ = sorted(_NAMES)

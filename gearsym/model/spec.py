@@ -279,7 +279,7 @@ class Model:
     structure: Structure
     values: tuple[float, ...]
     #: The physical scaling of a model read from a ``[gear]`` table
-    #: (:class:`gearsym.model.units.PhysicalGear`: omega_0, b, k0 and the unit conversions), or
+    #: (:class:`gearsym.physical.units.PhysicalGear`: omega_0, b, k0 and the unit conversions), or
     #: None; not part of the model's identity (equality, hash), kept by :meth:`with_`.
     physical: Any = field(default=None, repr=False)
 

@@ -96,7 +96,7 @@ def _map_agreement(m, res_list, period: int) -> dict:
 
 def compute(quick: bool) -> dict:
     """The curves, the map beneath them and the checks (module docstring)."""
-    from ..model.files import EXAMPLES, load_model
+    from ..physical.files import EXAMPLES, load_model
     from ..numeric.sweeps.sweep import map2d
 
     S = QUICK if quick else FULL

@@ -32,7 +32,7 @@ A restored structure carries its restorer for the layers below (the model's nume
 :func:`gearsym.codegen.compile_model`, :func:`gearsym.symbolic.liouville.liouville`), and the
 model layer is given this package when it is imported
 (:func:`gearsym.model.convert.register_store`): its GearParams conversion takes
-:func:`paper_structure` and its model files (:func:`gearsym.model.files.load_model`, so
+:func:`paper_structure` and its model files (:func:`gearsym.physical.files.load_model`, so
 ``gs.load_model``) :func:`model_from_table`, the lookup the commands use.  Nothing below imports
 the store.
 

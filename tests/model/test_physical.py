@@ -105,7 +105,7 @@ def test_response_text_is_physical(capsys):
 
 def test_gear_pinion_speed_in_hz_counts_revolutions():
     """pinion_speed = "50 Hz" is 50 rev/s = 3000 rpm (pint alone reads Hz as 1/s = rad/s)."""
-    from gearsym.model.units import gear_from_table
+    from gearsym.physical.units import gear_from_table
 
     g = tomllib.loads(Path(CFG).read_text())["gear"]
     in_hz = gear_from_table({**g, "pinion_speed": "50 Hz"}).model.omega

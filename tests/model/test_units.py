@@ -11,7 +11,7 @@ import pytest
 
 from gearsym.cli import main
 from gearsym.errors import InputError
-from gearsym.model.units import gear_from_table, physical_gear
+from gearsym.physical.units import gear_from_table, physical_gear
 
 PAPER = {"xi": 0.024, "k1": 0.06, "omega": 0.61, "f_e": 0.25, "f_av": 0.08, "phi": 0.3}
 

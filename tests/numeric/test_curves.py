@@ -442,7 +442,7 @@ def test_bearing_grazing_fold_points_do_not_move_with_the_step():
     that state has a multiplier at +1 to 1e-7 (the fold; measured 3e-8: at a grazing orbit the
     map's square-root term makes the monodromy ill-conditioned -- moving the grazing state by
     1e-9 moves det(M - I) by ~2e-4 -- as in test_grazing_pd_found_on_the_grazing_curve)."""
-    from gearsym.model.files import EXAMPLES, load_model
+    from gearsym.physical.files import EXAMPLES, load_model
 
     bearing = load_model(EXAMPLES / "bearing_clearance.toml")
     runs = [continue_curve(bearing, "fold", "omega", 0.61, 0.64, "f_av", (0.1, 0.12), step=h)

@@ -56,7 +56,7 @@ def _einsum_tables(A, B):
 
 
 def _bearing():
-    from gearsym.model.files import EXAMPLES, load_model
+    from gearsym.physical.files import EXAMPLES, load_model
 
     return load_model(EXAMPLES / "bearing_clearance.toml")
 
@@ -164,7 +164,7 @@ def _spectral_rate_per_sample(model, samples=48):
 @pytest.mark.parametrize("example", ["bearing_clearance.toml", "idler.toml"])
 def test_spectral_rate_is_the_per_sample_loops_number(example):
     """All samples in one eigvals call, each distinct matrix once: the same float (so the same M)."""
-    from gearsym.model.files import EXAMPLES, load_model
+    from gearsym.physical.files import EXAMPLES, load_model
     from gearsym.numeric.engine.propagator import _spectral_rate
 
     model = load_model(EXAMPLES / example)

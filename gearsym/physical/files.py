@@ -5,7 +5,7 @@ table gives the model (:func:`gearsym.model.toml.model_from_table`: the paper's 
 form, the element form, a named train form; through the store of compiled models when it is
 imported, :func:`gearsym.model.convert.table_model`, as the commands read it, so a model read
 before needs no SymPy), and a ``[gear]`` table of physical data
-(:func:`gearsym.model.units.gear_from_table`) gives the model when there is no ``[model]`` and
+(:func:`gearsym.physical.units.gear_from_table`) gives the model when there is no ``[model]`` and
 in any case its physical scaling (``Model.physical``: omega_0, the half backlash b, k0 and the unit
 conversions).  The options of the commands (top-level keys, ``[run]``, a table named after a
 command) are not part of the model and are ignored.  Nothing in the file is evaluated.
@@ -19,8 +19,8 @@ from typing import Any
 
 from ..errors import InputError
 from ..params import GearParams, load_toml
-from .convert import as_model, table_model
-from .spec import Model
+from ..model.convert import as_model, table_model
+from ..model.spec import Model
 
 #: The folder of the shipped model files (``gearsym/examples/*.toml``).
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

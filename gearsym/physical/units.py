@@ -225,7 +225,7 @@ def gear_from_table(table: Any, where: str = "[gear]") -> PhysicalGear:
     >>> round(g.model.k1, 6), round(g.model.f_e, 6)
     (0.06, 0.25)
     """
-    from .gear import gear_model
+    from ..model.gear import gear_model
 
     if not isinstance(table, dict):
         raise InputError(f"{where} must be a table of quantities")

@@ -1,6 +1,6 @@
 """Physical inputs and outputs of a ``[gear]`` model: the one place the commands convert units.
 
-A model given by a ``[gear]`` section (:mod:`gearsym.model.units`) is computed dimensionless;
+A model given by a ``[gear]`` section (:mod:`gearsym.physical.units`) is computed dimensionless;
 this module turns the user's physical values into the dimensionless parameters and the results
 back, with the scales of the derived reduction (:mod:`gearsym.symbolic.reduction`)::
 
@@ -24,7 +24,7 @@ input              is        unit
 =================  ========  ==========================================================
 
 A frequency in Hz is cycles per second: ``"50 Hz"`` is ``2 pi 50 rad/s`` (pint alone would read
-Hz as 1/s, i.e. as 50 rad/s; :func:`gearsym.model.units.angular_rate` says why not); ``rpm`` is
+Hz as 1/s, i.e. as 50 rad/s; :func:`gearsym.physical.units.angular_rate` says why not); ``rpm`` is
 revolutions per minute, 2 pi rad each.  A value with the wrong dimension, a misspelt unit or a
 number without its unit is an :class:`~gearsym.errors.InputError` naming the option.
 """
@@ -63,7 +63,7 @@ def input_name(name: str) -> str | None:
 
 @dataclass(frozen=True)
 class Scaling:
-    """The scales of a :class:`~gearsym.model.units.PhysicalGear` and its input factors.
+    """The scales of a :class:`~gearsym.physical.units.PhysicalGear` and its input factors.
 
     ``f_av_per_torque`` is the f_av of a pinion torque of 1 N*m and ``omega_per_mesh_rate`` the
     omega of a mesh angular frequency of 1 rad/s, both from the derived reduction.
@@ -124,7 +124,7 @@ class Scaling:
     def parameter(self, name: str, text: Any, option: str) -> float:
         """The dimensionless parameter value of ``text`` (a value with its unit) of input ``name``.
 
-        >>> from gearsym.model.units import gear_from_table
+        >>> from gearsym.physical.units import gear_from_table
         >>> s = Scaling.of(gear_from_table({"pinion_inertia": "2.5e-4 kg*m**2",
         ...     "gear_inertia": "1e-3 kg*m**2", "pinion_base_radius": "28 mm",
         ...     "gear_base_radius": "56 mm", "mesh_stiffness": "3e8 N/m", "damping_ratio": 0.05,
