@@ -238,11 +238,7 @@ def micro_unit_costs(base, n: int = 200_000) -> dict:
     args = {"poly_builds": (tab.phi_t, ct, K, n, uc), "bound_tests": (uc, K, tab.h, n),
             "newton_iterations": (uc, K, tab.h, n),
             "restarts": (tab.phi_t, ct, K, tab.h, n, np.empty((2, 2)), np.empty(2))}
-    out = {}
-    for name, f in loops.items():
-        f(*args[name])  # compile, warm
-        out[name] = min(_timed(lambda: f(*args[name])) for _ in range(3)) / n * 1e9
-    return out
+    return _time_loops(loops, args, n)
 
 
 def micro_unit_costs_nd(model, n: int = 20_000) -> dict:
@@ -273,6 +269,12 @@ def micro_unit_costs_nd(model, n: int = 20_000) -> dict:
             "newton_iterations": (dc, K, tab.h, n),
             "restarts": (tab.phi_t, ct, K, tab.h, n, np.empty((d, d)), np.empty(d),
                          np.empty((d, 1)), np.empty((d, d)))}
+    return _time_loops(loops, args, n)
+
+
+def _time_loops(loops: dict, args: dict, n: int) -> dict:
+    """ns per iteration of each latency loop (``n`` iterations), compiled and warmed first, the
+    best of 3."""
     out = {}
     for name, f in loops.items():
         f(*args[name])  # compile, warm

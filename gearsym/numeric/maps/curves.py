@@ -450,8 +450,6 @@ def _event_boundary(q, e, which=None):
     the event's element and side (one coordinate), or of the elements whose crossings change
     there (several coordinates; ``which`` when its element is one of them) the boundary the
     orbit's samples come nearest (q: the parameters at the event)."""
-    from .curves_grazing import all_boundaries, boundary_geometry
-
     bnd = e.detail.get("boundary")
     if isinstance(bnd, (int, np.integer)):
         return int(bnd)
@@ -463,12 +461,16 @@ def _event_boundary(q, e, which=None):
     if which is not None:
         return which if which.split(":")[0] in els else None
     S = orbit_samples(q, e.fixed_point, e.period)
+    return min((nm for nm in all_boundaries(q) if nm.split(":")[0] in els),
+               key=lambda name: float(np.min(np.abs(_margin_at(q, S, name)))))
 
-    def distance(name):
-        lv, b = boundary_geometry(q, name)
-        return float(np.min(np.abs(S[:, 1:1 + len(lv)] @ lv - b)))
 
-    return min((nm for nm in all_boundaries(q) if nm.split(":")[0] in els), key=distance)
+def _margin_at(q, S, which) -> np.ndarray:
+    """``delta - b`` of the boundary ``which`` at the dense samples S (rows (t, x)) of an orbit."""
+    from .curves_grazing import boundary_geometry
+
+    lv, b = boundary_geometry(q, which)
+    return S[:, 1:1 + len(lv)] @ lv - b
 
 
 def _same_boundary(q, a, b) -> bool:
@@ -590,11 +592,8 @@ def continue_curve(
 def _extremum_near(q, x0, k: int, which):
     """The state and time of the dense sample of the period-k orbit through x0 nearest the
     boundary ``which`` (the corrector's start: it solves for the grazing time)."""
-    from .curves_grazing import boundary_geometry
-
     S = orbit_samples(q, x0, k)
-    lv, b = boundary_geometry(q, which)
-    i = int(np.argmin(np.abs(S[:, 1:1 + len(lv)] @ lv - b)))
+    i = int(np.argmin(np.abs(_margin_at(q, S, which))))
     return S[i, 1:], float(S[i, 0])
 
 
@@ -762,14 +761,14 @@ def _local_extremum_near(q, x0, k: int, which):
     the section point x0 nearest zero (a grazing adds or removes a pair of crossings at a local
     extremum, not always the orbit's global one): the degree-8 interpolant's extremum through the
     dense samples (:func:`.curves_grazing.sample_extremum`), with the dense sample state there."""
-    from .curves_grazing import boundary_geometry, sample_extremum
+    from .curves_grazing import sample_extremum
 
     S = orbit_samples(q, x0, k)
-    lv, b = boundary_geometry(q, which)
-    dl = S[:, 1:1 + len(lv)] @ lv - b
+    dl = _margin_at(q, S, which)
     v = dl[:-1]
     T = k * 2 * math.pi / q.omega
-    best = (float(np.min(np.abs(dl))), S[int(np.argmin(np.abs(dl))), 1:], float(S[int(np.argmin(np.abs(dl))), 0]))
+    i0 = int(np.argmin(np.abs(dl)))
+    best = (float(abs(dl[i0])), S[i0, 1:], float(S[i0, 0]))
     for i in np.flatnonzero((v - np.roll(v, 1)) * (np.roll(v, -1) - v) <= 0):
         ext = sample_extremum(S, dl, int(i), T)
         if ext is not None and abs(ext[0]) < abs(best[0]):
