@@ -130,8 +130,17 @@ def announce(line: str) -> None:
         sys.stderr.flush()
 
 
+_NUMBA_CHECKED: set[str] = set()
+
+
 def announce_numba(source: str | os.PathLike[str]) -> None:
-    """:func:`announce` numba's first compilation when its cache holds nothing of ``source``."""
+    """:func:`announce` numba's first compilation when its cache holds nothing of ``source``:
+    looked up once per source and process (the kernels compile, if at all, on their first call;
+    the look-up walks the cache directory, ~1 ms, which every later call would pay again)."""
+    key = str(source)
+    if key in _NUMBA_CHECKED:
+        return
+    _NUMBA_CHECKED.add(key)
     if not numba_cache_filled(source):
         announce("compiling the numba kernels (first run, ~30 s)...")
 

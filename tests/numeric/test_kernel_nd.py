@@ -110,6 +110,22 @@ def test_poincare_points_from_rest_match_event_driven_scipy():
     assert np.abs(res.poincare[0] - ref).max() < 1e-9
 
 
+def test_region_tables_kept_across_calls_follow_each_load():
+    """The kernel keeps its region tables with the propagator tables across calls and refills
+    them for another load: runs at f_av 0.1, 0.14, 0.1 one after another, and the three in one
+    batch, each match the event-driven SciPy integration of its own load (a table left from the
+    other load would not), and the repeated run repeats the first bit for bit."""
+    m = _model()
+    loads = (0.1, 0.14, 0.1)
+    runs = [run_batch(m.with_(f_av=f), np.zeros(6), n_transient=0, n_record=3).poincare[0] for f in loads]
+    batch = run_batch([m.with_(f_av=f) for f in loads], np.zeros(6), n_transient=0, n_record=3).poincare
+    for f, alone, inside in zip(loads, runs, batch):
+        ref = _scipy_strobe(m.with_(f_av=f), np.zeros(6), 3)
+        assert np.abs(alone - ref).max() < 1e-9 and np.abs(inside - ref).max() < 1e-9
+    assert np.abs(runs[0] - runs[1]).max() > 1e-3  # the two loads' motions differ
+    assert np.array_equal(runs[0], runs[2]) and np.array_equal(batch[0], runs[0])
+
+
 def _fd_monodromy(m, x0, eps=1e-6):
     cols = []
     for i in range(6):

@@ -27,7 +27,7 @@ from ... import defaults as D
 from ...errors import InputError
 from ...labels import (BRANCH_BITS, BRANCH_LABELS, CODES_PER_ELEMENT, COL_CODE, COL_DIRECTION, COL_ELEMENT,
                        COL_SIDE, COL_T, COL_X, code_direction, code_element, code_side,
-                       OFFSET_DIRECTION_INDEX, OFFSET_SIDE_INDEX, SIDES, branch_bit, row_direction, row_side)
+                       OFFSET_DIRECTION_INDEX, OFFSET_SIDE_INDEX, branch_bit, row_direction, row_side)
 from ...model.convert import as_model, check_params, model_values
 from ...model.spec import Model
 from ...params import GearParams
@@ -357,10 +357,11 @@ def _run_batch_nd(cm, base, L, gaps, tab, x, W, g0, s0, n_steps, rec_from, n_rec
     out_tan = np.zeros((B, d, d))
     info = np.zeros((B, 7 + d))
     dext = np.zeros((B, E, 2))
+    ws = _kn.workspace(tab, E, W.shape[2])
     _kn.integrate_batch_nd(
-        tab.phi_t, tab.resp_t, np.ascontiguousarray(A), W, L, gaps, tab.h, base.omega, tab.t_off,
-        np.ascontiguousarray(x), g0, s0, n_steps, rec_from, tangent, qr, stop_code, stop_count,
-        BLOWUP, strobe, cross, hist, dense, out_state, out_tan, info, dext, cnt,
+        tab.phi_t, ws.phiH, tab.resp_t, np.ascontiguousarray(A), W, L, gaps, tab.h, base.omega,
+        tab.t_off, np.ascontiguousarray(x), g0, s0, n_steps, rec_from, tangent, qr, stop_code,
+        stop_count, BLOWUP, strobe, cross, hist, dense, out_state, out_tan, info, dext, *ws.arrays, cnt,
     )
     return BatchResult(
         poincare=strobe,
@@ -520,6 +521,11 @@ class ModelLabels:
         return [{"t": float(r[COL_T]), "element": self.elements[int(r[COL_ELEMENT])], "side": row_side(r),
                  "direction": row_direction(r), "subset": self.subsets[int(r[COL_CODE])]}
                 for r in np.asarray(rows, dtype=float)]
+
+    def element_of(self, subset: str) -> int:
+        """The index of the element whose boundary the subset named ``subset`` crosses (from the
+        tables of names: no SymPy)."""
+        return code_element(self.element_codes[self.subsets.index(subset)])
 
     def crossing(self, code: int) -> dict:
         """``{"element", "side", "direction", "subset"}`` of one engine crossing code."""

@@ -185,13 +185,16 @@ def _mat_at(phi_t, r, j, K, s, out):
     as a chain of its own, so the bits are those of entry-by-entry Horner, but the chains no
     longer wait on each other's multiply-add latency."""
     d = out.shape[0]
-    for a in range(d):
-        for b in range(d):
-            out[a, b] = phi_t[r, j, K, a, b]
+    dd = d * d
+    # flat views of the contiguous d x d blocks: one loop of d^2 independent chains, with no
+    # 5-index address arithmetic per entry (the same operations per entry, so the same bits)
+    tab = phi_t[r, j].reshape(phi_t.shape[2], dd)
+    o = out.reshape(dd)
+    for i in range(dd):
+        o[i] = tab[K, i]
     for k in range(K - 1, -1, -1):
-        for a in range(d):
-            for b in range(d):
-                out[a, b] = out[a, b] * s + phi_t[r, j, k, a, b]
+        for i in range(dd):
+            o[i] = o[i] * s + tab[k, i]
 
 
 @njit(cache=True)
@@ -736,36 +739,75 @@ def integrate_one_nd(
 
 @njit(cache=True)
 def integrate_batch_nd(
-    phi_t, resp_t, A, W, L, gaps, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
+    phi_t, phiH, resp_t, A, W, L, gaps, h, omega, t_off, x0, g0, s0, n_steps, rec_from, tangent,
     qr_every_period, stop_code, stop_count, blowup,
-    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, dext, cnt,
+    strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, dext,
+    ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p, W_fill, L_fill, cnt,
 ):
     """:func:`integrate_one_nd` over a batch: W (B, R, Q, d), L (B, E, n), gaps (B, E, 2),
     x0 (B, d), g0, s0, rec_from (B,); the output arrays have a leading batch axis; ``cnt`` None
-    or the counters every trajectory adds to."""
-    R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
+    or the counters every trajectory adds to.
+
+    ``phiH`` is :func:`end_values` of ``phi_t`` and the work tables (ct .. ready_p, see
+    :func:`integrate_one_nd`) belong to the caller, who keeps them with ``phi_t`` across calls
+    (:func:`workspace`): a region's tables are filled once for the W and L they were filled
+    with (``W_fill``, ``L_fill``) and refilled when a trajectory brings another, so a call that
+    repeats the last call's parameters -- each Newton step of a shooting or curve corrector --
+    fills none (the same numbers either way: a fill is a function of phi_t, resp_t, W and L)."""
     E = L.shape[1]
-    phiH, _ = end_values(phi_t, h)
-    ct = np.empty((R, M, K1, d))
-    cH = np.empty((R, M, d))
-    Lc = np.empty((R, M, K1, E))
-    Lcdd = np.empty((R, M, E))
-    Bc = np.empty((R, M, E))
-    Lp = np.empty((R, M, K1, E, d))
-    Lpdd = np.empty((R, M, E, d))
-    Bp = np.empty((R, M, E, d))
-    ready_c = np.zeros(R, dtype=np.bool_)
-    ready_p = np.zeros(R, dtype=np.bool_)
     for b in range(x0.shape[0]):
-        ready_c[:] = False
-        if b > 0:
-            for e in range(E):
-                for i in range(L.shape[2]):
-                    if L[b, e, i] != L[b - 1, e, i]:
-                        ready_p[:] = False
+        same_l = True
+        for e in range(E):
+            for i in range(L.shape[2]):
+                if L[b, e, i] != L_fill[e, i]:
+                    same_l = False
+        same_w = same_l
+        if same_w:
+            Wb = W[b].ravel()
+            Wf = W_fill.ravel()
+            for i in range(Wb.shape[0]):
+                if Wb[i] != Wf[i]:  # NaN differs from everything: refilled
+                    same_w = False
+                    break
+        if not same_l:
+            ready_p[:] = False
+            L_fill[:, :] = L[b]
+        if not same_w:
+            ready_c[:] = False
+            W_fill[:, :, :] = W[b]
         integrate_one_nd(
             phi_t, phiH, resp_t, A, W[b], L[b], gaps[b], h, omega, t_off, x0[b], g0[b],
             s0[b], n_steps, rec_from[b], tangent, qr_every_period, stop_code, stop_count, blowup,
             strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b],
             dext[b], ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p, cnt,
         )
+
+
+class Workspace:
+    """The n-D kernel's per-tables state kept across calls (:func:`workspace`): ``phiH`` and the
+    region work tables of :func:`integrate_batch_nd`, with the W and L they were filled for
+    (NaN / empty at first, so the first trajectory fills what it visits)."""
+
+    def __init__(self, phi_t, h, E, Q):
+        R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
+        self.phiH = end_values(phi_t, h)[0]
+        self.arrays = (
+            np.empty((R, M, K1, d)), np.empty((R, M, d)), np.empty((R, M, K1, E)),
+            np.empty((R, M, E)), np.empty((R, M, E)), np.zeros(R, dtype=np.bool_),
+            np.empty((R, M, K1, E, d)), np.empty((R, M, E, d)), np.empty((R, M, E, d)),
+            np.zeros(R, dtype=np.bool_), np.full((R, Q, d), np.nan), np.full((E, d // 2), np.nan),
+        )
+
+    @property
+    def nbytes(self) -> int:
+        return self.phiH.nbytes + sum(a.nbytes for a in self.arrays)
+
+
+def workspace(tab, E: int, Q: int) -> Workspace:
+    """The :class:`Workspace` kept on the tables object ``tab`` for E elements and Q harmonic
+    terms (made on first use; it lives and is evicted with the tables)."""
+    ws = tab.__dict__.get("_nd_workspace")
+    if ws is None or ws.arrays[2].shape[-1] != E or ws.arrays[10].shape[1] != Q:
+        ws = Workspace(tab.phi_t, tab.h, E, Q)
+        object.__setattr__(tab, "_nd_workspace", ws)
+    return ws

@@ -9,7 +9,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ...codegen import compiled
-from ...labels import COL_ELEMENT, COL_X, boundary_label, code_element
+from ...labels import COL_ELEMENT, COL_X, boundary_label
 from ...model.convert import as_model
 from ..engine.flow import model_labels
 from .branch import BifurcationEvent, BranchPoint
@@ -90,18 +90,15 @@ def _grazing_detail_nd(prob, y, before: str, after: str, y_after=None) -> dict:
     of the grazing with more of them (the two crossings that merge there meet with delta_e' -> 0)."""
     from collections import Counter
 
-    from ...symbolic.regions import symbolic_model
-
     model = as_model(prob.base)
-    elements = model.structure.elements
-    sm = symbolic_model(model.structure)
+    lab = model_labels(model.structure)
     cb, ca = Counter(before.split()), Counter(after.split())
-    idx = sorted({code_element(sm.subset(name).code) for name in (cb - ca) + (ca - cb)})
-    out = {"elements": [elements[e].name for e in idx]}
+    idx = sorted({lab.element_of(name) for name in (cb - ca) + (ca - cb)})
+    out = {"elements": [lab.elements[e] for e in idx]}
     n = prob.d // 2
     for e in idx:
-        nb = sum(c for k, c in cb.items() if code_element(sm.subset(k).code) == e)
-        na = sum(c for k, c in ca.items() if code_element(sm.subset(k).code) == e)
+        nb = sum(c for k, c in cb.items() if lab.element_of(k) == e)
+        na = sum(c for k, c in ca.items() if lab.element_of(k) == e)
         yy = y if (nb >= na or y_after is None) else y_after
         q = prob.params_at(yy[-1])
         _, cr, _, _ = orbit_structure(q, np.asarray(yy[:-1], float), prob.n, prob.theta)
@@ -109,7 +106,7 @@ def _grazing_detail_nd(prob, y, before: str, after: str, y_after=None) -> dict:
         rows = cr[cr[:, COL_ELEMENT].astype(int) == e]
         if len(rows):
             v = rows[:, COL_X + n:COL_X + 2 * n]
-            out[f"grazing_velocity_{elements[e].name}"] = float(np.min(np.abs(v @ L[e])))
+            out[f"grazing_velocity_{lab.elements[e]}"] = float(np.min(np.abs(v @ L[e])))
     return out
 
 

@@ -10,10 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...errors import InputError
-from ...labels import code_element
 from ...model.convert import as_model
 from ...params import GearParams
-from ..engine.flow import run_batch
+from ..engine.flow import model_labels, run_batch
 from .branch import BranchPoint
 from .orbits import floquet_multipliers, orbit_structure
 
@@ -77,12 +76,9 @@ class OrbitProblem:
         a pair of e's crossings."""
         if self.d == 2:
             return mapping
-        from ...symbolic.regions import symbolic_model
-
-        sm = symbolic_model(as_model(self.base).structure)
+        lab = model_labels(as_model(self.base).structure)
         names = mapping.split()
-        E = len(sm.structure.elements)
-        return tuple(cyclic_key([nm for nm in names if code_element(sm.subset(nm).code) == e]) for e in range(E))
+        return tuple(cyclic_key([nm for nm in names if lab.element_of(nm) == e]) for e in range(len(lab.elements)))
 
     def point(self, y, M) -> BranchPoint:
         mu = floquet_multipliers(M)
