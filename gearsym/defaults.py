@@ -20,6 +20,11 @@ SIMULATE_PERIODS = 50
 ORBIT_PERIOD = 1
 ORBIT_TOL = 1e-11
 ORBIT_TRANSIENT = 300
+#: From rest, when Newton from the transient's end does not converge: the periods recorded after
+#: it for close returns |P^k(x) - x| and how many of the closest are tried as starts (a transient
+#: that is still chaotic after ORBIT_TRANSIENT periods passes near the orbits it shadows).
+ORBIT_RETURN_WINDOW = 200
+ORBIT_RETURN_TRIES = 5
 
 #: ``lyapunov``: periods discarded, then averaged.
 LYAPUNOV_TRANSIENT = 500

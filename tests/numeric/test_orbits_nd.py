@@ -122,6 +122,18 @@ def test_stable_period_one_orbit_multipliers_match_scipy_finite_differences():
     assert np.abs(_scipy_strobe(m, orb.fixed_point, 1)[-1] - orb.fixed_point).max() < 1e-9
 
 
+@pytest.mark.parametrize("transient, f_av", [(300, 0.11), (80, 0.1), (40, 0.09)])
+def test_orbit_from_rest_after_a_transient_that_has_not_settled(transient, f_av):
+    """From rest, where the motion is still chaotic when the transient ends (Newton from that
+    state alone did not converge at these loads and lengths), the shooting starts again from
+    the motion's closest returns: it converges, and the SciPy event-driven integration returns
+    to the fixed point after one period."""
+    m = _bearing(f_av=f_av)
+    orb = find_periodic_orbit(m, 1, transient=transient)
+    assert orb.converged, orb.message
+    assert np.abs(_scipy_strobe(m, orb.fixed_point, 1)[-1] - orb.fixed_point).max() < 1e-9
+
+
 def test_unstable_period_one_orbit_by_newton_from_the_period_two_attractor():
     """At f_av = 0.12 the attractor is of period 2; Newton from one of its points finds the
     unstable period-1 orbit, whose flip instability (a real multiplier < -1) the period-2

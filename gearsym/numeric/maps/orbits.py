@@ -200,6 +200,27 @@ def fixed_point(system: DiscreteSystem, x, *, tol: float = 1e-11, max_iter: int 
             lam *= 0.5
         x, y, M, st, G, res = xn, yn, Mn, stn, Gn, rn
     return x, M, status, res, it
+def _from_close_returns(params, P, x_end, period: int, theta: float, tol: float, max_iter: int):
+    """Newton from the close returns of the motion after ``x_end`` (the transient's end, where
+    Newton did not converge): the ORBIT_RETURN_TRIES points x_i of the next ORBIT_RETURN_WINDOW
+    Poincare points with the smallest |x_(i+period) - x_i|, nearest first (a motion still
+    chaotic passes close to the periodic orbits it shadows; a settled one returns exactly).
+    Returns (x, M, status, residual, iterations, i, |x_(i+period) - x_i|) of the first that
+    converges, or None."""
+    tr = simulate(params, x_end, transient=0, periods=D.ORBIT_RETURN_WINDOW, theta=theta)
+    X = np.asarray(tr.poincare, dtype=float)
+    if len(X) <= period:
+        return None
+    dist = np.linalg.norm(X[period:] - X[:-period], axis=1)
+    for i in np.argsort(dist, kind="stable")[:D.ORBIT_RETURN_TRIES]:
+        if not np.isfinite(dist[i]):
+            break
+        x, M, status, res, it = fixed_point(P, X[i], tol=tol, max_iter=max_iter)
+        if status == OK:
+            return x, M, status, res, it, int(i), float(dist[i])
+    return None
+
+
 def minimal_period(points, x, tol: float) -> int:
     """The smallest d with |P^d(x) - x| <= tol, from ``points[k] = P^(k+1)(x)`` (k = 0..n-1).
 
@@ -231,7 +252,9 @@ def find_periodic_orbit(
     """Shoot for a period-``period`` orbit of the stroboscopic map.
 
     Without ``guess`` the start is the point reached after ``transient`` periods from rest (the
-    zero state); ``guess`` is a state of 2n numbers (q_1 .. q_n, q_1' .. q_n').  The 2n Floquet
+    zero state), and where Newton does not converge from there, the closest returns of the
+    motion after it (:func:`_from_close_returns`; the message then says which start converged);
+    ``guess`` is a state of 2n numbers (q_1 .. q_n, q_1' .. q_n').  The 2n Floquet
     multipliers are the eigenvalues of M, and ``expected_determinant`` is the derived Liouville
     invariant ``det M = exp(int tr A dt) prod det S_i`` along the orbit's crossings.
     Newton on G(x) = P^n(x) - x with DG = M - I and backtracking; converged when |G| <= tol.
@@ -255,7 +278,16 @@ def find_periodic_orbit(
         if x.ndim != 1:
             raise InputError(f"guess must be one state {state_names(coords)}")
     P = StroboscopicMap(params, theta, period)
+    x_end = x
     x, M, status, res, it = fixed_point(P, x, tol=tol, max_iter=max_iter)
+    note = ""
+    if status != OK and guess is None:
+        retry = _from_close_returns(params, P, x_end, period, theta, tol, max_iter)
+        if retry is not None:
+            x, M, status, res, it, i, dist = retry
+            note = (f"Newton from the state after {transient} periods from rest did not converge; it "
+                    f"started from the closest return of the next {D.ORBIT_RETURN_WINDOW} periods "
+                    f"(|P^{period}(x) - x| = {dist:.2e}, {transient + i + 1} periods from rest)")
     converged = status == OK
     mu = floquet_multipliers(M)
     # crossings of one period, for the mapping structure and motion class
@@ -269,6 +301,8 @@ def find_periodic_orbit(
             msg = (f"minimal period {n_min} < {period} asked: this is the period-{n_min} orbit traversed "
                    f"{period // n_min} times; give --guess {what} near a point of a period-{period} orbit "
                    f"(gearsym simulate prints the Poincaré points of an attractor)")
+    if converged and note:
+        msg = f"{note}; {msg}" if msg else note
     if not converged:
         msg = (f"shooting did not converge after {it} iterations (residual {res:.3e} > tol {tol:.1e}); "
                f"try --guess {what} near a point of the attractor (gearsym simulate prints some), "
