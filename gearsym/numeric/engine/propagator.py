@@ -134,7 +134,7 @@ def build_tables(params, t_off: float = 0.0, steps: int | None = None,
 
 #: The tables of this process by (fingerprint, table key, t_off, steps, order), oldest first.
 _TABLES: dict[tuple, PropagatorTables] = {}
-#: Bounds of ``_TABLES``: entries, and bytes of phi_t and resp_t.  A bearing-example entry holds
+#: Bounds of ``_TABLES``: entries, and bytes of phi_t, resp_t and the n-D work tables kept with them.  A bearing-example entry holds
 #: 30 MB (27 regions x 65 sub-steps), so 64 of them held 1.9 GB; under the byte bound an omega
 #: sweep's new tables reuse the memory of evicted ones instead of faulting in fresh pages, which
 #: cost more than the recursion itself (measured: 25-50 ms of a bearing build on this machine).
@@ -143,7 +143,10 @@ CACHE_BYTES = 256 * 2**20
 
 
 def _cached_bytes() -> int:
-    return sum(t.phi_t.nbytes + t.resp_t.nbytes for t in _TABLES.values())
+    """Bytes held by the cached tables: phi_t, resp_t and the n-D kernel's work tables kept
+    with them (:func:`gearsym.numeric.engine.kernel_nd.workspace`)."""
+    return sum(t.phi_t.nbytes + t.resp_t.nbytes + getattr(t.__dict__.get("_nd_workspace"), "nbytes", 0)
+               for t in _TABLES.values())
 
 
 def _build(model, key: tuple) -> PropagatorTables:
