@@ -135,9 +135,10 @@ def build_tables(params, t_off: float = 0.0, steps: int | None = None,
 #: The tables of this process by (fingerprint, table key, t_off, steps, order), oldest first.
 _TABLES: dict[tuple, PropagatorTables] = {}
 #: Bounds of ``_TABLES``: entries, and bytes of phi_t, resp_t and the n-D work tables kept with
-#: them.  A bearing-example entry holds 30 MB (27 regions x 65 sub-steps), so 64 of them held 1.9 GB; under the byte bound an omega
-#: sweep's new tables reuse the memory of evicted ones instead of faulting in fresh pages, which
-#: cost more than the recursion itself (measured: 25-50 ms of a bearing build on this machine).
+#: them.  A bearing-example entry holds 30 MB (27 regions x 65 sub-steps), so 64 of them held
+#: 1.9 GB; under the byte bound an omega sweep's new tables reuse the memory of evicted ones
+#: instead of faulting in fresh pages, which cost more than the recursion itself (measured:
+#: 25-50 ms of a bearing build on this machine).
 CACHE_ENTRIES = 64
 CACHE_BYTES = 256 * 2**20
 
