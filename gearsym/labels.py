@@ -143,3 +143,22 @@ def row_side(row) -> str:
 def row_direction(row) -> str:
     """``into contact`` or ``out of contact``: the direction of one crossing row."""
     return INTO if int(row[COL_DIRECTION]) == DIR_INTO else OUT
+
+
+def codim2_label(c: dict) -> str:
+    """A codimension-two point's legend text: its type and, for the nonsmooth ones, the
+    boundaries it grazes as the point names them (``grazing-fold (mesh drive)``,
+    ``double-grazing (bearing_p drive, bearing_g back)``).
+
+    >>> codim2_label({"type": "grazing-fold", "element": "mesh", "side": "drive"})
+    'grazing-fold (mesh drive)'
+    >>> codim2_label({"type": "double-grazing", "boundaries": [
+    ...     {"element": "bearing_p", "side": "drive"}, {"element": "bearing_g", "side": "back"}]})
+    'double-grazing (bearing_p drive, bearing_g back)'
+    >>> codim2_label({"type": "cusp"})
+    'cusp'
+    """
+    where = [f"{b['element']} {b['side']}" for b in c.get("boundaries", [])]
+    if not where and "element" in c and "side" in c:
+        where = [f"{c['element']} {c['side']}"]
+    return f"{c['type']} ({', '.join(where)})" if where else c["type"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..labels import codim2_label
 from .style import COLORS, figure, fit_title, label, param_text, savefig
 
 #: Curve kind -> the legend's name.
@@ -30,7 +31,7 @@ def plot_curve(result, path, pdf: bool = False, over=None):
     ax.plot([x[0]], [y[0]], "o", color="k", ms=4, label="start")
     seen = set()
     for c in result.codim2:
-        t = c["type"]
+        t = codim2_label(c)
         ax.plot([c["params"][P]], [c["params"][Q]], "s", mfc="none", color="C3", ms=7,
                 label=None if t in seen else t)
         seen.add(t)
@@ -73,7 +74,7 @@ def plot_stability_chart(curves, path, over=None, pdf: bool = False):
             _draw_runs(ax, x, y, stable, color, None if drawn else name)
             drawn = True
             for c in r.codim2:
-                t = c["type"]
+                t = codim2_label(c)
                 new = t not in types
                 types.setdefault(t, marks[len(types) % len(marks)])
                 ax.plot([c["params"][P]], [c["params"][Q]], types[t], mfc="none", color="k", ms=7,

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..labels import codim2_label
 from ..params import GearParams
 
 
@@ -153,7 +154,7 @@ def section(R: dict) -> str:
              f"(f_av in [{F_AV[0]}, {F_AV[1]}]).", ""]
     for c in R["paper"]:
         status = ", ".join(sorted({r.status for r in c["pieces"]}))
-        codim = sorted({d["type"] for r in c["pieces"] for d in r.codim2})
+        codim = sorted({codim2_label(d) for r in c["pieces"] for d in r.codim2})
         line = (f"- {c['label']}: {_range(c['pieces'])}; status {status}; codimension-two points: "
                 + (", ".join(codim) if codim else "none") + ".")
         for e in c["ends"]:
@@ -173,7 +174,7 @@ def section(R: dict) -> str:
                      f"period from {c['pieces'][0].period} to another.")
         lines.append(line)
     b = R["bearing"]
-    codim = [f"{d['type']} at omega = {d['params']['omega']:.5f}, f_av = {d['params']['f_av']:.5f}"
+    codim = [f"{codim2_label(d)} at omega = {d['params']['omega']:.5f}, f_av = {d['params']['f_av']:.5f}"
              for d in b.codim2]
     lines += ["", f"The bearing-clearance example (figure `figures/stability_bearing.png`): the fold "
               f"of its period-1 branch in (omega, f_av), {_range([b])}; status {b.status}; "

@@ -83,6 +83,21 @@ def test_report_deterministic_outside_timing(run, tmp_path):
     assert re.search(r"\d+\.\d s", body) is None
 
 
+def test_stability_chart_names_the_boundary_each_grazing_point_grazes(run):
+    """The bearing example's line names, for every grazing-type point, the element and side it
+    grazes, from the example's own elements (the figure's legend uses the same label)."""
+    from importlib.resources import files
+
+    import gearsym as gs
+
+    _, _, report = run
+    line = next(l for l in report.splitlines() if l.startswith("The bearing-clearance example"))
+    names = gs.load_model(str(files("gearsym") / "examples" / "bearing_clearance.toml")).structure.element_names
+    found = re.findall(r"(grazing-\w+) \((\w+) (drive|back)\) at omega", line)
+    assert found and len(found) == line.count("grazing-")
+    assert all(e in names for _, e, _ in found)
+
+
 def test_stability_chart_pd_curve_brackets_a_doubling(run):
     """The REPORT's period-1 PD curve at its end omega = 0.8: shooting (no continuation) just above
     its f_av finds a stable period-1 orbit, just below one with a multiplier below -1."""
