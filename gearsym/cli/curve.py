@@ -134,7 +134,8 @@ def run(args: argparse.Namespace) -> int:
         elif "continued" not in c:  # a smooth codimension-two point: its test function is zero there
             how = f"({c['test']} = 0)"
         elif c["continued"]:
-            how = (f"({c['mapping_before'] or 'no crossing'} -> {c['mapping_after'] or 'no crossing'}; "
+            where = f"grazes {c['element']} {c['side']}; " if "element" in c else ""
+            how = (f"({where}{c['mapping_before'] or 'no crossing'} -> {c['mapping_after'] or 'no crossing'}; "
                    "continued on the far side)")
         else:
             how = f"(grazes {c['element']} {c['side']}; the curve ends there)"
