@@ -1,6 +1,6 @@
 """Smooth codimension-two points of PD and NS curves against SciPy: fold-flip, 1:2, flip-ns, fold-ns.
 
-The models are two *decoupled* linear oscillators x and y whose clearances are never reached (a
+The fold-flip and flip-ns models are two *decoupled* linear oscillators x and y whose clearances are never reached (a
 Mathieu coordinate rests on the drive side of a dead zone [-10, 0] under a constant load; a
 coordinate without forcing stays at 0, inside its element's gap or with no element at all), so
 the monodromy is block diagonal, ``M = diag(M_x, M_y)``, each block the monodromy of one linear
@@ -16,6 +16,14 @@ The codimension-two point is where one block meets one condition and the other b
 Independent truth: each block's monodromy from SciPy ``solve_ivp`` (DOP853, rtol 1e-12, columns
 from unit initial states; no gearsym engine code), and the two conditions solved together by
 ``fsolve`` on those monodromies only.
+
+fold-ns: two such blocks decoupled put the point where both parameters are round (the stiffness
+s = 0 and the damping c = 0, points of the curve's step grid): a detector that reported the
+nearest curve point would pass.  The fold-ns model instead holds a Mathieu coordinate at x = 1
+(a load and a forcing balance its mesh exactly) with its +1 tongue boundary (omega near its
+natural frequency) as the fold, and couples y to it by a stiffness, so y's pair reaches the unit
+circle at a damping c != 0 that depends on omega: both coordinates of the point come from fsolve
+on the full 4 x 4 SciPy monodromy.
 
 1:2 on a PD curve: two *decoupled* PD curves cross at a semisimple double -1, where the curve's
 test function ``pq`` (p.q of the null vectors of M + I, built for the generic Jordan block) stays
@@ -72,15 +80,25 @@ FOLD_FLIP = _text("mathieu_and_soft", '[[0.05, 0], [0, 0.1]]', '[["s", 0], [0, "
 FLIP_NS = _text("mathieu_and_free", '[[0.05, 0], [0, "c"]]', "[[0, 0], [0, 0.4]]", "[1, 0]",
                 "c = 0.02\nk1 = 0.3", MESH)
 
-#: x: unforced, stiffness s, damping 0.1; y: unforced, stiffness 0.4, damping c; the stop's gap
-#: of 10 is never reached (the orbit is 0).
-FOLD_NS = _text("soft_and_free", '[[0.1, 0], [0, "c"]]', '[["s", 0], [0, 0.4]]', "[0, 0]",
-                "c = 0.02\ns = 0.01", """
+#: x: a Mathieu coordinate held at x = 1 (the mesh's mean stiffness 1.2 against the load 1.2, its
+#: variation k1 cos(omega t) against the forcing k1 cos(omega t): x = 1, y = 0 is the orbit for
+#: every parameter value, one unit inside the mesh's drive-side contact); y: stiffness 0.6, damping
+#: c, coupled to x by the symmetric stiffness 0.3 (the load 0.3 on y balances it at x = 1).  The
+#: fold is x's first-order (omega near its natural frequency, multiplier +1) tongue boundary; the
+#: coupling lends y's mode some of x's damping, so its pair reaches |mu| = 1 at a negative c.
+COUPLED_STIFFNESS, K0_X, K0_Y, C_X = 0.3, 1.2, 0.6, 0.01
+FOLD_NS = _text("mathieu_coupled", f'[[{C_X}, 0], [0, "c"]]',
+                f"[[0, {COUPLED_STIFFNESS}], [{COUPLED_STIFFNESS}, {K0_Y}]]",
+                f"[{K0_X}, {COUPLED_STIFFNESS}]", "c = 0.02\nk1 = 0.3", f"""
 [[model.element]]
-name = "stop"
-direction = [1, 1]
-gap = 10
-stiffness = [1]
+name = "mesh"
+direction = [1, 0]
+gap = [0, 10]
+stiffness = [{K0_X}, "k1"]
+
+[[model.forcing]]
+order = 1
+amplitude = ["k1", 0]
 """)
 
 #: Two Mathieu coordinates, each on its own mesh (x: damping 0.05, y: 0.08 and the extra linear
@@ -121,7 +139,7 @@ def _block(c, k0, k1, omega):
 
 
 def _det(M, shift):
-    return float(np.linalg.det(M + shift * np.eye(2)))
+    return float(np.linalg.det(M + shift * np.eye(len(M))))
 
 
 def _solve(F, z0):
@@ -210,20 +228,47 @@ def test_flip_ns_on_an_ns_curve_where_the_mathieu_block_doubles():
     _ns_angle(ev, My)
 
 
-def test_fold_ns_on_an_ns_curve_where_the_soft_block_folds():
-    """y's NS set c = 0 meets x's fold s = 0 (both blocks unforced, the orbit 0): det(M - I)
-    changes sign along the NS curve; x's multiplier is +1 there, y's pair on the unit circle."""
-    om = 2.0
+def _coupled(om, c):
+    """SciPy's 4 x 4 monodromy of FOLD_NS linearised about its orbit x = 1, y = 0."""
+    K0 = [[K0_X, COUPLED_STIFFNESS], [COUPLED_STIFFNESS, K0_Y]]
+    return _monodromy(np.diag([C_X, c]), K0, np.diag([K1, 0.0]), om)
 
+
+def _pair(M):
+    """The eigenvalue of M with the largest imaginary part (y's complex pair)."""
+    w = np.linalg.eigvals(M)
+    return w[np.argmax(w.imag)]
+
+
+def test_fold_ns_on_an_ns_curve_of_two_coupled_oscillators():
+    """The NS curve of y's mode, followed in omega, crosses x's +1 tongue boundary: det(M - I)
+    changes sign there.  Neither parameter is known in closed form: fsolve on SciPy's coupled 4 x 4
+    monodromy solves det(M - I) = 0 and |mu_pair|^2 = 1 together (omega* ~ 1.138, c* ~ -1.8e-3, not
+    a point of the curve's step grid).  The point's parameters are checked to TOL; its multipliers
+    against SciPy's monodromy at the point's own parameters (at the truth they differ by the
+    location error times |d mu / d omega| ~ 8, some 2e-10), as is the NS angle; the reported
+    fixed point differs from the orbit (1, 0, 0, 0) only along the null vector of M - I (at the
+    fold the orbit is a line of fixed points)."""
     def F(z):
-        s, c = z
-        return [_det(_block(0.1, s, 0.0, om), -1.0), float(np.linalg.det(_block(c, 0.4, 0.0, om))) - 1.0]
+        A = _coupled(*z)
+        return [_det(A, -1.0), abs(_pair(A)) ** 2 - 1.0]
 
-    s_t, c_t = _solve(F, [0.001, 0.001])
-    r = gs.continue_curve(_model(FOLD_NS), "ns", "s", 0.01, -0.01, "c", (0.02, -0.02), step=0.005)
-    My = _block(c_t, 0.4, 0.0, om)
-    ev = _check(r, "fold-ns", "det(M-I)", {"s": s_t, "c": c_t}, [_block(0.1, s_t, 0.0, om), My], 1.0)
-    _ns_angle(ev, My)
+    om_t, c_t = _solve(F, [1.14, 0.0])
+    r = gs.continue_curve(_model(FOLD_NS), "ns", "omega", 1.13, 1.145, "c", (0.02, -0.02), step=0.005)
+    assert r.status == "ok", r.message
+    found = [c for c in r.codim2 if c["type"] == "fold-ns"]
+    assert len(found) == 1, r.codim2
+    ev = found[0]
+    assert ev["test"] == "det(M-I)"
+    assert abs(ev["params"]["omega"] - om_t) < TOL and abs(ev["params"]["c"] - c_t) < TOL, (ev["params"], om_t, c_t)
+    M = _coupled(ev["params"]["omega"], ev["params"]["c"])
+    mu = np.array([complex(*z) for z in ev["multipliers"]])
+    assert _match(mu, np.linalg.eigvals(M)) < TOL
+    assert abs(ev["theta"] - abs(np.angle(_pair(M)))) < TOL
+    w, V = np.linalg.eig(_coupled(om_t, c_t))
+    v = V[:, np.argmin(np.abs(w - 1))].real
+    d = np.asarray(ev["fixed_point"]) - [1.0, 0.0, 0.0, 0.0]
+    assert np.linalg.norm(d - (v @ d) / (v @ v) * v) < 1e-10, d
 
 
 def test_1_2_on_a_pd_curve_of_two_coupled_mathieu_oscillators():
