@@ -88,6 +88,26 @@ def test_double_grazing_where_the_two_bearings_are_alike(kappa_curve):
     assert abs(c["test_value"]) < 1e-8 and c["test"] == "margin(bearing_g:drive)"
 
 
+def test_mirrored_bearings_graze_together_without_a_double_grazing_point():
+    """With the example's equal bearings (mu, zeta, kappa, beta alike) the gear bearing mirrors
+    the pinion's, u_g = -u_p (the symmetry of the equations, checked on every point's state to
+    1e-12), so the pinion bearing's back-side grazing curve in (omega, f_e) grazes the gear
+    bearing's drive side at every point: that margin is rounding (|margin| < 1e-12 where the point
+    carries it) and its sign changes are not double-grazing points (with no MARGIN_FLOOR this
+    curve reported one, at omega = 0.5097)."""
+    m = gs.load_model(gs.EXAMPLES / "bearing_clearance.toml").with_(zeta_p=0.15, zeta_g=0.15)
+    r = continue_curve(m.with_(omega=0.5, f_e=0.22), "grazing", "omega", 0.5, 0.52, "f_e", (0.22, 0.24),
+                       element="bearing_p", side="back", step=0.01)
+    assert r.status == "ok" and len(r.points) >= 3, r.message
+    mirrored = []
+    for p in r.points:
+        x = p.fixed_point
+        assert abs(x[1] + x[2]) < 1e-12 and abs(x[4] + x[5]) < 1e-12, x
+        mirrored += [v for k, v in p.tests.items() if k == "margin(bearing_g:drive)"]
+    assert mirrored and max(map(abs, mirrored)) < cg.MARGIN_FLOOR, mirrored
+    assert r.codim2 == []
+
+
 def test_grazing_curve_element_is_checked():
     with pytest.raises(gs.InputError, match="bearing_p:back"):
         continue_curve(bearing_model(kappa_g=3.0), "grazing", "omega", 0.61, 0.62, "f_av", (0.03, 0.02),

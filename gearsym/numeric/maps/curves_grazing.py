@@ -21,7 +21,9 @@ margin is continued through its zero.
 * ``double-grazing``: along a grazing curve of one boundary, the margin of a second boundary
   (another element's, or the other side of the same gap) changes sign between two points:
   located by brentq in arclength (each trial a corrector solve of the grazing curve) and
-  reported with both boundaries and their grazing times.
+  reported with both boundaries and their grazing times.  A margin below ``MARGIN_FLOOR`` at
+  both ends of the step is grazed all along it (a curve of double grazings, e.g. the mirrored
+  bearings of a symmetric bearing model): its sign is rounding and nothing is reported.
 * ``resonant-grazing``: along a fold curve, a margin touches zero without changing sign (the
   fold curve tangent to the grazing curve): three consecutive points whose margin has a local
   minimum of |margin| between them, its arclength located as the zero of the margin's derivative
@@ -46,6 +48,10 @@ from .orbits import floquet_multipliers
 EXTREMUM_POINTS = 9
 #: Arclength tolerance of a double-grazing / resonant-grazing point.
 MARGIN_CODIM2_TOL = 1e-10
+#: |margin| at both ends of a grazing-curve step below which its sign is rounding, not a
+#: crossing: the two boundaries are grazed together along the step (the bearing model's two
+#: bearings, mirror images when their values are equal, u_g = -u_p), no isolated double-grazing.
+MARGIN_FLOOR = 1e-12
 #: |margin| at a located touching zero below which it is reported as resonant-grazing.
 RESONANT_TOL = 1e-8
 #: The codimension-two types the margins give: type -> the curve kind they are found on.
@@ -239,6 +245,8 @@ def double_grazing(sysm, y, t, ds, yb, ma: dict, mb: dict, out: list) -> None:
             b = None if r is None else r[0]
         if a is None or b is None or a * b > 0 or a == b:
             continue
+        if max(abs(a), abs(b)) < MARGIN_FLOOR:
+            continue  # grazed at both ends: the two boundaries are grazed together all along
 
         def f(s, name=name, beyond=beyond, a=a, b=b):
             if s == 0.0:
