@@ -102,12 +102,53 @@ MOTION_COLORS = {"no-impact": "#cfe3f5", "single-sided": "#f5d9a6", "double-side
                  "chaotic": "#6a3d7a", "other": "#dddddd"}
 
 
+#: Colours of the classes of a model of several elements ("mesh no-impact, bearing_p back-side,
+#: ..."), one per class that occurs, in sorted order (light: the loci stay visible over them).
+ELEMENT_CLASS_COLORS = ("#cfe3f5", "#f5d9a6", "#b2df8a", "#fb9a99", "#a6cee3", "#fdbf6f",
+                        "#e3c6f0", "#ffff99", "#c7eae5", "#f6c6d8")
+
+
+def _regime_colors(regime) -> tuple[list, list]:
+    """The classes that occur on a chart and their colours: the one-coordinate classes and
+    ``chaotic`` by :data:`MOTION_COLORS`, every class of a model of several elements its own
+    colour of :data:`ELEMENT_CLASS_COLORS` (cycled); the known names first, then the rest sorted.
+
+    >>> _regime_colors(np.array([["chaotic", "mesh no-impact, stop no-contact"]]))
+    (['chaotic', 'mesh no-impact, stop no-contact'], ['#6a3d7a', '#cfe3f5'])
+    """
+    present = {str(r) for r in np.ravel(regime)}
+    known = [n for n in MOTION_COLORS if n in present]
+    rest = sorted(present - set(known))
+    colors = [MOTION_COLORS[n] for n in known]
+    colors += [ELEMENT_CLASS_COLORS[i % len(ELEMENT_CLASS_COLORS)] for i in range(len(rest))]
+    return known + rest, colors
+
+
+def _class_labels(names) -> tuple[list, str]:
+    """Legend labels of the classes ``names``: of the classes of a model of several elements
+    ("mesh no-impact, bearing_p back-side, ..."), when two or more occur, the element classes
+    they all share are left out of each label and returned as one text (the legend's title).
+
+    >>> _class_labels(["chaotic", "mesh no-impact, stop back-side", "mesh single-sided, stop back-side"])
+    (['chaotic', 'mesh no-impact', 'mesh single-sided'], 'stop back-side')
+    """
+    nd = [n for n in names if ", " in n]
+    if len(nd) < 2:
+        return list(names), ""
+    parts = [n.split(", ") for n in nd]
+    shared = [x for x in parts[0] if all(x in q for q in parts[1:])]
+    out = [", ".join(x for x in n.split(", ") if x not in shared) if ", " in n else n for n in names]
+    return out, ", ".join(shared)
+
+
 def plot_regimes(chart, path, pdf: bool = False):
     """Draw a regime chart (:class:`~gearsym.numeric.sweeps.regimes.RegimeChart`) in three panels:
     the motion class per cell with the continued loci over it, the detected period per cell and
     lambda1 per cell.
 
-    A locus (grazing solid, period doubling dashed, fold dotted) is drawn as its located points,
+    Every class that occurs has its own colour and legend entry (a model of several elements:
+    each combination of its elements' classes, :func:`_regime_colors`).  A locus (grazing solid,
+    period doubling dashed, fold dotted) is drawn as its located points,
     joined where the chart chains points of consecutive rows into a curve
     (:meth:`~gearsym.numeric.sweeps.regimes.RegimeChart.curves`); its legend entry shows exactly
     that (a marker, and a line only when a curve is drawn) and counts both.  The legend sits
@@ -121,25 +162,27 @@ def plot_regimes(chart, path, pdf: bool = False):
 
     from .sweep import _edges, lyapunov_panel, period_panel
 
-    names = list(MOTION_COLORS)
+    names, colors = _regime_colors(chart.regime)
     fig, (ax, a2, a3) = figure(1, 3, size=(16.5, 5.4))
     v1, v2 = np.asarray(chart.values1, float), np.asarray(chart.values2, float)
     o1, o2 = np.argsort(v1, kind="stable"), np.argsort(v2, kind="stable")
     X, Y = _edges(v1[o1]), _edges(v2[o2])
-    code = np.vectorize(lambda m: names.index(m) if m in names else names.index("other"))(chart.regime)
-    ax.pcolormesh(X, Y, code[np.ix_(o1, o2)].T, cmap=ListedColormap([MOTION_COLORS[n] for n in names]),
+    code = np.vectorize(names.index)(chart.regime)
+    ax.pcolormesh(X, Y, code[np.ix_(o1, o2)].T, cmap=ListedColormap(colors),
                   vmin=-0.5, vmax=len(names) - 0.5, rasterized=True)
     from ..numeric.sweeps.regimes import CHAOS_THRESHOLD
 
     ax.set_title(f"motion class (chaotic: $\\lambda_1 > {CHAOS_THRESHOLD:g}$) and continued loci")
-    handles = [Patch(color=MOTION_COLORS[n], label=n) for n in names if np.any(chart.regime == n)]
+    short, common = _class_labels(names)
+    handles = [Patch(color=c, label=n) for n, c in zip(short, colors)]
     styles = {"grazing": ("-", COLORS[0]), "period-doubling": ("--", COLORS[1]), "fold": (":", "k")}
     for kind, (ls, col) in styles.items():
         pts = [(e["value"], e["value2"]) for e in chart.events if e["type"] == kind]
         if not pts:
             continue
         p = np.array(pts)
-        ax.plot(p[:, 0], p[:, 1], "o", ms=2.5, color=col, gid=f"locus points: {kind}")
+        ax.plot(p[:, 0], p[:, 1], "o", ms=2.5, color=col, zorder=4,  # over a --curves curve
+                gid=f"locus points: {kind}")
         curves = chart.curves(kind)
         for curve in curves:
             ax.plot(curve[:, 0], curve[:, 1], ls, color=col, lw=1.2, gid=f"locus curve: {kind}")
@@ -150,7 +193,8 @@ def plot_regimes(chart, path, pdf: bool = False):
                               lw=1.2, label=what))
     handles += _two_param_curves(ax, chart)
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=7.5,
-              ncol=2, frameon=False)
+              ncol=1 if max(len(h.get_label()) for h in handles) > 40 else 2, frameon=False,
+              title=f"every non-chaotic class: {common}" if common else None, title_fontsize=7.5)
     period_panel(fig, a2, X, Y, np.asarray(chart.period)[np.ix_(o1, o2)])
     _two_param_curves(a2, chart)  # the same curves over the period cells (their legend is the first panel's)
     lyapunov_panel(fig, a3, X, Y, np.asarray(chart.lyapunov, float)[np.ix_(o1, o2)])

@@ -7,6 +7,7 @@ import json
 import math
 import os
 
+import numpy as np
 import pytest
 
 from test_contract import run_cli  # tests/cli/test_contract.py
@@ -225,3 +226,54 @@ def test_grazing_curve_of_three_coordinates_from_a_saved_event(capsys, tmp_path)
                               "--json"], capsys)
     assert code == 0, err
     _check_bearing_curve(ls, m, json.loads(out), 0.615)
+
+
+def test_regimes_grazing_curve_of_the_bearing_model(capsys, tmp_path, monkeypatch):
+    """``gearsym regimes --curves grazing`` on the three-coordinate bearing model (its bearings
+    damped, zeta 0.15, so the period-1 attractor from rest stays period 1 across the bearing
+    grazing): the located grazing at omega = 0.5 starts a curve continued to omega = 0.52.
+    Truth, the map's own cells (simulated from rest, no curve code): on every grid row the curve's
+    f_e lies between the last cell where bearing_g never leaves its drive-side contact and the
+    first where it does (within one f_e spacing), the cells below it all period 1.  The JSON
+    names the grazed boundary by the model's element and side; the bearings are mirror images
+    (equal values: u_g = -u_p), so bearing_p's back side and bearing_g's drive side are grazed
+    together all along the curve: the other's margin stays at rounding level (or the point
+    counts that boundary as crossed), and no double-grazing is reported for its rounding-level
+    sign changes (before MARGIN_FLOOR this curve reported three)."""
+    from gearsym.labels import SIDES
+
+    monkeypatch.chdir(tmp_path)
+    text = (gs.EXAMPLES / "bearing_clearance.toml").read_text()
+    assert text.count("zeta_p = 0.05") == 1 and text.count("zeta_g = 0.05") == 1
+    (tmp_path / "b.toml").write_text(text.replace("zeta_p = 0.05", "zeta_p = 0.15")
+                                     .replace("zeta_g = 0.05", "zeta_g = 0.15"))
+    code, out, err = run_cli(["regimes", "--config", "b.toml", "--param", "f_e", "0.19", "0.25", "7",
+                              "--param2", "omega", "0.5", "0.52", "3", "--loci", "1", "--periods", "60",
+                              "--transient", "200", "--curves", "grazing", "--json", "--out", "r.json"],
+                             capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    (c,) = d["curves"]
+    assert (c["kind"], c["param"], c["param2"], c["status"], c["codim2"]) == ("grazing", "omega", "f_e", "ok", [])
+    assert c["points"][0]["params"]["omega"] == 0.5 and c["points"][-1]["params"]["omega"] == 0.52
+    names = gs.load_model("b.toml").structure.element_names
+    pair = {("bearing_p", "back"), ("bearing_g", "drive")}
+    mirrored = []  # the other bearing's margin, where the point carries it (not where its
+    for p in c["points"]:  # orbit touches that boundary by a rounding-level crossing)
+        assert p["element"] in names and p["side"] in SIDES and (p["element"], p["side"]) in pair, p
+        (other,) = pair - {(p["element"], p["side"])}
+        margins = {k for k in p["tests"] if k.startswith("margin(")}
+        assert margins and all(k[len("margin("):-1].split(":")[0] in names for k in margins)
+        mirrored += [p["tests"][k] for k in margins if k == f"margin({other[0]}:{other[1]})"]
+    assert mirrored and max(map(abs, mirrored)) < 1e-12, mirrored
+    fe, om = np.array(d["values"]), np.array(d["values2"])
+    w = [p["params"]["omega"] for p in c["points"]]
+    f = [p["params"]["f_e"] for p in c["points"]]
+    regime, period = np.array(d["regime"]), np.array(d["period"])
+    for j, o in enumerate(om):
+        fc = np.interp(o, w, f)
+        g = [r.split(", ")[-1] for r in regime[:, j]]
+        inside = [i for i, r in enumerate(g) if r == "bearing_g no-impact"]
+        assert inside == list(range(len(inside))) and g[len(inside)] == "bearing_g single-sided", (o, g)
+        assert fe[inside[-1]] < fc < fe[len(inside)], (o, fc, g)
+        assert np.all(period[: len(inside), j] == 1)

@@ -326,6 +326,33 @@ def test_regimes_legend_period_and_lambda(saved, tmp_path):
     _titles_fit(fig)
 
 
+def test_regimes_of_several_elements_each_class_its_colour(saved, tmp_path):
+    """A chart of a model of several elements (cells "mesh no-impact, bearing_g ...", as the
+    bearing model's): every class has its own colour in the cells and its own legend entry (they
+    were all drawn as "other", grey, with no legend entry, and a grazing curve between two of them
+    separated nothing visible); the element class both share is the legend's title, not repeated
+    in each label."""
+    from matplotlib.colors import to_hex
+
+    from gearsym.plotting.response import plot_regimes
+
+    a, b = "mesh no-impact, bearing_g no-impact", "mesh no-impact, bearing_g single-sided"
+    chart = _chart([])
+    chart.regime = np.array([[a] * 3, [a] * 3, [b] * 3, [b, b, "chaotic"], [b, "chaotic", "chaotic"]])
+    plot_regimes(chart, tmp_path / "n.png")
+    (fig,) = saved
+    ax = fig.axes[0]
+    legend = ax.get_legend()
+    leg = {t.get_text(): to_hex(h.get_facecolor()) for t, h in zip(legend.get_texts(), legend.legend_handles)}
+    short = {a: "bearing_g no-impact", b: "bearing_g single-sided", "chaotic": "chaotic"}
+    assert set(leg) == set(short.values()) and len(set(leg.values())) == 3, leg
+    assert legend.get_title().get_text() == "every non-chaotic class: mesh no-impact"  # shared by both
+    mesh = ax.collections[0]
+    cells = np.asarray(mesh.get_array()).reshape(3, 5).T
+    colors = [to_hex(c) for c in mesh.cmap(mesh.norm(cells.ravel()))]
+    assert [leg[short[r]] for r in chart.regime.ravel()] == colors
+
+
 def test_label_mapping():
     from gearsym.plotting.style import label
 
