@@ -633,8 +633,10 @@ def curves_page() -> str:
             "(an unstable doubled orbit: the pair jumps to a distant motion, with hysteresis) |",
             "| `fold-flip` | PD curve: det(M - I) changes sign (n >= 2) | a second multiplier at +1: the "
             "doubling coincides with a jump of the response |",
-            "| `1:2` | PD curve: p.q changes sign (n >= 2), NS curve: kappa = -1 | a double multiplier -1: "
-            "the torus motion locks to twice the mesh period |",
+            "| `1:2` | PD curve: p.q changes sign (n >= 2), NS curve: kappa = -1 | a double multiplier -1 "
+            "(a Jordan block): the torus motion locks to twice the mesh period. A semisimple double -1 (two PD "
+            "curves crossing, as where two decoupled or mirror-image parts double at once: p.q keeps its sign) "
+            "is not reported: it is not a 1:2 point, and in a generic family a double -1 is a Jordan block |",
             "| `cusp` | fold curve: the fold coefficient a changes sign | two folds of the frequency response "
             "meet: the hysteresis band closes (beyond it the response is single-valued) |",
             "| `fold-flip` | fold curve: det(M + I) changes sign | the jump coincides with a doubling |",
@@ -675,7 +677,8 @@ def curves_page() -> str:
             "(c from the period-2 orbit's amplitude on both sides), a cusp on its fold curve in (f_e, f_av) "
             "(a polynomial fit of the map on a line), 1:2, 1:3, 1:4 on the NS curve of two coupled linear "
             "oscillators (the eigenvalue prediction) and grazing-pd on a grazing curve; fold-flip, the PD "
-            "curve's 1:2, fold-ns and flip-ns are detected by the same machinery but no test model has them yet. "
+            "curve's 1:2, fold-ns and flip-ns on linear two-coordinate models whose points fsolve finds on "
+            "SciPy monodromies (`tests/numeric/test_curves_codim2.py`). "
             "Not computed yet: a grazing point where an NS curve's corrector cannot pass it (the direct "
             "solve is for one-coordinate models). Near a grazing the map's differences straddle the boundary and the "
             "coefficients there are not meaningful (a jump of a test function is not reported).", "",

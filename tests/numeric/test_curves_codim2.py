@@ -110,6 +110,11 @@ RESONANT = _text("two_mathieu", "[[0.05, 0], [0, 0.08]]", f'[[0, {COUPLING}], [{
                  "[1, 1]", "s = 0.0\nk1 = 0.3", MESH + MESH.replace('"mesh"', '"mesh_y"')
                  .replace("[1, 0]", "[0, 1]"))
 
+#: RESONANT without the coupling: x's PD curve omega = const crosses y's, which moves with s, at
+#: a semisimple double -1.
+DECOUPLED = _text("two_mathieu_decoupled", "[[0.05, 0], [0, 0.08]]", '[[0, 0], [0, "s"]]', "[1, 1]",
+                  "s = 0.0\nk1 = 0.3", MESH + MESH.replace('"mesh"', '"mesh_y"').replace("[1, 0]", "[0, 1]"))
+
 K1 = 0.3  # the Mathieu blocks' k1 (the models' parameter)
 
 
@@ -300,3 +305,28 @@ def test_1_2_on_a_pd_curve_of_two_coupled_mathieu_oscillators():
     far = truth[np.argsort(np.abs(truth + 1))][2:]
     assert abs(near[:2].mean() + 1) < TOL and np.max(np.abs(near[:2] + 1)) < math.sqrt(TOL)
     assert _match(near[2:], far) < TOL
+
+
+def test_a_semisimple_double_minus_one_is_not_a_1_2_point():
+    """The documented limit (gearsym.numeric.maps.curves): two decoupled Mathieu blocks, x's PD
+    curve (omega = omega_x*, x does not depend on s) followed in s across y's tongue boundary.  At
+    s* (SciPy: y's block has -1 at omega_x*) M + I has a two-dimensional kernel, a semisimple
+    double -1.  The curve passes it: every point at omega_x* (x's SciPy block) to TOL, its
+    multipliers those of the two SciPy blocks, y's leftmost above -1 before s* and below after, while
+    pq (the null vectors stay x's) keeps its value, and no 1:2 is reported."""
+    om_x = _solve(lambda z: [_det(_block(0.05, 1.0, K1, z[0]), 1.0)], [2.137])[0]
+    s_y = _solve(lambda z: [_det(_block(0.08, 1.0 + z[0], K1, om_x), 1.0)], [0.01])[0]
+    r = gs.continue_curve(_model(DECOUPLED).with_(s=-0.01), "pd", "s", -0.01, 0.03, "omega", (2.2, 2.1),
+                          step=0.01)
+    assert r.status == "ok", r.message
+    s_pts = r.values("s")
+    assert s_pts.min() < s_y < s_pts.max()
+    pq = [p.tests["pq"] for p in r.points]
+    for p in r.points:
+        assert abs(p.params["omega"] - om_x) < TOL
+        My = _block(0.08, 1.0 + p.params["s"], K1, p.params["omega"])
+        w = np.linalg.eigvals(My)
+        assert _match(p.multipliers, np.concatenate([np.linalg.eigvals(_block(0.05, 1.0, K1, p.params["omega"])), w])) < TOL
+        assert (min(w.real) > -1) == (p.params["s"] < s_y), (p.params, w)
+    assert max(pq) - min(pq) < 1e-8 and min(pq) > 0.1, pq
+    assert [c for c in r.codim2 if c["type"] == "1:2"] == []

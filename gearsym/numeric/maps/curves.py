@@ -78,6 +78,21 @@ corrector solve (as :func:`~gearsym.numeric.maps.branch_events.locate_events` do
 its parameters, multipliers and the test value there; a jump (no zero: the test function is
 discontinuous at a grazing) is not reported.
 
+A *semisimple* double multiplier -1 on a PD curve -- M + I of rank d - 2, where a second PD
+curve of the same orbit crosses this one transversally (two decoupled parts of a model, or two
+mirror-image parts such as the bearing model's equal bearings, doubling at once) -- is not
+reported.  It is not a ``1:2``: the 1:2 point and its normal form are those of the Jordan block
+(one null vector, p.q = 0, where ``pq`` changes sign); at a semisimple -1 the curve's null
+vectors stay those of its own part, ``pq`` keeps its sign, and the dynamics are two independent
+flips, not a locking to twice the period.  Nor is it another type of :data:`SMOOTH_CODIM2`: in a
+generic two-parameter family a double -1 is a Jordan block (the matrices with a semisimple
+double -1 have codimension 4 against the Jordan case's 2), so it occurs only where the model's
+structure forces it.  Along the curve it shows in the points' multipliers (a second real
+multiplier passing -1); the other PD curve through it is continued from its own one-parameter
+event.  (A cheap sign test exists -- the product of (mu_j + 1) over the multipliers but the
+critical one changes sign at every double -1, Jordan or semisimple, and ``pq`` tells them apart --
+but it would need a reported type the issue's list does not have.)
+
 Nonsmooth codimension-two points from margins (:mod:`.curves_grazing`): the points of grazing and
 fold curves carry in ``tests`` the margin ``margin(element:side)`` of every boundary their orbit
 does not cross (the extreme deflection beyond or before it); on a grazing curve a margin that
