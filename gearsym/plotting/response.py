@@ -209,7 +209,8 @@ def plot_regimes(chart, path, pdf: bool = False):
 def _two_param_curves(ax, chart) -> list:
     """Draw the chart's two-parameter curves (``--curves``) on ``ax`` -- x the chart's param, y its
     param2 -- and their codimension-two points, marked and labelled by type; returns the legend
-    handles, one per kind drawn and one per codimension-two type marked."""
+    handles, one per kind drawn (a grazing curve's naming its boundary, element:side) and one per
+    codimension-two type marked."""
     from matplotlib.lines import Line2D
 
     from .curves import KIND_NAMES
@@ -223,14 +224,16 @@ def _two_param_curves(ax, chart) -> list:
         col = f"C{(list(KIND_NAMES).index(c.kind) + 5) % 10}" if c.kind in KIND_NAMES else "C9"
         ax.plot(c.values(chart.param), c.values(chart.param2), "-", color=col, lw=2.0, alpha=0.9,
                 gid=f"curve: {c.kind}")
-        kinds_drawn.setdefault((c.kind, c.period, col), []).append(c.status)
+        where = sorted({f"{q.element}:{q.side}" for q in c.points if q.element is not None})
+        kinds_drawn.setdefault((c.kind, c.period, col, ", ".join(where)), []).append(c.status)
         for x in c.codim2:
             ax.plot([x["params"][chart.param]], [x["params"][chart.param2]], "s", mfc="none", color="C3", ms=7)
             ax.annotate(x["type"], (x["params"][chart.param], x["params"][chart.param2]), fontsize=7,
                         xytext=(4, 4), textcoords="offset points", color="C3")
             marks[x["type"]] = True
-    for (kind, period, col), st in kinds_drawn.items():
-        handles.append(Line2D([], [], color=col, lw=2.0, label=f"{KIND_NAMES.get(kind, kind)} curve, period "
+    for (kind, period, col, where), st in kinds_drawn.items():
+        of = f" of {where}" if where else ""  # a grazing curve's boundary (element:side)
+        handles.append(Line2D([], [], color=col, lw=2.0, label=f"{KIND_NAMES.get(kind, kind)} curve{of}, period "
                               f"{period}: {len(st)} ({', '.join(sorted(set(st)))})"))
     for t in marks:
         handles.append(Line2D([], [], ls="none", marker="s", mfc="none", color="C3", ms=7,

@@ -331,19 +331,26 @@ def test_regimes_of_several_elements_each_class_its_colour(saved, tmp_path):
     bearing model's): every class has its own colour in the cells and its own legend entry (they
     were all drawn as "other", grey, with no legend entry, and a grazing curve between two of them
     separated nothing visible); the element class both share is the legend's title, not repeated
-    in each label."""
+    in each label; a grazing curve's entry names its boundary."""
     from matplotlib.colors import to_hex
 
     from gearsym.plotting.response import plot_regimes
 
+    from gearsym.numeric.maps.curves import CurvePoint, CurveResult
+
     a, b = "mesh no-impact, bearing_g no-impact", "mesh no-impact, bearing_g single-sided"
+    pts = [CurvePoint({"omega": w, "f_av": f}, np.zeros(6), np.zeros(6), True, "", {}, t_star=1.0,
+                      element="bearing_p", side="back") for w, f in ((0.6, 0.05), (0.7, 0.15))]
     chart = _chart([])
+    chart.two_param = [CurveResult("grazing", "f_av", "omega", 1, "ok", "", pts)]
     chart.regime = np.array([[a] * 3, [a] * 3, [b] * 3, [b, b, "chaotic"], [b, "chaotic", "chaotic"]])
     plot_regimes(chart, tmp_path / "n.png")
     (fig,) = saved
     ax = fig.axes[0]
     legend = ax.get_legend()
-    leg = {t.get_text(): to_hex(h.get_facecolor()) for t, h in zip(legend.get_texts(), legend.legend_handles)}
+    texts = [t.get_text() for t in legend.get_texts()]
+    assert "grazing curve of bearing_p:back, period 1: 1 (ok)" in texts  # the curve's boundary named
+    leg = {t: to_hex(h.get_facecolor()) for t, h in zip(texts, legend.legend_handles) if "curve" not in t}
     short = {a: "bearing_g no-impact", b: "bearing_g single-sided", "chaotic": "chaotic"}
     assert set(leg) == set(short.values()) and len(set(leg.values())) == 3, leg
     assert legend.get_title().get_text() == "every non-chaotic class: mesh no-impact"  # shared by both
