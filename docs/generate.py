@@ -655,7 +655,9 @@ def curves_page() -> str:
             "extreme deflection of the orbit beyond or before a boundary it does not cross, minus that "
             "boundary: its extremum is interpolated through the engine's exact step-end states. A "
             "double-grazing is located by brentq in arclength on the margin and reported with both boundaries "
-            "and their grazing times; a resonant-grazing is the zero of the margin's derivative where the margin "
+            "and their grazing times (not where the margin is below 1e-12 at both ends of the step: there the two "
+            "boundaries are grazed together all along, as the bearing example's mirror-image bearings, u_g = -u_p, "
+            "and the margin's sign is rounding); a resonant-grazing is the zero of the margin's derivative where the margin "
             "is within 1e-8 of zero. Checked: the double-grazing of the bearing model's two bearings at equal "
             "bearing stiffness against the linear steady state (`tests/numeric/test_curves_grazing.py`); no "
             "test model has a resonant-grazing, so its detector is checked on a synthetic margin that touches "
@@ -688,7 +690,8 @@ def curves_page() -> str:
             "across the plane and draws it, with its codimension-two points marked and labelled, over the "
             "motion-class and period panels; a curve that stops short keeps its status in the legend and a note "
             "says where (`tests/numeric/test_curves.py` checks that the PD curve lies on the map's period "
-            "1 / 2 boundary within the grid spacing). `gearsym curve --over FILE` draws one curve over a saved "
+            "1 / 2 boundary within the grid spacing, `tests/cli/test_curve_cli.py` that the bearing model's "
+            "grazing curve lies between the cells where its gear bearing keeps and leaves its contact). `gearsym curve --over FILE` draws one curve over a saved "
             "`map2d --out` .npz or `regimes --out` .json, and `--start EVENT.json` starts it from an event "
             "saved by `gearsym continue --json`.", "",
             "## The solver", "",
