@@ -55,6 +55,8 @@ def test_bench_quick_json(capsys, tmp_path):
         assert cpp["steps"] == (M or by[name]["profile"]["substeps"])
         assert abs(cpp["steps"] - cpp["steps_fast"] - cpp["steps_poly"] - cpp["steps_cross"]) < 1e-9
         assert set(q["unit_ns"]) == {"steps", "bound_tests", "newton_iterations", "crossings"}
+        # both kernels' sub-step cost from a run that crosses nothing, not from the fit
+        assert q["step_from"] == "the no-impact load"
     text = (tmp_path / "b.md").read_text()
     assert "| workload |" in text and out["machine"]["cpu_model"] in text
 

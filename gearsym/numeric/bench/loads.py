@@ -34,6 +34,11 @@ def general_model():
 NO_IMPACT_LOAD = 0.3
 
 
+#: A load of the bearing-clearance example whose period-1 orbit crosses no boundary (the mesh and
+#: both bearings stay in drive-side contact): its run fixes the n-D kernel's sub-step cost.
+BEARING_NO_IMPACT_LOAD = 1.0
+
+
 #: Target kernel cost per trajectory-period of the paper model.
 KERNEL_TARGET_PER_PERIOD = 1.0e-6
 

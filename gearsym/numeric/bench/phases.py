@@ -5,7 +5,7 @@ rows ``kernel-per-period`` (paper model, one-coordinate kernel) and ``bearing-ke
 Method (a least-squares fit over workloads with different mixes).  Each workload is one
 ``run_batch`` call: chunks of the row's diagram in order of f_av (their motions, hence their mixes
 of fast sub-steps, polynomial sub-steps and crossings, differ) plus, for the paper, a load without
-impact and the chaotic load.  Each is run once with ``counters=True`` (the counting
+impact and the chaotic load (the bearing model: a load without impact started on its orbit).  Each is run once with ``counters=True`` (the counting
 specialisation: the counts, and its time, reported as the counting overhead) and ``rounds`` times
 plain (the workloads alternate within a round; the best time is kept).  The plain time of
 workload w is modelled as ``T_w = sum_p n_wp c_p`` over the phases p of :data:`PHASES`: a sub-step
@@ -17,7 +17,7 @@ bound tests plus early exits, early exits and restarts follow the crossings one 
 each such group is one phase and its unit cost is the group's.  The unit costs ``c_p >= 0`` come from a non-negative least-squares fit with the
 columns scaled to unit norm (:func:`fit_phase_costs`); the relative residual of the fit and the
 condition number of the scaled count matrix are in the row.  When a workload without impact is
-among them (the paper's), the sub-step cost is taken from it alone (its time over its sub-steps,
+among them (both models'), the sub-step cost is taken from it alone (its time over its sub-steps,
 as the bench's subtraction estimate) and only the other phases are fitted, to the times less the
 sub-steps.  The workloads' mixes are alike (every chunk of a diagram has about the same Newton
 iterations and bound tests per crossing), so the fit resolves the phases only when the condition
@@ -200,14 +200,23 @@ def paper_mixes(base, vals, n_tr, n_rec, chunks: int = 8, progress: bool = False
 def bearing_kernel_row(model, vals, n_tr, n_rec, M, chunks: int = 8, progress: bool = False) -> Workload:
     """Row ``bearing-kernel-per-period``: the n-D kernel's cost per trajectory-period (serial,
     one process) on ``vals`` of the bearing diagram and its per-phase split (chunks of ``vals``)."""
+    from ..maps.orbits import find_periodic_orbit
+    from .loads import BEARING_NO_IMPACT_LOAD
+
     say(progress, "bearing-kernel-per-period: counted and plain runs of the diagram's chunks")
     x0 = np.zeros(2 * model.structure.n)
     parts = np.array_split(np.asarray(vals, dtype=float), chunks)
     batches = [(f"f_av {p[0]:.4g}..{p[-1]:.4g}", [model.with_(f_av=float(v)) for v in p], x0, n_tr, n_rec)
                for p in parts]
+    # the no-impact load, started on its period-1 orbit: its time over its sub-steps is the
+    # sub-step cost (used only if the run really crosses nothing)
+    quiet_p = model.with_(f_av=BEARING_NO_IMPACT_LOAD)
+    orb = find_periodic_orbit(quiet_p, 1)
+    batches.append(("no impact", [quiet_p] * len(parts[0]), orb.fixed_point, n_tr, n_rec))
     mix = measure_mixes(batches)
     periods = len(vals) * (n_tr + n_rec)
-    q = phase_profile(mix, list(range(chunks)), periods)
+    quiet = chunks if orb.converged and mix["crossings"][chunks] == 0 else None
+    q = phase_profile(mix, list(range(chunks)), periods, quiet=quiet)
     q["micro_ns"] = micro_unit_costs_nd(model)
     q["elements"] = len(model.structure.element_names)
     per = q["measured_ns_per_period"] * 1e-9
