@@ -386,12 +386,11 @@ DIMENSION_ALLOWED = {
     ("numeric/maps/branch_events.py", "grazing_detail"): "the extremum of u at a boundary value vs per element",
     ("numeric/maps/curves.py", "continue_curve"): "input check: NS needs n >= 2 (det M < 1 for n = 1)",
     ("numeric/maps/curves.py", "start_event"): "an event file's fixed_point must have 2n numbers",
-    ("numeric/maps/curves.py", "_codim2"): "the elements whose crossings change at a grazing-pd / "
-                                           "grazing-fold: per element from the key for n > 1, the "
-                                           "one element for n = 1",
+    ("numeric/maps/curves_grazing.py", "grazing_codim2"): "the elements whose crossings change at a "
+                                                         "grazing-pd / grazing-fold / grazing-ns: per "
+                                                         "element from the key for n > 1, the one "
+                                                         "element for n = 1",
     ("numeric/maps/curves.py", "smooth_tests"): "the 1:2 test p.q exists only with four or more states",
-    ("numeric/maps/curves.py", "_grazing_point"): "the direct grazing-pd / grazing-fold solve is "
-                                                  "one-coordinate only (so far)",
     ("numeric/maps/orbits.py", "PeriodicOrbit._element_crossings"): "the paper's form keeps its schema",
     ("numeric/maps/orbits.py", "find_periodic_orbit"): "the hint names --guess U V for one coordinate",
     ("numeric/maps/orbits.py", "mapping_chain"): "eq. (42)'s chain is defined for one coordinate",

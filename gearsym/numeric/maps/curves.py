@@ -41,27 +41,27 @@ The curve from ``P = A`` to ``P = B`` ends with a corrector solve at ``P`` fixed
 sign) the curve ends with status ``turned-back``, if the corrector fails with ``lost``, if it runs
 out of points with ``max-points``, each with the covered range in the message.
 
-Codimension-two events (PD and fold curves): where the orbit's crossing structure changes
-between two points (the key of :meth:`orbit_problem.OrbitProblem.key`: the chain of basic mappings for
-one coordinate, every element's cyclic crossing sequence for n > 1) the curve crosses a grazing
-curve: for each boundary grazed (n > 1: of each element whose sequence changed; one step can
-hold two) the point is solved for on that boundary's grazing curve, started from the orbit's
-local extremum nearest the boundary at the nearer end, as the zero of det(M + I) (fold:
-det(M - I)) along it (:func:`_refine_on_grazing_curve`), and reported as ``grazing-pd`` /
-``grazing-fold`` (``"continued": true``, with the grazing state, theta and the multipliers of
-its monodromy); the curve is continued on the far side with the new crossing structure (both
-pieces are in ``points``).  (A bisection on the structure between the two points stopped at
-the bracket's start wherever the PD / fold corrector failed near the corner: the point moved
-with the step.)  Where the corrector cannot
-pass the grazing (the map's square-root term gives the curve a corner: the step shrinks below
-1e-9), the grazing-pd / grazing-fold point is solved for directly -- the square system of the
-test function and the grazing conditions, unknowns ``(x_theta, theta, P, Q)``, Newton stopped
-on a step below 1e-9 (the square-root term makes it converge linearly; ``test_residual`` is the
-test function left there), then refined as the zero of det(M + I) (fold: det(M - I)) along the
-grazing curve through it (brentq in that curve's arclength: the grazing corrector keeps the orbit
-on the boundary, where the monodromy is one-sided and smooth; without it the point depended on
-where the PD curve stopped, by ~1e-6) -- reported with ``"continued": false``, and the curve ends
-there with status ``lost`` (one-coordinate models; the far side is not searched for).
+Codimension-two events of grazing (PD, fold and NS curves; :mod:`.curves_grazing`, for any
+number of coordinates): where the orbit's crossing structure changes between two points (the
+key of :meth:`orbit_problem.OrbitProblem.key`: the chain of basic mappings for one coordinate,
+every element's cyclic crossing sequence for n > 1) the curve crosses a grazing curve: for each
+boundary grazed (n > 1: of each element whose sequence changed; one step can hold two) the point
+is solved for on that boundary's grazing curve, started from the orbit's local extremum nearest
+the boundary at the nearer end, as the zero of the test determinant det A(M) of
+:data:`TEST_MATRIX` -- det(M + I), det(M - I), det(M^[2] - I) -- along it (brentq in its
+arclength), checked to be the curve's bifurcation there (NS: the pair with product 1 is
+complex, not a neutral saddle), and reported as ``grazing-pd`` / ``grazing-fold`` /
+``grazing-ns`` (``"continued": true``, with the grazing state, theta = omega t*, the multipliers
+of its monodromy and for NS the pair's angle ``ns_angle``); the curve is continued on the far
+side with the new crossing structure (both pieces are in ``points``).  One not solved for is
+reported at the bracket's nearer end with ``"refined": false``.  Where the corrector cannot pass
+the grazing (the map's square-root term gives the curve a corner: the step shrinks below 1e-9)
+the point is solved for directly from the last point (the boundary whose local extremum comes
+nearest, any element) -- the square system of the test function and the grazing conditions,
+unknowns ``(x_theta, theta, P, Q)``, refined on the grazing curve, or where its Newton does not
+converge the zero along the grazing curve from the extremum -- reported with
+``"continued": false``, and the curve ends there with status ``lost`` (the far side is not
+searched for).
 
 Smooth codimension-two points (:data:`SMOOTH_CODIM2`): test functions of every curve point, stored
 in its ``tests`` -- on PD curves the flip normal-form coefficient (``flip-coefficient``, a sign
@@ -99,11 +99,12 @@ from ...model.convert import as_model, check_parameter, check_params
 from ...params import GearParams
 from ...labels import SIDES
 from ...status import LOST_BRANCH, MAX_POINTS, NO_EVENT, OK, TURNED_BACK
-from ..engine.flow import _check_count, model_labels, run_batch
+from ..engine.flow import _check_count, run_batch
 from .branch_events import multiplier_tests, ns_detail
 from .continuation import continue_orbit
-from .curves_grazing import (all_boundaries, boundary_name, double_grazing, grazing_rows, margin_tests,
-                             orbit_samples, resolve_boundary, resonant_grazing)
+from .curves_grazing import (all_boundaries, boundary_name, double_grazing, grazing_codim2, grazing_point,
+                             grazing_rows, margin_tests, orbit_samples, resolve_boundary, resonant_grazing,
+                             sample_margins)
 from .orbit_problem import FORCING_PARAMS, OrbitProblem
 from .orbits import find_periodic_orbit, floquet_multipliers, orbit_structure
 from .palc import newton, tangent
@@ -191,6 +192,29 @@ def compound2(M) -> np.ndarray:
     return np.array([[M[p, r] * M[q, s] - M[p, s] * M[q, r] for (r, s) in idx] for (p, q) in idx])
 
 
+def _eye_minus(A) -> np.ndarray:
+    return A - np.eye(A.shape[0])
+
+
+def _pair_on_circle(mu) -> bool:
+    """Whether the pair of multipliers with product nearest 1 is complex (kappa = cos theta in
+    (-1, 1)), not two real ones with product 1 (a neutral saddle, kappa = (mu + 1/mu)/2)."""
+    k = _kappa(mu)
+    return k is not None and abs(k) < 1.0
+
+
+#: Per kind of the critical multipliers: the matrix A(M) singular there -- M + I (PD), M - I
+#: (fold), M^[2] - I (NS; the second compound matrix, eigenvalues mu_i mu_j, i < j) -- whose
+#: bordered test function defines the curve and whose determinant along a grazing curve is the
+#: grazing-{kind} test (:mod:`.curves_grazing`), and the check that a zero of det A with
+#: multipliers mu is that bifurcation (NS: the pair is complex, not a neutral saddle).
+TEST_MATRIX = {
+    "pd": (lambda M: np.asarray(M, float) + np.eye(len(M)), lambda mu: True),
+    "fold": (lambda M: _eye_minus(np.asarray(M, float)), lambda mu: True),
+    "ns": (lambda M: _eye_minus(compound2(M)), _pair_on_circle),
+}
+
+
 def _bordered(A, b, c) -> float:
     """g of the minimally augmented system [[A, b], [c^T, 0]] (v, g) = (0, 1)."""
     d = A.shape[0]
@@ -214,10 +238,15 @@ class _CurveSystem:
         self.N = self.d + 2 + (1 if self.graze else 0)
         self.iP, self.iQ = self.N - 2, self.N - 1
         self.which = boundary_name(base, which) if self.graze and which is not None else which
-        self.test = kind if kind in ("pd", "fold", "ns") else test
-        self.sign = 1.0 if self.test == "pd" else -1.0  # A = M + sign I (NS: M^[2] - I)
+        self.test = kind if kind in TEST_MATRIX else test
+        self.sign = 1.0 if self.test == "pd" else -1.0  # the critical multiplier -sign (PD, fold)
         self.border = None
         self.key_of = OrbitProblem(base, P, period).key
+
+    def on_boundary(self, which, test=None) -> "_CurveSystem":
+        """The grazing curve system of the boundary ``which`` in the same two parameters
+        (``test``: the square system with that kind's test function as well)."""
+        return _CurveSystem(self.base, "grazing", self.P, self.Q, self.k, which=which, test=test)
 
     def params_at(self, y) -> GearParams:
         return self.base.with_(**{self.P: float(y[self.iP]), self.Q: float(y[self.iQ])})
@@ -263,12 +292,13 @@ class _CurveSystem:
         return np.concatenate([G, [_bordered(self.matrix(M), b, c)]])
 
     def matrix(self, M) -> np.ndarray:
-        """The matrix the test function borders: M + I (PD), M - I (fold), or M^[2] - I (NS,
-        the second compound matrix, whose eigenvalues are the products mu_i mu_j, i < j)."""
-        if self.test == "ns":
-            C = compound2(M)
-            return C - np.eye(C.shape[0])
-        return M + self.sign * np.eye(self.d)
+        """The matrix the test function borders, :data:`TEST_MATRIX` of the test's kind."""
+        return TEST_MATRIX[self.test][0](M)
+
+    def critical(self, mu) -> bool:
+        """Whether a zero of det :meth:`matrix` with multipliers mu is this kind's bifurcation
+        (:data:`TEST_MATRIX`; NS: not a neutral saddle)."""
+        return TEST_MATRIX[self.test][1](mu)
 
     def evaluate(self, y, jacobian: bool = True):
         """(F, DF, M) at y, or (None, None, None) where a run fails."""
@@ -462,15 +492,7 @@ def _event_boundary(q, e, which=None):
         return which if which.split(":")[0] in els else None
     S = orbit_samples(q, e.fixed_point, e.period)
     return min((nm for nm in all_boundaries(q) if nm.split(":")[0] in els),
-               key=lambda name: float(np.min(np.abs(_margin_at(q, S, name)))))
-
-
-def _margin_at(q, S, which) -> np.ndarray:
-    """``delta - b`` of the boundary ``which`` at the dense samples S (rows (t, x)) of an orbit."""
-    from .curves_grazing import boundary_geometry
-
-    lv, b = boundary_geometry(q, which)
-    return S[:, 1:1 + len(lv)] @ lv - b
+               key=lambda name: float(np.min(np.abs(sample_margins(q, S, name)))))
 
 
 def _same_boundary(q, a, b) -> bool:
@@ -593,7 +615,7 @@ def _extremum_near(q, x0, k: int, which):
     """The state and time of the dense sample of the period-k orbit through x0 nearest the
     boundary ``which`` (the corrector's start: it solves for the grazing time)."""
     S = orbit_samples(q, x0, k)
-    i = int(np.argmin(np.abs(_margin_at(q, S, which))))
+    i = int(np.argmin(np.abs(sample_margins(q, S, which))))
     return S[i, 1:], float(S[i, 0])
 
 
@@ -653,7 +675,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                     break
             ds *= 0.5
         if accepted is None:
-            graze = _grazing_point(sysm, y)
+            graze = grazing_point(sysm, y)
             where = ""
             if graze is not None:
                 codim2.append(graze)
@@ -688,7 +710,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
                 pf = sysm.point(yf, Mf, xs, Ms)
                 pf.tests.update(smooth_tests(sysm, yf, Mf, ref)[0])
                 pf.tests.update(margin_tests(sysm, yf) if tracked else {})
-                _codim2(sysm, y, t, ds, points[-1], pf, codim2)
+                grazing_codim2(sysm, points[-1], pf, codim2)
                 points.append(pf)
                 return CurveResult(sysm.kind, P, Q, sysm.k, OK, "", points, codim2, sysm.base)
             return CurveResult(sysm.kind, P, Q, sysm.k, LOST_BRANCH,
@@ -702,7 +724,7 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
         pn = sysm.point(yn, Mn, xs, Ms)
         pn.tests.update(stn)
         pn.tests.update(mgn)
-        _codim2(sysm, y, t, ds, points[-1], pn, codim2)
+        grazing_codim2(sysm, points[-1], pn, codim2)
         points.append(pn)
         if tn[iP] * direction < 0:
             return CurveResult(sysm.kind, P, Q, sysm.k, TURNED_BACK,
@@ -714,203 +736,6 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
     return CurveResult(sysm.kind, P, Q, sysm.k, MAX_POINTS,
                        f"max_points={max_points} used before {P}={B:g}: the curve covers {P} in "
                        f"{_covered(points, P)}", points, codim2, sysm.base)
-
-
-def _codim2(sysm: _CurveSystem, y, t, ds, pa: CurvePoint, pb: CurvePoint, out: list) -> None:
-    """The grazing-pd / grazing-fold points between two PD / fold points whose crossing structures
-    differ (the curve is continued on the far side): one per grazed boundary, each solved for as
-    the zero of the test determinant along that boundary's grazing curve
-    (:func:`_refine_on_grazing_curve`), started from the orbit's extremum nearest the boundary at
-    whichever end comes nearer.  Not a bracket end: the fold / PD corrector often fails between
-    the two points (the curve's corner at the grazing), and one step can hold two grazings (of
-    two elements).  A grazing not solved for is reported at the bracket's converged end nearer
-    it, with ``"refined": false``."""
-    if sysm.graze:
-        return
-    ka, kb = sysm.key_of(pa.mapping), sysm.key_of(pb.mapping)
-    if ka == kb:
-        return
-    qa, qb = (sysm.base.with_(**p.params) for p in (pa, pb))
-    els = as_model(qa).structure.element_names
-    # the elements whose crossing sequences changed (n > 1: the key is per element; n = 1 its one)
-    changed = [els[e] for e in range(len(els)) if ka[e] != kb[e]] if sysm.d > 2 else list(els)
-    groups: dict = {}
-    for nm in all_boundaries(qa):
-        if nm.split(":")[0] in changed:
-            groups.setdefault(nm.split(":")[0], []).append(nm)
-    base = {"mapping_before": pa.mapping, "mapping_after": pb.mapping, "continued": True}
-    found: list = []
-    for cands in groups.values():
-        near = min((_local_extremum_near(q, p.fixed_point, sysm.k, nm) + (nm, q, p)
-                    for nm in cands for q, p in ((qa, pa), (qb, pb))), key=lambda r: abs(r[0]))
-        dist, x_t, t_ext, name, q, p = near
-        yg = np.concatenate([x_t, [q.omega * t_ext, p.params[sysm.P], p.params[sysm.Q]]])
-        refined = _refine_on_grazing_curve(sysm, name, yg)
-        if refined is None:
-            found.append({"type": f"grazing-{sysm.kind}", "params": dict(p.params),
-                        "fixed_point": [float(c) for c in p.fixed_point], "element": name.split(":")[0],
-                        "side": name.split(":")[1], "refined": False, **base})
-            continue
-        found.append(_grazing_report(sysm, name, *refined, p.fixed_point, base))
-    found.sort(key=lambda c: c["params"][sysm.P] * (1 if pb.params[sysm.P] >= pa.params[sysm.P] else -1))
-    out += found
-
-
-def _local_extremum_near(q, x0, k: int, which):
-    """(value, state, time) of the local extremum of ``delta - b`` over the period-k orbit through
-    the section point x0 nearest zero (a grazing adds or removes a pair of crossings at a local
-    extremum, not always the orbit's global one): the degree-8 interpolant's extremum through the
-    dense samples (:func:`.curves_grazing.sample_extremum`), with the dense sample state there."""
-    from .curves_grazing import sample_extremum
-
-    S = orbit_samples(q, x0, k)
-    dl = _margin_at(q, S, which)
-    v = dl[:-1]
-    T = k * 2 * math.pi / q.omega
-    i0 = int(np.argmin(np.abs(dl)))
-    best = (float(abs(dl[i0])), S[i0, 1:], float(S[i0, 0]))
-    for i in np.flatnonzero((v - np.roll(v, 1)) * (np.roll(v, -1) - v) <= 0):
-        ext = sample_extremum(S, dl, int(i), T)
-        if ext is not None and abs(ext[0]) < abs(best[0]):
-            best = (float(ext[0]), S[int(i), 1:], float(S[int(i), 0]))
-    return best
-
-
-def _grazing_report(sysm, name: str, yg, residual: float, guess, extra: dict) -> dict:
-    """The codim2 dict of a grazing-pd / grazing-fold point yg = (x_theta, theta, P, Q) of the
-    grazing curve of ``name``: parameters, the t = 0 section point and its multipliers, t*."""
-    cs = _CurveSystem(sysm.base, "grazing", sysm.P, sysm.Q, sysm.k, which=name)
-    qg = cs.params_at(yg)
-    x0 = find_periodic_orbit(qg, sysm.k, guess=guess, tol=1e-11)
-    element, side = name.split(":")
-    T = sysm.k * 2 * math.pi / qg.omega
-    # the multipliers of the grazing state's own monodromy (section omega t = theta): the t = 0
-    # section point's, by a fresh shooting run, moves them by the map's square-root term
-    Mg = cs.evaluate(yg, jacobian=False)[2]
-    return {"type": f"grazing-{sysm.kind}", "params": {sysm.P: float(yg[cs.iP]), sysm.Q: float(yg[cs.iQ])},
-            "fixed_point": [float(c) for c in (x0.fixed_point if x0.converged else guess)],
-            "multipliers": [[float(z.real), float(z.imag)] for z in floquet_multipliers(Mg)]
-            if Mg is not None else [],
-            "state": [float(c) for c in yg[:cs.d]], "theta": float(yg[cs.d]),
-            "t_star": float(yg[cs.d] / qg.omega % T), "element": element, "side": side,
-            "test_residual": residual, **extra}
-
-
-#: How close (in u) the orbit of the last point of a lost PD / fold curve must come to a boundary
-#: for the grazing-pd / grazing-fold point to be solved for.
-NEAR_GRAZING = 1e-2
-
-
-def _grazing_point(sysm: _CurveSystem, y) -> dict | None:
-    """The grazing-pd / grazing-fold point near the last point ``y`` of a lost PD / fold curve of
-    a one-coordinate model, if its orbit comes within NEAR_GRAZING of a boundary: the square
-    system of the test function and the grazing conditions (unknowns x_theta, theta, P, Q) solved
-    by Newton from the orbit's sample nearest the boundary.  None otherwise."""
-    if sysm.graze or sysm.d != 2:
-        return None
-    from .grazing_orbits import boundary_value
-
-    q = sysm.params_at(y)
-    lab = model_labels(as_model(q).structure)
-    names = [f"{e}:{sd}" for e, sd in lab.boundaries]
-    res = run_batch(q, np.asarray(y[:2], float), n_record=sysm.k, dense_output=True)
-    dense = res.dense[0]
-    if not len(dense):
-        return None
-    dist, i, name = min((float(np.min(np.abs(dense[:, 1] - boundary_value(q, nm)))),
-                         int(np.argmin(np.abs(dense[:, 1] - boundary_value(q, nm)))), nm) for nm in names)
-    if dist > NEAR_GRAZING:
-        return None
-    th = q.omega * float(dense[i, 0])
-    orb = find_periodic_orbit(q, sysm.k, guess=dense[i, 1:3], theta=th, tol=1e-11)
-    if not orb.converged:
-        return None
-    cs = _CurveSystem(sysm.base, "grazing", sysm.P, sysm.Q, sysm.k, which=name, test=sysm.kind)
-    yg = np.concatenate([orb.fixed_point, [th, y[sysm.iP], y[sysm.iQ]]])
-    # Newton on the square system; at the grazing the test function has its square-root term
-    # (the differences straddle the boundary), so convergence is linear: stop on the step
-    for _ in range(40):
-        F, J, _ = cs.evaluate(yg)
-        if F is None:
-            return None
-        try:
-            dy = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError:
-            return None
-        yg = yg + dy
-        if np.linalg.norm(dy) <= 1e-9:
-            break
-    F, _, _ = cs.evaluate(yg, jacobian=False)
-    if F is None or np.linalg.norm(F[:-1]) > 1e-10 or abs(F[-1]) > 1e-5 or np.linalg.norm(dy) > 1e-8:
-        return None
-    residual = float(abs(F[-1]))
-    refined = _refine_on_grazing_curve(sysm, name, yg)
-    if refined is not None:
-        yg, residual = refined
-    return _grazing_report(sysm, name, yg, residual, y[:2], {"continued": False})
-
-
-def _refine_on_grazing_curve(sysm: _CurveSystem, name: str, yg):
-    """The grazing-pd / grazing-fold point as the zero of det(M + I) (fold: det(M - I)) along the
-    grazing curve through ``yg`` (the direct solve's point): the grazing curve's corrector holds
-    the orbit on the boundary, where the map is one-sided and its monodromy smooth, so brentq in
-    its arclength converges where the square system's Newton (differences straddling the
-    boundary) only gets within ~1e-6.  Returns (y, |det| there) or None (no bracket found)."""
-    from scipy.optimize import brentq
-
-    g = _CurveSystem(sysm.base, "grazing", sysm.P, sysm.Q, sysm.k, which=name)
-    y0, J0, M0 = g.correct(yg, fixed=g.iP)
-    if y0 is None:
-        return None
-    sign = 1.0 if sysm.kind == "pd" else -1.0
-
-    def det(M):
-        return float(np.linalg.det(M + sign * np.eye(g.d)))
-
-    try:
-        t = tangent(J0)
-    except FloatingPointError:
-        return None
-    a = det(M0)
-    cache: dict = {}
-
-    def at(s):
-        if s not in cache:
-            cache[s] = g.correct(y0 + s * t, anchor=y0, direction=t, ds=s)
-        return cache[s]
-
-    def f(s):
-        yy, _, MM = at(s)
-        if yy is None:
-            raise FloatingPointError("corrector failed")
-        return det(MM)
-
-    # secant steps from yg's projection until det changes sign (the start may lie a curve step
-    # away: a grazing between two fold / PD points), then brentq on that bracket
-    try:
-        sa, fa, sb = 0.0, a, 1e-6
-        fb = f(sb)
-        for _ in range(REFINE_SECANT_STEPS):
-            if fa * fb <= 0 or fb == fa:
-                break
-            sn = sb - fb * (sb - sa) / (fb - fa)
-            if not abs(sn) <= REFINE_REACH:
-                return None
-            sa, fa, sb = sb, fb, sn
-            fb = f(sb)
-        if fa * fb > 0:
-            return None
-        s = brentq(f, min(sa, sb), max(sa, sb), xtol=1e-13, rtol=1e-15, maxiter=100)
-    except (FloatingPointError, ValueError):
-        return None
-    yy, _, MM = at(s)
-    return yy, abs(det(MM))
-
-
-#: Secant steps and the largest arclength from its start of the search along a grazing curve
-#: for its grazing-pd / grazing-fold point (:func:`_refine_on_grazing_curve`).
-REFINE_SECANT_STEPS = 12
-REFINE_REACH = 0.2
 
 
 # ------------------------------------------------------------------ smooth codimension-two points
@@ -959,8 +784,7 @@ def normal_form_coefficient(sysm: "_CurveSystem", y, M, q=None, p=None) -> float
     x +- 2 h q, B(q,w) = sum_j w_j B(q, e_j) by polarisation from x +- h (q +- e_j) (all in one
     batch of runs) -- truncation O(h^2), rounding O(eps / h^3).  ``q``, ``p`` default to the null vectors of M + I (M - I for fold)."""
     x = np.asarray(y[:sysm.d], float)
-    sign = 1.0 if sysm.kind == "pd" else -1.0
-    A = M + sign * np.eye(sysm.d)
+    A = sysm.matrix(M)
     if q is None:
         q, p = _null_pair(A)
     if abs(p @ q) < 1e-12:
@@ -1019,7 +843,7 @@ def smooth_tests(sysm: "_CurveSystem", y, M, ref=None) -> tuple[dict, tuple]:
         if k is not None:
             out.update({"kappa-1": k - 1.0, "kappa+1": k + 1.0, "kappa+1/2": k + 0.5, "kappa": k})
         return out, None
-    q, p = _null_pair(M + sysm.sign * np.eye(d))
+    q, p = _null_pair(sysm.matrix(M))
     if ref is not None:
         q = q if q @ ref[0] >= 0 else -q
         p = p if p @ ref[1] >= 0 else -p

@@ -1,7 +1,8 @@
 """The grazing parts of the two-parameter curves (:mod:`gearsym.numeric.maps.curves`), for any
 number of coordinates: which boundary an element and side name, the grazing conditions of a
 state, the extreme margin of the orbit to a boundary, and the nonsmooth codimension-two points
-found from margins: ``double-grazing`` and ``resonant-grazing``.
+found from margins: ``double-grazing`` and ``resonant-grazing``; and the grazing points of PD /
+fold / NS curves: ``grazing-pd``, ``grazing-fold``, ``grazing-ns``.
 
 A clearance element e has the deflection ``delta_e = l_e . q`` (:mod:`gearsym.labels`) and two
 boundaries, its sides: ``drive`` at ``delta_e = b+`` and ``back`` at ``delta_e = -b-``
@@ -27,6 +28,21 @@ margin is continued through its zero.
   minimum of |margin| between them, its arclength located as the zero of the margin's derivative
   (brentq on a central difference), reported when ``|margin| <= RESONANT_TOL`` there
   (:func:`touching_zero`).
+
+Grazing points of a PD / fold / NS curve (the curve system ``sysm`` of
+:mod:`gearsym.numeric.maps.curves`, passed in: this module does not import that one).  The point
+is the zero of the test determinant det A(M) (``sysm.matrix``: det(M + I), det(M - I),
+det(M^[2] - I)) along the grazed boundary's grazing curve (``sysm.on_boundary``), by secant
+steps from the start's projection on it until det changes sign and then brentq in its
+arclength (:func:`_refine_on_grazing_curve`; the grazing corrector keeps the orbit on the
+boundary, where the monodromy is one-sided and smooth), accepted where ``sysm.critical`` holds
+(NS: a complex pair, not a neutral saddle).  Between two curve points whose crossing structures
+differ it starts from the orbit's local extremum nearest the boundary (:func:`grazing_codim2`);
+from the last point of a curve whose corrector cannot pass a grazing, from the square system of
+the grazing conditions and the bordered test function (:func:`grazing_point`).  At a grazing
+orbit the monodromy is ill-conditioned (moving the grazing state by 1e-9 moves det(M - I) by
+~2e-4 on the bearing example): the test determinant left at such a point is ~1e-8 and two
+routes to one point agree to a few 1e-9 in the parameters.
 """
 
 from __future__ import annotations
@@ -40,7 +56,9 @@ from ...errors import InputError
 from ...labels import SIDE_BACK, SIDE_DRIVE, SIDES
 from ...model.convert import as_model
 from ..engine.flow import model_labels, run_batch
-from .orbits import floquet_multipliers
+from .branch_events import ns_detail
+from .orbits import find_periodic_orbit, floquet_multipliers
+from .palc import tangent
 
 #: Samples of the interpolant whose extremum gives a margin.
 EXTREMUM_POINTS = 9
@@ -133,16 +151,20 @@ def sample_extremum(S, values, i: int, T: float, width: int = EXTREMUM_POINTS):
     return float(poly(s)), float((c + s * h) % T)
 
 
+def sample_margins(params, S, which) -> np.ndarray:
+    """``delta - b`` of the boundary ``which`` at the orbit samples S (rows (t, x))."""
+    lv, b = boundary_geometry(params, which)
+    return S[:, 1:1 + len(lv)] @ lv - b
+
+
 def margin(params, x0, k: int, which, samples=None, theta: float = 0.0, beyond=None):
     """The margin of the period-k orbit through the state x0 on the section omega t = theta to
     the boundary ``which`` (module docstring): ``(value, t, beyond)``, or None where the orbit
     crosses the boundary (its samples on both sides) or the extremum leaves its window.
     ``beyond`` True / False tracks the minimum / maximum whatever the samples (the margin
     continued through its sign change, where the orbit has begun to cross)."""
-    lv, b = boundary_geometry(params, which)
-    n = len(lv)
     S = orbit_samples(params, x0, k, theta) if samples is None else samples
-    dl = S[:, 1:1 + n] @ lv - b
+    dl = sample_margins(params, S, which)
     if beyond is None:
         if not (np.all(dl > 0) or np.all(dl < 0)):
             return None
@@ -315,3 +337,224 @@ def _event(sysm, typ, yy, MM, name, r, boundaries) -> dict:
             "state": [float(c) for c in yy[:sysm.d]],
             "multipliers": [[float(z.real), float(z.imag)] for z in mu],
             "boundaries": boundaries, "test": name, "test_value": float(r[0])}
+
+
+# ------------------------------------------------ grazing-pd / grazing-fold / grazing-ns points
+
+def grazing_codim2(sysm, pa, pb, out: list) -> None:
+    """The grazing-pd / grazing-fold / grazing-ns points between two PD / fold / NS points whose
+    crossing structures differ (the curve is continued on the far side): one per grazed
+    boundary, each solved for as the zero of the test determinant along that boundary's grazing
+    curve (:func:`_refine_on_grazing_curve`), started from the orbit's extremum nearest the
+    boundary at whichever end comes nearer.  Not a bracket end: the curve's corrector often fails between
+    the two points (the curve's corner at the grazing), and one step can hold two grazings (of
+    two elements).  A grazing not solved for is reported at the bracket's converged end nearer
+    it, with ``"refined": false``."""
+    if sysm.graze:
+        return
+    ka, kb = sysm.key_of(pa.mapping), sysm.key_of(pb.mapping)
+    if ka == kb:
+        return
+    qa, qb = (sysm.base.with_(**p.params) for p in (pa, pb))
+    els = as_model(qa).structure.element_names
+    # the elements whose crossing sequences changed (n > 1: the key is per element; n = 1 its one)
+    changed = [els[e] for e in range(len(els)) if ka[e] != kb[e]] if sysm.d > 2 else list(els)
+    groups: dict = {}
+    for nm in all_boundaries(qa):
+        if nm.split(":")[0] in changed:
+            groups.setdefault(nm.split(":")[0], []).append(nm)
+    base = {"mapping_before": pa.mapping, "mapping_after": pb.mapping, "continued": True}
+    found: list = []
+    for cands in groups.values():
+        near = min((_local_extremum_near(q, p.fixed_point, sysm.k, nm) + (nm, q, p)
+                    for nm in cands for q, p in ((qa, pa), (qb, pb))), key=lambda r: abs(r[0]))
+        dist, x_t, t_ext, name, q, p = near
+        yg = np.concatenate([x_t, [q.omega * t_ext, p.params[sysm.P], p.params[sysm.Q]]])
+        refined = _refine_on_grazing_curve(sysm, name, yg)
+        if refined is None:
+            found.append({"type": f"grazing-{sysm.kind}", "params": dict(p.params),
+                        "fixed_point": [float(c) for c in p.fixed_point], "element": name.split(":")[0],
+                        "side": name.split(":")[1], "refined": False, **base})
+            continue
+        found.append(_grazing_report(sysm, name, *refined, p.fixed_point, base))
+    found.sort(key=lambda c: c["params"][sysm.P] * (1 if pb.params[sysm.P] >= pa.params[sysm.P] else -1))
+    out += found
+
+
+def _local_extremum_near(q, x0, k: int, which, extrema_only: bool = False):
+    """(value, state, time) of the local extremum of ``delta - b`` over the period-k orbit through
+    the section point x0 nearest zero (a grazing adds or removes a pair of crossings at a local
+    extremum, not always the orbit's global one): the degree-8 interpolant's extremum through the
+    dense samples (:func:`sample_extremum`), with the dense sample state there.
+    Unless ``extrema_only``, the sample nearest zero when it is nearer (the start of a grazing
+    between two points whose extremum the samples miss); with it (value inf, None, nan) if no
+    extremum is found."""
+    S = orbit_samples(q, x0, k)
+    dl = sample_margins(q, S, which)
+    v = dl[:-1]
+    T = k * 2 * math.pi / q.omega
+    i0 = int(np.argmin(np.abs(dl)))
+    best = (math.inf, None, math.nan) if extrema_only else (float(abs(dl[i0])), S[i0, 1:], float(S[i0, 0]))
+    for i in np.flatnonzero((v - np.roll(v, 1)) * (np.roll(v, -1) - v) <= 0):
+        ext = sample_extremum(S, dl, int(i), T)
+        if ext is not None and abs(ext[0]) < abs(best[0]):
+            best = (float(ext[0]), S[int(i), 1:], float(S[int(i), 0]))
+    return best
+
+
+def _grazing_report(sysm, name: str, yg, residual: float, guess, extra: dict) -> dict:
+    """The codim2 dict of a grazing-pd / grazing-fold / grazing-ns point yg = (x_theta, theta, P, Q) of the
+    grazing curve of ``name``: parameters, the t = 0 section point, the grazing state's multipliers
+    (NS: the pair's angle ``ns_angle``), t*."""
+    cs = sysm.on_boundary(name)
+    qg = cs.params_at(yg)
+    x0 = find_periodic_orbit(qg, sysm.k, guess=guess, tol=1e-11)
+    element, side = name.split(":")
+    T = sysm.k * 2 * math.pi / qg.omega
+    # the multipliers of the grazing state's own monodromy (section omega t = theta): the t = 0
+    # section point's, by a fresh shooting run, moves them by the map's square-root term
+    Mg = cs.evaluate(yg, jacobian=False)[2]
+    if Mg is not None and sysm.kind == "ns":
+        extra = {**extra, "ns_angle": ns_detail(floquet_multipliers(Mg)).get("angle")}
+    return {"type": f"grazing-{sysm.kind}", "params": {sysm.P: float(yg[cs.iP]), sysm.Q: float(yg[cs.iQ])},
+            "fixed_point": [float(c) for c in (x0.fixed_point if x0.converged else guess)],
+            "multipliers": [[float(z.real), float(z.imag)] for z in floquet_multipliers(Mg)]
+            if Mg is not None else [],
+            "state": [float(c) for c in yg[:cs.d]], "theta": float(yg[cs.d]),
+            "t_star": float(yg[cs.d] / qg.omega % T), "element": element, "side": side,
+            "test_residual": residual, **extra}
+
+
+#: How close (in deflection) the orbit of the last point of a lost PD / fold / NS curve must come
+#: to a boundary for the grazing-pd / grazing-fold / grazing-ns point to be solved for.
+NEAR_GRAZING = 1e-2
+
+
+def grazing_point(sysm, y) -> dict | None:
+    """The grazing-pd / grazing-fold / grazing-ns point near the last point ``y`` of a lost PD /
+    fold / NS curve, if its orbit comes within NEAR_GRAZING of a boundary (of any element: the
+    local extremum of ``delta - b`` nearest zero over every boundary, :func:`_local_extremum_near`;
+    not a sample near a crossing, which is no grazing): the square system's Newton from the
+    orbit's state at the extremum, refined on the grazing curve (:func:`_square_grazing_solve`);
+    where it does not converge (on the bearing example's fold curve the square-root term gives it
+    a linear rate of ~0.985) the zero of the test determinant along that boundary's grazing curve
+    from the extremum's state (:func:`_refine_on_grazing_curve`).  None otherwise."""
+    if sysm.graze:
+        return None
+    q = sysm.params_at(y)
+    x = np.asarray(y[:sysm.d], float)
+    dist, x_t, t_ext, name = min((_local_extremum_near(q, x, sysm.k, nm, extrema_only=True) + (nm,)
+                                  for nm in all_boundaries(q)),
+                                 key=lambda r: abs(r[0]))
+    if not abs(dist) <= NEAR_GRAZING:
+        return None
+    th = q.omega * t_ext
+    orb = find_periodic_orbit(q, sysm.k, guess=x_t, theta=th, tol=1e-11)
+    if not orb.converged:
+        return None
+    yg = np.concatenate([orb.fixed_point, [th, y[sysm.iP], y[sysm.iQ]]])
+    refined = _square_grazing_solve(sysm, name, yg) or _refine_on_grazing_curve(sysm, name, yg)
+    if refined is None:
+        return None
+    return _grazing_report(sysm, name, *refined, x, {"continued": False})
+
+
+def _square_grazing_solve(sysm, name: str, yg):
+    """Newton on the square system of the grazing conditions and the bordered test function
+    from ``yg``, then refined on the grazing curve through its point if that brackets a zero
+    from there (:func:`grazing_point`).  At the grazing the test function has its square-root
+    term (the differences straddle the boundary), so convergence is linear: stopped on a step
+    below 1e-9 (or after 40 steps; given up from the fourth step on where a step is over
+    SQUARE_STALL times the one before), accepted with |F| <= 1e-10 in the grazing rows and
+    |test| <= 1e-5.  (y, |test|) or None."""
+    cs = sysm.on_boundary(name, test=sysm.kind)
+    last = math.inf
+    for it in range(40):
+        F, J, _ = cs.evaluate(yg)
+        if F is None:
+            return None
+        try:
+            dy = np.linalg.solve(J, -F)
+        except np.linalg.LinAlgError:
+            return None
+        yg = yg + dy
+        step = float(np.linalg.norm(dy))
+        if step <= 1e-9:
+            break
+        if it >= 3 and step > SQUARE_STALL * last:
+            return None  # no contraction: the square-root term stalls it (the fallback takes over)
+        last = step
+    F, _, _ = cs.evaluate(yg, jacobian=False)
+    if F is None or np.linalg.norm(F[:-1]) > 1e-10 or abs(F[-1]) > 1e-5 or np.linalg.norm(dy) > 1e-8:
+        return None
+    return _refine_on_grazing_curve(sysm, name, yg) or (yg, float(abs(F[-1])))
+
+
+def _refine_on_grazing_curve(sysm, name: str, yg):
+    """The grazing-pd / grazing-fold / grazing-ns point as the zero of det A(M) (the matrix of
+    :data:`TEST_MATRIX`: det(M + I), det(M - I), det(M^[2] - I)) along the grazing curve through
+    ``yg`` (the direct solve's point), checked to be the kind's bifurcation there (NS: a complex
+    pair, not a neutral saddle): the grazing curve's corrector holds
+    the orbit on the boundary, where the map is one-sided and its monodromy smooth, so brentq in
+    its arclength converges where the square system's Newton (differences straddling the
+    boundary) only gets within ~1e-6.  Returns (y, |det| there) or None (no bracket found)."""
+    from scipy.optimize import brentq
+
+    g = sysm.on_boundary(name)
+    y0, J0, M0 = g.correct(yg, fixed=g.iP)
+    if y0 is None:
+        return None
+
+    def det(M):
+        return float(np.linalg.det(sysm.matrix(M)))
+
+    try:
+        t = tangent(J0)
+    except FloatingPointError:
+        return None
+    a = det(M0)
+    cache: dict = {}
+
+    def at(s):
+        if s not in cache:
+            cache[s] = g.correct(y0 + s * t, anchor=y0, direction=t, ds=s)
+        return cache[s]
+
+    def f(s):
+        yy, _, MM = at(s)
+        if yy is None:
+            raise FloatingPointError("corrector failed")
+        return det(MM)
+
+    # secant steps from yg's projection until det changes sign (the start may lie a curve step
+    # away: a grazing between two fold / PD points), then brentq on that bracket
+    try:
+        sa, fa, sb = 0.0, a, 1e-6
+        fb = f(sb)
+        for _ in range(REFINE_SECANT_STEPS):
+            if fa * fb <= 0 or fb == fa:
+                break
+            sn = sb - fb * (sb - sa) / (fb - fa)
+            if not abs(sn) <= REFINE_REACH:
+                return None
+            sa, fa, sb = sb, fb, sn
+            fb = f(sb)
+        if fa * fb > 0:
+            return None
+        s = brentq(f, min(sa, sb), max(sa, sb), xtol=1e-13, rtol=1e-15, maxiter=100)
+    except (FloatingPointError, ValueError):
+        return None
+    yy, _, MM = at(s)
+    if not sysm.critical(floquet_multipliers(MM)):
+        return None  # NS: a neutral saddle (two real multipliers with product 1), not a pair on the circle
+    return yy, abs(det(MM))
+
+
+#: The ratio of two Newton steps of the square system above which it is given up as stalled
+#: (measured: 0.985 on the bearing example's fold curve, at most 0.6 on the paper's PD curve
+#: and 0.25 on the bearing NS curve, which converge).
+SQUARE_STALL = 0.9
+#: Secant steps and the largest arclength from its start of the search along a grazing curve
+#: for its grazing-pd / grazing-fold / grazing-ns point (:func:`_refine_on_grazing_curve`).
+REFINE_SECANT_STEPS = 12
+REFINE_REACH = 0.2
