@@ -430,7 +430,17 @@ def _scipy_extreme_near(q, which, x, theta, T):
     return float(poly(s)), float(np.max(np.abs(back - np.asarray(x))))
 
 
-def test_bearing_grazing_fold_points_do_not_move_with_the_step():
+@pytest.fixture(scope="module")
+def bearing_fold_runs():
+    """The bearing example and its fold curve in (omega, f_av) from 0.61 to 0.64 at steps 0.02 and 0.005."""
+    from gearsym.physical.files import EXAMPLES, load_model
+
+    bearing = load_model(EXAMPLES / "bearing_clearance.toml")
+    return bearing, [continue_curve(bearing, "fold", "omega", 0.61, 0.64, "f_av", (0.1, 0.12), step=h)
+                     for h in (0.02, 0.005)]
+
+
+def test_bearing_grazing_fold_points_do_not_move_with_the_step(bearing_fold_runs):
     """The bearing example's fold curve in (omega, f_av) crosses two grazing curves between
     omega = 0.62 and 0.64: the mesh leaves contact (drive side) and the gear bearing's deflection
     gains a local extremum touching its drive side.  Each grazing-fold point is solved for on its
@@ -442,11 +452,7 @@ def test_bearing_grazing_fold_points_do_not_move_with_the_step():
     that state has a multiplier at +1 to 1e-7 (the fold; measured 3e-8: at a grazing orbit the
     map's square-root term makes the monodromy ill-conditioned -- moving the grazing state by
     1e-9 moves det(M - I) by ~2e-4 -- as in test_grazing_pd_found_on_the_grazing_curve)."""
-    from gearsym.physical.files import EXAMPLES, load_model
-
-    bearing = load_model(EXAMPLES / "bearing_clearance.toml")
-    runs = [continue_curve(bearing, "fold", "omega", 0.61, 0.64, "f_av", (0.1, 0.12), step=h)
-            for h in (0.02, 0.005)]
+    bearing, runs = bearing_fold_runs
     pts = []
     for r in runs:
         assert r.status == "ok"
@@ -464,3 +470,35 @@ def test_bearing_grazing_fold_points_do_not_move_with_the_step():
         assert back < 1e-8 and abs(ext) < 1e-8, (c["element"], ext, back)
         mu = np.array([complex(*z) for z in c["multipliers"]])
         assert np.min(np.abs(mu - 1)) < 1e-7, mu
+
+
+def test_direct_grazing_solve_on_the_bearing_fold_curve(bearing_fold_runs):
+    """The direct grazing solve (used where a curve's corrector cannot pass a grazing), from the
+    fold curve point two points before the mesh's grazing-fold (omega ~0.617, 0.011 before it):
+    the square system's Newton stalls there (step ratio ~0.985, the map's square-root term), so
+    the zero of det(M - I) is searched for along the mesh's grazing curve from the orbit's
+    extremum -- the boundary chosen by the solve itself, the one whose local extremum comes
+    nearest.  It is the grazing-fold point the crossing-structure bracket found, to 1e-8 (a
+    different start of the same search: measured 1.6e-9 in omega, 2e-10 in f_av, the
+    ill-conditioned monodromy at the grazing orbit), SciPy's solve_ivp from its state returns
+    after a period to 1e-8 with the mesh's deflection extreme on its boundary to 1e-8 (measured
+    7e-12, 5e-15) and its monodromy has a multiplier at +1 to 1e-7 (measured 2.8e-8, as in
+    test_bearing_grazing_fold_points_do_not_move_with_the_step)."""
+    from gearsym.numeric.maps.curves import _CurveSystem
+    from gearsym.numeric.maps.curves_grazing import grazing_point
+
+    bearing, runs = bearing_fold_runs
+    r = runs[1]
+    (c,) = [c for c in r.codim2 if c["type"] == "grazing-fold" and c["element"] == "mesh"]
+    p = [p for p in r.points if p.params["omega"] < c["params"]["omega"]][-2]
+    y = np.concatenate([p.fixed_point, [p.params["omega"], p.params["f_av"]]])
+    g = grazing_point(_CurveSystem(bearing, "fold", "omega", "f_av", 1), y)
+    assert g is not None and (g["type"], g["element"], g["side"], g["continued"]) == (
+        "grazing-fold", "mesh", "drive", False)
+    for k in ("omega", "f_av"):
+        assert abs(g["params"][k] - c["params"][k]) < 1e-8, (g["params"], c["params"])
+    q = bearing.with_(**g["params"])
+    ext, back = _scipy_extreme_near(q, "mesh:drive", g["state"], g["theta"], 2 * math.pi / q.omega)
+    assert back < 1e-8 and abs(ext) < 1e-8, (ext, back)
+    mu = np.array([complex(*z) for z in g["multipliers"]])
+    assert np.min(np.abs(mu - 1)) < 1e-7, mu
