@@ -659,7 +659,8 @@ def curves_page() -> str:
             "test model has a resonant-grazing, so its detector is checked on a synthetic margin that touches "
             "zero quadratically.", "",
             "On PD, fold and NS curves the solver locates the grazing types where the orbit's crossing structure changes "
-            "between two points (bisection in arclength), reports them in `codim2` and continues the curve "
+            "between two points (the zero of det(M + I), det(M - I) or det(M^[2] - I) along the grazed boundary's "
+            "grazing curve, brentq in its arclength), reports them in `codim2` and continues the curve "
             "on the far side; where the corrector cannot pass the grazing (the curve has a corner there) it "
             "solves for the point directly, reports it with `\"continued\": false` and ends the curve. "
             "The smooth types are zeros of test functions of the curve point, located by brentq in "
@@ -676,8 +677,10 @@ def curves_page() -> str:
             "(a polynomial fit of the map on a line), 1:2, 1:3, 1:4 on the NS curve of two coupled linear "
             "oscillators (the eigenvalue prediction) and grazing-pd on a grazing curve; fold-flip, the PD "
             "curve's 1:2, fold-ns and flip-ns are detected by the same machinery but no test model has them yet. "
-            "Not computed yet: a grazing point where an NS curve's corrector cannot pass it (the direct "
-            "solve is for one-coordinate models). Near a grazing the map's differences straddle the boundary and the "
+            "The grazing-ns points of the bearing example's NS curve are checked in "
+            "`tests/numeric/test_curves_grazing_ns.py` (on the grazing curve and periodic by SciPy's solve_ivp, the "
+            "pair on the unit circle, the same point from two steps and from the direct solve). "
+            "Near a grazing the map's differences straddle the boundary and the "
             "coefficients there are not meaningful (a jump of a test function is not reported).", "",
             "## The stability chart", "",
             "`gearsym regimes ... --curves pd,fold,ns,grazing` starts a curve at each boundary of those kinds "
