@@ -33,13 +33,15 @@ Grazing points of a PD / fold / NS curve (the curve system ``sysm`` of
 :mod:`gearsym.numeric.maps.curves`, passed in: this module does not import that one).  The point
 is the zero of the test determinant det A(M) (``sysm.matrix``: det(M + I), det(M - I),
 det(M^[2] - I)) along the grazed boundary's grazing curve (``sysm.on_boundary``), by secant
-steps from the start's projection on it until det changes sign and then brentq in its
-arclength (:func:`_refine_on_grazing_curve`; the grazing corrector keeps the orbit on the
-boundary, where the monodromy is one-sided and smooth), accepted where ``sysm.critical`` holds
-(NS: a complex pair, not a neutral saddle).  Between two curve points whose crossing structures
-differ it starts from the orbit's local extremum nearest the boundary (:func:`grazing_codim2`);
-from the last point of a curve whose corrector cannot pass a grazing, from the square system of
-the grazing conditions and the bordered test function (:func:`grazing_point`).  At a grazing
+steps from the start's projection on it until det changes sign (stepping past the secant's
+last point where det's noise keeps its sign) and then brentq in its arclength
+(:func:`_refine_on_grazing_curve`; the grazing corrector keeps the orbit on the boundary, where
+the monodromy is one-sided and smooth), accepted where ``sysm.critical`` holds (NS: a complex
+pair, not a neutral saddle).  Between two curve points whose crossing structures differ it
+starts from the orbit's local extremum nearest the boundary, at the nearer end and then the
+other (:func:`grazing_codim2`); from the last point of a curve whose corrector cannot pass a
+grazing, from the square system of the grazing conditions and the bordered test function, or
+where its Newton stalls from the extremum (:func:`grazing_point`).  At a grazing
 orbit the monodromy is ill-conditioned (moving the grazing state by 1e-9 moves det(M - I) by
 ~2e-4 on the bearing example): the test determinant left at such a point is ~1e-8 and two
 routes to one point agree to a few 1e-9 in the parameters.
@@ -346,10 +348,12 @@ def grazing_codim2(sysm, pa, pb, out: list) -> None:
     crossing structures differ (the curve is continued on the far side): one per grazed
     boundary, each solved for as the zero of the test determinant along that boundary's grazing
     curve (:func:`_refine_on_grazing_curve`), started from the orbit's extremum nearest the
-    boundary at whichever end comes nearer.  Not a bracket end: the curve's corrector often fails between
-    the two points (the curve's corner at the grazing), and one step can hold two grazings (of
-    two elements).  A grazing not solved for is reported at the bracket's converged end nearer
-    it, with ``"refined": false``."""
+    boundary at whichever end comes nearer (where that finds nothing, from the same boundary's
+    extremum at the other end: on the bearing NS curve the grazing curve through the nearer end
+    can run almost along ``Q``, its point at that end's ``P`` far away).  Not a bracket end: the curve's corrector often
+    fails between the two points (the curve's corner at the grazing), and one step can hold two
+    grazings (of two elements).  A grazing not solved for is reported at the bracket's converged
+    end nearer it, with ``"refined": false``."""
     if sysm.graze:
         return
     ka, kb = sysm.key_of(pa.mapping), sysm.key_of(pb.mapping)
@@ -366,12 +370,17 @@ def grazing_codim2(sysm, pa, pb, out: list) -> None:
     base = {"mapping_before": pa.mapping, "mapping_after": pb.mapping, "continued": True}
     found: list = []
     for cands in groups.values():
-        near = min((_local_extremum_near(q, p.fixed_point, sysm.k, nm) + (nm, q, p)
-                    for nm in cands for q, p in ((qa, pa), (qb, pb))), key=lambda r: abs(r[0]))
-        dist, x_t, t_ext, name, q, p = near
-        yg = np.concatenate([x_t, [q.omega * t_ext, p.params[sysm.P], p.params[sysm.Q]]])
-        refined = _refine_on_grazing_curve(sysm, name, yg)
+        starts = sorted((_local_extremum_near(q, p.fixed_point, sysm.k, nm) + (nm, q, p)
+                         for nm in cands for q, p in ((qa, pa), (qb, pb))), key=lambda r: abs(r[0]))
+        for dist, x_t, t_ext, name, q, p in starts:  # the nearest first, then its other end
+            if name != starts[0][3]:
+                continue
+            yg = np.concatenate([x_t, [q.omega * t_ext, p.params[sysm.P], p.params[sysm.Q]]])
+            refined = _refine_on_grazing_curve(sysm, name, yg)
+            if refined is not None:
+                break
         if refined is None:
+            dist, x_t, t_ext, name, q, p = starts[0]
             found.append({"type": f"grazing-{sysm.kind}", "params": dict(p.params),
                         "fixed_point": [float(c) for c in p.fixed_point], "element": name.split(":")[0],
                         "side": name.split(":")[1], "refined": False, **base})
@@ -403,9 +412,9 @@ def _local_extremum_near(q, x0, k: int, which, extrema_only: bool = False):
 
 
 def _grazing_report(sysm, name: str, yg, residual: float, guess, extra: dict) -> dict:
-    """The codim2 dict of a grazing-pd / grazing-fold / grazing-ns point yg = (x_theta, theta, P, Q) of the
-    grazing curve of ``name``: parameters, the t = 0 section point, the grazing state's multipliers
-    (NS: the pair's angle ``ns_angle``), t*."""
+    """The codim2 dict of a grazing-pd / grazing-fold / grazing-ns point yg = (x_theta, theta,
+    P, Q) of the grazing curve of ``name``: parameters, the t = 0 section point, the grazing
+    state's multipliers (NS: the pair's angle ``ns_angle``), t*."""
     cs = sysm.on_boundary(name)
     qg = cs.params_at(yg)
     x0 = find_periodic_orbit(qg, sysm.k, guess=guess, tol=1e-11)
@@ -466,7 +475,7 @@ def _square_grazing_solve(sysm, name: str, yg):
     term (the differences straddle the boundary), so convergence is linear: stopped on a step
     below 1e-9 (or after 40 steps; given up from the fourth step on where a step is over
     SQUARE_STALL times the one before), accepted with |F| <= 1e-10 in the grazing rows and
-    |test| <= 1e-5.  (y, |test|) or None."""
+    |test| <= 1e-5 (and, not refined, where ``sysm.critical`` holds).  (y, |test|) or None."""
     cs = sysm.on_boundary(name, test=sysm.kind)
     last = math.inf
     for it in range(40):
@@ -484,10 +493,13 @@ def _square_grazing_solve(sysm, name: str, yg):
         if it >= 3 and step > SQUARE_STALL * last:
             return None  # no contraction: the square-root term stalls it (the fallback takes over)
         last = step
-    F, _, _ = cs.evaluate(yg, jacobian=False)
+    F, _, M = cs.evaluate(yg, jacobian=False)
     if F is None or np.linalg.norm(F[:-1]) > 1e-10 or abs(F[-1]) > 1e-5 or np.linalg.norm(dy) > 1e-8:
         return None
-    return _refine_on_grazing_curve(sysm, name, yg) or (yg, float(abs(F[-1])))
+    refined = _refine_on_grazing_curve(sysm, name, yg)
+    if refined is None and not sysm.critical(floquet_multipliers(M)):
+        return None  # NS: the square system's zero is a neutral saddle
+    return refined or (yg, float(abs(F[-1])))
 
 
 def _refine_on_grazing_curve(sysm, name: str, yg):
@@ -540,7 +552,12 @@ def _refine_on_grazing_curve(sysm, name: str, yg):
             sa, fa, sb = sb, fb, sn
             fb = f(sb)
         if fa * fb > 0:
-            return None
+            # the secant can close in on the zero from one side, det's noise at a grazing orbit
+            # (~1e-9) keeping its sign: step past it, both ways, 1e-9 growing by 4 up to ~1e-3
+            past = next(((sb + d, v) for d in REFINE_PAST for v in (f(sb + d),) if v * fb <= 0), None)
+            if past is None:
+                return None
+            sa, fa = past
         s = brentq(f, min(sa, sb), max(sa, sb), xtol=1e-13, rtol=1e-15, maxiter=100)
     except (FloatingPointError, ValueError):
         return None
@@ -558,3 +575,7 @@ SQUARE_STALL = 0.9
 #: for its grazing-pd / grazing-fold / grazing-ns point (:func:`_refine_on_grazing_curve`).
 REFINE_SECANT_STEPS = 12
 REFINE_REACH = 0.2
+#: The trial offsets from the secant's last point where it has not changed sign (on the bearing
+#: NS curve from the bracket end nearer the mesh's grazing it closed in on det = +1e-9 for
+#: twelve steps): +-1e-9 4^j, j = 0..10.
+REFINE_PAST = tuple(sg * 1e-9 * 4.0 ** j for j in range(11) for sg in (1.0, -1.0))
