@@ -24,9 +24,11 @@ from gearsym.physical.files import EXAMPLES, load_model
 
 pytestmark = pytest.mark.xdist_group("numeric/test_curves_grazing_ns")
 
-#: omega from 0.595 down to 0.586 passes the grazing of the gear bearing's drive side near 0.5876
-#: (main reported it unrefined at the bracket end 0.5904); two arclength steps.
-START, STOP, STEPS = 0.595, 0.586, (0.0025, 0.01)
+#: omega from 0.595 down to 0.574 passes the grazings of the gear bearing's drive side near
+#: 0.5876 and of the mesh's drive side near 0.5780 (before, both were reported unrefined at a
+#: bracket end, 0.5904 and 0.5772); two arclength steps.
+START, STOP, STEPS = 0.595, 0.574, (0.0025, 0.01)
+GRAZED = [("bearing_g", "drive"), ("mesh", "drive")]
 
 
 @pytest.fixture(scope="module")
@@ -52,38 +54,39 @@ def _grazings(r):
 
 
 def test_grazing_ns_is_refined_on_the_grazing_curve(bearing, ns_runs):
-    """Each run's one grazing-ns point (the gear bearing's drive side, omega 0.5876067023, f_av
-    0.0978692205) is refined: SciPy from its grazing state returns after one period to 1e-8 and
-    the bearing's deflection extreme there is its boundary to 1e-8 (measured 6e-11 and 3e-15);
-    the complex pair has |mu| = 1 to 1e-8 (measured 3e-12 and 4e-10 at the two steps, whose
-    points differ by 3e-11: at a grazing orbit the monodromy is ill-conditioned, the map's
+    """Each run's two grazing-ns points (the gear bearing's drive side at omega 0.5876067023,
+    f_av 0.0978692205; the mesh's drive side at 0.5779590587, 0.0987963384) are refined: SciPy
+    from the grazing state returns after one period to 1e-8 and the grazed deflection's extreme
+    there is its boundary to 1e-8 (measured <= 7e-11 and <= 5e-15); the complex pair has
+    |mu| = 1 to 1e-8 (measured 3e-12 to 4e-10 at the two steps, whose points differ by 3e-11: at a grazing orbit the monodromy is ill-conditioned, the map's
     square-root term -- moving the grazing state by 1e-9 moves a test determinant by ~2e-4, see
     test_bearing_grazing_fold_points_do_not_move_with_the_step -- and the up-going curve's
     grazing-ns at omega 0.7162 has 1.8e-9; a smooth NS point's 1e-14 is not reached), its angle
-    (reported as ns_angle, 1.8396) is that of the pair and the pair is complex (not a neutral
-    saddle); the point lies between the curve's points, not at one."""
+    (reported as ns_angle, 1.8396 and 1.7454) is that of the pair and the pair is complex (not a
+    neutral saddle); each point lies between the curve's points, not at one."""
     for r in ns_runs:
         assert r.status == "ok", r.message
-        (c,) = _grazings(r)
-        assert (c["element"], c["side"], c["continued"]) == ("bearing_g", "drive", True)
-        assert "refined" not in c and "state" in c
-        q = bearing.with_(**c["params"])
-        ext, back = _scipy_extreme_near(q, "bearing_g:drive", c["state"], c["theta"], 2 * math.pi / q.omega)
-        assert back < 1e-8 and abs(ext) < 1e-8, (ext, back)
-        z = _pair(c)
-        assert abs(abs(z) - 1) < 1e-8, c["multipliers"]
-        assert z.imag > 0.1 and abs(c["ns_angle"] - np.angle(z)) < 1e-12
+        gs = _grazings(r)
+        assert [(c["element"], c["side"]) for c in gs] == GRAZED
         w = [p.params["omega"] for p in r.points]
-        assert min(w) < c["params"]["omega"] < max(w) and c["params"]["omega"] not in w
+        for c in gs:
+            assert c["continued"] is True and "refined" not in c and "state" in c
+            q = bearing.with_(**c["params"])
+            ext, back = _scipy_extreme_near(q, f"{c['element']}:{c['side']}", c["state"], c["theta"],
+                                            2 * math.pi / q.omega)
+            assert back < 1e-8 and abs(ext) < 1e-8, (c["element"], ext, back)
+            z = _pair(c)
+            assert abs(abs(z) - 1) < 1e-8, c["multipliers"]
+            assert z.imag > 0.1 and abs(c["ns_angle"] - np.angle(z)) < 1e-12
+            assert min(w) < c["params"]["omega"] < max(w) and c["params"]["omega"] not in w
 
 
 def test_grazing_ns_does_not_move_with_the_step(ns_runs):
-    """Steps 0.0025 and 0.01 bracket the grazing between different curve points (omega 0.5921 /
-    0.5895 and 0.5903 / 0.586); the grazing-ns point is the same to 1e-8 in both parameters
-    (measured 2.6e-11 in omega, 9e-12 in f_av)."""
-    a, b = (_grazings(r)[0]["params"] for r in ns_runs)
-    for k in ("omega", "f_av"):
-        assert abs(a[k] - b[k]) < 1e-8, (a, b)
+    """Steps 0.0025 and 0.01 bracket the grazings between different curve points; each
+    grazing-ns point is the same to 1e-8 in both parameters (measured <= 2.6e-11)."""
+    for a, b in zip(*(_grazings(r) for r in ns_runs)):
+        for k in ("omega", "f_av"):
+            assert abs(a["params"][k] - b["params"][k]) < 1e-8, (a["params"], b["params"])
 
 
 def test_direct_grazing_solve_of_an_ns_curve_point(bearing, ns_runs):
@@ -93,7 +96,7 @@ def test_direct_grazing_solve_of_an_ns_curve_point(bearing, ns_runs):
     here the square system's Newton converges (step ratio ~0.25), a route that shares only the
     final search along the grazing curve with the bracket's."""
     r = ns_runs[0]
-    (c,) = _grazings(r)
+    c = _grazings(r)[0]
     before = [p for p in r.points if p.params["omega"] > c["params"]["omega"]][-1]
     sysm = _CurveSystem(bearing, "ns", "omega", "f_av", 1)
     y = np.concatenate([before.fixed_point, [before.params["omega"], before.params["f_av"]]])
