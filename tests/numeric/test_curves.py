@@ -502,3 +502,25 @@ def test_direct_grazing_solve_on_the_bearing_fold_curve(bearing_fold_runs):
     assert back < 1e-8 and abs(ext) < 1e-8, (ext, back)
     mu = np.array([complex(*z) for z in g["multipliers"]])
     assert np.min(np.abs(mu - 1)) < 1e-7, mu
+
+
+def test_bearing_fold_curve_ends_at_its_stop_next_to_a_grazing():
+    """The bearing example's fold curve from omega 0.61 to 0.625 at step 0.002: the step after the
+    last point before 0.625 lands past the mesh's grazing (omega ~0.6279, the curve's corner),
+    so the interpolation between the two is off the curve and the corrector at omega = 0.625
+    failed from it (status lost, 0.0008 short of the stop); from the point before, it converges.
+    Truth: the last point restarted as a one-parameter continuation in f_av at omega = 0.625
+    finds the fold there to 1e-7."""
+    from gearsym.physical.files import EXAMPLES, load_model
+
+    bearing = load_model(EXAMPLES / "bearing_clearance.toml")
+    r = continue_curve(bearing, "fold", "omega", 0.61, 0.625, "f_av", (0.1, 0.12), step=0.002)
+    assert r.status == "ok", r.message
+    p = r.points[-1]
+    assert p.params["omega"] == 0.625
+    f = p.params["f_av"]
+    q = bearing.with_(**p.params)
+    o = find_periodic_orbit(q.with_(f_av=f - 2e-3), 1, guess=p.fixed_point)
+    res = continue_orbit(q, "f_av", f - 2e-3, f + 2e-3, guess=o.fixed_point, step=5e-4)
+    folds = [e.value for e in res.events if e.type == "fold"]
+    assert len(folds) == 1 and abs(folds[0] - f) < 1e-7, (f, folds)

@@ -37,7 +37,8 @@ derivative needs the derivative of M) is a central difference with step ``FD_REL
 The differences only steer Newton: the residual, and so every converged point, is exact.
 
 The curve from ``P = A`` to ``P = B`` ends with a corrector solve at ``P`` fixed to ``float(B)``
-(so the last point's ``P`` is exactly B); if ``P`` turns back (the tangent's P component changes
+(so the last point's ``P`` is exactly B; from the interpolation between the two points around B,
+else from the point before it: the one after may lie past a grazing, the curve's corner); if ``P`` turns back (the tangent's P component changes
 sign) the curve ends with status ``turned-back``, if the corrector fails with ``lost``, if it runs
 out of points with ``max-points``, each with the covered range in the message.
 
@@ -704,6 +705,10 @@ def _follow(sysm: _CurveSystem, y, J, M, A: float, B: float, step: float, max_po
             ye = y + w * (yn - y)
             ye[iP] = B
             yf, Jf, Mf = sysm.correct(ye, fixed=iP)
+            if yf is None:  # yn past a grazing (the corner): the interpolation is off the curve
+                ye = y.copy()
+                ye[iP] = B
+                yf, Jf, Mf = sysm.correct(ye, fixed=iP)
             if yf is not None:
                 yf[iP] = B
                 xs, Ms = sysm.section_point(yf, points[-1].fixed_point)
