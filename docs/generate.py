@@ -661,9 +661,14 @@ def curves_page() -> str:
             "is within 1e-8 of zero. Checked: the double-grazing of the bearing model's two bearings at equal "
             "bearing stiffness against the linear steady state (`tests/numeric/test_curves_grazing.py`); no "
             "test model has a resonant-grazing, so its detector is checked on a synthetic margin that touches "
-            "zero quadratically.", "",
+            "zero quadratically. (Along a fold curve a touching zero asks the margin and its slope to vanish "
+            "together: one condition more than a grazing-fold, so in a generic two-parameter family it does not "
+            "occur, and a third parameter has to be tuned to meet one -- e.g. until two grazing-folds of one "
+            "boundary merge. The fold curves of the paper's model in omega, f_e, k1 and xi and of the bearing "
+            "example in omega and f_e were searched: no margin came within 0.6 of a touching zero.)", "",
             "On PD, fold and NS curves the solver locates the grazing types where the orbit's crossing structure changes "
-            "between two points (bisection in arclength), reports them in `codim2` and continues the curve "
+            "between two points (the zero of det(M + I), det(M - I) or det(M^[2] - I) along the grazed boundary's "
+            "grazing curve, brentq in its arclength), reports them in `codim2` and continues the curve "
             "on the far side; where the corrector cannot pass the grazing (the curve has a corner there) it "
             "solves for the point directly, reports it with `\"continued\": false` and ends the curve. "
             "The smooth types are zeros of test functions of the curve point, located by brentq in "
@@ -681,8 +686,10 @@ def curves_page() -> str:
             "oscillators (the eigenvalue prediction) and grazing-pd on a grazing curve; fold-flip, the PD "
             "curve's 1:2, fold-ns and flip-ns on linear two-coordinate models whose points fsolve finds on "
             "SciPy monodromies (`tests/numeric/test_curves_codim2.py`). "
-            "Not computed yet: a grazing point where an NS curve's corrector cannot pass it (the direct "
-            "solve is for one-coordinate models). Near a grazing the map's differences straddle the boundary and the "
+            "The grazing-ns points of the bearing example's NS curve are checked in "
+            "`tests/numeric/test_curves_grazing_ns.py` (on the grazing curve and periodic by SciPy's solve_ivp, the "
+            "pair on the unit circle, the same point from two steps and from the direct solve). "
+            "Near a grazing the map's differences straddle the boundary and the "
             "coefficients there are not meaningful (a jump of a test function is not reported).", "",
             "## The stability chart", "",
             "`gearsym regimes ... --curves pd,fold,ns,grazing` starts a curve at each boundary of those kinds "
