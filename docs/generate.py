@@ -665,7 +665,7 @@ def curves_page() -> str:
             "together: one condition more than a grazing-fold, so in a generic two-parameter family it does not "
             "occur, and a third parameter has to be tuned to meet one -- e.g. until two grazing-folds of one "
             "boundary merge. The fold curves of the paper's model in omega, f_e, k1 and xi and of the bearing "
-            "example in omega and f_e were searched: no margin came within 0.6 of a touching zero.)", "",
+            "example in omega and f_e were searched: no margin had a local extremum nearer zero than 0.68.)", "",
             "On PD, fold and NS curves the solver locates the grazing types where the orbit's crossing structure changes "
             "between two points (the zero of det(M + I), det(M - I) or det(M^[2] - I) along the grazed boundary's "
             "grazing curve, brentq in its arclength), reports them in `codim2` and continues the curve "
