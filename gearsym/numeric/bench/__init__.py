@@ -18,8 +18,9 @@
   of the paper's model over omega in [0.5, 0.8] (the map2d plane), N points, its check the
   critical multiplier's distance from -1;
 * ``bearing-ns-curve`` -- the same for the bearing-clearance model's Neimark-Sacker curve in
-  (omega, f_av), omega in [0.61, 0.7] (:func:`gearsym.numeric.bench.bearing.ns_curve_row`), its
-  check the complex pair's distance from the unit circle;
+  (omega, f_av), from omega = 0.61 to both ends of [0.5, 0.8]
+  (:func:`gearsym.numeric.bench.bearing.ns_curve_row`), its check the complex pair's distance
+  from the unit circle;
 * ``accuracy`` -- a few periods from a point on each periodic attractor against
   :func:`gearsym.numeric.reference.precise.precise_poincare` at 40 digits.
 

@@ -257,10 +257,11 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
 
 
 #: The bearing model's Neimark-Sacker curve row: started from the NS of its period-1 branch in
-#: f_av at omega = 0.61 (near f_av = 0.0983, searched in [0.097, 0.1] from the branch's state
-#: there, NS_GUESS) and followed in omega over NS_OMEGA (full: the whole omega range of the
-#: bearing fold curve of ``gearsym reproduce``, [0.61, 0.7]; quick: its first 0.02) with NS_STEP.
-NS_OMEGA = {False: (0.61, 0.70), True: (0.61, 0.63)}
+#: f_av at omega = NS_START (near f_av = 0.0983, searched in [0.097, 0.1] from the branch's state
+#: there, NS_GUESS) and followed in omega from there to both ends of NS_OMEGA (full: issue 22's
+#: omega range [0.5, 0.8] of the paper's curve row; quick: 0.02 upwards) with NS_STEP.
+NS_START = 0.61
+NS_OMEGA = {False: (0.5, 0.8), True: (0.61, 0.63)}
 NS_STEP = {False: 0.0025, True: 0.01}
 NS_FAV = (0.1, 0.097)
 NS_GUESS = (1.72, -0.16, 0.43, 0.05, -0.01, 0.03)
@@ -277,28 +278,41 @@ def _pair_distance(mu) -> float:
 
 
 def ns_curve_row(model, quick: bool = False, *, progress: bool = False) -> Workload:
-    """``bearing-ns-curve``: :func:`gearsym.numeric.maps.curves.continue_curve` of kind "ns" over
-    NS_OMEGA (one process, timed without tracemalloc: the corrector is Python-heavy); check the
-    max over the points of | |mu_pair| - 1 | from each point's multipliers (the complex pair
-    nearest the unit circle); met when the curve reaches the end of its range (status ok) with
-    the check <= 1e-8, and (full run) in <= 120 s."""
+    """``bearing-ns-curve``: :func:`gearsym.numeric.maps.curves.continue_curve` of kind "ns" from
+    NS_START to each end of NS_OMEGA (one process, timed without tracemalloc: the corrector is
+    Python-heavy); check the max over the points of | |mu_pair| - 1 | from each point's
+    multipliers (the complex pair nearest the unit circle).  Met when every piece ends where the
+    curve does -- at the end of its range (ok) or where the NS curve itself turns back in omega
+    (turned-back; the omega range it covers is in the notes) -- with the check <= 1e-8, and
+    (full run) in <= 120 s.  A piece that is lost or runs out of points is not met."""
     from ..maps.curves import continue_curve
 
     lo, hi = NS_OMEGA[bool(quick)]
     step = NS_STEP[bool(quick)]
-    say(progress, f"bearing-ns-curve: omega [{lo}, {hi}], step {step:g}")
-    c, dt, peak, rss = measure(lambda: continue_curve(model, "ns", "omega", lo, hi, "f_av", NS_FAV,
-                                                      step=step, guess=NS_GUESS), trace=False)
-    crit = max((_pair_distance(p.multipliers) for p in c.points), default=float("inf"))
-    ok = c.status == "ok" and crit <= NS_TARGET_CHECK
-    fav = [p.params["f_av"] for p in c.points]
+    ends = [e for e in (lo, hi) if e != NS_START]
+    say(progress, f"bearing-ns-curve: omega {NS_START} to " + " and to ".join(f"{e}" for e in ends) + f", step {step:g}")
+
+    def run():
+        return [continue_curve(model, "ns", "omega", NS_START, e, "f_av", NS_FAV, step=step, guess=NS_GUESS,
+                               max_points=400) for e in ends]
+
+    pieces, dt, peak, rss = measure(run, trace=False)
+    points = [p for c in pieces for p in c.points]
+    crit = max((_pair_distance(p.multipliers) for p in points), default=float("inf"))
+    ok = all(c.status in ("ok", "turned-back") for c in pieces) and crit <= NS_TARGET_CHECK
+    om = [p.params["omega"] for p in points]
+    fav = [p.params["f_av"] for p in points]
+    ends_text = "; ".join(f"to {e:g}: {len(c.points)} points, status {c.status}"
+                          + (f" ({c.message})" if c.status != "ok" else "") for e, c in zip(ends, pieces))
+    codim = sorted({d["type"] for c in pieces for d in c.codim2})
     return Workload("bearing-ns-curve", dt, peak, rss, None, None, crit,
                     "max over the points of abs(|mu_pair| - 1)",
                     None if quick else NS_TARGET_SECONDS, None, NS_TARGET_CHECK,
                     met=ok if quick else (ok and dt <= NS_TARGET_SECONDS),
-                    size=f"omega [{lo}, {hi}] from the NS at f_av in [{NS_FAV[1]}, {NS_FAV[0]}], "
+                    size=f"omega from {NS_START} to [{lo}, {hi}] from the NS at f_av in [{NS_FAV[1]}, {NS_FAV[0]}], "
                          f"step {step:g}, 1 process",
-                    notes=f"{len(c.points)} points, status {c.status}"
-                          + (f", f_av in [{min(fav):.5f}, {max(fav):.5f}]" if fav else "")
-                          + (f"; {c.message}" if c.message else ""))
+                    notes=f"{len(points)} points; {ends_text}"
+                          + (f"; omega covered [{min(om):.5f}, {max(om):.5f}], f_av in [{min(fav):.5f}, {max(fav):.5f}]"
+                             if om else "")
+                          + (f"; codimension-two points: {', '.join(codim)}" if codim else ""))
 
