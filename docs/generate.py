@@ -228,6 +228,15 @@ def model_keys(schema=None) -> str:
     return "\n".join(out) + "\n"
 
 
+def _displays(exprs) -> list[str]:
+    """Display-math blocks of SymPy objects, each followed by a blank line: two ``$$`` blocks on
+    consecutive lines run together into one on the page (a literal ``$$$$`` between them)."""
+    out: list[str] = []
+    for e in exprs:
+        out += [f"$$\n{_tex(e)}\n$$", ""]
+    return out
+
+
 def _tex(obj) -> str:
     import sympy as sp
 
@@ -599,8 +608,7 @@ def curves_page() -> str:
            "system below is printed from the SymPy objects of `gearsym.symbolic.curves.defining_systems()`.", ""]
     for kind, (eqs, unknowns) in systems.items():
         out += [f"## {names[kind]}", "", f"Unknowns ${_tex(unknowns)}$:", ""]
-        out += [f"$$\n{_tex(e)}\n$$" for e in eqs]
-        out.append("")
+        out += _displays(eqs)
     out += ["Here M is the monodromy matrix of the period-k orbit (with the saltation matrix at every "
             "crossing), b and c the singular vectors of the smallest singular value of A at the last "
             "accepted point; g, the test function, is zero exactly where A is singular: a multiplier at "
@@ -676,7 +684,7 @@ def curves_page() -> str:
             "events. The normal-form coefficients (printed from `gearsym.symbolic.curves.normal_form_coefficients()`; "
             "q, p the right and left null vectors of M + I, resp. M - I, with p.q = 1; B, C the second and "
             "third derivatives of the period-k map, here central differences of the exact Poincare map):", "",
-            *[f"$$\n{_tex(e)}\n$$" for e in normal_form_coefficients().values()], "",
+            *_displays(normal_form_coefficients().values()),
             "kappa is taken over the pair whose product is nearest 1: cos theta on the unit circle. Where "
             "the pair passes theta = 0 or pi without leaving the circle (kappa touches 1 or -1) the 1:1 / "
             "1:2 point is the zero of d kappa / ds. Checked (`tests/numeric/test_curves.py`, each against a computation "

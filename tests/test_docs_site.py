@@ -344,3 +344,20 @@ def test_every_table_row_of_a_generated_page_belongs_to_a_table():
             bad += [f"{name}: row {row[:50]!r} has {row.count('|')} pipes, header {cells}"
                     for row in block if row.count("|") - row.count("\\|") != cells]
     assert not bad, "\n".join(bad)
+
+
+def test_display_equations_of_a_generated_page_are_separate_blocks():
+    """A ``$$`` block that closes on the line before another opens runs together with it on the
+    page (one equation with a literal ``$$$$`` inside): in every generated page a closing ``$$``
+    line is never followed directly by an opening one."""
+    bad = []
+    for name, page in generate.pages().items():
+        lines = page.split("\n")
+        inside = False
+        for i, line in enumerate(lines):
+            if line.strip() != "$$":
+                continue
+            if not inside and i and lines[i - 1].strip() == "$$":
+                bad.append(f"{name} line {i + 1}: a $$ block opens right after one closed")
+            inside = not inside
+    assert not bad, "\n".join(bad)
