@@ -790,6 +790,7 @@ class Workspace:
 
     def __init__(self, phi_t, h, E, Q):
         R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
+        self.shape = (E, Q)  # elements and harmonic terms the work tables are sized for
         self.phiH = end_values(phi_t, h)[0]
         self.arrays = (
             np.empty((R, M, K1, d)), np.empty((R, M, d)), np.empty((R, M, K1, E)),
@@ -807,7 +808,7 @@ def workspace(tab, E: int, Q: int) -> Workspace:
     """The :class:`Workspace` kept on the tables object ``tab`` for E elements and Q harmonic
     terms (made on first use; it lives and is evicted with the tables)."""
     ws = tab.__dict__.get("_nd_workspace")
-    if ws is None or ws.arrays[2].shape[-1] != E or ws.arrays[10].shape[1] != Q:
+    if ws is None or ws.shape != (E, Q):
         ws = Workspace(tab.phi_t, tab.h, E, Q)
         object.__setattr__(tab, "_nd_workspace", ws)
     return ws

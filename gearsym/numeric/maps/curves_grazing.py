@@ -376,10 +376,12 @@ def grazing_codim2(sysm, pa, pb, out: list) -> None:
         if nm.split(":")[0] in changed:
             groups.setdefault(nm.split(":")[0], []).append(nm)
     base = {"mapping_before": pa.mapping, "mapping_after": pb.mapping, "continued": True}
+    # each end's orbit sampled once, for the margins of every boundary
+    ends = [(q, p, orbit_samples(q, p.fixed_point, sysm.k)) for q, p in ((qa, pa), (qb, pb))]
     found: list = []
     for cands in groups.values():
-        starts = sorted((_local_extremum_near(q, p.fixed_point, sysm.k, nm) + (nm, q, p)
-                         for nm in cands for q, p in ((qa, pa), (qb, pb))), key=lambda r: abs(r[0]))
+        starts = sorted((_local_extremum_near(q, S, sysm.k, nm) + (nm, q, p)
+                         for nm in cands for q, p, S in ends), key=lambda r: abs(r[0]))
         for dist, x_t, t_ext, name, q, p in starts:  # the nearest first, then its other end
             if name != starts[0][3]:
                 continue
@@ -398,15 +400,15 @@ def grazing_codim2(sysm, pa, pb, out: list) -> None:
     out += found
 
 
-def _local_extremum_near(q, x0, k: int, which, extrema_only: bool = False):
-    """(value, state, time) of the local extremum of ``delta - b`` over the period-k orbit through
-    the section point x0 nearest zero (a grazing adds or removes a pair of crossings at a local
-    extremum, not always the orbit's global one): the degree-8 interpolant's extremum through the
-    dense samples (:func:`sample_extremum`), with the dense sample state there.
+def _local_extremum_near(q, S, k: int, which, extrema_only: bool = False):
+    """(value, state, time) of the local extremum of ``delta - b`` nearest zero over the period-k
+    orbit whose dense samples are S (:func:`orbit_samples`, taken once for all the boundaries;
+    a grazing adds or removes a pair of crossings at a local extremum, not always the orbit's
+    global one): the degree-8 interpolant's extremum through the samples
+    (:func:`sample_extremum`), with the dense sample state there.
     Unless ``extrema_only``, the sample nearest zero when it is nearer (the start of a grazing
     between two points whose extremum the samples miss); with it (value inf, None, nan) if no
     extremum is found."""
-    S = orbit_samples(q, x0, k)
     dl = sample_margins(q, S, which)
     v = dl[:-1]
     T = k * 2 * math.pi / q.omega
@@ -460,7 +462,8 @@ def grazing_point(sysm, y) -> dict | None:
         return None
     q = sysm.params_at(y)
     x = np.asarray(y[:sysm.d], float)
-    dist, x_t, t_ext, name = min((_local_extremum_near(q, x, sysm.k, nm, extrema_only=True) + (nm,)
+    S = orbit_samples(q, x, sysm.k)
+    dist, x_t, t_ext, name = min((_local_extremum_near(q, S, sysm.k, nm, extrema_only=True) + (nm,)
                                   for nm in all_boundaries(q)),
                                  key=lambda r: abs(r[0]))
     if not abs(dist) <= NEAR_GRAZING:
