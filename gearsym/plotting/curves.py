@@ -27,6 +27,9 @@ def plot_curve(result, path, pdf: bool = False, over=None):
     x, y = result.values(P), result.values(Q)
     stable = np.array([p.stable for p in result.points])
     name = f"{KIND_NAMES.get(result.kind, result.kind)}, period {result.period}"
+    first = result.points[0] if result.points else None
+    if first is not None and first.element is not None:  # a grazing curve: the boundary it follows
+        name = f"{KIND_NAMES.get(result.kind, result.kind)} of {first.element}:{first.side}, period {result.period}"
     _draw_runs(ax, x, y, stable, COLORS[0], name)
     ax.plot([x[0]], [y[0]], "o", color="k", ms=4, label="start")
     seen = set()
