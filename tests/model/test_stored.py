@@ -213,10 +213,9 @@ def test_first_run_says_what_it_does_on_a_terminal_only(tmp_path):
 
     def run(cache: Path) -> tuple[str, str]:
         master, slave = pty.openpty()
-        env = {**os.environ, "GEARSYM_CACHE_DIR": str(cache)}
-        from gearsym.cache import numba_cache_dir
-
-        env["NUMBA_CACHE_DIR"] = os.environ.get("NUMBA_CACHE_DIR") or str(numba_cache_dir())
+        # numba's cache of this test alone: a cache shared with the other workers' processes,
+        # compiling beside it, once made the warm run announce a compilation (CI, stop 28)
+        env = {**os.environ, "GEARSYM_CACHE_DIR": str(cache), "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
         p = subprocess.Popen([sys.executable, "-m", "gearsym", "orbit", "--json"], stdout=subprocess.PIPE,
                              stderr=slave, text=True, env=env)
         os.close(slave)
@@ -235,6 +234,7 @@ def test_first_run_says_what_it_does_on_a_terminal_only(tmp_path):
 
     out, err = run(tmp_path)
     assert "deriving model paper with SymPy (first run of this model)..." in err
+    assert "compiling the numba kernels" in err
     json.loads(out)
     out2, err2 = run(tmp_path)
     assert "deriving" not in err2 and "compiling" not in err2 and out2 == out
