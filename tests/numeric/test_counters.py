@@ -3,6 +3,8 @@ compute: the crossing rows the kernel records, the step count the tables fix, th
 matrix being the identity exactly when the field has no jump, and the trajectory of the
 uncounted kernel (counting must not change a bit)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -54,8 +56,13 @@ def test_paper_counts_match_the_recorded_crossings(fav):
     assert c["steps_fast"] == c["fast"] + c["cheap_proved"]
     # recorded from the first step: no transient sub-step, so the end-value bound never runs
     assert c["cheap_proved"] == 0
-    # a polynomial is built only for the coefficient bound, which every search follows
-    assert c["poly_builds"] == c["bound_tests"] == c["bound_proved"] + c["search_none"] + c["crossings"]
+    # a polynomial is built for the coefficient bound, which every search follows, except where
+    # u leaves the region by the step's end (a crossing is certain: no bound is tested)
+    assert c["poly_builds"] == c["bound_proved"] + c["search_none"] + c["crossings"]
+    assert c["bound_proved"] + c["search_none"] <= c["bound_tests"] <= c["poly_builds"]
+    # every bracketed root is a crossing, a split of the step (at a root of u'', of u') or the
+    # exact extreme of a step proved crossing-free
+    assert c["root_brackets"] == c["crossings"] + c["split_a"] + c["split_v"] + c["extreme_roots"]
 
 
 def test_free_flight_counts_no_crossing():
@@ -177,3 +184,32 @@ def test_nd_transient_deflection_bound_changes_no_bit():
         assert lc[name] == fc[name], name
     assert (lc["cheap_proved"] + lc["bound_proved"] + lc["search_none"]
             == fc["bound_proved"] + fc["search_none"])
+
+
+def test_the_slope_certificate_holds_against_the_roots_of_u_prime():
+    """kernel._slope_keeps_sign: where it says u' keeps its sign on [s0, h], numpy's roots of the
+    derivative polynomial (companion matrix, no code shared) have none there; and on the paper's
+    diagram loads it replaces every split of a crossing search at a root of u''."""
+    from gearsym.numeric.engine.kernel import _slope_keeps_sign
+
+    rng = np.random.default_rng(7)
+    K, h = 14, 0.3
+    proved = refuted = 0
+    for _ in range(4000):
+        c = rng.normal(size=K + 1) / np.array([math.factorial(k) for k in range(K + 1)])
+        c[1] *= rng.uniform(0.0, 2.0)
+        s0 = rng.choice([0.0, rng.uniform(0.0, h)])
+        v0 = float(np.polyval(np.polyder(c[::-1]), s0))
+        ok = _slope_keeps_sign(c, K, s0, h, v0)
+        roots = np.roots(np.polyder(c[::-1]))
+        real = roots[abs(roots.imag) < 1e-9].real
+        inside = real[(real >= s0) & (real <= h)]
+        if ok:
+            proved += 1
+            assert inside.size == 0, (c, s0, inside)
+        elif inside.size:
+            refuted += 1
+    assert proved > 1000 and refuted > 200      # both outcomes are exercised
+    p = [GearParams(f_av=f) for f in np.linspace(0.05, 0.1, 8)]
+    c = run_batch(p, (0.0, 0.0), n_transient=100, n_record=20, counters=True).counters
+    assert c["split_a"] == 0 and c["crossings"] > 8 * 100

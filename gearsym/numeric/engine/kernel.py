@@ -70,6 +70,9 @@ MAX_SEGMENTS = 16
 #   crossing; CNT_SALT saltation matrices applied to the tangent (S != I).  CNT_CHEAP: passes of
 #   the segment loop (transient sub-steps; for n-D: per element) proved crossing-free by the
 #   end-value tables' bound alone (n-D: the deflection bound tables'), with no polynomial built.
+#   root searches by what they look for, beside the crossings: CNT_SPLIT_A a root of u'' (a
+#   crossing search splitting its step), CNT_SPLIT_V a root of u' (the same), CNT_EXTREME the
+#   exact extreme of a recorded step proved crossing-free.
 CNT_STEPS = 0
 CNT_STEP_FAST = 1
 CNT_STEP_POLY = 2
@@ -86,12 +89,15 @@ CNT_NEWTON = 12
 CNT_RESTART = 13
 CNT_SALT = 14
 CNT_CHEAP = 15
-N_COUNTERS = 16
+CNT_SPLIT_A = 16
+CNT_SPLIT_V = 17
+CNT_EXTREME = 18
+N_COUNTERS = 19
 COUNTER_NAMES = (
     "steps", "steps_fast", "steps_poly", "steps_cross",
     "fast", "early_exit", "bound_proved", "search_none", "crossings",
     "poly_builds", "bound_tests", "root_brackets", "newton_iterations", "restarts", "saltations",
-    "cheap_proved",
+    "cheap_proved", "split_a", "split_v", "extreme_roots",
 )
 
 # Regions are the intervals of u between the boundary values ``bnd`` (descending, R-1 of them):
@@ -505,29 +511,70 @@ def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley):
     return -1.0, 0.0, 0
 
 
+# Relative slack of the slope certificate over everything it adds (rounding of its 3(K-1)
+# products, and u'(s_start) given by the caller rather than evaluated on the polynomial).
+SLOPE_SLACK = 1.0e-12
+
+
+@njit(cache=True)
+def _slope_keeps_sign(uc, K, s_start, h, v_s):
+    """True when a coefficient bound proves u' keeps the sign of ``v_s`` = u'(s_start) on
+    [s_start, h].
+
+    u'(s) - u'(s_start) = sum_{k>=2} k c_k (s^(k-1) - s_start^(k-1)): the k = 2 term is linear
+    in s (its extremes at the ends of the interval), the others together are at most
+    sum_{k>=3} k |c_k| (h^(k-1) - s_start^(k-1)) in size.  (A crossing search splits the step at
+    the root of u'' only to find the roots of u'; with this proved there are none, and the step is
+    one piece on which u is monotone.)
+    """
+    lin = 2.0 * uc[2] * (h - s_start)
+    dev = 0.0
+    hk = h
+    sk = s_start
+    for k in range(3, K + 1):
+        hk *= h
+        sk *= s_start
+        dev += k * abs(uc[k]) * (hk - sk)
+    slack = SLOPE_SLACK * (abs(v_s) + abs(lin) + dev)
+    if v_s > 0.0:
+        return v_s + min(0.0, lin) - dev > slack
+    if v_s < 0.0:
+        return v_s + max(0.0, lin) + dev < -slack
+    return False
+
+
 @njit(cache=True)
 def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h, halley):
     """First crossing of a boundary out of the region (lo, hi) in (s_start, h].
 
     ``u_s, v_s, a_s`` are u, u', u'' at s_start and ``u_h, v_h, a_h`` at h, as the caller
     already holds them (the state, the end-value tables).  The step is split at the root of u''
-    (if u'' changes sign) and then at the roots of u' into at most three pieces on which u is
-    monotone; each is tested in time order.  Returns (s_cross, boundary value, direction, umin,
+    (if u'' changes sign, unless :func:`_slope_keeps_sign` proves u' keeps its sign: then the
+    split finds no root of u' and is not made) and then at the roots of u' into at most three
+    pieces on which u is monotone; each is tested in time order.  Returns (s_cross, boundary value, direction, umin,
     umax), s_cross = -1 when there is none; umin and umax are the exact extremes of u over the
     part examined.
     """
     sa = -1.0
-    if a_s * a_h < 0.0:
+    if a_s * a_h < 0.0 and not (v_s * v_h > 0.0 and _slope_keeps_sign(uc, K, s_start, h, v_s)):
+        if cnt is not None:
+            cnt[CNT_SPLIT_A] += 1
         sa = _bracket_root(uc, K, s_start, h, a_s, 2, 0.0, a_s, a_h, cnt, halley)
     e1 = -1.0
     e2 = -1.0
     if sa > s_start:
         vq = _horner_d(uc, K, sa, 1)
         if v_s * vq < 0.0:
+            if cnt is not None:
+                cnt[CNT_SPLIT_V] += 1
             e1 = _bracket_root(uc, K, s_start, sa, v_s, 1, 0.0, v_s, vq, cnt, halley)
         if vq * v_h < 0.0:
+            if cnt is not None:
+                cnt[CNT_SPLIT_V] += 1
             e2 = _bracket_root(uc, K, sa, h, vq, 1, 0.0, vq, v_h, cnt, halley)
     elif v_s * v_h < 0.0:
+        if cnt is not None:
+            cnt[CNT_SPLIT_V] += 1
         e1 = _bracket_root(uc, K, s_start, h, v_s, 1, 0.0, v_s, v_h, cnt, halley)
     umin = u_s
     umax = u_s
@@ -743,15 +790,19 @@ def integrate_one(
                 cnt[CNT_POLY] += 1
                 poly_used = True
             _coef_state(phi_t, ct, r, j, y0, y1, K, uc)
-            if cnt is not None:
+            # with u(h) outside the region a crossing is certain: no bound to test
+            end_inside = lo < xe0 < hi
+            if cnt is not None and end_inside:
                 cnt[CNT_BOUND] += 1
-            if _range_inside(uc, K, s_start, h, lo, hi):
+            if end_inside and _range_inside(uc, K, s_start, h, lo, hi):
                 # no crossing is possible; only the exact extreme of u is still wanted
                 if cnt is not None:
                     cnt[CNT_PROVED] += 1
                 if recording:
                     ue = xe0
                     if v_s * xe1 < 0.0:
+                        if cnt is not None:
+                            cnt[CNT_EXTREME] += 1
                         ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, v_s, 1, 0.0, v_s, xe1, cnt, True))
                     umin = min(umin, ue, xe0)
                     umax = max(umax, ue, xe0)
