@@ -213,3 +213,29 @@ def test_the_slope_certificate_holds_against_the_roots_of_u_prime():
     p = [GearParams(f_av=f) for f in np.linspace(0.05, 0.1, 8)]
     c = run_batch(p, (0.0, 0.0), n_transient=100, n_record=20, counters=True).counters
     assert c["split_a"] == 0 and c["crossings"] > 8 * 100
+
+
+def test_the_crossing_root_gives_u_prime_and_u_second_from_its_last_evaluation():
+    """kernel._crossing_root: the same root as kernel._bracket_root, and u', u'' there (from the
+    Taylor coefficients of its last evaluation) equal numpy's polyval of the derivative
+    polynomials at that root to rounding (relative 1e-14)."""
+    from gearsym.numeric.engine.kernel import _bracket_root, _crossing_root
+
+    rng = np.random.default_rng(11)
+    K, h = 14, 0.3
+    checked = 0
+    for _ in range(2000):
+        c = rng.normal(size=K + 1) / np.array([math.factorial(k) for k in range(K + 1)])
+        target = float(np.polyval(c[::-1], rng.uniform(0.0, h)))
+        g0, gh = float(np.polyval(c[::-1], 0.0)) - target, float(np.polyval(c[::-1], h)) - target
+        if g0 * gh >= 0.0:
+            continue
+        tay = np.empty(2)
+        s = _crossing_root(c, K, 0.0, h, g0, target, g0, gh, None, tay)
+        assert s == _bracket_root(c, K, 0.0, h, g0, 0, target, g0, gh, None, True)
+        d1 = float(np.polyval(np.polyder(c[::-1]), s))
+        d2 = float(np.polyval(np.polyder(c[::-1], 2), s))
+        scale = np.abs(c).sum()
+        assert abs(tay[0] - d1) <= 1e-14 * scale and abs(tay[1] - d2) <= 1e-14 * scale, (tay, d1, d2)
+        checked += 1
+    assert checked > 500

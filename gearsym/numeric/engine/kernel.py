@@ -271,6 +271,107 @@ def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt, halley):
 
 
 @njit(cache=True)
+def _gtaylor4(c, K, s):
+    """(u(s), u'(s), u''(s)/2, u^(3)(s)/6, u^(4)(s)/24): the Taylor coefficients at s of the
+    polynomial with coefficients c to order 4, from one Horner pass (the chains side by side)."""
+    p0 = c[K]
+    p1 = 0.0
+    p2 = 0.0
+    p3 = 0.0
+    p4 = 0.0
+    for k in range(K - 1, -1, -1):
+        p4 = p4 * s + p3
+        p3 = p3 * s + p2
+        p2 = p2 * s + p1
+        p1 = p1 * s + p0
+        p0 = p0 * s + c[k]
+    return p0, p1, p2, p3, p4
+
+
+# The crossing time's u' and u'' come from the Taylor coefficients at the root search's last
+# evaluation point when the root is nearer it than this (x max(1, |s|)); farther (a search that
+# ran out of iterations) they are evaluated at the root.
+TAYLOR_REACH = 1.0e-5
+
+
+@njit(cache=True)
+def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay):
+    """:func:`_bracket_root` (``d = 0``, ``halley``: the same iterates, the same root) for the
+    root s* of u - target, which also writes tay[0] = u'(s*) and tay[1] = u''(s*): from the
+    Taylor coefficients to order 4 that its last evaluation computed at a point s, |s* - s|
+    below TAYLOR_REACH (the search stops when its step is tiny), so the terms left out are below
+    |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no further pass over the polynomial is
+    made.  The kernel takes u'' from here (for the signs that decide the rest of the step) and
+    u' from the tables (the crossing state: the same bits as before this search existed)."""
+    if cnt is not None:
+        cnt[CNT_BRACKET] += 1
+    s = 0.5 * (lo + hi)
+    if g_lo * g_hi < 0.0:
+        s = lo + (hi - lo) * g_lo / (g_lo - g_hi)
+        if not (lo < s < hi):
+            s = 0.5 * (lo + hi)
+    g1 = 0.0
+    g2 = 0.0
+    g3 = 0.0
+    g4 = 0.0
+    se = s
+    root = s
+    found = False
+    for _ in range(200):
+        if cnt is not None:
+            cnt[CNT_NEWTON] += 1
+        g, g1, g2, g3, g4 = _gtaylor4(c, K, s)
+        g -= target
+        se = s
+        if g == 0.0:
+            root = s
+            found = True
+            break
+        if (g > 0.0) == (sign_lo > 0.0):
+            lo = s
+        else:
+            hi = s
+        if hi - lo <= 4.0e-16 * max(1.0, abs(hi)):
+            root = 0.5 * (lo + hi)
+            found = True
+            break
+        use_h = False
+        step = 0.0
+        if g1 != 0.0:
+            t = g * g2 / (g1 * g1)
+            use_h = abs(t) < HALLEY_RATIO
+            step = g / (g1 * (1.0 - t)) if use_h else g / g1
+            sn = s - step
+        else:
+            sn = 0.5 * (lo + hi)
+        if not (lo < sn < hi):
+            sn = 0.5 * (lo + hi)
+            use_h = False
+        scale = max(1.0, abs(s))
+        if abs(sn - s) <= 2.0e-16 * scale:
+            root = sn
+            found = True
+            break
+        if use_h and abs(step) <= HALLEY_SMALL_STEP:
+            c2 = g2 / g1
+            if abs(c2 * c2 - g3 / g1) * abs(step) ** 3 <= ROOT_TOL * scale:
+                root = sn
+                found = True
+                break
+        s = sn
+    if not found:
+        root = s
+    e = root - se
+    if abs(e) <= TAYLOR_REACH * max(1.0, abs(root)):
+        tay[0] = g1 + e * (2.0 * g2 + e * (3.0 * g3 + e * (4.0 * g4)))
+        tay[1] = 2.0 * g2 + e * (6.0 * g3 + e * (12.0 * g4))
+    else:
+        tay[0] = _horner_d(c, K, root, 1)
+        tay[1] = _horner_d(c, K, root, 2)
+    return root
+
+
+@njit(cache=True)
 def _coef_state(phi_t, ct, r, j, y0, y1, K, uc):
     """uc = the Taylor coefficients of u(s) = (Phi_{r,j}(s) y + c_{r,j}(s))_0."""
     for k in range(K + 1):
@@ -498,15 +599,20 @@ def _region_bounds(bnd, r):
 
 
 @njit(cache=True)
-def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley):
+def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay):
     """Crossing on a piece [p, q] where u is monotone, u(p) = ``up`` inside the region (lo, hi)
     and u(q) = ``uq``.
 
-    Returns (s_cross or -1, boundary value, direction +1 up / -1 down).
+    Returns (s_cross or -1, boundary value, direction +1 up / -1 down); with ``halley`` (the
+    one-coordinate kernel) u' and u'' at the crossing in ``tay`` (:func:`_crossing_root`).
     """
     if uq > hi:
+        if halley:
+            return _crossing_root(uc, K, p, q, -1.0, hi, up - hi, uq - hi, cnt, tay), hi, 1
         return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi, cnt, halley), hi, 1
     if uq < lo:
+        if halley:
+            return _crossing_root(uc, K, p, q, 1.0, lo, up - lo, uq - lo, cnt, tay), lo, -1
         return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo, cnt, halley), lo, -1
     return -1.0, 0.0, 0
 
@@ -544,7 +650,7 @@ def _slope_keeps_sign(uc, K, s_start, h, v_s):
 
 
 @njit(cache=True)
-def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h, halley):
+def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h, halley, tay):
     """First crossing of a boundary out of the region (lo, hi) in (s_start, h].
 
     ``u_s, v_s, a_s`` are u, u', u'' at s_start and ``u_h, v_h, a_h`` at h, as the caller
@@ -589,7 +695,7 @@ def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h,
             q = h
         if q > p:
             uq = u_h if q >= h else _horner(uc, K, q)
-            sc, bval, dirn = _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley)
+            sc, bval, dirn = _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay)
             if sc >= 0.0:
                 if bval < umin:
                     umin = bval
@@ -610,11 +716,11 @@ def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h,
 @njit(cache=True)
 def _find_crossing_poly(uc, K, s_start, h, lo, hi, cnt, halley):
     """:func:`_find_crossing` with the end values taken from the polynomial itself (the n-D
-    kernel's)."""
+    kernel's: ``halley`` False, no u', u'' at the crossing wanted)."""
     return _find_crossing(
         uc, K, s_start, h, lo, hi, cnt,
         _horner(uc, K, s_start), _horner_d(uc, K, s_start, 1), _horner_d(uc, K, s_start, 2),
-        _horner(uc, K, h), _horner_d(uc, K, h, 1), _horner_d(uc, K, h, 2), halley,
+        _horner(uc, K, h), _horner_d(uc, K, h, 1), _horner_d(uc, K, h, 2), halley, uc[0:0],
     )
 
 
@@ -665,6 +771,9 @@ def integrate_one(
     M, K1 = phi_t.shape[1], phi_t.shape[2]
     K = K1 - 1
     uc = np.empty(K1)
+    tay = np.empty(2)
+    a_known = False
+    a_at = 0.0
     P = np.empty((2, 2))
     Pn = np.empty((2, 2))
     cv = np.empty(2)
@@ -774,7 +883,7 @@ def integrate_one(
                 # the virtual state was made for, u'' comes from the tables' rows on the fly
                 u_s = u_at
                 v_s = v_at
-                a_s = _row_at(phi_t, ct, r, j, K, y0, y1, s_start, 0, 2)
+                a_s = a_at if a_known else _row_at(phi_t, ct, r, j, K, y0, y1, s_start, 0, 2)
                 ae = ends[r, j, 6] * y0 + ends[r, j, 7] * y1 + ends[r, j, 8]
                 # u starts on the boundary moving inward; when u' and u'' keep their signs to
                 # the step end, u is monotone and cannot come back (no polynomial built)
@@ -808,7 +917,7 @@ def integrate_one(
                     umax = max(umax, ue, xe0)
                 break
             sc, bval, dirn, pmin, pmax = _find_crossing(uc, K, s_start, h, lo, hi, cnt,
-                                                        u_s, v_s, a_s, xe0, xe1, ae, True)
+                                                        u_s, v_s, a_s, xe0, xe1, ae, True, tay)
             if recording:
                 umin = min(umin, pmin)
                 umax = max(umax, pmax)
@@ -819,9 +928,16 @@ def integrate_one(
             if cnt is not None:
                 cnt[CNT_CROSS] += 1
             # ---- a crossing at local time sc through u = bval
+            # u' at the crossing on the region's tables (the root search's Taylor value tay[0]
+            # is as accurate but not the same bits, and the crossing state starts the rest)
             vstar = _row_at(phi_t, ct, r, j, K, y0, y1, sc, 1, 0)
             u_at = bval
             v_at = vstar
+            # u'' just after the crossing: the field is continuous across the boundary when it
+            # has no jump, so it is u'' just before (from the root search); else the new
+            # region's, evaluated on its tables below
+            a_known = not has_jump
+            a_at = tay[1]
             if dirn > 0:
                 ib = r - 1
                 code = 2 * ib + 1
