@@ -258,6 +258,11 @@ class _CurveSystem:
         self.sign = 1.0 if self.test == "pd" else -1.0  # the critical multiplier -sign (PD, fold)
         self.border = None
         self.key_of = OrbitProblem(base, P, period).key
+        #: one-sided differences where a central one straddles a change of the regions visited
+        #: (a PD / fold / NS point whose orbit comes within the difference step of a boundary:
+        #: there the monodromy has its square-root term on the crossing side and the central
+        #: difference stalls Newton); set by the resonant-grazing searches
+        self.one_sided = False
 
     def on_boundary(self, which, test=None) -> "_CurveSystem":
         """The grazing curve system of the boundary ``which`` in the same two parameters
@@ -293,11 +298,11 @@ class _CurveSystem:
             for j, i in enumerate(idx):
                 fin = res.final[j, :self.d]
                 if res.status[j] == 0 and np.all(np.isfinite(fin)):
-                    out[i] = (fin.copy(), res.tangent[j].copy())
+                    out[i] = (fin.copy(), res.tangent[j].copy(), int(res.regions[j]))
         return out
 
     def _residual(self, y, run) -> np.ndarray:
-        fin, M = run
+        fin, M = run[:2]
         x = np.asarray(y[:self.d], float)
         G = fin - x
         if self.graze:
@@ -342,9 +347,15 @@ class _CurveSystem:
             if not jacobian:
                 return F, None, M
             J = np.zeros((len(F), self.N))
+            one_sided = self.one_sided and not self.graze
             for j, h in enumerate(steps):
-                J[:, j] = (self._residual(ys[1 + 2 * j], runs[1 + 2 * j])
-                           - self._residual(ys[2 + 2 * j], runs[2 + 2 * j])) / (2 * h)
+                rp, rm = runs[1 + 2 * j], runs[2 + 2 * j]
+                if one_sided and rp[2] != rm[2] and runs[0][2] in (rp[2], rm[2]):
+                    # the side whose orbit visits the centre's regions
+                    yo, ro, sg = (ys[1 + 2 * j], rp, 1.0) if rp[2] == runs[0][2] else (ys[2 + 2 * j], rm, -1.0)
+                    J[:, j] = sg * (self._residual(yo, ro) - F) / h
+                    continue
+                J[:, j] = (self._residual(ys[1 + 2 * j], rp) - self._residual(ys[2 + 2 * j], rm)) / (2 * h)
         except np.linalg.LinAlgError:
             return None, None, None
         J[:self.d, :self.d] = M - np.eye(self.d)

@@ -239,6 +239,19 @@ def _margin_at(sysm, y, key: str, beyond: bool):
     return margin(q, y[:sysm.d], sysm.k, name, theta=sysm.theta(y), beyond=beyond)
 
 
+def _one_sided(at, sysm):
+    """``at`` with the corrector's differences one-sided where a central one straddles a change
+    of the regions visited (``sysm.one_sided``): near a touching zero the orbit comes within the
+    difference step of the boundary, where the central difference stalls Newton."""
+    def one_sided(s):
+        sysm.one_sided = True
+        try:
+            return at(s)
+        finally:
+            sysm.one_sided = False
+    return one_sided
+
+
 def _corrected(sysm, y, t, cache):
     def at(s):
         if s not in cache:
@@ -315,7 +328,7 @@ def resonant_grazing(sysm, hist: list, out: list) -> None:
             continue  # a sign change: a grazing-fold, found by the crossing structure
         beyond = v > 0
         for y, t, ds in ((y0, t0, ds0), (y1, t1, ds1)):
-            at = _corrected(sysm, y, t, {})
+            at = _one_sided(_corrected(sysm, y, t, {}), sysm)
 
             def f(s, at=at, name=name, beyond=beyond):
                 yy = at(s)[0]
