@@ -594,6 +594,7 @@ def curves_page() -> str:
     """Curves of codimension-one points in two parameters: the defining systems and the k1 = 0
     grazing curve printed from :mod:`gearsym.symbolic.curves`, the solver's own description, and
     what each codimension-two point means for a gear pair."""
+    from gearsym.numeric.maps.curves_grazing import MARGIN_FLOOR, RESONANT_TOL
     from gearsym.symbolic.curves import defining_systems, linear_grazing_curve, normal_form_coefficients
 
     systems = defining_systems()
@@ -663,17 +664,26 @@ def curves_page() -> str:
             "extreme deflection of the orbit beyond or before a boundary it does not cross, minus that "
             "boundary: its extremum is interpolated through the engine's exact step-end states. A "
             "double-grazing is located by brentq in arclength on the margin and reported with both boundaries "
-            "and their grazing times (not where the margin is below 1e-12 at both ends of the step: there the two "
+            f"and their grazing times (not where the margin is below {MARGIN_FLOOR:g} at both ends of the step: there the two "
             "boundaries are grazed together all along, as the bearing example's mirror-image bearings, u_g = -u_p, "
             "and the margin's sign is rounding); a resonant-grazing is the zero of the margin's derivative where the margin "
-            "is within 1e-8 of zero. Checked: the double-grazing of the bearing model's two bearings at equal "
-            "bearing stiffness against the linear steady state (`tests/numeric/test_curves_grazing.py`); no "
-            "test model has a resonant-grazing, so its detector is checked on a synthetic margin that touches "
-            "zero quadratically. (Along a fold curve a touching zero asks the margin and its slope to vanish "
-            "together: one condition more than a grazing-fold, so in a generic two-parameter family it does not "
-            "occur, and a third parameter has to be tuned to meet one -- e.g. until two grazing-folds of one "
-            "boundary merge. The fold curves of the paper's model in omega, f_e, k1 and xi and of the bearing "
-            "example in omega and f_e were searched: no margin had a local extremum nearer zero than 0.68.)", "",
+            f"is within {RESONANT_TOL:g} of zero. Checked: the double-grazing of the bearing model's two bearings at equal "
+            "bearing stiffness against the linear steady state (`tests/numeric/test_curves_grazing.py`). "
+            "Along a fold curve a touching zero asks the margin and its slope to vanish together: one condition "
+            "more than a grazing-fold, so in a generic two-parameter family it does not occur and a third "
+            "parameter has to be tuned to meet one. `gearsym.numeric.maps.curves_resonant.resonant_grazing_point` "
+            "does that: for each value R of the third parameter it follows the fold curve, locates the margin's "
+            "extremum along it (as the detector does), and solves extremum(R) = 0 in a bracket of R (past the "
+            "tangency the fold curve cannot be continued through the grazing, so there only the sign is known: "
+            "secant steps from the near side, regula falsi once both signs have values). On the paper's model "
+            "the fold curve in (omega, f_av) of the orbit that loses contact on the drive side has a minimum of "
+            "its back-side margin, which reaches zero in f_e: the fold curve touches the impact-onset grazing "
+            "curve, and `gearsym curve --kind fold` at that f_e reports the resonant-grazing "
+            "(`tests/numeric/test_curves_resonant.py`: the point against SciPy's solve_ivp -- the orbit returns, its "
+            "minimum lies on the back boundary with zero velocity, and a finite-difference monodromy has a "
+            "multiplier +1). Near the touching zero the orbit comes within the corrector's difference step of "
+            "the boundary, where central differences of the map straddle it and stall Newton; these searches "
+            "take one-sided differences on the side whose orbit visits the same regions.", "",
             "On PD, fold and NS curves the solver locates the grazing types where the orbit's crossing structure changes "
             "between two points (the zero of det(M + I), det(M - I) or det(M^[2] - I) along the grazed boundary's "
             "grazing curve, brentq in its arclength), reports them in `codim2` and continues the curve "

@@ -213,6 +213,53 @@ def _fval(c, K, s, d, target):
 
 
 @njit(cache=True)
+def _root_start(lo, hi, g_lo, g_hi):
+    """A bracketed root search's first point: the secant point of (g_lo, g_hi) when they have
+    opposite signs and it lies inside (lo, hi), else the midpoint."""
+    s = 0.5 * (lo + hi)
+    if g_lo * g_hi < 0.0:
+        s = lo + (hi - lo) * g_lo / (g_lo - g_hi)
+        if not (lo < s < hi):
+            s = 0.5 * (lo + hi)
+    return s
+
+
+@njit(cache=True)
+def _root_step(s, g, g1, g2, g3, lo, hi, sign_lo, halley):
+    """One iteration of a bracketed root search from g and its Taylor coefficients at s:
+    (stop, point, lo, hi) -- the root when ``stop``, else the next point -- after narrowing the
+    bracket by the sign of g (see :func:`_bracket_root`)."""
+    if g == 0.0:
+        return True, s, lo, hi
+    if (g > 0.0) == (sign_lo > 0.0):
+        lo = s
+    else:
+        hi = s
+    if hi - lo <= 4.0e-16 * max(1.0, abs(hi)):
+        return True, 0.5 * (lo + hi), lo, hi
+    use_h = False
+    step = 0.0
+    if g1 != 0.0:
+        t = g * g2 / (g1 * g1)
+        use_h = halley and abs(t) < HALLEY_RATIO
+        step = g / (g1 * (1.0 - t)) if use_h else g / g1
+        sn = s - step
+    else:
+        sn = 0.5 * (lo + hi)
+    if not (lo < sn < hi):
+        sn = 0.5 * (lo + hi)
+        use_h = False
+    scale = max(1.0, abs(s))
+    if abs(sn - s) <= 2.0e-16 * scale:
+        return True, sn, lo, hi
+    if use_h and abs(step) <= HALLEY_SMALL_STEP:
+        c2 = g2 / g1
+        if abs(c2 * c2 - g3 / g1) * abs(step) ** 3 <= ROOT_TOL * scale:
+            return True, sn, lo, hi
+    return False, sn, lo, hi
+
+
+@njit(cache=True)
 def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt, halley):
     """Root of g in [lo, hi], g having sign ``sign_lo`` at lo and the other at hi.
 
@@ -225,11 +272,7 @@ def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt, halley):
     """
     if cnt is not None:
         cnt[CNT_BRACKET] += 1
-    s = 0.5 * (lo + hi)
-    if g_lo * g_hi < 0.0:
-        s = lo + (hi - lo) * g_lo / (g_lo - g_hi)
-        if not (lo < s < hi):
-            s = 0.5 * (lo + hi)
+    s = _root_start(lo, hi, g_lo, g_hi)
     for _ in range(200):
         if cnt is not None:
             cnt[CNT_NEWTON] += 1
@@ -239,34 +282,9 @@ def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt, halley):
             g, g1 = _fval(c, K, s, d, target)
             g2 = 0.0
             g3 = 0.0
-        if g == 0.0:
+        stop, s, lo, hi = _root_step(s, g, g1, g2, g3, lo, hi, sign_lo, halley)
+        if stop:
             return s
-        if (g > 0.0) == (sign_lo > 0.0):
-            lo = s
-        else:
-            hi = s
-        if hi - lo <= 4.0e-16 * max(1.0, abs(hi)):
-            return 0.5 * (lo + hi)
-        use_h = False
-        step = 0.0
-        if g1 != 0.0:
-            t = g * g2 / (g1 * g1)
-            use_h = halley and abs(t) < HALLEY_RATIO
-            step = g / (g1 * (1.0 - t)) if use_h else g / g1
-            sn = s - step
-        else:
-            sn = 0.5 * (lo + hi)
-        if not (lo < sn < hi):
-            sn = 0.5 * (lo + hi)
-            use_h = False
-        scale = max(1.0, abs(s))
-        if abs(sn - s) <= 2.0e-16 * scale:
-            return sn
-        if use_h and abs(step) <= HALLEY_SMALL_STEP:
-            c2 = g2 / g1
-            if abs(c2 * c2 - g3 / g1) * abs(step) ** 3 <= ROOT_TOL * scale:
-                return sn
-        s = sn
     return s
 
 
@@ -305,62 +323,21 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay):
     u' from the tables (the crossing state: the same bits as before this search existed)."""
     if cnt is not None:
         cnt[CNT_BRACKET] += 1
-    s = 0.5 * (lo + hi)
-    if g_lo * g_hi < 0.0:
-        s = lo + (hi - lo) * g_lo / (g_lo - g_hi)
-        if not (lo < s < hi):
-            s = 0.5 * (lo + hi)
+    s = _root_start(lo, hi, g_lo, g_hi)
     g1 = 0.0
     g2 = 0.0
     g3 = 0.0
     g4 = 0.0
     se = s
-    root = s
-    found = False
     for _ in range(200):
         if cnt is not None:
             cnt[CNT_NEWTON] += 1
         g, g1, g2, g3, g4 = _gtaylor4(c, K, s)
-        g -= target
         se = s
-        if g == 0.0:
-            root = s
-            found = True
+        stop, s, lo, hi = _root_step(s, g - target, g1, g2, g3, lo, hi, sign_lo, True)
+        if stop:
             break
-        if (g > 0.0) == (sign_lo > 0.0):
-            lo = s
-        else:
-            hi = s
-        if hi - lo <= 4.0e-16 * max(1.0, abs(hi)):
-            root = 0.5 * (lo + hi)
-            found = True
-            break
-        use_h = False
-        step = 0.0
-        if g1 != 0.0:
-            t = g * g2 / (g1 * g1)
-            use_h = abs(t) < HALLEY_RATIO
-            step = g / (g1 * (1.0 - t)) if use_h else g / g1
-            sn = s - step
-        else:
-            sn = 0.5 * (lo + hi)
-        if not (lo < sn < hi):
-            sn = 0.5 * (lo + hi)
-            use_h = False
-        scale = max(1.0, abs(s))
-        if abs(sn - s) <= 2.0e-16 * scale:
-            root = sn
-            found = True
-            break
-        if use_h and abs(step) <= HALLEY_SMALL_STEP:
-            c2 = g2 / g1
-            if abs(c2 * c2 - g3 / g1) * abs(step) ** 3 <= ROOT_TOL * scale:
-                root = sn
-                found = True
-                break
-        s = sn
-    if not found:
-        root = s
+    root = s
     e = root - se
     if abs(e) <= TAYLOR_REACH * max(1.0, abs(root)):
         tay[0] = g1 + e * (2.0 * g2 + e * (3.0 * g3 + e * (4.0 * g4)))
