@@ -195,41 +195,41 @@ def resonant_grazing_point(base, which, param, start, stop, param2, search, para
         ends = [(r0, at(r0)), (r1, at(r1))]
     except _NoExtremum as e:
         return ResonantGrazing(NO_EVENT, f"at an end of the bracket: {e}", trials=trials)
-    near = [(R, d) for R, d in ends if d is not None and d > 0]
-    far = [(R, d) for R, d in ends if d is None or d <= 0]
+    near = [(R, m_r) for R, m_r in ends if m_r is not None and m_r > 0]
+    far = [(R, m_r) for R, m_r in ends if m_r is None or m_r <= 0]
     if len(near) != 1 or len(far) != 1:
-        vals = ", ".join("lost at the grazing" if d is None else f"{d:.6g}" for _, d in ends)
+        vals = ", ".join("lost at the grazing" if m_r is None else f"{m_r:.6g}" for _, m_r in ends)
         return ResonantGrazing(NO_EVENT, f"the margin's extremum of {name} along the fold curve does not "
                                f"cross the boundary on {param3} in [{r0}, {r1}] ({vals})", trials=trials)
-    (a, da), (b, db) = near[0], far[0]
-    pos = [(a, da)]  # the trials on the side of the orbit, for the secant
+    (a, ma), (b, mb) = near[0], far[0]
+    pos = [(a, ma)]  # the trials on the side of the orbit, for the secant
     try:
         for _ in range(MAX_TRIALS):
-            if da <= M_TOL or abs(b - a) <= R_TOL * max(1.0, abs(a)):
+            if ma <= M_TOL or abs(b - a) <= R_TOL * max(1.0, abs(a)):
                 break
-            if db is not None:  # a bracket with both values: regula falsi
-                R = a - da * (b - a) / (db - da)
+            if mb is not None:  # a bracket with both values: regula falsi
+                R = a - ma * (b - a) / (mb - ma)
             elif len(pos) >= 2:  # the curve is lost beyond: the secant of the last two on this side
-                (Ru, du), (Rv, dv) = pos[-2:]
-                R = Rv - dv * (Rv - Ru) / (dv - du) if dv != du else math.nan
+                (Ru, mu_), (Rv, mv) = pos[-2:]
+                R = Rv - mv * (Rv - Ru) / (mv - mu_) if mv != mu_ else math.nan
             else:
                 R = 0.5 * (a + b)
             if not (min(a, b) < R < max(a, b)):
                 R = 0.5 * (a + b)
-            d = at(R)
-            if d is not None and abs(d) <= M_TOL:  # on the boundary (either side, by rounding)
-                a, da = R, abs(d)
+            m_r = at(R)
+            if m_r is not None and abs(m_r) <= M_TOL:  # on the boundary (either side, by rounding)
+                a, ma = R, abs(m_r)
                 break
-            if d is not None and d > 0:
-                a, da = R, d
-                pos.append((R, d))
+            if m_r is not None and m_r > 0:
+                a, ma = R, m_r
+                pos.append((R, m_r))
             else:
-                b, db = R, d
+                b, mb = R, m_r
     except (_NoExtremum, FloatingPointError) as e:
         return ResonantGrazing(LOST_BRANCH, f"inside the bracket: {e}", trials=trials)
-    if not da <= M_TOL:
+    if not ma <= M_TOL:
         return ResonantGrazing(NOT_CONVERGED, f"the search in {param3} stopped at {param3}={a!r} with the "
-                               f"margin of {name} {da:.3g} from its boundary", trials=trials)
+                               f"margin of {name} {ma:.3g} from its boundary", trials=trials)
     m, y, t, M = best[a]
     d = 2 * as_model(base).structure.n
     return ResonantGrazing(OK, f"{name} grazed at the margin's extremum along the fold curve",
