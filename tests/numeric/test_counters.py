@@ -239,3 +239,25 @@ def test_the_crossing_root_gives_u_prime_and_u_second_from_its_last_evaluation()
         assert abs(tay[0] - d1) <= 1e-14 * scale and abs(tay[1] - d2) <= 1e-14 * scale, (tay, d1, d2)
         checked += 1
     assert checked > 500
+
+
+def test_side_by_side_horner_chains_give_the_bits_of_separate_passes():
+    """kernel._horner01/_horner_dd/_horner012 run several Horner chains in one loop; each
+    chain must be the separate pass's arithmetic: bit for bit equal to kernel._horner and
+    kernel._horner_d on random polynomials and points (signed zeros included), and within
+    rounding of numpy's polyval of the derivative polynomials."""
+    from gearsym.numeric.engine.kernel import _horner, _horner01, _horner012, _horner_d, _horner_dd
+
+    rng = np.random.default_rng(5)
+    K = 14
+    for _ in range(500):
+        c = rng.normal(size=K + 1) / np.array([math.factorial(k) for k in range(K + 1)])
+        for s in (0.0, float(rng.uniform(0.0, 0.3)), float(rng.uniform(0.0, 2.0))):
+            sep = [_horner(c, K, s)] + [_horner_d(c, K, s, d) for d in (1, 2, 3)]
+            got = [*_horner012(c, K, s), _horner_dd(c, K, s, 2)[1]]
+            assert np.array(got).tobytes() == np.array(sep).tobytes()
+            assert np.array(_horner01(c, K, s)).tobytes() == np.array(sep[:2]).tobytes()
+            assert np.array(_horner_dd(c, K, s, 1)).tobytes() == np.array(sep[1:3]).tobytes()
+            assert np.array(_horner_dd(c, K, s, 2)).tobytes() == np.array(sep[2:4]).tobytes()
+            ref = [np.polyval(np.polyder(c[::-1], d) if d else c[::-1], s) for d in range(4)]
+            assert np.allclose(sep, ref, rtol=1e-13, atol=1e-15 * np.abs(c).sum() * (1 + s) ** K)

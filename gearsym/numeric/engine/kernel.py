@@ -204,12 +204,71 @@ HALLEY_SMALL_STEP = 1.0e-5
 ROOT_TOL = 1.0e-17
 
 
+# Several Horner chains of one polynomial at one point, in one loop: each chain is exactly the
+# arithmetic of :func:`_horner` / :func:`_horner_d` (the same operations in the same order, so
+# the same bits), but they no longer wait on each other's multiply-add latency.
+
+
+@njit(cache=True)
+def _horner01(c, K, s):
+    """(:func:`_horner`, :func:`_horner_d` d = 1) at s, side by side."""
+    p0 = c[K]
+    p1 = 0.0
+    p1 = p1 * s + K * c[K]
+    for k in range(K - 1, 0, -1):
+        p0 = p0 * s + c[k]
+        p1 = p1 * s + k * c[k]
+    p0 = p0 * s + c[0]
+    return p0, p1
+
+
+@njit(cache=True)
+def _falling(k, d):
+    """k (k - 1) ... (k - d + 1), the integer :func:`_horner_d` multiplies c[k] by."""
+    f = 1
+    for i in range(d):
+        f *= k - i
+    return f
+
+
+@njit(cache=True)
+def _horner_dd(c, K, s, d):
+    """(:func:`_horner_d` d, d + 1) at s for d >= 1, side by side."""
+    p = 0.0
+    q = 0.0
+    for k in range(K, d, -1):
+        p = p * s + _falling(k, d) * c[k]
+        q = q * s + _falling(k, d + 1) * c[k]
+    p = p * s + _falling(d, d) * c[d]
+    return p, q
+
+
+@njit(cache=True)
+def _horner012(c, K, s):
+    """(:func:`_horner`, :func:`_horner_d` d = 1, d = 2) at s, side by side."""
+    p0 = c[K]
+    p1 = 0.0
+    p1 = p1 * s + K * c[K]
+    p2 = 0.0
+    p2 = p2 * s + (K * (K - 1)) * c[K]
+    for k in range(K - 1, 1, -1):
+        p0 = p0 * s + c[k]
+        p1 = p1 * s + k * c[k]
+        p2 = p2 * s + (k * (k - 1)) * c[k]
+    p0 = p0 * s + c[1]
+    p1 = p1 * s + 1 * c[1]
+    p0 = p0 * s + c[0]
+    return p0, p1, p2
+
+
 @njit(cache=True)
 def _fval(c, K, s, d, target):
-    """(g, g') for g = u - target (d = 0), u' (d = 1) or u'' (d = 2), two Horner passes."""
+    """(g, g') for g = u - target (d = 0), u' (d = 1) or u'' (d = 2): two Horner chains side by
+    side (the bits of two passes)."""
     if d == 0:
-        return _horner(c, K, s) - target, _horner_d(c, K, s, 1)
-    return _horner_d(c, K, s, d), _horner_d(c, K, s, d + 1)
+        g, g1 = _horner01(c, K, s)
+        return g - target, g1
+    return _horner_dd(c, K, s, d)
 
 
 @njit(cache=True)
@@ -694,11 +753,9 @@ def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h,
 def _find_crossing_poly(uc, K, s_start, h, lo, hi, cnt, halley):
     """:func:`_find_crossing` with the end values taken from the polynomial itself (the n-D
     kernel's: ``halley`` False, no u', u'' at the crossing wanted)."""
-    return _find_crossing(
-        uc, K, s_start, h, lo, hi, cnt,
-        _horner(uc, K, s_start), _horner_d(uc, K, s_start, 1), _horner_d(uc, K, s_start, 2),
-        _horner(uc, K, h), _horner_d(uc, K, h, 1), _horner_d(uc, K, h, 2), halley, uc[0:0],
-    )
+    u_s, v_s, a_s = _horner012(uc, K, s_start)
+    u_h, v_h, a_h = _horner012(uc, K, h)
+    return _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h, halley, uc[0:0])
 
 
 @njit(cache=True)

@@ -60,7 +60,7 @@ from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, ST
 from .kernel import (  # noqa: E402
     CHEAP_MARGIN, CNT_BOUND, CNT_CHEAP, CNT_CROSS, CNT_EARLY, CNT_FAST, CNT_NONE, CNT_POLY, CNT_PROVED,
     CNT_RESTART, CNT_SALT, CNT_STEPS, MAX_SEGMENTS, _bracket_root, _count_step, _find_crossing_poly,
-    _horner, _horner_d, _range_inside,
+    _horner, _horner_d, _horner_dd, _range_inside,
 )
 
 #: Crossing-code offset of each branch change (old, new) of one element (code = 4 e + offset),
@@ -527,10 +527,8 @@ def integrate_one_nd(
                 _delta_poly(Lp, Lc, r, j, K, y, e, dc)
                 if inside and s_start > 0.0:
                     # just after a crossing (of this or another element): monotone to the end?
-                    v_s = _horner_d(dc, K, s_start, 1)
-                    a_s = _horner_d(dc, K, s_start, 2)
-                    v_h = _horner_d(dc, K, h, 1)
-                    a_h = _horner_d(dc, K, h, 2)
+                    v_s, a_s = _horner_dd(dc, K, s_start, 1)
+                    v_h, a_h = _horner_dd(dc, K, h, 1)
                     if v_s * v_h > 0.0 and a_s * a_h > 0.0:
                         if cnt is not None:
                             cnt[CNT_EARLY] += 1
