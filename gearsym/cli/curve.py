@@ -5,6 +5,11 @@ from Q0 toward Q1, and is followed by pseudo-arclength continuation of its defin
 (:mod:`gearsym.numeric.maps.curves`) until P first reaches B; its last point has P == B exactly.
 A curve that turns back in P, is lost or runs out of points before B, or a search that finds no
 event, ends with exit status 3 and the covered range in the message.
+
+``--kind fold --element E --side S --touch R R0 R1``: instead of one curve, the resonant-grazing
+point -- the value of a third parameter R in [R0, R1] at which that fold curve touches the grazing
+curve of E's side S (:func:`gearsym.numeric.maps.curves_resonant.resonant_grazing_point`); exit 3
+when the search finds none.
 """
 
 from __future__ import annotations
@@ -48,8 +53,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"period k of the orbits (default {D.CURVE_PERIOD})")
     p.add_argument("--guess", type=finite_float, nargs="+", metavar="X",
                    help="state near the orbit at (A, Q0): 2n numbers (default: the attractor from rest)")
-    p.add_argument("--element", metavar="NAME", help="grazing: the element (default: the first grazing found)")
-    p.add_argument("--side", choices=("drive", "back"), help="grazing: the side of the element's gap")
+    p.add_argument("--element", metavar="NAME", help="grazing: the element (default: the first grazing found); "
+                   "with --touch the element whose boundary the fold curve touches")
+    p.add_argument("--side", choices=("drive", "back"), help="grazing, --touch: the side of the element's gap")
+    p.add_argument("--touch", nargs=3, metavar=("R", "R0", "R1"),
+                   help="fold: instead of the curve, the resonant-grazing point, the value of a third "
+                        "parameter R in [R0, R1] at which the fold curve touches the grazing curve of "
+                        "--element's --side (exit 3 when there is none)")
     p.add_argument("--step", type=finite_float, default=D.CURVE_STEP,
                    help=f"initial (and 1/4 of the largest) arclength step (default {D.CURVE_STEP:g})")
     p.add_argument("--max-points", type=positive_int, default=D.CURVE_MAX_POINTS,
@@ -97,8 +107,9 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--search {args.search[0]:g} {args.search[1]:g}: give two different values")
     if not 0 < args.step <= 0.5:
         raise InputError(f"--step {args.step:g} must satisfy 0 < step <= 0.5")
-    if args.kind != "grazing" and (args.element or args.side):
-        raise InputError("--element and --side are for --kind grazing only")
+    touch = _touch(args, base) if args.touch is not None else None
+    if args.kind != "grazing" and touch is None and (args.element or args.side):
+        raise InputError("--element and --side are for --kind grazing (or --touch) only")
     for name, v in ((args.param, args.start), (args.param, args.stop),
                     (args.param2, args.search[0]), (args.param2, args.search[1])):
         base.with_(**{name: v})  # an InputError naming the value and what is allowed
@@ -107,8 +118,11 @@ def run(args: argparse.Namespace) -> int:
         from ..fileio import output_kind
 
         # a curve's JSON names its kind (pd, fold, grazing): those files are this command's own
-        out_p = guard_output(out_p, "curve", args.force, ours=output_kind(out_p) in KINDS if out_p.exists() else None)
+        out_p = guard_output(out_p, "curve", args.force,
+                             ours=output_kind(out_p) in (*KINDS, TOUCH_KIND) if out_p.exists() else None)
     guess = state_vector(base, args.guess, "--guess") if args.guess is not None else None
+    if touch is not None:
+        return _run_touch(args, base, touch, guess, out_p)
     res = continue_curve(base, args.kind, args.param, args.start, args.stop, args.param2,
                          tuple(args.search), period=args.period, element=args.element,
                          side=args.side, step=args.step, max_points=args.max_points, guess=guess,
@@ -142,6 +156,66 @@ def run(args: argparse.Namespace) -> int:
         lines.append(f"  {c['type']} at {P} = {c['params'][P]:.10g}, {Q} = {c['params'][Q]:.10g} {how}")
     if res.message:
         lines.append("  note: " + res.message)
+    for v in files.values():
+        lines.append(f"wrote {v}")
+    d["files"] = files
+    emit(d, args.json, "\n".join(lines))
+    return 0 if res.status == OK else 3
+
+
+#: The ``kind`` of ``--touch``'s JSON result.
+TOUCH_KIND = "resonant-grazing"
+
+
+def _touch(args, base) -> tuple[str, float, float]:
+    """--touch R R0 R1 checked: (R, R0, R1), R a parameter of the model other than P and Q; the
+    options it needs and excludes."""
+    name, r0, r1 = args.touch
+    try:
+        lo, hi = finite_float(r0), finite_float(r1)
+    except argparse.ArgumentTypeError as e:
+        raise InputError(f"--touch {name} {r0} {r1}: {e}") from None
+    check_parameter(base, name, "--touch")
+    if name in (args.param, args.param2):
+        raise InputError(f"--touch {name}: the third parameter must differ from --param {args.param} "
+                         f"and --param2 {args.param2}")
+    if lo == hi:
+        raise InputError(f"--touch {name} {r0} {r1}: give two different values")
+    if args.kind != "fold":
+        raise InputError(f"--touch is for --kind fold (a fold curve touching a grazing curve), not {args.kind}")
+    if args.element is None or args.side is None:
+        raise InputError("--touch needs --element NAME and --side drive|back: the boundary touched")
+    if args.start_file is not None:
+        raise InputError("--touch starts each fold curve from --search, not from --start")
+    if args.plot is not None:
+        raise InputError("--plot draws a curve; to see the touching, run the fold curve with "
+                         f"--{name.replace('_', '-')} at the value --touch prints and --plot")
+    for v in (lo, hi):
+        base.with_(**{name: v})  # an InputError naming the value and what is allowed
+    return name, lo, hi
+
+
+def _run_touch(args, base, touch, guess, out_p) -> int:
+    from ..fileio import atomic_write
+    from ..numeric.maps.curves_resonant import resonant_grazing_point
+
+    R, lo, hi = touch
+    res = resonant_grazing_point(base, f"{args.element}:{args.side}", args.param, args.start, args.stop,
+                                 args.param2, tuple(args.search), R, (lo, hi), period=args.period,
+                                 step=args.step, max_points=args.max_points, guess=guess)
+    d = {"kind": TOUCH_KIND, "param": args.param, "param2": args.param2, "param3": R,
+         "period": args.period, **res.to_dict()}
+    files = {}
+    if out_p is not None:
+        atomic_write(out_p, json.dumps(d, indent=1, allow_nan=False) + "\n")
+        files["json"] = str(out_p)
+    lines = [f"resonant-grazing of {args.element} {args.side} on the period-{args.period} fold curve in "
+             f"({args.param}, {args.param2}), solved in {R} on [{lo:g}, {hi:g}]: status {res.status}"]
+    if res.fixed_point is not None:
+        lines.append("  " + "  ".join(f"{k} = {v:.12g}" for k, v in res.params.items()))
+        mu = ", ".join(f"{z.real:.10g}" + (f"{z.imag:+.3g}j" if z.imag else "") for z in res.multipliers)
+        lines.append(f"  t* = {res.t_star:.10g}, margin {res.margin:.3g}, multipliers {mu}")
+    lines.append(f"  {len(res.trials)} fold curves followed; {res.message}")
     for v in files.values():
         lines.append(f"wrote {v}")
     d["files"] = files

@@ -44,8 +44,13 @@ def test_the_issue_command(capsys, tmp_path):
     (["--kind", "grazing", "--element", "gear", "--side", "back"], "gear"),
 ])
 def test_bad_input_is_one_line_and_exit_2(extra, what, capsys, tmp_path, monkeypatch):
+    _one_line_exit_2([*ISSUE, *extra, "--plot", "c.png"], what, capsys, tmp_path, monkeypatch)
+
+
+def _one_line_exit_2(argv, what, capsys, tmp_path, monkeypatch):
+    """``gearsym argv`` in tmp_path: exit 2, one line on stderr naming ``what``, nothing written."""
     monkeypatch.chdir(tmp_path)
-    code, out, err = run_cli([*ISSUE, *extra, "--plot", "c.png"], capsys)
+    code, out, err = run_cli(argv, capsys)
     assert code == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1 and what in lines[0], err
@@ -277,3 +282,42 @@ def test_regimes_grazing_curve_of_the_bearing_model(capsys, tmp_path, monkeypatc
         assert inside == list(range(len(inside))) and g[len(inside)] == "bearing_g single-sided", (o, g)
         assert fe[inside[-1]] < fc < fe[len(inside)], (o, fc, g)
         assert np.all(period[: len(inside), j] == 1)
+
+
+TOUCH = ["curve", "--kind", "fold", "--param", "omega", "--from", "0.9", "--to", "0.45", "--param2", "f_av",
+         "--search", "0.3", "2.0", "--element", "mesh", "--side", "back"]
+
+
+@pytest.mark.parametrize("extra,what", [
+    (["--touch", "bogus", "0.15", "0.25"], "bogus"), (["--touch", "omega", "0.5", "0.6"], "omega"),
+    (["--touch", "f_e", "0.2", "0.2"], "0.2"), (["--touch", "f_e", "0.1", "x"], "'x'"),
+    (["--touch", "f_e", "0.15", "0.25", "--kind", "pd"], "--kind fold"),
+    (["--touch", "f_e", "0.15", "0.25", "--plot", "c.png"], "--plot"),
+])
+def test_touch_bad_input_is_one_line_and_exit_2(extra, what, capsys, tmp_path, monkeypatch):
+    _one_line_exit_2([*TOUCH, *extra, "--out", "t.json"], what, capsys, tmp_path, monkeypatch)
+
+
+def test_touch_needs_the_boundary(capsys):
+    code, _, err = run_cli([*TOUCH[:-4], "--touch", "f_e", "0.15", "0.25"], capsys)
+    assert code == 2 and "--element" in err and len(err.strip().splitlines()) == 1
+
+
+def test_touch_finds_the_resonant_grazing_and_no_event_exits_3(capsys, tmp_path):
+    """--touch on the paper's single-sided fold curve: the f_e at which it touches the back-side
+    grazing curve (the Python search and its SciPy check: tests/numeric/test_curves_resonant.py);
+    a bracket on which the back-side margin stays positive: no-event, exit 3."""
+    out_file = tmp_path / "touch.json"
+    code, out, err = run_cli([*TOUCH, "--touch", "f_e", "0.15", "0.25", "--json", "--out", str(out_file)], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    assert json.loads(out_file.read_text()) == {k: v for k, v in d.items() if k != "files"}
+    assert (d["kind"], d["param"], d["param2"], d["param3"], d["status"], d["boundary"]) == (
+        "resonant-grazing", "omega", "f_av", "f_e", "ok", "mesh:back")
+    assert set(d["params"]) == {"omega", "f_av", "f_e"} and 0.15 < d["params"]["f_e"] < 0.25
+    assert abs(d["margin"]) <= 1e-10 and 0.0 <= d["t_star"] < 2 * math.pi / d["params"]["omega"]
+    assert min(math.hypot(re - 1, im) for re, im in d["multipliers"]) < 1e-9
+    assert all(len(t) == 2 for t in d["trials"]) and len(d["trials"]) >= 3
+    code, out, _ = run_cli([*TOUCH, "--touch", "f_e", "0.05", "0.1", "--json"], capsys)
+    d = json.loads(out)
+    assert code == 3 and d["status"] == "no-event" and "fixed_point" not in d

@@ -282,7 +282,7 @@ def test_cusp_on_the_fold_curve_against_a_line_fit_of_the_map():
     """The paper's fold curve in (f_e, f_av) from f_e = 0.25 (the jump of the single-sided orbit at
     f_av ~ 0.316) meets a cusp, where two folds meet and the hysteresis closes.  Truth: on the
     line x + s q through the fixed point the map's q-component is s + a s^2 + ..., a the fold
-    normal-form coefficient; fitted by polyfit it matches the solver's coefficient at the start to
+    normal-form coefficient; fitted by polyfit it matches the size of the solver's coefficient at the start to
     1e-3 and vanishes at the reported cusp (|a| below 1e-4 of the start's); the cusp is the tip of
     the curve in f_av (no curve point above it) and its multiplier is +1."""
     r = continue_curve(GearParams(), "fold", "f_e", 0.25, 0.18, "f_av", (0.25, 0.4), step=0.02)
@@ -292,7 +292,10 @@ def test_cusp_on_the_fold_curve_against_a_line_fit_of_the_map():
     a0 = _line_coefficients(GearParams(**p0.params), p0.fixed_point,
                             find_periodic_orbit(GearParams(**p0.params), 1, guess=p0.fixed_point,
                                                 tol=1e-13).monodromy, 1.0)[2]
-    assert abs(a0 / p0.tests["fold-coefficient"] - 1) < 1e-3, (a0, p0.tests)
+    # a's sign is the orientation of q (q -> -q takes p -> -p and a -> -a): the solver's q is an
+    # SVD's, the fit's numpy.linalg.eig's, so only |a| is compared (a rounding-level change of M
+    # once flipped eig's vector)
+    assert abs(abs(a0) / abs(p0.tests["fold-coefficient"]) - 1) < 1e-3, (a0, p0.tests)
     q = GearParams(**c["params"])
     o = find_periodic_orbit(q, 1, guess=c["fixed_point"], tol=1e-13)
     assert o.converged and np.min(np.abs(o.multipliers - 1)) < 1e-9

@@ -79,6 +79,10 @@ def measure_mixes(batches, rounds: int = 3) -> dict:
     from ..engine.flow import run_batch
 
     all_counts, t_count = [], []
+    # compile (or load) the counting specialisation before its run is timed
+    _, plist, x0, _, _ = batches[0]
+    run_batch(plist[:1], x0 if np.ndim(x0) == 1 else np.asarray(x0)[:1], n_transient=1, n_record=1,
+              counters=True)
     for _, plist, x0, n_tr, n_rec in batches:
         t0 = time.perf_counter()
         r = run_batch(plist, x0, n_transient=n_tr, n_record=n_rec, counters=True)

@@ -161,7 +161,9 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       substeps=nb * (n_tr + n_rec) * M0))
     # the same work straight through the compiled kernel: what the sweep machinery costs on top
     plist = [base.with_(f_av=float(v)) for v in vals]
-    _, dt_k, _, _ = measure(lambda: run_batch(plist, (0.0, 0.0), n_transient=n_tr, n_record=n_rec), trace=False)
+    # the best of three (one run of a fraction of a second is at the mercy of the machine's other jobs)
+    dt_k = min(measure(lambda: run_batch(plist, (0.0, 0.0), n_transient=n_tr, n_record=n_rec), trace=False)[1]
+               for _ in range(3))
     W.append(Workload(f"bifurcation-{nb}-kernel", dt_k, float("nan"), 0.0, bs, bs / dt_k, None, "",
                       size="the same work as one run_batch call (kernel only, 1 process)",
                       notes=f"kernel share of the serial sweep: {100 * dt_k / dt:.0f} %",
