@@ -113,6 +113,34 @@ def test_stability_chart_pd_curve_brackets_a_doubling(run):
     assert stable.stable and np.min(unstable.multipliers.real) < -1
 
 
+def _min_u(p, x0) -> float:
+    """min u over one period of the orbit through x0 (the engine's exact extremes, one run)."""
+    from gearsym.numeric.engine.flow import run_batch
+
+    return float(run_batch(p, np.asarray(x0, float), n_transient=0, n_record=1).delta_min[0, 0])
+
+
+@pytest.mark.parametrize("side, boundary", [("drive", 1.0)])
+def test_stability_chart_grazing_curves_separate_the_motions(run, side, boundary):
+    """The REPORT's grazing curve of the mesh's contact loss, named from the model: status ok,
+    and at the curve's end omega the period-1 orbits found by shooting (no continuation, not the
+    curve solver) just above and just below its f_av have their least u on either side of the
+    boundary."""
+    _, _, report = run
+    line = next(l for l in report.splitlines() if l.startswith(f"- grazing of mesh:{side}:"))
+    assert "status ok" in line
+    om, q = (float(v) for v in re.findall(r"At omega = ([0-9.]+) the curve's f_av = ([0-9.]+);", line)[-1])
+    p = PAPER.with_(omega=om)
+    # the guess: the in-contact steady state of the constant-stiffness (k1 = 0) equation
+    H = p.f_e * om ** 2 / (1 - om ** 2 + 2j * p.xi * om)
+    guess = (1 + q + H.real, -om * H.imag)
+    hi = find_periodic_orbit(p.with_(f_av=q + 1e-4), guess=guess)
+    lo = find_periodic_orbit(p.with_(f_av=q - 1e-4), guess=hi.fixed_point)
+    assert hi.converged and lo.converged and hi.period == lo.period == 1
+    m_hi, m_lo = _min_u(p.with_(f_av=q + 1e-4), hi.fixed_point), _min_u(p.with_(f_av=q - 1e-4), lo.fixed_point)
+    assert (m_hi - boundary) * (m_lo - boundary) < 0, (m_hi, m_lo)
+
+
 _SERIAL_SIDE = """\
 import sys
 from pathlib import Path
