@@ -150,8 +150,14 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     vals = np.linspace(0.05, 0.1, nb)
     say(progress, f"bifurcation-{nb}: serial and {workers} workers")
     # timed without tracemalloc (it slows the Python around the kernel); memory from a second run
-    s, dt, _, _ = measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec),
-                           trace=False)
+    # the best of three, as the kernel-only row (one run of half a second is at the mercy of the
+    # machine's other jobs: 0.805 s in one run, 0.573 s the least of the same tree's five rounds)
+    s, dt = None, math.inf
+    for _ in range(3):
+        s_i, dt_i, _, _ = measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec),
+                                  trace=False)
+        if dt_i < dt:
+            s, dt = s_i, dt_i
     _, _, peak, rss = measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec))
     bs = scaled(nb, n_tr + n_rec)
     W.append(Workload(f"bifurcation-{nb}-serial", dt, peak, rss, bs, bs / dt, None, "",
