@@ -89,14 +89,12 @@ BRANCHES = (("from rest", F_AV[1], None), ("no-impact", 0.3, (1.3, 0.0)))
 
 
 def _event_boundary(base, e) -> str:
-    """``element:side`` of a grazing event: named in its detail (n > 1), else the boundary of the
-    model whose value is nearest the grazing u (one coordinate)."""
-    from ..numeric.maps.curves_grazing import all_boundaries, boundary_geometry
+    """``element:side`` of a grazing event: named in its detail (several elements), else its
+    boundary +1 / -1 (the paper's form), named by the model."""
+    from ..numeric.maps.curves_grazing import boundary_name
 
-    if e.detail.get("element"):
-        return f"{e.detail['element']}:{e.detail['side']}"
-    u = float(e.detail["grazing_u"])
-    return min(all_boundaries(base), key=lambda n: abs(boundary_geometry(base, n)[1] - u))
+    d = e.detail
+    return f"{d['element']}:{d['side']}" if d.get("element") else boundary_name(base, d["boundary"])
 
 
 def _grazings_at_start(base) -> list[dict]:
@@ -119,7 +117,7 @@ def _end_point(base, res) -> dict | None:
     orbit at f_av +- GRAZE_DELTA, the least deflection of the grazed element less its boundary on
     either side."""
     from ..numeric.engine.flow import run_batch
-    from ..numeric.maps.curves_grazing import boundary_geometry
+    from ..numeric.maps.curves_grazing import boundary_geometry, resolve_boundary
     from ..numeric.maps.orbits import find_periodic_orbit
 
     if not res.points:
@@ -128,7 +126,7 @@ def _end_point(base, res) -> dict | None:
     om, q = float(last.params["omega"]), float(last.params["f_av"])
     p = base.with_(omega=om)
     name = f"{last.element}:{last.side}"
-    e = list(p.structure.element_names).index(last.element) if hasattr(p, "structure") else 0
+    e, b = resolve_boundary(p, name)[0], boundary_geometry(p, name)[1]
     out = {"omega": om, "curve": q, "boundary": name, "sides": []}
     for dq in (GRAZE_DELTA, -GRAZE_DELTA):
         pq = p.with_(f_av=q + dq)
@@ -137,9 +135,8 @@ def _end_point(base, res) -> dict | None:
             out["sides"].append(None)
             continue
         r = run_batch(pq, o.fixed_point, n_transient=0, n_record=res.period)
-        b = boundary_geometry(pq, name)[1]
-        ext = float(r.delta_min[0, e])  # both sides' boundaries are grazed by the least deflection here
-        out["sides"].append(ext - b)
+        # both sides' boundaries are grazed by the least deflection here
+        out["sides"].append(float(r.delta_min[0, e]) - b)
     return out
 
 
