@@ -378,8 +378,8 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay):
     Taylor coefficients to order 4 that its last evaluation computed at a point s, |s* - s|
     below TAYLOR_REACH (the search stops when its step is tiny), so the terms left out are below
     |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no further pass over the polynomial is
-    made.  The kernel takes u'' from here (for the signs that decide the rest of the step) and
-    u' from the tables (the crossing state: the same bits as before this search existed)."""
+    made.  The kernel takes the crossing state's u' from here, and u'' for the signs that
+    decide the rest of the step."""
     if cnt is not None:
         cnt[CNT_BRACKET] += 1
     s = _root_start(lo, hi, g_lo, g_hi)
@@ -962,9 +962,9 @@ def integrate_one(
             if cnt is not None:
                 cnt[CNT_CROSS] += 1
             # ---- a crossing at local time sc through u = bval
-            # u' at the crossing on the region's tables (the root search's Taylor value tay[0]
-            # is as accurate but not the same bits, and the crossing state starts the rest)
-            vstar = _row_at(phi_t, ct, r, j, K, y0, y1, sc, 1, 0)
+            # u' at the crossing from the root search's last evaluation (its Taylor value
+            # tay[0], as accurate as a pass over the region's tables and without one)
+            vstar = tay[0]
             u_at = bval
             v_at = vstar
             # u'' just after the crossing: the field is continuous across the boundary when it
