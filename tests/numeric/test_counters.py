@@ -178,12 +178,15 @@ def test_nd_transient_deflection_bound_changes_no_bit():
     M = build_tables(m).steps
     _check_invariants(late.counters, 3, n_tr + n_rec, M, int(full.n_cross.sum()))
     _check_nd_passes(late.counters, E)
-    # the counted work is the same but for the elements the bound proved
+    # the counted work is the same but for the elements the bound proved: on sub-steps that start
+    # at s = 0 in place of the polynomial's bound test, and after a crossing (s > 0) before its
+    # monotone test too -- where it must have proved some here
     lc, fc = late.counters, full.counters
-    for name in ("steps", "crossings", "restarts", "fast", "early_exit"):
+    for name in ("steps", "crossings", "restarts", "fast"):
         assert lc[name] == fc[name], name
-    assert (lc["cheap_proved"] + lc["bound_proved"] + lc["search_none"]
-            == fc["bound_proved"] + fc["search_none"])
+    assert lc["early_exit"] < fc["early_exit"]
+    assert (lc["cheap_proved"] + lc["early_exit"] + lc["bound_proved"] + lc["search_none"]
+            == fc["early_exit"] + fc["bound_proved"] + fc["search_none"])
 
 
 def test_the_slope_certificate_holds_against_the_roots_of_u_prime():

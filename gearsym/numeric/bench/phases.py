@@ -271,8 +271,8 @@ def micro_unit_costs_nd(model, n: int = 20_000) -> dict:
     R, M, K1, d = tab.phi_t.shape[0], tab.phi_t.shape[1], tab.phi_t.shape[2], tab.phi_t.shape[3]
     K = K1 - 1
     E = len(model.structure.element_names)
-    Lp, Lc = np.zeros((R, M, K1, E, d)), np.zeros((R, M, K1, E))
-    Lp[:, :, :, :, :] = tab.phi_t[:, :, :, :1, :]  # any numbers of the tables' size
+    Lp, Lc = np.zeros((R, M, E, d, K1)), np.zeros((R, M, E, K1))
+    Lp[:, :, :, :, :] = tab.phi_t[:, :, None, :, 0, :].transpose(0, 1, 2, 4, 3)  # any numbers of the tables' size
     ct = np.ascontiguousarray(tab.phi_t[:, :, :, :, 0])
     dc = np.empty(K1)
     for k in range(K1):
@@ -305,7 +305,7 @@ def _micro_loops_nd() -> dict:
     @njit
     def poly(Lp, Lc, K, n, dc):
         M = Lp.shape[1]
-        y = np.full(Lp.shape[4], 0.1)
+        y = np.full(Lp.shape[3], 0.1)
         for i in range(n):
             _delta_poly(Lp, Lc, 1, i % M, K, y, 0, dc)
             y[0] = 0.1 + dc[K] * 1e-300

@@ -81,77 +81,91 @@ def _branch_bounds(gaps, e, b):
 
 
 @njit(cache=True)
+def _deflection_row(L, e, src, h, out):
+    """out[k] = l_e . src[k, :n] (the deflection of element e in Taylor coefficients ``src``
+    (K+1, >= n)); returns (the row's delta_e'' at s = h, sum_{k>=1} |out[k]| h^k)."""
+    n = L.shape[1]
+    dd = 0.0
+    hk = 1.0
+    dev = 0.0
+    hp = 1.0
+    for k in range(src.shape[0]):
+        acc = 0.0
+        for i in range(n):
+            acc += L[e, i] * src[k, i]
+        out[k] = acc
+        if k >= 2:
+            dd += (k * (k - 1)) * hk * acc
+            hk *= h
+        if k >= 1:
+            hp *= h
+            dev += abs(acc) * hp
+    return dd, dev
+
+
+@njit(cache=True)
 def _assemble_phi(phi_t, L, r, h, Lp, Lpdd, Bp):
-    """Deflection rows of region r's tables: Lp[r, j, k, e] = l_e . (rows q of phi_t[r, j, k]),
-    Lpdd[r, j, e] the row giving delta_e''(h) and Bp[r, j, e] = sum_{k>=1} |Lp[r, j, k, e]| h^k
-    (all per state component of y; Bp bounds delta_e's deviation from its start, see
+    """Deflection rows of region r's tables: Lp[r, j, e, :, k] = l_e . (rows q of phi_t[r, j, k])
+    (the order k last: a polynomial build is d passes over contiguous coefficients),
+    Lpdd[r, j, e, 0] the row giving delta_e''(0) / 2 (a copy of Lp[r, j, e, :, 2]) and
+    Lpdd[r, j, e, 1] the row giving delta_e''(h): the fast path's rows side by side in one
+    contiguous block per sub-step; Bp[r, j, e, b] = sum_{k>=1} |Lp[r, j, e, b, k]| h^k (all per
+    state component of y; Bp bounds delta_e's deviation from its start, see
     :func:`integrate_one_nd`)."""
-    M, K1, d = phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
-    K = K1 - 1
-    n = d // 2
+    M, d = phi_t.shape[1], phi_t.shape[3]
     E = L.shape[0]
     for j in range(M):
         for e in range(E):
             for b in range(d):
-                dd = 0.0
-                hk = 1.0
-                dev = 0.0
-                hp = 1.0
-                for k in range(K1):
-                    acc = 0.0
-                    for i in range(n):
-                        acc += L[e, i] * phi_t[r, j, k, i, b]
-                    Lp[r, j, k, e, b] = acc
-                    if k >= 2:
-                        dd += (k * (k - 1)) * hk * acc
-                        hk *= h
-                    if k >= 1:
-                        hp *= h
-                        dev += abs(acc) * hp
-                Lpdd[r, j, e, b] = dd
+                dd, dev = _deflection_row(L, e, phi_t[r, j, :, :, b], h, Lp[r, j, e, b])
+                Lpdd[r, j, e, 0, b] = Lp[r, j, e, b, 2]
+                Lpdd[r, j, e, 1, b] = dd
                 Bp[r, j, e, b] = dev
 
 
 @njit(cache=True)
-def _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, Bc, h):
-    """ct[r] = sum_q resp_t[r, :, :, q] @ W[r, q], its value at s = h, and its deflections
-    Lc[r, j, k, e] = l_e . (q rows of ct[r, j, k]) with Lcdd[r, j, e] = delta_e'' part at h and
-    Bc[r, j, e] = sum_{k>=1} |Lc[r, j, k, e]| h^k."""
-    M, K1, Q, d = resp_t.shape[1], resp_t.shape[2], resp_t.shape[3], resp_t.shape[4]
+def _assemble(resp_t, W, L, r, j, ct, cH, Lc, Lcdd, Bc, h):
+    """Sub-step j of region r: ct[r, j] = sum_q resp_t[r, j, :, q] @ W[r, q], its value at s = h,
+    and its deflections Lc[r, j, e, k] = l_e . (q rows of ct[r, j, k]), with Lcdd[r, j, e, 0] =
+    Lc[r, j, e, 2] and Lcdd[r, j, e, 1] the delta_e'' part at h (as :func:`_assemble_phi`'s rows)
+    and Bc[r, j, e] = sum_{k>=1} |Lc[r, j, e, k]| h^k.
+
+    Filled per sub-step, not per region: a trajectory visits a contact region only at the few
+    sub-steps of a period where it is in contact, and each fill reads resp_t[r, j] (Q d^2 (K+1)
+    numbers, 13 KiB for the bearing model; a whole region is 0.8 MiB).  The numbers are those of
+    a whole-region fill (each sub-step's are computed alone either way)."""
+    K1, Q, d = resp_t.shape[2], resp_t.shape[3], resp_t.shape[4]
     K = K1 - 1
-    n = d // 2
     E = L.shape[0]
-    for j in range(M):
-        for k in range(K1):
-            for a in range(d):
-                acc = 0.0
-                for q in range(Q):
-                    for b in range(d):
-                        acc += resp_t[r, j, k, q, a, b] * W[r, q, b]
-                ct[r, j, k, a] = acc
+    # only the nonzero forcing terms (a model's forcing acts on the velocity rows, and not every
+    # harmonic term carries one: 6 of 18 on the bearing model).  The same bits as the full sum:
+    # acc starts at +0 and never becomes -0 (a sum that cancels exactly is +0), so adding a
+    # product with a zero factor (+-0, the tables being finite) leaves it as it is.
+    qs = np.empty(Q * d, dtype=np.int64)
+    bs = np.empty(Q * d, dtype=np.int64)
+    nz = 0
+    for q in range(Q):
+        for b in range(d):
+            if W[r, q, b] != 0.0:
+                qs[nz] = q
+                bs[nz] = b
+                nz += 1
+    for k in range(K1):
         for a in range(d):
-            p = ct[r, j, K, a]
-            for k in range(K - 1, -1, -1):
-                p = p * h + ct[r, j, k, a]
-            cH[r, j, a] = p
-        for e in range(E):
-            dd = 0.0
-            hk = 1.0
-            dev = 0.0
-            hp = 1.0
-            for k in range(K1):
-                acc = 0.0
-                for i in range(n):
-                    acc += L[e, i] * ct[r, j, k, i]
-                Lc[r, j, k, e] = acc
-                if k >= 2:
-                    dd += (k * (k - 1)) * hk * acc
-                    hk *= h
-                if k >= 1:
-                    hp *= h
-                    dev += abs(acc) * hp
-            Lcdd[r, j, e] = dd
-            Bc[r, j, e] = dev
+            acc = 0.0
+            for i in range(nz):
+                acc += resp_t[r, j, k, qs[i], a, bs[i]] * W[r, qs[i], bs[i]]
+            ct[r, j, k, a] = acc
+    for a in range(d):
+        p = ct[r, j, K, a]
+        for k in range(K - 1, -1, -1):
+            p = p * h + ct[r, j, k, a]
+        cH[r, j, a] = p
+    for e in range(E):
+        dd, dev = _deflection_row(L, e, ct[r, j], h, Lc[r, j, e])
+        Lcdd[r, j, e, 0] = Lc[r, j, e, 2]
+        Lcdd[r, j, e, 1] = dd
+        Bc[r, j, e] = dev
 
 
 @njit(cache=True)
@@ -269,24 +283,30 @@ def _field(A, W, r, t, omega, x, out):
 
 @njit(cache=True)
 def _delta_poly(Lp, Lc, r, j, K, y, e, dc):
-    """Taylor coefficients of delta_e(s) = l_e . q(s) on sub-step j in region r."""
+    """Taylor coefficients of delta_e(s) = l_e . q(s) on sub-step j in region r.
+
+    dc[k] = Lc[.., k] + sum_b Lp[.., b, k] y_b, summed in the order of b for each k; the loop over
+    k is innermost (contiguous, its K + 1 sums side by side), the same operations per k as one
+    sum after another, so the same bits."""
     d = y.shape[0]
     for k in range(K + 1):
-        acc = Lc[r, j, k, e]
-        for b in range(d):
-            acc += Lp[r, j, k, e, b] * y[b]
-        dc[k] = acc
+        dc[k] = Lc[r, j, e, k]
+    for b in range(d):
+        yb = y[b]
+        for k in range(K + 1):
+            dc[k] += Lp[r, j, e, b, k] * yb
 
 
 @njit(cache=True)
-def _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p):
-    """Fill region r's work tables on its first use."""
+def _ensure(phi_t, resp_t, W, L, r, j, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p):
+    """Fill region r's direction tables on its first use and its forcing tables of sub-step j on
+    theirs (``ready_p[r]``, ``ready_c[r, j]``)."""
     if not ready_p[r]:
         _assemble_phi(phi_t, L, r, h, Lp, Lpdd, Bp)
         ready_p[r] = True
-    if not ready_c[r]:
-        _assemble(resp_t, W, L, r, ct, cH, Lc, Lcdd, Bc, h)
-        ready_c[r] = True
+    if not ready_c[r, j]:
+        _assemble(resp_t, W, L, r, j, ct, cH, Lc, Lcdd, Bc, h)
+        ready_c[r, j] = True
 
 
 @njit(cache=True)
@@ -351,16 +371,17 @@ def integrate_one_nd(
     ``dext (E, 2)`` the exact extremes of every delta_e over the recorded part; ``out_info`` =
     (status, n_strobe, n_cross, steps done, n_dense, element-branch bits (bit 3 e + b),
     region bits (R <= 52, else 0), then the d Lyapunov sums).  The remaining arguments are work
-    arrays of region tables filled on first entry (``ready_c`` must be all False on the call,
+    arrays of region tables filled on first entry (``ready_c`` (R, M) must be all False on the call,
     ``ready_p`` may carry over between trajectories with the same directions L).  ``cnt``: None
     (counting compiled out) or the counters of :mod:`gearsym.numeric.engine.kernel` (``CNT_*``);
     here the segment-loop passes CNT_FAST .. CNT_NONE and CNT_CHEAP count per element tested,
     CNT_CROSS the crossings located (the earliest element's), CNT_SALT the saltations through the
     tangent.
 
-    On a transient sub-step (not recording) that starts at s = 0, an element off the fast path
-    whose deflection ends inside its branch is first tried with the bound tables
-    Bp[r, j, e, b] = sum_{k>=1} |Lp[r, j, k, e, b]| h^k and Bc[r, j, e] (the same of Lc):
+    On a transient sub-step (not recording), an element off the fast path -- or, after a
+    crossing, any element -- whose deflection ends inside its branch is first tried with the
+    bound tables (they bound all of [0, h])
+    Bp[r, j, e, b] = sum_{k>=1} |Lp[r, j, e, b, k]| h^k and Bc[r, j, e] (the same of Lc):
     |delta_e(s) - l_e . y| <= (sum_b |y_b| Bp[r, j, e, b] + Bc[r, j, e]) * CHEAP_MARGIN proves
     it crossing-free with no polynomial built (CNT_CHEAP); the outcome is the search's 'no
     crossing' and nothing else depends on it off the record, so the results are the same bits.
@@ -404,7 +425,7 @@ def integrate_one_nd(
         r += b * pow3[e]
     _field(A, W, r, t0, omega, xs, f_old)
     r = _labels_of(xs, f_old[n:], L, gaps, pow3, n)
-    _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
+    _ensure(phi_t, resp_t, W, L, r, j, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
     _mat_at(phi_t, r, j, K, s0, P)
     _vec_at(ct, r, j, K, s0, cv)
     for a in range(d):
@@ -451,6 +472,9 @@ def integrate_one_nd(
             j += 1
             if j == M:
                 j = 0
+            if not ready_c[r, j]:
+                _assemble(resp_t, W, L, r, j, ct, cH, Lc, Lcdd, Bc, h)
+                ready_c[r, j] = True
         if g == rec_from and not recording:
             recording = True
             if tangent:
@@ -491,11 +515,11 @@ def integrate_one_nd(
                         for i in range(n):
                             v0 += L[e, i] * y[n + i]
                             v1 += L[e, i] * xe[n + i]
-                        a0 = Lc[r, j, 2, e]
-                        a1 = Lcdd[r, j, e]
+                        a0 = Lcdd[r, j, e, 0]
+                        a1 = Lcdd[r, j, e, 1]
                         for b in range(d):
-                            a0 += Lp[r, j, 2, e, b] * y[b]
-                            a1 += Lpdd[r, j, e, b] * y[b]
+                            a0 += Lpdd[r, j, e, 0, b] * y[b]
+                            a1 += Lpdd[r, j, e, 1, b] * y[b]
                         if v0 * v1 > 0.0 and a0 * a1 > 0.0:
                             if cnt is not None:
                                 cnt[CNT_FAST] += 1
@@ -505,22 +529,24 @@ def integrate_one_nd(
                                 if de > dext[e, 1]:
                                     dext[e, 1] = de
                             continue
-                        if not recording:
-                            # a transient sub-step (no extremes wanted): delta_e(0) = l_e . y
-                            # (the tables' order 0 is I, the forcing's 0) and
-                            # |delta_e(s) - delta_e(0)| <= sum_b |y_b| Bp_b + Bc prove most
-                            # elements inside their branch without building the polynomial
-                            de0 = 0.0
-                            for i in range(n):
-                                de0 += L[e, i] * y[i]
-                            dev = Bc[r, j, e]
-                            for b in range(d):
-                                dev += abs(y[b]) * Bp[r, j, e, b]
-                            dev *= CHEAP_MARGIN
-                            if de0 - dev > elo and de0 + dev < ehi:
-                                if cnt is not None:
-                                    cnt[CNT_CHEAP] += 1
-                                continue
+                    if not recording:
+                        # a transient sub-step (no extremes wanted): delta_e(0) = l_e . y
+                        # (the tables' order 0 is I, the forcing's 0) and
+                        # |delta_e(s) - delta_e(0)| <= sum_b |y_b| Bp_b + Bc on all of [0, h]
+                        # prove most elements inside their branch without building the
+                        # polynomial -- after a crossing too (s_start > 0: the bound covers
+                        # [s_start, h] and y is the new region's virtual state)
+                        de0 = 0.0
+                        for i in range(n):
+                            de0 += L[e, i] * y[i]
+                        dev = Bc[r, j, e]
+                        for b in range(d):
+                            dev += abs(y[b]) * Bp[r, j, e, b]
+                        dev *= CHEAP_MARGIN
+                        if de0 - dev > elo and de0 + dev < ehi:
+                            if cnt is not None:
+                                cnt[CNT_CHEAP] += 1
+                            continue
                 if cnt is not None:
                     cnt[CNT_POLY] += 1
                     poly_used = True
@@ -627,7 +653,7 @@ def integrate_one_nd(
             r = rn
             if cnt is not None:
                 cnt[CNT_RESTART] += 1
-            _ensure(phi_t, resp_t, W, L, r, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
+            _ensure(phi_t, resp_t, W, L, r, j, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
             _mat_at(phi_t, r, j, K, sc, P)
             _vec_at(ct, r, j, K, sc, cv)
             m = d + 1 if tangent else 1
@@ -791,9 +817,9 @@ class Workspace:
         self.shape = (E, Q)  # elements and harmonic terms the work tables are sized for
         self.phiH = end_values(phi_t, h)[0]
         self.arrays = (
-            np.empty((R, M, K1, d)), np.empty((R, M, d)), np.empty((R, M, K1, E)),
-            np.empty((R, M, E)), np.empty((R, M, E)), np.zeros(R, dtype=np.bool_),
-            np.empty((R, M, K1, E, d)), np.empty((R, M, E, d)), np.empty((R, M, E, d)),
+            np.empty((R, M, K1, d)), np.empty((R, M, d)), np.empty((R, M, E, K1)),
+            np.empty((R, M, E, 2)), np.empty((R, M, E)), np.zeros((R, M), dtype=np.bool_),
+            np.empty((R, M, E, d, K1)), np.empty((R, M, E, 2, d)), np.empty((R, M, E, d)),
             np.zeros(R, dtype=np.bool_), np.full((R, Q, d), np.nan), np.full((E, d // 2), np.nan),
         )
 
