@@ -245,7 +245,9 @@ def compute_lyapunov(S: Settings) -> dict:
     """Fig. 16: both exponents over the range of Fig. 17, from (0, 0) at every load."""
     vals = np.linspace(*GLOBAL_RANGE, S.lyap_values)
     sw = _indep(vals, S.lyap_transient, S.lyap_periods, lyapunov=True)
-    per = np.array([_period(sw.points[i, -128:]) for i in range(len(vals))])
+    # the period the cited command prints (the sweep's, over every recorded point), so that C22
+    # is what `gearsym bifurcation ... --lyapunov` gives
+    per = np.asarray(sw.period)
     # chaotic loads above the paper's threshold: is the chaos persistent (an attractor) or a
     # transient?  Rerun them after a transient ten times longer.
     above = vals[(vals > 0.06 + 1e-9) & (sw.lyapunov[:, 0] > 2e-3)]
