@@ -264,3 +264,65 @@ def test_side_by_side_horner_chains_give_the_bits_of_separate_passes():
             assert np.array(_horner_dd(c, K, s, 2)).tobytes() == np.array(sep[2:4]).tobytes()
             ref = [np.polyval(np.polyder(c[::-1], d) if d else c[::-1], s) for d in range(4)]
             assert np.allclose(sep, ref, rtol=1e-13, atol=1e-15 * np.abs(c).sum() * (1 + s) ** K)
+
+
+def test_polynomial_builds_from_the_contiguous_rows_are_the_tables_coefficients():
+    """kernel._u_rows_into / _coef_rows (the build the one-coordinate kernel makes at every
+    polynomial sub-step): on the paper model's tables and a trajectory's forcing coefficients,
+    the coefficients are numpy's Phi_k,00 y0 + Phi_k,01 y1 + c_k,0 formed from the tables
+    themselves, to the bit, for every region and sub-step."""
+    from gearsym.numeric.engine.kernel import _coef_rows, _u_rows_into, combine_forcing
+    from gearsym.model.convert import as_model
+    from gearsym.numeric.engine.flow import _forcing_arrays, compiled
+
+    p = as_model(GearParams(f_av=0.07))
+    tab = build_tables(p)
+    W = _forcing_arrays(compiled(p), p, [p])[0][0]
+    ct = combine_forcing(tab.resp_t, W)
+    R, M, K1 = tab.phi_t.shape[:3]
+    urow = np.full((R, M, 3, K1), np.nan)
+    _u_rows_into(tab.phi_t, ct, urow, True)
+    rng = np.random.default_rng(5)
+    uc = np.empty(K1)
+    for r in range(R):
+        for j in range(M):
+            y0, y1 = rng.normal(size=2)
+            _coef_rows(urow, r, j, y0, y1, K1 - 1, uc)
+            want = tab.phi_t[r, j, :, 0, 0] * y0 + tab.phi_t[r, j, :, 0, 1] * y1 + ct[r, j, :, 0]
+            assert uc.tobytes() == want.tobytes(), (r, j)
+    # a second trajectory's forcing rewrites only the forcing row
+    W2 = _forcing_arrays(compiled(p), p, [p.with_(f_av=0.2)])[0][0]
+    ct2 = combine_forcing(tab.resp_t, W2)
+    _u_rows_into(tab.phi_t, ct2, urow, False)
+    assert np.array_equal(urow[:, :, 2], ct2[:, :, :, 0])
+    assert np.array_equal(urow[:, :, 0], tab.phi_t[:, :, :, 0, 0])
+
+
+def test_the_quadratic_bound_holds_against_the_polynomials_extremes():
+    """kernel._quadratic_inside (the transient's bound where the motion turns in a step): where it
+    says the polynomial stays inside (lo, hi) on [0, h], its extremes there -- the ends and the
+    real roots of its derivative (numpy's companion matrix, no code shared) -- are inside; and it
+    proves many turning polynomials the first-order bound |g - g(0)| <= sum |c_k| h^k cannot."""
+    from gearsym.numeric.engine.kernel import _quadratic_inside
+
+    rng = np.random.default_rng(11)
+    K, h = 14, 0.3
+    fact = np.array([math.factorial(k) for k in range(K + 1)], dtype=float)
+    proved = first_order = 0
+    for _ in range(4000):
+        c = rng.normal(size=K + 1) / fact
+        c[1] *= rng.uniform(0.0, 0.6)          # slow: the motion turns inside the step
+        lo = c[0] - rng.uniform(0.0, 0.1)
+        hi = c[0] + rng.uniform(0.0, 0.1)
+        hk = h ** np.arange(K + 1)
+        rest = float(np.sum(np.abs(c[3:]) * hk[3:]))
+        if not _quadratic_inside(c[0], c[1], c[2], h, rest, lo, hi):
+            continue
+        proved += 1
+        dev = float(np.sum(np.abs(c[1:]) * hk[1:]))
+        first_order += c[0] - dev > lo and c[0] + dev < hi
+        poly = np.polynomial.Polynomial(c)
+        pts = [0.0, h] + [z.real for z in poly.deriv().roots() if abs(z.imag) < 1e-12 and 0.0 < z.real < h]
+        vals = poly(np.array(pts))
+        assert np.all(vals > lo) and np.all(vals < hi), (c, lo, hi)
+    assert proved > 400 and first_order < proved / 2, (proved, first_order)

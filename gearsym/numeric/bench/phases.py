@@ -237,7 +237,7 @@ def micro_unit_costs(base, n: int = 200_000) -> dict:
     """Second method for the one-coordinate kernel: the unit cost (ns) of each phase timed alone,
     the kernel's own compiled helpers in a loop whose iterations depend on each other (as the
     kernel's do: latency, not throughput), on the model's tables; the best of 3 per phase.
-    ``poly_builds`` :func:`kernel._coef_state`, ``bound_tests`` :func:`kernel._range_inside`,
+    ``poly_builds`` :func:`kernel._coef_rows`, ``bound_tests`` :func:`kernel._range_inside`,
     ``newton_iterations`` one :func:`kernel._gtaylor` (what an iteration of the one-coordinate
     kernel's Halley search evaluates), ``restarts``
     :func:`kernel._virtual_state`."""
@@ -247,8 +247,10 @@ def micro_unit_costs(base, n: int = 200_000) -> dict:
     loops = _micro_loops()
     K = tab.order
     ct = np.zeros((tab.phi_t.shape[0], tab.steps, K + 1, 2))
+    urow = np.zeros((tab.phi_t.shape[0], tab.steps, 3, K + 1))
+    urow[:, :, :2] = tab.phi_t[:, :, :, 0, :].transpose(0, 1, 3, 2)
     uc = np.empty(K + 1)
-    args = {"poly_builds": (tab.phi_t, ct, K, n, uc), "bound_tests": (uc, K, tab.h, n),
+    args = {"poly_builds": (urow, K, n, uc), "bound_tests": (uc, K, tab.h, n),
             "newton_iterations": (uc, K, tab.h, n),
             "restarts": (tab.phi_t, ct, K, tab.h, n, np.empty((2, 2)), np.empty(2))}
     return _time_loops(loops, args, n)
@@ -334,13 +336,13 @@ def _micro_loops_nd() -> dict:
 def _micro_loops() -> dict:
     from numba import njit
 
-    from ..engine.kernel import _coef_state, _gtaylor, _range_inside, _virtual_state
+    from ..engine.kernel import _coef_rows, _gtaylor, _range_inside, _virtual_state
 
     @njit
-    def poly(phi_t, ct, K, n, uc):
-        y0, M = 0.1, phi_t.shape[1]
+    def poly(urow, K, n, uc):
+        y0, M = 0.1, urow.shape[1]
         for i in range(n):
-            _coef_state(phi_t, ct, 1, i % M, y0, 0.2, K, uc)
+            _coef_rows(urow, 1, i % M, y0, 0.2, K, uc)
             y0 = 0.1 + uc[K] * 1e-300
         return y0
 

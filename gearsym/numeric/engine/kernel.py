@@ -299,9 +299,12 @@ def _root_step(s, g, g1, g2, g3, lo, hi, sign_lo, halley):
     use_h = False
     step = 0.0
     if g1 != 0.0:
-        t = g * g2 / (g1 * g1)
-        use_h = halley and abs(t) < HALLEY_RATIO
-        step = g / (g1 * (1.0 - t)) if use_h else g / g1
+        # Halley's step g / (g1 (1 - t)), t = g g2 / g1^2, written with one division
+        # (g g1 / (g1^2 - g g2)) and its test |t| < HALLEY_RATIO without one
+        g11 = g1 * g1
+        gg2 = g * g2
+        use_h = halley and abs(gg2) < HALLEY_RATIO * g11
+        step = g * g1 / (g11 - gg2) if use_h else g / g1
         sn = s - step
     else:
         sn = 0.5 * (lo + hi)
@@ -312,8 +315,9 @@ def _root_step(s, g, g1, g2, g3, lo, hi, sign_lo, halley):
     if abs(sn - s) <= 2.0e-16 * scale:
         return True, sn, lo, hi
     if use_h and abs(step) <= HALLEY_SMALL_STEP:
-        c2 = g2 / g1
-        if abs(c2 * c2 - g3 / g1) * abs(step) ** 3 <= ROOT_TOL * scale:
+        # the error estimate |c2^2 - c3 / c1| |step|^3 (c_k = g_k / g1 ...) times g1^2, no division
+        a3 = abs(step)
+        if abs(g2 * g2 - g3 * g1) * (a3 * a3 * a3) <= ROOT_TOL * scale * g11:
             return True, sn, lo, hi
     return False, sn, lo, hi
 
@@ -408,10 +412,27 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay):
 
 
 @njit(cache=True)
-def _coef_state(phi_t, ct, r, j, y0, y1, K, uc):
-    """uc = the Taylor coefficients of u(s) = (Phi_{r,j}(s) y + c_{r,j}(s))_0."""
+def _coef_rows(urow, r, j, y0, y1, K, uc):
+    """uc = the Taylor coefficients of u(s) = (Phi_{r,j}(s) y + c_{r,j}(s))_0, from the rows
+    ``urow[r, j]`` (:func:`_u_rows_into`): per coefficient Phi_k,00 y0 + Phi_k,01 y1 + c_k,0,
+    over three contiguous rows."""
     for k in range(K + 1):
-        uc[k] = phi_t[r, j, k, 0, 0] * y0 + phi_t[r, j, k, 0, 1] * y1 + ct[r, j, k, 0]
+        uc[k] = urow[r, j, 0, k] * y0 + urow[r, j, 1, k] * y1 + urow[r, j, 2, k]
+
+
+@njit(cache=True)
+def _u_rows_into(phi_t, ct, urow, tables):
+    """urow[r, j] = (Phi_{r,j,k,00}, Phi_{r,j,k,01}, c_{r,j,k,0}) over k, order innermost: the
+    coefficients a polynomial build reads, contiguous (the tables hold them 4 and 2 numbers apart).
+    ``tables``: write the rows of Phi (once per batch) as well as the forcing's (per trajectory)."""
+    R, M, K1 = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2]
+    for r in range(R):
+        for j in range(M):
+            for k in range(K1):
+                if tables:
+                    urow[r, j, 0, k] = phi_t[r, j, k, 0, 0]
+                    urow[r, j, 1, k] = phi_t[r, j, k, 0, 1]
+                urow[r, j, 2, k] = ct[r, j, k, 0]
 
 
 @njit(cache=True)
@@ -519,14 +540,38 @@ def _combine_forcing_into(resp_t, W, ct):
 # u''(h) = Phi'_10(h) y0 + Phi'_11(h) y1 + c'_1(h) (slots 6-8) and of u''(0) (slots 9-11, the
 # Taylor coefficients of order 1 of the second row), and the bound of the first row's deviation
 # from its start, sum_{k>=1} |Phi_k,00| h^k, |Phi_k,01| h^k (slots 12, 13) and |c_k,0| h^k (slot
-# 14): |u(s) - u(0)| <= |y0| B12 + |y1| B13 + B14 for 0 <= s <= h.  Slots 0, 1, 3, 4, 6, 7, 9, 10,
-# 12, 13 come from the tables (once per batch), 2, 5, 8, 11, 14 from the trajectory's forcing
-# coefficients ct.
-END_SLOTS = 15
+# 14): |u(s) - u(0)| <= |y0| B12 + |y1| B13 + B14 for 0 <= s <= h; the same sums from order 3
+# (slots 15, 16, 17) bound u's deviation from its quadratic Taylor part y0 + y1 s + u''(0) s^2 / 2
+# (the order-1 coefficients of the first row are those of u' = v, (0, 1), and the order-2 ones
+# half the second row's order 1).  Slots 0, 1, 3, 4, 6, 7, 9, 10, 12, 13, 15, 16 come from the
+# tables (once per batch), 2, 5, 8, 11, 14, 17 from the trajectory's forcing coefficients ct.
+END_SLOTS = 18
 
 # The end-value bound is multiplied by this before it is compared (it is a sum of 3(K+1)
 # rounded products: a relative margin far above their rounding keeps it an upper bound).
 CHEAP_MARGIN = 1.0 + 1.0e-12
+
+
+@njit(cache=True)
+def _quadratic_inside(y0, y1, c2, h, rest, lo, hi):
+    """True when a polynomial g stays strictly inside (lo, hi) on [0, h], proved from its
+    quadratic Taylor part q(s) = y0 + y1 s + c2 s^2, whose range on [0, h] is exact (its ends and
+    its vertex), and a bound ``rest`` >= |g(s) - q(s)| of its orders >= 3 on [0, h].  Where the
+    motion turns inside the step (g' changes sign) the first-order bound counts |y1| h and
+    |c2| h^2 on both sides; this one only where q goes.  The slack covers the rounding of q's few
+    operations and of c2 against the tables' order-2 coefficients (CHEAP_MARGIN's relative size
+    on every term)."""
+    qh = y0 + h * (y1 + h * c2)
+    qmin = min(y0, qh)
+    qmax = max(y0, qh)
+    if c2 != 0.0:
+        sv = -y1 / (2.0 * c2)
+        if 0.0 < sv < h:
+            qv = y0 + sv * (y1 + sv * c2)
+            qmin = min(qmin, qv)
+            qmax = max(qmax, qv)
+    slack = rest + (CHEAP_MARGIN - 1.0) * (abs(y0) + abs(y1) * h + abs(c2) * h * h + rest)
+    return qmin - slack > lo and qmax + slack < hi
 
 
 @njit(cache=True)
@@ -552,11 +597,15 @@ def _phi_end_values_into(phi_t, h, K, ends):
             ends[r, j, 10] = phi_t[r, j, 1, 1, 1]
             for b in range(2):
                 dev = 0.0
+                dev3 = 0.0
                 hk = 1.0
                 for k in range(1, K + 1):
                     hk *= h
                     dev += abs(phi_t[r, j, k, 0, b]) * hk
+                    if k >= 3:
+                        dev3 += abs(phi_t[r, j, k, 0, b]) * hk
                 ends[r, j, 12 + b] = dev
+                ends[r, j, 15 + b] = dev3
 
 
 @njit(cache=True)
@@ -578,11 +627,15 @@ def _c_end_values_into(ct, h, K, ends):
         for j in range(M):
             ends[r, j, 11] = ct[r, j, 1, 1]
             dev = 0.0
+            dev3 = 0.0
             hk = 1.0
             for k in range(1, K + 1):
                 hk *= h
                 dev += abs(ct[r, j, k, 0]) * hk
+                if k >= 3:
+                    dev3 += abs(ct[r, j, k, 0]) * hk
             ends[r, j, 14] = dev
+            ends[r, j, 17] = dev3
 
 
 @njit(cache=True)
@@ -778,7 +831,7 @@ def _range_inside(uc, K, s_start, h, lo, hi):
 
 @njit(cache=True)
 def integrate_one(
-    phi_t, ct, ends, JV, J0, has_jump, bnd, tie, h, omega, t_off, x0, g0, s0,
+    phi_t, ct, urow, ends, JV, J0, has_jump, bnd, tie, h, omega, t_off, x0, g0, s0,
     n_steps, rec_from, tangent, qr_every_period,
     stop_code, stop_count, blowup,
     strobe, cross, lyap_hist, dense, out_state, out_tan, out_info, cnt,
@@ -908,6 +961,12 @@ def integrate_one(
                     if cnt is not None:
                         cnt[CNT_CHEAP] += 1
                     break
+                # where the motion turns in the step: the quadratic part and the orders >= 3
+                rest3 = abs(y0) * ends[r, j, 15] + abs(y1) * ends[r, j, 16] + ends[r, j, 17]
+                if _quadratic_inside(y0, y1, 0.5 * a0, h, rest3, lo, hi):
+                    if cnt is not None:
+                        cnt[CNT_CHEAP] += 1
+                    break
             if s_start == 0.0:
                 u_s = y0
                 v_s = y1
@@ -932,7 +991,7 @@ def integrate_one(
             if cnt is not None:
                 cnt[CNT_POLY] += 1
                 poly_used = True
-            _coef_state(phi_t, ct, r, j, y0, y1, K, uc)
+            _coef_rows(urow, r, j, y0, y1, K, uc)
             # with u(h) outside the region a crossing is certain: no bound to test
             end_inside = lo < xe0 < hi
             if cnt is not None and end_inside:
@@ -1128,12 +1187,14 @@ def integrate_batch(
     _phi_end_values_into(phi_t, h, K, ends)
     has_jump = _any_nonzero(JV) or _any_nonzero(J0)
     ct = np.empty((R, M, K1, 2))
+    urow = np.empty((R, M, 3, K1))
     for b in range(B):
         if b == 0 or not _same_numbers(W[b], W[b - 1]):
             _combine_forcing_into(resp_t, W[b], ct)
             _c_end_values_into(ct, h, K, ends)
+            _u_rows_into(phi_t, ct, urow, b == 0)
         integrate_one(
-            phi_t, ct, ends, JV, J0, has_jump, bnd[b], tie, h, omega, t_off, x0[b],
+            phi_t, ct, urow, ends, JV, J0, has_jump, bnd[b], tie, h, omega, t_off, x0[b],
             g0[b], s0[b], n_steps, rec_from[b], tangent,
             qr_every_period, stop_code, stop_count, blowup,
             strobe[b], cross[b], lyap_hist[b], dense[b], out_state[b], out_tan[b], out_info[b], cnt,

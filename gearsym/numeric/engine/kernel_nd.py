@@ -60,7 +60,7 @@ from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, ST
 from .kernel import (  # noqa: E402
     CHEAP_MARGIN, CNT_BOUND, CNT_CHEAP, CNT_CROSS, CNT_EARLY, CNT_FAST, CNT_NONE, CNT_POLY, CNT_PROVED,
     CNT_RESTART, CNT_SALT, CNT_STEPS, MAX_SEGMENTS, _bracket_root, _count_step, _find_crossing_poly,
-    _horner, _horner_d, _horner_dd, _range_inside,
+    _horner, _horner_d, _horner_dd, _quadratic_inside, _range_inside,
 )
 
 #: Crossing-code offset of each branch change (old, new) of one element (code = 4 e + offset),
@@ -83,11 +83,13 @@ def _branch_bounds(gaps, e, b):
 @njit(cache=True)
 def _deflection_row(L, e, src, h, out):
     """out[k] = l_e . src[k, :n] (the deflection of element e in Taylor coefficients ``src``
-    (K+1, >= n)); returns (the row's delta_e'' at s = h, sum_{k>=1} |out[k]| h^k)."""
+    (K+1, >= n)); returns (the row's delta_e'' at s = h, sum_{k>=1} |out[k]| h^k, the same sum
+    over k >= 3)."""
     n = L.shape[1]
     dd = 0.0
     hk = 1.0
     dev = 0.0
+    dev3 = 0.0
     hp = 1.0
     for k in range(src.shape[0]):
         acc = 0.0
@@ -100,7 +102,9 @@ def _deflection_row(L, e, src, h, out):
         if k >= 1:
             hp *= h
             dev += abs(acc) * hp
-    return dd, dev
+            if k >= 3:
+                dev3 += abs(acc) * hp
+    return dd, dev, dev3
 
 
 @njit(cache=True)
@@ -109,18 +113,19 @@ def _assemble_phi(phi_t, L, r, h, Lp, Lpdd, Bp):
     (the order k last: a polynomial build is d passes over contiguous coefficients),
     Lpdd[r, j, e, 0] the row giving delta_e''(0) / 2 (a copy of Lp[r, j, e, :, 2]) and
     Lpdd[r, j, e, 1] the row giving delta_e''(h): the fast path's rows side by side in one
-    contiguous block per sub-step; Bp[r, j, e, b] = sum_{k>=1} |Lp[r, j, e, b, k]| h^k (all per
-    state component of y; Bp bounds delta_e's deviation from its start, see
-    :func:`integrate_one_nd`)."""
+    contiguous block per sub-step; Bp[r, j, e, 0, b] = sum_{k>=1} |Lp[r, j, e, b, k]| h^k and
+    Bp[r, j, e, 1, b] the same over k >= 3 (all per state component of y; they bound delta_e's
+    deviation from its start and from its quadratic Taylor part, see :func:`integrate_one_nd`)."""
     M, d = phi_t.shape[1], phi_t.shape[3]
     E = L.shape[0]
     for j in range(M):
         for e in range(E):
             for b in range(d):
-                dd, dev = _deflection_row(L, e, phi_t[r, j, :, :, b], h, Lp[r, j, e, b])
+                dd, dev, dev3 = _deflection_row(L, e, phi_t[r, j, :, :, b], h, Lp[r, j, e, b])
                 Lpdd[r, j, e, 0, b] = Lp[r, j, e, b, 2]
                 Lpdd[r, j, e, 1, b] = dd
-                Bp[r, j, e, b] = dev
+                Bp[r, j, e, 0, b] = dev
+                Bp[r, j, e, 1, b] = dev3
 
 
 @njit(cache=True)
@@ -128,7 +133,7 @@ def _assemble(resp_t, W, L, r, j, ct, cH, Lc, Lcdd, Bc, h):
     """Sub-step j of region r: ct[r, j] = sum_q resp_t[r, j, :, q] @ W[r, q], its value at s = h,
     and its deflections Lc[r, j, e, k] = l_e . (q rows of ct[r, j, k]), with Lcdd[r, j, e, 0] =
     Lc[r, j, e, 2] and Lcdd[r, j, e, 1] the delta_e'' part at h (as :func:`_assemble_phi`'s rows)
-    and Bc[r, j, e] = sum_{k>=1} |Lc[r, j, e, k]| h^k.
+    and Bc[r, j, e, 0] = sum_{k>=1} |Lc[r, j, e, k]| h^k, Bc[r, j, e, 1] the same over k >= 3.
 
     Filled per sub-step, not per region: a trajectory visits a contact region only at the few
     sub-steps of a period where it is in contact, and each fill reads resp_t[r, j] (Q d^2 (K+1)
@@ -162,10 +167,11 @@ def _assemble(resp_t, W, L, r, j, ct, cH, Lc, Lcdd, Bc, h):
             p = p * h + ct[r, j, k, a]
         cH[r, j, a] = p
     for e in range(E):
-        dd, dev = _deflection_row(L, e, ct[r, j], h, Lc[r, j, e])
+        dd, dev, dev3 = _deflection_row(L, e, ct[r, j], h, Lc[r, j, e])
         Lcdd[r, j, e, 0] = Lc[r, j, e, 2]
         Lcdd[r, j, e, 1] = dd
-        Bc[r, j, e] = dev
+        Bc[r, j, e, 0] = dev
+        Bc[r, j, e, 1] = dev3
 
 
 @njit(cache=True)
@@ -381,10 +387,13 @@ def integrate_one_nd(
     On a transient sub-step (not recording), an element off the fast path -- or, after a
     crossing, any element -- whose deflection ends inside its branch is first tried with the
     bound tables (they bound all of [0, h])
-    Bp[r, j, e, b] = sum_{k>=1} |Lp[r, j, e, b, k]| h^k and Bc[r, j, e] (the same of Lc):
-    |delta_e(s) - l_e . y| <= (sum_b |y_b| Bp[r, j, e, b] + Bc[r, j, e]) * CHEAP_MARGIN proves
-    it crossing-free with no polynomial built (CNT_CHEAP); the outcome is the search's 'no
-    crossing' and nothing else depends on it off the record, so the results are the same bits.
+    Bp[r, j, e, 0, b] = sum_{k>=1} |Lp[r, j, e, b, k]| h^k and Bc[r, j, e, 0] (the same of Lc):
+    |delta_e(s) - l_e . y| <= (sum_b |y_b| Bp[r, j, e, 0, b] + Bc[r, j, e, 0]) * CHEAP_MARGIN
+    proves it crossing-free with no polynomial built (CNT_CHEAP); where that fails (the
+    deflection turns in the step) its quadratic Taylor part with the orders >= 3 bounded by
+    Bp[.., 1, b], Bc[.., 1] is tried (:func:`gearsym.numeric.engine.kernel._quadratic_inside`).
+    The outcome is the search's 'no crossing' and nothing else depends on it off the record, so
+    the results are the same bits.
     """
     R, M, K1, d = phi_t.shape[0], phi_t.shape[1], phi_t.shape[2], phi_t.shape[3]
     K = K1 - 1
@@ -539,11 +548,26 @@ def integrate_one_nd(
                         de0 = 0.0
                         for i in range(n):
                             de0 += L[e, i] * y[i]
-                        dev = Bc[r, j, e]
+                        dev = Bc[r, j, e, 0]
                         for b in range(d):
-                            dev += abs(y[b]) * Bp[r, j, e, b]
+                            dev += abs(y[b]) * Bp[r, j, e, 0, b]
                         dev *= CHEAP_MARGIN
                         if de0 - dev > elo and de0 + dev < ehi:
+                            if cnt is not None:
+                                cnt[CNT_CHEAP] += 1
+                            continue
+                        # where the deflection turns in the step: its quadratic part
+                        # delta_e(0) + delta_e'(0) s + c_2 s^2 and the orders >= 3
+                        # (delta_e'(0) = l_e . y's velocities: the order-1 rows are q' = v)
+                        v0 = 0.0
+                        for i in range(n):
+                            v0 += L[e, i] * y[n + i]
+                        c2 = Lcdd[r, j, e, 0]
+                        rest3 = Bc[r, j, e, 1]
+                        for b in range(d):
+                            c2 += Lpdd[r, j, e, 0, b] * y[b]
+                            rest3 += abs(y[b]) * Bp[r, j, e, 1, b]
+                        if _quadratic_inside(de0, v0, c2, h, rest3, elo, ehi):
                             if cnt is not None:
                                 cnt[CNT_CHEAP] += 1
                             continue
@@ -818,8 +842,8 @@ class Workspace:
         self.phiH = end_values(phi_t, h)[0]
         self.arrays = (
             np.empty((R, M, K1, d)), np.empty((R, M, d)), np.empty((R, M, E, K1)),
-            np.empty((R, M, E, 2)), np.empty((R, M, E)), np.zeros((R, M), dtype=np.bool_),
-            np.empty((R, M, E, d, K1)), np.empty((R, M, E, 2, d)), np.empty((R, M, E, d)),
+            np.empty((R, M, E, 2)), np.empty((R, M, E, 2)), np.zeros((R, M), dtype=np.bool_),
+            np.empty((R, M, E, d, K1)), np.empty((R, M, E, 2, d)), np.empty((R, M, E, 2, d)),
             np.zeros(R, dtype=np.bool_), np.full((R, Q, d), np.nan), np.full((E, d // 2), np.nan),
         )
 
