@@ -39,11 +39,26 @@ def test_a_crossing_target_below_the_least_work_says_so():
     lines = target_lines(_rows(per_crossing=500.0))
     cross = next(line for line in lines if "located crossing" in line)
     assert "500 ns, not met" in cross and "costs 250 ns" in cross  # 60 + 40 + 150
-    assert "the rest is the crossing search's extra work" in cross  # 250 <= 300: reachable
+    assert "250 ns of it is the crossing search's control flow" in cross  # 250 <= 300: reachable
     per = next(line for line in lines if line.startswith("- `kernel-per-period`"))
     # 36 x 20 = 720 ns of sub-steps leave (1000 - 720) / 2 = 140 ns per crossing < 250
     assert "take 720 ns" in per and "leaves 140 ns" in per and "below this design's reach" in per
     assert "least per period is 1220 ns" in per  # 720 + 2 x 250
+
+
+def test_least_work_takes_the_counted_evaluations_and_turns():
+    """With the counts that hold them, the least crossing is the counted structure: 2 evaluations
+    per root search (6 iterations over 3 searches) and 0.5 turning sub-steps per crossing (1 over
+    2), each a build and a bound test."""
+    q = _phases(36, 2.0, 20.0, 500.0)
+    q["counts_per_period"].update(root_brackets=3.0, newton_iterations=6.0, steps_poly=1.0)
+    assert least_crossing_ns(q) == (1 + 0.5) * 60 + 0.5 * 25 + 2 * 40 + 150
+    rows = _rows(per_crossing=500.0)
+    rows["kernel-per-period"].profile["phases"]["counts_per_period"].update(
+        root_brackets=3.0, newton_iterations=6.0, steps_poly=1.0)
+    cross = next(line for line in target_lines(rows) if "located crossing" in line)
+    assert "2.00 root evaluations" in cross and "0.50 turning sub-steps" in cross
+    assert "costs 332 ns" in cross and "so the target is below" in cross  # 332.5 > 300
 
 
 def test_a_speed_up_bound_splits_kernel_and_python_time():

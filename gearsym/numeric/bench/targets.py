@@ -8,9 +8,13 @@ in the one-coordinate kernel and 1 µs in the n-D kernel; 1 µs per trajectory-p
 (``kernel-per-period``'s own target).  The bound of each is arithmetic on the run's numbers:
 
 * a trajectory-period costs at least its sub-steps at the no-impact cost (``M c_step``) plus,
-  per located crossing, the least work a crossing does in these kernels -- build the polynomial
-  of the sub-step (one per element in the n-D kernel), one root iteration, restart the virtual
-  state -- at the unit costs timed alone;
+  per located crossing, the least work a crossing does in these kernels at the unit costs timed
+  alone (:func:`least_crossing_ns`): build the polynomial of the sub-step (one per element in the
+  n-D kernel), the root search's evaluations (as many as the counters give per search: its stop
+  needs an evaluation next to the root, so a search from the bracket's secant point takes two),
+  restart the virtual state, and the sub-steps between crossings where the motion turns (u'
+  changes sign there, so the fast path cannot take them: a polynomial and its bound each; the
+  counters' polynomial sub-steps without a crossing);
 * a speed-up is the baseline's seconds over the run's; the run's seconds are the kernel's plus
   the Python around it (the difference of the serial row and the kernel-only row), so the most
   it can reach is the baseline over (that Python time + the kernel at its least).
@@ -34,17 +38,36 @@ def _phases(row) -> dict | None:
     return q if q and q.get("micro_ns") else None
 
 
+def least_work(q: dict) -> tuple[float, float]:
+    """(root evaluations per search, turning sub-steps per crossing) from the counters of ``q``:
+    Newton iterations per root bracket (at least 1) and polynomial sub-steps without a crossing
+    per crossing; (1, 0) where the counts do not hold them.
+
+    >>> least_work({"counts_per_period": {"crossings": 2.0, "root_brackets": 2.5,
+    ...             "newton_iterations": 5.0, "steps_poly": 1.6}})
+    (2.0, 0.8)
+    """
+    cpp = q.get("counts_per_period", {})
+    c = cpp.get("crossings", 0.0)
+    it = cpp["newton_iterations"] / cpp["root_brackets"] if cpp.get("root_brackets") else 1.0
+    turns = cpp["steps_poly"] / c if c and "steps_poly" in cpp else 0.0
+    return max(1.0, it), turns
+
+
 def least_crossing_ns(q: dict, elements: int = 1) -> float:
     """The least a located crossing costs at the unit costs timed alone: ``elements`` polynomial
-    builds (the crossing sub-step's, one per element the n-D kernel cannot prove inside), one root
-    iteration, one restart.
+    builds (the crossing sub-step's, one per element the n-D kernel cannot prove inside), the root
+    search's evaluations, one restart, and per turning sub-step a polynomial build and a bound
+    test (:func:`least_work`).
 
     >>> least_crossing_ns({"micro_ns": {"poly_builds": 60.0, "newton_iterations": 40.0,
     ...                                 "restarts": 100.0, "bound_tests": 25.0}}, elements=2)
     260.0
     """
     mu = q["micro_ns"]
-    return elements * mu["poly_builds"] + mu["newton_iterations"] + mu["restarts"]
+    it, turns = least_work(q)
+    return ((elements + turns) * mu["poly_builds"] + turns * mu["bound_tests"]
+            + it * mu["newton_iterations"] + mu["restarts"])
 
 
 def least_period_ns(q: dict, elements: int = 1) -> float:
@@ -81,10 +104,14 @@ def target_lines(by_name: dict) -> list[str]:
                 f"counted) <= "
                 f"{most:.0f} ns: {got:.0f} ns, {'met' if got <= most else 'not met'}")
         if got > most:
+            it, turns = least_work(q)
             line += (f"; {_per_crossing(q)}; the least a crossing does here ({E} polynomial "
-                     f"build{'s' if E > 1 else ''}, one iteration, one restart) costs {least:.0f} ns"
+                     f"build{'s' if E > 1 else ''}, {it:.2f} root evaluations (the counters' per "
+                     f"search), one restart, {turns:.2f} turning sub-steps with a build and a bound "
+                     f"each) costs {least:.0f} ns"
                      + (", so the target is below what this design can reach" if least > most else
-                        ", so the rest is the crossing search's extra work (the counts above)"))
+                        f", so {got - least:.0f} ns of it is the crossing search's control flow "
+                        f"and extra work, not the least work (the counts above)"))
         out.append(line + ".")
     q = _phases(by_name.get("kernel-per-period"))
     row = by_name.get("kernel-per-period")
