@@ -326,3 +326,79 @@ def test_the_quadratic_bound_holds_against_the_polynomials_extremes():
         vals = poly(np.array(pts))
         assert np.all(vals > lo) and np.all(vals < hi), (c, lo, hi)
     assert proved > 400 and first_order < proved / 2, (proved, first_order)
+
+
+def test_the_extreme_root_is_the_bracket_roots_with_the_value_from_its_last_evaluation():
+    """kernel._extreme_root: the same root as kernel._bracket_root (d = 1, Halley), to the bit,
+    and u there from its last evaluation's Taylor coefficients: within 1e-15 of a Horner pass at
+    the root, and of the polynomial's least or greatest value (numpy's roots of u', no code
+    shared)."""
+    from gearsym.numeric.engine.kernel import _bracket_root, _extreme_root, _horner, _horner_d
+
+    rng = np.random.default_rng(13)
+    K, h = 14, 0.3
+    fact = np.array([math.factorial(k) for k in range(K + 1)], dtype=float)
+    tested = 0
+    for _ in range(2000):
+        c = rng.normal(size=K + 1) / fact
+        c[1] *= 0.2                            # slow: u' changes sign in the step more often
+        v0, vh = _horner_d(c, K, 0.0, 1), _horner_d(c, K, h, 1)
+        if v0 * vh >= 0.0:
+            continue
+        s_ref = _bracket_root(c, K, 0.0, h, v0, 1, 0.0, v0, vh, None, True)
+        s, ue = _extreme_root(c, K, 0.0, h, v0, v0, vh, None)
+        assert s == s_ref
+        scale = max(1.0, abs(c[0]))
+        assert abs(ue - _horner(c, K, s)) <= 1e-15 * scale
+        roots = [z.real for z in np.polynomial.Polynomial(c).deriv().roots()
+                 if abs(z.imag) < 1e-9 and 0.0 < z.real < h]
+        assert min(abs(ue - np.polynomial.Polynomial(c)(z)) for z in roots) <= 1e-14 * scale
+        tested += 1
+    assert tested > 200
+
+
+def test_the_inverse_hermite_start_is_next_to_the_root_and_changes_only_the_start():
+    """kernel._inverse_hermite_start: on monotone pieces of random polynomials it lies far nearer
+    the crossing than the secant point does, and a crossing search from it finds the root the
+    search from the secant point finds (numpy's roots agree with both; no code shared), with
+    fewer evaluations."""
+    from gearsym.numeric.engine.kernel import (
+        _crossing_root, _horner, _horner_d, _inverse_hermite_start)
+
+    rng = np.random.default_rng(17)
+    K, h = 14, 0.3
+    fact = np.array([math.factorial(k) for k in range(K + 1)], dtype=float)
+    ratios, evals = [], {True: 0, False: 0}
+    tay = np.empty(2)
+    for _ in range(3000):
+        c = rng.normal(size=K + 1) / fact
+        c[1] = rng.choice([-1.0, 1.0]) * rng.uniform(0.3, 1.5)   # a crossing, not a grazing
+        v = [_horner_d(c, K, s, 1) for s in np.linspace(0.0, h, 31)]
+        if min(v) * max(v) <= 0.0:
+            continue                                              # not monotone
+        target = _horner(c, K, rng.uniform(0.05, 0.25))
+        g0, gh = _horner(c, K, 0.0) - target, _horner(c, K, h) - target
+        s0 = _inverse_hermite_start(0.0, h, g0, gh, _horner_d(c, K, 0.0, 1), _horner_d(c, K, h, 1),
+                                    _horner_d(c, K, 0.0, 2), _horner_d(c, K, h, 2))
+        p = np.polynomial.Polynomial(c) - target
+        root = min((z.real for z in p.roots() if abs(z.imag) < 1e-9 and 0.0 <= z.real <= h),
+                   key=lambda z: abs(p(z)))
+        for _ in range(2):                                        # polish numpy's root
+            root -= p(root) / p.deriv()(root)
+        secant = g0 / (g0 - gh) * h
+        ratios.append(abs(s0 - root) / max(abs(secant - root), 1e-300))
+        sign = -1.0 if g0 < 0.0 else 1.0
+        found = []
+        for start in (True, False):
+            cnt = np.zeros(len(COUNTER_NAMES), dtype=np.int64)
+            found.append(_crossing_root(c, K, 0.0, h, sign, target, g0, gh, cnt, tay,
+                                        s0 if start else -1.0))
+            assert abs(found[-1] - root) <= 1e-14
+            evals[start] += int(cnt[COUNTER_NAMES.index("newton_iterations")])
+        # both are the polynomial's root to the rounding of g near it (a few ulps of s)
+        assert abs(found[0] - found[1]) <= 2e-15
+    assert len(ratios) > 500
+    assert np.median(ratios) < 1e-2
+    # on these random polynomials (larger high derivatives than a model's) about 0.7 of the
+    # secant start's evaluations; on the paper diagram the counters give 1.0 against 2.0
+    assert evals[True] < 0.8 * evals[False], evals

@@ -376,9 +376,43 @@ TAYLOR_REACH = 1.0e-5
 
 
 @njit(cache=True)
-def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay):
-    """:func:`_bracket_root` (``d = 0``, ``halley``: the same iterates, the same root) for the
-    root s* of u - target, which also writes tay[0] = u'(s*) and tay[1] = u''(s*): from the
+def _inverse_hermite_start(lo, hi, g_lo, g_hi, v_lo, v_hi, a_lo, a_hi):
+    """A crossing search's first point, in closed form: the inverse function s(g) of the monotone
+    piece interpolated by the quintic Hermite polynomial in g on [g_lo, g_hi] from s, ds/dg = 1/g'
+    and d2s/dg2 = -g''/g'^3 at both ends (g, g' = u', g'' = u'' there, which the one-coordinate
+    kernel holds before it builds the polynomial), evaluated at g = 0.
+
+    With the ends' u' away from zero its error is of the order of the interpolant's, far below
+    1e-6 of a sub-step on the paper model, so the first Halley step from here meets the search's
+    own error estimate: one pass over the degree-K polynomial instead of two.  Only the start
+    changes (the caller falls back to the secant point when this one is not inside (lo, hi));
+    the root is still the polynomial's, to the search's tolerance."""
+    X = g_hi - g_lo
+    t = -g_lo / X
+    i0 = 1.0 / v_lo
+    i1 = 1.0 / v_hi
+    L = hi - lo
+    d0 = X * i0
+    d1 = X * i1
+    e0 = -X * X * a_lo * i0 * i0 * i0
+    e1 = -X * X * a_hi * i1 * i1 * i1
+    t2 = t * t
+    t3 = t2 * t
+    omt = 1.0 - t
+    # quintic Hermite basis on [0, 1] (values, first and second derivatives at both ends)
+    h1 = t3 * (10.0 - 15.0 * t + 6.0 * t2)                 # value at 1 (value at 0: 1 - h1)
+    hd0 = t * omt * omt * omt * (1.0 + 3.0 * t)            # t - 6t^3 + 8t^4 - 3t^5
+    hd1 = -t3 * (4.0 - 7.0 * t + 3.0 * t2)                 # -4t^3 + 7t^4 - 3t^5
+    he0 = 0.5 * t2 * omt * omt * omt                       # (t^2 - 3t^3 + 3t^4 - t^5) / 2
+    he1 = 0.5 * t3 * omt * omt                             # (t^3 - 2t^4 + t^5) / 2
+    return lo + L * h1 + d0 * hd0 + d1 * hd1 + e0 * he0 + e1 * he1
+
+
+@njit(cache=True)
+def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay, s0=-1.0):
+    """:func:`_bracket_root` (``d = 0``, ``halley``) for the root s* of u - target, from ``s0``
+    when it lies in (lo, hi) (:func:`_inverse_hermite_start`), else from the same first point as
+    that (then the same iterates and the same root); it also writes tay[0] = u'(s*) and tay[1] = u''(s*): from the
     Taylor coefficients to order 4 that its last evaluation computed at a point s, |s* - s|
     below TAYLOR_REACH (the search stops when its step is tiny), so the terms left out are below
     |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no further pass over the polynomial is
@@ -386,7 +420,7 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay):
     decide the rest of the step."""
     if cnt is not None:
         cnt[CNT_BRACKET] += 1
-    s = _root_start(lo, hi, g_lo, g_hi)
+    s = s0 if lo < s0 < hi else _root_start(lo, hi, g_lo, g_hi)
     g1 = 0.0
     g2 = 0.0
     g3 = 0.0
@@ -409,6 +443,36 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay):
         tay[0] = _horner_d(c, K, root, 1)
         tay[1] = _horner_d(c, K, root, 2)
     return root
+
+
+@njit(cache=True)
+def _extreme_root(c, K, lo, hi, sign_lo, g_lo, g_hi, cnt):
+    """(s*, u(s*)) at the root s* of u' in [lo, hi]: :func:`_bracket_root` (``d = 1``,
+    ``halley``; the same iterates, so the same root: :func:`_gtaylor4`'s chains p1 .. p4 are
+    :func:`_gtaylor`'s) with the extreme value u(s*) from the Taylor coefficients of its last
+    evaluation (its chain p0 is computed anyway), as :func:`_crossing_root` does for u' and u'':
+    no further pass over the polynomial."""
+    if cnt is not None:
+        cnt[CNT_BRACKET] += 1
+    s = _root_start(lo, hi, g_lo, g_hi)
+    p0 = 0.0
+    p1 = 0.0
+    p2 = 0.0
+    p3 = 0.0
+    p4 = 0.0
+    se = s
+    for _ in range(200):
+        if cnt is not None:
+            cnt[CNT_NEWTON] += 1
+        p0, p1, p2, p3, p4 = _gtaylor4(c, K, s)
+        se = s
+        stop, s, lo, hi = _root_step(s, p1, 2.0 * p2, 3.0 * p3, 4.0 * p4, lo, hi, sign_lo, True)
+        if stop:
+            break
+    e = s - se
+    if abs(e) <= TAYLOR_REACH * max(1.0, abs(s)):
+        return s, p0 + e * (p1 + e * (p2 + e * (p3 + e * p4)))
+    return s, _horner(c, K, s)
 
 
 @njit(cache=True)
@@ -688,20 +752,24 @@ def _region_bounds(bnd, r):
 
 
 @njit(cache=True)
-def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay):
+def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay, ends, vp, ap, vq, aq):
     """Crossing on a piece [p, q] where u is monotone, u(p) = ``up`` inside the region (lo, hi)
     and u(q) = ``uq``.
 
     Returns (s_cross or -1, boundary value, direction +1 up / -1 down); with ``halley`` (the
-    one-coordinate kernel) u' and u'' at the crossing in ``tay`` (:func:`_crossing_root`).
+    one-coordinate kernel) u' and u'' at the crossing in ``tay`` (:func:`_crossing_root`), its
+    search started from :func:`_inverse_hermite_start` when ``ends`` says u', u'' at p and q are
+    given (``vp, ap, vq, aq``).
     """
     if uq > hi:
         if halley:
-            return _crossing_root(uc, K, p, q, -1.0, hi, up - hi, uq - hi, cnt, tay), hi, 1
+            s0 = _inverse_hermite_start(p, q, up - hi, uq - hi, vp, vq, ap, aq) if ends else -1.0
+            return _crossing_root(uc, K, p, q, -1.0, hi, up - hi, uq - hi, cnt, tay, s0), hi, 1
         return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi, cnt, halley), hi, 1
     if uq < lo:
         if halley:
-            return _crossing_root(uc, K, p, q, 1.0, lo, up - lo, uq - lo, cnt, tay), lo, -1
+            s0 = _inverse_hermite_start(p, q, up - lo, uq - lo, vp, vq, ap, aq) if ends else -1.0
+            return _crossing_root(uc, K, p, q, 1.0, lo, up - lo, uq - lo, cnt, tay, s0), lo, -1
         return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo, cnt, halley), lo, -1
     return -1.0, 0.0, 0
 
@@ -784,7 +852,11 @@ def _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h,
             q = h
         if q > p:
             uq = u_h if q >= h else _horner(uc, K, q)
-            sc, bval, dirn = _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay)
+            # the whole step is one piece (no root of u' inside): u', u'' at both ends are the
+            # caller's, for the search's start
+            whole = p == s_start and q >= h
+            sc, bval, dirn = _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay,
+                                             whole, v_s, a_s, v_h, a_h)
             if sc >= 0.0:
                 if bval < umin:
                     umin = bval
@@ -1005,7 +1077,7 @@ def integrate_one(
                     if v_s * xe1 < 0.0:
                         if cnt is not None:
                             cnt[CNT_EXTREME] += 1
-                        ue = _horner(uc, K, _bracket_root(uc, K, s_start, h, v_s, 1, 0.0, v_s, xe1, cnt, True))
+                        ue = _extreme_root(uc, K, s_start, h, v_s, v_s, xe1, cnt)[1]
                     umin = min(umin, ue, xe0)
                     umax = max(umax, ue, xe0)
                 break
