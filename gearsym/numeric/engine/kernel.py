@@ -409,6 +409,34 @@ def _inverse_hermite_start(lo, hi, g_lo, g_hi, v_lo, v_hi, a_lo, a_hi):
 
 
 @njit(cache=True)
+def _search4(c, K, lo, hi, sign_lo, s, slope, target, cnt):
+    """The Halley search of :func:`_bracket_root` from s with one :func:`_gtaylor4` per iteration,
+    on g = u - target (``slope`` False) or g = u' (True: its Taylor coefficients 2 p2, 3 p3, 4 p4
+    are :func:`_gtaylor`'s for d = 1, the same chains); returns (root, the last evaluation's
+    point, its p0 .. p4) for the caller's values at the root."""
+    if cnt is not None:
+        cnt[CNT_BRACKET] += 1
+    p0 = 0.0
+    p1 = 0.0
+    p2 = 0.0
+    p3 = 0.0
+    p4 = 0.0
+    se = s
+    for _ in range(200):
+        if cnt is not None:
+            cnt[CNT_NEWTON] += 1
+        p0, p1, p2, p3, p4 = _gtaylor4(c, K, s)
+        se = s
+        if slope:
+            stop, s, lo, hi = _root_step(s, p1, 2.0 * p2, 3.0 * p3, 4.0 * p4, lo, hi, sign_lo, True)
+        else:
+            stop, s, lo, hi = _root_step(s, p0 - target, p1, p2, p3, lo, hi, sign_lo, True)
+        if stop:
+            break
+    return s, se, p0, p1, p2, p3, p4
+
+
+@njit(cache=True)
 def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay, s0=-1.0):
     """:func:`_bracket_root` (``d = 0``, ``halley``) for the root s* of u - target, from ``s0``
     when it lies in (lo, hi) (:func:`_inverse_hermite_start`), else from the same first point as
@@ -418,23 +446,8 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay, s0=-1.0)
     |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no further pass over the polynomial is
     made.  The kernel takes the crossing state's u' from here, and u'' for the signs that
     decide the rest of the step."""
-    if cnt is not None:
-        cnt[CNT_BRACKET] += 1
     s = s0 if lo < s0 < hi else _root_start(lo, hi, g_lo, g_hi)
-    g1 = 0.0
-    g2 = 0.0
-    g3 = 0.0
-    g4 = 0.0
-    se = s
-    for _ in range(200):
-        if cnt is not None:
-            cnt[CNT_NEWTON] += 1
-        g, g1, g2, g3, g4 = _gtaylor4(c, K, s)
-        se = s
-        stop, s, lo, hi = _root_step(s, g - target, g1, g2, g3, lo, hi, sign_lo, True)
-        if stop:
-            break
-    root = s
+    root, se, _, g1, g2, g3, g4 = _search4(c, K, lo, hi, sign_lo, s, False, target, cnt)
     e = root - se
     if abs(e) <= TAYLOR_REACH * max(1.0, abs(root)):
         tay[0] = g1 + e * (2.0 * g2 + e * (3.0 * g3 + e * (4.0 * g4)))
@@ -452,23 +465,8 @@ def _extreme_root(c, K, lo, hi, sign_lo, g_lo, g_hi, cnt):
     :func:`_gtaylor`'s) with the extreme value u(s*) from the Taylor coefficients of its last
     evaluation (its chain p0 is computed anyway), as :func:`_crossing_root` does for u' and u'':
     no further pass over the polynomial."""
-    if cnt is not None:
-        cnt[CNT_BRACKET] += 1
-    s = _root_start(lo, hi, g_lo, g_hi)
-    p0 = 0.0
-    p1 = 0.0
-    p2 = 0.0
-    p3 = 0.0
-    p4 = 0.0
-    se = s
-    for _ in range(200):
-        if cnt is not None:
-            cnt[CNT_NEWTON] += 1
-        p0, p1, p2, p3, p4 = _gtaylor4(c, K, s)
-        se = s
-        stop, s, lo, hi = _root_step(s, p1, 2.0 * p2, 3.0 * p3, 4.0 * p4, lo, hi, sign_lo, True)
-        if stop:
-            break
+    s, se, p0, p1, p2, p3, p4 = _search4(c, K, lo, hi, sign_lo, _root_start(lo, hi, g_lo, g_hi),
+                                         True, 0.0, cnt)
     e = s - se
     if abs(e) <= TAYLOR_REACH * max(1.0, abs(s)):
         return s, p0 + e * (p1 + e * (p2 + e * (p3 + e * p4)))
