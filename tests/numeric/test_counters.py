@@ -402,3 +402,21 @@ def test_the_inverse_hermite_start_is_next_to_the_root_and_changes_only_the_star
     # on these random polynomials (larger high derivatives than a model's) about 0.7 of the
     # secant start's evaluations; on the paper diagram the counters give 1.0 against 2.0
     assert evals[True] < 0.8 * evals[False], evals
+
+
+def test_a_crossing_from_rest_falls_back_to_the_secant_start():
+    """A trajectory at rest just inside the gap crosses in its first sub-step with u' = 0 at the
+    step's start, where the inverse Hermite start has no derivative to invert: it says so (-1) and
+    the search starts from the secant point.  The points agree with SciPy's event-driven
+    integration (the baseline, no code shared) from the same start, with and without tangent."""
+    from gearsym.numeric.engine.kernel import _inverse_hermite_start
+    from gearsym.numeric.reference.baseline import baseline_poincare
+
+    assert _inverse_hermite_start(0.0, 0.3, -1e-4, 2e-3, 0.0, 0.1, 0.2, 0.2) == -1.0
+    p = GearParams(f_av=0.1)
+    x0 = (0.9999, 0.0)
+    ref = baseline_poincare(p, x0, n_transient=0, n_record=6)[1:]  # its first point is x0
+    for tangent in (False, True):
+        res = run_batch([p], x0, n_transient=0, n_record=5, tangent=tangent)
+        assert res.status.tolist() == [0]
+        assert np.max(np.abs(res.poincare[0] - ref)) < 1e-7

@@ -385,8 +385,11 @@ def _inverse_hermite_start(lo, hi, g_lo, g_hi, v_lo, v_hi, a_lo, a_hi):
     With the ends' u' away from zero its error is of the order of the interpolant's, far below
     1e-6 of a sub-step on the paper model, so the first Halley step from here meets the search's
     own error estimate: one pass over the degree-K polynomial instead of two.  Only the start
-    changes (the caller falls back to the secant point when this one is not inside (lo, hi));
-    the root is still the polynomial's, to the search's tolerance."""
+    changes (the caller falls back to the secant point when this one is not inside (lo, hi), and
+    -1 is returned where u' at the ends does not have one sign); the root is still the
+    polynomial's, to the search's tolerance."""
+    if not v_lo * v_hi > 0.0:
+        return -1.0  # u' vanishes at an end (a start at rest, a grazing): the secant point
     X = g_hi - g_lo
     t = -g_lo / X
     i0 = 1.0 / v_lo

@@ -417,6 +417,8 @@ def integrate_one_nd(
     rhs = np.empty((d, d + 1))
     dc = np.empty(K1)
     blab = np.empty(E, dtype=np.int64)
+    blo = np.empty(E)
+    bhi = np.empty(E)
 
     # ---- initial region and virtual state
     j = g0 % M
@@ -434,6 +436,11 @@ def integrate_one_nd(
         r += b * pow3[e]
     _field(A, W, r, t0, omega, xs, f_old)
     r = _labels_of(xs, f_old[n:], L, gaps, pow3, n)
+    # each element's branch and its bounds, kept with r (changed only at a crossing): no integer
+    # division per element and pass
+    for e in range(E):
+        blab[e] = (r // pow3[e]) % 3
+        blo[e], bhi[e] = _branch_bounds(gaps, e, blab[e])
     _ensure(phi_t, resp_t, W, L, r, j, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
     _mat_at(phi_t, r, j, K, s0, P)
     _vec_at(ct, r, j, K, s0, cv)
@@ -509,9 +516,9 @@ def integrate_one_nd(
             b_best = 0
             val_best = 0.0
             for e in range(E):
-                be = (r // pow3[e]) % 3
-                blab[e] = be
-                elo, ehi = _branch_bounds(gaps, e, be)
+                be = blab[e]
+                elo = blo[e]
+                ehi = bhi[e]
                 de = 0.0
                 for i in range(n):
                     de += L[e, i] * xe[i]
@@ -675,6 +682,8 @@ def integrate_one_nd(
                         for a in range(d):
                             T[a, b] += (f_new[a] - f_old[a]) * w
             r = rn
+            blab[e] = b_best
+            blo[e], bhi[e] = _branch_bounds(gaps, e, b_best)
             if cnt is not None:
                 cnt[CNT_RESTART] += 1
             _ensure(phi_t, resp_t, W, L, r, j, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
