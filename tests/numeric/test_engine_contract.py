@@ -149,7 +149,9 @@ def test_a_full_crossing_record_is_cross_overflow(name):
 def test_the_paper_rows_are_its_crossings_of_u_pm1():
     """For the paper the element is the mesh, drive at u = 1 (dD12, dD21), back at u = -1."""
     m = paper_model().with_(f_av=0.058)
-    res = run_batch(m, (0.0, 0.0), n_transient=100, n_record=40, cross_capacity=1000)
+    # chaotic, single- and double-sided impacts alternating (C26: about one period in six has a
+    # back-side impact): 400 periods hold both sides whatever the rounding of the trajectory
+    res = run_batch(m, (0.0, 0.0), n_transient=100, n_record=400, cross_capacity=10000)
     rows = res.rows(0)
     assert set(rows[:, COL_CODE].astype(int)) == {0, 1, 2, 3}
     assert np.all(rows[:, COL_ELEMENT] == 0)
