@@ -607,8 +607,9 @@ def _combine_forcing_into(resp_t, W, ct):
 # from its start, sum_{k>=1} |Phi_k,00| h^k, |Phi_k,01| h^k (slots 12, 13) and |c_k,0| h^k (slot
 # 14): |u(s) - u(0)| <= |y0| B12 + |y1| B13 + B14 for 0 <= s <= h; the same sums from order 3
 # (slots 15, 16, 17) bound u's deviation from its quadratic Taylor part y0 + y1 s + u''(0) s^2 / 2
-# (the order-1 coefficients of the first row are those of u' = v, (0, 1), and the order-2 ones
-# half the second row's order 1).  Slots 0, 1, 3, 4, 6, 7, 9, 10, 12, 13, 15, 16 come from the
+# (for a second-order model the order-1 coefficients of the first row are (0, 1) and the order-2
+# ones half the second row's order 1; where the tables differ from that, the difference of
+# orders 1 and 2 is added to these slots, so the bound holds for any tables).  Slots 0, 1, 3, 4, 6, 7, 9, 10, 12, 13, 15, 16 come from the
 # tables (once per batch), 2, 5, 8, 11, 14, 17 from the trajectory's forcing coefficients ct.
 END_SLOTS = 18
 
@@ -670,7 +671,12 @@ def _phi_end_values_into(phi_t, h, K, ends):
                     if k >= 3:
                         dev3 += abs(phi_t[r, j, k, 0, b]) * hk
                 ends[r, j, 12 + b] = dev
-                ends[r, j, 15 + b] = dev3
+                # what the quadratic part y0 + y1 s + u''(0) s^2 / 2 leaves out of orders 1 and 2
+                # where the tables are not exactly u' = v (zero for a second-order model: the
+                # order-1 row is (0, 1) and the order-2 row half the second row's order 1)
+                off1 = abs(phi_t[r, j, 1, 0, b] - (1.0 if b == 1 else 0.0)) * h
+                off2 = abs(phi_t[r, j, 2, 0, b] - 0.5 * phi_t[r, j, 1, 1, b]) * h * h
+                ends[r, j, 15 + b] = dev3 + off1 + off2
 
 
 @njit(cache=True)
@@ -700,7 +706,7 @@ def _c_end_values_into(ct, h, K, ends):
                 if k >= 3:
                     dev3 += abs(ct[r, j, k, 0]) * hk
             ends[r, j, 14] = dev
-            ends[r, j, 17] = dev3
+            ends[r, j, 17] = dev3 + abs(ct[r, j, 1, 0]) * h + abs(ct[r, j, 2, 0] - 0.5 * ct[r, j, 1, 1]) * h * h
 
 
 @njit(cache=True)

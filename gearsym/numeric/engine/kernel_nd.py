@@ -564,17 +564,16 @@ def integrate_one_nd(
                                 cnt[CNT_CHEAP] += 1
                             continue
                         # where the deflection turns in the step: its quadratic part
-                        # delta_e(0) + delta_e'(0) s + c_2 s^2 and the orders >= 3
-                        # (delta_e'(0) = l_e . y's velocities: the order-1 rows are q' = v)
-                        v0 = 0.0
-                        for i in range(n):
-                            v0 += L[e, i] * y[n + i]
+                        # delta_e(0) + c_1 s + c_2 s^2 (the order-1 and order-2 coefficients
+                        # from the deflection rows) and the orders >= 3
+                        c1 = Lc[r, j, e, 1]
                         c2 = Lcdd[r, j, e, 0]
                         rest3 = Bc[r, j, e, 1]
                         for b in range(d):
+                            c1 += Lp[r, j, e, b, 1] * y[b]
                             c2 += Lpdd[r, j, e, 0, b] * y[b]
                             rest3 += abs(y[b]) * Bp[r, j, e, 1, b]
-                        if _quadratic_inside(de0, v0, c2, h, rest3, elo, ehi):
+                        if _quadratic_inside(de0, c1, c2, h, rest3, elo, ehi):
                             if cnt is not None:
                                 cnt[CNT_CHEAP] += 1
                             continue
