@@ -95,9 +95,10 @@ def write_report(report: BenchReport, path: str | os.PathLike[str], command: str
     missed = [w for w in report.workloads if w.met is False]
     lines += ["", "## Targets", ""]
     if not missed:
-        lines.append("Every target was met in this run.")
+        lines.append("Every row's own target (the table's *met* column) was met in this run.")
     else:
-        lines.append("Missed in this run: " + ", ".join(f"`{w.name}`" for w in missed) + ".")
+        lines.append("Rows that missed their own target (the table's *met* column) in this run: "
+                     + ", ".join(f"`{w.name}`" for w in missed) + ".")
     from .targets import target_lines
 
     kernel_targets = target_lines({w.name: w for w in report.workloads})
