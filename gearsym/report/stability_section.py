@@ -194,7 +194,10 @@ def compute(quick: bool) -> dict:
 
     bfold = continue_curve(bearing, "fold", "omega", START, S.bearing_to, "f_av", (0.1, 0.12),
                            step=S.step)
-    return {"paper": curves, "map": grid, "bearing": bfold, "settings": S, "reach": reach}
+    from ..numeric.maps.curves_grazing import all_boundaries
+
+    return {"paper": curves, "map": grid, "bearing": bfold, "settings": S, "reach": reach,
+            "boundaries": all_boundaries(paper)}
 
 
 def _grazed(pieces) -> str | None:
@@ -271,10 +274,8 @@ def section(R: dict) -> str:
             found = ", ".join(f"{nm} at f_av = {v:.6f}" for v, nm in rc["grazings"]) or "none"
             grazed |= {nm for _, nm in rc["grazings"]}
             parts.append(f"the {rc['name']} branch from f_av = {rc['from']} (status {rc['status']}): {found}")
-        from ..numeric.maps.curves_grazing import all_boundaries
-
         missing = sorted(grazed - drawn)
-        never = [nm for nm in all_boundaries(GearParams()) if nm not in grazed]
+        never = [nm for nm in R["boundaries"] if nm not in grazed]
         lines.append(f"- Grazings of the period-1 branches at omega = {START}, continued in f_av to 0: "
                      + "; ".join(parts) + ". "
                      + ("Each boundary they graze has its grazing curve above" if not missing else

@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from .timing import Workload, say
+from .timing import Workload, say, timed
 
 #: The phases of the cost model, names of ``BatchResult.counters``.
 PHASES = ("steps", "bound_tests", "newton_iterations", "crossings")
@@ -64,12 +64,6 @@ def fit_phase_costs(counts, seconds) -> tuple[np.ndarray, float]:
     return c, float(np.linalg.norm(A @ c - y) / ys)
 
 
-def _timed(f) -> float:
-    t0 = time.perf_counter()
-    f()
-    return time.perf_counter() - t0
-
-
 def measure_mixes(batches, rounds: int = 3) -> dict:
     """Counts and times of ``batches``, a list of (label, params list, x0, n_transient, n_record).
 
@@ -91,7 +85,7 @@ def measure_mixes(batches, rounds: int = 3) -> dict:
     best = [np.inf] * len(batches)
     for _ in range(rounds):
         for i, (_, plist, x0, n_tr, n_rec) in enumerate(batches):
-            best[i] = min(best[i], _timed(lambda: run_batch(plist, x0, n_transient=n_tr, n_record=n_rec)))
+            best[i] = min(best[i], timed(lambda: run_batch(plist, x0, n_transient=n_tr, n_record=n_rec)))
     return {"labels": [b[0] for b in batches],
             "counts": np.array([[c[p] for p in PHASES] for c in all_counts], dtype=float),
             "crossings": np.array([c["crossings"] for c in all_counts], dtype=float),
@@ -293,7 +287,7 @@ def _time_loops(loops: dict, args: dict, n: int) -> dict:
     out = {}
     for name, f in loops.items():
         f(*args[name])  # compile, warm
-        out[name] = min(_timed(lambda: f(*args[name])) for _ in range(3)) / n * 1e9
+        out[name] = min(timed(lambda: f(*args[name])) for _ in range(3)) / n * 1e9
     return out
 
 

@@ -189,3 +189,14 @@ def timed(fn) -> float:
     fn()
     return time.perf_counter() - t0
 
+
+def best_of(fn, n: int = 3) -> tuple[Any, float]:
+    """(the first call's result, the least wall seconds of ``n`` calls of ``fn()``): a run of a
+    fraction of a second is at the mercy of the machine's other jobs, its least is not."""
+    t0 = time.perf_counter()
+    out = fn()
+    best = time.perf_counter() - t0
+    for _ in range(n - 1):
+        best = min(best, timed(fn))
+    return out, best
+

@@ -17,7 +17,7 @@ from .bearing import bearing_rows
 from .loads import CHAOTIC_LOAD, GENERAL_MODEL_FILE, KERNEL_TARGET_PER_PERIOD, NO_IMPACT_LOAD, PERIODIC_LOADS, general_model
 from .peers import peer_rows, reference_points
 from .tables import table_build_rows
-from .timing import BenchReport, Workload, machine_info, measure, say, sleep_warm, timed
+from .timing import BenchReport, Workload, best_of, machine_info, measure, say, sleep_warm, timed
 from .work_precision import run_work_precision
 
 
@@ -152,12 +152,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     # timed without tracemalloc (it slows the Python around the kernel); memory from a second run
     # the best of three, as the kernel-only row (one run of half a second is at the mercy of the
     # machine's other jobs: 0.805 s in one run, 0.573 s the least of the same tree's five rounds)
-    s, dt = None, math.inf
-    for _ in range(3):
-        s_i, dt_i, _, _ = measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec),
-                                  trace=False)
-        if dt_i < dt:
-            s, dt = s_i, dt_i
+    s, dt = best_of(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec))
     _, _, peak, rss = measure(lambda: bifurcation_sweep(base, "f_av", vals, transient=n_tr, record=n_rec))
     bs = scaled(nb, n_tr + n_rec)
     W.append(Workload(f"bifurcation-{nb}-serial", dt, peak, rss, bs, bs / dt, None, "",
@@ -167,9 +162,7 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
                       substeps=nb * (n_tr + n_rec) * M0))
     # the same work straight through the compiled kernel: what the sweep machinery costs on top
     plist = [base.with_(f_av=float(v)) for v in vals]
-    # the best of three (one run of a fraction of a second is at the mercy of the machine's other jobs)
-    dt_k = min(measure(lambda: run_batch(plist, (0.0, 0.0), n_transient=n_tr, n_record=n_rec), trace=False)[1]
-               for _ in range(3))
+    dt_k = best_of(lambda: run_batch(plist, (0.0, 0.0), n_transient=n_tr, n_record=n_rec))[1]
     W.append(Workload(f"bifurcation-{nb}-kernel", dt_k, float("nan"), 0.0, bs, bs / dt_k, None, "",
                       size="the same work as one run_batch call (kernel only, 1 process)",
                       notes=f"kernel share of the serial sweep: {100 * dt_k / dt:.0f} %",

@@ -441,10 +441,11 @@ def _search4(c, K, lo, hi, sign_lo, s, slope, target, cnt):
 
 @njit(cache=True)
 def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay, s0=-1.0):
-    """:func:`_bracket_root` (``d = 0``, ``halley``) for the root s* of u - target, from ``s0``
-    when it lies in (lo, hi) (:func:`_inverse_hermite_start`), else from the same first point as
-    that (then the same iterates and the same root); it also writes tay[0] = u'(s*) and tay[1] = u''(s*): from the
-    Taylor coefficients to order 4 that its last evaluation computed at a point s, |s* - s|
+    """:func:`_bracket_root` (``d = 0``, ``halley``) for the root s* of u - target, started at
+    ``s0`` when it lies in (lo, hi) (:func:`_inverse_hermite_start`), else at the secant point as
+    :func:`_bracket_root` starts (then its iterates and its root).  It also writes tay[0] = u'(s*)
+    and tay[1] = u''(s*), from the Taylor coefficients to order 4 that its last evaluation
+    computed at a point s, |s* - s|
     below TAYLOR_REACH (the search stops when its step is tiny), so the terms left out are below
     |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no further pass over the polynomial is
     made.  The kernel takes the crossing state's u' from here, and u'' for the signs that
@@ -609,8 +610,9 @@ def _combine_forcing_into(resp_t, W, ct):
 # (slots 15, 16, 17) bound u's deviation from its quadratic Taylor part y0 + y1 s + u''(0) s^2 / 2
 # (for a second-order model the order-1 coefficients of the first row are (0, 1) and the order-2
 # ones half the second row's order 1; where the tables differ from that, the difference of
-# orders 1 and 2 is added to these slots, so the bound holds for any tables).  Slots 0, 1, 3, 4, 6, 7, 9, 10, 12, 13, 15, 16 come from the
-# tables (once per batch), 2, 5, 8, 11, 14, 17 from the trajectory's forcing coefficients ct.
+# orders 1 and 2 is added to these slots, so the bound holds for any tables).  Slots 0, 1, 3, 4,
+# 6, 7, 9, 10, 12, 13, 15, 16 come from the tables (once per batch), 2, 5, 8, 11, 14, 17 from the
+# trajectory's forcing coefficients ct.
 END_SLOTS = 18
 
 # The end-value bound is multiplied by this before it is compared (it is a sum of 3(K+1)
@@ -667,9 +669,10 @@ def _phi_end_values_into(phi_t, h, K, ends):
                 hk = 1.0
                 for k in range(1, K + 1):
                     hk *= h
-                    dev += abs(phi_t[r, j, k, 0, b]) * hk
+                    term = abs(phi_t[r, j, k, 0, b]) * hk
+                    dev += term
                     if k >= 3:
-                        dev3 += abs(phi_t[r, j, k, 0, b]) * hk
+                        dev3 += term
                 ends[r, j, 12 + b] = dev
                 # what the quadratic part y0 + y1 s + u''(0) s^2 / 2 leaves out of orders 1 and 2
                 # where the tables are not exactly u' = v (zero for a second-order model: the
@@ -702,9 +705,10 @@ def _c_end_values_into(ct, h, K, ends):
             hk = 1.0
             for k in range(1, K + 1):
                 hk *= h
-                dev += abs(ct[r, j, k, 0]) * hk
+                term = abs(ct[r, j, k, 0]) * hk
+                dev += term
                 if k >= 3:
-                    dev3 += abs(ct[r, j, k, 0]) * hk
+                    dev3 += term
             ends[r, j, 14] = dev
             ends[r, j, 17] = dev3 + abs(ct[r, j, 1, 0]) * h + abs(ct[r, j, 2, 0] - 0.5 * ct[r, j, 1, 1]) * h * h
 
@@ -759,23 +763,23 @@ def _region_bounds(bnd, r):
 
 
 @njit(cache=True)
-def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay, ends, vp, ap, vq, aq):
+def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay, known, vp, ap, vq, aq):
     """Crossing on a piece [p, q] where u is monotone, u(p) = ``up`` inside the region (lo, hi)
     and u(q) = ``uq``.
 
     Returns (s_cross or -1, boundary value, direction +1 up / -1 down); with ``halley`` (the
     one-coordinate kernel) u' and u'' at the crossing in ``tay`` (:func:`_crossing_root`), its
-    search started from :func:`_inverse_hermite_start` when ``ends`` says u', u'' at p and q are
+    search started from :func:`_inverse_hermite_start` when ``known`` says u', u'' at p and q are
     given (``vp, ap, vq, aq``).
     """
     if uq > hi:
         if halley:
-            s0 = _inverse_hermite_start(p, q, up - hi, uq - hi, vp, vq, ap, aq) if ends else -1.0
+            s0 = _inverse_hermite_start(p, q, up - hi, uq - hi, vp, vq, ap, aq) if known else -1.0
             return _crossing_root(uc, K, p, q, -1.0, hi, up - hi, uq - hi, cnt, tay, s0), hi, 1
         return _bracket_root(uc, K, p, q, -1.0, 0, hi, up - hi, uq - hi, cnt, halley), hi, 1
     if uq < lo:
         if halley:
-            s0 = _inverse_hermite_start(p, q, up - lo, uq - lo, vp, vq, ap, aq) if ends else -1.0
+            s0 = _inverse_hermite_start(p, q, up - lo, uq - lo, vp, vq, ap, aq) if known else -1.0
             return _crossing_root(uc, K, p, q, 1.0, lo, up - lo, uq - lo, cnt, tay, s0), lo, -1
         return _bracket_root(uc, K, p, q, 1.0, 0, lo, up - lo, uq - lo, cnt, halley), lo, -1
     return -1.0, 0.0, 0

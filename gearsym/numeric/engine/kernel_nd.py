@@ -101,9 +101,10 @@ def _deflection_row(L, e, src, h, out):
             hk *= h
         if k >= 1:
             hp *= h
-            dev += abs(acc) * hp
+            term = abs(acc) * hp
+            dev += term
             if k >= 3:
-                dev3 += abs(acc) * hp
+                dev3 += term
     return dd, dev, dev3
 
 
@@ -488,9 +489,7 @@ def integrate_one_nd(
             j += 1
             if j == M:
                 j = 0
-            if not ready_c[r, j]:
-                _assemble(resp_t, W, L, r, j, ct, cH, Lc, Lcdd, Bc, h)
-                ready_c[r, j] = True
+            _ensure(phi_t, resp_t, W, L, r, j, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p)
         if g == rec_from and not recording:
             recording = True
             if tangent:
