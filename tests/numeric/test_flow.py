@@ -237,3 +237,45 @@ def test_trajectory_samples_follow_the_printed_chaotic_trajectory():
         seg = s[(s[:, 0] > t0 + (k - 1) * T) & (s[:, 0] <= t0 + k * T + 1e-9)]
         assert seg[-1, 0] == pytest.approx(t0 + k * T, abs=1e-9)
         assert np.max(np.abs(seg[-1, 1:] - tr.poincare[k - 1])) < 1e-11
+
+
+@pytest.mark.parametrize("order", [6, 14])
+def test_the_crossing_state_is_the_tables_state_at_the_crossing(order):
+    """A crossing row's (u*, u'*) is the tables' polynomial Phi_{r,j}(s*) y + c_{r,j}(s*), both
+    rows to their full order K, formed here with numpy from the tables and the state y at the
+    step's start (the dense output, steps with no earlier crossing).  At a low order the
+    derivative of the position polynomial alone (one order less) misses u' by ~ v_K s*^K,
+    far above the 1e-13 asked."""
+    from gearsym.labels import COL_X
+    from gearsym.model.convert import as_model
+    from gearsym.numeric.engine.flow import _forcing_arrays, compiled
+    from gearsym.numeric.engine.kernel import combine_forcing
+
+    p = GearParams(f_av=0.06)
+    tab = build_tables(p, steps=36, order=order)
+    m = as_model(p)
+    ct = combine_forcing(tab.resp_t, _forcing_arrays(compiled(m), m, [m])[0][0])
+    run = run_batch(p, (1.2, 0.0), n_transient=0, n_record=12, tables=tab, dense_output=True,
+                    cross_capacity=400)
+    rows, dense = run.rows(0), run.dense[0]
+    M, K = tab.phi_t.shape[1], tab.phi_t.shape[2] - 1
+    checked, worst_u, worst_v = 0, 0.0, 0.0
+    for i, row in enumerate(rows):
+        tc = row[0]
+        before = np.nonzero(dense[:, 0] < tc)[0]
+        if not len(before):
+            continue
+        tj, y = dense[before[-1], 0], dense[before[-1], 1:3]
+        if i and rows[i - 1, 0] > tj:          # an earlier crossing in this step
+            continue
+        g = int(round((tj - tab.t_off) / tab.h))
+        r = int(y[0] < 1.0) + int(y[0] < -1.0)  # the region y is in, counted from the top
+        s = tc - tj
+        pw = s ** np.arange(K + 1)
+        coef = tab.phi_t[r, g % M] @ y + ct[r, g % M]          # (K + 1, 2) Taylor coefficients
+        u, v = pw @ coef[:, 0], pw @ coef[:, 1]
+        worst_u = max(worst_u, abs(row[COL_X] - u))
+        worst_v = max(worst_v, abs(row[COL_X + 1] - v))
+        checked += 1
+    assert checked >= 10
+    assert worst_u < 1e-13 and worst_v < 1e-13, (worst_u, worst_v)

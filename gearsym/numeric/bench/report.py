@@ -177,10 +177,17 @@ def work_precision_markdown(wp: dict, figure: str | None) -> list[str]:
               f"({wp['reference_dps']} digits, {wp['reference_seconds']:.1f} s): "
               f"{wp['periods']} periods on each periodic attractor (f_av "
               f"{', '.join(f'{v:g}' for v in wp['loads'][:-1])}) and the first "
-              f"{wp['chaotic_periods']} periods on the chaotic one (f_av {wp['loads'][-1]:g}; "
-              f"there errors grow by sensitivity, so the horizon is short and fixed); *error* is the "
-              f"larger of the two.  Cost: wall seconds per trajectory-period (the batched "
-              f"methods on {wp['copies']} copies of the trajectories, compilation excluded).", "",
+              f"{wp['chaotic_periods']} periods of each of {wp.get('chaotic_windows', 1)} windows "
+              f"along one orbit of the chaotic load (f_av {wp['loads'][-1]:g}; there errors grow by "
+              f"sensitivity, so the horizon is short and fixed; each window starts at the reference's "
+              f"last point of the one before); *error* is the larger of the two.  "
+              + (f"Start points: the SciPy baseline's state after {wp['start_transient']} periods "
+                 f"from rest (DOP853 and events, rtol {wp['start_rtol']:g}), not the engine's, so "
+                 f"every revision of the engine is measured from the same points.  "
+                 if "start_transient" in wp else "")
+              + f"Cost: wall seconds per trajectory-period (the batched "
+              f"methods on {wp['copies']} copies of the {wp['trajectories']} trajectories, "
+              f"compilation excluded).", "",
               "| method | setting | error | periodic | chaotic | seconds per period |",
               "|---|---|---:|---:|---:|---:|"]
     for name, pts in wp["curves"].items():
@@ -268,8 +275,9 @@ def _bound_notes(row: Workload | None) -> list[str]:
         f"{K} giving g and its first four Taylor coefficients, a dependent chain of about K "
         "multiply-add latencies) started at the inverse quintic Hermite interpolant of the step's "
         "monotone piece (closed form from u, u', u'' at both ends, which the fast test already "
-        "holds), so one pass usually meets the search's error estimate; u' and u'' at the "
-        "crossing come from that pass's Taylor coefficients; then it restarts the virtual state "
+        "holds), so one pass usually meets the search's error estimate; u'' at the crossing comes "
+        "from that pass's Taylor coefficients, u' too with the velocity row's order-K term added "
+        "(the polynomial's derivative alone is one order less accurate); then it restarts the virtual state "
         "(Phi(s*), c(s*) by Horner, 6(K+1) multiply-adds in six chains side by side, and a 2x2 "
         "solve).  Memory traffic is not the bound (every table a trajectory touches stays in "
         "L1/L2 across the batch); the latency of these dependent polynomial evaluations at the "

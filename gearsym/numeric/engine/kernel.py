@@ -139,6 +139,19 @@ def region_of(u, v, a, bnd, tie):
 
 
 @njit(cache=True)
+def _power(s, k):
+    """s**k for an integer k >= 0 by repeated squaring (a fixed sequence of multiplications)."""
+    p = 1.0
+    q = s
+    while k > 0:
+        if k & 1:
+            p *= q
+        q *= q
+        k >>= 1
+    return p
+
+
+@njit(cache=True)
 def _horner(c, K, s):
     p = c[K]
     for k in range(K - 1, -1, -1):
@@ -448,8 +461,9 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay, s0=-1.0)
     computed at a point s, |s* - s|
     below TAYLOR_REACH (the search stops when its step is tiny), so the terms left out are below
     |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no further pass over the polynomial is
-    made.  The kernel takes the crossing state's u' from here, and u'' for the signs that
-    decide the rest of the step."""
+    made.  tay[0] is the derivative of the order-K polynomial c, one order less than the
+    tables' velocity row: the kernel adds that row's order-K term to it for the crossing state's
+    u', and takes u'' from here for the signs that decide the rest of the step."""
     s = s0 if lo < s0 < hi else _root_start(lo, hi, g_lo, g_hi)
     root, se, _, g1, g2, g3, g4 = _search4(c, K, lo, hi, sign_lo, s, False, target, cnt)
     e = root - se
@@ -1104,9 +1118,13 @@ def integrate_one(
             if cnt is not None:
                 cnt[CNT_CROSS] += 1
             # ---- a crossing at local time sc through u = bval
-            # u' at the crossing from the root search's last evaluation (its Taylor value
-            # tay[0], as accurate as a pass over the region's tables and without one)
-            vstar = tay[0]
+            # u' at the crossing: the root search's last evaluation gives the derivative of the
+            # order-K position polynomial (tay[0]), which is the tables' velocity row but for
+            # its order-K term (v_k = (k + 1) u_{k+1} for k < K); with v_K s^K added, u' has
+            # the velocity row's truncation, not one order less (a factor ~ (K + 1) / h in the
+            # error at low orders)
+            vk = phi_t[r, j, K, 1, 0] * y0 + phi_t[r, j, K, 1, 1] * y1 + ct[r, j, K, 1]
+            vstar = tay[0] + vk * _power(sc, K)
             u_at = bval
             v_at = vstar
             # u'' just after the crossing: the field is continuous across the boundary when it
