@@ -26,7 +26,8 @@ def plot_work_precision(wp: dict, path) -> Path:
     ax.set_xlabel("wall seconds per trajectory-period")
     ax.set_ylabel("max |Poincaré point - mpmath reference|")
     ax.set_title(f"work-precision, paper model: 3 periodic attractors x {wp['periods']} periods"
-                 f" + chaotic f_av={wp['loads'][-1]:g} x {wp['chaotic_periods']} periods", fontsize=9)
+                 f" + chaotic f_av={wp['loads'][-1]:g} x {wp.get('chaotic_windows', 1)} windows"
+                 f" x {wp['chaotic_periods']} periods", fontsize=9)
     ax.grid(True, which="major", alpha=0.4)
     ax.legend(fontsize=8)
     fig.tight_layout()

@@ -98,7 +98,10 @@ def test_work_precision_errors_follow_the_order(monkeypatch):
     monkeypatch.setattr(work_precision, "WP_RTOLS", (1e-5, 1e-7, 1e-11))
     monkeypatch.setattr(work_precision, "WP_PERIODS", 2)
     monkeypatch.setattr(work_precision, "WP_CHAOTIC_PERIODS", 1)
+    monkeypatch.setattr(work_precision, "WP_TRANSIENT", 20)
+    monkeypatch.setattr(work_precision, "WP_CHAOTIC_WINDOWS", 4)
     wp = bench.run_work_precision(quick=True, dps=25)
+    assert wp["chaotic_windows"] == 2 and wp["trajectories"] == 5
     g = wp["curves"]["gearsym"]
     errs = [q["error"] for q in g]
     assert errs[0] > errs[1] > errs[2]
@@ -111,3 +114,24 @@ def test_work_precision_errors_follow_the_order(monkeypatch):
     assert all(math.isfinite(q["seconds_per_period"]) and q["seconds_per_period"] > 0 for q in g + sc)
     v = bench.work_precision_verdict(wp)
     assert set(v) == {"SciPy DOP853 + events"}
+
+
+def test_work_precision_starts_come_from_the_baseline_and_chain_along_one_orbit(monkeypatch):
+    """The work-precision start points are the SciPy baseline's (not the engine's) after the
+    transient, and every chaotic window starts at the reference's last point of the one before."""
+    from gearsym.numeric.reference.baseline import baseline_poincare
+
+    monkeypatch.setattr(work_precision, "WP_TRANSIENT", 15)
+    monkeypatch.setattr(work_precision, "WP_PERIODS", 2)
+    monkeypatch.setattr(work_precision, "WP_CHAOTIC_PERIODS", 2)
+    monkeypatch.setattr(work_precision, "WP_CHAOTIC_WINDOWS", 3)
+    w = work_precision.wp_starts(dps=20)
+    loads, starts, cref = w["loads"], w["starts"], w["chaotic_ref"]
+    assert len(loads) == 6 and cref.shape == (3, 2, 2) and w["periodic_ref"].shape == (3, 2, 2)
+    for b in (0, 3):
+        want = baseline_poincare(loads[b], (0.0, 0.0), 15, 1, rtol=work_precision.WP_START_RTOL,
+                                 atol=work_precision.WP_START_RTOL / 100)[-1]
+        assert np.array_equal(starts[b], want)
+    for i in range(2):
+        assert np.array_equal(starts[4 + i], cref[i, -1])
+    assert not np.allclose(starts[3], starts[4])   # the windows move along the orbit

@@ -10,7 +10,6 @@ import numpy as np
 
 from ...params import GearParams
 from .loads import CHAOTIC_LOAD, PERIODIC_LOADS
-from .peers import reference_points
 from .timing import say, timed
 
 
@@ -30,20 +29,81 @@ WP_PERIODS = 10
 WP_CHAOTIC_PERIODS = 3
 
 
-WP_COPIES = 50
+#: Windows of ``WP_CHAOTIC_PERIODS`` periods along one chaotic orbit: one window's error is a
+#: sample of a few crossings, the largest over several is a stable figure of a method.
+WP_CHAOTIC_WINDOWS = 8
+
+
+#: Periods of the SciPy baseline (DOP853 and events at ``WP_START_RTOL``) from rest to every
+#: start point: the starts do not depend on the engine, so every revision of it is measured
+#: from the same points (a start after the engine's own transient lands elsewhere on the
+#: chaotic attractor whenever a rounding changes).
+WP_TRANSIENT = 300
+
+
+WP_START_RTOL = 1e-12
+
+
+#: Trajectories per timed batch of the batched methods (copies of the work-precision
+#: trajectories, rounded up to whole copies).
+WP_BATCH = 200
+
+
+def wp_starts(quick: bool = False, dps: int = 40) -> dict:
+    """The work-precision trajectories, their start points and the mpmath reference after them.
+
+    The three periodic attractors of the bench (f_av 0.08, 0.09, 0.1), each from the SciPy
+    baseline's state after ``WP_TRANSIENT`` periods from rest, with ``WP_PERIODS`` reference
+    points; and ``WP_CHAOTIC_WINDOWS`` windows (half of them if ``quick``) along the chaotic
+    orbit of f_av = 0.05: the first starts at the baseline's state after the transient, each
+    next one at the last reference point of the one before (rounded to double; its reference
+    is computed from that double), each with ``WP_CHAOTIC_PERIODS`` reference points.
+    Returns ``{"loads", "starts" (B, 2), "periodic_ref" (3, n, 2), "chaotic_ref" (C, nc, 2),
+    "seconds"}`` (the seconds of the mpmath reference) with the periodic trajectories first.
+    """
+    from ..reference.baseline import baseline_poincare
+    from ..reference.precise import precise_poincare
+
+    base = GearParams()
+    n, nc = WP_PERIODS, WP_CHAOTIC_PERIODS
+    windows = max(1, WP_CHAOTIC_WINDOWS // 2) if quick else WP_CHAOTIC_WINDOWS
+
+    def start(p):
+        return baseline_poincare(p, (0.0, 0.0), WP_TRANSIENT, 1, rtol=WP_START_RTOL,
+                                 atol=WP_START_RTOL / 100)[-1]
+
+    def reference(p, x, k):
+        pts = precise_poincare(p, (float(x[0]), float(x[1])), k, dps=dps)[1:]
+        return np.array([[float(c) for c in pt] for pt in pts])
+
+    periodic = [base.with_(f_av=f) for f in PERIODIC_LOADS]
+    chaotic = base.with_(f_av=CHAOTIC_LOAD)
+    starts = [start(p) for p in periodic]
+    x = start(chaotic)
+    t0 = time.perf_counter()
+    pref = np.array([reference(p, s0, n) for p, s0 in zip(periodic, starts)])
+    cref = []
+    for _ in range(windows):
+        starts.append(x)
+        cref.append(reference(chaotic, x, nc))
+        x = cref[-1][-1]
+    return {"loads": periodic + [chaotic] * windows, "starts": np.array(starts),
+            "periodic_ref": pref, "chaotic_ref": np.array(cref), "seconds": time.perf_counter() - t0}
 
 
 def run_work_precision(quick: bool = False, progress: bool = False, dps: int = 40) -> dict:
     """Error against the mpmath reference vs seconds per trajectory-period, for every method.
 
-    Workload: the three periodic attractors of the bench (f_av 0.08, 0.09, 0.1, start points
-    after 300 periods) and the chaotic load f_av = 0.05 (start after 300 periods), each
-    integrated ``WP_PERIODS`` periods; the error of a method is the largest difference of its
-    Poincaré points from :func:`gearsym.numeric.reference.precise.precise_poincare` at ``dps`` digits: all
-    ``WP_PERIODS`` on the periodic attractors (``error_periodic``), the first
-    ``WP_CHAOTIC_PERIODS`` on the chaotic one (``error_chaotic``), ``error`` the larger.  Cost: wall seconds
-    per trajectory-period, the batched methods (gearsym, diffrax) timed on ``WP_COPIES`` copies of
-    the four trajectories (best of 3 for gearsym), SciPy on the four.
+    Workload (:func:`wp_starts`, start points from the SciPy baseline, not from the engine):
+    the three periodic attractors of the bench, ``WP_PERIODS`` periods each, and
+    ``WP_CHAOTIC_WINDOWS`` windows of ``WP_CHAOTIC_PERIODS`` periods along one orbit of the
+    chaotic load f_av = 0.05 (integrated ``WP_PERIODS`` periods like the others).  The error of
+    a method is the largest difference of its Poincaré points from
+    :func:`gearsym.numeric.reference.precise.precise_poincare` at ``dps`` digits: over the
+    periodic attractors (``error_periodic``), over the chaotic windows (``error_chaotic``),
+    ``error`` the larger.  Cost: wall seconds per trajectory-period, the batched methods
+    (gearsym, diffrax) timed on copies of the trajectories, ``WP_BATCH`` in all (best of 3 for
+    gearsym), SciPy on one copy.
 
     Returns ``{"curves": {method: [{"setting", "error", "seconds_per_period"}, ..]}, ...}``.
     """
@@ -54,19 +114,20 @@ def run_work_precision(quick: bool = False, progress: bool = False, dps: int = 4
 
     base = GearParams()
     rtols = WP_RTOLS[::2] if quick else WP_RTOLS
-    copies = 10 if quick else WP_COPIES
-    n = WP_PERIODS
-    loads = [base.with_(f_av=f) for f in (*PERIODIC_LOADS, CHAOTIC_LOAD)]
-    say(progress, f"work-precision: mpmath reference, {len(loads)} trajectories x {n} periods")
-    starts, ref, t_ref = reference_points(loads, 300, n, dps)
+    n, nc = WP_PERIODS, WP_CHAOTIC_PERIODS
+    say(progress, f"work-precision: start points (SciPy, {WP_TRANSIENT} periods) and the mpmath reference")
+    w = wp_starts(quick, dps)
+    loads, starts, pref, cref = w["loads"], w["starts"], w["periodic_ref"], w["chaotic_ref"]
+    copies = -(-(40 if quick else WP_BATCH) // len(loads))
+    n_per = len(pref)
     many = loads * copies
     xs = np.tile(starts, (copies, 1))
     per = len(many) * n
-    nc = WP_CHAOTIC_PERIODS
 
     def errors(pts) -> dict:
-        d = np.abs(pts[: len(loads)] - ref)
-        ep, ec = float(np.max(d[:-1])), float(np.max(d[-1, :nc]))
+        pts = pts[: len(loads)]
+        ep = float(np.max(np.abs(pts[:n_per] - pref)))
+        ec = float(np.max(np.abs(pts[n_per:, :nc] - cref)))
         return {"error": max(ep, ec), "error_periodic": ep, "error_chaotic": ec}
 
     curves: dict[str, list] = {}
@@ -98,9 +159,10 @@ def run_work_precision(quick: bool = False, progress: bool = False, dps: int = 4
                     {"setting": f"rtol={rt:g}", **errors(run.points),
                      "seconds_per_period": run.seconds / per,
                      "compile_seconds": run.compile_seconds})
-    return {"curves": curves, "periods": n, "chaotic_periods": nc, "trajectories": len(loads), "copies": copies,
-            "reference_dps": dps, "reference_seconds": t_ref, "missing": missing,
-            "loads": [p.f_av for p in loads]}
+    return {"curves": curves, "periods": n, "chaotic_periods": nc, "chaotic_windows": len(cref),
+            "trajectories": len(loads), "copies": copies, "reference_dps": dps,
+            "reference_seconds": w["seconds"], "missing": missing, "start_transient": WP_TRANSIENT,
+            "start_rtol": WP_START_RTOL, "loads": [p.f_av for p in loads[:n_per + 1]]}
 
 
 def work_precision_verdict(wp: dict, lo: float = 1e-12, hi: float = 1e-6) -> dict:
