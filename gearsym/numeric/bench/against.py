@@ -121,7 +121,8 @@ def resolve_reference(ref: str, workdir: str | os.PathLike[str]) -> tuple[Path, 
             tf.extractall(dest, filter="data")
         if not (dest / "gearsym" / "__init__.py").is_file():
             break
-        return dest, f"{sha[:7]} (git revision {ref!r} of {repo})"
+        # the label goes into a committed report: the revision, not this machine's path to it
+        return dest, f"{sha[:7]} (git revision {ref!r})"
     where = ", ".join(str(r) for r in repos) or "no git repository here"
     raise InputError(f"--against {ref!r}: neither a gearsym source tree nor a git revision of "
                      f"{where}; allowed: a directory or a revision such as a commit hash or tag")

@@ -30,6 +30,8 @@ def _fmt(v: Any, kind: str = "g") -> str:
         return f"{v:.1e}"
     if kind == "m":
         return f"{v:.1f}"
+    if kind == "t" and isinstance(v, float):
+        return f"{v:.3g}"
     return str(v)
 
 
@@ -41,7 +43,7 @@ def format_table(report: BenchReport) -> str:
     for w in report.workloads:
         met = "–" if w.met is None else ("yes" if w.met else "**no**")
         rows.append(
-            f"| {w.name} | {w.size} | {_fmt(w.seconds, 's')} | {_fmt(w.target_seconds, 'g')} "
+            f"| {w.name} | {w.size} | {_fmt(w.seconds, 's')} | {_fmt(w.target_seconds, 't')} "
             f"| {_fmt(w.peak_mib, 'm')} | {_fmt(w.rss_delta_mib, 'm')} | {_fmt(w.baseline_seconds, 's')} "
             f"| {_fmt(w.speedup, 'x')} | {w.check or '–'} | {_fmt(w.max_abs_diff, 'e')} | {met} |"
         )
