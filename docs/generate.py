@@ -672,7 +672,7 @@ def curves_page() -> str:
             "Along a fold curve a touching zero asks the margin and its slope to vanish together: one condition "
             "more than a grazing-fold, so in a generic two-parameter family it does not occur and a third "
             "parameter has to be tuned to meet one. `gearsym curve --kind fold --element E --side S --touch R R0 R1` "
-            "(`gearsym.numeric.maps.curves_resonant.resonant_grazing_point`) does that: for each value R of the third parameter it follows the fold curve, locates the margin's "
+            "(Python: `gs.resonant_grazing_point`) does that: for each value R of the third parameter it follows the fold curve, locates the margin's "
             "extremum along it (as the detector does), and solves extremum(R) = 0 in a bracket of R (past the "
             "tangency the fold curve cannot be continued through the grazing, so there only the sign is known: "
             "secant steps from the near side, regula falsi once both signs have values). On the paper's model "

@@ -32,10 +32,11 @@ _LAZY = {
     "GearParams": "gearsym.params",
     **{name: "gearsym.face" for name in (
         "EXAMPLES", "Model", "load_model", "paper_model", "gear_model",
-        "simulate", "periodic_orbit", "continue_orbit", "continue_curve", "lyapunov_spectrum",
-        "bifurcation_sweep", "map2d", "frequency_response", "find_attractors", "verify", "derive",
-        "reduction", "saltation_matrices", "Simulation", "Orbit", "Continuation", "Curve", "Lyapunov", "Bifurcation",
-        "Map", "Response", "Attractors", "Verification")},
+        "simulate", "periodic_orbit", "continue_orbit", "continue_curve", "resonant_grazing_point",
+        "lyapunov_spectrum", "bifurcation_sweep", "map2d", "frequency_response", "find_attractors",
+        "verify", "derive", "reduction", "saltation_matrices", "Simulation", "Orbit", "Continuation",
+        "Curve", "ResonantPoint", "Lyapunov", "Bifurcation", "Map", "Response", "Attractors",
+        "Verification")},
 }
 
 __all__ = ["__version__", *_LAZY]

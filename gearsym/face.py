@@ -9,7 +9,8 @@ store of compiled models (:mod:`gearsym.store`), as the commands read it: a mode
 in any process, needs no SymPy.
 
 The analyses wrap the engine and its maps without computing anything of their own:
-:func:`simulate`, :func:`periodic_orbit`, :func:`continue_orbit`, :func:`continue_curve`, :func:`lyapunov_spectrum`,
+:func:`simulate`, :func:`periodic_orbit`, :func:`continue_orbit`, :func:`continue_curve`,
+:func:`resonant_grazing_point`, :func:`lyapunov_spectrum`,
 :func:`bifurcation_sweep`, :func:`map2d`, :func:`frequency_response`, :func:`find_attractors`; the
 symbolic side: :func:`derive`, :func:`reduction`, :func:`saltation_matrices`, :func:`verify`.
 Their results are the engine's result objects with two methods added: ``to_dict()``, the dict the
@@ -43,6 +44,8 @@ from .numeric.maps.continuation import ContinuationResult
 from .numeric.maps.continuation import continue_orbit as _continue_orbit
 from .numeric.maps.curves import CurveResult
 from .numeric.maps.curves import continue_curve as _continue_curve
+from .numeric.maps.curves_resonant import ResonantGrazing, resonant_dict
+from .numeric.maps.curves_resonant import resonant_grazing_point as _resonant_grazing_point
 from .numeric.maps.lyapunov import LyapunovResult
 from .numeric.maps.lyapunov import lyapunov_spectrum as _lyapunov_spectrum
 from .numeric.maps.orbits import PeriodicOrbit, find_periodic_orbit
@@ -56,11 +59,11 @@ from .numeric.engine.flow import simulate as _simulate
 
 __all__ = [
     "EXAMPLES", "Model", "load_model", "paper_model", "gear_model",
-    "simulate", "periodic_orbit", "continue_orbit", "continue_curve", "lyapunov_spectrum", "bifurcation_sweep",
-    "map2d", "frequency_response", "find_attractors", "verify", "derive", "reduction",
-    "saltation_matrices",
-    "Simulation", "Orbit", "Continuation", "Curve", "Lyapunov", "Bifurcation", "Map", "Response",
-    "Attractors", "Verification",
+    "simulate", "periodic_orbit", "continue_orbit", "continue_curve", "resonant_grazing_point",
+    "lyapunov_spectrum", "bifurcation_sweep", "map2d", "frequency_response", "find_attractors",
+    "verify", "derive", "reduction", "saltation_matrices",
+    "Simulation", "Orbit", "Continuation", "Curve", "ResonantPoint", "Lyapunov", "Bifurcation", "Map",
+    "Response", "Attractors", "Verification",
 ]
 
 
@@ -175,6 +178,16 @@ class Curve(CurveResult):
         from .plotting.curves import plot_curve
 
         return plot_curve(self, _path(path, "curve"), pdf=pdf)[0]
+
+
+class ResonantPoint(ResonantGrazing):
+    """:class:`~gearsym.numeric.maps.curves_resonant.ResonantGrazing` with the command's dict (no
+    figure: the touching is seen on the fold curve at the parameter it prints)."""
+
+    def to_dict(self) -> dict:
+        """The ``gearsym curve --touch --json`` dict (without its ``"files"`` record)."""
+        c = self._context
+        return resonant_dict(self, c["param"], c["param2"], c["param3"], c["period"])
 
 
 class Bifurcation(Sweep):
@@ -350,6 +363,23 @@ def continue_curve(model, kind: str = "pd", param: str = "omega", start: float |
                           element=element, side=side, step=step, max_points=max_points, guess=guess,
                           event=event)
     return _face(Curve, res)
+
+
+def resonant_grazing_point(model, which: str, param: str, start: float, stop: float, param2: str,
+                           search, param3: str, bracket, *, period: int = D.CURVE_PERIOD,
+                           step: float = D.CURVE_STEP, max_points: int = D.CURVE_MAX_POINTS,
+                           guess=None) -> ResonantPoint:
+    """The resonant-grazing point of the period-``period`` fold curve in (``param``, ``param2``)
+    (followed from ``param = start`` to ``stop``, started from ``search = (Q0, Q1)``) with the
+    boundary ``which`` (``"element:side"``), solved in a third parameter ``param3`` within
+    ``bracket = (R0, R1)``: ``gearsym curve --kind fold --element E --side S --touch R R0 R1``.
+
+    Wraps :func:`gearsym.numeric.maps.curves_resonant.resonant_grazing_point`; the status is
+    ``ok`` only where the margin's extremum on the curve was solved onto the boundary.
+    """
+    res = _resonant_grazing_point(_model(model), which, param, start, stop, param2, search, param3,
+                                  bracket, period=period, step=step, max_points=max_points, guess=guess)
+    return _face(ResonantPoint, res, param=param, param2=param2, param3=param3, period=period)
 
 
 def lyapunov_spectrum(model, x0=None, *, transient: int = D.LYAPUNOV_TRANSIENT,

@@ -116,10 +116,12 @@ def run(args: argparse.Namespace) -> int:
     plot_p, out_p = check_plot(args.plot, args.force), check_json_out(args.out)
     if out_p is not None:
         from ..fileio import output_kind
+        from ..numeric.maps.curves_resonant import RESONANT_KIND
 
-        # a curve's JSON names its kind (pd, fold, grazing): those files are this command's own
+        # a curve's JSON names its kind (pd, fold, grazing, resonant-grazing): those files are
+        # this command's own
         out_p = guard_output(out_p, "curve", args.force,
-                             ours=output_kind(out_p) in (*KINDS, TOUCH_KIND) if out_p.exists() else None)
+                             ours=output_kind(out_p) in (*KINDS, RESONANT_KIND) if out_p.exists() else None)
     guess = state_vector(base, args.guess, "--guess") if args.guess is not None else None
     if touch is not None:
         return _run_touch(args, base, touch, guess, out_p)
@@ -163,10 +165,6 @@ def run(args: argparse.Namespace) -> int:
     return 0 if res.status == OK else 3
 
 
-#: The ``kind`` of ``--touch``'s JSON result.
-TOUCH_KIND = "resonant-grazing"
-
-
 def _touch(args, base) -> tuple[str, float, float]:
     """--touch R R0 R1 checked: (R, R0, R1), R a parameter of the model other than P and Q; the
     options it needs and excludes."""
@@ -197,14 +195,13 @@ def _touch(args, base) -> tuple[str, float, float]:
 
 def _run_touch(args, base, touch, guess, out_p) -> int:
     from ..fileio import atomic_write
-    from ..numeric.maps.curves_resonant import resonant_grazing_point
+    from ..numeric.maps.curves_resonant import resonant_dict, resonant_grazing_point
 
     R, lo, hi = touch
     res = resonant_grazing_point(base, f"{args.element}:{args.side}", args.param, args.start, args.stop,
                                  args.param2, tuple(args.search), R, (lo, hi), period=args.period,
                                  step=args.step, max_points=args.max_points, guess=guess)
-    d = {"kind": TOUCH_KIND, "param": args.param, "param2": args.param2, "param3": R,
-         "period": args.period, **res.to_dict()}
+    d = resonant_dict(res, args.param, args.param2, R, args.period)
     files = {}
     if out_p is not None:
         atomic_write(out_p, json.dumps(d, indent=1, allow_nan=False) + "\n")

@@ -19,7 +19,6 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import gearsym as gs
-from gearsym.numeric.maps.curves_resonant import resonant_grazing_point
 from gearsym.params import GearParams
 
 #: The fold curve (omega from 0.9 to 0.45, f_av from the orbit at 0.3 toward 2.0) and the bracket
@@ -72,8 +71,12 @@ def _flow(q, x0, T):
 def test_resonant_grazing_of_the_paper_fold_curve_in_the_error_amplitude():
     base = GearParams()
     P, A, B, Q, search = CURVE
-    res = resonant_grazing_point(base, "mesh:back", P, A, B, Q, search, "f_e", BRACKET, step=0.01)
+    # through the face (gs.resonant_grazing_point wraps resonant_grazing_point)
+    res = gs.resonant_grazing_point(base, "mesh:back", P, A, B, Q, search, "f_e", BRACKET, step=0.01)
     assert res.status == "ok", res.message
+    d = res.to_dict()   # the command's JSON: kind and parameter names first, then the result's
+    assert (d["kind"], d["param"], d["param2"], d["param3"], d["period"]) == ("resonant-grazing", P, Q, "f_e", 1)
+    assert d["params"] == {k: float(v) for k, v in res.params.items()} and d["margin"] == res.margin
     assert res.boundary == "mesh:back" and abs(res.margin) <= 1e-10
     mu = np.asarray(res.multipliers)
     assert np.min(np.abs(mu - 1)) < 1e-9, mu

@@ -74,6 +74,17 @@ class ResonantGrazing:
         return out
 
 
+#: The ``kind`` of a resonant-grazing point's JSON (``gearsym curve --touch``).
+RESONANT_KIND = "resonant-grazing"
+
+
+def resonant_dict(res: ResonantGrazing, param: str, param2: str, param3: str, period: int) -> dict:
+    """The ``gearsym curve --touch --json`` dict of ``res`` (without its ``"files"`` record): the
+    kind, the curve's parameters, the one solved in, the period, then :meth:`ResonantGrazing.to_dict`."""
+    return {"kind": RESONANT_KIND, "param": param, "param2": param2, "param3": param3,
+            "period": int(period), **ResonantGrazing.to_dict(res)}
+
+
 class _NoExtremum(Exception):
     def __init__(self, message: str, grazed: bool = False):
         super().__init__(message)
