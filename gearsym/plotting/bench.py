@@ -25,9 +25,9 @@ def plot_work_precision(wp: dict, path) -> Path:
     ax.axhspan(1e-12, 1e-6, color="0.92", zorder=0)
     ax.set_xlabel("wall seconds per trajectory-period")
     ax.set_ylabel("max |Poincaré point - mpmath reference|")
-    ax.set_title(f"work-precision, paper model: 3 periodic attractors x {wp['periods']} periods"
-                 f" + chaotic f_av={wp['loads'][-1]:g} x {wp.get('chaotic_windows', 1)} windows"
-                 f" x {wp['chaotic_periods']} periods", fontsize=9)
+    ax.set_title(f"work-precision, paper model: {len(wp['loads']) - 1} periodic attractors x "
+                 f"{wp['periods']} periods\n+ chaotic f_av={wp['loads'][-1]:g}: "
+                 f"{wp.get('chaotic_windows', 1)} windows x {wp['chaotic_periods']} periods", fontsize=9)
     ax.grid(True, which="major", alpha=0.4)
     ax.legend(fontsize=8)
     fig.tight_layout()
