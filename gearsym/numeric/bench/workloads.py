@@ -59,7 +59,6 @@ def run_bench(quick: bool = False, *, progress: bool = False, workers: int = 2,
     from ..sweeps.executors import process_executor, warm_up
     from ..engine.flow import run_batch
     from ..maps.lyapunov import lyapunov_spectrum
-    from ..reference.precise import precise_poincare
     from ..engine.propagator import steps_per_period
     from ..sweeps.sweep import bifurcation_sweep, detect_period, map2d
 
