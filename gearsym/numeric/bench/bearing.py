@@ -201,14 +201,12 @@ def bearing_rows(quick: bool = False, *, progress: bool = False, workers: int = 
 
     # ---- accuracy against mpmath (when the reference takes 2n states)
     say(progress, "bearing-accuracy: Poincaré points vs mpmath")
-    from ..reference.precise import precise_poincare
+    from .peers import precise_points
 
     n_acc = 2
     try:
         t0 = time.perf_counter()
-        ref = np.array([[[float(c) for c in pt] for pt in
-                         precise_poincare(p, [float(v) for v in x], n_acc, dps=40)[1:]]
-                        for p, x in zip(sample, starts)])
+        ref = np.array([precise_points(p, x, n_acc, 40) for p, x in zip(sample, starts)])
         t_ref = time.perf_counter() - t0
     except InputError as exc:
         notes.append(f"bearing-accuracy skipped: the mpmath reference does not take this model ({exc})")

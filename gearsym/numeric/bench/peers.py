@@ -10,6 +10,15 @@ import numpy as np
 from .timing import Workload, say
 
 
+def precise_points(params, x, n_periods: int, dps: int = 40) -> np.ndarray:
+    """P^1(x) .. P^n(x) of :func:`gearsym.numeric.reference.precise.precise_poincare` from the
+    double state ``x``, at ``dps`` digits, as an (n, d) float array."""
+    from ..reference.precise import precise_poincare
+
+    pts = precise_poincare(params, [float(v) for v in x], n_periods, dps=dps)[1:]
+    return np.array([[float(c) for c in pt] for pt in pts])
+
+
 def reference_points(loads, n_transient: int, n_periods: int, dps: int = 40):
     """Start points after ``n_transient`` periods from (0, 0) and the mpmath reference after them.
 
@@ -17,13 +26,10 @@ def reference_points(loads, n_transient: int, n_periods: int, dps: int = 40):
     ``ref[b, k] = P^{k+1}(starts[b])`` from :func:`gearsym.numeric.reference.precise.precise_poincare`.
     """
     from ..engine.flow import run_batch
-    from ..reference.precise import precise_poincare
 
     starts = run_batch(list(loads), (0.0, 0.0), n_transient=n_transient, n_record=1).poincare[:, -1]
     t0 = time.perf_counter()
-    ref = np.array([[[float(c) for c in pt] for pt in
-                     precise_poincare(p, (float(x[0]), float(x[1])), n_periods, dps=dps)[1:]]
-                    for p, x in zip(loads, starts)])
+    ref = np.array([precise_points(p, x, n_periods, dps) for p, x in zip(loads, starts)])
     return starts, ref, time.perf_counter() - t0
 
 

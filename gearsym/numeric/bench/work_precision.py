@@ -62,7 +62,7 @@ def wp_starts(quick: bool = False, dps: int = 40) -> dict:
     "seconds"}`` (the seconds of the mpmath reference) with the periodic trajectories first.
     """
     from ..reference.baseline import baseline_poincare
-    from ..reference.precise import precise_poincare
+    from .peers import precise_points
 
     base = GearParams()
     n, nc = WP_PERIODS, WP_CHAOTIC_PERIODS
@@ -72,20 +72,16 @@ def wp_starts(quick: bool = False, dps: int = 40) -> dict:
         return baseline_poincare(p, (0.0, 0.0), WP_TRANSIENT, 1, rtol=WP_START_RTOL,
                                  atol=WP_START_RTOL / 100)[-1]
 
-    def reference(p, x, k):
-        pts = precise_poincare(p, (float(x[0]), float(x[1])), k, dps=dps)[1:]
-        return np.array([[float(c) for c in pt] for pt in pts])
-
     periodic = [base.with_(f_av=f) for f in PERIODIC_LOADS]
     chaotic = base.with_(f_av=CHAOTIC_LOAD)
     starts = [start(p) for p in periodic]
     x = start(chaotic)
     t0 = time.perf_counter()
-    pref = np.array([reference(p, s0, n) for p, s0 in zip(periodic, starts)])
+    pref = np.array([precise_points(p, s0, n, dps) for p, s0 in zip(periodic, starts)])
     cref = []
     for _ in range(windows):
         starts.append(x)
-        cref.append(reference(chaotic, x, nc))
+        cref.append(precise_points(chaotic, x, nc, dps))
         x = cref[-1][-1]
     return {"loads": periodic + [chaotic] * windows, "starts": np.array(starts),
             "periodic_ref": pref, "chaotic_ref": np.array(cref), "seconds": time.perf_counter() - t0}

@@ -458,10 +458,9 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay, s0=-1.0)
     ``s0`` when it lies in (lo, hi) (:func:`_inverse_hermite_start`), else at the secant point as
     :func:`_bracket_root` starts (then its iterates and its root).  It also writes tay[0] = u'(s*)
     and tay[1] = u''(s*), from the Taylor coefficients to order 4 that its last evaluation
-    computed at a point s, |s* - s|
-    below TAYLOR_REACH (the search stops when its step is tiny), so the terms left out are below
-    |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no further pass over the polynomial is
-    made.  tay[0] is the derivative of the order-K polynomial c, one order less than the
+    computed at a point s, |s* - s| below TAYLOR_REACH (the search stops when its step is tiny),
+    so the terms left out are below |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no
+    further pass over the polynomial is made.  tay[0] is the derivative of the order-K polynomial c, one order less than the
     tables' velocity row: the kernel adds that row's order-K term to it for the crossing state's
     u', and takes u'' from here for the signs that decide the rest of the step."""
     s = s0 if lo < s0 < hi else _root_start(lo, hi, g_lo, g_hi)
