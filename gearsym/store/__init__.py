@@ -228,10 +228,19 @@ def rebuild(spec: dict):
     return getattr(importlib.import_module(mod), fn)(**spec["args"])
 
 
+#: The paper structure's spec and its text (the key of :data:`_MEMO`), formed once: a batch of
+#: GearParams asks for the structure once per parameter set, and a json.dumps per call was most
+#: of that call's cost.
+_PAPER_SPEC = {"builder": "gear", "args": {}}
+_PAPER_TEXT = _spec_text(_PAPER_SPEC)
+
+
 def paper_structure():
     """The paper's structure (``gear_structure()``), from the store when it was derived before."""
-    spec = {"builder": "gear", "args": {}}
-    return _load(spec, lambda: (rebuild(spec), None), "paper")[0]
+    hit = _MEMO.get(_PAPER_TEXT)
+    if hit is not None:
+        return hit[0]
+    return _load(_PAPER_SPEC, lambda: (rebuild(_PAPER_SPEC), None), "paper")[0]
 
 
 def model_from_table(table: dict, where: str = "[model]"):

@@ -51,6 +51,17 @@ configure_numba()  # numba's cache files go to the user's cache directory, never
 
 from numba import njit  # noqa: E402
 
+# Helpers marked inline="always" are inlined into their callers in numba's IR.  A call from a
+# numba function that passes arrays marshals each array's whole struct (seven words) through the
+# stack and checks an error status on return; on the crossing path, which calls a helper at
+# every phase, that was a large part of a crossing's cost (the paper model's diagram: 1,015 ns
+# per trajectory-period with the calls, 917 ns inlined; the n-D kernel, with kernel_nd's helpers
+# inlined too: 32.0 us -> 25.8 us per period of the bearing model).  The operations and their
+# order are unchanged (no fast-math, no contraction), so the results are the same bits.  Only
+# helpers with one or two call sites are inlined: _bracket_root and the Horner helpers, called
+# from many sites, stay calls (inlining them too gained nothing measurable and added ~15 s to the first
+# compilation; as marked, it is ~6 s more).
+
 from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, STATUS_OK  # noqa: E402,F401
 
 MAX_SEGMENTS = 16
@@ -138,7 +149,7 @@ def region_of(u, v, a, bnd, tie):
     return r
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _power(s, k):
     """s**k for an integer k >= 0 by repeated squaring (a fixed sequence of multiplications)."""
     p = 1.0
@@ -284,7 +295,7 @@ def _fval(c, K, s, d, target):
     return _horner_dd(c, K, s, d)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _root_start(lo, hi, g_lo, g_hi):
     """A bracketed root search's first point: the secant point of (g_lo, g_hi) when they have
     opposite signs and it lies inside (lo, hi), else the midpoint."""
@@ -296,7 +307,7 @@ def _root_start(lo, hi, g_lo, g_hi):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _root_step(s, g, g1, g2, g3, lo, hi, sign_lo, halley):
     """One iteration of a bracketed root search from g and its Taylor coefficients at s:
     (stop, point, lo, hi) -- the root when ``stop``, else the next point -- after narrowing the
@@ -364,7 +375,7 @@ def _bracket_root(c, K, lo, hi, sign_lo, d, target, g_lo, g_hi, cnt, halley):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _gtaylor4(c, K, s):
     """(u(s), u'(s), u''(s)/2, u^(3)(s)/6, u^(4)(s)/24): the Taylor coefficients at s of the
     polynomial with coefficients c to order 4, from one Horner pass (the chains side by side)."""
@@ -388,7 +399,7 @@ def _gtaylor4(c, K, s):
 TAYLOR_REACH = 1.0e-5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _inverse_hermite_start(lo, hi, g_lo, g_hi, v_lo, v_hi, a_lo, a_hi):
     """A crossing search's first point, in closed form: the inverse function s(g) of the monotone
     piece interpolated by the quintic Hermite polynomial in g on [g_lo, g_hi] from s, ds/dg = 1/g'
@@ -424,7 +435,7 @@ def _inverse_hermite_start(lo, hi, g_lo, g_hi, v_lo, v_hi, a_lo, a_hi):
     return lo + L * h1 + d0 * hd0 + d1 * hd1 + e0 * he0 + e1 * he1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _search4(c, K, lo, hi, sign_lo, s, slope, target, cnt):
     """The Halley search of :func:`_bracket_root` from s with one :func:`_gtaylor4` per iteration,
     on g = u - target (``slope`` False) or g = u' (True: its Taylor coefficients 2 p2, 3 p3, 4 p4
@@ -452,7 +463,7 @@ def _search4(c, K, lo, hi, sign_lo, s, slope, target, cnt):
     return s, se, p0, p1, p2, p3, p4
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay, s0=-1.0):
     """:func:`_bracket_root` (``d = 0``, ``halley``) for the root s* of u - target, started at
     ``s0`` when it lies in (lo, hi) (:func:`_inverse_hermite_start`), else at the secant point as
@@ -490,7 +501,7 @@ def _extreme_root(c, K, lo, hi, sign_lo, g_lo, g_hi, cnt):
     return s, _horner(c, K, s)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _coef_rows(urow, r, j, y0, y1, K, uc):
     """uc = the Taylor coefficients of u(s) = (Phi_{r,j}(s) y + c_{r,j}(s))_0, from the rows
     ``urow[r, j]`` (:func:`_u_rows_into`): per coefficient Phi_k,00 y0 + Phi_k,01 y1 + c_k,0,
@@ -514,7 +525,7 @@ def _u_rows_into(phi_t, ct, urow, tables):
                 urow[r, j, 2, k] = ct[r, j, k, 0]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _row_at(phi_t, ct, r, j, K, y0, y1, s, a, d):
     """d-th derivative (d = 0, 1, 2) at s of row ``a`` of Phi_{r,j}(s) y + c_{r,j}(s), by Horner
     on its coefficients formed on the fly: the same numbers, term by term, as :func:`_horner` /
@@ -550,7 +561,7 @@ def _phi_at(phi_t, r, j, K, s, out):
     out[1, 1] = p11
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _virtual_state(phi_t, ct, r, j, K, s, u, v, P, cv):
     """(y0, y1, det): the state at t_j from which region r's flow passes (u, v) at local time s.
 
@@ -595,9 +606,16 @@ def combine_forcing(resp_t, W):
 def _combine_forcing_into(resp_t, W, ct):
     """:func:`combine_forcing` written into ``ct`` (R, M, K+1, 2) (no allocation per trajectory).
 
-    Each entry is the same sum as in :func:`combine_forcing`, term q after term q from +0.0 (so
-    the same bits); the loop over the entries is innermost, so the sums are independent of one
-    another instead of one dependency chain.
+    Each entry is the same sum as in :func:`combine_forcing`, term q after term q from +0.0,
+    with the products by a zero of W left out, which leaves the same bits: a sum that starts at
+    +0 is never -0 (a sum that cancels exactly is +0), so adding a zero changes nothing, and
+    the term t0 w0 + t1 w1 with w0 = 0 is t0 w0 = +-0 plus t1 w1, which is t1 w1 itself or, when
+    that is a zero too, a zero (the tables being finite).  A model's forcing acts on the velocity
+    row (W[r, q, 0] = 0) and not every harmonic term carries one (the paper's sin term at
+    phi = 0), so on the paper model this is 2 products of the 12.  The terms are added q after q
+    over all entries (each entry's sum in the same order).  Formed once per trajectory of a batch
+    whose forcing differs (a diagram in f_av: every trajectory): 5 us instead of 9 on the paper
+    model.
     """
     R, M, K1, Q = resp_t.shape[0], resp_t.shape[1], resp_t.shape[2], resp_t.shape[3]
     for r in range(R):
@@ -605,12 +623,24 @@ def _combine_forcing_into(resp_t, W, ct):
             for k in range(K1):
                 ct[r, j, k, 0] = 0.0
                 ct[r, j, k, 1] = 0.0
-            for q in range(Q):
-                w0 = W[r, q, 0]
-                w1 = W[r, q, 1]
-                for k in range(K1):
-                    ct[r, j, k, 0] += resp_t[r, j, k, q, 0, 0] * w0 + resp_t[r, j, k, q, 0, 1] * w1
-                    ct[r, j, k, 1] += resp_t[r, j, k, q, 1, 0] * w0 + resp_t[r, j, k, q, 1, 1] * w1
+        for q in range(Q):
+            w0 = W[r, q, 0]
+            w1 = W[r, q, 1]
+            if w0 != 0.0 and w1 != 0.0:
+                for j in range(M):
+                    for k in range(K1):
+                        ct[r, j, k, 0] += resp_t[r, j, k, q, 0, 0] * w0 + resp_t[r, j, k, q, 0, 1] * w1
+                        ct[r, j, k, 1] += resp_t[r, j, k, q, 1, 0] * w0 + resp_t[r, j, k, q, 1, 1] * w1
+            elif w1 != 0.0:
+                for j in range(M):
+                    for k in range(K1):
+                        ct[r, j, k, 0] += resp_t[r, j, k, q, 0, 1] * w1
+                        ct[r, j, k, 1] += resp_t[r, j, k, q, 1, 1] * w1
+            elif w0 != 0.0:
+                for j in range(M):
+                    for k in range(K1):
+                        ct[r, j, k, 0] += resp_t[r, j, k, q, 0, 0] * w0
+                        ct[r, j, k, 1] += resp_t[r, j, k, q, 1, 0] * w0
 
 
 # What a sub-step reads, packed in one row ``ends[r, j, :]`` per region and sub-step (one cache
@@ -633,7 +663,7 @@ END_SLOTS = 18
 CHEAP_MARGIN = 1.0 + 1.0e-12
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _quadratic_inside(y0, y1, c2, h, rest, lo, hi):
     """True when a polynomial g stays strictly inside (lo, hi) on [0, h], proved from its
     quadratic Taylor part q(s) = y0 + y1 s + c2 s^2, whose range on [0, h] is exact (its ends and
@@ -766,7 +796,7 @@ def _same_numbers(a, b):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _region_bounds(bnd, r):
     """(lo, hi): region r is lo < u < hi between the descending boundary values ``bnd``."""
     R1 = bnd.shape[0]
@@ -775,7 +805,7 @@ def _region_bounds(bnd, r):
     return lo, hi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay, known, vp, ap, vq, aq):
     """Crossing on a piece [p, q] where u is monotone, u(p) = ``up`` inside the region (lo, hi)
     and u(q) = ``uq``.
@@ -803,7 +833,7 @@ def _piece_crossing(uc, K, p, q, lo, hi, cnt, up, uq, halley, tay, known, vp, ap
 SLOPE_SLACK = 1.0e-12
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _slope_keeps_sign(uc, K, s_start, h, v_s):
     """True when a coefficient bound proves u' keeps the sign of ``v_s`` = u'(s_start) on
     [s_start, h].
@@ -907,7 +937,7 @@ def _find_crossing_poly(uc, K, s_start, h, lo, hi, cnt, halley):
     return _find_crossing(uc, K, s_start, h, lo, hi, cnt, u_s, v_s, a_s, u_h, v_h, a_h, halley, uc[0:0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _range_inside(uc, K, s_start, h, lo, hi):
     """True when a coefficient bound proves u stays strictly inside (lo, hi) on [s_start, h].
 

@@ -70,7 +70,7 @@ for (_old, _new), _off in TRANSITION_OFFSET.items():
     _OFFSET[_old, _new] = _off
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _branch_bounds(gaps, e, b):
     """(lo, hi) of element e's deflection in branch b (0 '+', 1 gap, 2 '-')."""
     if b == 0:
@@ -197,7 +197,7 @@ def end_values(phi_t, h):
     return phiH, dphiH
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _mat_at(phi_t, r, j, K, s, out):
     """out = Phi_{r,j}(s) by Horner on the matrix Taylor coefficients.
 
@@ -218,7 +218,7 @@ def _mat_at(phi_t, r, j, K, s, out):
             o[i] = o[i] * s + tab[k, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _vec_at(ct, r, j, K, s, out):
     """out = c_{r,j}(s), its d Horner chains side by side as in :func:`_mat_at`."""
     d = out.shape[0]
@@ -229,7 +229,7 @@ def _vec_at(ct, r, j, K, s, out):
             out[a] = out[a] * s + ct[r, j, k, a]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _solve(Am, B, work):
     """Solve Am X = B in place of B (d x m) by LU with partial pivoting; Am is copied to work."""
     d = Am.shape[0]
@@ -288,7 +288,7 @@ def _field(A, W, r, t, omega, x, out):
             out[a] += beta * acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _delta_poly(Lp, Lc, r, j, K, y, e, dc):
     """Taylor coefficients of delta_e(s) = l_e . q(s) on sub-step j in region r.
 
@@ -304,7 +304,7 @@ def _delta_poly(Lp, Lc, r, j, K, y, e, dc):
             dc[k] += Lp[r, j, e, b, k] * yb
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _ensure(phi_t, resp_t, W, L, r, j, h, ct, cH, Lc, Lcdd, Bc, ready_c, Lp, Lpdd, Bp, ready_p):
     """Fill region r's direction tables on its first use and its forcing tables of sub-step j on
     theirs (``ready_p[r]``, ``ready_c[r, j]``)."""
