@@ -279,3 +279,35 @@ def test_the_crossing_state_is_the_tables_state_at_the_crossing(order):
         checked += 1
     assert checked >= 10
     assert worst_u < 1e-13 and worst_v < 1e-13, (worst_u, worst_v)
+
+
+def test_forcing_combination_is_the_full_sum_bit_for_bit():
+    """ct[r, j, k, a] = sum over q of (t_a0 w0 + t_a1 w1), each term formed and added in the order
+    of q from +0.0, summed here in plain Python floats (the same IEEE operations): the kernel
+    leaves out W's zero products, which must leave every bit as it is, signs of zero included.
+    W has every pattern per term (both factors nonzero, one zero, both zero, -0.0)."""
+    from gearsym.numeric.engine.kernel import combine_forcing
+
+    rng = np.random.default_rng(7)
+    R, M, K1, Q = 3, 5, 6, 5
+    resp = rng.standard_normal((R, M, K1, Q, 2, 2)) * 10.0 ** rng.integers(-8, 3, (R, M, K1, Q, 2, 2))
+    resp[0, 0, 0, :, 1, 1] = 0.0            # zero products against nonzero W
+    W = rng.standard_normal((R, Q, 2))
+    W[:, 0, 0] = 0.0                         # a velocity-row forcing term
+    W[:, 1, :] = 0.0                         # a harmonic with no forcing
+    W[1, 2, 1] = -0.0
+    W[2, 3, 0] = -0.0
+    W[0, 4, :] = (-0.0, 0.0)
+    ct = combine_forcing(resp, W)
+    ref = np.empty_like(ct)
+    for r in range(R):
+        for j in range(M):
+            for k in range(K1):
+                for a in range(2):
+                    acc = 0.0
+                    for q in range(Q):
+                        t = resp[r, j, k, q, a]
+                        acc += float(t[0]) * float(W[r, q, 0]) + float(t[1]) * float(W[r, q, 1])
+                    ref[r, j, k, a] = acc
+    assert np.array_equal(ct.view(np.uint64), ref.view(np.uint64))
+    assert np.count_nonzero(ct) > 0.9 * ct.size
