@@ -168,9 +168,10 @@ def write_entry(spec: dict, payload: dict) -> Path | None:
         return None  # a read-only or full cache directory costs speed, never the result
 
 
-def _load(spec: dict, build: Callable[[], tuple[Any, Any]], name: str):
-    """(structure, values) of ``spec``: from memory, from a valid entry, or built and stored."""
-    text = _spec_text(spec)
+def _load(spec: dict, build: Callable[[], tuple[Any, Any]], name: str, text: str | None = None):
+    """(structure, values) of ``spec``: from memory, from a valid entry, or built and stored
+    (``text``: ``_spec_text(spec)`` when the caller formed it once)."""
+    text = _spec_text(spec) if text is None else text
     hit = _MEMO.get(text)
     if hit is not None:
         return hit
@@ -237,10 +238,11 @@ _PAPER_TEXT = _spec_text(_PAPER_SPEC)
 
 def paper_structure():
     """The paper's structure (``gear_structure()``), from the store when it was derived before."""
-    hit = _MEMO.get(_PAPER_TEXT)
-    if hit is not None:
-        return hit[0]
-    return _load(_PAPER_SPEC, lambda: (rebuild(_PAPER_SPEC), None), "paper")[0]
+    return _load(_PAPER_SPEC, _build_paper, "paper", _PAPER_TEXT)[0]
+
+
+def _build_paper():
+    return rebuild(_PAPER_SPEC), None
 
 
 def model_from_table(table: dict, where: str = "[model]"):

@@ -59,8 +59,8 @@ from numba import njit  # noqa: E402
 # inlined too: 32.0 us -> 25.8 us per period of the bearing model).  The operations and their
 # order are unchanged (no fast-math, no contraction), so the results are the same bits.  Only
 # helpers with one or two call sites are inlined: _bracket_root and the Horner helpers, called
-# from many sites, stay calls (inlining them too gained nothing measurable and added ~15 s to the first
-# compilation; as marked, it is ~6 s more).
+# from many sites, stay calls (inlining them too gained nothing measurable and added ~15 s to
+# the first compilation; as marked, it is ~6 s more).
 
 from ...status import STATUS_CHATTER, STATUS_CROSS_OVERFLOW, STATUS_DIVERGED, STATUS_OK  # noqa: E402,F401
 
@@ -471,9 +471,10 @@ def _crossing_root(c, K, lo, hi, sign_lo, target, g_lo, g_hi, cnt, tay, s0=-1.0)
     and tay[1] = u''(s*), from the Taylor coefficients to order 4 that its last evaluation
     computed at a point s, |s* - s| below TAYLOR_REACH (the search stops when its step is tiny),
     so the terms left out are below |s* - s|^4 |u^(5)| / 24 -- the rounding of u' -- and no
-    further pass over the polynomial is made.  tay[0] is the derivative of the order-K polynomial c, one order less than the
-    tables' velocity row: the kernel adds that row's order-K term to it for the crossing state's
-    u', and takes u'' from here for the signs that decide the rest of the step."""
+    further pass over the polynomial is made.  tay[0] is the derivative of the order-K
+    polynomial c, one order less than the tables' velocity row: the kernel adds that row's
+    order-K term to it for the crossing state's u', and takes u'' from here for the signs that
+    decide the rest of the step."""
     s = s0 if lo < s0 < hi else _root_start(lo, hi, g_lo, g_hi)
     root, se, _, g1, g2, g3, g4 = _search4(c, K, lo, hi, sign_lo, s, False, target, cnt)
     e = root - se
@@ -631,16 +632,13 @@ def _combine_forcing_into(resp_t, W, ct):
                     for k in range(K1):
                         ct[r, j, k, 0] += resp_t[r, j, k, q, 0, 0] * w0 + resp_t[r, j, k, q, 0, 1] * w1
                         ct[r, j, k, 1] += resp_t[r, j, k, q, 1, 0] * w0 + resp_t[r, j, k, q, 1, 1] * w1
-            elif w1 != 0.0:
+            elif w0 != 0.0 or w1 != 0.0:  # one product per row: column b of the 2 x 2 block
+                b = 0 if w0 != 0.0 else 1
+                w = W[r, q, b]
                 for j in range(M):
                     for k in range(K1):
-                        ct[r, j, k, 0] += resp_t[r, j, k, q, 0, 1] * w1
-                        ct[r, j, k, 1] += resp_t[r, j, k, q, 1, 1] * w1
-            elif w0 != 0.0:
-                for j in range(M):
-                    for k in range(K1):
-                        ct[r, j, k, 0] += resp_t[r, j, k, q, 0, 0] * w0
-                        ct[r, j, k, 1] += resp_t[r, j, k, q, 1, 0] * w0
+                        ct[r, j, k, 0] += resp_t[r, j, k, q, 0, b] * w
+                        ct[r, j, k, 1] += resp_t[r, j, k, q, 1, b] * w
 
 
 # What a sub-step reads, packed in one row ``ends[r, j, :]`` per region and sub-step (one cache
